@@ -1,0 +1,199 @@
+"""Scalar-generic dense linear algebra for the math layer.
+
+Float inputs go to LAPACK through ``scipy.linalg.lapack`` (raw wrappers: a few µs per call,
+versus ~10 µs for the ``scipy.linalg`` front ends). Object arrays (Drake's ``AutoDiffXd``, used
+when Drake linearizes a closed loop) go through small pure-Python eliminations that need only
+``+ - * /``, so derivatives propagate exactly. Pivoting decisions use the float values.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lapack
+
+from drake_coop.errors import NotPositiveDefiniteError, RankDeficiencyError, ShapeError
+from drake_coop.math._validate import values
+
+#: Default relative tolerance for numerical rank decisions: singular values below
+#: ``RANK_RTOL * max(shape) * sigma_max`` count as zero.
+RANK_RTOL = 1e-10
+
+
+def _is_obj(*arrays) -> bool:
+    return any(isinstance(a, np.ndarray) and a.dtype == object for a in arrays)
+
+
+def skew(r) -> np.ndarray:
+    """Cross-product matrix r^× with ``skew(r) @ x == np.cross(r, x)``; shape (3, 3)."""
+    return np.array([[0.0 * r[0], -r[2], r[1]], [r[2], 0.0 * r[0], -r[0]], [-r[1], r[0], 0.0 * r[0]]],
+                    dtype=r.dtype if isinstance(r, np.ndarray) and r.dtype == object else float)
+
+
+def _generic_cholesky_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarray:
+    # LDL^T without square roots; valid for SPD A (checked on values).
+    n = A.shape[0]
+    L = np.empty((n, n), dtype=object)
+    d = np.empty(n, dtype=object)
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s = s - L[j, k] * L[j, k] * d[k]
+        if float(values(np.array([s], dtype=object))[0]) <= 0.0:
+            raise NotPositiveDefiniteError(f"{name}: expected a positive definite matrix (LDL^T pivot {j} <= 0)")
+        d[j] = s
+        L[j, j] = 1.0
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s = s - L[i, k] * L[j, k] * d[k]
+            L[i, j] = s / d[j]
+    Y = np.array(B, dtype=object).reshape(n, -1).copy()
+    for i in range(n):
+        for k in range(i):
+            Y[i] = Y[i] - L[i, k] * Y[k]
+    for i in range(n):
+        Y[i] = Y[i] / d[i]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            Y[i] = Y[i] - L[k, i] * Y[k]
+    return Y.reshape(B.shape)
+
+
+def solve_spd(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
+    """Solves A X = B for symmetric positive definite A by Cholesky (never forms A⁻¹).
+
+    Args:
+        A: shape (n, n), SPD.
+        B: shape (n,) or (n, k).
+        name: argument name for the error message.
+
+    Raises:
+        NotPositiveDefiniteError: A is not positive definite (Cholesky fails).
+    """
+    if _is_obj(A, B):
+        return _generic_cholesky_solve(np.asarray(A, dtype=object), np.asarray(B, dtype=object), name)
+    c, info = lapack.dpotrf(A, lower=1, clean=0)
+    if info != 0:
+        raise NotPositiveDefiniteError(
+            f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of {A.shape[0]}"
+        )
+    x, info = lapack.dpotrs(c, B, lower=1)
+    return x
+
+
+def cholesky(A: np.ndarray, *, name: str = "A") -> np.ndarray:
+    """Lower Cholesky factor L (A = L Lᵀ) of an SPD float matrix; raises NotPositiveDefiniteError."""
+    c, info = lapack.dpotrf(A, lower=1, clean=1)
+    if info != 0:
+        raise NotPositiveDefiniteError(
+            f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of {A.shape[0]}"
+        )
+    return c
+
+
+def solve_lower(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Solves L X = B for lower-triangular float L (forward substitution, LAPACK dtrtrs)."""
+    x, info = lapack.dtrtrs(L, B, lower=1)
+    return x
+
+
+def _generic_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarray:
+    n = A.shape[0]
+    M = np.array(A, dtype=object).copy()
+    Y = np.array(B, dtype=object).reshape(n, -1).copy()
+    for j in range(n):
+        col = np.abs(values(M[j:, j]))
+        p = j + int(np.argmax(col))
+        if col[p - j] == 0.0:
+            raise RankDeficiencyError(f"{name}: expected a nonsingular matrix, elimination found a zero pivot", rank=j, expected=n)
+        if p != j:
+            M[[j, p]] = M[[p, j]]
+            Y[[j, p]] = Y[[p, j]]
+        for i in range(j + 1, n):
+            f = M[i, j] / M[j, j]
+            M[i, j:] = M[i, j:] - f * M[j, j:]
+            Y[i] = Y[i] - f * Y[j]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            Y[i] = Y[i] - M[i, k] * Y[k]
+        Y[i] = Y[i] / M[i, i]
+    return Y.reshape(B.shape)
+
+
+def solve(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
+    """Solves A X = B for a square nonsingular A (LU with partial pivoting).
+
+    Raises:
+        RankDeficiencyError: A is singular.
+    """
+    if _is_obj(A, B):
+        return _generic_solve(A, B, name)
+    lu, piv, x, info = lapack.dgesv(A, B)
+    if info != 0:
+        raise RankDeficiencyError(f"{name}: expected a nonsingular matrix, LU found a zero pivot at {info}",
+                                  expected=A.shape[0])
+    return x
+
+
+def right_pinv(A: np.ndarray, *, damping: float = 0.0, name: str = "A") -> np.ndarray:
+    """Right pseudo-inverse A⁺ = Aᵀ (A Aᵀ + λ² I)⁻¹ of a full-row-rank A (λ = ``damping``).
+
+    With ``damping = 0`` this is the Moore–Penrose pseudo-inverse of a full-row-rank matrix;
+    ``damping > 0`` gives the damped least-squares inverse for near-singular A.
+
+    Args:
+        A: shape (m, n) with m <= n.
+    Returns:
+        shape (n, m).
+    Raises:
+        RankDeficiencyError: A A^T is singular (A not full row rank) and damping is zero.
+    """
+    AAt = A @ A.T
+    if damping:
+        AAt = AAt + (damping * damping) * np.eye(A.shape[0])
+    try:
+        X = solve_spd(AAt, A, name=name)
+    except NotPositiveDefiniteError:
+        raise RankDeficiencyError(
+            f"{name}: expected full row rank {A.shape[0]}, got rank {numerical_rank(values(A))}",
+            rank=numerical_rank(values(A)), expected=A.shape[0]) from None
+    return X.T
+
+
+def left_pinv(A: np.ndarray, *, name: str = "A") -> np.ndarray:
+    """Left pseudo-inverse A⁺ = (Aᵀ A)⁻¹ Aᵀ of a full-column-rank A, shape (n, m) for A (m, n)."""
+    try:
+        return solve_spd(A.T @ A, A.T, name=name)
+    except NotPositiveDefiniteError:
+        raise RankDeficiencyError(
+            f"{name}: expected full column rank {A.shape[1]}, got rank {numerical_rank(values(A))}",
+            rank=numerical_rank(values(A)), expected=A.shape[1]) from None
+
+
+def singular_values(A: np.ndarray) -> np.ndarray:
+    """Singular values of the float values of A, descending."""
+    return np.linalg.svd(values(A), compute_uv=False)
+
+
+def numerical_rank(A: np.ndarray, rtol: float = RANK_RTOL) -> int:
+    """Rank of A: singular values above ``rtol * max(A.shape) * sigma_max`` (absolute floor 1e-300)."""
+    s = singular_values(A)
+    if s.size == 0 or s[0] == 0.0:
+        return 0
+    return int(np.count_nonzero(s > rtol * max(A.shape) * s[0]))
+
+
+def null_space(A: np.ndarray, rtol: float = RANK_RTOL) -> np.ndarray:
+    """Orthonormal basis of the null space of A (float values), shape (n, n - rank)."""
+    v = values(A)
+    if v.shape[0] == 0:
+        return np.eye(v.shape[1])
+    _, s, vt = np.linalg.svd(v)
+    r = 0 if s.size == 0 or s[0] == 0.0 else int(np.count_nonzero(s > rtol * max(v.shape) * s[0]))
+    return vt[r:].T.copy()
+
+
+def check_rows(name: str, A: np.ndarray, rows: int) -> None:
+    """Raises ShapeError when A does not have ``rows`` rows."""
+    if A.shape[0] != rows:
+        raise ShapeError(f"{name}: expected {rows} rows, got shape {A.shape}")
