@@ -1,0 +1,1 @@
+"""Thin Drake LeafSystems over :mod:`drake_coop.math` (all AutoDiffXd-convertible)."""

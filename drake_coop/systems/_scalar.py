@@ -1,0 +1,30 @@
+"""Scalar-type helpers for drake_coop's templated LeafSystems (float and AutoDiffXd)."""
+
+from __future__ import annotations
+
+import weakref
+
+from pydrake.autodiffutils import AutoDiffXd
+
+_converted: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def plant_for_scalar(plant, T):
+    """``plant`` converted to scalar type ``T`` (cached; ``plant`` itself when T is float).
+
+    Systems that hold a model (a MultibodyPlant used for kinematics) call this in
+    ``_construct`` so that ``System.ToAutoDiffXd()`` of a diagram gives them a model of the
+    matching scalar type.
+    """
+    if T is float:
+        return plant
+    if T is not AutoDiffXd:
+        raise TypeError(f"plant_for_scalar: expected T in [float, AutoDiffXd], got {T}")
+    try:
+        return _converted[plant]
+    except KeyError:
+        converted = plant.ToAutoDiffXd()
+        _converted[plant] = converted
+        return converted
+    except TypeError:  # plant not weak-referenceable: convert without caching
+        return plant.ToAutoDiffXd()

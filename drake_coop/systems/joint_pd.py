@@ -1,0 +1,88 @@
+"""Joint-space hold controller: gravity and contact-force compensation plus joint PD.
+
+The default scenario ``hold_posture`` uses it to hold the initial grasp until the object-level
+controllers take over. It is not one of the papers' controllers; it is the baseline they are
+compared with (one joint controller per arm, as robosuite/franka_ros do).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_coop.errors import ConfigError, ShapeError
+
+
+@TemplateSystem.define("JointPdController_", T_list=[float, AutoDiffXd])
+def JointPdController_(T):
+    class Impl(LeafSystem_[T]):
+        """τ = −τ_g(q) + Jᵀf + K_p (q* − q) − K_d q̇.
+
+        −τ_g cancels gravity on the arms; Jᵀf cancels the torques the measured grasp forces f
+        exert on the arms (τ_f = −Jᵀf, Abdallah Eq. 17), so at rest the PD terms see no load.
+
+        .. pydrake_system::
+
+            name: JointPdController
+            input_ports:
+            - arm_state
+            - grasp_forces
+            - desired_positions
+            output_ports:
+            - actuation
+
+        Ports:
+            arm_state: (q [rad], q̇ [rad/s]) of the arms, papers' joint order, size 2n.
+            grasp_forces: stacked f from the grasp force sensor [N, N·m].
+            desired_positions: q* [rad], size n.
+            actuation: joint torques τ [N·m], size n.
+
+        Args:
+            arm_model: the controller's ArmModel (arms only).
+            kp: joint stiffness [N·m/rad], scalar or shape (n,).
+            kd: joint damping [N·m·s/rad], scalar or shape (n,).
+        """
+
+        def _construct(self, arm_model, kp, kd, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            n = arm_model.n
+            self._source_model = arm_model
+            self._model = arm_model.to_scalar(T)
+            self._kp_in, self._kd_in = kp, kd
+            self._kp = _gain("kp", kp, n)
+            self._kd = _gain("kd", kd, n)
+            self._n = n
+            self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
+            self._forces = self.DeclareVectorInputPort("grasp_forces", sum(arm_model.dims))
+            self._desired = self.DeclareVectorInputPort("desired_positions", n)
+            self.DeclareVectorOutputPort("actuation", n, self._calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._source_model, other._kp_in, other._kd_in, converter=converter)
+
+        def _calc(self, context, output):
+            x = self._state.Eval(context)
+            q, v = x[: self._n], x[self._n:]
+            s = self._model.evaluate(q, v)
+            f = self._forces.Eval(context)
+            tau_g = self._model.plant.CalcGravityGeneralizedForces(self._model.context)
+            tau = -tau_g + s.J.T @ f + self._kp * (self._desired.Eval(context) - q) - self._kd * v
+            output.SetFromVector(tau)
+
+    return Impl
+
+
+def _gain(name, value, n):
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        a = np.full(n, float(a))
+    if a.shape != (n,):
+        raise ShapeError(f"{name}: expected a scalar or shape ({n},), got {a.shape}")
+    if not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise ConfigError(f"{name}: expected finite gains >= 0, got {a.tolist()}")
+    return a
+
+
+JointPdController = JointPdController_[None]

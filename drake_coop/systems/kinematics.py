@@ -1,0 +1,102 @@
+"""Arm kinematics and dynamics from a controller's own model, in the papers' vector order.
+
+A controller holds a model of the arms only (no object), like Drake's InverseDynamicsController.
+:class:`ArmModel` evaluates, at the arm state (q, q̇), everything the control laws need: the
+joint-space inertia M, the bias c (Coriolis, centripetal and gravity: M q̈ + c = τ + τ_ext,
+Abdallah Eq. 16), and per contact frame its position, orientation, spatial Jacobian and bias
+acceleration J̇q̇ — converted to the papers' (linear, angular) order by the one adapter.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from drake_coop.errors import UnknownNameError
+from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
+from drake_coop.plant.builder import make_arms_plant
+from drake_coop.systems._scalar import plant_for_scalar
+
+
+@dc.dataclass
+class ArmState:
+    """Kinematic and dynamic quantities of the arms at one (q, q̇), papers' order.
+
+    Attributes:
+        q, v: joint angles [rad] and rates [rad/s], shape (n,).
+        M: joint-space inertia [kg·m²], shape (n, n).
+        c: bias forces (Coriolis, centripetal, gravity) [N·m], shape (n,); M q̈ + c = τ + τ_ext.
+        p: contact frame origins in the world [m], shape (k, 3).
+        R: contact frame orientations R_WC, shape (k, 3, 3).
+        J: stacked contact Jacobians, rows (v_1, ω_1, v_2, ω_2, ...) for 6-D contacts or
+            (v_1, v_2, ...) for points, shape (Σ dims, n).
+        Jdot_qdot: stacked bias accelerations in the same layout, shape (Σ dims,).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    M: np.ndarray
+    c: np.ndarray
+    p: np.ndarray
+    R: np.ndarray
+    J: np.ndarray
+    Jdot_qdot: np.ndarray
+
+
+class ArmModel:
+    """A controller's model of the arms: Drake calls for M, c, J, J̇q̇ of named frames.
+
+    Args:
+        plant: a finalized MultibodyPlant of the arms only (see ``make_arms_plant``), with
+            plant q equal to the papers' joint order; float or AutoDiffXd.
+        frame_names: contact frame names on the arms (e.g. ["right_grasp", "left_grasp"]).
+        dims: per frame, 6 (hand: linear and angular rows) or 3 (point: linear rows).
+    """
+
+    def __init__(self, plant, frame_names, dims):
+        self.plant = plant
+        try:
+            self.frames = [plant.GetFrameByName(n) for n in frame_names]
+        except RuntimeError as err:
+            raise UnknownNameError(f"frame_names: {err}") from None
+        self.frame_names = list(frame_names)
+        self.dims = list(dims)
+        self.context = plant.CreateDefaultContext()
+        self.n = plant.num_velocities()
+        self._world = plant.world_frame()
+        self._zero = np.zeros(3)
+
+    def to_scalar(self, T):
+        """The same model with scalar type T (float or AutoDiffXd)."""
+        return ArmModel(plant_for_scalar(self.plant, T), self.frame_names, self.dims)
+
+    @classmethod
+    def for_model_set(cls, model_set: str, *, arm: str | None = None):
+        """The model of Abdallah's two arms (hands as 6-D contacts) or of one planar-cell arm."""
+        plant, _ = make_arms_plant(model_set, arm=arm)
+        if model_set == "abdallah":
+            return cls(plant, ["right_grasp", "left_grasp"], [6, 6])
+        return cls(plant, ["fingertip"], [3])
+
+    def evaluate(self, q, v) -> ArmState:
+        """All quantities at (q, q̇); ``q``, ``v`` shape (n,)."""
+        plant, ctx = self.plant, self.context
+        plant.SetPositions(ctx, q)
+        plant.SetVelocities(ctx, v)
+        M = plant.CalcMassMatrix(ctx)
+        c = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        ps, Rs, Js, As = [], [], [], []
+        for frame, dim in zip(self.frames, self.dims):
+            X = frame.CalcPoseInWorld(ctx)
+            ps.append(X.translation())
+            Rs.append(X.rotation().matrix())
+            J = spatial_to_paper(plant.CalcJacobianSpatialVelocity(
+                ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
+            a = spatial_velocity_to_paper(plant.CalcBiasSpatialAcceleration(
+                ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
+            Js.append(J[:dim])
+            As.append(a[:dim])
+        return ArmState(q=q, v=v, M=M, c=c, p=np.array(ps), R=np.array(Rs), J=np.vstack(Js),
+                        Jdot_qdot=np.concatenate(As))
