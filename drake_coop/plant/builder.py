@@ -13,7 +13,6 @@ Contact forces are read by :class:`drake_coop.systems.grasp_sensor.GraspForceSen
 force sensors of the controllers.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math

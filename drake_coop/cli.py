@@ -1,0 +1,74 @@
+"""The ``drake-coop`` command line: ``list`` the scenarios, ``run`` one.
+
+Examples::
+
+    drake-coop list
+    drake-coop run hold_posture --out out/hold --duration 1.0
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+from drake_coop.errors import DrakeCoopError
+
+
+def _table(rows):
+    width = max(len(k) for k, _ in rows)
+    return "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list) and v and all(isinstance(x, float) for x in v):
+        return "[" + ", ".join(f"{x:.3g}" for x in v) + "]"
+    return str(v)
+
+
+def cmd_list(args) -> int:
+    from drake_coop.scenario import list_scenarios
+
+    print(_table(list_scenarios()))
+    return 0
+
+
+def cmd_run(args) -> int:
+    from drake_coop.runner import run
+    from drake_coop.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / scenario.name
+    print(f"running {scenario.name}: {scenario.description}", flush=True)
+    result = run(scenario, out, duration=args.duration, meshcat=not args.no_meshcat)
+    keys = [k for k in result if k not in ("files", "scenario", "contact_forces_final_N")]
+    print(_table([(k, _fmt(result[k])) for k in keys]))
+    print(f"outputs in {out}/: " + ", ".join(pathlib.Path(f).name for f in result["files"]) + ", metrics.json, signals.npz")
+    if not args.no_meshcat:
+        print(f"replay: open {(out / 'replay.html').resolve()} in a browser")
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="drake-coop", description="Cooperative manipulation control on Drake.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("list", help="list the scenarios in diagrams/")
+    p.set_defaults(func=cmd_list)
+    p = sub.add_parser("run", help="run a scenario")
+    p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
+    p.add_argument("--out", help="output folder (default out/<scenario>)")
+    p.add_argument("--duration", type=float, help="override the simulated time [s]")
+    p.add_argument("--no-meshcat", action="store_true", help="skip the Meshcat replay")
+    p.set_defaults(func=cmd_run)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except DrakeCoopError as err:
+        print(f"drake-coop: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,281 @@
+"""Builds a scenario's diagram, simulates it and writes its outputs (metrics, signals, plots, replay).
+
+``drake-coop run`` is a thin wrapper over :func:`run`. Controllers register themselves in
+:data:`CONTROLLERS`: a function ``(builder, handles, sensor, arm_state_port, scenario) ->
+ControllerSetup`` that adds the controller, connects it to the plant's actuation and says what
+the run should report.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import json
+import pathlib
+import sys
+import time
+from typing import Callable
+
+import numpy as np
+from pydrake.math import RollPitchYaw
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.framework import DiagramBuilder, EventStatus
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from drake_coop import plots, viz
+from drake_coop.errors import SimulationError
+from drake_coop.math.grasp import interaction_force
+from drake_coop.plant.builder import (
+    add_abdallah_world,
+    add_arm_state_selector,
+    add_planar_cell,
+)
+from drake_coop.scenario import Scenario
+from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
+from drake_coop.systems.joint_pd import JointPdController
+from drake_coop.systems.kinematics import ArmModel
+
+
+@dc.dataclass
+class ControllerSetup:
+    """What a controller adder tells the runner.
+
+    Attributes:
+        controller: the controller system (or subdiagram) added.
+        joint_references_deg: {joint index: reference [deg]} (bold + dotted in the joint plot).
+        interaction_force_reference: the squeeze reference [N] or None.
+        desired_object_position: callable t → desired object position [m] (default: initial).
+        extra_metrics: callable (signals dict) → dict of scenario-specific metrics.
+    """
+
+    controller: object
+    joint_references_deg: dict = dc.field(default_factory=dict)
+    interaction_force_reference: float | None = None
+    desired_object_position: Callable | None = None
+    extra_metrics: Callable | None = None
+
+
+def _add_joint_pd(builder, handles, sensor, arm_state_port, scenario: Scenario) -> ControllerSetup:
+    cfg = scenario.controller.joint_pd
+    model = ArmModel.for_model_set(handles.model_set) if handles.model_set == "abdallah" else None
+    if model is None:
+        raise NotImplementedError("joint_pd on the planar cell: use the distributed impedance controller")
+    ctrl = builder.AddSystem(JointPdController(model, cfg.kp, cfg.kd))
+    ctrl.set_name("joint_pd")
+    q0 = handles.plant.GetPositions(handles.plant.CreateDefaultContext())[handles.arm_position_indices]
+    q_ref = np.deg2rad(cfg.q_ref_deg) if cfg.q_ref_deg else q0
+    src = builder.AddSystem(ConstantVectorSource(q_ref))
+    src.set_name("joint_reference")
+    builder.Connect(arm_state_port, ctrl.GetInputPort("arm_state"))
+    builder.Connect(sensor.get_output_port_grasp_forces(), ctrl.GetInputPort("grasp_forces"))
+    builder.Connect(src.get_output_port(), ctrl.GetInputPort("desired_positions"))
+    builder.Connect(ctrl.GetOutputPort("actuation"), handles.plant.get_actuation_input_port())
+    refs = {i: float(np.rad2deg(r)) for i, r in enumerate(q_ref)} if cfg.q_ref_deg else {}
+    return ControllerSetup(controller=ctrl, joint_references_deg=refs)
+
+
+#: Controller adders by ``controller.type``.
+CONTROLLERS: dict[str, Callable] = {"joint_pd": _add_joint_pd}
+
+
+@dc.dataclass
+class Built:
+    """A scenario's diagram and the handles a run needs."""
+
+    scenario: Scenario
+    diagram: object
+    handles: object
+    sensor: object
+    setup: ControllerSetup
+    loggers: dict
+    meshcat: object = None
+
+
+def build(scenario: Scenario, *, meshcat=None) -> Built:
+    """Builds the scenario's diagram (world, force sensor, controller, loggers, optional Meshcat)."""
+    builder = DiagramBuilder()
+    w = scenario.world
+    if w.model_set == "abdallah":
+        q0 = np.deg2rad(scenario.initial.q_deg) if scenario.initial.q_deg else None
+        handles = add_abdallah_world(builder, grasp=w.grasp, object_joint=w.object_joint, q0=q0,
+                                     object_offset=w.object_offset)
+    else:
+        handles = add_planar_cell(builder, object=w.object, grasp=w.grasp, object_pose=scenario.initial.object_pose)
+    sensor = add_grasp_force_sensor(builder, handles)
+    selector = add_arm_state_selector(builder, handles)
+    setup = CONTROLLERS[scenario.controller.type](builder, handles, sensor, selector.get_output_port(), scenario)
+    period = scenario.simulation.log_period
+    loggers = {
+        "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),
+        "grasp_forces": LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period),
+    }
+    if meshcat is not None:
+        viz.set_scene(meshcat, handles.model_set)
+        viz.add_visualizer(builder, handles.scene_graph, meshcat, scenario.visualization.frame_rate)
+    diagram = builder.Build()
+    diagram.set_name(scenario.name or "scenario")
+    return Built(scenario, diagram, handles, sensor, setup, loggers, meshcat)
+
+
+def make_simulator(built: Built) -> Simulator:
+    """A Simulator with the scenario's integrator settings."""
+    sim_cfg = built.scenario.simulation
+    simulator = Simulator(built.diagram)
+    ResetIntegratorFromFlags(simulator, sim_cfg.integrator, sim_cfg.max_step)
+    simulator.get_mutable_integrator().set_target_accuracy(sim_cfg.accuracy)
+    simulator.Initialize()
+    return simulator
+
+
+def simulate(built: Built, *, duration: float | None = None, progress: bool = True) -> dict:
+    """Simulates and returns the logged signals (see :func:`signals`), with wall time and RTF.
+
+    Raises:
+        SimulationError: the simulation failed (Drake's C++ failures arrive as SystemExit).
+    """
+    duration = built.scenario.simulation.duration if duration is None else float(duration)
+    simulator = make_simulator(built)
+    last = [time.perf_counter()]
+    start = last[0]
+
+    def monitor(root_context):
+        now = time.perf_counter()
+        if progress and now - last[0] > 2.0:
+            t = root_context.get_time()
+            print(f"  t = {t:6.2f} / {duration:.2f} s ({100 * t / duration:5.1f} %), "
+                  f"real-time factor {t / (now - start):.2f}", file=sys.stderr, flush=True)
+            last[0] = now
+        return EventStatus.Succeeded()
+
+    simulator.set_monitor(monitor)
+    try:
+        simulator.AdvanceTo(duration)
+    except (SystemExit, RuntimeError) as err:
+        t = simulator.get_context().get_time()
+        raise SimulationError(f"simulation of '{built.scenario.name}' failed at t = {t:.4f} s: {err}") from None
+    wall = time.perf_counter() - start
+    out = signals(built, simulator.get_context())
+    out["wall_time_s"] = wall
+    out["real_time_factor"] = duration / wall if wall > 0 else float("inf")
+    out["sim_time_s"] = duration
+    return out
+
+
+def signals(built: Built, root_context) -> dict:
+    """Logged signals as arrays: t, q/v of the arms, object pose, contact points and forces."""
+    h = built.handles
+    plant = h.plant
+    state = built.loggers["state"].FindLog(root_context)
+    forces = built.loggers["grasp_forces"].FindLog(root_context)
+    t = state.sample_times()
+    x = state.data().T
+    nq = plant.num_positions()
+    ctx = plant.CreateDefaultContext()
+    p_obj, rpy_obj, R_obj, p_contacts = [], [], [], []
+    for xi in x:
+        plant.SetPositions(ctx, xi[:nq])
+        X = plant.EvalBodyPoseInWorld(ctx, h.object_body)
+        p_obj.append(X.translation())
+        R_obj.append(X.rotation().matrix())
+        rpy_obj.append(RollPitchYaw(X.rotation()).vector())
+        p_contacts.append([c.object_frame.CalcPoseInWorld(ctx).translation() for c in h.contacts])
+    f = forces.data().T
+    dims = [c.dim for c in h.contacts]
+    offsets = np.cumsum([0] + dims)
+    f_lin = np.stack([f[:, offsets[i]:offsets[i] + 3] for i in range(len(dims))], axis=1)
+    p_contacts = np.array(p_contacts)
+    out = {
+        "t": t,
+        "q_arms": x[:, h.arm_position_indices],
+        "v_arms": x[:, nq + h.arm_velocity_indices],
+        "object_position": np.array(p_obj),
+        "object_rpy": np.array(rpy_obj),
+        "object_rotation": np.array(R_obj),
+        "contact_points": p_contacts,
+        "contact_forces": f_lin,
+        "grasp_forces": f,
+    }
+    if len(h.contacts) == 2:
+        out["interaction_force"] = np.array([
+            interaction_force(fl[0], fl[1], pc[0], pc[1]) for fl, pc in zip(f_lin, p_contacts)])
+    return out
+
+
+def _rotation_angle_deg(R_a, R_b) -> float:
+    c = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
+    return float(np.rad2deg(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
+def metrics(built: Built, sig: dict) -> dict:
+    """The common metrics of every run plus the controller's own (``extra_metrics``)."""
+    h, setup = built.handles, built.setup
+    t = sig["t"]
+    p = sig["object_position"]
+    p_des = np.array([setup.desired_object_position(ti) for ti in t]) if setup.desired_object_position \
+        else np.broadcast_to(p[0], p.shape)
+    err = np.linalg.norm(p - p_des, axis=1)
+    out = {
+        "scenario": built.scenario.name,
+        "sim_time_s": sig["sim_time_s"],
+        "wall_time_s": sig["wall_time_s"],
+        "real_time_factor": sig["real_time_factor"],
+        "q_final_deg": np.rad2deg(sig["q_arms"][-1]).tolist(),
+        "object_position_final_m": p[-1].tolist(),
+        "object_position_error_max_m": float(err.max()),
+        "object_position_error_final_m": float(err[-1]),
+        "object_rotation_change_deg": _rotation_angle_deg(sig["object_rotation"][0], sig["object_rotation"][-1]),
+        "contact_forces_final_N": {c.name: sig["contact_forces"][-1, i].tolist() for i, c in enumerate(h.contacts)},
+        "grasp_force_sum_final_N": sig["contact_forces"][-1].sum(axis=0).tolist(),
+    }
+    if "interaction_force" in sig:
+        out["interaction_force_final_N"] = float(sig["interaction_force"][-1])
+    if setup.extra_metrics is not None:
+        out.update(setup.extra_metrics(sig))
+    return out
+
+
+def write_plots(built: Built, sig: dict, out_dir: pathlib.Path) -> list[pathlib.Path]:
+    """Joint angles, object pose and interaction force plots (PNG)."""
+    h, setup = built.handles, built.setup
+    names = [j.name() for j in h.arm_joints]
+    paths = [out_dir / "joint_angles.png", out_dir / "object_pose.png"]
+    plots.joint_angles(paths[0], sig["t"], np.rad2deg(sig["q_arms"]), names=names,
+                       bold=tuple(setup.joint_references_deg), references=setup.joint_references_deg,
+                       title=f"{built.scenario.name}: joint angles")
+    plots.object_pose(paths[1], sig["t"], sig["object_position"], np.rad2deg(sig["object_rpy"]),
+                      title=f"{built.scenario.name}: object pose")
+    if "interaction_force" in sig:
+        paths.append(out_dir / "interaction_force.png")
+        plots.interaction_force(paths[2], sig["t"], sig["interaction_force"],
+                                reference=setup.interaction_force_reference,
+                                title=f"{built.scenario.name}: interaction force f_12")
+    return paths
+
+
+def run(scenario: Scenario, out_dir, *, duration: float | None = None, meshcat: bool = True,
+        progress: bool = True) -> dict:
+    """Runs a scenario and writes metrics.json, signals.npz, PNG plots and replay.html into out_dir.
+
+    Returns:
+        The metrics dict (also written to metrics.json).
+    """
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    mc = viz.start_meshcat() if meshcat else None
+    built = build(scenario, meshcat=mc)
+    if mc is not None:
+        mc.StartRecording(frames_per_second=scenario.visualization.frame_rate, set_visualizations_while_recording=False)
+    sig = simulate(built, duration=duration, progress=progress)
+    result = metrics(built, sig)
+    np.savez_compressed(out_dir / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)})
+    files = write_plots(built, sig, out_dir)
+    if mc is not None:
+        step = max(1, int(round(1.0 / (scenario.visualization.frame_rate * scenario.simulation.log_period))))
+        viz.add_force_arrows(mc, sig["t"][::step], sig["contact_points"][::step], sig["contact_forces"][::step],
+                             [c.name for c in built.handles.contacts], scenario.visualization.force_arrow_scale)
+        mc.StopRecording()
+        mc.PublishRecording()
+        (out_dir / "replay.html").write_text(mc.StaticHtml())
+        files.append(out_dir / "replay.html")
+    result["files"] = [str(f) for f in files]
+    (out_dir / "metrics.json").write_text(json.dumps(result, indent=2))
+    return result

@@ -1,0 +1,82 @@
+"""Meshcat replay: the arms, the object and arrows for the grasp forces, as a static HTML file.
+
+Drake's Meshcat records the MeshcatVisualizer frames during the simulation; the force arrows
+are added afterwards from the logged grasp forces, frame by frame, into the same recording
+(``SetTransform``/``SetProperty`` with ``time_in_recording``), then ``StaticHtml()`` gives a
+self-contained replay.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, MeshcatParams, MeshcatVisualizer, \
+    MeshcatVisualizerParams, Rgba
+from pydrake.math import RigidTransform, RotationMatrix
+
+#: Colour of the grasp-force arrows (yellow), distinct from the arms and the object.
+ARROW_RGBA = Rgba(1.0, 0.85, 0.1, 1.0)
+ARROW_RADIUS = 0.006  # [m]
+HEAD_LENGTH = 0.03  # [m]
+
+
+#: Camera (position, target) per model set [m], looking from the front-right and above.
+CAMERAS = {
+    "abdallah": ((0.95, 1.45, 0.15), (0.0, 0.25, -0.4)),
+    "planar_cell": ((0.9, -0.9, 1.1), (0.0, 0.0, 0.0)),
+}
+
+
+def start_meshcat() -> Meshcat:
+    """A Meshcat server on localhost (an ephemeral port; works offline)."""
+    return Meshcat(MeshcatParams(host="localhost"))
+
+
+def set_scene(meshcat: Meshcat, model_set: str) -> None:
+    """Hides the grid and axes (the humanoid hangs below z = 0) and points the camera at the robot."""
+    meshcat.SetProperty("/Grid", "visible", False)
+    meshcat.SetProperty("/Axes", "visible", False)
+    position, target = CAMERAS[model_set]
+    meshcat.SetCameraPose(np.array(position, dtype=float), np.array(target, dtype=float))
+
+
+def add_visualizer(builder, scene_graph, meshcat: Meshcat, frame_rate: float):
+    """Adds a MeshcatVisualizer publishing at ``frame_rate`` [1/s]."""
+    params = MeshcatVisualizerParams()
+    params.publish_period = 1.0 / frame_rate
+    return MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, params)
+
+
+def _arrow_pose(p, f):
+    n = float(np.linalg.norm(f))
+    if n < 1e-12:
+        return RigidTransform(p), 0.0
+    z = f / n
+    # Rotation taking +z to the force direction.
+    return RigidTransform(RotationMatrix.MakeFromOneVector(z, 2), p), n
+
+
+def add_force_arrows(meshcat: Meshcat, times, contact_points, forces, names, scale: float) -> None:
+    """Records arrows for the grasp forces into the active recording.
+
+    Args:
+        times: sample times [s], shape (N,).
+        contact_points: contact positions in the world [m], shape (N, k, 3).
+        forces: force applied on the object per contact [N], shape (N, k, 3).
+        names: k contact names.
+        scale: arrow length per newton [m/N].
+    """
+    for i, name in enumerate(names):
+        root = f"/grasp_forces/{name}"
+        meshcat.SetObject(f"{root}/shaft", Cylinder(ARROW_RADIUS, 1.0), ARROW_RGBA)
+        meshcat.SetObject(f"{root}/head", MeshcatCone(HEAD_LENGTH, 2.5 * ARROW_RADIUS, 2.5 * ARROW_RADIUS), ARROW_RGBA)
+    for t, P, F in zip(times, contact_points, forces):
+        for i, name in enumerate(names):
+            root = f"/grasp_forces/{name}"
+            X, n = _arrow_pose(P[i], F[i])
+            L = max(n * scale, 1e-4)
+            meshcat.SetTransform(root, X, float(t))
+            meshcat.SetTransform(f"{root}/shaft", RigidTransform([0.0, 0.0, L / 2]), float(t))
+            meshcat.SetProperty(f"{root}/shaft", "scale", [1.0, 1.0, L], float(t))
+            # MeshcatCone's apex is at its origin and it opens along +z: flip it to point along +z.
+            meshcat.SetTransform(f"{root}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi),
+                                                                [0.0, 0.0, L + HEAD_LENGTH]), float(t))
