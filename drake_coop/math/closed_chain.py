@@ -267,6 +267,9 @@ def explicit_annihilator(contact_points, grasp: str, task) -> np.ndarray:
             raise ConfigError("task: explicit_annihilator needs a named task ('pose', 'position', "
                               "'orientation'), got a custom selection matrix; use annihilator(G, S)")
         task = task.name
+    elif not isinstance(task, str):
+        raise ConfigError(f"task: explicit_annihilator needs a task name ('pose', 'position', 'orientation'), "
+                          f"got {type(task).__name__}; for a selection matrix use annihilator(G, S)")
     name = _task_name(task)
     r = _points("contact_points", contact_points)
     n = r.shape[0]

@@ -18,21 +18,22 @@ numpy object arrays of Drake's ``AutoDiffXd``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Mapping, NamedTuple, Sequence, Union
 
 import numpy as np
+from scipy.linalg import lapack
 
 from drake_coop.errors import (
     ArgumentTypeError,
     ConfigError,
     DrakeCoopError,
     GeometryError,
-    NotPositiveDefiniteError,
     RankDeficiencyError,
     ShapeError,
 )
-from drake_coop.math._linalg import numerical_rank, right_pinv, solve_spd
+from drake_coop.math._linalg import numerical_rank, solve_spd
 from drake_coop.math._validate import as_array, as_gain_matrix, as_scalar, values
 from drake_coop.math.closed_chain import ClosedChain
 from drake_coop.math.grasp import _check_pairs, _points, _value, _zeros, unit_vector
@@ -40,6 +41,7 @@ from drake_coop.math.grasp import _check_pairs, _points, _value, _zeros, unit_ve
 __all__ = [
     "ROTATION_ATOL",
     "SMALL_ANGLE_SIN2",
+    "GRAM_PIVOT_RTOL",
     "orientation_error",
     "pose_error",
     "ObjectImpedanceGains",
@@ -57,12 +59,18 @@ __all__ = [
     "relative_acceleration_command",
 ]
 
-#: Rotation matrices must satisfy max |R Rᵀ − I| <= ROTATION_ATOL and det R > 0.
+#: Rotation matrices must satisfy ‖R Rᵀ − I‖_F <= ROTATION_ATOL and det R > 0.
 ROTATION_ATOL = 1e-6
 
 #: Below this value of sin²θ the angle-axis map uses its Taylor series in sin²θ (no square root
 #: of a possibly-zero quantity on the derivative path).
 SMALL_ANGLE_SIN2 = 1e-12
+
+#: Ĵ counts as rank deficient (damping 0) when a Cholesky pivot of Ĵ W⁻¹ Ĵᵀ is below
+#: GRAM_PIVOT_RTOL times its largest diagonal entry (roughly cond(Ĵ) > 1e6).
+GRAM_PIVOT_RTOL = 1e-12
+
+_I3 = np.eye(3)
 
 GainValue = Union[float, Sequence[float], Sequence[Sequence[float]]]
 
@@ -72,11 +80,12 @@ GainValue = Union[float, Sequence[float], Sequence[Sequence[float]]]
 
 def _check_rotation(name: str, R: np.ndarray) -> None:
     v = values(R)
-    err = float(np.max(np.abs(v @ v.T - np.eye(3))))
-    if err > ROTATION_ATOL:
-        raise GeometryError(f"{name}: expected a rotation matrix (max |R Rᵀ − I| <= {ROTATION_ATOL}), got {err:.3g}")
-    det = (v[0, 0] * (v[1, 1] * v[2, 2] - v[1, 2] * v[2, 1]) - v[0, 1] * (v[1, 0] * v[2, 2] - v[1, 2] * v[2, 0])
-           + v[0, 2] * (v[1, 0] * v[2, 1] - v[1, 1] * v[2, 0]))
+    d = (v @ v.T - _I3).ravel()
+    err = float(np.sqrt(d @ d))
+    if not err <= ROTATION_ATOL:
+        raise GeometryError(f"{name}: expected a rotation matrix (‖R Rᵀ − I‖_F <= {ROTATION_ATOL}), got {err:.3g}")
+    (a, b, c), (d_, e, f), (g, h, i) = v.tolist()
+    det = a * (e * i - f * h) - b * (d_ * i - f * g) + c * (d_ * h - e * g)
     if det <= 0.0:
         raise GeometryError(f"{name}: expected a proper rotation (det = +1), got det = {det:.3g}")
 
@@ -109,24 +118,35 @@ def orientation_error(R, R_des) -> np.ndarray:
     Rd = as_array("R_des", R_des, (3, 3))
     _check_rotation("R", Ra)
     _check_rotation("R_des", Rd)
-    Re = Ra @ Rd.T
-    s = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]], dtype=Re.dtype)
-    c = 0.5 * (Re[0, 0] + Re[1, 1] + Re[2, 2] - 1.0)
-    s2 = s @ s
+    generic = Ra.dtype == object or Rd.dtype == object
+    sqrt, atan2 = (np.sqrt, np.arctan2) if generic else (math.sqrt, math.atan2)
+    # Scalar arithmetic on Python lists: ~10x cheaper than numpy indexing on 3x3 arrays.
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = (Ra @ Rd.T).tolist()
+    s0, s1, s2_ = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)
+    c = 0.5 * (r00 + r11 + r22 - 1.0)
+    s2 = s0 * s0 + s1 * s1 + s2_ * s2_
     s2v, cv = _value(s2), _value(c)
     if cv < 0.0:
-        B = 0.5 * (Re + Re.T) - c * np.eye(3)
-        k = int(np.argmax(np.diag(values(B))))
-        a = B[:, k] / np.sqrt(B[k, k] * (1.0 - c))
-        if float(values(a) @ values(s)) < 0.0:
-            a = -a
-        theta = np.arctan2(np.sqrt(s2), c) if s2v > 0.0 else np.pi
-        return theta * a
-    if s2v < SMALL_ANGLE_SIN2:
-        t = s2 / (c * c)
-        return ((1.0 - t / 3.0 + t * t / 5.0) / c) * s
-    sn = np.sqrt(s2)
-    return (np.arctan2(sn, c) / sn) * s
+        # θ > π/2: axis from the symmetric part (1 − c) a aᵀ, sign from s = sinθ·a.
+        B = [[r00 - c, 0.5 * (r01 + r10), 0.5 * (r02 + r20)],
+             [0.5 * (r01 + r10), r11 - c, 0.5 * (r12 + r21)],
+             [0.5 * (r02 + r20), 0.5 * (r12 + r21), r22 - c]]
+        k = max(range(3), key=lambda j: _value(B[j][j]))
+        scale = 1.0 / sqrt(B[k][k] * (1.0 - c))
+        axis = [B[0][k] * scale, B[1][k] * scale, B[2][k] * scale]
+        if _value(axis[0] * s0 + axis[1] * s1 + axis[2] * s2_) < 0.0:
+            axis = [-x for x in axis]
+        theta = atan2(sqrt(s2), c) if s2v > 0.0 else math.pi
+        out = [theta * x for x in axis]
+    else:
+        if s2v < SMALL_ANGLE_SIN2:
+            t = s2 / (c * c)
+            factor = (1.0 - t / 3.0 + t * t / 5.0) / c
+        else:
+            sn = sqrt(s2)
+            factor = atan2(sn, c) / sn
+        out = [factor * s0, factor * s1, factor * s2_]
+    return np.array(out, dtype=object if generic else float)
 
 
 def pose_error(p, R, p_des, R_des) -> np.ndarray:
@@ -409,26 +429,41 @@ def null_space_projector(J_hat, *, weight=None, damping: float = 0.0) -> Project
         :class:`Projector` (J_hat_pinv (n, r), N (n, n)).
 
     Raises:
-        RankDeficiencyError: Ĵ lacks full row rank and damping is 0.
+        RankDeficiencyError: damping is 0 and Ĵ lacks full row rank (a Cholesky pivot of
+            ĴW⁻¹Ĵᵀ below :data:`GRAM_PIVOT_RTOL` times its largest diagonal entry).
         NotPositiveDefiniteError: weight is not positive definite.
     """
     Jh = as_array("J_hat", J_hat, (None, None))
     r, n = Jh.shape
     lam = as_scalar("damping", damping, low=0.0)
     if weight is None:
-        Jp = right_pinv(Jh, damping=lam, name="J_hat")
+        X = Jh.T
     else:
         X = solve_spd(as_array("weight", weight, (n, n)), Jh.T, name="weight")  # M⁻¹Ĵᵀ, (n, r)
-        Lam_inv = Jh @ X
-        if lam:
-            Lam_inv = Lam_inv + (lam * lam) * np.eye(r)
-        try:
-            Jp = solve_spd(Lam_inv, X.T, name="J_hat").T
-        except NotPositiveDefiniteError:
-            rank = numerical_rank(values(Jh))
-            raise RankDeficiencyError(f"J_hat: expected full row rank {r}, got rank {rank}",
-                                      rank=rank, expected=r) from None
+    gram = Jh @ X
+    if lam:
+        gram = gram + (lam * lam) * np.eye(r)
+    Jp = _solve_gram(gram, X.T, Jh, check_rank=not lam).T
     return Projector(Jp, np.eye(n) - Jp @ Jh)
+
+
+def _solve_gram(gram: np.ndarray, B: np.ndarray, J: np.ndarray, *, check_rank: bool) -> np.ndarray:
+    """Solves (Ĵ W⁻¹ Ĵᵀ) X = B by Cholesky; rank test on the Cholesky pivots (O(r), no SVD).
+
+    Exactly rank-deficient Ĵ often survives Cholesky with a rounding-level pivot, so a pivot
+    d_k <= GRAM_PIVOT_RTOL · max_k gram_kk also counts as rank deficiency.
+    """
+    gv = values(gram) if gram.dtype == object else gram
+    c, info = lapack.dpotrf(gv, lower=1, clean=0)
+    pivot = float(np.min(np.diag(c))) ** 2 if info == 0 and gv.shape[0] else 1.0
+    if info != 0 or (check_rank and pivot <= GRAM_PIVOT_RTOL * float(np.max(np.diag(gv)))):
+        rank = numerical_rank(values(J))
+        raise RankDeficiencyError(f"J_hat: expected full row rank {J.shape[0]}, got rank {rank}",
+                                  rank=rank, expected=J.shape[0])
+    if gram.dtype == object or B.dtype == object:
+        return solve_spd(gram, B, name="J_hat")
+    x, _ = lapack.dpotrs(c, B, lower=1)
+    return x
 
 
 class JointAccelerationCommand(NamedTuple):

@@ -197,6 +197,8 @@ def test_unsupported_and_unknown_names():
         cc.explicit_annihilator(np.eye(3), "hand", "orientation")
     with pytest.raises(ConfigError, match="custom selection matrix; use annihilator"):
         cc.explicit_annihilator(np.eye(3), "finger", cc.task_selection(np.eye(6)[:4]))
+    with pytest.raises(ConfigError, match="got ndarray; for a selection matrix use annihilator"):
+        cc.explicit_annihilator(np.eye(3), "finger", np.eye(6)[:3])
     with pytest.raises(UnknownNameError, match=r"task: expected one of 'pose', 'position', 'orientation', got 'yaw'"):
         cc.selection_matrix("yaw")
     with pytest.raises(UnknownNameError, match="grasp"):
