@@ -73,8 +73,74 @@ def _add_joint_pd(builder, handles, sensor, arm_state_port, scenario: Scenario) 
     return ControllerSetup(controller=ctrl, joint_references_deg=refs)
 
 
+def _constant(builder, value, name):
+    src = builder.AddSystem(ConstantVectorSource(np.asarray(value, dtype=float)))
+    src.set_name(name)
+    return src.get_output_port()
+
+
+def _add_object_impedance(builder, handles, sensor, arm_state_port, scenario: Scenario) -> ControllerSetup:
+    from drake_coop.systems.object_impedance import add_object_impedance_controller
+
+    cfg = scenario.controller.object_impedance
+    ctrl = add_object_impedance_controller(builder, handles, arm_state_port=arm_state_port,
+                                           grasp_forces_port=sensor.get_output_port_grasp_forces(), config=cfg)
+    plant = handles.plant
+    ctx = plant.CreateDefaultContext()
+    X_WO = plant.EvalBodyPoseInWorld(ctx, handles.object_body)
+    p_des = np.array(cfg.desired_position, float) if cfg.desired_position else X_WO.translation()
+    rpy_des = np.deg2rad(cfg.desired_rpy_deg) if cfg.desired_rpy_deg else RollPitchYaw(X_WO.rotation()).vector()
+    names = [j.name() for j in handles.arm_joints]
+    q0 = plant.GetPositions(ctx)[handles.arm_position_indices]
+    q_ref = cfg.joint_reference(names, q0)
+    builder.Connect(_constant(builder, np.r_[p_des, rpy_des], "desired_object_pose"), ctrl.desired_object_pose)
+    builder.Connect(_constant(builder, np.zeros(6), "desired_wrench"), ctrl.desired_wrench)
+    builder.Connect(_constant(builder, q_ref, "joint_reference"), ctrl.joint_reference)
+    n_pairs = ctrl.desired_interaction_forces.size()
+    builder.Connect(_constant(builder, [cfg.interaction_force_reference] * n_pairs, "desired_interaction_forces"),
+                    ctrl.desired_interaction_forces)
+    refs = {names.index(n): float(v) for n, v in cfg.joint_reference_deg.items()}
+    stiffness = np.diag(cfg.object_gains().stiffness)
+    dist = scenario.disturbance
+
+    def extra(sig):
+        t, f = sig["t"], sig.get("interaction_force")
+        out = {"controller": {"task": cfg.task, "projector": cfg.projector, "control_period_s": cfg.control_period}}
+        q_deg = np.rad2deg(sig["q_arms"])
+        err = {n: float(q_deg[-1, names.index(n)] - v) for n, v in cfg.joint_reference_deg.items()}
+        out["commanded_joint_errors_final_deg"] = err
+        within = np.all([np.abs(q_deg[:, names.index(n)] - v) <= 0.5 for n, v in cfg.joint_reference_deg.items()],
+                        axis=0) if err else np.ones(len(t), bool)
+        # first time after which every commanded joint stays within 0.5 deg of its reference
+        bad = np.nonzero(~within)[0]
+        out["commanded_joints_within_0p5deg_time_s"] = float(t[bad[-1] + 1]) if bad.size and bad[-1] + 1 < len(t) \
+            else (0.0 if not bad.size else None)
+        if f is not None:
+            e = np.abs(f - cfg.interaction_force_reference)
+            settled = np.nonzero(e <= 0.5)[0]
+            if settled.size:
+                i0 = settled[0]
+                out["interaction_force_settle_time_s"] = float(t[i0])
+                out["interaction_force_error_max_after_settle_N"] = float(e[i0:].max())
+            else:
+                out["interaction_force_settle_time_s"] = None
+                out["interaction_force_error_max_after_settle_N"] = float(e.max())
+        if dist.enabled:
+            i0 = max(0, int(np.searchsorted(t, dist.start_time)) - 1)
+            disp = sig["object_position"][-1] - sig["object_position"][i0]
+            expected = np.divide(np.asarray(dist.wrench[:3]), stiffness[:3], out=np.full(3, np.nan),
+                                 where=stiffness[:3] > 0)
+            out["disturbance_displacement_m"] = disp.tolist()
+            out["disturbance_expected_displacement_m"] = [None if np.isnan(x) else float(x) for x in expected]
+        return out
+
+    return ControllerSetup(controller=ctrl, joint_references_deg=refs,
+                           interaction_force_reference=cfg.interaction_force_reference,
+                           desired_object_position=lambda t: p_des, extra_metrics=extra)
+
+
 #: Controller adders by ``controller.type``.
-CONTROLLERS: dict[str, Callable] = {"joint_pd": _add_joint_pd}
+CONTROLLERS: dict[str, Callable] = {"joint_pd": _add_joint_pd, "object_impedance": _add_object_impedance}
 
 
 @dc.dataclass
@@ -103,6 +169,13 @@ def build(scenario: Scenario, *, meshcat=None) -> Built:
     sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
     setup = CONTROLLERS[scenario.controller.type](builder, handles, sensor, selector.get_output_port(), scenario)
+    if scenario.disturbance.enabled:
+        from drake_coop.systems.disturbance import ObjectWrenchDisturbance
+
+        dist = builder.AddSystem(ObjectWrenchDisturbance(handles.object_body, scenario.disturbance.wrench,
+                                                         scenario.disturbance.start_time))
+        dist.set_name("object_disturbance")
+        builder.Connect(dist.get_output_port(), handles.plant.get_applied_spatial_force_input_port())
     period = scenario.simulation.log_period
     loggers = {
         "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),

@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load, yaml_load_typed
 from drake_coop.errors import ConfigError, ScenarioError
 from drake_coop.plant.builder import OBJECT_JOINTS, PLANAR_OBJECTS, GraspConfig
 from drake_coop.resources import diagrams_dir, scenario_path
+from drake_coop.systems.object_impedance import ObjectImpedanceConfig
 
 MODEL_SETS = ("abdallah", "planar_cell")
 INTEGRATORS = ("radau3", "radau1", "implicit_euler", "runge_kutta3", "runge_kutta5", "bogacki_shampine3",
@@ -106,16 +107,19 @@ class ControllerConfig:
     Attributes:
         type: a name registered in :data:`drake_coop.runner.CONTROLLERS`.
         joint_pd: gains of the "joint_pd" controller.
+        object_impedance: gains and options of the "object_impedance" controller (Abdallah).
     """
 
     type: str = "joint_pd"
     joint_pd: JointPdConfig = dc.field(default_factory=JointPdConfig)
+    object_impedance: ObjectImpedanceConfig = dc.field(default_factory=ObjectImpedanceConfig)
 
     def validate(self, where="controller"):
         from drake_coop.runner import CONTROLLERS
 
         _choice(where, "type", self.type, tuple(CONTROLLERS))
         self.joint_pd.validate(f"{where}.joint_pd")
+        self.object_impedance.validate(f"{where}.object_impedance")
 
 
 @dc.dataclass
@@ -145,6 +149,26 @@ class SimulationConfig:
 
 
 @dc.dataclass
+class DisturbanceConfig:
+    """A step wrench on the object (the scenario's disturbance input).
+
+    Attributes:
+        enabled: apply it or not.
+        start_time: step time [s].
+        wrench: (f_x, f_y, f_z [N], τ_x, τ_y, τ_z [N·m]) in world axes, at the object's origin.
+    """
+
+    enabled: bool = False
+    start_time: float = 1.0
+    wrench: List[float] = dc.field(default_factory=lambda: [5.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+
+    def validate(self, where="disturbance"):
+        _positive(where, "start_time", self.start_time, allow_zero=True)
+        if len(self.wrench) != 6:
+            raise ConfigError(f"{where}.wrench: expected 6 values (force, torque), got {len(self.wrench)}")
+
+
+@dc.dataclass
 class VisualizationConfig:
     """Meshcat replay settings.
 
@@ -167,7 +191,7 @@ class Scenario:
 
     Attributes:
         description: one line, shown by ``drake-coop list``.
-        world, initial, controller, simulation, visualization: see their classes.
+        world, initial, controller, simulation, disturbance, visualization: see their classes.
     """
 
     description: str = ""
@@ -175,11 +199,12 @@ class Scenario:
     initial: InitialConfig = dc.field(default_factory=InitialConfig)
     controller: ControllerConfig = dc.field(default_factory=ControllerConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
+    disturbance: DisturbanceConfig = dc.field(default_factory=DisturbanceConfig)
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
     name: str = ""
 
     def validate(self):
-        for f in ("world", "initial", "controller", "simulation", "visualization"):
+        for f in ("world", "initial", "controller", "simulation", "disturbance", "visualization"):
             getattr(self, f).validate(f)
         if self.initial.q_deg and self.world.model_set == "abdallah" and len(self.initial.q_deg) != 14:
             raise ConfigError(f"initial.q_deg: expected 14 angles (q1..q14) [deg], got {len(self.initial.q_deg)}")
@@ -212,6 +237,14 @@ def _check_schema(data, schema, key: str) -> None:
             _check_schema(v, hints[k], sub)
         return
     origin = typing.get_origin(schema)
+    if origin is dict:
+        if not isinstance(data, dict):
+            raise ConfigError(f"{key}: expected a mapping, got {type(data).__name__} ({data!r})")
+        kt, vt = typing.get_args(schema)
+        for k, v in data.items():
+            _check_schema(k, kt, f"{key} key")
+            _check_schema(v, vt, f"{key}.{k}")
+        return
     if origin in (list, List):
         if not isinstance(data, list):
             raise ConfigError(f"{key}: expected a list, got {type(data).__name__} ({data!r})")

@@ -49,6 +49,16 @@ def spatial_force_to_paper(F) -> np.ndarray:
     return np.concatenate([F.translational(), F.rotational()])
 
 
+def paper_to_spatial_force(w):
+    """A wrench (f, τ) in the papers' order, shape (6,) → a pydrake ``SpatialForce``."""
+    from pydrake.multibody.math import SpatialForce
+
+    w = np.asarray(w, dtype=float)
+    if w.shape != (6,):
+        raise ShapeError(f"w: expected a wrench of shape (6,) (force, torque), got {w.shape}")
+    return SpatialForce(tau=w[3:], f=w[:3])
+
+
 def spatial_velocity_to_paper(V) -> np.ndarray:
     """A pydrake ``SpatialVelocity`` (or ``SpatialAcceleration``) → (v, ω), shape (6,)."""
     return np.concatenate([V.translational(), V.rotational()])

@@ -100,3 +100,61 @@ class ArmModel:
             As.append(a[:dim])
         return ArmState(q=q, v=v, M=M, c=c, p=np.array(ps), R=np.array(Rs), J=np.vstack(Js),
                         Jdot_qdot=np.concatenate(As))
+
+
+from pydrake.autodiffutils import AutoDiffXd  # noqa: E402
+from pydrake.common.value import AbstractValue  # noqa: E402
+from pydrake.systems.framework import LeafSystem_  # noqa: E402
+from pydrake.systems.scalar_conversion import TemplateSystem  # noqa: E402
+
+
+@TemplateSystem.define("ArmKinematics_", T_list=[float, AutoDiffXd])
+def ArmKinematics_(T):
+    class Impl(LeafSystem_[T]):
+        """Evaluates the controller's arm model once per tick and shares it (abstract port).
+
+        Every controller element reads ``arm_kinematics`` instead of calling Drake itself, so
+        M, c, J and J̇q̇ are computed once per evaluation of the controller stack.
+
+        .. pydrake_system::
+
+            name: ArmKinematics
+            input_ports:
+            - arm_state
+            output_ports:
+            - arm_kinematics
+
+        Ports:
+            arm_state: (q [rad], q̇ [rad/s]) of the arms, papers' joint order, size 2n.
+            arm_kinematics: an :class:`ArmState` (abstract value).
+
+        Args:
+            arm_model: the controller's :class:`ArmModel`.
+        """
+
+        def _construct(self, arm_model, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._source_model = arm_model
+            self._model = arm_model.to_scalar(T)
+            n = arm_model.n
+            self._n = n
+            self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
+            self.DeclareAbstractOutputPort(
+                "arm_kinematics", lambda: AbstractValue.Make(None), self._calc,
+                prerequisites_of_calc={self.input_port_ticket(self._state.get_index())})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._source_model, converter=converter)
+
+        @property
+        def model(self):
+            return self._model
+
+        def _calc(self, context, output):
+            x = self._state.Eval(context)
+            output.set_value(self._model.evaluate(x[: self._n], x[self._n:]))
+
+    return Impl
+
+
+ArmKinematics = ArmKinematics_[None]

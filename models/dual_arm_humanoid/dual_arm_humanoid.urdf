@@ -13,7 +13,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.1" iyy="0.1" izz="0.2" ixy="0" ixz="0" iyz="0"/>
+      <inertia ixx="0.2" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <visual>
       <origin xyz="0.1 0 0" rpy="0 1.5707963 0"/>
@@ -25,7 +25,7 @@
     <parent link="torso"/>
     <child link="right_shoulder"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 1"/>
+    <axis xyz="1 0 0"/>
     <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
   </joint>
   <link name="right_shoulder_abduction"/>
@@ -52,7 +52,7 @@
     <parent link="right_shoulder_abduction"/>
     <child link="right_upper_arm"/>
     <origin xyz="0 0 -0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
+    <axis xyz="0 0 1"/>
     <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
   </joint>
   <link name="right_lower_arm">
@@ -120,7 +120,7 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="1"/>
-      <inertia ixx="0.1" iyy="0.1" izz="0.2" ixy="0" ixz="0" iyz="0"/>
+      <inertia ixx="0.2" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <visual>
       <origin xyz="-0.1 0 0" rpy="0 1.5707963 0"/>
@@ -132,7 +132,7 @@
     <parent link="torso"/>
     <child link="left_shoulder"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
-    <axis xyz="0 0 -1"/>
+    <axis xyz="1 0 0"/>
     <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
   </joint>
   <link name="left_shoulder_abduction"/>
@@ -159,7 +159,7 @@
     <parent link="left_shoulder_abduction"/>
     <child link="left_upper_arm"/>
     <origin xyz="0 0 -0" rpy="0 0 0"/>
-    <axis xyz="1 0 0"/>
+    <axis xyz="0 0 -1"/>
     <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
   </joint>
   <link name="left_lower_arm">

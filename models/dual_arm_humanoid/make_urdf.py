@@ -11,7 +11,7 @@ import pathlib
 
 # Abdallah Table I (inertias printed in g·m², converted to kg·m²).
 SHOULDER_OFFSET = 0.2      # [m] origin (centre between the shoulders) to each shoulder
-SHOULDER_IZZ = 0.200       # [kg·m²] about the q1 axis
+SHOULDER_INERTIA = 0.200   # [kg·m²] about the q1 axis (the shoulder link's long axis, x)
 SHOULDER_MASS = 1.0        # [kg] not in Table I ("-"): COM on the q1 axis, so it has no effect
 UPPER_ARM = dict(length=0.4, mass=7.0, inertia=(0.100, 0.100, 0.001))
 LOWER_ARM = dict(length=0.4, mass=7.0, inertia=(0.100, 0.100, 0.001))
@@ -21,17 +21,20 @@ LIMIT = 6.2831853          # [rad] wide limits: never reached in the scenarios
 # Joint axes of the RIGHT arm in the parent frame at the zero configuration (arms hanging
 # straight down, all frames aligned with the world: x right, y forward, z up). The left arm is
 # the mirror image through the x = 0 plane: an axis a maps to (a_x, -a_y, -a_z), so symmetric
-# postures have equal joint angles on both arms.
-#   q1: shoulder yaw at the origin (swings the shoulder forward for q1 > 0)
-#   q2: shoulder abduction at the shoulder point (q2 > 0 moves the elbow in, toward the torso)
-#   q3: shoulder flexion (q3 > 0 swings the upper arm forward)
-#   q4: elbow flexion (q4 = 90 deg points the lower arm forward)
+# postures have equal joint angles on both arms. Abdallah's Fig. 2 is missing from the text;
+# this is the standard spherical-shoulder / spherical-wrist (S-R-S) humanoid arm, chosen because
+# it matches every fact the text gives (see README.md for the alternatives we tried):
+#   q1: shoulder flexion about x at the origin; it turns the 0.2 m shoulder link about its own
+#       axis (Table I: only that inertia, 200 g·m², is given) and swings the arm forward (q1 > 0)
+#   q2: shoulder abduction about y at the shoulder point (q2 > 0 moves the elbow in)
+#   q3: humeral rotation about the upper arm
+#   q4: elbow flexion about x (q4 = 90 deg points the lower arm forward)
 #   q5: forearm rotation about the lower arm
-#   q6, q7: wrist flexion and deviation
+#   q6, q7: wrist flexion (x) and deviation (y)
 RIGHT_AXES = {
-    1: (0, 0, 1),
+    1: (1, 0, 0),
     2: (0, 1, 0),
-    3: (1, 0, 0),
+    3: (0, 0, 1),
     4: (1, 0, 0),
     5: (0, 0, 1),
     6: (1, 0, 0),
@@ -75,9 +78,9 @@ def arm(side: str, first_index: int) -> str:
     color = "0.85 0.35 0.2 1" if side == "right" else "0.2 0.45 0.85 1"
     p = side
     out = [f"  <!-- {side} arm: joints {q[1]}..{q[7]} -->\n"]
-    # q1 rotates the shoulder link (the 0.2 m "shoulders" link of Table I) about the vertical.
+    # q1 turns the shoulder link (the 0.2 m "shoulders" link of Table I) about its own axis.
     out.append(f'  <link name="{p}_shoulder">\n'
-               + _inertial(SHOULDER_MASS, (0, 0, 0), (SHOULDER_IZZ / 2, SHOULDER_IZZ / 2, SHOULDER_IZZ))
+               + _inertial(SHOULDER_MASS, (0, 0, 0), (SHOULDER_INERTIA, SHOULDER_INERTIA / 2, SHOULDER_INERTIA / 2))
                + f'    <visual>\n      <origin xyz="{sign * SHOULDER_OFFSET / 2:g} 0 0" rpy="0 1.5707963 0"/>\n'
                f'      <geometry><cylinder length="{SHOULDER_OFFSET:g}" radius="0.03"/></geometry>\n'
                f'      <material name="{side}_arm"><color rgba="{color}"/></material>\n    </visual>\n  </link>\n')

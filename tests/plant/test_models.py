@@ -78,7 +78,7 @@ def test_humanoid_link_lengths_and_shoulder(humanoid):
         # The shoulder link's inertia about the q1 axis (Table I: 200 g·m²).
         M = plant.GetBodyByName(f"{side}_shoulder", inst).CalcSpatialInertiaInBodyFrame(ctx)
         I = M.CalcRotationalInertia().CopyToFullMatrix3()
-        assert I[2, 2] == pytest.approx(0.2, abs=ATOL_EXACT)
+        assert I[0, 0] == pytest.approx(0.2, abs=ATOL_EXACT)  # q1 turns it about x
         np.testing.assert_allclose(M.get_com(), 0.0, atol=ATOL_EXACT)  # on the axis: mass has no effect
 
 
@@ -98,14 +98,14 @@ def test_initial_configuration_puts_object_where_the_paper_says(humanoid):
 
 
 def test_joint_signs_documented_in_readme(humanoid):
-    """q1 > 0 swings the right shoulder forward; q9 < 0 moves the left elbow out (−x)."""
+    """q1 > 0 swings the right shoulder (arm) forward; q9 < 0 moves the left elbow out (−x)."""
     plant, inst = humanoid
     ctx = plant.CreateDefaultContext()
     p = lambda name: plant.GetFrameByName(name, inst).CalcPoseInWorld(ctx).translation()  # noqa: E731
     q = np.zeros(14)
     q[0] = 0.3
     plant.SetPositions(ctx, q)
-    assert p("right_upper_arm")[1] > 0.05  # the right shoulder moved forward (+y)
+    np.testing.assert_allclose(p("right_lower_arm"), [0.2, 0.4 * np.sin(0.3), -0.4 * np.cos(0.3)], atol=ATOL_EXACT)
     q[:] = 0.0
     q[8] = np.deg2rad(-10)
     plant.SetPositions(ctx, q)

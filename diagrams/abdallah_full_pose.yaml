@@ -1,0 +1,37 @@
+# Abdallah Sec. VII-B with FULL-POSE object impedance (the comparison of the text: "using full-pose
+# control, the joints would only have been able to reach q1 = 1 deg, q9 = -6 deg"); otherwise as
+# abdallah_position_only.yaml (Table II gains, the same step references and squeeze). The object
+# pose is held entirely, so the joints can only use the arms' self-motion. See diagrams/README.md.
+description: "Abdallah Sec. VII-B with full-pose control: the object stays fixed, joints move only by self-motion"
+world:
+  model_set: abdallah
+  object: bar
+  grasp:
+    model: bushing
+    translational_stiffness: 1.0e+5   # [N/m] static sag m g / (2 k) = 0.1 mm
+    translational_damping: 400.0      # [N*s/m] the internal-force loop's only damping
+    rotational_stiffness: 500.0       # [N*m/rad]
+    rotational_damping: 5.0           # [N*m*s/rad]
+controller:
+  type: object_impedance
+  object_impedance:
+    task: pose
+    projector: dynamic               # inertia-weighted null space (see README); "orthogonal" = Eq. 21
+    include_contact_torque: true     # tau_f in the secondary law, Eq. (22) as printed
+    annihilator: explicit            # E = I (full pose)
+    object_inertia: [1, 1, 1, 1, 1, 1]              # M_o = I6
+    object_damping: [30, 30, 30, 3, 3, 3]           # B_o = diag(30 I3, 3 I3)
+    object_stiffness: [200, 200, 200, 5, 5, 5]      # K_o = diag(200 I3, 5 I3)
+    joint_inertia: M                                # M_j = M
+    joint_damping: 20.0                             # B_j = 20 I (all 14 joints)
+    joint_stiffness: {q1: 600.0, q9: 600.0}         # K_j11 = K_j99 = 600
+    joint_reference_deg: {q1: 30.0, q9: -10.0}
+    internal_force_kp: 0.2
+    internal_force_ki: 0.0
+    interaction_force_reference: 20.0               # f*_12 [N]
+    control_period: 0.0
+simulation:
+  duration: 3.0
+  integrator: radau3
+  accuracy: 1.0e-4
+  max_step: 0.01

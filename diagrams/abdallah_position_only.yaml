@@ -1,0 +1,37 @@
+# Abdallah, Wampler, Platt Sec. VII-B: two-hand grasp, position-only object impedance (Table II
+# gains), step joint references q1 = 30 deg and q9 = -10 deg through K_j (only K_j11 = K_j99 =
+# 600), interaction force f*_12 = 20 N starting from zero squeeze. The object must hold its
+# position while rotating to satisfy the joint task (Figs. 3-5). See diagrams/README.md.
+description: "Abdallah Sec. VII-B: position-only object impedance, q1 -> 30 deg, q9 -> -10 deg, f12 -> 20 N"
+world:
+  model_set: abdallah
+  object: bar
+  grasp:
+    model: bushing
+    translational_stiffness: 1.0e+5   # [N/m] static sag m g / (2 k) = 0.1 mm
+    translational_damping: 400.0      # [N*s/m] the internal-force loop's only damping
+    rotational_stiffness: 500.0       # [N*m/rad]
+    rotational_damping: 5.0           # [N*m*s/rad]
+controller:
+  type: object_impedance
+  object_impedance:
+    task: position
+    projector: dynamic               # inertia-weighted null space (see README); "orthogonal" = Eq. 21
+    include_contact_torque: true     # tau_f in the secondary law, Eq. (22) as printed
+    annihilator: explicit            # Sec. IV-B closed form
+    object_inertia: [1, 1, 1, 1, 1, 1]              # M_o = I6
+    object_damping: [30, 30, 30, 3, 3, 3]           # B_o = diag(30 I3, 3 I3)
+    object_stiffness: [200, 200, 200, 5, 5, 5]      # K_o = diag(200 I3, 5 I3)
+    joint_inertia: M                                # M_j = M
+    joint_damping: 20.0                             # B_j = 20 I (all 14 joints)
+    joint_stiffness: {q1: 600.0, q9: 600.0}         # K_j11 = K_j99 = 600
+    joint_reference_deg: {q1: 30.0, q9: -10.0}
+    internal_force_kp: 0.2
+    internal_force_ki: 0.0
+    interaction_force_reference: 20.0               # f*_12 [N]
+    control_period: 0.0
+simulation:
+  duration: 3.0
+  integrator: radau3
+  accuracy: 1.0e-4
+  max_step: 0.01

@@ -1,0 +1,88 @@
+"""Rotation helpers for object-pose estimation and references (scalar-generic, no Drake).
+
+Abdallah Sec. VII-A represents the object orientation with xyz Euler angles; here they are
+roll-pitch-yaw angles (r, p, y) with R = Rz(y) Ry(p) Rx(r) — rotations about the fixed world
+x, then y, then z axes — the same convention as Drake's ``RollPitchYaw``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from drake_coop.errors import ShapeError
+from drake_coop.math._validate import as_array, values
+
+
+def rpy_to_rotation(rpy) -> np.ndarray:
+    """R = Rz(y) Ry(p) Rx(r) from roll-pitch-yaw (xyz Euler) angles [rad], shape (3,) → (3, 3)."""
+    a = as_array("rpy", rpy, (3,))
+    generic = a.dtype == object
+    sin, cos = (np.sin, np.cos) if generic else (math.sin, math.cos)
+    r, p, y = a.tolist()
+    cr, sr, cp, sp, cy, sy = cos(r), sin(r), cos(p), sin(p), cos(y), sin(y)
+    R = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+         [-sp, cp * sr, cp * cr]]
+    return np.array(R, dtype=object if generic else float)
+
+
+def rotation_to_quaternion(R) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) with w >= 0 of a rotation matrix (Shepperd's method).
+
+    The branch is chosen on the float values, so AutoDiffXd derivatives are exact.
+    """
+    Ra = as_array("R", R, (3, 3))
+    generic = Ra.dtype == object
+    sqrt = np.sqrt if generic else math.sqrt
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = Ra.tolist()
+    tr = m00 + m11 + m22
+    v = values(np.array([tr, m00, m11, m22], dtype=Ra.dtype))
+    k = int(np.argmax(v))
+    if k == 0:
+        s = 2.0 * sqrt(1.0 + tr)
+        q = [0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]
+    elif k == 1:
+        s = 2.0 * sqrt(1.0 + m00 - m11 - m22)
+        q = [(m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s]
+    elif k == 2:
+        s = 2.0 * sqrt(1.0 + m11 - m00 - m22)
+        q = [(m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s]
+    else:
+        s = 2.0 * sqrt(1.0 + m22 - m00 - m11)
+        q = [(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s]
+    q = np.array(q, dtype=object if generic else float)
+    return -q if float(values(q[:1])[0]) < 0.0 else q
+
+
+def quaternion_to_rotation(q) -> np.ndarray:
+    """Rotation matrix of a quaternion (w, x, y, z) (normalized here), shape (4,) → (3, 3)."""
+    a = as_array("q", q, (4,))
+    generic = a.dtype == object
+    w, x, y, z = (a / np.sqrt(a @ a)).tolist() if generic else (a / math.sqrt(float(a @ a))).tolist()
+    R = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    return np.array(R, dtype=object if generic else float)
+
+
+def mean_rotation(Rs) -> np.ndarray:
+    """Mean of k rotations: normalized sum of their sign-aligned unit quaternions.
+
+    Exact for equal rotations and the chordal L2 mean to first order for nearby ones (the
+    hands' estimates of one object orientation differ only by the grasp deflection).
+
+    Args:
+        Rs: shape (k, 3, 3).
+    Returns:
+        shape (3, 3).
+    """
+    a = np.asarray(Rs) if not (isinstance(Rs, np.ndarray) and Rs.dtype == object) else Rs
+    if a.ndim != 3 or a.shape[1:] != (3, 3) or a.shape[0] < 1:
+        raise ShapeError(f"Rs: expected shape (k, 3, 3) with k >= 1, got {a.shape}")
+    qs = [rotation_to_quaternion(R) for R in a]
+    total = qs[0]
+    for q in qs[1:]:
+        total = total + (q if float(values(np.atleast_1d(q @ qs[0]))[0]) >= 0.0 else -q)
+    return quaternion_to_rotation(total)

@@ -1,0 +1,637 @@
+"""Abdallah's object impedance controller as composable Drake systems (Secs. II–VI).
+
+Four LeafSystems, each a thin wrapper over :mod:`drake_coop.math`, plus the shared
+:class:`~drake_coop.systems.kinematics.ArmKinematics`:
+
+* :class:`ObjectStateEstimator` — object pose from the hands' kinematics, velocity
+  ẏ = G⁺Jq̇ (Eq. 19) and the quasi-static external wrench F = −Gᵀf − mĝ (Eq. 18). The
+  controller never reads the object's true state from the plant.
+* :class:`InternalForcePI` — the interaction-force loop of Eq. (15): relative accelerations
+  a_rel from the measured contact forces, PI with anti-windup.
+* :class:`JointImpedance` — the secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq) (Eq. 22).
+* :class:`ObjectImpedanceInverseDynamics` — the primary task ÿ* (Eq. 22), the closed-chain
+  transform (Eqs. 10–11), q̈* (Eq. 21) and τ = M q̈* + c − τ_f (Eq. 20), with a model of the arms
+  only (no object dynamics), like Drake's InverseDynamicsController.
+
+:func:`add_object_impedance_controller` wires them to a world from :mod:`drake_coop.plant`.
+
+Null-space projector (design decision, see diagrams/README.md): Eq. (21) projects q̈*_ns with
+the orthogonal N = I − Ĵ⁺Ĵ. ``projector="dynamic"`` uses the inertia-weighted (dynamically
+consistent) inverse Ĵ# = M⁻¹Ĵᵀ(ĴM⁻¹Ĵᵀ)⁻¹ instead; then M N q̈*_ns = Nᵀ(τ_f − B_j q̇ − K_j Δq) for
+M_j = M, i.e. the joint impedance torques are projected so that they cannot accelerate the
+primary task. Both are offered; the scenarios say which they use and why.
+"""
+
+
+import dataclasses as dc
+from typing import Dict, List
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem_, ValueProducer
+from pydrake.systems.primitives import ZeroOrderHold
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_coop.errors import ConfigError, UnknownNameError
+from drake_coop.math.closed_chain import (
+    annihilator,
+    closed_chain_quantities,
+    explicit_annihilator,
+    task_selection,
+)
+from drake_coop.math.control import (
+    JointImpedanceGains,
+    ObjectImpedanceGains,
+    commanded_joint_acceleration,
+    contact_joint_torques,
+    interaction_force_pi,
+    inverse_dynamics_torque,
+    joint_impedance_acceleration,
+    object_impedance_acceleration,
+    pose_error,
+    relative_acceleration_command,
+)
+from drake_coop.math.estimation import external_wrench_estimate, object_velocity_estimate
+from drake_coop.math.grasp import grasp_matrix, interaction_forces, velocity_product
+from drake_coop.math.pose import mean_rotation, rpy_to_rotation
+from drake_coop.systems.kinematics import ArmKinematics, ArmModel
+
+PROJECTORS = ("orthogonal", "dynamic")
+ANNIHILATORS = ("explicit", "numeric")
+
+#: Size of the estimated-pose vector: position (3) and the rotation matrix R_WO row by row (9).
+POSE_SIZE = 12
+
+
+def pose_to_vector(p, R) -> np.ndarray:
+    """(p, R) → the 12-vector of the ``estimated_object_pose`` port."""
+    return np.concatenate([np.asarray(p).reshape(3), np.asarray(R).reshape(9)])
+
+
+def vector_to_pose(x):
+    """The 12-vector of ``estimated_object_pose`` → (p (3,), R (3, 3))."""
+    return x[:3], x[3:12].reshape(3, 3)
+
+
+def _grasp_kind(dims):
+    if all(d == 6 for d in dims):
+        return "hand"
+    if all(d == 3 for d in dims):
+        return "finger"
+    raise ConfigError(f"contacts: expected all hand (6) or all point (3) contacts, got dims {dims}")
+
+
+@TemplateSystem.define("ObjectStateEstimator_", T_list=[float, AutoDiffXd])
+def ObjectStateEstimator_(T):
+    class Impl(LeafSystem_[T]):
+        """Object pose, velocity (Abdallah Eq. 19) and external wrench (Eq. 18) from the arms.
+
+        The pose comes from the hands' kinematics and the grasp offsets X_HO (object frame in
+        each hand's grasp frame, fixed at grasp time): each hand gives X_WO = X_WH·X_HO; the
+        position is their mean and the orientation their quaternion mean. With G built from
+        r_i = p_i − p_O: ẏ = G⁺Jq̇ and F = −Gᵀf − m ĝ with ĝ = (g; r_G × g).
+
+        .. pydrake_system::
+
+            name: ObjectStateEstimator
+            input_ports:
+            - arm_kinematics
+            - grasp_forces
+            output_ports:
+            - estimated_object_pose
+            - estimated_object_velocity
+            - estimated_external_wrench
+
+        Ports:
+            arm_kinematics: :class:`~drake_coop.systems.kinematics.ArmState` (abstract).
+            grasp_forces: stacked contact forces f on the object, (f_i, t_i) per hand [N, N·m].
+            estimated_object_pose: (p_WO [m], R_WO row-major), size 12.
+            estimated_object_velocity: ẏ = (v [m/s], ω [rad/s]), size 6.
+            estimated_external_wrench: F = (force [N], torque about O [N·m]), size 6.
+
+        Args:
+            grasp_offsets: per contact (p_HO [m] shape (3,), R_HO shape (3, 3)).
+            mass: object mass m [kg] (Table I: 2 kg).
+            gravity: gravity vector [m/s²], shape (3,).
+            com_offset: r_G, the object's centre of mass from O in the object frame [m].
+        """
+
+        def _construct(self, grasp_offsets, mass, gravity, com_offset=(0.0, 0.0, 0.0), converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (grasp_offsets, mass, gravity, com_offset)
+            self._offsets = [(np.asarray(p, float), np.asarray(R, float)) for p, R in grasp_offsets]
+            self._mass = float(mass)
+            self._g = np.asarray(gravity, dtype=float)
+            self._r_G_O = np.asarray(com_offset, dtype=float)
+            self._has_com_offset = bool(np.any(self._r_G_O))
+            k = len(self._offsets)
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._forces = self.DeclareVectorInputPort("grasp_forces", 6 * k)
+            self._cache = self.DeclareCacheEntry(
+                "estimate", ValueProducer(lambda: AbstractValue.Make(None), self._calc_estimate),
+                prerequisites_of_calc={self.all_input_ports_ticket()})
+            self.DeclareVectorOutputPort("estimated_object_pose", POSE_SIZE, self._out_pose,
+                                         prerequisites_of_calc={self._cache.ticket()})
+            self.DeclareVectorOutputPort("estimated_object_velocity", 6, self._out_velocity,
+                                         prerequisites_of_calc={self._cache.ticket()})
+            self.DeclareVectorOutputPort("estimated_external_wrench", 6, self._out_wrench,
+                                         prerequisites_of_calc={self._cache.ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        def _calc_estimate(self, context, value):
+            s = self._kin.Eval(context)
+            p_est = [s.p[i] + s.R[i] @ p_HO for i, (p_HO, _) in enumerate(self._offsets)]
+            p_O = sum(p_est[1:], p_est[0]) / len(p_est)
+            R_O = mean_rotation(np.array([s.R[i] @ R_HO for i, (_, R_HO) in enumerate(self._offsets)]))
+            G = grasp_matrix(s.p - p_O, "hand")
+            r_G = R_O @ self._r_G_O if self._has_com_offset else None
+            F = external_wrench_estimate(G, self._forces.Eval(context), mass=self._mass, gravity=self._g, r_G=r_G)
+            ydot = object_velocity_estimate(G, s.J, s.v)
+            value.set_value((pose_to_vector(p_O, R_O), ydot, F))
+
+        def _out_pose(self, context, output):
+            output.SetFromVector(self._cache.Eval(context)[0])
+
+        def _out_velocity(self, context, output):
+            output.SetFromVector(self._cache.Eval(context)[1])
+
+        def _out_wrench(self, context, output):
+            output.SetFromVector(self._cache.Eval(context)[2])
+
+    return Impl
+
+
+ObjectStateEstimator = ObjectStateEstimator_[None]
+
+
+@TemplateSystem.define("InternalForcePI_", T_list=[float, AutoDiffXd])
+def InternalForcePI_(T):
+    class Impl(LeafSystem_[T]):
+        """Interaction-force PI loop, Abdallah Eq. (15): a_rel from measured contact forces.
+
+        f_ij = (f_i − f_j)·u_ij per pair (squeeze positive), a = k_P e + k_I ∫e dt with
+        e = f*_ij − f_ij, and a_rel_i = +a u_ij, a_rel_j = −a u_ij (both contacts approach for
+        a > 0; zero net wrench, so the object task is not disturbed). The integral is a state
+        only when k_I > 0: continuous (``period`` = 0) or discrete, updated every ``period``.
+        Anti-windup: the integral is clamped to ±``integral_limit``.
+
+        .. pydrake_system::
+
+            name: InternalForcePI
+            input_ports:
+            - arm_kinematics
+            - grasp_forces
+            - desired_interaction_forces
+            output_ports:
+            - relative_accelerations
+            - interaction_forces
+
+        Ports:
+            arm_kinematics: ArmState (abstract); contact points p_i.
+            grasp_forces: stacked f on the object [N, N·m].
+            desired_interaction_forces: f*_ij per pair [N].
+            relative_accelerations: a_rel stacked per contact, size 3n [m/s²].
+            interaction_forces: measured f_ij per pair [N].
+
+        Args:
+            num_contacts: n. dims: per-contact force dims (6 hands, 3 points).
+            pairs: contact index pairs (i, j).
+            k_p: k_P [m/(s²·N)] (Table II: 0.2). k_i: k_I [m/(s³·N)] (Table II: 0).
+            integral_limit: clamp of the integral [N·s].
+            period: 0 (continuous integral) or the discrete update period [s].
+        """
+
+        def _construct(self, dims, pairs, k_p, k_i=0.0, integral_limit=100.0, period=0.0, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (dims, pairs, k_p, k_i, integral_limit, period)
+            self._grasp = _grasp_kind(dims)
+            self._pairs = [tuple(p) for p in pairs]
+            self._kp, self._ki, self._limit, self._period = float(k_p), float(k_i), float(integral_limit), float(period)
+            if self._kp < 0 or self._ki < 0 or self._limit < 0 or self._period < 0:
+                raise ConfigError(f"InternalForcePI: expected k_p, k_i, integral_limit, period >= 0, got "
+                                  f"{self._kp}, {self._ki}, {self._limit}, {self._period}")
+            n, k = len(dims), len(self._pairs)
+            self._n = n
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._forces = self.DeclareVectorInputPort("grasp_forces", sum(dims))
+            self._ref = self.DeclareVectorInputPort("desired_interaction_forces", k)
+            self._integral = None
+            if self._ki > 0.0:
+                if self._period > 0.0:
+                    self._integral = self.DeclareDiscreteState(k)
+                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._discrete_update)
+                else:
+                    self._integral = self.DeclareContinuousState(k)
+            self.DeclareVectorOutputPort("relative_accelerations", 3 * n, self._calc_arel)
+            self.DeclareVectorOutputPort("interaction_forces", k, self._calc_fij)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        def _xi(self, context):
+            k = len(self._pairs)
+            if self._integral is None:
+                return np.zeros(k)
+            if self._period > 0.0:
+                return context.get_discrete_state(self._integral).get_value()
+            return context.get_continuous_state_vector().CopyToVector()
+
+        def _fij(self, context):
+            s = self._kin.Eval(context)
+            return s.p, interaction_forces(self._forces.Eval(context), s.p, self._grasp, self._pairs)
+
+        def _pi(self, context):
+            p, fij = self._fij(context)
+            return p, interaction_force_pi(fij, self._ref.Eval(context), self._xi(context), k_p=self._kp,
+                                           k_i=self._ki, integral_limit=self._limit)
+
+        def _calc_arel(self, context, output):
+            p, pi = self._pi(context)
+            output.SetFromVector(relative_acceleration_command(p, self._pairs, pi.acceleration).reshape(-1))
+
+        def _calc_fij(self, context, output):
+            output.SetFromVector(self._fij(context)[1])
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._integral is not None and self._period == 0.0:
+                derivatives.get_mutable_vector().SetFromVector(self._pi(context)[1].integral_rate)
+
+        def _discrete_update(self, context, discrete_state):
+            xi = self._xi(context)
+            discrete_state.get_mutable_vector(self._integral).SetFromVector(
+                xi + self._period * self._pi(context)[1].integral_rate)
+
+    return Impl
+
+
+InternalForcePI = InternalForcePI_[None]
+
+
+@TemplateSystem.define("JointImpedance_", T_list=[float, AutoDiffXd])
+def JointImpedance_(T):
+    class Impl(LeafSystem_[T]):
+        """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), Abdallah Eq. (22) (M_j = M allowed).
+
+        τ_f = −Jᵀf (Eq. 17) from the measured grasp forces; ``include_contact_torque=False``
+        drops it (see :func:`drake_coop.math.control.joint_impedance_acceleration`).
+
+        .. pydrake_system::
+
+            name: JointImpedance
+            input_ports:
+            - arm_kinematics
+            - grasp_forces
+            - joint_reference
+            output_ports:
+            - null_space_acceleration
+
+        Ports:
+            arm_kinematics: ArmState (abstract).
+            grasp_forces: stacked f on the object [N, N·m].
+            joint_reference: q* [rad], size n.
+            null_space_acceleration: q̈*_ns [rad/s²], size n.
+
+        Args:
+            gains: :class:`~drake_coop.math.control.JointImpedanceGains`.
+            force_dim: size of the stacked grasp force vector f.
+            include_contact_torque: keep τ_f in the law (the paper) or not.
+        """
+
+        def _construct(self, gains, force_dim, include_contact_torque=True, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._gains, self._force_dim, self._with_tau_f = gains, int(force_dim), bool(include_contact_torque)
+            n = gains.num_joints
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._forces = self.DeclareVectorInputPort("grasp_forces", self._force_dim)
+            self._ref = self.DeclareVectorInputPort("joint_reference", n)
+            self.DeclareVectorOutputPort("null_space_acceleration", n, self._calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._gains, other._force_dim, other._with_tau_f, converter=converter)
+
+        def _calc(self, context, output):
+            s = self._kin.Eval(context)
+            tau_f = contact_joint_torques(s.J, self._forces.Eval(context)) if self._with_tau_f else None
+            qdd = joint_impedance_acceleration(tau_f, s.v, s.q - self._ref.Eval(context), self._gains, s.M,
+                                               include_contact_torque=self._with_tau_f)
+            output.SetFromVector(qdd)
+
+    return Impl
+
+
+JointImpedance = JointImpedance_[None]
+
+
+@TemplateSystem.define("ObjectImpedanceInverseDynamics_", T_list=[float, AutoDiffXd])
+def ObjectImpedanceInverseDynamics_(T):
+    class Impl(LeafSystem_[T]):
+        """Primary object impedance with closed-chain inverse dynamics, Abdallah Eqs. (10)–(11), (20)–(22).
+
+        Per evaluation, with r_i = p_i − p_O from the estimated pose:
+        G (Eq. 4), h with the relative accelerations a_rel (Eq. 3), E for the grasp and task
+        (Sec. IV closed form or numeric), Ĵ = EJ, Ĵ̇q̇ = EJ̇q̇, Ĝ = EGS⁺S, ĥ = Eh (Eq. 10);
+        ÿ* = M_o⁻¹(F − F* − B_o ẏ − K_o Δy) (Eq. 22) with the angle-axis orientation error;
+        q̈* = Ĵ⁺(Ĝÿ* + ĥ − Ĵ̇q̇) + N q̈*_ns (Eq. 21); τ = M q̈* + c − τ_f, τ_f = −Jᵀf (Eqs. 17, 20).
+        M and c are the arms-only model's: no object dynamics.
+
+        .. pydrake_system::
+
+            name: ObjectImpedanceInverseDynamics
+            input_ports:
+            - arm_kinematics
+            - grasp_forces
+            - estimated_object_pose
+            - estimated_object_velocity
+            - estimated_external_wrench
+            - desired_object_pose
+            - desired_wrench
+            - null_space_acceleration
+            - relative_accelerations
+            output_ports:
+            - actuation
+
+        Ports:
+            arm_kinematics: ArmState (abstract).
+            grasp_forces: stacked f on the object [N, N·m].
+            estimated_object_pose: (p_WO [m], R_WO row-major), size 12.
+            estimated_object_velocity: ẏ = (v, ω) [m/s, rad/s], size 6.
+            estimated_external_wrench: F [N, N·m], size 6.
+            desired_object_pose: (p* [m], roll-pitch-yaw* [rad]) — xyz Euler angles, size 6.
+            desired_wrench: F* [N, N·m], size 6.
+            null_space_acceleration: q̈*_ns [rad/s²], size n.
+            relative_accelerations: a_rel stacked per contact [m/s²], size 3k.
+            actuation: joint torques τ [N·m], size n.
+
+        Args:
+            num_joints: n. dims: per-contact dims (6 = hand). task: "pose", "position",
+            "orientation" or a p×6 selection matrix. gains: ObjectImpedanceGains.
+            projector: "orthogonal" (Eq. 21 as printed) or "dynamic" (inertia-weighted).
+            annihilator: "explicit" (Sec. IV closed forms) or "numeric".
+            pinv_damping: damped-least-squares λ for Ĵ⁺ (0 = exact paper law).
+        """
+
+        def _construct(self, num_joints, dims, task, gains, projector="dynamic", annihilator="explicit",
+                       pinv_damping=0.0, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (num_joints, dims, task, gains, projector, annihilator, pinv_damping)
+            if projector not in PROJECTORS:
+                raise UnknownNameError(f"projector: expected one of {list(PROJECTORS)}, got {projector!r}")
+            if annihilator not in ANNIHILATORS:
+                raise UnknownNameError(f"annihilator: expected one of {list(ANNIHILATORS)}, got {annihilator!r}")
+            self._grasp = _grasp_kind(dims)
+            self._task = task
+            self._sel = task_selection(task)
+            self._gains = gains
+            self._weighted = projector == "dynamic"
+            self._explicit = annihilator == "explicit"
+            self._damping = float(pinv_damping)
+            n, k = int(num_joints), len(dims)
+            self._k = k
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._forces = self.DeclareVectorInputPort("grasp_forces", sum(dims))
+            self._pose = self.DeclareVectorInputPort("estimated_object_pose", POSE_SIZE)
+            self._vel = self.DeclareVectorInputPort("estimated_object_velocity", 6)
+            self._wrench = self.DeclareVectorInputPort("estimated_external_wrench", 6)
+            self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
+            self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
+            self._qdd_ns = self.DeclareVectorInputPort("null_space_acceleration", n)
+            self._a_rel = self.DeclareVectorInputPort("relative_accelerations", 3 * k)
+            self.DeclareVectorOutputPort("actuation", n, self._calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._args, converter=converter)
+
+        def _calc(self, context, output):
+            s = self._kin.Eval(context)
+            p_O, R_O = vector_to_pose(self._pose.Eval(context))
+            ydot = self._vel.Eval(context)
+            r = s.p - p_O
+            G = grasp_matrix(r, self._grasp)
+            h = velocity_product(ydot[3:], r, self._grasp, a_rel=self._a_rel.Eval(context).reshape(self._k, 3))
+            E = explicit_annihilator(r, self._grasp, self._task) if self._explicit else annihilator(G, self._sel.S)
+            cc = closed_chain_quantities(E, s.J, s.Jdot_qdot, G, self._sel.S, h)
+            x_des = self._pose_des.Eval(context)
+            dy = pose_error(p_O, R_O, x_des[:3], rpy_to_rotation(x_des[3:]))
+            ydd = object_impedance_acceleration(self._wrench.Eval(context), self._wrench_des.Eval(context), ydot,
+                                                dy, self._gains)
+            cmd = commanded_joint_acceleration(cc, s.v, ydd, self._qdd_ns.Eval(context),
+                                               weight=s.M if self._weighted else None, damping=self._damping)
+            tau_f = contact_joint_torques(s.J, self._forces.Eval(context))
+            output.SetFromVector(inverse_dynamics_torque(s.M, cmd.qdd, s.c, tau_f))
+
+    return Impl
+
+
+ObjectImpedanceInverseDynamics = ObjectImpedanceInverseDynamics_[None]
+
+
+# ------------------------------------------------------------------------------- configuration
+
+@dc.dataclass
+class ObjectImpedanceConfig:
+    """Gains and options of Abdallah's controller; YAML-loadable (defaults: Table II values; the
+    step references of Sec. VII-B are in :meth:`abdallah_sec_vii_b` and the scenario files).
+
+    Attributes:
+        task: "pose", "position" or "orientation" (the DOFs of the primary task, Sec. IV).
+        projector: "dynamic" (inertia-weighted) or "orthogonal" (Eq. 21 as printed).
+        include_contact_torque: keep τ_f in the secondary law (Eq. 22 as printed).
+        annihilator: "explicit" (Sec. IV) or "numeric".
+        pinv_damping: damped-least-squares λ of Ĵ⁺ (0 = exact).
+        object_inertia, object_damping, object_stiffness: diagonals of M_o [kg, kg·m²],
+            B_o [N·s/m, N·m·s/rad], K_o [N/m, N·m/rad], order (x, y, z, rx, ry, rz).
+        joint_inertia: "M" (M_j = M, Table II) or "diagonal" (then joint_inertia_diagonal).
+        joint_inertia_diagonal: M_j diagonal [kg·m²] when joint_inertia is "diagonal".
+        joint_damping: B_j = joint_damping·I [N·m·s/rad] (Table II: 20, all joints).
+        joint_stiffness: nonzero diagonal entries of K_j by joint name [N·m/rad] (Table II:
+            q1 and q9 at 600).
+        joint_reference_deg: joint references by name [deg]; other joints: initial angles.
+        internal_force_kp: k_P [m/(s²·N)]. internal_force_ki: k_I [m/(s³·N)].
+        internal_force_integral_limit: anti-windup clamp [N·s].
+        interaction_force_reference: f*_12 [N] (Sec. VII-B: 20 N).
+        desired_position: object position reference [m]; empty = initial estimate.
+        desired_rpy_deg: object xyz-Euler reference [deg]; empty = initial estimate.
+        control_period: 0 = continuous controller; > 0: sampled with a zero-order hold [s].
+    """
+
+    task: str = "position"
+    projector: str = "dynamic"
+    include_contact_torque: bool = True
+    annihilator: str = "explicit"
+    pinv_damping: float = 0.0
+    object_inertia: List[float] = dc.field(default_factory=lambda: [1.0] * 6)
+    object_damping: List[float] = dc.field(default_factory=lambda: [30.0] * 3 + [3.0] * 3)
+    object_stiffness: List[float] = dc.field(default_factory=lambda: [200.0] * 3 + [5.0] * 3)
+    joint_inertia: str = "M"
+    joint_inertia_diagonal: List[float] = dc.field(default_factory=list)
+    joint_damping: float = 20.0
+    # Drake's YAML loader merges mappings into the defaults, so these default to empty (a file
+    # that names q1 only must not inherit q9): see abdallah_sec_vii_b() for Table II.
+    joint_stiffness: Dict[str, float] = dc.field(default_factory=dict)
+    joint_reference_deg: Dict[str, float] = dc.field(default_factory=dict)
+    internal_force_kp: float = 0.2
+    internal_force_ki: float = 0.0
+    internal_force_integral_limit: float = 100.0
+    interaction_force_reference: float = 20.0
+    desired_position: List[float] = dc.field(default_factory=list)
+    desired_rpy_deg: List[float] = dc.field(default_factory=list)
+    control_period: float = 0.0
+
+    @classmethod
+    def abdallah_sec_vii_b(cls, **overrides) -> "ObjectImpedanceConfig":
+        """The experiment of Abdallah Sec. VII-B with Table II gains (position-only task, step
+        references q1 = 30°, q9 = −10° through K_j11 = K_j99 = 600, f*_12 = 20 N)."""
+        base = dict(joint_stiffness={"q1": 600.0, "q9": 600.0}, joint_reference_deg={"q1": 30.0, "q9": -10.0})
+        base.update(overrides)
+        return cls(**base)
+
+    def validate(self, where="controller.object_impedance", joint_names=None):
+        """Raises ConfigError naming the field; builds (and so checks) the gain objects."""
+        for name, choices in (("task", ("pose", "position", "orientation")), ("projector", PROJECTORS),
+                              ("annihilator", ANNIHILATORS), ("joint_inertia", ("M", "diagonal"))):
+            if getattr(self, name) not in choices:
+                raise ConfigError(f"{where}.{name}: expected one of {list(choices)}, got {getattr(self, name)!r}")
+        for name in ("object_inertia", "object_damping", "object_stiffness"):
+            if len(getattr(self, name)) != 6:
+                raise ConfigError(f"{where}.{name}: expected 6 diagonal entries, got {len(getattr(self, name))}")
+        for name in ("pinv_damping", "joint_damping", "internal_force_kp", "internal_force_ki",
+                     "internal_force_integral_limit", "control_period"):
+            if not getattr(self, name) >= 0.0:
+                raise ConfigError(f"{where}.{name}: expected >= 0, got {getattr(self, name)!r}")
+        if self.desired_position and len(self.desired_position) != 3:
+            raise ConfigError(f"{where}.desired_position: expected 3 values [m], got {len(self.desired_position)}")
+        if self.desired_rpy_deg and len(self.desired_rpy_deg) != 3:
+            raise ConfigError(f"{where}.desired_rpy_deg: expected 3 values [deg], got {len(self.desired_rpy_deg)}")
+        if joint_names is not None:
+            for field in ("joint_stiffness", "joint_reference_deg"):
+                for name in getattr(self, field):
+                    if name not in joint_names:
+                        raise ConfigError(f"{where}.{field}: unknown joint {name!r}; joints are {list(joint_names)}")
+            self.object_gains()
+            self.joint_gains(joint_names)
+
+    def object_gains(self) -> ObjectImpedanceGains:
+        try:
+            return ObjectImpedanceGains(self.object_inertia, self.object_damping, self.object_stiffness)
+        except ConfigError as err:
+            raise ConfigError(f"controller.object_impedance: {err}") from None
+
+    def joint_gains(self, joint_names) -> JointImpedanceGains:
+        n = len(joint_names)
+        K = [float(self.joint_stiffness.get(name, 0.0)) for name in joint_names]
+        inertia = "M" if self.joint_inertia == "M" else list(self.joint_inertia_diagonal)
+        try:
+            return JointImpedanceGains(inertia, [self.joint_damping] * n, K, n)
+        except ConfigError as err:
+            raise ConfigError(f"controller.object_impedance: {err}") from None
+
+    def joint_reference(self, joint_names, q0) -> np.ndarray:
+        """q* [rad]: the named references, the initial angles elsewhere."""
+        q = np.array(q0, dtype=float).copy()
+        for i, name in enumerate(joint_names):
+            if name in self.joint_reference_deg:
+                q[i] = np.deg2rad(self.joint_reference_deg[name])
+        return q
+
+
+@dc.dataclass
+class ObjectImpedanceController:
+    """Handles returned by :func:`add_object_impedance_controller`.
+
+    The input ports are left for the caller to drive (or use :func:`connect_constant_references`).
+
+    Attributes:
+        kinematics, estimator, internal_force, joint_impedance, inverse_dynamics: the systems.
+        zoh: the zero-order hold on the actuation (sampled mode) or None.
+        desired_object_pose, desired_wrench, joint_reference, desired_interaction_forces:
+            the input ports to drive.
+    """
+
+    kinematics: object
+    estimator: object
+    internal_force: object
+    joint_impedance: object
+    inverse_dynamics: object
+    zoh: object
+    desired_object_pose: object
+    desired_wrench: object
+    joint_reference: object
+    desired_interaction_forces: object
+
+
+def grasp_offsets_from_world(world, context=None):
+    """X_HO per contact (object frame in the robot's grasp frame) at the world's default state."""
+    plant = world.plant
+    ctx = context if context is not None else plant.CreateDefaultContext()
+    X_WO = plant.EvalBodyPoseInWorld(ctx, world.object_body)
+    out = []
+    for c in world.contacts:
+        X_HO = c.robot_frame.CalcPoseInWorld(ctx).inverse() @ X_WO
+        out.append((X_HO.translation(), X_HO.rotation().matrix()))
+    return out
+
+
+def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_forces_port,
+                                    config: ObjectImpedanceConfig | None = None, arm_model: ArmModel | None = None,
+                                    actuation_port=None):
+    """Adds Abdallah's controller (estimator, PI loop, joint impedance, object impedance + ID).
+
+    Args:
+        builder: the DiagramBuilder holding ``world``.
+        world: :class:`drake_coop.plant.WorldHandles` of the Abdallah world.
+        arm_state_port: output port with (q, q̇) of the arms (e.g. ``add_arm_state_selector``).
+        grasp_forces_port: the grasp force sensor's output.
+        config: gains and options (default: Sec. VII-B with Table II gains, position-only).
+        arm_model: the controller's model of the arms (default: built from the model set).
+        actuation_port: where the torques go (default: the plant's actuation input).
+
+    Returns:
+        :class:`ObjectImpedanceController` with the input ports to drive.
+    """
+    config = config if config is not None else ObjectImpedanceConfig.abdallah_sec_vii_b()
+    joint_names = [j.name() for j in world.arm_joints]
+    config.validate(joint_names=joint_names)
+    model = arm_model if arm_model is not None else ArmModel.for_model_set(world.model_set)
+    dims = [c.dim for c in world.contacts]
+    if _grasp_kind(dims) != "hand":
+        raise ConfigError("world: the object impedance estimator needs hand grasps (6-D contacts) for the object "
+                          "orientation; finger grasps would need a pose estimate from >= 3 contact points")
+    period = config.control_period
+    kin = builder.AddSystem(ArmKinematics(model))
+    kin.set_name("arm_kinematics")
+    est = builder.AddSystem(ObjectStateEstimator(grasp_offsets_from_world(world),
+                                                 world.object_body.default_mass(),
+                                                 world.plant.gravity_field().gravity_vector()))
+    est.set_name("object_state_estimator")
+    pairs = [(0, 1)] if len(dims) == 2 else [(i, j) for i in range(len(dims)) for j in range(i + 1, len(dims))]
+    pi = builder.AddSystem(InternalForcePI(dims, pairs, config.internal_force_kp, config.internal_force_ki,
+                                           config.internal_force_integral_limit, period))
+    pi.set_name("internal_force_pi")
+    ji = builder.AddSystem(JointImpedance(config.joint_gains(joint_names), sum(dims), config.include_contact_torque))
+    ji.set_name("joint_impedance")
+    idc = builder.AddSystem(ObjectImpedanceInverseDynamics(len(joint_names), dims, config.task, config.object_gains(),
+                                                           config.projector, config.annihilator, config.pinv_damping))
+    idc.set_name("object_impedance_inverse_dynamics")
+    builder.Connect(arm_state_port, kin.get_input_port())
+    for system in (est, pi, ji, idc):
+        builder.Connect(kin.get_output_port(), system.GetInputPort("arm_kinematics"))
+        builder.Connect(grasp_forces_port, system.GetInputPort("grasp_forces"))
+    for name in ("estimated_object_pose", "estimated_object_velocity", "estimated_external_wrench"):
+        builder.Connect(est.GetOutputPort(name), idc.GetInputPort(name))
+    builder.Connect(ji.GetOutputPort("null_space_acceleration"), idc.GetInputPort("null_space_acceleration"))
+    builder.Connect(pi.GetOutputPort("relative_accelerations"), idc.GetInputPort("relative_accelerations"))
+    target = actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
+    zoh = None
+    if period > 0.0:
+        zoh = builder.AddSystem(ZeroOrderHold(period, len(joint_names)))
+        zoh.set_name("actuation_zoh")
+        builder.Connect(idc.GetOutputPort("actuation"), zoh.get_input_port())
+        builder.Connect(zoh.get_output_port(), target)
+    else:
+        builder.Connect(idc.GetOutputPort("actuation"), target)
+    return ObjectImpedanceController(kin, est, pi, ji, idc, zoh, idc.GetInputPort("desired_object_pose"),
+                                     idc.GetInputPort("desired_wrench"), ji.GetInputPort("joint_reference"),
+                                     pi.GetInputPort("desired_interaction_forces"))
