@@ -13,3 +13,7 @@ Modules:
     distributed: W, W♯, internal-force basis, desired contact forces, reference filter (Szewczyk Sec. 2).
     stability: hyperstability and stiffness conditions (Szewczyk Sec. 3, 5).
 """
+
+from drake_coop.math._linalg import SpdFactor  # noqa: E402  (shared by the systems layer)
+
+__all__ = ["SpdFactor"]

@@ -29,8 +29,8 @@ def skew(r) -> np.ndarray:
                     dtype=r.dtype if isinstance(r, np.ndarray) and r.dtype == object else float)
 
 
-def _generic_cholesky_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarray:
-    # LDL^T without square roots; valid for SPD A (checked on values).
+def _generic_ldlt(A: np.ndarray, name: str):
+    # LDL^T without square roots; valid for SPD A (pivots checked on values).
     n = A.shape[0]
     L = np.empty((n, n), dtype=object)
     d = np.empty(n, dtype=object)
@@ -47,6 +47,11 @@ def _generic_cholesky_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarr
             for k in range(j):
                 s = s - L[i, k] * L[j, k] * d[k]
             L[i, j] = s / d[j]
+    return L, d
+
+
+def _generic_ldlt_solve(L: np.ndarray, d: np.ndarray, B: np.ndarray) -> np.ndarray:
+    n = L.shape[0]
     Y = np.array(B, dtype=object).reshape(n, -1).copy()
     for i in range(n):
         for k in range(i):
@@ -56,7 +61,12 @@ def _generic_cholesky_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarr
     for i in range(n - 1, -1, -1):
         for k in range(i + 1, n):
             Y[i] = Y[i] - L[k, i] * Y[k]
-    return Y.reshape(B.shape)
+    return Y.reshape(np.shape(B))
+
+
+def _generic_cholesky_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarray:
+    L, d = _generic_ldlt(A, name)
+    return _generic_ldlt_solve(L, d, B)
 
 
 def solve_spd(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
@@ -79,6 +89,36 @@ def solve_spd(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
         )
     x, info = lapack.dpotrs(c, B, lower=1)
     return x
+
+
+
+class SpdFactor:
+    """A Cholesky (float: LAPACK) or LDLᵀ (AutoDiffXd) factorization of an SPD matrix, for
+    several solves with one factorization (e.g. M for the secondary task and the projector).
+
+    Raises:
+        NotPositiveDefiniteError: the matrix is not positive definite.
+    """
+
+    def __init__(self, A: np.ndarray, *, name: str = "A"):
+        self.generic = isinstance(A, np.ndarray) and A.dtype == object
+        if self.generic:
+            self._L, self._d = _generic_ldlt(A, name)
+        else:
+            c, info = lapack.dpotrf(A, lower=1, clean=0)
+            if info != 0:
+                raise NotPositiveDefiniteError(
+                    f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of {A.shape[0]}")
+            self._c = c
+
+    def solve(self, B: np.ndarray) -> np.ndarray:
+        """A⁻¹ B for B of shape (n,) or (n, k)."""
+        if self.generic or (isinstance(B, np.ndarray) and B.dtype == object):
+            if not self.generic:
+                raise TypeError("SpdFactor: a float factor cannot solve an AutoDiffXd right-hand side")
+            return _generic_ldlt_solve(self._L, self._d, B)
+        x, _ = lapack.dpotrs(self._c, B, lower=1)
+        return x
 
 
 def cholesky(A: np.ndarray, *, name: str = "A") -> np.ndarray:

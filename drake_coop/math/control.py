@@ -118,10 +118,15 @@ def orientation_error(R, R_des) -> np.ndarray:
     Rd = as_array("R_des", R_des, (3, 3))
     _check_rotation("R", Ra)
     _check_rotation("R_des", Rd)
-    generic = Ra.dtype == object or Rd.dtype == object
+    return _rotation_log((Ra @ Rd.T).tolist(), Ra.dtype == object or Rd.dtype == object)
+
+
+def _rotation_log(rows, generic: bool) -> np.ndarray:
+    """Kernel of :func:`orientation_error`: the rotation vector of R_err given as nested lists
+    (no validation; callers check their inputs)."""
     sqrt, atan2 = (np.sqrt, np.arctan2) if generic else (math.sqrt, math.atan2)
     # Scalar arithmetic on Python lists: ~10x cheaper than numpy indexing on 3x3 arrays.
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = (Ra @ Rd.T).tolist()
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
     s0, s1, s2_ = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)
     c = 0.5 * (r00 + r11 + r22 - 1.0)
     s2 = s0 * s0 + s1 * s1 + s2_ * s2_

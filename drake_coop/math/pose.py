@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from drake_coop.errors import ShapeError
-from drake_coop.math._validate import as_array, values
+from drake_coop.math._validate import as_array
 
 
 def rpy_to_rotation(rpy) -> np.ndarray:
@@ -34,12 +34,22 @@ def rotation_to_quaternion(R) -> np.ndarray:
     The branch is chosen on the float values, so AutoDiffXd derivatives are exact.
     """
     Ra = as_array("R", R, (3, 3))
+    return _quaternion(Ra)
+
+
+def _quaternion(Ra: np.ndarray) -> np.ndarray:
+    # Kernel of rotation_to_quaternion (no validation).
     generic = Ra.dtype == object
+    return np.array(_quaternion_list(Ra.tolist(), generic), dtype=object if generic else float)
+
+
+def _quaternion_list(rows, generic: bool) -> list:
+    # Shepperd's method on Python scalars (floats or AutoDiffXd; comparisons use the values).
     sqrt = np.sqrt if generic else math.sqrt
-    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = Ra.tolist()
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = rows
     tr = m00 + m11 + m22
-    v = values(np.array([tr, m00, m11, m22], dtype=Ra.dtype))
-    k = int(np.argmax(v))
+    cand = [tr, m00, m11, m22]
+    k = max(range(4), key=lambda i: cand[i])
     if k == 0:
         s = 2.0 * sqrt(1.0 + tr)
         q = [0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s]
@@ -52,19 +62,27 @@ def rotation_to_quaternion(R) -> np.ndarray:
     else:
         s = 2.0 * sqrt(1.0 + m22 - m00 - m11)
         q = [(m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s]
-    q = np.array(q, dtype=object if generic else float)
-    return -q if float(values(q[:1])[0]) < 0.0 else q
+    return [-x for x in q] if q[0] < 0.0 else q
 
 
 def quaternion_to_rotation(q) -> np.ndarray:
     """Rotation matrix of a quaternion (w, x, y, z) (normalized here), shape (4,) → (3, 3)."""
-    a = as_array("q", q, (4,))
+    return _rotation(as_array("q", q, (4,)))
+
+
+def _rotation(a: np.ndarray) -> np.ndarray:
+    # Kernel of quaternion_to_rotation (no validation).
     generic = a.dtype == object
-    w, x, y, z = (a / np.sqrt(a @ a)).tolist() if generic else (a / math.sqrt(float(a @ a))).tolist()
-    R = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-         [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-         [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
-    return np.array(R, dtype=object if generic else float)
+    return np.array(_rotation_list(a.tolist(), generic), dtype=object if generic else float)
+
+
+def _rotation_list(q, generic: bool) -> list:
+    sqrt = np.sqrt if generic else math.sqrt
+    n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
 
 
 def mean_rotation(Rs) -> np.ndarray:
@@ -81,8 +99,17 @@ def mean_rotation(Rs) -> np.ndarray:
     a = np.asarray(Rs) if not (isinstance(Rs, np.ndarray) and Rs.dtype == object) else Rs
     if a.ndim != 3 or a.shape[1:] != (3, 3) or a.shape[0] < 1:
         raise ShapeError(f"Rs: expected shape (k, 3, 3) with k >= 1, got {a.shape}")
-    qs = [rotation_to_quaternion(R) for R in a]
-    total = qs[0]
+    for R in a:
+        as_array("Rs", R, (3, 3))
+    return _mean_rotation(a)
+
+
+def _mean_rotation(a) -> np.ndarray:
+    # Kernel of mean_rotation (no validation); ``a`` is a sequence of 3x3 arrays.
+    generic = any(R.dtype == object for R in a)
+    qs = [_quaternion_list(R.tolist(), generic) for R in a]
+    total = list(qs[0])
     for q in qs[1:]:
-        total = total + (q if float(values(np.atleast_1d(q @ qs[0]))[0]) >= 0.0 else -q)
-    return quaternion_to_rotation(total)
+        sign = 1.0 if q[0] * qs[0][0] + q[1] * qs[0][1] + q[2] * qs[0][2] + q[3] * qs[0][3] >= 0.0 else -1.0
+        total = [t + sign * x for t, x in zip(total, q)]
+    return np.array(_rotation_list(total, generic), dtype=object if generic else float)

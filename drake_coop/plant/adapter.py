@@ -19,9 +19,21 @@ from drake_coop.errors import ShapeError
 DRAKE_TO_PAPER = np.array([3, 4, 5, 0, 1, 2])
 
 
+_INDEX_CACHE: dict = {}
+
+
 def _check6(name: str, a: np.ndarray) -> None:
     if a.shape[0] % 6:
         raise ShapeError(f"{name}: expected a multiple of 6 rows (stacked spatial vectors), got shape {a.shape}")
+
+
+def _permutation(rows: int) -> np.ndarray:
+    idx = _INDEX_CACHE.get(rows)
+    if idx is None:
+        k = rows // 6
+        idx = (DRAKE_TO_PAPER[None, :] + 6 * np.arange(k)[:, None]).ravel()
+        _INDEX_CACHE[rows] = idx
+    return idx
 
 
 def spatial_to_paper(x) -> np.ndarray:
@@ -34,9 +46,7 @@ def spatial_to_paper(x) -> np.ndarray:
     """
     a = np.asarray(x)
     _check6("x", a)
-    k = a.shape[0] // 6
-    idx = (DRAKE_TO_PAPER[None, :] + 6 * np.arange(k)[:, None]).ravel()
-    return a[idx]
+    return a[_permutation(a.shape[0])]
 
 
 def spatial_to_drake(x) -> np.ndarray:

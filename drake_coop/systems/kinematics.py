@@ -12,9 +12,11 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_coop.errors import UnknownNameError
+from drake_coop.math import SpdFactor
 from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
 from drake_coop.plant.builder import make_arms_plant
 from drake_coop.systems._scalar import plant_for_scalar
@@ -43,6 +45,15 @@ class ArmState:
     R: np.ndarray
     J: np.ndarray
     Jdot_qdot: np.ndarray
+    _M_factor: object = None
+
+    @property
+    def M_factor(self):
+        """Cholesky (or LDLᵀ for AutoDiffXd) factor of M, computed once and shared by the
+        controller elements that solve with M in the same tick."""
+        if self._M_factor is None:
+            self._M_factor = SpdFactor(self.M, name="M")
+        return self._M_factor
 
 
 class ArmModel:
@@ -65,6 +76,7 @@ class ArmModel:
         self.dims = list(dims)
         self.context = plant.CreateDefaultContext()
         self.n = plant.num_velocities()
+
         self._world = plant.world_frame()
         self._zero = np.zeros(3)
 
@@ -83,8 +95,7 @@ class ArmModel:
     def evaluate(self, q, v) -> ArmState:
         """All quantities at (q, q̇); ``q``, ``v`` shape (n,)."""
         plant, ctx = self.plant, self.context
-        plant.SetPositions(ctx, q)
-        plant.SetVelocities(ctx, v)
+        plant.SetPositionsAndVelocities(ctx, np.concatenate([q, v]))
         M = plant.CalcMassMatrix(ctx)
         c = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
         ps, Rs, Js, As = [], [], [], []
@@ -102,7 +113,6 @@ class ArmModel:
                         Jdot_qdot=np.concatenate(As))
 
 
-from pydrake.autodiffutils import AutoDiffXd  # noqa: E402
 from pydrake.common.value import AbstractValue  # noqa: E402
 from pydrake.systems.framework import LeafSystem_  # noqa: E402
 from pydrake.systems.scalar_conversion import TemplateSystem  # noqa: E402

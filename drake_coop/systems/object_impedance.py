@@ -33,32 +33,11 @@ from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.primitives import ZeroOrderHold
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_coop.errors import ConfigError, UnknownNameError
-from drake_coop.math.closed_chain import (
-    annihilator,
-    closed_chain_quantities,
-    explicit_annihilator,
-    task_selection,
-)
-from drake_coop.math.control import (
-    JointImpedanceGains,
-    ObjectImpedanceGains,
-    commanded_joint_acceleration,
-    contact_joint_torques,
-    interaction_force_pi,
-    inverse_dynamics_torque,
-    joint_impedance_acceleration,
-    object_impedance_acceleration,
-    pose_error,
-    relative_acceleration_command,
-)
-from drake_coop.math.estimation import external_wrench_estimate, object_velocity_estimate
-from drake_coop.math.grasp import grasp_matrix, interaction_forces, velocity_product
-from drake_coop.math.pose import mean_rotation, rpy_to_rotation
+from drake_coop.errors import ConfigError
+from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains
+from drake_coop.math.object_impedance_law import ANNIHILATORS, PROJECTORS, ObjectImpedanceLaw
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel
 
-PROJECTORS = ("orthogonal", "dynamic")
-ANNIHILATORS = ("explicit", "numeric")
 
 #: Size of the estimated-pose vector: position (3) and the rotation matrix R_WO row by row (9).
 POSE_SIZE = 12
@@ -90,7 +69,8 @@ def ObjectStateEstimator_(T):
         The pose comes from the hands' kinematics and the grasp offsets X_HO (object frame in
         each hand's grasp frame, fixed at grasp time): each hand gives X_WO = X_WH·X_HO; the
         position is their mean and the orientation their quaternion mean. With G built from
-        r_i = p_i − p_O: ẏ = G⁺Jq̇ and F = −Gᵀf − m ĝ with ĝ = (g; r_G × g).
+        r_i = p_i − p_O: ẏ = G⁺Jq̇ and F = −Gᵀf − m ĝ with ĝ = (g; r_G × g). Computed by
+        :meth:`drake_coop.math.object_impedance_law.ObjectImpedanceLaw.estimate`.
 
         .. pydrake_system::
 
@@ -111,23 +91,14 @@ def ObjectStateEstimator_(T):
             estimated_external_wrench: F = (force [N], torque about O [N·m]), size 6.
 
         Args:
-            grasp_offsets: per contact (p_HO [m] shape (3,), R_HO shape (3, 3)).
-            mass: object mass m [kg] (Table I: 2 kg).
-            gravity: gravity vector [m/s²], shape (3,).
-            com_offset: r_G, the object's centre of mass from O in the object frame [m].
+            law: the controller's :class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw`.
         """
 
-        def _construct(self, grasp_offsets, mass, gravity, com_offset=(0.0, 0.0, 0.0), converter=None):
+        def _construct(self, law, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._args = (grasp_offsets, mass, gravity, com_offset)
-            self._offsets = [(np.asarray(p, float), np.asarray(R, float)) for p, R in grasp_offsets]
-            self._mass = float(mass)
-            self._g = np.asarray(gravity, dtype=float)
-            self._r_G_O = np.asarray(com_offset, dtype=float)
-            self._has_com_offset = bool(np.any(self._r_G_O))
-            k = len(self._offsets)
+            self._law = law
             self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
-            self._forces = self.DeclareVectorInputPort("grasp_forces", 6 * k)
+            self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
             self._cache = self.DeclareCacheEntry(
                 "estimate", ValueProducer(lambda: AbstractValue.Make(None), self._calc_estimate),
                 prerequisites_of_calc={self.all_input_ports_ticket()})
@@ -139,17 +110,11 @@ def ObjectStateEstimator_(T):
                                          prerequisites_of_calc={self._cache.ticket()})
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, *other._args, converter=converter)
+            Impl._construct(self, other._law, converter=converter)
 
         def _calc_estimate(self, context, value):
             s = self._kin.Eval(context)
-            p_est = [s.p[i] + s.R[i] @ p_HO for i, (p_HO, _) in enumerate(self._offsets)]
-            p_O = sum(p_est[1:], p_est[0]) / len(p_est)
-            R_O = mean_rotation(np.array([s.R[i] @ R_HO for i, (_, R_HO) in enumerate(self._offsets)]))
-            G = grasp_matrix(s.p - p_O, "hand")
-            r_G = R_O @ self._r_G_O if self._has_com_offset else None
-            F = external_wrench_estimate(G, self._forces.Eval(context), mass=self._mass, gravity=self._g, r_G=r_G)
-            ydot = object_velocity_estimate(G, s.J, s.v)
+            p_O, R_O, ydot, F = self._law.estimate(s.p, s.R, s.J, s.v, self._forces.Eval(context))
             value.set_value((pose_to_vector(p_O, R_O), ydot, F))
 
         def _out_pose(self, context, output):
@@ -176,7 +141,7 @@ def InternalForcePI_(T):
         e = f*_ij − f_ij, and a_rel_i = +a u_ij, a_rel_j = −a u_ij (both contacts approach for
         a > 0; zero net wrench, so the object task is not disturbed). The integral is a state
         only when k_I > 0: continuous (``period`` = 0) or discrete, updated every ``period``.
-        Anti-windup: the integral is clamped to ±``integral_limit``.
+        Anti-windup: the integral is clamped to ±integral_limit.
 
         .. pydrake_system::
 
@@ -193,76 +158,60 @@ def InternalForcePI_(T):
             arm_kinematics: ArmState (abstract); contact points p_i.
             grasp_forces: stacked f on the object [N, N·m].
             desired_interaction_forces: f*_ij per pair [N].
-            relative_accelerations: a_rel stacked per contact, size 3n [m/s²].
+            relative_accelerations: a_rel stacked per contact, size 3k [m/s²].
             interaction_forces: measured f_ij per pair [N].
 
         Args:
-            num_contacts: n. dims: per-contact force dims (6 hands, 3 points).
-            pairs: contact index pairs (i, j).
-            k_p: k_P [m/(s²·N)] (Table II: 0.2). k_i: k_I [m/(s³·N)] (Table II: 0).
-            integral_limit: clamp of the integral [N·s].
+            law: the controller's ObjectImpedanceLaw (pairs, k_P, k_I, clamp).
             period: 0 (continuous integral) or the discrete update period [s].
         """
 
-        def _construct(self, dims, pairs, k_p, k_i=0.0, integral_limit=100.0, period=0.0, converter=None):
+        def _construct(self, law, period=0.0, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._args = (dims, pairs, k_p, k_i, integral_limit, period)
-            self._grasp = _grasp_kind(dims)
-            self._pairs = [tuple(p) for p in pairs]
-            self._kp, self._ki, self._limit, self._period = float(k_p), float(k_i), float(integral_limit), float(period)
-            if self._kp < 0 or self._ki < 0 or self._limit < 0 or self._period < 0:
-                raise ConfigError(f"InternalForcePI: expected k_p, k_i, integral_limit, period >= 0, got "
-                                  f"{self._kp}, {self._ki}, {self._limit}, {self._period}")
-            n, k = len(dims), len(self._pairs)
-            self._n = n
+            self._law, self._period = law, float(period)
+            if self._period < 0:
+                raise ConfigError(f"period: expected >= 0 [s], got {self._period}")
+            npairs = len(law.pairs)
             self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
-            self._forces = self.DeclareVectorInputPort("grasp_forces", sum(dims))
-            self._ref = self.DeclareVectorInputPort("desired_interaction_forces", k)
+            self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
+            self._ref = self.DeclareVectorInputPort("desired_interaction_forces", npairs)
             self._integral = None
-            if self._ki > 0.0:
+            if law.k_i > 0.0:
                 if self._period > 0.0:
-                    self._integral = self.DeclareDiscreteState(k)
+                    self._integral = self.DeclareDiscreteState(npairs)
                     self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._discrete_update)
                 else:
-                    self._integral = self.DeclareContinuousState(k)
-            self.DeclareVectorOutputPort("relative_accelerations", 3 * n, self._calc_arel)
-            self.DeclareVectorOutputPort("interaction_forces", k, self._calc_fij)
+                    self._integral = self.DeclareContinuousState(npairs)
+            self.DeclareVectorOutputPort("relative_accelerations", 3 * law.k, self._calc_arel)
+            self.DeclareVectorOutputPort("interaction_forces", npairs, self._calc_fij)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, *other._args, converter=converter)
+            Impl._construct(self, other._law, other._period, converter=converter)
 
         def _xi(self, context):
-            k = len(self._pairs)
             if self._integral is None:
-                return np.zeros(k)
+                return np.zeros(len(self._law.pairs))
             if self._period > 0.0:
                 return context.get_discrete_state(self._integral).get_value()
             return context.get_continuous_state_vector().CopyToVector()
 
-        def _fij(self, context):
-            s = self._kin.Eval(context)
-            return s.p, interaction_forces(self._forces.Eval(context), s.p, self._grasp, self._pairs)
-
         def _pi(self, context):
-            p, fij = self._fij(context)
-            return p, interaction_force_pi(fij, self._ref.Eval(context), self._xi(context), k_p=self._kp,
-                                           k_i=self._ki, integral_limit=self._limit)
+            s = self._kin.Eval(context)
+            return self._law.interaction(s.p, self._forces.Eval(context), self._ref.Eval(context), self._xi(context))
 
         def _calc_arel(self, context, output):
-            p, pi = self._pi(context)
-            output.SetFromVector(relative_acceleration_command(p, self._pairs, pi.acceleration).reshape(-1))
+            output.SetFromVector(self._pi(context)[0].reshape(-1))
 
         def _calc_fij(self, context, output):
-            output.SetFromVector(self._fij(context)[1])
+            output.SetFromVector(self._pi(context)[1])
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             if self._integral is not None and self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._pi(context)[1].integral_rate)
+                derivatives.get_mutable_vector().SetFromVector(self._pi(context)[2])
 
         def _discrete_update(self, context, discrete_state):
-            xi = self._xi(context)
             discrete_state.get_mutable_vector(self._integral).SetFromVector(
-                xi + self._period * self._pi(context)[1].integral_rate)
+                self._xi(context) + self._period * self._pi(context)[2])
 
     return Impl
 
@@ -275,8 +224,8 @@ def JointImpedance_(T):
     class Impl(LeafSystem_[T]):
         """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), Abdallah Eq. (22) (M_j = M allowed).
 
-        τ_f = −Jᵀf (Eq. 17) from the measured grasp forces; ``include_contact_torque=False``
-        drops it (see :func:`drake_coop.math.control.joint_impedance_acceleration`).
+        τ_f = −Jᵀf (Eq. 17) from the measured grasp forces (dropped when the law's
+        ``include_contact_torque`` is False).
 
         .. pydrake_system::
 
@@ -295,29 +244,24 @@ def JointImpedance_(T):
             null_space_acceleration: q̈*_ns [rad/s²], size n.
 
         Args:
-            gains: :class:`~drake_coop.math.control.JointImpedanceGains`.
-            force_dim: size of the stacked grasp force vector f.
-            include_contact_torque: keep τ_f in the law (the paper) or not.
+            law: the controller's ObjectImpedanceLaw (joint gains).
         """
 
-        def _construct(self, gains, force_dim, include_contact_torque=True, converter=None):
+        def _construct(self, law, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._gains, self._force_dim, self._with_tau_f = gains, int(force_dim), bool(include_contact_torque)
-            n = gains.num_joints
+            self._law = law
             self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
-            self._forces = self.DeclareVectorInputPort("grasp_forces", self._force_dim)
-            self._ref = self.DeclareVectorInputPort("joint_reference", n)
-            self.DeclareVectorOutputPort("null_space_acceleration", n, self._calc)
+            self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
+            self._ref = self.DeclareVectorInputPort("joint_reference", law.n)
+            self.DeclareVectorOutputPort("null_space_acceleration", law.n, self._calc)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._gains, other._force_dim, other._with_tau_f, converter=converter)
+            Impl._construct(self, other._law, converter=converter)
 
         def _calc(self, context, output):
             s = self._kin.Eval(context)
-            tau_f = contact_joint_torques(s.J, self._forces.Eval(context)) if self._with_tau_f else None
-            qdd = joint_impedance_acceleration(tau_f, s.v, s.q - self._ref.Eval(context), self._gains, s.M,
-                                               include_contact_torque=self._with_tau_f)
-            output.SetFromVector(qdd)
+            output.SetFromVector(self._law.null_space_acceleration(
+                s.M, s.J, s.v, s.q, self._ref.Eval(context), self._forces.Eval(context), s.M_factor))
 
     return Impl
 
@@ -366,32 +310,15 @@ def ObjectImpedanceInverseDynamics_(T):
             actuation: joint torques τ [N·m], size n.
 
         Args:
-            num_joints: n. dims: per-contact dims (6 = hand). task: "pose", "position",
-            "orientation" or a p×6 selection matrix. gains: ObjectImpedanceGains.
-            projector: "orthogonal" (Eq. 21 as printed) or "dynamic" (inertia-weighted).
-            annihilator: "explicit" (Sec. IV closed forms) or "numeric".
-            pinv_damping: damped-least-squares λ for Ĵ⁺ (0 = exact paper law).
+            law: the controller's ObjectImpedanceLaw (task, gains, projector, annihilator).
         """
 
-        def _construct(self, num_joints, dims, task, gains, projector="dynamic", annihilator="explicit",
-                       pinv_damping=0.0, converter=None):
+        def _construct(self, law, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._args = (num_joints, dims, task, gains, projector, annihilator, pinv_damping)
-            if projector not in PROJECTORS:
-                raise UnknownNameError(f"projector: expected one of {list(PROJECTORS)}, got {projector!r}")
-            if annihilator not in ANNIHILATORS:
-                raise UnknownNameError(f"annihilator: expected one of {list(ANNIHILATORS)}, got {annihilator!r}")
-            self._grasp = _grasp_kind(dims)
-            self._task = task
-            self._sel = task_selection(task)
-            self._gains = gains
-            self._weighted = projector == "dynamic"
-            self._explicit = annihilator == "explicit"
-            self._damping = float(pinv_damping)
-            n, k = int(num_joints), len(dims)
-            self._k = k
+            self._law = law
+            n, k = law.n, law.k
             self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
-            self._forces = self.DeclareVectorInputPort("grasp_forces", sum(dims))
+            self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * k)
             self._pose = self.DeclareVectorInputPort("estimated_object_pose", POSE_SIZE)
             self._vel = self.DeclareVectorInputPort("estimated_object_velocity", 6)
             self._wrench = self.DeclareVectorInputPort("estimated_external_wrench", 6)
@@ -402,25 +329,17 @@ def ObjectImpedanceInverseDynamics_(T):
             self.DeclareVectorOutputPort("actuation", n, self._calc)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, *other._args, converter=converter)
+            Impl._construct(self, other._law, converter=converter)
 
         def _calc(self, context, output):
             s = self._kin.Eval(context)
             p_O, R_O = vector_to_pose(self._pose.Eval(context))
-            ydot = self._vel.Eval(context)
-            r = s.p - p_O
-            G = grasp_matrix(r, self._grasp)
-            h = velocity_product(ydot[3:], r, self._grasp, a_rel=self._a_rel.Eval(context).reshape(self._k, 3))
-            E = explicit_annihilator(r, self._grasp, self._task) if self._explicit else annihilator(G, self._sel.S)
-            cc = closed_chain_quantities(E, s.J, s.Jdot_qdot, G, self._sel.S, h)
-            x_des = self._pose_des.Eval(context)
-            dy = pose_error(p_O, R_O, x_des[:3], rpy_to_rotation(x_des[3:]))
-            ydd = object_impedance_acceleration(self._wrench.Eval(context), self._wrench_des.Eval(context), ydot,
-                                                dy, self._gains)
-            cmd = commanded_joint_acceleration(cc, s.v, ydd, self._qdd_ns.Eval(context),
-                                               weight=s.M if self._weighted else None, damping=self._damping)
-            tau_f = contact_joint_torques(s.J, self._forces.Eval(context))
-            output.SetFromVector(inverse_dynamics_torque(s.M, cmd.qdd, s.c, tau_f))
+            tau = self._law.torque(
+                s.M, s.c, s.J, s.Jdot_qdot, s.v, self._forces.Eval(context), s.p, p_O, R_O,
+                self._vel.Eval(context), self._wrench.Eval(context), self._pose_des.Eval(context),
+                self._wrench_des.Eval(context), self._qdd_ns.Eval(context),
+                self._a_rel.Eval(context).reshape(self._law.k, 3), s.M_factor)
+            output.SetFromVector(tau)
 
     return Impl
 
@@ -528,6 +447,21 @@ class ObjectImpedanceConfig:
         except ConfigError as err:
             raise ConfigError(f"controller.object_impedance: {err}") from None
 
+    def law(self, world) -> ObjectImpedanceLaw:
+        """The per-tick law for a world from :func:`drake_coop.plant.add_abdallah_world`."""
+        names = [j.name() for j in world.arm_joints]
+        dims = [c.dim for c in world.contacts]
+        k = len(dims)
+        pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)]
+        return ObjectImpedanceLaw(
+            num_joints=len(names), grasp=_grasp_kind(dims), num_contacts=k, task=self.task,
+            object_gains=self.object_gains(), joint_gains=self.joint_gains(names), projector=self.projector,
+            annihilator=self.annihilator, pinv_damping=self.pinv_damping,
+            include_contact_torque=self.include_contact_torque, mass=world.object_body.default_mass(),
+            gravity=world.plant.gravity_field().gravity_vector(), grasp_offsets=grasp_offsets_from_world(world),
+            pairs=pairs, k_p=self.internal_force_kp, k_i=self.internal_force_ki,
+            integral_limit=self.internal_force_integral_limit)
+
     def joint_reference(self, joint_names, q0) -> np.ndarray:
         """q* [rad]: the named references, the initial angles elsewhere."""
         q = np.array(q0, dtype=float).copy()
@@ -600,20 +534,16 @@ def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_for
         raise ConfigError("world: the object impedance estimator needs hand grasps (6-D contacts) for the object "
                           "orientation; finger grasps would need a pose estimate from >= 3 contact points")
     period = config.control_period
+    law = config.law(world)
     kin = builder.AddSystem(ArmKinematics(model))
     kin.set_name("arm_kinematics")
-    est = builder.AddSystem(ObjectStateEstimator(grasp_offsets_from_world(world),
-                                                 world.object_body.default_mass(),
-                                                 world.plant.gravity_field().gravity_vector()))
+    est = builder.AddSystem(ObjectStateEstimator(law))
     est.set_name("object_state_estimator")
-    pairs = [(0, 1)] if len(dims) == 2 else [(i, j) for i in range(len(dims)) for j in range(i + 1, len(dims))]
-    pi = builder.AddSystem(InternalForcePI(dims, pairs, config.internal_force_kp, config.internal_force_ki,
-                                           config.internal_force_integral_limit, period))
+    pi = builder.AddSystem(InternalForcePI(law, period))
     pi.set_name("internal_force_pi")
-    ji = builder.AddSystem(JointImpedance(config.joint_gains(joint_names), sum(dims), config.include_contact_torque))
+    ji = builder.AddSystem(JointImpedance(law))
     ji.set_name("joint_impedance")
-    idc = builder.AddSystem(ObjectImpedanceInverseDynamics(len(joint_names), dims, config.task, config.object_gains(),
-                                                           config.projector, config.annihilator, config.pinv_damping))
+    idc = builder.AddSystem(ObjectImpedanceInverseDynamics(law))
     idc.set_name("object_impedance_inverse_dynamics")
     builder.Connect(arm_state_port, kin.get_input_port())
     for system in (est, pi, ji, idc):

@@ -1,0 +1,37 @@
+# True object impedance (Abdallah Eq. 1 / Eq. 23): with the secondary stiffness off (K_j = 0),
+# a 5 N step force along x on the object, applied at t = 0.5 s, must move the object by
+# F / K_o = 5 / 200 = 25 mm in the selected (position) DOFs, whatever the secondary task does.
+description: "Abdallah Eq. (1): a 5 N step on the object moves it by F/K_o = 25 mm (position-only, K_j = 0)"
+world:
+  model_set: abdallah
+  object: bar
+  grasp:
+    model: bushing
+    translational_stiffness: 1.0e+5
+    translational_damping: 400.0
+    rotational_stiffness: 500.0
+    rotational_damping: 5.0
+controller:
+  type: object_impedance
+  object_impedance:
+    task: position
+    projector: dynamic
+    include_contact_torque: true
+    object_inertia: [1, 1, 1, 1, 1, 1]
+    object_damping: [30, 30, 30, 3, 3, 3]
+    object_stiffness: [200, 200, 200, 5, 5, 5]
+    joint_inertia: M
+    joint_damping: 20.0
+    joint_stiffness: {}
+    joint_reference_deg: {}
+    internal_force_kp: 0.2
+    interaction_force_reference: 20.0
+disturbance:
+  enabled: true
+  start_time: 0.5
+  wrench: [5.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # [N, N*m] in world axes at the object's origin
+simulation:
+  duration: 3.0
+  integrator: radau3
+  accuracy: 1.0e-4
+  max_step: 0.01

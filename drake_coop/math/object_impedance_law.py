@@ -1,0 +1,286 @@
+"""Abdallah's whole controller per tick, validated once (Eqs. 3–4, 10, 15, 17–22).
+
+:class:`ObjectImpedanceLaw` is what the Drake systems of :mod:`drake_coop.systems.object_impedance`
+call every tick. It computes the same quantities as the public functions of
+:mod:`drake_coop.math.grasp`, :mod:`~drake_coop.math.closed_chain`,
+:mod:`~drake_coop.math.estimation` and :mod:`~drake_coop.math.control` (the tests check this
+equality on random inputs), but validates its configuration once at construction and, per tick,
+only the finiteness of what it returns: its inputs come from Drake ports whose sizes are fixed,
+and the per-call argument checks of the public functions cost more than the arithmetic on this
+problem size (14 joints, 2 hands). Float inputs go to LAPACK; AutoDiffXd inputs (linearization)
+go through the scalar-generic kernels of :mod:`drake_coop.math._linalg`.
+
+Vector order: the papers' (linear, angular). Units SI.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_coop.errors import ArgumentTypeError, ConfigError, NonFiniteError, ShapeError, UnknownNameError
+from drake_coop.math._linalg import SpdFactor, solve_spd
+from drake_coop.math._validate import as_array, as_scalar
+from drake_coop.math.closed_chain import annihilator, explicit_annihilator, task_selection
+from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains, _rotation_log, _solve_gram
+from drake_coop.math.grasp import GRASP_TYPES
+from drake_coop.math.pose import _mean_rotation, rpy_to_rotation
+
+PROJECTORS = ("orthogonal", "dynamic")
+ANNIHILATORS = ("explicit", "numeric")
+
+
+def _cross3(a, b):
+    # a × b for two 3-sequences of Python scalars (floats or AutoDiffXd): on 3-vectors this is
+    # ~10x cheaper than np.cross, whose per-call overhead dominates at this size.
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _check_finite(name: str, x: np.ndarray) -> np.ndarray:
+    if x.dtype != object and not np.isfinite(x).all():
+        raise NonFiniteError(f"{name}: the control law produced non-finite values {x.tolist()}")
+    return x
+
+
+class ObjectImpedanceLaw:
+    """Abdallah's object impedance controller (estimation, internal force, secondary, primary + ID).
+
+    Args:
+        num_joints: n, the arms' joints (papers' order).
+        grasp: "hand" (6-D contacts) or "finger" (point contacts, Sec. III-B).
+        num_contacts: number of contacts k.
+        task: "pose", "position", "orientation" or a p×6 selection matrix S (Sec. III-C).
+        object_gains: M_o, B_o, K_o (:class:`~drake_coop.math.control.ObjectImpedanceGains`).
+        joint_gains: M_j, B_j, K_j (:class:`~drake_coop.math.control.JointImpedanceGains`).
+        projector: "orthogonal" (Eq. 21 as printed: N = I − Ĵ⁺Ĵ) or "dynamic"
+            (Ĵ# = M⁻¹Ĵᵀ(ĴM⁻¹Ĵᵀ)⁻¹, N = I − Ĵ#Ĵ).
+        annihilator: "explicit" (Sec. IV closed forms) or "numeric" (:func:`annihilator`).
+        pinv_damping: damped-least-squares λ [units of Ĵ]; 0 = the exact law.
+        include_contact_torque: keep τ_f in the secondary law (Eq. 22 as printed).
+        mass: object mass m [kg]; gravity: g [m/s²], shape (3,).
+        grasp_offsets: per contact, (p_HO [m], R_HO): the object frame in the contact frame
+            (hand grasps: used for the pose estimate).
+        com_offset: r_G in the object frame [m], shape (3,) (Eq. 14).
+        pairs: contact pairs of the interaction-force loops (Eq. 15).
+        k_p: k_P [m/(s²·N)]; k_i: k_I [m/(s³·N)]; integral_limit: anti-windup clamp [N·s].
+    """
+
+    def __init__(self, *, num_joints: int, grasp: str = "hand", num_contacts: int = 2, task="position",
+                 object_gains: ObjectImpedanceGains, joint_gains: JointImpedanceGains,
+                 projector: str = "dynamic", annihilator: str = "explicit", pinv_damping: float = 0.0,
+                 include_contact_torque: bool = True, mass: float, gravity, grasp_offsets,
+                 com_offset=(0.0, 0.0, 0.0), pairs=((0, 1),), k_p: float = 0.2, k_i: float = 0.0,
+                 integral_limit: float = 100.0):
+        if grasp not in GRASP_TYPES:
+            raise UnknownNameError(f"grasp: expected one of {list(GRASP_TYPES)}, got {grasp!r}")
+        if projector not in PROJECTORS:
+            raise UnknownNameError(f"projector: expected one of {list(PROJECTORS)}, got {projector!r}")
+        if annihilator not in ANNIHILATORS:
+            raise UnknownNameError(f"annihilator: expected one of {list(ANNIHILATORS)}, got {annihilator!r}")
+        if not isinstance(object_gains, ObjectImpedanceGains):
+            raise ArgumentTypeError(f"object_gains: expected ObjectImpedanceGains, got {type(object_gains).__name__}")
+        if not isinstance(joint_gains, JointImpedanceGains):
+            raise ArgumentTypeError(f"joint_gains: expected JointImpedanceGains, got {type(joint_gains).__name__}")
+        if joint_gains.num_joints != int(num_joints):
+            raise ShapeError(f"joint_gains: expected {num_joints} joints, got {joint_gains.num_joints}")
+        self.n, self.k, self.grasp = int(num_joints), int(num_contacts), grasp
+        self.rows = 6 if grasp == "hand" else 3
+        self.selection = task_selection(task)
+        self.task = task
+        self.object_gains, self.joint_gains = object_gains, joint_gains
+        self.dynamic = projector == "dynamic"
+        self.explicit = annihilator == "explicit"
+        self.damping = as_scalar("pinv_damping", pinv_damping, low=0.0)
+        self.include_contact_torque = bool(include_contact_torque)
+        self.mass = as_scalar("mass", mass, low=0.0)
+        self.gravity = as_array("gravity", gravity, (3,)).astype(float)
+        self.com_offset = as_array("com_offset", com_offset, (3,)).astype(float)
+        if len(grasp_offsets) != self.k:
+            raise ShapeError(f"grasp_offsets: expected {self.k} (p_HO, R_HO) pairs, got {len(grasp_offsets)}")
+        self.grasp_offsets = [(as_array("p_HO", p, (3,)).astype(float), as_array("R_HO", R, (3, 3)).astype(float))
+                              for p, R in grasp_offsets]
+        self.pairs = [(int(i), int(j)) for i, j in pairs]
+        for i, j in self.pairs:
+            if not (0 <= i < self.k and 0 <= j < self.k) or i == j:
+                raise ShapeError(f"pairs: expected distinct contact indices in [0, {self.k}), got ({i}, {j})")
+        self.k_p = as_scalar("k_p", k_p, low=0.0)
+        self.k_i = as_scalar("k_i", k_i, low=0.0)
+        self.integral_limit = as_scalar("integral_limit", integral_limit, low=0.0)
+        self._SpS = self.selection.range_projector  # S⁺S, (6, 6)
+        self._G_template = np.zeros((self.rows * self.k, 6))
+        for i in range(self.k):
+            self._G_template[self.rows * i:self.rows * i + 3, :3] = np.eye(3)
+            if self.rows == 6:
+                self._G_template[self.rows * i + 3:self.rows * i + 6, 3:] = np.eye(3)
+        self._E_const = None  # E that does not depend on the contact points (Sec. IV)
+        self._E_template = None
+        name = self.selection.name if self.explicit else None
+        if self.explicit:
+            if self.selection.name is None:
+                raise ConfigError("annihilator: 'explicit' needs a named task; use 'numeric' for a selection matrix")
+            r0 = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])[: self.k] if self.k <= 3 else None
+            if name == "pose" or (name == "orientation" and ((grasp == "hand" and self.k == 2) or
+                                                            (grasp == "finger" and self.k == 3))):
+                self._E_const = explicit_annihilator(r0 if r0 is not None else np.eye(3)[:1].repeat(self.k, 0)
+                                                     if name != "pose" else np.zeros((self.k, 3)), grasp, name)
+            elif name == "position" and grasp == "hand" and self.k == 2:
+                # Sec. IV-B: E = [[I, r1×, 0, 0], [0, 0, I, r2×], [0, I, 0, −I]]; r× blocks filled per tick.
+                self._E_template = explicit_annihilator(np.zeros((2, 3)), "hand", "position")
+            elif not (name == "position" and grasp == "finger" and self.k == 3):
+                explicit_annihilator(np.zeros((self.k, 3)), grasp, name)  # raises the ConfigError
+        self._B_o, self._K_o, self._Mo_inv = object_gains.damping, object_gains.stiffness, object_gains.inertia_inv
+        self._B_j, self._K_j = joint_gains.damping, joint_gains.stiffness
+
+    # ------------------------------------------------------------------------------- helpers
+
+    def grasp_matrix(self, r) -> np.ndarray:
+        """G of Abdallah Eq. (4) for contact vectors r (k, 3) (rows [I −r×; 0 I] or [I −r×])."""
+        generic = isinstance(r, np.ndarray) and r.dtype == object
+        G = self._G_template.astype(object) if generic else self._G_template.copy()
+        rows = self.rows
+        for i, (x, y, w) in enumerate(r.tolist() if isinstance(r, np.ndarray) else r):
+            b = rows * i
+            # −r× = [[0, w, −y], [−w, 0, x], [y, −x, 0]]
+            G[b, 4], G[b, 5] = w, -y
+            G[b + 1, 3], G[b + 1, 5] = -w, x
+            G[b + 2, 3], G[b + 2, 4] = y, -x
+        return G
+
+    def annihilator(self, r, G) -> np.ndarray:
+        """E of G·S⊥ for the current contact vectors (Sec. IV closed form or numeric)."""
+        if self._E_const is not None:
+            return self._E_const
+        if self._E_template is not None:
+            generic = isinstance(r, np.ndarray) and r.dtype == object
+            E = self._E_template.astype(object) if generic else self._E_template.copy()
+            for i, (x, y, w) in enumerate(r.tolist()):
+                b = 6 * i + 3  # first column of the ω_i block
+                row = 3 * i
+                # r× = [[0, −w, y], [w, 0, −x], [−y, x, 0]]
+                E[row, b + 1], E[row, b + 2] = -w, y
+                E[row + 1, b], E[row + 1, b + 2] = w, -x
+                E[row + 2, b], E[row + 2, b + 1] = -y, x
+            return E
+        if self.explicit:
+            return explicit_annihilator(r, self.grasp, self.task)
+        return annihilator(G, self.selection.S)
+
+    # -------------------------------------------------------------------------- per tick
+
+    def estimate(self, p, R, J, v, f):
+        """Object pose from the hands' kinematics, ẏ = G⁺Jq̇ (Eq. 19) and F = −Gᵀf − mĝ (Eq. 18).
+
+        Args:
+            p: contact frame origins p_i [m], shape (k, 3). R: their orientations, (k, 3, 3).
+            J: stacked contact Jacobian (papers' rows), (rows·k, n). v: q̇ [rad/s], (n,).
+            f: stacked contact forces on the object [N, N·m], (rows·k,).
+        Returns:
+            (p_O (3,), R_O (3, 3), ẏ (6,), F (6,)).
+        """
+        p_est = [p[i] + R[i] @ po for i, (po, _) in enumerate(self.grasp_offsets)]
+        p_O = sum(p_est[1:], p_est[0]) / self.k
+        R_O = _mean_rotation([R[i] @ Ro for i, (_, Ro) in enumerate(self.grasp_offsets)])
+        r = p - p_O
+        G = self.grasp_matrix(r)
+        fk = f.reshape(self.k, self.rows).tolist()
+        m, g = self.mass, self.gravity
+        F = [-m * g[0], -m * g[1], -m * g[2], 0.0, 0.0, 0.0]
+        for ri, fi in zip(r.tolist(), fk):
+            tq = _cross3(ri, fi)
+            if self.rows == 6:
+                tq = [tq[0] + fi[3], tq[1] + fi[4], tq[2] + fi[5]]
+            F = [F[0] - fi[0], F[1] - fi[1], F[2] - fi[2], F[3] - tq[0], F[4] - tq[1], F[5] - tq[2]]
+        generic = isinstance(r, np.ndarray) and r.dtype == object or f.dtype == object
+        F = np.array(F, dtype=object if generic else float)
+        if self.com_offset.any():
+            F[3:] = F[3:] - m * np.array(_cross3((R_O @ self.com_offset).tolist(), g.tolist()))
+        ydot = solve_spd(G.T @ G, G.T @ (J @ v), name="G^T G")
+        return p_O, R_O, _check_finite("ydot", ydot), _check_finite("F", F)
+
+    def interaction(self, p, f, f_ref, xi):
+        """Interaction forces f_ij = (f_i − f_j)·u_ij and the PI command of Eq. (15).
+
+        Args:
+            p: contact positions [m], (k, 3). f: stacked contact forces, (rows·k,).
+            f_ref: f*_ij per pair [N]. xi: integral state per pair [N·s].
+        Returns:
+            (a_rel (k, 3) [m/s²], f_ij (pairs,) [N], ξ̇ (pairs,) [N]).
+        """
+        fk = f.reshape(self.k, self.rows)
+        generic = fk.dtype == object or p.dtype == object
+        a_rel = np.zeros((self.k, 3), dtype=object if generic else float)
+        fij, rates = [], []
+        L = self.integral_limit
+        for (i, j), ref, x in zip(self.pairs, f_ref, xi):
+            d = p[j] - p[i]
+            u = d / np.sqrt(d @ d)
+            fv = (fk[i, :3] - fk[j, :3]) @ u
+            e = ref - fv
+            xv, ev = float(getattr(x, "value", lambda: x)()), float(getattr(e, "value", lambda: e)())
+            x_eff = L if xv > L else (-L if xv < -L else x)
+            hold = (xv >= L and ev > 0.0) or (xv <= -L and ev < 0.0)
+            a = self.k_p * e + self.k_i * x_eff
+            a_rel[i] += a * u
+            a_rel[j] -= a * u
+            fij.append(fv)
+            rates.append(0.0 * e if hold else e)
+        dt = object if generic else float
+        return a_rel, np.array(fij, dtype=dt), np.array(rates, dtype=dt)
+
+    def null_space_acceleration(self, M, J, v, q, q_ref, f, M_factor: SpdFactor | None = None):
+        """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), τ_f = −Jᵀf (Eqs. 17, 22)."""
+        rhs = -(self._B_j @ v) - self._K_j @ (q - q_ref)
+        if self.include_contact_torque:
+            rhs = rhs - J.T @ f
+        if self.joint_gains.uses_mass_matrix:
+            factor = M_factor if M_factor is not None else SpdFactor(M, name="M")
+            return _check_finite("qdd_ns", factor.solve(rhs))
+        return _check_finite("qdd_ns", self.joint_gains.inertia_inv @ rhs)
+
+    def torque(self, M, c, J, Jdot_v, v, f, p, p_O, R_O, ydot, F, x_des, F_des, qdd_ns, a_rel,
+               M_factor: SpdFactor | None = None):
+        """Primary task and closed-chain inverse dynamics, Eqs. (3), (10), (20)–(22).
+
+        Args:
+            M, c: arms' inertia (n, n) and bias (n,) (M q̈ + c = τ + τ_ext).
+            J, Jdot_v: stacked contact Jacobian (rows·k, n) and J̇q̇ (rows·k,).
+            v: q̇ (n,). f: stacked contact forces (rows·k,).
+            p: contact positions (k, 3). p_O, R_O, ydot, F: the estimates.
+            x_des: (p* [m], roll-pitch-yaw* [rad]) (6,). F_des: F* (6,).
+            qdd_ns: secondary acceleration (n,). a_rel: relative accelerations (k, 3).
+        Returns:
+            τ (n,) [N·m].
+        """
+        r = p - p_O
+        G = self.grasp_matrix(r)
+        generic = any(isinstance(a, np.ndarray) and a.dtype == object for a in (r, ydot, a_rel))
+        w = ydot[3:].tolist()
+        h = []
+        for ri, ai in zip(r.tolist(), a_rel.tolist()):
+            wr = _cross3(w, _cross3(w, ri))  # ω×(ω×r_i) + a_rel_i (v_rel = 0, α_rel = 0)
+            h.extend([wr[0] + ai[0], wr[1] + ai[1], wr[2] + ai[2]])
+            if self.rows == 6:
+                h.extend([0.0, 0.0, 0.0])
+        h = np.array(h, dtype=object if generic else float)
+        E = self.annihilator(r, G)
+        J_hat = E @ J
+        b_dy = E @ (G @ (self._SpS @ self._ydd(p_O, R_O, ydot, F, x_des, F_des)) + h - Jdot_v)
+        factor = None
+        if self.dynamic:
+            factor = M_factor if M_factor is not None else SpdFactor(M, name="M")
+            X = factor.solve(J_hat.T)  # M⁻¹Ĵᵀ
+        else:
+            X = J_hat.T
+        gram = J_hat @ X
+        if self.damping:
+            gram = gram + (self.damping ** 2) * np.eye(gram.shape[0])
+        y = _solve_gram(gram, (b_dy - J_hat @ qdd_ns).reshape(-1, 1), J_hat, check_rank=not self.damping)
+        qdd = qdd_ns + X @ y.reshape(-1)
+        tau = M @ qdd + c + J.T @ f
+        return _check_finite("tau", tau)
+
+    def _ydd(self, p_O, R_O, ydot, F, x_des, F_des):
+        """ÿ* = M_o⁻¹(F − F* − B_o ẏ − K_o Δy) with Δy = (p − p*, log(R R*ᵀ)) (Eqs. 1, 22)."""
+        R_des = rpy_to_rotation(x_des[3:])
+        generic = any(isinstance(a, np.ndarray) and a.dtype == object for a in (R_O, R_des))
+        dy = np.concatenate([p_O - x_des[:3], _rotation_log((R_O @ R_des.T).tolist(), generic)])
+        return self._Mo_inv @ (F - F_des - self._B_o @ ydot - self._K_o @ dy)
