@@ -11,7 +11,7 @@ from drake_coop.math._validate import as_array, as_gain_matrix
 
 ATOL = 1e-9
 
-finite = st.floats(-10, 10, allow_nan=False)
+finite = st.floats(-10, 10, allow_nan=False, allow_subnormal=False)
 
 
 @given(arrays(float, (6, 9), elements=finite))
@@ -25,8 +25,9 @@ def test_right_pinv_matches_numpy(A):
 def test_solve_spd_and_solve(A, B):
     S = A @ A.T + np.eye(5)
     np.testing.assert_allclose(S @ la.solve_spd(S, B), B, atol=ATOL * np.linalg.cond(S))
-    if abs(np.linalg.det(A)) > 1e-3:
-        np.testing.assert_allclose(A @ la.solve(A, B), B, atol=1e-6 * np.linalg.cond(A))
+    cond = np.linalg.cond(A)
+    if cond < 1e8:
+        np.testing.assert_allclose(A @ la.solve(A, B), B, atol=1e-12 * cond * max(1.0, np.abs(B).max()))
 
 
 def test_generic_paths_match_float_paths_and_derivatives():
