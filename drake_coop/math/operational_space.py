@@ -9,7 +9,8 @@ single-arm operational-space model Λ ẍ + μ = F used by the per-arm impedance
 
 Conventions: spatial vectors linear first, then angular (Jain's stacking is per node, 6 rows
 each); SI units. Jain's A* is the transpose Aᵀ. Float inputs go to LAPACK (Cholesky, never an
-explicit M⁻¹); numpy object arrays of Drake's ``AutoDiffXd`` go through the pure-Python
+explicit M⁻¹) and read only the lower triangle of the symmetric inputs M and Γ (no per-call
+symmetry test, as in LAPACK); numpy object arrays of Drake's ``AutoDiffXd`` go through the pure-Python
 eliminations of :mod:`drake_coop.math._linalg` (``tree_oscm``, ``closed_chain_oscm``,
 ``loop_closure_oscm``, ``mixed_closure_oscm``, ``closed_chain_forward_dynamics``, ``osim`` and
 ``operational_space_terms`` are scalar-generic).
@@ -37,7 +38,6 @@ from drake_coop.math._linalg import (
     cholesky,
     numerical_rank,
     null_space,
-    solve_lower,
     solve_spd,
 )
 from drake_coop.math._validate import as_array, as_scalar, values
@@ -64,6 +64,7 @@ __all__ = [
 #: the constraint rows; λ_min(A) ≤ min(d_i², A_ii) makes a flagged matrix also rank deficient
 #: for :func:`numerical_rank` (threshold RANK_RTOL·n·σ_max). No eigendecomposition per call.
 PIVOT_RTOL = 1e-12
+_PIVOT_RATIO = math.sqrt(PIVOT_RTOL)
 
 _F64 = np.dtype(np.float64)
 _ZEROS: dict[int, np.ndarray] = {}
@@ -72,6 +73,7 @@ _dpotrf = lapack.dpotrf
 _dtrsm = blas.dtrsm
 _dgemm = blas.dgemm
 _ddot = blas.ddot
+_dot = np.dot
 _isfinite = math.isfinite
 
 
@@ -127,22 +129,22 @@ def _arr_cols(name: str, x, cols: int) -> np.ndarray:
     return as_array(name, x, (None, cols))
 
 
-def _pivots_ok(c: np.ndarray, A: np.ndarray, scale: float = 0.0) -> bool:
-    """Cholesky factor c of A passes the PIVOT_RTOL test (also False for NaN/inf pivots)."""
+def _pivots_ok(c: np.ndarray, A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL) -> bool:
+    """Cholesky factor c of A passes the pivot test with ``rtol`` (False for NaN/inf pivots)."""
     a = A.diagonal().tolist()
     # A diagonal entry that is zero to rounding (a hand row fixed by the closure) would pass the
     # relative test with a rounding-noise pivot, hence the floor relative to the largest one.
-    floor = PIVOT_RTOL * max(max(a), scale)
+    floor = rtol * max(max(a), scale)
     for i, d in enumerate(c.diagonal().tolist()):
-        if not (d * d > PIVOT_RTOL * a[i] and a[i] > floor):
+        if not (d * d > rtol * a[i] and a[i] > floor):
             return False
     return True
 
 
-def _chol_checked(A: np.ndarray, scale: float = 0.0):
+def _chol_checked(A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL):
     """Lower Cholesky factor of float A, or None when A is not numerically positive definite."""
     c, info = _dpotrf(A, lower=1, clean=1)
-    if info != 0 or not _pivots_ok(c, A, scale):
+    if info != 0 or not _pivots_ok(c, A, scale, rtol):
         return None
     return c
 
@@ -282,15 +284,23 @@ def loop_closure_oscm(Gamma_f, n_e: int, Q) -> np.ndarray:
             (names Q, with the rank found and the rank needed).
     """
     # Fast path for float arrays: wrong shapes or types raise inside it (numpy/f2py) and fall
-    # through to the checked path, which names the argument.
+    # through to the checked path, which names the argument. Its singularity test compares the
+    # smallest and largest Cholesky pivots only (cheaper); whatever it rejects is re-decided by
+    # the checked path with the full PIVOT_RTOL test. A NaN/inf in Q makes a pivot of Q Γ_b Qᵀ
+    # NaN/inf (Gamma_f is finite), so Q needs no separate finiteness test here.
     try:
-        if type(n_e) is int and n_e > 0 and _all_finite(Gamma_f) and _all_finite(Q):
-            T = Gamma_f[:, n_e:] @ Q.T          # [Γ_eb Qᵀ; Γ_b Qᵀ]
+        z = _ZEROS.get(Gamma_f.size)
+        if z is None:
+            z = _zeros(Gamma_f.size)
+        if type(n_e) is int and n_e > 0 and _isfinite(_ddot(Gamma_f.ravel("K"), z)):
+            T = _dot(Gamma_f[:, n_e:], Q.T)         # [Γ_eb Qᵀ; Γ_b Qᵀ]
             A = T[:n_e]
-            S = Q @ T[n_e:]                     # Q Γ_b Qᵀ
-            c, Z, info = _dposv(S, A.T)         # Z = (Q Γ_b Qᵀ)⁻¹ Q Γ_ebᵀ
-            if info == 0 and _pivots_ok(c, S):
-                return _dgemm(-1.0, A, Z, 1.0, Gamma_f[:n_e, :n_e])
+            S = _dot(Q, T[n_e:])                    # Q Γ_b Qᵀ
+            c, Z, info = _dposv(S, A.T)             # Z = (Q Γ_b Qᵀ)⁻¹ Q Γ_ebᵀ
+            d = c.diagonal().tolist()
+            # OpenBLAS's potrf lets NaN pivots through with info = 0, and min/max skip NaN.
+            if info == 0 and _isfinite(sum(d)) and min(d) > _PIVOT_RATIO * max(d):
+                return _dgemm(-1.0, A.T, Z, 1.0, Gamma_f[:n_e, :n_e], 1)  # Γ_e − A Z
     except Exception:  # noqa: BLE001 - diagnosed below
         pass
     return _loop_closure_oscm_checked(Gamma_f, n_e, Q)
@@ -492,10 +502,13 @@ def squeeze_forces(J_e, G_c, *, rtol: float = RANK_RTOL) -> SqueezeForces:
 def osim(Gamma, *, scale: float | None = None, name: str = "Gamma") -> np.ndarray:
     """Operational space inertia matrix Λ = Γ⁻¹ (exists iff Γ ≻ 0), Jain Lemma 4.
 
-    Float: Cholesky of Γ with the PIVOT_RTOL singularity test, then Γ⁻¹ from the factor
-    (symmetrized); object arrays: LDLᵀ solves. No eigendecomposition unless Γ is singular, in
-    which case the error reports the numerical rank (eigenvalues ≤ RANK_RTOL·m·λ_max count as
-    zero) and the number of squeeze directions m − rank.
+    Float: Cholesky of Γ, then Γ⁻¹ from the factor (symmetrized); object arrays: LDLᵀ solves.
+    Γ is singular when a Cholesky pivot d_i² ≤ RANK_RTOL·m·Γ_ii or a diagonal entry
+    Γ_ii ≤ RANK_RTOL·m·max(max_j Γ_jj, scale) — the threshold of :func:`numerical_rank`, since Γ
+    from a closed chain carries rounding noise of order cond(G_c M⁻¹ G_cᵀ)·ε·‖Γ_e‖ in its
+    null directions. No eigendecomposition unless Γ is singular; then the error reports the
+    numerical rank (eigenvalues ≤ RANK_RTOL·m·max(λ_max, scale) count as zero) and the number
+    of squeeze directions m − rank.
 
     Γ alone carries no absolute scale: a Γ that is zero to rounding in every direction (e.g.
     a 1×1 Γ of a hand row the closure fixes) looks positive definite. Pass ``scale`` (e.g. the
@@ -522,7 +535,7 @@ def osim(Gamma, *, scale: float | None = None, name: str = "Gamma") -> np.ndarra
         return np.zeros((0, 0))
     ref = 0.0 if scale is None else as_scalar("scale", scale, low=0.0)
     Gv = np.ascontiguousarray(values(G))
-    c = _chol_checked(Gv, ref)
+    c = _chol_checked(Gv, ref, RANK_RTOL * m)
     if c is None:
         w = np.linalg.eigvalsh(np.tril(Gv) + np.tril(Gv, -1).T)
         # Scale from the largest eigenvalue: with none positive, Γ is zero to rounding (rank 0).

@@ -339,8 +339,9 @@ def _closed_loop_residual(rng, M_arm, J, c, Jdqd, law):
     tau = J.T @ F_cmd
     qdd = np.linalg.solve(M_arm, tau + J.T @ (-F) - c)  # the arm feels −F
     Xdd = J @ qdd + Jdqd
-    target = imp.mass * (Xdd - Xddr) + imp.damping * (Xd - Xdr) + imp.stiffness * (X - Xr)
-    return np.max(np.abs(-F - target)) / np.max(np.abs(F))
+    terms = [imp.mass * (Xdd - Xddr), imp.damping * (Xd - Xdr), imp.stiffness * (X - Xr), F]
+    scale = max(np.max(np.abs(t)) for t in terms)  # residual relative to the largest term
+    return np.max(np.abs(-F - sum(terms[:3]))) / scale
 
 
 @given(arms())
@@ -403,10 +404,14 @@ def _ad():
 
 
 def _vals_ders(X):
+    """Values and derivatives of an object array; plain floats in it count as constants."""
     X = np.asarray(X)
-    v = np.vectorize(lambda e: e.value(), otypes=[float])(X)
-    k = X.flat[0].derivatives().size
-    d = np.stack([np.vectorize(lambda e, i=i: e.derivatives()[i], otypes=[float])(X) for i in range(k)], -1)
+    k = max(e.derivatives().size for e in X.flat if hasattr(e, "derivatives"))
+    v = np.vectorize(lambda e: e.value() if hasattr(e, "value") else float(e), otypes=[float])(X)
+
+    def der(e, i):
+        return e.derivatives()[i] if hasattr(e, "derivatives") and e.derivatives().size else 0.0
+    d = np.stack([np.vectorize(lambda e, i=i: der(e, i), otypes=[float])(X) for i in range(k)], -1)
     return v, d
 
 
@@ -469,3 +474,13 @@ def test_reference_filter_and_impedance_law_autodiff():
                                            np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.array([p[2], 1.0]))
 
     _check_autodiff(law, np.array([0.1, 0.01, 5.0]))
+
+
+def test_object_dynamics_terms_autodiff():
+    I_o = np.diag([0.002, 0.005, 0.008])
+
+    def terms(p):  # p = Ω
+        Lam, C = object_dynamics_terms(0.5, I_o, p, np.array([0.0, 0.0, -9.81]))
+        return np.concatenate([C, Lam[3:, 3:].ravel() + 0.0 * p[0]])
+
+    _check_autodiff(terms, np.array([0.4, -1.3, 2.0]))

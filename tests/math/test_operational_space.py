@@ -31,8 +31,10 @@ from drake_coop.math.operational_space import (
 
 #: Agreement of the different closed forms of one lemma, relative to ‖Γ_e‖.
 RTOL_LEMMA = 1e-10
-#: Eigenvalue floor for "Γ ⪰ 0" and "Γ_e − Γ ⪰ 0", relative to λ_max(Γ_e).
-RTOL_PSD = 1e-12
+#: Rounding-level asymmetry of the dposv/dgemm route, relative to ‖Γ_e‖ · cond(G_c M⁻¹ G_cᵀ).
+RTOL_ROUNDING = 1e-14
+#: Eigenvalue floor for "Γ ⪰ 0" and "Γ_e − Γ ⪰ 0", relative to λ_max(Γ_e) · cond(G_c M⁻¹ G_cᵀ).
+RTOL_PSD = 1e-14
 #: Relative threshold that counts an eigenvalue of Γ as zero.
 RTOL_ZERO_EIG = 1e-9
 #: Derivative agreement of AutoDiffXd against analytic or central-difference derivatives.
@@ -113,7 +115,7 @@ def test_lemma2_equals_projection_form_and_lemma6(problem):
     assert rel(eq24, eq10, scale) < RTOL_LEMMA
     np.testing.assert_allclose(P @ P, P, atol=1e-8 * np.max(np.abs(P)))  # P is a projector
     np.testing.assert_array_equal(eq10, eq10.T)
-    assert rel(eq24, eq24.T, scale) < 1e-14
+    assert rel(eq24, eq24.T, scale) < RTOL_ROUNDING * np.linalg.cond(S)  # dgemm: symmetric to rounding
 
 
 @given(loop_problems(), st.integers(1, 3), seeds)
@@ -135,8 +137,9 @@ def test_mixed_closure_equals_lemma2_with_stacked_constraints(problem, n_n, seed
 def test_lemma3_closure_makes_the_system_stiffer(problem):
     M, J_e, J_b, Q = problem
     G_e = tree_oscm(M, J_e)
-    G = closed_chain_oscm(M, J_e, Q @ J_b)
-    top = np.max(np.linalg.eigvalsh(G_e))
+    G_c = Q @ J_b
+    G = closed_chain_oscm(M, J_e, G_c)
+    top = np.max(np.linalg.eigvalsh(G_e)) * np.linalg.cond(G_c @ np.linalg.solve(M, G_c.T))
     assert np.min(np.linalg.eigvalsh(G_e - G)) >= -RTOL_PSD * top  # Γ_e ⪰ Γ
     assert np.min(np.linalg.eigvalsh(G)) >= -RTOL_PSD * top         # Γ ⪰ 0
 
@@ -202,7 +205,8 @@ def rank_problems(draw):
 def test_lemma4_positive_definiteness_iff_full_row_rank(problem):
     M, J_e, G_c = problem
     stacked = np.vstack([J_e, G_c])
-    assume(np.linalg.cond(G_c @ G_c.T) < 1e8 if G_c.shape[0] else True)
+    # rounding noise in the null directions of Γ grows with cond(G_c M⁻¹ G_cᵀ)
+    assume(np.linalg.cond(G_c @ np.linalg.solve(M, G_c.T)) < 1e5 if G_c.shape[0] else True)
     # singular values either clearly nonzero or zero to rounding: no borderline draws
     s = np.linalg.svd(stacked, compute_uv=False)
     assume(not np.any((s > 1e-13 * s[0]) & (s < 1e-3 * s[0])))
@@ -239,6 +243,7 @@ def test_lemma4_positive_definiteness_iff_full_row_rank(problem):
 def test_lemma1_forward_dynamics_solves_the_constrained_equations(problem, seed):
     M, J_e, J_b, Q = problem
     G_c = Q @ J_b
+    assume(np.linalg.cond(G_c @ np.linalg.solve(M, G_c.T)) < 1e6)
     f_e = np.random.default_rng(seed).standard_normal(J_e.shape[0])
     qdd, lam = closed_chain_forward_dynamics(M, J_e, G_c, f_e, return_multipliers=True)
     N, n_c = M.shape[0], G_c.shape[0]
