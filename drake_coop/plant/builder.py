@@ -350,13 +350,15 @@ def make_arms_plant(model_set: str, *, arm: str | None = None) -> tuple[Multibod
     if model_set == "abdallah":
         (humanoid,) = parser.AddModels(url=HUMANOID_URL)
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", humanoid))
-        plant.Finalize()
         joints = [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)]
+        _add_actuators(plant, joints)
+        plant.Finalize()
     elif model_set == "planar_cell":
         _check_choice("arm", arm, PLANAR_ARMS)
         (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[arm])
-        plant.Finalize()
         joints = [plant.GetJointByName(n, inst) for n in ("shoulder", "elbow")]
+        _add_actuators(plant, joints)
+        plant.Finalize()
     else:
         raise UnknownNameError(f"model_set: expected one of ['abdallah', 'planar_cell'], got '{model_set}'")
     for k, j in enumerate(joints):
