@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 PYTEST_ARGS ?=
-DEMO_SCENARIO ?= hold_posture
+DEMO_SCENARIO ?= abdallah_position_only
 
 .PHONY: demo test venv bench clean
 
