@@ -458,14 +458,19 @@ def _solve_gram(gram: np.ndarray, B: np.ndarray, J: np.ndarray, *, check_rank: b
     Exactly rank-deficient Ĵ often survives Cholesky with a rounding-level pivot, so a pivot
     d_k <= GRAM_PIVOT_RTOL · max_k gram_kk also counts as rank deficiency.
     """
-    gv = values(gram) if gram.dtype == object else gram
+    generic = gram.dtype == object
+    gv = values(gram) if generic else gram
     c, info = lapack.dpotrf(gv, lower=1, clean=0)
-    pivot = float(np.min(np.diag(c))) ** 2 if info == 0 and gv.shape[0] else 1.0
-    if info != 0 or (check_rank and pivot <= GRAM_PIVOT_RTOL * float(np.max(np.diag(gv)))):
+    if gv.shape[0]:
+        d = c.diagonal()
+        rank_ok = info == 0 and (not check_rank or d.min() ** 2 > GRAM_PIVOT_RTOL * gv.diagonal().max())
+    else:
+        rank_ok = info == 0
+    if not rank_ok:
         rank = numerical_rank(values(J))
         raise RankDeficiencyError(f"J_hat: expected full row rank {J.shape[0]}, got rank {rank}",
                                   rank=rank, expected=J.shape[0])
-    if gram.dtype == object or B.dtype == object:
+    if generic or B.dtype == object:
         return solve_spd(gram, B, name="J_hat")
     x, _ = lapack.dpotrs(c, B, lower=1)
     return x

@@ -23,7 +23,7 @@ from drake_coop.math._validate import as_array, as_scalar
 from drake_coop.math.closed_chain import annihilator, explicit_annihilator, task_selection
 from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains, _rotation_log, _solve_gram
 from drake_coop.math.grasp import GRASP_TYPES
-from drake_coop.math.pose import _mean_rotation, rpy_to_rotation
+from drake_coop.math.pose import _mean_rotation, _rpy_rows
 
 PROJECTORS = ("orthogonal", "dynamic")
 ANNIHILATORS = ("explicit", "numeric")
@@ -280,7 +280,7 @@ class ObjectImpedanceLaw:
 
     def _ydd(self, p_O, R_O, ydot, F, x_des, F_des):
         """ÿ* = M_o⁻¹(F − F* − B_o ẏ − K_o Δy) with Δy = (p − p*, log(R R*ᵀ)) (Eqs. 1, 22)."""
-        R_des = rpy_to_rotation(x_des[3:])
-        generic = any(isinstance(a, np.ndarray) and a.dtype == object for a in (R_O, R_des))
+        generic = any(isinstance(a, np.ndarray) and a.dtype == object for a in (R_O, x_des))
+        R_des = np.array(_rpy_rows(x_des[3:].tolist(), generic), dtype=object if generic else float)
         dy = np.concatenate([p_O - x_des[:3], _rotation_log((R_O @ R_des.T).tolist(), generic)])
         return self._Mo_inv @ (F - F_des - self._B_o @ ydot - self._K_o @ dy)

@@ -19,13 +19,17 @@ def rpy_to_rotation(rpy) -> np.ndarray:
     """R = Rz(y) Ry(p) Rx(r) from roll-pitch-yaw (xyz Euler) angles [rad], shape (3,) → (3, 3)."""
     a = as_array("rpy", rpy, (3,))
     generic = a.dtype == object
+    return np.array(_rpy_rows(a.tolist(), generic), dtype=object if generic else float)
+
+
+def _rpy_rows(rpy, generic: bool) -> list:
+    # Kernel of rpy_to_rotation on Python scalars (no validation).
     sin, cos = (np.sin, np.cos) if generic else (math.sin, math.cos)
-    r, p, y = a.tolist()
+    r, p, y = rpy
     cr, sr, cp, sp, cy, sy = cos(r), sin(r), cos(p), sin(p), cos(y), sin(y)
-    R = [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-         [-sp, cp * sr, cp * cr]]
-    return np.array(R, dtype=object if generic else float)
+    return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr]]
 
 
 def rotation_to_quaternion(R) -> np.ndarray:
