@@ -139,8 +139,121 @@ def _add_object_impedance(builder, handles, sensor, arm_state_port, scenario: Sc
                            desired_object_position=lambda t: p_des, extra_metrics=extra)
 
 
+def _add_distributed(builder, handles, sensor, arm_state_port, scenario: Scenario) -> ControllerSetup:
+    from drake_coop.math import stability
+    from drake_coop.math.distributed_planner import measured_internal_force
+    from drake_coop.math.trajectories import contact_task_profile, square_path
+    from drake_coop.plant.builder import OBJECT_CONTACT_RADIUS, wall_face_x
+    from drake_coop.systems.distributed_impedance import add_distributed_impedance
+    from drake_coop.systems.trajectory_source import QuinticTrajectorySource
+
+    cfg, task = scenario.controller.distributed, scenario.task
+    x0, y0, th0 = (float(v) for v in scenario.initial.object_pose)
+    holds, force_traj = [], None
+    if task.kind == "transport":
+        path = square_path(center=(x0, y0), theta0=th0, side=task.side, segment_duration=task.segment_duration,
+                           angle_deg=task.angle_deg, pause=task.pause)
+        wall = None
+    else:
+        touch_x = wall_face_x(handles) - OBJECT_CONTACT_RADIUS[scenario.world.object]
+        path, force_traj, holds = contact_task_profile(
+            start=(x0, y0, th0), touch_x=touch_x, approach_duration=task.approach_duration,
+            wall_forces=task.wall_forces, ramp_duration=task.ramp_duration, hold_duration=task.hold_duration,
+            pause=task.pause or 0.3)
+        wall = (-1.0, 0.0)  # the wall pushes the object toward −x
+    ctrl = add_distributed_impedance(builder, handles, grasp_forces_port=sensor.get_output_port_grasp_forces(),
+                                     config=cfg, wall_normal=wall,
+                                     initial_internal_force=scenario.initial.contact_preload,
+                                     initial_object_pose=(x0, y0, th0))
+    src = builder.AddSystem(QuinticTrajectorySource(path))
+    src.set_name("desired_object_trajectory")
+    builder.Connect(src.get_output_port(), ctrl.desired_object_state)
+    builder.Connect(_constant(builder, [cfg.internal_force], "desired_internal_force"), ctrl.desired_internal_force)
+    if force_traj is not None:
+        # the environment's wrench on the object: (−F_wall, 0, 0)
+        from drake_coop.math.trajectories import PiecewiseQuintic
+
+        wrench = PiecewiseQuintic(force_traj.t, np.column_stack([-force_traj.q[:, 0], np.zeros((len(force_traj.t), 2))]))
+        fsrc = builder.AddSystem(QuinticTrajectorySource(wrench, with_derivatives=False))
+        fsrc.set_name("desired_external_force")
+        builder.Connect(fsrc.get_output_port(), ctrl.desired_external_force)
+    else:
+        builder.Connect(_constant(builder, np.zeros(3), "desired_external_force"), ctrl.desired_external_force)
+
+    # Stability conditions of the scenario's gains (Szewczyk Eqs. 24-25 per force loop, Eq. 44).
+    conditions = {}
+    for arm in ("arm1", "arm2"):
+        for comp in ("x", "y"):
+            g = getattr(cfg.gains(arm), comp)
+            if g.force_gain > 0:
+                r = stability.force_loop_conditions(g.mass, g.damping, g.stiffness, g.force_gain)
+                conditions[f"F_{comp}^{arm[-1]} Eqs. (24)-(25)"] = {"ok": r.ok, "margin": r.margin}
+    r_half = float(np.linalg.norm(ctrl.planner_math.r_O[0]))
+    if task.kind == "transport" and cfg.force_controlled() == [1]:
+        r = stability.planar_stiffness_condition(cfg.arm1.x.stiffness, cfg.arm2.x.stiffness, cfg.arm2.y.stiffness,
+                                                 cfg.internal_force, r_half)
+        conditions["Eq. (44)"] = {"ok": r.ok, "margin": r.margin}
+
+    def desired(t):
+        return path.value(t)[0]
+
+    def extra(sig):
+        t = sig["t"]
+        des = np.array([desired(ti) for ti in t])
+        R = sig["object_rotation"]
+        theta = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+        th_err = np.abs(np.angle(np.exp(1j * (theta - des[:, 2]))))
+        pos_err = np.linalg.norm(sig["object_position"][:, :2] - des[:, :2], axis=1)
+        eta = np.array([measured_internal_force(F[:, :2], P[:, :2])
+                        for F, P in zip(sig["contact_forces"], sig["contact_points"])])
+        eta_err = np.abs(eta - cfg.internal_force)
+        out = {"controller": {"type": "distributed_impedance", "control_period_s": cfg.control_period,
+                              "frame_mode": cfg.frame_mode, "force_controlled_components": cfg.force_controlled()},
+               "stability_conditions": conditions,
+               "internal_force_final_N": float(eta[-1])}
+        if task.kind == "transport":
+            # exclude the start/stop transients: a window after every knot where the path starts or stops
+            knots = path.t
+            mask = np.ones(len(t), bool)
+            for tk in knots:
+                mask &= ~((t >= tk) & (t < tk + task.transient_window))
+            mask &= t >= knots[1]  # before the first motion starts nothing is planned
+            out.update({
+                "object_position_error_max_m": float(pos_err.max()),
+                "object_position_error_final_m": float(pos_err[-1]),
+                "object_orientation_error_max_rad": float(th_err.max()),
+                "internal_force_error_max_N": float(eta_err[mask].max()),
+                "internal_force_error_max_including_transients_N": float(eta_err.max()),
+            })
+        else:
+            # the wall's push on the object (measured from the plant's contact results), and as a
+            # cross-check the fingers' net +x push (equal at rest: quasi-static balance)
+            F_wall = -sig["wall_force"][:, 0]
+            F_fingers = sig["contact_forces"][:, :, 0].sum(axis=1)
+            cf, ifs, qs = [], [], []
+            for (ts, te, F) in holds:
+                i = min(int(np.searchsorted(t, te)) - 1, len(t) - 1)
+                cf.append(abs(F_wall[i] - F))
+                qs.append(abs(F_fingers[i] - F_wall[i]))
+                ifs.append(float(eta_err[i]))
+            out.update({
+                "contact_force_error_final_N": float(max(cf)),
+                "internal_force_error_final_N": float(max(ifs)),
+                "contact_force_errors_per_hold_N": [float(x) for x in cf],
+                "internal_force_errors_per_hold_N": ifs,
+                "wall_force_final_N": float(F_wall[-1]),
+                "quasi_static_balance_error_max_N": float(max(qs)),
+            })
+        sig["internal_force"] = eta
+        return out
+
+    return ControllerSetup(controller=ctrl, interaction_force_reference=None,
+                           desired_object_position=lambda t: np.r_[desired(t)[:2], 0.0], extra_metrics=extra)
+
+
 #: Controller adders by ``controller.type``.
-CONTROLLERS: dict[str, Callable] = {"joint_pd": _add_joint_pd, "object_impedance": _add_object_impedance}
+CONTROLLERS: dict[str, Callable] = {"joint_pd": _add_joint_pd, "object_impedance": _add_object_impedance,
+                                    "distributed_impedance": _add_distributed}
 
 
 @dc.dataclass
@@ -165,7 +278,10 @@ def build(scenario: Scenario, *, meshcat=None) -> Built:
         handles = add_abdallah_world(builder, grasp=w.grasp, object_joint=w.object_joint, q0=q0,
                                      object_offset=w.object_offset)
     else:
-        handles = add_planar_cell(builder, object=w.object, grasp=w.grasp, object_pose=scenario.initial.object_pose)
+        contact = scenario.task.kind == "contact"
+        handles = add_planar_cell(builder, object=w.object, grasp=w.grasp, object_pose=scenario.initial.object_pose,
+                                  initial_squeeze=scenario.initial.contact_preload, wall_contact=contact, wall_stiffness=scenario.task.wall_stiffness,
+                                  wall_dissipation=scenario.task.wall_dissipation)
     sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
     setup = CONTROLLERS[scenario.controller.type](builder, handles, sensor, selector.get_output_port(), scenario)
@@ -181,6 +297,13 @@ def build(scenario: Scenario, *, meshcat=None) -> Built:
         "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),
         "grasp_forces": LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period),
     }
+    if w.model_set == "planar_cell" and scenario.task.kind == "contact":
+        from drake_coop.systems.disturbance import ContactForceReader
+
+        reader = builder.AddSystem(ContactForceReader(handles.plant, handles.object_body))
+        reader.set_name("wall_force_reader")
+        builder.Connect(handles.plant.get_contact_results_output_port(), reader.get_input_port())
+        loggers["wall_force"] = LogVectorOutput(reader.get_output_port(), builder, period)
     if meshcat is not None:
         viz.set_scene(meshcat, handles.model_set)
         viz.add_visualizer(builder, handles.scene_graph, meshcat, scenario.visualization.frame_rate)
@@ -194,7 +317,10 @@ def make_simulator(built: Built) -> Simulator:
     sim_cfg = built.scenario.simulation
     simulator = Simulator(built.diagram)
     ResetIntegratorFromFlags(simulator, sim_cfg.integrator, sim_cfg.max_step)
-    simulator.get_mutable_integrator().set_target_accuracy(sim_cfg.accuracy)
+    from drake_coop.scenario import FIXED_STEP_INTEGRATORS
+
+    if sim_cfg.integrator not in FIXED_STEP_INTEGRATORS:
+        simulator.get_mutable_integrator().set_target_accuracy(sim_cfg.accuracy)
     simulator.Initialize()
     return simulator
 
@@ -267,6 +393,8 @@ def signals(built: Built, root_context) -> dict:
         "contact_forces": f_lin,
         "grasp_forces": f,
     }
+    if "wall_force" in built.loggers:
+        out["wall_force"] = built.loggers["wall_force"].FindLog(root_context).data().T
     if len(h.contacts) == 2:
         out["interaction_force"] = np.array([
             interaction_force(fl[0], fl[1], pc[0], pc[1]) for fl, pc in zip(f_lin, p_contacts)])

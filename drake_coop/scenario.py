@@ -18,11 +18,14 @@ from pydrake.common.yaml import yaml_load, yaml_load_typed
 from drake_coop.errors import ConfigError, ScenarioError
 from drake_coop.plant.builder import OBJECT_JOINTS, PLANAR_OBJECTS, GraspConfig
 from drake_coop.resources import diagrams_dir, scenario_path
+from drake_coop.systems.distributed_impedance import DistributedImpedanceConfig
 from drake_coop.systems.object_impedance import ObjectImpedanceConfig
 
 MODEL_SETS = ("abdallah", "planar_cell")
 INTEGRATORS = ("radau3", "radau1", "implicit_euler", "runge_kutta3", "runge_kutta5", "bogacki_shampine3",
-               "velocity_implicit_euler")
+               "velocity_implicit_euler", "runge_kutta2", "semi_explicit_euler")
+#: Fixed-step schemes (no error control; ``accuracy`` is ignored).
+FIXED_STEP_INTEGRATORS = ("runge_kutta2", "semi_explicit_euler")
 
 
 def _positive(where, name, v, *, allow_zero=False):
@@ -72,14 +75,18 @@ class InitialConfig:
         q_deg: arm joint angles in the papers' order [deg]; empty = the model's default
             (Abdallah Sec. VII-B: q4 = q11 = 90°). Planar cell: computed from object_pose.
         object_pose: planar cell only: the object's (x [m], y [m], θ [rad]).
+        contact_preload: planar cell only: internal force the grasp starts with [N] (0 = the
+            fingertips just touch).
     """
 
     q_deg: List[float] = dc.field(default_factory=list)
     object_pose: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    contact_preload: float = 0.0
 
     def validate(self, where="initial"):
         if len(self.object_pose) != 3:
             raise ConfigError(f"{where}.object_pose: expected (x, y, theta), got {len(self.object_pose)} values")
+        _positive(where, "contact_preload", self.contact_preload, allow_zero=True)
 
 
 @dc.dataclass
@@ -108,11 +115,13 @@ class ControllerConfig:
         type: a name registered in :data:`drake_coop.runner.CONTROLLERS`.
         joint_pd: gains of the "joint_pd" controller.
         object_impedance: gains and options of the "object_impedance" controller (Abdallah).
+        distributed: gains and options of the "distributed_impedance" controllers (Szewczyk).
     """
 
     type: str = "joint_pd"
     joint_pd: JointPdConfig = dc.field(default_factory=JointPdConfig)
     object_impedance: ObjectImpedanceConfig = dc.field(default_factory=ObjectImpedanceConfig)
+    distributed: DistributedImpedanceConfig = dc.field(default_factory=DistributedImpedanceConfig)
 
     def validate(self, where="controller"):
         from drake_coop.runner import CONTROLLERS
@@ -120,6 +129,7 @@ class ControllerConfig:
         _choice(where, "type", self.type, tuple(CONTROLLERS))
         self.joint_pd.validate(f"{where}.joint_pd")
         self.object_impedance.validate(f"{where}.object_impedance")
+        self.distributed.validate(f"{where}.distributed")
 
 
 @dc.dataclass
@@ -146,6 +156,48 @@ class SimulationConfig:
         _positive(where, "accuracy", self.accuracy)
         _positive(where, "max_step", self.max_step)
         _positive(where, "log_period", self.log_period)
+
+
+@dc.dataclass
+class PlanarTaskConfig:
+    """Szewczyk's tasks on the planar cell.
+
+    Attributes:
+        kind: "transport" (Sec. 5: square path, ±angle swings) or "contact" (Sec. 6: press the
+            object against the wall with a stepped contact force).
+        side, segment_duration, angle_deg, pause: the square path [m, s, deg, s].
+        approach_gap: initial gap between the object and the wall [m] (contact task).
+        approach_duration: time to close the gap [s].
+        wall_forces: desired contact-force levels of the hold phases [N] (Sec. 6: 0.5–7.5 N).
+        ramp_duration, hold_duration: per level [s].
+        wall_stiffness: point-contact stiffness of the wall [N/m]; wall_dissipation [s/m].
+        transient_window: time after each start/stop excluded from the "outside transients"
+            metrics [s].
+    """
+
+    kind: str = "transport"
+    side: float = 0.10
+    segment_duration: float = 1.5
+    angle_deg: float = 20.0
+    pause: float = 0.5
+    approach_gap: float = 0.01
+    approach_duration: float = 1.0
+    wall_forces: List[float] = dc.field(default_factory=lambda: [0.5, 7.5, 3.0, 7.5, 0.5])
+    ramp_duration: float = 0.5
+    hold_duration: float = 1.0
+    wall_stiffness: float = 1.0e6
+    wall_dissipation: float = 1.0
+    transient_window: float = 0.3
+
+    def validate(self, where="task"):
+        _choice(where, "kind", self.kind, ("transport", "contact"))
+        for name in ("side", "segment_duration", "approach_duration", "ramp_duration", "hold_duration",
+                     "wall_stiffness"):
+            _positive(where, name, getattr(self, name))
+        for name in ("pause", "approach_gap", "wall_dissipation", "transient_window"):
+            _positive(where, name, getattr(self, name), allow_zero=True)
+        if not self.wall_forces or any(f < 0 for f in self.wall_forces):
+            raise ConfigError(f"{where}.wall_forces: expected a non-empty list of forces >= 0 [N], got {self.wall_forces}")
 
 
 @dc.dataclass
@@ -191,7 +243,8 @@ class Scenario:
 
     Attributes:
         description: one line, shown by ``drake-coop list``.
-        world, initial, controller, simulation, disturbance, visualization: see their classes.
+        world, initial, controller, simulation, task, disturbance, visualization: see their classes
+            (``task`` is used by the planar-cell scenarios).
     """
 
     description: str = ""
@@ -199,12 +252,13 @@ class Scenario:
     initial: InitialConfig = dc.field(default_factory=InitialConfig)
     controller: ControllerConfig = dc.field(default_factory=ControllerConfig)
     simulation: SimulationConfig = dc.field(default_factory=SimulationConfig)
+    task: PlanarTaskConfig = dc.field(default_factory=PlanarTaskConfig)
     disturbance: DisturbanceConfig = dc.field(default_factory=DisturbanceConfig)
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
     name: str = ""
 
     def validate(self):
-        for f in ("world", "initial", "controller", "simulation", "disturbance", "visualization"):
+        for f in ("world", "initial", "controller", "simulation", "task", "disturbance", "visualization"):
             getattr(self, f).validate(f)
         if self.initial.q_deg and self.world.model_set == "abdallah" and len(self.initial.q_deg) != 14:
             raise ConfigError(f"initial.q_deg: expected 14 angles (q1..q14) [deg], got {len(self.initial.q_deg)}")

@@ -212,9 +212,12 @@ def _joint_of_body(plant, body):
 
 def _add_actuators(plant, joints):
     # Actuators are added here, not in the model files, so the URDF stays plain; the plant's
-    # actuation input port then takes the arm torques in the papers' joint order.
+    # actuation input port then takes the arm torques in the papers' joint order. (Drake's
+    # SDFormat parser already adds one per revolute joint: those are kept.)
+    actuated = {plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()}
     for j in joints:
-        plant.AddJointActuator(f"{j.name()}_actuator", j)
+        if j.index() not in actuated:
+            plant.AddJointActuator(f"{j.name()}_actuator", j)
 
 
 def _arm_indices(plant, joints):
@@ -281,7 +284,6 @@ def set_default_configuration(handles: WorldHandles, q_arms, *, object_offset=(0
     Returns:
         X_WO, the object's default pose.
     """
-    plant = handles.plant
     q_arms = np.asarray(q_arms, dtype=float)
     if q_arms.shape != (handles.num_arm_dofs,):
         raise ShapeError(f"q_arms: expected shape ({handles.num_arm_dofs},), got {q_arms.shape}")
@@ -399,7 +401,9 @@ def planar_two_link_ik(p_base, yaw, lengths, p_target, *, elbow: float = 1.0) ->
 
 
 def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None = None,
-                    object_pose=(0.0, 0.0, 0.0), elbows=(1.0, -1.0)) -> WorldHandles:
+                    object_pose=(0.0, 0.0, 0.0), elbows=(1.0, -1.0), initial_squeeze: float = 0.0,
+                    wall_contact: bool = False,
+                    wall_stiffness: float = 1.0e6, wall_dissipation: float = 1.0) -> WorldHandles:
     """Szewczyk's cell: two planar 2-link arms (joints about the vertical) holding an object
     through point contacts, moving in the horizontal plane (gravity along the joint axes).
 
@@ -412,6 +416,13 @@ def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None =
         grasp: grasp model; point contacts hold translation only.
         object_pose: initial (x [m], y [m], θ [rad]) of the object.
         elbows: elbow branch (+1/−1) per arm for the initial inverse kinematics.
+        initial_squeeze: each fingertip starts pressed toward the other contact so that its
+            bushing pushes with this force [N] (a grasp already established; 0 = touching).
+        wall_contact: give the wall and the object frictionless compliant point contact
+            (the contact task). The object's collision shape is a sphere of its radius at its
+            centre, which meets the vertical wall at the cylinder's mid-height.
+        wall_stiffness: point-contact stiffness [N/m]. wall_dissipation: Hunt–Crossley
+            dissipation [s/m].
     """
     grasp = grasp if grasp is not None else GraspConfig()
     grasp.validate()
@@ -423,6 +434,8 @@ def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None =
     (obj,) = parser.AddModels(url=PLANAR_OBJECT_URLS[object])
     body = plant.GetBodyByName(object, obj)
     joint = plant.AddJoint(PlanarJoint("object_planar", plant.world_frame(), body.body_frame(), damping=[0, 0, 0]))
+    if wall_contact:
+        _add_wall_contact(plant, plant.GetBodyByName("wall", wall), body, object, wall_stiffness, wall_dissipation)
     contacts = []
     for k, arm in enumerate(PLANAR_ARMS, start=1):
         contacts.append(_attach(plant, grasp, arm, "point", plant.GetFrameByName("fingertip", robots[arm]),
@@ -440,27 +453,64 @@ def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None =
     x, y, th = (float(v) for v in object_pose)
     X_WO = RigidTransform(RotationMatrix.MakeZRotation(th), [x, y, 0.0])
     _set_default_object_pose(handles, X_WO)
-    q = planar_initial_arm_angles(handles, X_WO, elbows=elbows)
+    q = planar_initial_arm_angles(handles, X_WO, elbows=elbows, squeeze=initial_squeeze)
     for j, qj in zip(arm_joints, q):
         j.set_default_angle(float(qj))
     return handles
 
 
-def planar_initial_arm_angles(handles: WorldHandles, X_WO: RigidTransform, *, elbows=(1.0, -1.0)) -> np.ndarray:
+#: Collision radius of the planar objects for the wall contact [m] (cylinder radius; box half-width).
+OBJECT_CONTACT_RADIUS = {"cylinder": 0.05, "box": 0.025}
+
+
+def _add_wall_contact(plant, wall_body, body, object_name, stiffness, dissipation):
+    from pydrake.geometry import AddContactMaterial, Box, ProximityProperties, Sphere
+    from pydrake.multibody.plant import ContactModel, CoulombFriction
+
+    for name, value in (("wall_stiffness", stiffness), ("wall_dissipation", dissipation)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise ConfigError(f"{name}: expected a finite value >= 0, got {value}")
+    plant.set_contact_model(ContactModel.kPoint)
+    props = ProximityProperties()
+    AddContactMaterial(dissipation=dissipation, point_stiffness=stiffness, friction=CoulombFriction(0.0, 0.0),
+                       properties=props)
+    # The wall link frame is at the centre of its 0.04 x 0.6 x 0.1 m box (models/planar_cell/make_sdf.py).
+    plant.RegisterCollisionGeometry(wall_body, RigidTransform(), Box(0.04, 0.6, 0.1), "wall_collision", props)
+    plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(OBJECT_CONTACT_RADIUS[object_name]),
+                                    f"{object_name}_collision", props)
+
+
+def wall_face_x(handles: WorldHandles) -> float:
+    """x of the contact task's wall face in the world [m] (the wall model's frame ``face``)."""
+    plant = handles.plant
+    return float(plant.GetFrameByName("face", handles.wall_instance).CalcPoseInWorld(
+        plant.CreateDefaultContext()).translation()[0])
+
+
+def planar_initial_arm_angles(handles: WorldHandles, X_WO: RigidTransform, *, elbows=(1.0, -1.0),
+                              squeeze: float = 0.0) -> np.ndarray:
     """Arm angles [rad] (arm1 shoulder, elbow, arm2 shoulder, elbow) touching the contacts at X_WO.
 
+    With ``squeeze`` > 0 [N] each fingertip is placed squeeze / k_c further toward the other
+    contact (k_c: the bushing stiffness), so the grasp starts with that internal force.
     The arm geometry (base pose, link lengths) is read from the plant, not assumed.
     """
     plant = handles.plant
     context = plant.CreateDefaultContext()
+    points = [(X_WO @ c.object_frame.GetFixedPoseInBodyFrame()).translation()[:2] for c in handles.contacts]
+    k_c = handles.grasp.translational_stiffness
     q = []
-    for c, elbow in zip(handles.contacts, elbows):
+    for k, (c, elbow) in enumerate(zip(handles.contacts, elbows)):
         inst = handles.robot_instances[c.name]
         X_WB = plant.GetFrameByName("base", inst).CalcPoseInWorld(context)
         l1 = float(np.linalg.norm(plant.GetJointByName("elbow", inst).frame_on_parent()
                                   .GetFixedPoseInBodyFrame().translation()))
         l2 = float(np.linalg.norm(c.robot_frame.GetFixedPoseInBodyFrame().translation()))
         yaw = RollPitchYaw(X_WB.rotation()).yaw_angle()
-        p_target = (X_WO @ c.object_frame.GetFixedPoseInBodyFrame()).translation()
-        q.extend(planar_two_link_ik(X_WB.translation()[:2], yaw, (l1, l2), p_target[:2], elbow=elbow))
+        p_target = points[k]
+        if squeeze and handles.grasp.model == "bushing":
+            other = points[1 - k] if len(points) == 2 else np.mean(points, axis=0)
+            u = (other - p_target) / np.linalg.norm(other - p_target)
+            p_target = p_target + squeeze / k_c * u
+        q.extend(planar_two_link_ik(X_WB.translation()[:2], yaw, (l1, l2), p_target, elbow=elbow))
     return np.array(q)

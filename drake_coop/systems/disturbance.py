@@ -46,3 +46,42 @@ class ObjectWrenchDisturbance(LeafSystem):
         on = context.get_time() >= self._start
         F.F_Bq_W = paper_to_spatial_force(self._wrench if on else np.zeros(6))
         output.set_value([F])
+
+
+class ContactForceReader(LeafSystem):
+    """Net point-contact force on one body from the plant's contact results (world frame) — the
+    measured wall force of the contact task (not used by any controller).
+
+    .. pydrake_system::
+
+        name: ContactForceReader
+        input_ports:
+        - contact_results
+        output_ports:
+        - contact_force
+
+    Args:
+        plant: the MultibodyPlant. body: the body whose contact force is reported.
+    """
+
+    def __init__(self, plant, body):
+        super().__init__()
+        from pydrake.multibody.plant import ContactResults
+
+        self._plant = plant
+        self._body = body.index()
+        self._inspector = None
+        self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self.DeclareVectorOutputPort("contact_force", 3, self._calc)
+
+    def _calc(self, context, output):
+        results = self.get_input_port(0).Eval(context)
+        f = np.zeros(3)
+        for k in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(k)
+            # contact_force() is the force on body B; the opposite acts on body A
+            if info.bodyB_index() == self._body:
+                f += info.contact_force()
+            elif info.bodyA_index() == self._body:
+                f -= info.contact_force()
+        output.SetFromVector(f)

@@ -1,0 +1,428 @@
+"""Szewczyk's distributed impedance as Drake systems: one controller per arm, one shared planner.
+
+* :class:`ArmImpedanceController` — one arm's force-based impedance controller with its external
+  force loop (Eqs. 8–10, Fig. 8). It holds a model of **its own arm only** and its ports carry
+  only that arm's state, its fingertip force sensor and its reference: the decentralization is
+  the point of the paper.
+* :class:`ReferencePlanner` — the only shared computation: per-arm references (Eqs. 11–14)
+  from the desired object trajectory, internal load and external force.
+* :func:`add_distributed_impedance` — wires both arms and the planner to the planar cell.
+
+Sampled mode (``period > 0``, the paper's 5 ms): the planner's filters and the force loops are
+discrete states updated every period and each arm's torque passes a zero-order hold; the plant
+integrates in C++ between samples.
+"""
+
+import dataclasses as dc
+from typing import List
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
+from pydrake.systems.primitives import Demultiplexer, ZeroOrderHold
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_coop.errors import ConfigError
+from drake_coop.math.distributed import TargetImpedance
+from drake_coop.math.distributed_planner import (
+    FRAME_MODES,
+    REFERENCE_SIZE,
+    ArmImpedanceLaw,
+    DistributedReferencePlanner,
+    check_force_selection,
+)
+from drake_coop.systems.kinematics import ArmModel
+
+#: Size of the desired object state: (x, y, θ), their rates and accelerations.
+OBJECT_STATE_SIZE = 9
+
+
+@TemplateSystem.define("ArmImpedanceController_", T_list=[float, AutoDiffXd])
+def ArmImpedanceController_(T):
+    class Impl(LeafSystem_[T]):
+        """One arm's force-based impedance controller with an external force loop, Szewczyk Eqs. (8)–(10).
+
+        Holds only this arm's model (a 2-link planar arm). The target impedance is diagonal in the
+        contact frame given by the reference's angle φ; along force-controlled components the
+        reference velocity is modified by k_F(F̃ − F) (Fig. 8), integrated as the offset δ
+        (continuous state, or discrete every ``period``).
+
+        .. pydrake_system::
+
+            name: ArmImpedanceController
+            input_ports:
+            - arm_state
+            - contact_force
+            - reference
+            - desired_contact_force
+            output_ports:
+            - actuation
+
+        Ports:
+            arm_state: (q [rad], q̇ [rad/s]) of this arm, size 4.
+            contact_force: this fingertip's force on the object, world (x, y, z) [N], size 3.
+            reference: (X̃ [m], X̃̇ [m/s], X̃̈ [m/s²], φ [rad]), size 7 (from the planner).
+            desired_contact_force: F̃ in the contact frame (x, y) [N], size 2.
+            actuation: joint torques [N·m], size 2.
+
+        Args:
+            arm: "arm1" or "arm2" (the model this controller loads and holds).
+            law: :class:`~drake_coop.math.distributed_planner.ArmImpedanceLaw`.
+            period: 0 (continuous force loop) or the sample period [s].
+        """
+
+        def _construct(self, arm, law, period=0.0, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._arm, self._law, self._period = arm, law, float(period)
+            self._source_model = ArmModel.for_model_set("planar_cell", arm=arm)
+            self._model = self._source_model.to_scalar(T)
+            n = self._model.n
+            self._n = n
+            self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
+            self._force = self.DeclareVectorInputPort("contact_force", 3)
+            self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
+            self._fdes = self.DeclareVectorInputPort("desired_contact_force", 2)
+            self._delta = None
+            if law.force_controlled:
+                if self._period > 0.0:
+                    self._delta = self.DeclareDiscreteState(2)
+                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+                else:
+                    self._delta = self.DeclareContinuousState(2)
+            # One evaluation of the law per context change, shared by the output and the update.
+            self._cache = self.DeclareCacheEntry(
+                "law", ValueProducer(lambda: AbstractValue.Make(None), self._calc_step),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()})
+            self.DeclareVectorOutputPort("actuation", n, self._calc_tau,
+                                         prerequisites_of_calc={self._cache.ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._arm, other._law, other._period, converter=converter)
+
+        @property
+        def model(self) -> ArmModel:
+            """The arm model this controller holds (its own arm only)."""
+            return self._model
+
+        def _delta_value(self, context):
+            if self._delta is None:
+                return np.zeros(2)
+            if self._period > 0.0:
+                return context.get_discrete_state(self._delta).get_value()
+            return context.get_continuous_state_vector().CopyToVector()
+
+        def _calc_step(self, context, value):
+            x = self._state.Eval(context)
+            s = self._model.evaluate(x[: self._n], x[self._n:])
+            X, Xd = s.p[0][:2], s.J[:2] @ s.v
+            value.set_value(self._law.step(s.M, s.c, s.J[:2], s.Jdot_qdot[:2], X, Xd, self._force.Eval(context)[:2],
+                                           self._ref.Eval(context), self._fdes.Eval(context),
+                                           self._delta_value(context)))
+
+        def _step(self, context):
+            return self._cache.Eval(context)
+
+        def _calc_tau(self, context, output):
+            output.SetFromVector(self._step(context)[0])
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._delta is not None and self._period == 0.0:
+                derivatives.get_mutable_vector().SetFromVector(self._step(context)[1])
+
+        def _update(self, context, discrete_state):
+            discrete_state.get_mutable_vector(self._delta).SetFromVector(
+                self._delta_value(context) + self._period * self._step(context)[1])
+
+    return Impl
+
+
+ArmImpedanceController = ArmImpedanceController_[None]
+
+
+@TemplateSystem.define("ReferencePlanner_", T_list=[float, AutoDiffXd])
+def ReferencePlanner_(T):
+    class Impl(LeafSystem_[T]):
+        """The shared reference computation of distributed impedance, Szewczyk Eqs. (11)–(14).
+
+        .. pydrake_system::
+
+            name: ReferencePlanner
+            input_ports:
+            - desired_object_state
+            - desired_internal_force
+            - desired_external_force
+            output_ports:
+            - arm1.reference
+            - arm1.desired_contact_force
+            - arm2.reference
+            - arm2.desired_contact_force
+
+        Ports:
+            desired_object_state: (x, y, θ, ẋ, ẏ, θ̇, ẍ, ÿ, θ̈) [m, rad and rates], size 9.
+            desired_internal_force: η̃ [N], size 1.
+            desired_external_force: wrench of the environment on the object (F_x, F_y, M_z)
+                [N, N·m], size 3.
+            <arm>.reference: (X̃, X̃̇, X̃̈, φ) for that arm, size 7.
+            <arm>.desired_contact_force: F̃ in that arm's contact frame [N], size 2.
+
+        Args:
+            planner: :class:`~drake_coop.math.distributed_planner.DistributedReferencePlanner`.
+            arms: arm names in contact order.
+            period: 0 (continuous Eq. 14 filters) or the sample period [s] (exact ZOH filters).
+        """
+
+        def _construct(self, planner, arms=("arm1", "arm2"), period=0.0, initial_filter_state=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._planner, self._arms, self._period = planner, tuple(arms), float(period)
+            x0 = np.zeros(2 * planner.n) if initial_filter_state is None else np.asarray(initial_filter_state, float)
+            self._x0 = x0
+            self._xdes = self.DeclareVectorInputPort("desired_object_state", OBJECT_STATE_SIZE)
+            self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
+            self._fext = self.DeclareVectorInputPort("desired_external_force", 3)
+            size = 2 * planner.n
+            if x0.shape != (size,):
+                raise ConfigError(f"initial_filter_state: expected shape ({size},), got {x0.shape}")
+            if self._period > 0.0:
+                self._filt = self.DeclareDiscreteState(x0)
+                self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+            else:
+                self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
+            self._cache = self.DeclareCacheEntry(
+                "plan", ValueProducer(lambda: AbstractValue.Make(None), self._calc_plan),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()})
+            for i, arm in enumerate(self._arms):
+                self.DeclareVectorOutputPort(f"{arm}.reference", REFERENCE_SIZE,
+                                             lambda c, o, i=i: o.SetFromVector(self._plan(c)[0][i]),
+                                             prerequisites_of_calc={self._cache.ticket()})
+                self.DeclareVectorOutputPort(f"{arm}.desired_contact_force", 2,
+                                             lambda c, o, i=i: o.SetFromVector(self._plan(c)[1][i]),
+                                             prerequisites_of_calc={self._cache.ticket()})
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._planner, other._arms, other._period, other._x0, converter=converter)
+
+        def _x_plus(self, context):
+            if self._period > 0.0:
+                return context.get_discrete_state(self._filt).get_value()
+            return context.get_continuous_state_vector().CopyToVector()
+
+        def _calc_plan(self, context, value):
+            value.set_value(self._planner.plan(self._xdes.Eval(context), self._eta.Eval(context)[0],
+                                               self._fext.Eval(context), self._x_plus(context)))
+
+        def _plan(self, context):
+            return self._cache.Eval(context)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._period == 0.0:
+                derivatives.get_mutable_vector().SetFromVector(self._plan(context)[2])
+
+        def _update(self, context, discrete_state):
+            F_c = self._plan(context)[1]
+            discrete_state.get_mutable_vector(self._filt).SetFromVector(
+                self._planner.filter_step(self._x_plus(context), F_c, self._period))
+
+    return Impl
+
+
+ReferencePlanner = ReferencePlanner_[None]
+
+
+# ------------------------------------------------------------------------------- configuration
+
+@dc.dataclass
+class ComponentGains:
+    """One row of Szewczyk Tables I–II: target impedance and force-loop gain of one component.
+
+    Attributes:
+        mass: mᵢ_β [kg] (the paper's N s²/m). stiffness: kᵢ_β [N/m]. damping: bᵢ_β [N·s/m].
+        force_gain: k_Fᵢ_β [m/(s·N)]; 0 = purely impedance controlled.
+    """
+
+    mass: float = 45.0
+    stiffness: float = 5000.0
+    damping: float = 500.0
+    force_gain: float = 0.0
+
+
+@dc.dataclass
+class ArmGainsConfig:
+    """Gains of one arm's contact-frame components x (tangential) and y (normal)."""
+
+    x: ComponentGains = dc.field(default_factory=ComponentGains)
+    y: ComponentGains = dc.field(default_factory=ComponentGains)
+
+    def impedance(self) -> TargetImpedance:
+        return TargetImpedance([self.x.mass, self.y.mass], [self.x.damping, self.y.damping],
+                               [self.x.stiffness, self.y.stiffness])
+
+    def law(self) -> ArmImpedanceLaw:
+        return ArmImpedanceLaw(impedance=self.impedance(), force_gains=[self.x.force_gain, self.y.force_gain])
+
+
+@dc.dataclass
+class DistributedImpedanceConfig:
+    """Distributed impedance gains and options (YAML-loadable; defaults: Szewczyk Table I).
+
+    Attributes:
+        arm1, arm2: per-arm gains (Table I: F_x¹, F_y¹, F_x², F_y²; m = 45 in the 30–60 range).
+        frame_mode: "object" (frames turn with the object, transport) or "force" (y along F̃,
+            contact task).
+        internal_force: η̃ [N] (Sec. 5.3: 12 N).
+        compensate_contact_deflection: add F̃/k_c of the compliant grasps to the references.
+        free_object_directions: object directions left to the force loops in the πW rank check
+            (0 for transport; 1 for the contact task, see check_force_selection).
+        control_period: 0 = continuous; > 0 = sampled with zero-order holds [s] (paper: 5 ms).
+    """
+
+    arm1: ArmGainsConfig = dc.field(default_factory=lambda: ArmGainsConfig(
+        x=ComponentGains(45.0, 18900.0, 1260.0, 0.0), y=ComponentGains(45.0, 6200.0, 1930.0, 7e-3)))
+    arm2: ArmGainsConfig = dc.field(default_factory=lambda: ArmGainsConfig(
+        x=ComponentGains(50.0, 5400.0, 85.0, 0.0), y=ComponentGains(50.0, 6100.0, 170.0, 0.0)))
+    frame_mode: str = "object"
+    internal_force: float = 12.0
+    compensate_contact_deflection: bool = True
+    free_object_directions: int = 0
+    control_period: float = 0.005
+
+    def validate(self, where="controller.distributed"):
+        if self.frame_mode not in FRAME_MODES:
+            raise ConfigError(f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}")
+        if not self.control_period >= 0.0:
+            raise ConfigError(f"{where}.control_period: expected >= 0 [s], got {self.control_period!r}")
+        if self.free_object_directions not in (0, 1, 2):
+            raise ConfigError(f"{where}.free_object_directions: expected 0, 1 or 2, got {self.free_object_directions!r}")
+        for arm in ("arm1", "arm2"):
+            for comp in ("x", "y"):
+                g = getattr(getattr(self, arm), comp)
+                for name in ("mass", "stiffness", "damping"):
+                    if not getattr(g, name) > 0.0:
+                        raise ConfigError(f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(g, name)!r}")
+                if not g.force_gain >= 0.0:
+                    raise ConfigError(f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {g.force_gain!r}")
+
+    def gains(self, arm: str) -> ArmGainsConfig:
+        return getattr(self, arm)
+
+    def force_controlled(self) -> List[int]:
+        """Stacked contact-frame component indices (x¹, y¹, x², y²) with a force loop."""
+        out = []
+        for k, arm in enumerate(("arm1", "arm2")):
+            for j, comp in enumerate(("x", "y")):
+                if getattr(self.gains(arm), comp).force_gain > 0.0:
+                    out.append(2 * k + j)
+        return out
+
+
+@dc.dataclass
+class DistributedImpedanceHandles:
+    """What :func:`add_distributed_impedance` returns.
+
+    Attributes:
+        planner: the ReferencePlanner system; controllers: {arm: ArmImpedanceController}.
+        planner_math: the DistributedReferencePlanner it runs.
+        desired_object_state, desired_internal_force, desired_external_force: planner inputs.
+    """
+
+    planner: object
+    controllers: dict
+    planner_math: DistributedReferencePlanner
+    desired_object_state: object
+    desired_internal_force: object
+    desired_external_force: object
+
+
+def make_planner(world, config: DistributedImpedanceConfig) -> DistributedReferencePlanner:
+    """The planner math for a planar-cell world (contact geometry, object inertia from the model)."""
+    plant = world.plant
+    r_O = np.array([c.object_frame.GetFixedPoseInBodyFrame().translation()[:2] for c in world.contacts])
+    ctx = plant.CreateDefaultContext()
+    M = world.object_body.CalcSpatialInertiaInBodyFrame(ctx)
+    I_zz = M.CalcRotationalInertia().CopyToFullMatrix3()[2, 2]
+    # Object-mode frame offsets: contact frame y toward the object centre (Eq. 38).
+    offsets = np.array([np.arctan2(r[0], -r[1]) for r in r_O])
+    k_c = world.grasp.translational_stiffness if (config.compensate_contact_deflection and
+                                                  world.grasp.model == "bushing") else 0.0
+    return DistributedReferencePlanner(
+        contact_points=r_O, object_mass=M.get_mass(), object_inertia=I_zz,
+        impedances=[config.gains(c.name).impedance() for c in world.contacts], frame_mode=config.frame_mode,
+        frame_offsets=offsets, contact_stiffness=k_c)
+
+
+def add_distributed_impedance(builder, world, *, grasp_forces_port, config: DistributedImpedanceConfig | None = None,
+                              wall_normal=None, initial_internal_force: float = 0.0, initial_object_pose=None):
+    """Adds one ArmImpedanceController per arm and the shared ReferencePlanner to a planar cell.
+
+    Each controller reads its own arm's state (the plant's per-instance state port), its own
+    fingertip's force (its 3 entries of the grasp force sensor) and its planner outputs, and
+    drives its own arm's actuation port.
+
+    Args:
+        builder: the DiagramBuilder holding ``world`` (from :func:`drake_coop.plant.add_planar_cell`).
+        world: the planar-cell WorldHandles.
+        grasp_forces_port: the grasp force sensor's output (3 entries per contact).
+        config: gains and options (default: Table I, transport).
+        wall_normal: for the contact task, the wall's inward normal in the object's plane
+            (an extra position-controlled column in the πW rank check, Sec. 6.1), or None.
+        initial_internal_force: the internal force the grasp starts with [N] (the plant
+            builder's ``initial_squeeze``); the planner's filters start at the matching static
+            value. 0: filters start at zero.
+        initial_object_pose: (x, y, θ) at t = 0 (default: the plant's default pose).
+
+    Raises:
+        RankDeficiencyError: the force-controlled selection leaves πW rank deficient.
+    """
+    config = config if config is not None else DistributedImpedanceConfig()
+    config.validate()
+    planner_math = make_planner(world, config)
+    # Sec. 2.3: validate the repartition at the initial configuration.
+    ctx = world.plant.CreateDefaultContext()
+    theta = world.object_joint.get_rotation(ctx) if hasattr(world.object_joint, "get_rotation") else 0.0
+    x0 = np.zeros(OBJECT_STATE_SIZE)
+    x0[2] = theta
+    F_base, r = planner_math.contact_forces(x0, config.internal_force, np.zeros(3))
+    W = planner_math.grasp_map_contact(theta, planner_math.frame_angles(theta, F_base))
+    extra = None
+    if wall_normal is not None:
+        n = np.asarray(wall_normal, float)
+        extra = np.array([[n[0]], [n[1]], [0.0]])  # the normal passes through the object's axis
+    check_force_selection(W, config.force_controlled(), extra, free_directions=config.free_object_directions)
+    period = config.control_period
+    # Start the Eq. (14) filters at their static value F̃/K for the object at rest: a grasp that
+    # starts with its internal load (initial_squeeze of the plant builder) starts in equilibrium.
+    x_plus0 = None
+    if initial_internal_force:
+        x_des0 = np.zeros(OBJECT_STATE_SIZE)
+        x_des0[:3] = initial_object_pose if initial_object_pose is not None else (0.0, 0.0, theta)
+        _, F_c, _, _ = planner_math.plan(x_des0, initial_internal_force, np.zeros(3), np.zeros(2 * planner_math.n))
+        x_plus0 = (F_c / np.array([z.stiffness for z in planner_math.impedances])).reshape(-1)
+    planner = builder.AddSystem(ReferencePlanner(planner_math, tuple(c.name for c in world.contacts), period,
+                                                 x_plus0))
+    planner.set_name("reference_planner")
+    demux = builder.AddSystem(Demultiplexer([3] * len(world.contacts)))
+    demux.set_name("contact_force_demux")
+    builder.Connect(grasp_forces_port, demux.get_input_port())
+    controllers = {}
+    for k, c in enumerate(world.contacts):
+        ctrl = builder.AddSystem(ArmImpedanceController(c.name, config.gains(c.name).law(), period))
+        ctrl.set_name(f"{c.name}.impedance_controller")
+        inst = world.robot_instances[c.name]
+        builder.Connect(world.plant.get_state_output_port(inst), ctrl.GetInputPort("arm_state"))
+        builder.Connect(demux.get_output_port(k), ctrl.GetInputPort("contact_force"))
+        builder.Connect(planner.GetOutputPort(f"{c.name}.reference"), ctrl.GetInputPort("reference"))
+        builder.Connect(planner.GetOutputPort(f"{c.name}.desired_contact_force"),
+                        ctrl.GetInputPort("desired_contact_force"))
+        target = world.plant.get_actuation_input_port(inst)
+        if period > 0.0:
+            zoh = builder.AddSystem(ZeroOrderHold(period, ctrl.GetOutputPort("actuation").size()))
+            zoh.set_name(f"{c.name}.actuation_zoh")
+            builder.Connect(ctrl.GetOutputPort("actuation"), zoh.get_input_port())
+            builder.Connect(zoh.get_output_port(), target)
+        else:
+            builder.Connect(ctrl.GetOutputPort("actuation"), target)
+        controllers[c.name] = ctrl
+    return DistributedImpedanceHandles(planner, controllers, planner_math,
+                                       planner.GetInputPort("desired_object_state"),
+                                       planner.GetInputPort("desired_internal_force"),
+                                       planner.GetInputPort("desired_external_force"))
