@@ -13,6 +13,7 @@ world:
 initial:
   object_pose: [0.14, 0.0, 0.0]       # [m, m, rad]: 1 cm from the wall
   contact_preload: 12.0               # [N]
+  elbows: [-1.0, 1.0]                 # elbows away from the wall
 controller:
   type: distributed_impedance
   distributed:
@@ -39,6 +40,6 @@ task:
   pause: 0.3
 simulation:
   duration: 10.0
-  integrator: runge_kutta3
-  accuracy: 1.0e-4
-  max_step: 0.005
+  integrator: runge_kutta2            # fixed 1 ms steps: the plant (C++) between the 5 ms samples
+  accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
+  max_step: 0.001

@@ -34,6 +34,6 @@ task:
   pause: 0.5                          # [s] stops at the start, middle and end
 simulation:
   duration: 8.0
-  integrator: runge_kutta3
-  accuracy: 1.0e-4
-  max_step: 0.005
+  integrator: runge_kutta2            # fixed 1 ms steps: the plant (C++) between the 5 ms samples
+  accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
+  max_step: 0.001

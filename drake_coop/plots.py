@@ -71,3 +71,38 @@ def interaction_force(path: pathlib.Path, t, f, *, reference=None, label="f_12",
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def planar_tracking(path: pathlib.Path, t, actual, desired, *, title="Object tracking"):
+    """Object x [m], y [m], θ [rad] vs time, actual solid and desired dotted (Szewczyk Fig. 12b–d).
+
+    Args:
+        actual, desired: shape (N, 3).
+    """
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
+    for k, (ax, name) in enumerate(zip(axes, ("x [m]", "y [m]", "θ [rad]"))):
+        ax.plot(t, actual[:, k], label="actual")
+        ax.plot(t, desired[:, k], ls=":", color="k", label="desired")
+        ax.set_ylabel(name)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def force_tracking(path: pathlib.Path, t, actual, desired, *, ylabel="force [N]", title="Force"):
+    """A measured force and its reference vs time (Szewczyk Figs. 12a, 13)."""
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.plot(t, actual, label="measured")
+    ax.plot(t, np.broadcast_to(desired, np.shape(t)), ls=":", color="k", label="desired")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -45,6 +45,8 @@ class ControllerSetup:
         interaction_force_reference: the squeeze reference [N] or None.
         desired_object_position: callable t → desired object position [m] (default: initial).
         extra_metrics: callable (signals dict) → dict of scenario-specific metrics.
+        extra_plots: callable (signals dict, out_dir, name) → list of PNG paths it wrote.
+        interaction_force_plot: write the Abdallah-style f_12 plot.
     """
 
     controller: object
@@ -52,6 +54,8 @@ class ControllerSetup:
     interaction_force_reference: float | None = None
     desired_object_position: Callable | None = None
     extra_metrics: Callable | None = None
+    extra_plots: Callable | None = None
+    interaction_force_plot: bool = True
 
 
 def _add_joint_pd(builder, handles, sensor, arm_state_port, scenario: Scenario) -> ControllerSetup:
@@ -247,8 +251,27 @@ def _add_distributed(builder, handles, sensor, arm_state_port, scenario: Scenari
         sig["internal_force"] = eta
         return out
 
+    def extra_plots(sig, out_dir, name):
+        t = sig["t"]
+        des = np.array([desired(ti) for ti in t])
+        R = sig["object_rotation"]
+        actual = np.column_stack([sig["object_position"][:, :2], np.arctan2(R[:, 1, 0], R[:, 0, 0])])
+        eta = np.array([measured_internal_force(F[:, :2], P[:, :2])
+                        for F, P in zip(sig["contact_forces"], sig["contact_points"])])
+        paths = [out_dir / "object_tracking.png", out_dir / "internal_force.png"]
+        plots.planar_tracking(paths[0], t, actual, des, title=f"{name}: object x, y, θ (Fig. 12b-d)")
+        plots.force_tracking(paths[1], t, eta, cfg.internal_force, ylabel="internal force η [N]",
+                             title=f"{name}: internal force (Fig. 12a / 13)")
+        if "wall_force" in sig:
+            paths.append(out_dir / "contact_force.png")
+            plots.force_tracking(paths[2], t, -sig["wall_force"][:, 0],
+                                 np.array([force_traj.value(ti)[0][0] for ti in t]), ylabel="contact force [N]",
+                                 title=f"{name}: contact force on the wall (Fig. 13)")
+        return paths
+
     return ControllerSetup(controller=ctrl, interaction_force_reference=None,
-                           desired_object_position=lambda t: np.r_[desired(t)[:2], 0.0], extra_metrics=extra)
+                           desired_object_position=lambda t: np.r_[desired(t)[:2], 0.0], extra_metrics=extra,
+                           extra_plots=extra_plots, interaction_force_plot=False)
 
 
 #: Controller adders by ``controller.type``.
@@ -280,7 +303,8 @@ def build(scenario: Scenario, *, meshcat=None) -> Built:
     else:
         contact = scenario.task.kind == "contact"
         handles = add_planar_cell(builder, object=w.object, grasp=w.grasp, object_pose=scenario.initial.object_pose,
-                                  initial_squeeze=scenario.initial.contact_preload, wall_contact=contact, wall_stiffness=scenario.task.wall_stiffness,
+                                  initial_squeeze=scenario.initial.contact_preload, wall_contact=contact,
+                                  elbows=tuple(scenario.initial.elbows), wall_stiffness=scenario.task.wall_stiffness,
                                   wall_dissipation=scenario.task.wall_dissipation)
     sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
@@ -444,11 +468,13 @@ def write_plots(built: Built, sig: dict, out_dir: pathlib.Path) -> list[pathlib.
                        title=f"{built.scenario.name}: joint angles")
     plots.object_pose(paths[1], sig["t"], sig["object_position"], np.rad2deg(sig["object_rpy"]),
                       title=f"{built.scenario.name}: object pose")
-    if "interaction_force" in sig:
+    if "interaction_force" in sig and setup.interaction_force_plot:
         paths.append(out_dir / "interaction_force.png")
-        plots.interaction_force(paths[2], sig["t"], sig["interaction_force"],
+        plots.interaction_force(paths[-1], sig["t"], sig["interaction_force"],
                                 reference=setup.interaction_force_reference,
                                 title=f"{built.scenario.name}: interaction force f_12")
+    if setup.extra_plots is not None:
+        paths.extend(setup.extra_plots(sig, out_dir, built.scenario.name))
     return paths
 
 

@@ -77,16 +77,20 @@ class InitialConfig:
         object_pose: planar cell only: the object's (x [m], y [m], θ [rad]).
         contact_preload: planar cell only: internal force the grasp starts with [N] (0 = the
             fingertips just touch).
+        elbows: planar cell only: elbow branch (+1 / −1) of arm1 and arm2.
     """
 
     q_deg: List[float] = dc.field(default_factory=list)
     object_pose: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
     contact_preload: float = 0.0
+    elbows: List[float] = dc.field(default_factory=lambda: [1.0, -1.0])
 
     def validate(self, where="initial"):
         if len(self.object_pose) != 3:
             raise ConfigError(f"{where}.object_pose: expected (x, y, theta), got {len(self.object_pose)} values")
         _positive(where, "contact_preload", self.contact_preload, allow_zero=True)
+        if len(self.elbows) != 2 or any(e not in (1.0, -1.0) for e in self.elbows):
+            raise ConfigError(f"{where}.elbows: expected two values in {{+1, -1}}, got {self.elbows}")
 
 
 @dc.dataclass

@@ -22,7 +22,7 @@ HEAD_LENGTH = 0.03  # [m]
 #: Camera (position, target) per model set [m], looking from the front-right and above.
 CAMERAS = {
     "abdallah": ((0.95, 1.45, 0.15), (0.0, 0.25, -0.4)),
-    "planar_cell": ((0.9, -0.9, 1.1), (0.0, 0.0, 0.0)),
+    "planar_cell": ((0.1, -0.45, 0.75), (0.07, 0.0, 0.0)),
 }
 
 

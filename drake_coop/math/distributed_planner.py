@@ -21,17 +21,17 @@ from typing import Sequence
 
 import numpy as np
 
-from drake_coop.errors import ConfigError, NonFiniteError, RankDeficiencyError, ShapeError, UnknownNameError
-from drake_coop.math._linalg import numerical_rank
-from drake_coop.math._validate import as_array, as_scalar
-from drake_coop.math.distributed import (
-    TargetImpedance,
-    grasp_map,
-    impedance_operational_force,
-    reference_filter_step,
-    right_inverse,
+from drake_coop.errors import (
+    ConfigError,
+    NonFiniteError,
+    NotPositiveDefiniteError,
+    RankDeficiencyError,
+    ShapeError,
+    UnknownNameError,
 )
-from drake_coop.math.operational_space import operational_space_terms
+from drake_coop.math._linalg import SpdFactor, numerical_rank, solve_spd
+from drake_coop.math._validate import as_array, as_scalar
+from drake_coop.math.distributed import TargetImpedance, grasp_map, reference_filter_step, right_inverse
 
 FRAME_MODES = ("object", "force")
 #: Size of a per-arm reference: X̃ (2), X̃̇ (2), X̃̈ (2) [m, m/s, m/s²] and the frame angle φ [rad].
@@ -101,7 +101,10 @@ class ArmImpedanceLaw:
     components at frame angle φ, R diag(·) Rᵀ. Along the force-controlled components v the
     reference velocity is modified by k_Fᵛ(F̃ᵛ − Fᵛ) (Fig. 8): the offset δ (contact-frame
     components) has δ̇ = k_F ⊙ (F̃_c − F_c) and enters as X̃ + Rδ, X̃̇ + Rδ̇. Then
-    F_cmd = Λ X̃̈ − ΛM⁻¹(Bė + Ke) + μ + (I − ΛM⁻¹)F (Eq. 10 re-derived) and τ = JᵀF_cmd.
+    F_cmd = Λ X̃̈ − ΛM⁻¹(Bė + Ke) + μ + (I − ΛM⁻¹)F (Eq. 10 re-derived, as
+    :func:`~drake_coop.math.distributed.impedance_operational_force` with Λ, μ of
+    :func:`~drake_coop.math.operational_space.operational_space_terms`; computed here in
+    contact-frame components with one factorization of M, equal to them — tested) and τ = JᵀF_cmd.
 
     Args:
         impedance: the target impedance (2 components: contact-frame x, y).
@@ -129,19 +132,62 @@ class ArmImpedanceLaw:
         Returns:
             (τ (n,) [N·m], δ̇ (2,) [m/s]).
         """
+        if M.shape == (2, 2) and J.shape == (2, 2):
+            return self._step_2dof(M, c, J, Jdot_v, X, Xdot, F, reference, F_des, delta)
         ref = reference
         R = rot2(ref[6])
         F_c = R.T @ F
         delta_dot = self.force_gains * (F_des - F_c)
-        X_ref = ref[0:2] + R @ delta
-        Xd_ref = ref[2:4] + R @ delta_dot
+        # Errors and the target law in contact-frame components (diagonal gains), then back to
+        # base: a_des = X̃̈ − R M⁻¹(B ė_c + K e_c + F_c) (Eq. 8 solved for Ẍ).
+        e_c = R.T @ (X - ref[0:2]) - delta
+        ed_c = R.T @ (Xdot - ref[2:4]) - delta_dot
         imp = self.impedance
-        Mb = R @ np.diag(imp.mass) @ R.T
-        Bb = R @ np.diag(imp.damping) @ R.T
-        Kb = R @ np.diag(imp.stiffness) @ R.T
-        Lam, mu = operational_space_terms(M, J, Jdot_v, c)
-        F_cmd = impedance_operational_force(Lam, mu, Mb, Bb, Kb, X, Xdot, X_ref, Xd_ref, ref[4:6], F)
+        a_des = ref[4:6] - R @ ((imp.damping * ed_c + imp.stiffness * e_c + F_c) / imp.mass)
+        # Λ = (J M⁻¹ Jᵀ)⁻¹ and μ = Λ(J M⁻¹ c − J̇q̇) (Eq. 9, as operational_space_terms) with one
+        # Cholesky factor of M; F_cmd = Λ a_des + μ + F = Λ(a_des + J M⁻¹ c − J̇q̇) + F.
+        X_ = SpdFactor(M, name="M").solve(J.T)  # M⁻¹Jᵀ
+        F_cmd = solve_spd(J @ X_, a_des + X_.T @ c - Jdot_v, name="J M^-1 J^T") + F
         return _finite("tau", J.T @ F_cmd), delta_dot
+
+
+    def _step_2dof(self, M, c, J, Jdot_v, X, Xdot, F, ref, F_des, delta):
+        # The same law as step() for a 2-joint arm, on Python scalars (floats or AutoDiffXd):
+        # on 2x2 matrices numpy's per-call overhead is most of the cost.
+        generic = any(a.dtype == object for a in (M, J, X, F, ref))
+        cos, sin = (np.cos, np.sin) if generic else (math.cos, math.sin)
+        (m00, m01), (_, m11) = M.tolist()
+        (j00, j01), (j10, j11) = J.tolist()
+        cp, sp = cos(ref[6]), sin(ref[6])
+        fx, fy = F.tolist()
+        Fc = [cp * fx + sp * fy, -sp * fx + cp * fy]
+        kf = self.force_gains
+        dd = [kf[0] * (F_des[0] - Fc[0]), kf[1] * (F_des[1] - Fc[1])]
+        ex, ey = X[0] - ref[0], X[1] - ref[1]
+        vx, vy = Xdot[0] - ref[2], Xdot[1] - ref[3]
+        e_c = [cp * ex + sp * ey - delta[0], -sp * ex + cp * ey - delta[1]]
+        ed_c = [cp * vx + sp * vy - dd[0], -sp * vx + cp * vy - dd[1]]
+        imp = self.impedance
+        u = [(imp.damping[k] * ed_c[k] + imp.stiffness[k] * e_c[k] + Fc[k]) / imp.mass[k] for k in range(2)]
+        ax = ref[4] - (cp * u[0] - sp * u[1])
+        ay = ref[5] - (sp * u[0] + cp * u[1])
+        det = m00 * m11 - m01 * m01
+        if not (float(getattr(det, "value", lambda: det)()) > 0.0 and float(getattr(m00, "value", lambda: m00)()) > 0.0):
+            raise NotPositiveDefiniteError("M: expected a positive definite 2x2 inertia matrix")
+        # M⁻¹Jᵀ, Γ = J M⁻¹ Jᵀ, F_cmd = Γ⁻¹(a_des + J M⁻¹ c − J̇q̇) + F, τ = Jᵀ F_cmd
+        i00, i01, i11 = m11 / det, -m01 / det, m00 / det
+        x00, x10 = i00 * j00 + i01 * j01, i01 * j00 + i11 * j01  # column 0 of M⁻¹Jᵀ
+        x01, x11 = i00 * j10 + i01 * j11, i01 * j10 + i11 * j11  # column 1
+        g00, g01, g11 = j00 * x00 + j01 * x10, j00 * x01 + j01 * x11, j10 * x01 + j11 * x11
+        c0, c1 = c.tolist()
+        b0 = ax + x00 * c0 + x10 * c1 - Jdot_v[0]
+        b1 = ay + x01 * c0 + x11 * c1 - Jdot_v[1]
+        gd = g00 * g11 - g01 * g01
+        f0 = (g11 * b0 - g01 * b1) / gd + fx
+        f1 = (-g01 * b0 + g00 * b1) / gd + fy
+        dt = object if generic else float
+        tau = np.array([j00 * f0 + j10 * f1, j01 * f0 + j11 * f1], dtype=dt)
+        return _finite("tau", tau), np.array(dd, dtype=dt)
 
 
 class DistributedReferencePlanner:

@@ -103,6 +103,13 @@ class ArmModel:
             X = frame.CalcPoseInWorld(ctx)
             ps.append(X.translation())
             Rs.append(X.rotation().matrix())
+            if dim == 3:
+                # point contacts: translational rows only (already in the papers' order)
+                Js.append(plant.CalcJacobianTranslationalVelocity(
+                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
+                As.append(plant.CalcBiasTranslationalAcceleration(
+                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world).reshape(3))
+                continue
             J = spatial_to_paper(plant.CalcJacobianSpatialVelocity(
                 ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
             a = spatial_velocity_to_paper(plant.CalcBiasSpatialAcceleration(
