@@ -27,6 +27,8 @@ controller:
     joint_stiffness: {q1: 600.0, q9: 600.0}         # K_j11 = K_j99 = 600
     joint_reference_deg: {q1: 30.0, q9: -10.0}
     internal_force_kp: 0.2
+    internal_force_components: all   # Eq. (15) along u12, the same P law on shear and twist (README)
+    internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
     internal_force_ki: 0.0
     interaction_force_reference: 20.0               # f*_12 [N]
     control_period: 0.0

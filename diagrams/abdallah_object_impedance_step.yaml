@@ -25,6 +25,8 @@ controller:
     joint_stiffness: {}
     joint_reference_deg: {}
     internal_force_kp: 0.2
+    internal_force_components: all   # Eq. (15) along u12, the same P law on shear and twist (README)
+    internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
     interaction_force_reference: 20.0
 disturbance:
   enabled: true

@@ -51,6 +51,39 @@ def cmd_run(args) -> int:
     return 0
 
 
+def cmd_analyze(args) -> int:
+    import json
+
+    from drake_coop.analysis.analyze import analyze
+    from drake_coop.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_analysis"
+    print(f"analyzing {scenario.name}: settle, refine the equilibrium, linearize (autodiff + finite differences)",
+          flush=True)
+    result = analyze(scenario, settle_time=args.settle, out_dir=out)
+    rows = [("verdict", result["verdict"]), ("method", result["method"]),
+            ("autodiff_vs_fd_max_rel_diff", _fmt(result["autodiff_vs_fd_max_rel_diff"])),
+            ("equilibrium_residual", _fmt(result["equilibrium_residual"])),
+            ("max_real_part", _fmt(result["max_real_part"])), ("states", str(result["num_states"])),
+            ("structural zeros", str(len(result["structural_zeros"])))]
+    if "structural_zeros_expected" in result:
+        e = result["structural_zeros_expected"]
+        detail = (f" = dim null(Ĵ) {e['null_space_dimension']} − stiffened {e['stiffened_directions']}"
+                  if "null_space_dimension" in e else "")
+        rows.append(("expected structural zeros", f"{e['count']}{detail}: {e['reason']}"))
+    for name, cond in result.get("szewczyk_conditions", {}).items():
+        rows.append((name, f"{'ok' if cond['ok'] else 'VIOLATED'} (margin {cond['margin']:.3g})"))
+    if "sampled" in result:
+        rows.append(("sampled loop", result["sampled"]["verdict"] +
+                     f" (spectral radius {result['sampled']['spectral_radius']:.6f})"))
+    print(_table(rows))
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(result, indent=2, default=float))
+    print(f"pole plot and analysis.json in {out}/")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="drake-coop", description="Cooperative manipulation control on Drake.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -62,6 +95,12 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, help="override the simulated time [s]")
     p.add_argument("--no-meshcat", action="store_true", help="skip the Meshcat replay")
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("analyze", help="linearize a scenario's closed loop at its equilibrium and report stability")
+    p.add_argument("scenario", help="scenario name or path")
+    p.add_argument("--json", help="also write the result to this JSON file")
+    p.add_argument("--out", help="folder for poles.png and analysis.json (default out/<scenario>_analysis)")
+    p.add_argument("--settle", type=float, help="settling time before the equilibrium refinement [s]")
+    p.set_defaults(func=cmd_analyze)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -47,6 +47,8 @@ class ControllerSetup:
         extra_metrics: callable (signals dict) → dict of scenario-specific metrics.
         extra_plots: callable (signals dict, out_dir, name) → list of PNG paths it wrote.
         interaction_force_plot: write the Abdallah-style f_12 plot.
+        stability_conditions: analytic stability conditions of the gains (Szewczyk), by name.
+        hold_time: time from which on every reference is constant [s] (linear analysis).
     """
 
     controller: object
@@ -56,6 +58,8 @@ class ControllerSetup:
     extra_metrics: Callable | None = None
     extra_plots: Callable | None = None
     interaction_force_plot: bool = True
+    stability_conditions: dict = dc.field(default_factory=dict)
+    hold_time: float = 0.0
 
 
 def _add_joint_pd(builder, handles, sensor, arm_state_port, scenario: Scenario) -> ControllerSetup:
@@ -271,7 +275,8 @@ def _add_distributed(builder, handles, sensor, arm_state_port, scenario: Scenari
 
     return ControllerSetup(controller=ctrl, interaction_force_reference=None,
                            desired_object_position=lambda t: np.r_[desired(t)[:2], 0.0], extra_metrics=extra,
-                           extra_plots=extra_plots, interaction_force_plot=False)
+                           extra_plots=extra_plots, interaction_force_plot=False, stability_conditions=conditions,
+                           hold_time=max(path.end_time, force_traj.end_time if force_traj is not None else 0.0))
 
 
 #: Controller adders by ``controller.type``.
@@ -292,8 +297,12 @@ class Built:
     meshcat: object = None
 
 
-def build(scenario: Scenario, *, meshcat=None) -> Built:
-    """Builds the scenario's diagram (world, force sensor, controller, loggers, optional Meshcat)."""
+def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
+    """Builds the scenario's diagram (world, force sensor, controller, loggers, optional Meshcat).
+
+    ``loggers=False`` leaves out the signal loggers and measurement-only systems (linear
+    analysis: every system must then convert to AutoDiffXd).
+    """
     builder = DiagramBuilder()
     w = scenario.world
     if w.model_set == "abdallah":
@@ -317,11 +326,12 @@ def build(scenario: Scenario, *, meshcat=None) -> Built:
         dist.set_name("object_disturbance")
         builder.Connect(dist.get_output_port(), handles.plant.get_applied_spatial_force_input_port())
     period = scenario.simulation.log_period
-    loggers = {
-        "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),
-        "grasp_forces": LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period),
-    }
-    if w.model_set == "planar_cell" and scenario.task.kind == "contact":
+    with_loggers = loggers
+    loggers = {}
+    if with_loggers:
+        loggers["state"] = LogVectorOutput(handles.plant.get_state_output_port(), builder, period)
+        loggers["grasp_forces"] = LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period)
+    if with_loggers and w.model_set == "planar_cell" and scenario.task.kind == "contact":
         from drake_coop.systems.disturbance import ContactForceReader
 
         reader = builder.AddSystem(ContactForceReader(handles.plant, handles.object_body))

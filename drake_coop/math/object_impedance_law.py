@@ -62,6 +62,14 @@ class ObjectImpedanceLaw:
         com_offset: r_G in the object frame [m], shape (3,) (Eq. 14).
         pairs: contact pairs of the interaction-force loops (Eq. 15).
         k_p: k_P [m/(s²·N)]; k_i: k_I [m/(s³·N)]; integral_limit: anti-windup clamp [N·s].
+        internal_components: "squeeze" — Eq. (15) as printed: only the interaction force along
+            u_ij is regulated; "all" (two hands) — the same P law on the whole internal wrench:
+            a_rel₁ = −a_rel₂ = k_P (f*₁₂ u₁₂ − (f₁ − f₂)) and α_rel₁ = −α_rel₂ = −k_R (t₁ − t₂).
+            Along u₁₂ this is Eq. (15); it adds feedback on the five other internal directions
+            (lateral shear, relative rotation), which Eq. (15) leaves without any: the inverse
+            dynamics cancels the measured grasp forces, so those relative hand motions are
+            double integrators (linear analysis: pairs of near-zero eigenvalues).
+        k_r: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
     """
 
     def __init__(self, *, num_joints: int, grasp: str = "hand", num_contacts: int = 2, task="position",
@@ -69,7 +77,7 @@ class ObjectImpedanceLaw:
                  projector: str = "dynamic", annihilator: str = "explicit", pinv_damping: float = 0.0,
                  include_contact_torque: bool = True, mass: float, gravity, grasp_offsets,
                  com_offset=(0.0, 0.0, 0.0), pairs=((0, 1),), k_p: float = 0.2, k_i: float = 0.0,
-                 integral_limit: float = 100.0):
+                 integral_limit: float = 100.0, internal_components: str = "squeeze", k_r: float = 0.0):
         if grasp not in GRASP_TYPES:
             raise UnknownNameError(f"grasp: expected one of {list(GRASP_TYPES)}, got {grasp!r}")
         if projector not in PROJECTORS:
@@ -105,6 +113,12 @@ class ObjectImpedanceLaw:
         self.k_p = as_scalar("k_p", k_p, low=0.0)
         self.k_i = as_scalar("k_i", k_i, low=0.0)
         self.integral_limit = as_scalar("integral_limit", integral_limit, low=0.0)
+        if internal_components not in ("squeeze", "all"):
+            raise UnknownNameError(f"internal_components: expected 'squeeze' or 'all', got {internal_components!r}")
+        if internal_components == "all" and not (grasp == "hand" and self.k == 2):
+            raise ConfigError("internal_components: 'all' is defined for a two-hand grasp; use 'squeeze'")
+        self.internal_components = internal_components
+        self.k_r = as_scalar("k_r", k_r, low=0.0)
         self._SpS = self.selection.range_projector  # S⁺S, (6, 6)
         self._G_template = np.zeros((self.rows * self.k, 6))
         for i in range(self.k):
@@ -203,11 +217,12 @@ class ObjectImpedanceLaw:
             p: contact positions [m], (k, 3). f: stacked contact forces, (rows·k,).
             f_ref: f*_ij per pair [N]. xi: integral state per pair [N·s].
         Returns:
-            (a_rel (k, 3) [m/s²], f_ij (pairs,) [N], ξ̇ (pairs,) [N]).
+            (relative accelerations (k, rows): (a_rel_i [m/s²], α_rel_i [rad/s²]) per hand or a_rel_i
+            per finger, f_ij (pairs,) [N], ξ̇ (pairs,) [N]).
         """
         fk = f.reshape(self.k, self.rows)
         generic = fk.dtype == object or p.dtype == object
-        a_rel = np.zeros((self.k, 3), dtype=object if generic else float)
+        a_rel = np.zeros((self.k, self.rows), dtype=object if generic else float)
         fij, rates = [], []
         L = self.integral_limit
         for (i, j), ref, x in zip(self.pairs, f_ref, xi):
@@ -219,10 +234,21 @@ class ObjectImpedanceLaw:
             x_eff = L if xv > L else (-L if xv < -L else x)
             hold = (xv >= L and ev > 0.0) or (xv <= -L and ev < 0.0)
             a = self.k_p * e + self.k_i * x_eff
-            a_rel[i] += a * u
-            a_rel[j] -= a * u
+            a_rel[i, :3] += a * u
+            a_rel[j, :3] -= a * u
             fij.append(fv)
             rates.append(0.0 * e if hold else e)
+        if self.internal_components == "all":
+            # the other internal directions: lateral shear and relative torque, P law (to zero)
+            d = p[1] - p[0]
+            u = d / np.sqrt(d @ d)
+            df = fk[0, :3] - fk[1, :3]
+            shear = df - (df @ u) * u
+            a_rel[0, :3] -= self.k_p * shear
+            a_rel[1, :3] += self.k_p * shear
+            dt_ = fk[0, 3:] - fk[1, 3:]
+            a_rel[0, 3:] -= self.k_r * dt_
+            a_rel[1, 3:] += self.k_r * dt_
         dt = object if generic else float
         return a_rel, np.array(fij, dtype=dt), np.array(rates, dtype=dt)
 
@@ -246,7 +272,8 @@ class ObjectImpedanceLaw:
             v: q̇ (n,). f: stacked contact forces (rows·k,).
             p: contact positions (k, 3). p_O, R_O, ydot, F: the estimates.
             x_des: (p* [m], roll-pitch-yaw* [rad]) (6,). F_des: F* (6,).
-            qdd_ns: secondary acceleration (n,). a_rel: relative accelerations (k, 3).
+            qdd_ns: secondary acceleration (n,). a_rel: relative accelerations (k, rows) as
+                returned by :meth:`interaction` (a_rel_i and, for hands, α_rel_i).
         Returns:
             τ (n,) [N·m].
         """
@@ -256,10 +283,10 @@ class ObjectImpedanceLaw:
         w = ydot[3:].tolist()
         h = []
         for ri, ai in zip(r.tolist(), a_rel.tolist()):
-            wr = _cross3(w, _cross3(w, ri))  # ω×(ω×r_i) + a_rel_i (v_rel = 0, α_rel = 0)
+            wr = _cross3(w, _cross3(w, ri))  # ω×(ω×r_i) + a_rel_i (v_rel = 0); angular rows α_rel_i
             h.extend([wr[0] + ai[0], wr[1] + ai[1], wr[2] + ai[2]])
             if self.rows == 6:
-                h.extend([0.0, 0.0, 0.0])
+                h.extend(ai[3:6])
         h = np.array(h, dtype=object if generic else float)
         E = self.annihilator(r, G)
         J_hat = E @ J

@@ -46,7 +46,7 @@ def ArmImpedanceController_(T):
         Holds only this arm's model (a 2-link planar arm). The target impedance is diagonal in the
         contact frame given by the reference's angle φ; along force-controlled components the
         reference velocity is modified by k_F(F̃ − F) (Fig. 8), integrated as the offset δ
-        (continuous state, or discrete every ``period``).
+        (continuous state, or discrete every ``period``; one entry per force-controlled component).
 
         .. pydrake_system::
 
@@ -83,13 +83,15 @@ def ArmImpedanceController_(T):
             self._force = self.DeclareVectorInputPort("contact_force", 3)
             self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
             self._fdes = self.DeclareVectorInputPort("desired_contact_force", 2)
+            # δ is a state only along the force-controlled components (no structural zeros)
+            self._fc = list(law.force_controlled)
             self._delta = None
-            if law.force_controlled:
+            if self._fc:
                 if self._period > 0.0:
-                    self._delta = self.DeclareDiscreteState(2)
+                    self._delta = self.DeclareDiscreteState(len(self._fc))
                     self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
                 else:
-                    self._delta = self.DeclareContinuousState(2)
+                    self._delta = self.DeclareContinuousState(len(self._fc))
             # One evaluation of the law per context change, shared by the output and the update.
             self._cache = self.DeclareCacheEntry(
                 "law", ValueProducer(lambda: AbstractValue.Make(None), self._calc_step),
@@ -109,8 +111,12 @@ def ArmImpedanceController_(T):
             if self._delta is None:
                 return np.zeros(2)
             if self._period > 0.0:
-                return context.get_discrete_state(self._delta).get_value()
-            return context.get_continuous_state_vector().CopyToVector()
+                d = context.get_discrete_state(self._delta).get_value()
+            else:
+                d = context.get_continuous_state_vector().CopyToVector()
+            full = np.zeros(2, dtype=d.dtype)
+            full[self._fc] = d
+            return full
 
         def _calc_step(self, context, value):
             x = self._state.Eval(context)
@@ -128,11 +134,11 @@ def ArmImpedanceController_(T):
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             if self._delta is not None and self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._step(context)[1])
+                derivatives.get_mutable_vector().SetFromVector(self._step(context)[1][self._fc])
 
         def _update(self, context, discrete_state):
-            discrete_state.get_mutable_vector(self._delta).SetFromVector(
-                self._delta_value(context) + self._period * self._step(context)[1])
+            d = self._delta_value(context) + self._period * self._step(context)[1]
+            discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
 
     return Impl
 

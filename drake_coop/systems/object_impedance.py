@@ -158,7 +158,8 @@ def InternalForcePI_(T):
             arm_kinematics: ArmState (abstract); contact points p_i.
             grasp_forces: stacked f on the object [N, N·m].
             desired_interaction_forces: f*_ij per pair [N].
-            relative_accelerations: a_rel stacked per contact, size 3k [m/s²].
+            relative_accelerations: (a_rel_i [m/s²], α_rel_i [rad/s²]) per hand (or a_rel_i per
+                finger), size rows·k.
             interaction_forces: measured f_ij per pair [N].
 
         Args:
@@ -182,7 +183,7 @@ def InternalForcePI_(T):
                     self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._discrete_update)
                 else:
                     self._integral = self.DeclareContinuousState(npairs)
-            self.DeclareVectorOutputPort("relative_accelerations", 3 * law.k, self._calc_arel)
+            self.DeclareVectorOutputPort("relative_accelerations", law.rows * law.k, self._calc_arel)
             self.DeclareVectorOutputPort("interaction_forces", npairs, self._calc_fij)
 
         def _construct_copy(self, other, converter=None):
@@ -306,7 +307,7 @@ def ObjectImpedanceInverseDynamics_(T):
             desired_object_pose: (p* [m], roll-pitch-yaw* [rad]) — xyz Euler angles, size 6.
             desired_wrench: F* [N, N·m], size 6.
             null_space_acceleration: q̈*_ns [rad/s²], size n.
-            relative_accelerations: a_rel stacked per contact [m/s²], size 3k.
+            relative_accelerations: (a_rel_i, α_rel_i) per hand [m/s², rad/s²], size rows·k.
             actuation: joint torques τ [N·m], size n.
 
         Args:
@@ -325,7 +326,7 @@ def ObjectImpedanceInverseDynamics_(T):
             self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
             self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
             self._qdd_ns = self.DeclareVectorInputPort("null_space_acceleration", n)
-            self._a_rel = self.DeclareVectorInputPort("relative_accelerations", 3 * k)
+            self._a_rel = self.DeclareVectorInputPort("relative_accelerations", law.rows * k)
             self.DeclareVectorOutputPort("actuation", n, self._calc)
 
         def _construct_copy(self, other, converter=None):
@@ -338,7 +339,7 @@ def ObjectImpedanceInverseDynamics_(T):
                 s.M, s.c, s.J, s.Jdot_qdot, s.v, self._forces.Eval(context), s.p, p_O, R_O,
                 self._vel.Eval(context), self._wrench.Eval(context), self._pose_des.Eval(context),
                 self._wrench_des.Eval(context), self._qdd_ns.Eval(context),
-                self._a_rel.Eval(context).reshape(self._law.k, 3), s.M_factor)
+                self._a_rel.Eval(context).reshape(self._law.k, self._law.rows), s.M_factor)
             output.SetFromVector(tau)
 
     return Impl
@@ -370,6 +371,9 @@ class ObjectImpedanceConfig:
         joint_reference_deg: joint references by name [deg]; other joints: initial angles.
         internal_force_kp: k_P [m/(s²·N)]. internal_force_ki: k_I [m/(s³·N)].
         internal_force_integral_limit: anti-windup clamp [N·s].
+        internal_force_components: "squeeze" (Eq. 15 as printed) or "all" (the same P law on the
+            whole internal wrench of a two-hand grasp; see ObjectImpedanceLaw).
+        internal_torque_kp: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
         interaction_force_reference: f*_12 [N] (Sec. VII-B: 20 N).
         desired_position: object position reference [m]; empty = initial estimate.
         desired_rpy_deg: object xyz-Euler reference [deg]; empty = initial estimate.
@@ -394,6 +398,8 @@ class ObjectImpedanceConfig:
     internal_force_kp: float = 0.2
     internal_force_ki: float = 0.0
     internal_force_integral_limit: float = 100.0
+    internal_force_components: str = "squeeze"
+    internal_torque_kp: float = 0.0
     interaction_force_reference: float = 20.0
     desired_position: List[float] = dc.field(default_factory=list)
     desired_rpy_deg: List[float] = dc.field(default_factory=list)
@@ -402,21 +408,24 @@ class ObjectImpedanceConfig:
     @classmethod
     def abdallah_sec_vii_b(cls, **overrides) -> "ObjectImpedanceConfig":
         """The experiment of Abdallah Sec. VII-B with Table II gains (position-only task, step
-        references q1 = 30°, q9 = −10° through K_j11 = K_j99 = 600, f*_12 = 20 N)."""
-        base = dict(joint_stiffness={"q1": 600.0, "q9": 600.0}, joint_reference_deg={"q1": 30.0, "q9": -10.0})
+        references q1 = 30°, q9 = −10° through K_j11 = K_j99 = 600, f*_12 = 20 N), with the
+        internal-force loop on the whole internal wrench (see ObjectImpedanceLaw)."""
+        base = dict(joint_stiffness={"q1": 600.0, "q9": 600.0}, joint_reference_deg={"q1": 30.0, "q9": -10.0},
+                    internal_force_components="all", internal_torque_kp=0.2)
         base.update(overrides)
         return cls(**base)
 
     def validate(self, where="controller.object_impedance", joint_names=None):
         """Raises ConfigError naming the field; builds (and so checks) the gain objects."""
         for name, choices in (("task", ("pose", "position", "orientation")), ("projector", PROJECTORS),
+                              ("internal_force_components", ("squeeze", "all")),
                               ("annihilator", ANNIHILATORS), ("joint_inertia", ("M", "diagonal"))):
             if getattr(self, name) not in choices:
                 raise ConfigError(f"{where}.{name}: expected one of {list(choices)}, got {getattr(self, name)!r}")
         for name in ("object_inertia", "object_damping", "object_stiffness"):
             if len(getattr(self, name)) != 6:
                 raise ConfigError(f"{where}.{name}: expected 6 diagonal entries, got {len(getattr(self, name))}")
-        for name in ("pinv_damping", "joint_damping", "internal_force_kp", "internal_force_ki",
+        for name in ("pinv_damping", "joint_damping", "internal_force_kp", "internal_force_ki", "internal_torque_kp",
                      "internal_force_integral_limit", "control_period"):
             if not getattr(self, name) >= 0.0:
                 raise ConfigError(f"{where}.{name}: expected >= 0, got {getattr(self, name)!r}")
@@ -460,7 +469,8 @@ class ObjectImpedanceConfig:
             include_contact_torque=self.include_contact_torque, mass=world.object_body.default_mass(),
             gravity=world.plant.gravity_field().gravity_vector(), grasp_offsets=grasp_offsets_from_world(world),
             pairs=pairs, k_p=self.internal_force_kp, k_i=self.internal_force_ki,
-            integral_limit=self.internal_force_integral_limit)
+            integral_limit=self.internal_force_integral_limit, internal_components=self.internal_force_components,
+            k_r=self.internal_torque_kp)
 
     def joint_reference(self, joint_names, q0) -> np.ndarray:
         """q* [rad]: the named references, the initial angles elsewhere."""

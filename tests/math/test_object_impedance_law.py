@@ -72,13 +72,13 @@ def test_torque_equals_eqs_10_20_21_22(seed, task, projector, ann):
     law = _law(task, projector, ann)
     ydot, F, F_des = rng.standard_normal(6), rng.standard_normal(6), rng.standard_normal(6)
     x_des = np.r_[P["p_O"] + 0.01 * rng.standard_normal(3), rng.uniform(-0.5, 0.5, 3)]
-    qdd_ns, a_rel = rng.standard_normal(N), rng.standard_normal((2, 3))
+    qdd_ns, a_rel = rng.standard_normal(N), rng.standard_normal((2, 6))
     tau = law.torque(P["M"], P["c"], P["J"], P["Jdv"], P["v"], P["f"], P["p"], P["p_O"], P["R_O"], ydot, F, x_des,
                      F_des, qdd_ns, a_rel)
     # the same law from the public functions
     r = P["p"] - P["p_O"]
     G = grasp_matrix(r, "hand")
-    h = velocity_product(ydot[3:], r, "hand", a_rel=a_rel)
+    h = velocity_product(ydot[3:], r, "hand", a_rel=a_rel[:, :3], alpha_rel=a_rel[:, 3:])
     S = task_selection(task).S
     E = explicit_annihilator(r, "hand", task) if ann == "explicit" else annihilator(G, S)
     cc = closed_chain_quantities(E, P["J"], P["Jdv"], G, S, h)
@@ -105,7 +105,28 @@ def test_null_space_and_interaction_equal_eqs_15_22(seed, with_tau_f):
     np.testing.assert_allclose(fij, f_ref, rtol=RTOL)
     pi = interaction_force_pi(f_ref, [20.0], xi, k_p=0.2, k_i=0.3, integral_limit=2.0)
     np.testing.assert_allclose(rate, pi.integral_rate, atol=1e-12)
-    np.testing.assert_allclose(a_rel, relative_acceleration_command(P["p"], [(0, 1)], pi.acceleration), atol=1e-12)
+    np.testing.assert_allclose(a_rel[:, :3], relative_acceleration_command(P["p"], [(0, 1)], pi.acceleration),
+                               atol=1e-12)
+    np.testing.assert_allclose(a_rel[:, 3:], 0.0)  # Eq. (15) as printed: no relative rotation command
+
+
+def test_internal_loop_on_all_components_keeps_eq_15_along_u_and_opposes_shear_and_twist():
+    P = _problem(21)
+    law = _law(internal_components="all", k_r=0.3)
+    squeeze = _law()
+    p = P["p"]
+    u = (p[1] - p[0]) / np.linalg.norm(p[1] - p[0])
+    # a pure squeeze at the reference plus a shear s ⟂ u and a relative torque t
+    s_vec = np.cross(u, [0.0, 0.0, 1.0])
+    t_vec = np.array([0.3, -0.2, 0.1])
+    f = np.r_[10 * u + s_vec, t_vec, -10 * u - s_vec, -t_vec]
+    a_all, fij, _ = law.interaction(p, f, [20.0], [0.0])
+    a_sq, _, _ = squeeze.interaction(p, f, [20.0], [0.0])
+    np.testing.assert_allclose(fij, [20.0], atol=1e-12)
+    np.testing.assert_allclose(a_all[:, :3] @ u, a_sq[:, :3] @ u, atol=1e-12)  # Eq. (15) along u
+    np.testing.assert_allclose(a_all[0, :3], -0.2 * 2 * s_vec, atol=1e-12)  # k_P (0 − (f1 − f2)_⊥)
+    np.testing.assert_allclose(a_all[0, 3:], -0.3 * 2 * t_vec, atol=1e-12)
+    np.testing.assert_allclose(a_all[0] + a_all[1], 0.0, atol=1e-12)  # a relative (internal) motion
 
 
 def test_torque_realizes_the_closed_chain_task():
@@ -114,7 +135,7 @@ def test_torque_realizes_the_closed_chain_task():
     law = _law("position")
     rng = P["rng"]
     ydot, F = rng.standard_normal(6), rng.standard_normal(6)
-    x_des, qdd_ns, a_rel = np.r_[P["p_O"], 0.1, 0.2, 0.3], rng.standard_normal(N), np.zeros((2, 3))
+    x_des, qdd_ns, a_rel = np.r_[P["p_O"], 0.1, 0.2, 0.3], rng.standard_normal(N), np.zeros((2, 6))
     tau = law.torque(P["M"], P["c"], P["J"], P["Jdv"], P["v"], P["f"], P["p"], P["p_O"], P["R_O"], ydot, F,
                      x_des, np.zeros(6), qdd_ns, a_rel)
     qdd = np.linalg.solve(P["M"], tau - P["c"] - P["J"].T @ P["f"])
@@ -156,7 +177,7 @@ def test_autodiff_torque_matches_float_and_finite_differences():
     law = _law("position")
     rng = P["rng"]
     ydot, F = rng.standard_normal(6), rng.standard_normal(6)
-    x_des, a_rel = np.r_[P["p_O"], 0.1, 0.2, 0.3], np.zeros((2, 3))
+    x_des, a_rel = np.r_[P["p_O"], 0.1, 0.2, 0.3], np.zeros((2, 6))
     v0 = P["v"]
 
     def tau(v):

@@ -65,12 +65,12 @@ def test_controller_and_planner_outputs_equal_the_math_layer():
     fdes = np.array([0.0, 12.0])
     for name, value in (("arm_state", x), ("contact_force", f), ("reference", ref), ("desired_contact_force", fdes)):
         dut.GetInputPort(name).FixValue(ctx, value)
-    delta = rng.standard_normal(2) * 1e-3
-    ctx.SetContinuousState(delta)
+    delta = np.r_[0.0, rng.standard_normal() * 1e-3]  # arm1: only y is force-controlled
+    ctx.SetContinuousState(delta[1:])
     s = dut.model.evaluate(x[:2], x[2:])
     tau, dd = law.step(s.M, s.c, s.J[:2], s.Jdot_qdot[:2], s.p[0][:2], s.J[:2] @ s.v, f[:2], ref, fdes, delta)
     np.testing.assert_allclose(dut.GetOutputPort("actuation").Eval(ctx), tau, atol=ATOL)
-    np.testing.assert_allclose(dut.EvalTimeDerivatives(ctx).CopyToVector(), dd, atol=ATOL)
+    np.testing.assert_allclose(dut.EvalTimeDerivatives(ctx).CopyToVector(), dd[1:], atol=ATOL)
 
     sysp = ReferencePlanner(planner, ("arm1", "arm2"), 0.0)
     pctx = sysp.CreateDefaultContext()

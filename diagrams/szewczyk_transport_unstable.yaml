@@ -1,0 +1,41 @@
+# A deliberately UNSTABLE variant of szewczyk_transport (for the stability analysis): the F_y1
+# force loop has b = 20 N s/m and k_F = 0.2 m/(s N), so b (b + 1/k_F) = 500 << m k = 2.8e5
+# (Eq. 25). Otherwise as szewczyk_transport: two planar arms transport the 15 x 5 x 3 cm, 0.5 kg box
+# through point contacts along a horizontal square (fifth-order segments) with +-20 deg
+# orientation swings, internal force 12 N. Table I gains (m = 45 / 50 in the paper's 30-60 and
+# 40-60 ranges); only the y (normal) component of arm 1 is force-controlled (k_F = 7e-3 m/(s N)).
+description: "UNSTABLE variant of szewczyk_transport: the F_y1 force loop far outside Eq. (25) (b = 20, k_F = 0.2)"
+world:
+  model_set: planar_cell
+  object: box
+  grasp:
+    model: bushing
+    translational_stiffness: 1.0e+5   # [N/m] k_c of the point contacts: eta / k_c = 0.12 mm deflection
+    translational_damping: 100.0      # [N*s/m]
+initial:
+  object_pose: [0.0, 0.0, 0.0]        # [m, m, rad]
+  contact_preload: 11.5               # [N] 0.5 N below the reference: excites the loop
+controller:
+  type: distributed_impedance
+  distributed:
+    arm1:
+      x: {mass: 45.0, stiffness: 18900.0, damping: 1260.0, force_gain: 0.0}
+      y: {mass: 45.0, stiffness: 6200.0, damping: 20.0, force_gain: 0.2}   # far outside Eq. (25)
+    arm2:
+      x: {mass: 50.0, stiffness: 5400.0, damping: 85.0, force_gain: 0.0}
+      y: {mass: 50.0, stiffness: 6100.0, damping: 170.0, force_gain: 0.0}
+    frame_mode: object
+    internal_force: 12.0
+    compensate_contact_deflection: true
+    control_period: 0.005             # [s] the paper's 5 ms
+task:
+  kind: transport
+  side: 0.10                          # [m]
+  segment_duration: 1.5               # [s]
+  angle_deg: 20.0
+  pause: 0.5                          # [s] stops at the start, middle and end
+simulation:
+  duration: 2.0
+  integrator: runge_kutta2            # fixed 1 ms steps: the plant (C++) between the 5 ms samples
+  accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
+  max_step: 0.001

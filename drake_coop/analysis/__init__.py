@@ -1,0 +1,1 @@
+"""Linear stability analysis of drake_coop closed loops and Jain's OSCM on the live plant."""

@@ -1,0 +1,164 @@
+"""`drake-coop analyze`: linearize a scenario's closed loop at its final equilibrium and report.
+
+The scenario is turned into its analysis variant (continuous controllers, RPY object joint),
+settled by simulating its duration, refined to ẋ = 0 by Newton, linearized by autodiff and by
+finite differences (their relative difference is reported), and its modes are classified. For
+scenarios whose controllers are sampled, the one-period map of the sampled loop is analyzed
+too (spectral radius). Distributed-impedance scenarios also report Szewczyk's analytic
+conditions next to the linearization's verdict.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+
+from drake_coop.analysis.linearize import (
+    Linearizer,
+    analysis_scenario,
+    find_equilibrium,
+    sampled_linearization,
+    transfer_state,
+)
+
+
+def _is_sampled(scenario) -> bool:
+    t = scenario.controller.type
+    return (t == "distributed_impedance" and scenario.controller.distributed.control_period > 0) or \
+        (t == "object_impedance" and scenario.controller.object_impedance.control_period > 0)
+from drake_coop.analysis.report import pole_plot, stability_report
+
+
+def expected_structural_zeros(built, context) -> dict | None:
+    """For Abdallah's controller: the closed loop has a continuum of equilibria along the
+    closed-chain null-space directions without joint stiffness. Their number is
+    dim null(Ĵ) − rank(Nᵀ K_j N) (N a basis of null(Ĵ)); returns it with the explanation."""
+    from drake_coop.math._linalg import null_space, numerical_rank
+    from drake_coop.systems.object_impedance import ObjectImpedanceController
+
+    ctrl = built.setup.controller
+    scenario = built.scenario
+    if scenario.controller.type == "distributed_impedance":
+        k = scenario.controller.distributed.free_object_directions
+        return {"count": int(k), "reason": "object direction(s) left to the force loops: the purely "
+                "impedance-controlled components give a rank-deficient πW (check_force_selection)"} if k else None
+    if not isinstance(ctrl, ObjectImpedanceController):
+        return None
+    law = ctrl.inverse_dynamics._law
+    model = ctrl.kinematics.model
+    h = built.handles
+    plant_ctx = h.plant.GetMyContextFromRoot(context)
+    x = h.plant.GetPositionsAndVelocities(plant_ctx)
+    q = x[h.arm_position_indices]
+    s = model.evaluate(q, np.zeros(q.size))
+    p_O = s.p.mean(axis=0)
+    r = s.p - p_O
+    E = law.annihilator(r, law.grasp_matrix(r))
+    Nb = null_space(E @ s.J)
+    dim = Nb.shape[1]
+    rank_k = numerical_rank(Nb.T @ law.joint_gains.stiffness @ Nb) if dim else 0
+    return {"count": int(dim - rank_k), "null_space_dimension": int(dim), "stiffened_directions": int(rank_k),
+            "reason": "closed-chain null-space directions without joint stiffness (K_j = 0 there): "
+                      "a continuum of equilibria, each a zero eigenvalue"}
+
+
+def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled: bool | None = None) -> dict:
+    """Runs the analysis of one scenario; returns the JSON-ready result (see module docstring).
+
+    Keys: ``stable``, ``max_real_part``, ``eigenvalues``, ``method``,
+    ``autodiff_vs_fd_max_rel_diff``, ``equilibrium_residual``, ``structural_zeros`` (+ the
+    expected count and reason), ``slowest_mode``, ``fastest_mode``, ``offending_modes``,
+    ``verdict``, and ``szewczyk_conditions`` / ``sampled`` where they apply.
+    """
+    from drake_coop.runner import build
+
+    from drake_coop.runner import make_simulator
+
+    analysis = analysis_scenario(scenario)
+    built = build(analysis, loggers=False)
+    hold = built.setup.hold_time
+    start = None
+    settle = scenario.simulation.duration if settle_time is None else float(settle_time)
+    if hold and _is_sampled(scenario):
+        # Run the scenario itself (sampled, fast: the plant integrates in C++ between samples)
+        # to the end of its references, then continue from its state in the continuous variant.
+        run_built = build(scenario, loggers=False)
+        sim = make_simulator(run_built)
+        try:
+            sim.AdvanceTo(max(hold, scenario.simulation.duration))
+        except (SystemExit, RuntimeError) as err:
+            # the sampled loop diverged: analyze around the start (an equilibrium at rest)
+            diverged = f"the sampled run diverged at t = {sim.get_context().get_time():.3f} s ({err})"
+            start = built.diagram.CreateDefaultContext()
+            start.SetTime(hold)
+        else:
+            diverged = None
+            start = built.diagram.CreateDefaultContext()
+            transfer_state(run_built.diagram, sim.get_context(), built.diagram, start)
+        # the sampled run has settled (or the start is at rest): only Newton refines —
+        # settling an unstable continuous variant would diverge
+        settle = 0.0 if settle_time is None else float(settle_time)
+    else:
+        diverged = None
+    ctx, residual = find_equilibrium(built.diagram, start, settle_time=settle)
+    model = Linearizer(built.diagram).linearize(ctx)
+    expected = expected_structural_zeros(built, ctx)
+    report = stability_report(model, expected_zeros=expected["count"] if expected else 0)
+    out = {"scenario": scenario.name, "analysis_variant": "continuous controllers" +
+           (", RpyFloatingJoint object" if scenario.world.model_set == "abdallah" else ""),
+           "settle_time_s": settle, "equilibrium_time_s": float(ctx.get_time()), "method": model.method,
+           "autodiff_vs_fd_max_rel_diff": model.autodiff_vs_fd_max_rel_diff,
+           "equilibrium_residual": residual, "num_states": int(model.A.shape[0])}
+    out.update(report.as_dict())
+    out["verdict"] = report.verdict()
+    if diverged:
+        out["simulation"] = diverged
+    if expected is not None:
+        out["structural_zeros_expected"] = expected
+    if built.setup.stability_conditions:
+        out["szewczyk_conditions"] = built.setup.stability_conditions
+    if (sampled is None and _is_sampled(scenario) and scenario.world.model_set == "planar_cell") or sampled:
+        out["sampled"] = analyze_sampled(scenario, max(hold, scenario.simulation.duration),
+                                         expected["count"] if expected else 0)
+    if out_dir is not None:
+        out_dir = pathlib.Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        pole_plot(out_dir / "poles.png", report, title=f"{scenario.name}: closed-loop poles")
+        (out_dir / "analysis.json").write_text(json.dumps(out, indent=2, default=float))
+    return out
+
+
+def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> dict:
+    """The sampled loop's one-period map Φ at its periodic steady state: |λ(Φ)| < 1 ⇔ stable."""
+    import copy
+
+    from drake_coop.runner import build, make_simulator
+
+    s = copy.deepcopy(scenario)
+    built = build(s, loggers=False)
+    sim = make_simulator(built)
+    period = s.controller.distributed.control_period
+    t = period * round(settle_time / period)
+    try:
+        sim.AdvanceTo(t)
+    except (SystemExit, RuntimeError):
+        # diverging loop: linearize the period map at the (equilibrium) start instead
+        sim = make_simulator(built)
+    from pydrake.systems.analysis import ResetIntegratorFromFlags
+
+    from drake_coop.scenario import FIXED_STEP_INTEGRATORS
+
+    cfg = s.simulation
+
+    def configure(simulator):
+        ResetIntegratorFromFlags(simulator, cfg.integrator, cfg.max_step)
+        if cfg.integrator not in FIXED_STEP_INTEGRATORS:
+            simulator.get_mutable_integrator().set_target_accuracy(cfg.accuracy)
+
+    model = sampled_linearization(built.diagram, sim.get_context(), period, configure=configure)
+    rep = stability_report(model, expected_zeros=expected_zeros)
+    return {"period_s": period, "spectral_radius": rep.spectral_radius, "stable": rep.stable,
+            "max_real_part_equivalent": rep.max_real_part, "verdict": rep.verdict(),
+            "periodic_residual": model.equilibrium_residual}

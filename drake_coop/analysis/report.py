@@ -1,0 +1,153 @@
+"""Stability reports of linearized closed loops: modes, damping, dominant states, verdict, plot."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import pathlib
+
+import numpy as np
+
+#: Eigenvalues with |λ| below this (continuous, [1/s]) are structural zeros: a continuum of
+#: equilibria (e.g. null-space directions without stiffness), reported by name, not counted.
+STRUCTURAL_ZERO_TOL = 1e-6
+#: A continuous mode is unstable when Re λ exceeds this [1/s] (numerical noise floor).
+UNSTABLE_TOL = 1e-6
+#: When the model predicts k structural zeros (``expected_zeros``) but fewer eigenvalues are
+#: below STRUCTURAL_ZERO_TOL (finite-difference noise, weak couplings), the remaining ones are
+#: taken from the modes with |λ| below this [1/s], smallest first.
+NEAR_ZERO_TOL = 1e-2
+
+
+@dc.dataclass
+class Mode:
+    """One eigen-mode: λ, natural frequency ω_n = |λ| [rad/s], damping ratio ζ = −Re λ/|λ|, and
+    the names of the states with the largest entries of its (normalized) eigenvector."""
+
+    eigenvalue: complex
+    natural_frequency: float
+    damping_ratio: float
+    dominant_states: list
+
+    def as_dict(self):
+        return {"eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
+                "natural_frequency_rad_s": self.natural_frequency, "damping_ratio": self.damping_ratio,
+                "dominant_states": self.dominant_states}
+
+
+@dc.dataclass
+class StabilityReport:
+    """Verdict of a linear model.
+
+    Attributes:
+        stable: every non-structural mode decays (continuous: Re λ < 0; sampled: |λ| < 1).
+        max_real_part: spectral abscissa of the non-structural modes [1/s] (sampled: of the
+            equivalent continuous eigenvalues log(λ)/T).
+        spectral_radius: max |λ| (sampled models), else None.
+        modes: all modes, slowest first. structural_zeros: the excluded ones.
+        slowest, fastest: the slowest and fastest non-structural modes.
+        offending: the non-structural modes that do not decay.
+    """
+
+    stable: bool
+    max_real_part: float
+    spectral_radius: float | None
+    modes: list
+    structural_zeros: list
+    slowest: Mode | None
+    fastest: Mode | None
+    offending: list
+
+    def as_dict(self) -> dict:
+        return {
+            "stable": self.stable,
+            "max_real_part": self.max_real_part,
+            "spectral_radius": self.spectral_radius,
+            "eigenvalues": [[m.eigenvalue.real, m.eigenvalue.imag] for m in self.modes],
+            "structural_zeros": [m.as_dict() for m in self.structural_zeros],
+            "slowest_mode": self.slowest.as_dict() if self.slowest else None,
+            "fastest_mode": self.fastest.as_dict() if self.fastest else None,
+            "offending_modes": [m.as_dict() for m in self.offending],
+        }
+
+    def verdict(self) -> str:
+        if self.stable:
+            return (f"STABLE: max Re(λ) = {self.max_real_part:.4g} 1/s; slowest mode "
+                    f"{_fmt(self.slowest)}; {len(self.structural_zeros)} structural zero(s) excluded")
+        worst = self.offending[0]
+        return (f"UNSTABLE: {len(self.offending)} growing mode(s); worst λ = {worst.eigenvalue:.4g} "
+                f"dominated by {', '.join(worst.dominant_states)}")
+
+
+def _fmt(mode):
+    if mode is None:
+        return "-"
+    return f"λ = {mode.eigenvalue:.4g} (ζ = {mode.damping_ratio:.3g}, {', '.join(mode.dominant_states[:2])})"
+
+
+def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCTURAL_ZERO_TOL,
+                     unstable_tol: float = UNSTABLE_TOL, expected_zeros: int = 0) -> StabilityReport:
+    """Eigen-analysis of a :class:`~drake_coop.analysis.linearize.LinearModel`.
+
+    Structural zeros (|λ| < ``structural_tol`` for continuous models, |λ − 1| < T·tol for sampled
+    ones) are neutral directions of a continuum of equilibria; they are listed with their
+    dominant states and excluded from the verdict.
+    """
+    A = np.asarray(model.A, float)
+    w, V = np.linalg.eig(A)
+    names = list(model.state_names)
+    modes, zeros = [], []
+    for k in range(w.size):
+        lam = complex(w[k])
+        # discrete → equivalent continuous eigenvalue log(λ)/T (λ = 0, a deadbeat mode: very fast)
+        lam_c = np.log(lam if abs(lam) > 1e-300 else 1e-300) / model.period if model.discrete else lam
+        v = np.abs(V[:, k])
+        v = v / max(v.max(), 1e-300)
+        top = [names[i] for i in np.argsort(-v)[:dominant]]
+        wn = abs(lam_c)
+        zeta = -lam_c.real / wn if wn > 0 else 1.0
+        mode = Mode(complex(lam_c), float(wn), float(zeta), top)
+        is_zero = (abs(lam - 1.0) < structural_tol * model.period) if model.discrete else abs(lam) < structural_tol
+        (zeros if is_zero else modes).append(mode)
+    modes.sort(key=lambda m: m.natural_frequency)
+    while len(zeros) < expected_zeros and modes and modes[0].natural_frequency < NEAR_ZERO_TOL:
+        zeros.append(modes.pop(0))
+    active = [m for m in modes]
+    max_re = max((m.eigenvalue.real for m in active), default=-np.inf)
+    offending = sorted([m for m in active if m.eigenvalue.real > unstable_tol], key=lambda m: -m.eigenvalue.real)
+    decaying = [m for m in active if m.eigenvalue.real <= unstable_tol]
+    slowest = min(decaying, key=lambda m: -m.eigenvalue.real, default=None)
+    fastest = max(active, key=lambda m: m.natural_frequency, default=None)
+    radius = float(np.max(np.abs(w))) if model.discrete else None
+    return StabilityReport(stable=not offending, max_real_part=float(max_re), spectral_radius=radius,
+                           modes=modes + zeros, structural_zeros=zeros, slowest=slowest, fastest=fastest,
+                           offending=offending)
+
+
+def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Closed-loop poles"):
+    """Eigenvalues in the complex plane (symlog real axis), unstable ones in red (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    re = np.array([m.eigenvalue.real for m in report.modes])
+    im = np.array([m.eigenvalue.imag for m in report.modes])
+    bad = np.array([m in report.offending for m in report.modes])
+    zero = np.array([m in report.structural_zeros for m in report.modes])
+    ax.scatter(re[~bad & ~zero], im[~bad & ~zero], s=18, label="decaying")
+    if zero.any():
+        ax.scatter(re[zero], im[zero], s=30, marker="s", facecolors="none", edgecolors="gray",
+                   label="structural zero")
+    if bad.any():
+        ax.scatter(re[bad], im[bad], s=40, color="red", marker="x", label="growing")
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.set_xlabel("Re λ [1/s]")
+    ax.set_ylabel("Im λ [rad/s]")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
