@@ -84,6 +84,20 @@ def cmd_analyze(args) -> int:
     return 0
 
 
+def cmd_map(args) -> int:
+    from drake_coop.analysis.maps import plot_map, stability_map
+
+    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / "maps"
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"stability map {args.name}: one equilibrium, then a linearization per grid point", flush=True)
+    result = stability_map(args.name, processes=args.processes, grid=args.grid)
+    plot_map(result, out / f"{args.name}.png")
+    result.to_csv(out / f"{args.name}.csv")
+    n, k = result.stable.size, int(result.stable.sum())
+    print(f"{k} of {n} points stable; figure {out / (args.name + '.png')}, table {out / (args.name + '.csv')}")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="drake-coop", description="Cooperative manipulation control on Drake.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -101,6 +115,14 @@ def main(argv=None) -> int:
     p.add_argument("--out", help="folder for poles.png and analysis.json (default out/<scenario>_analysis)")
     p.add_argument("--settle", type=float, help="settling time before the equilibrium refinement [s]")
     p.set_defaults(func=cmd_analyze)
+    from drake_coop.analysis.maps import MAPS
+
+    p = sub.add_parser("map", help="stability map over two gains (parallel, CSV + PNG)")
+    p.add_argument("name", choices=sorted(MAPS))
+    p.add_argument("--grid", type=int, help="values per axis (default: the preset's)")
+    p.add_argument("--out", help="output folder (default out/maps)")
+    p.add_argument("--processes", type=int, help="worker processes (default: all cores)")
+    p.set_defaults(func=cmd_map)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

@@ -130,6 +130,22 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     return out
 
 
+def _configure_integrator(scenario):
+    """A callable that gives a Simulator the scenario's integrator settings."""
+    from pydrake.systems.analysis import ResetIntegratorFromFlags
+
+    from drake_coop.scenario import FIXED_STEP_INTEGRATORS
+
+    cfg = scenario.simulation
+
+    def configure(simulator):
+        ResetIntegratorFromFlags(simulator, cfg.integrator, cfg.max_step)
+        if cfg.integrator not in FIXED_STEP_INTEGRATORS:
+            simulator.get_mutable_integrator().set_target_accuracy(cfg.accuracy)
+
+    return configure
+
+
 def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> dict:
     """The sampled loop's one-period map Φ at its periodic steady state: |λ(Φ)| < 1 ⇔ stable."""
     import copy
@@ -146,18 +162,7 @@ def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> di
     except (SystemExit, RuntimeError):
         # diverging loop: linearize the period map at the (equilibrium) start instead
         sim = make_simulator(built)
-    from pydrake.systems.analysis import ResetIntegratorFromFlags
-
-    from drake_coop.scenario import FIXED_STEP_INTEGRATORS
-
-    cfg = s.simulation
-
-    def configure(simulator):
-        ResetIntegratorFromFlags(simulator, cfg.integrator, cfg.max_step)
-        if cfg.integrator not in FIXED_STEP_INTEGRATORS:
-            simulator.get_mutable_integrator().set_target_accuracy(cfg.accuracy)
-
-    model = sampled_linearization(built.diagram, sim.get_context(), period, configure=configure)
+    model = sampled_linearization(built.diagram, sim.get_context(), period, configure=_configure_integrator(s))
     rep = stability_report(model, expected_zeros=expected_zeros)
     return {"period_s": period, "spectral_radius": rep.spectral_radius, "stable": rep.stable,
             "max_real_part_equivalent": rep.max_real_part, "verdict": rep.verdict(),
