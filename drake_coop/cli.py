@@ -12,6 +12,8 @@ import argparse
 import pathlib
 import sys
 
+import numpy as np
+
 from drake_coop.errors import DrakeCoopError
 
 
@@ -84,6 +86,30 @@ def cmd_analyze(args) -> int:
     return 0
 
 
+def cmd_osim(args) -> int:
+    import json
+
+    from drake_coop.analysis.osim import osim_for_scenario
+    from drake_coop.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    r = osim_for_scenario(scenario)
+    d = r.as_dict()
+    rows = [("end-effector rows", str(r.n_e)), ("rank Γ_e (tree)", str(np.linalg.matrix_rank(r.Gamma_e))),
+            ("rank Γ (closed chain)", str(d["rank_Gamma"])),
+            ("Lemma 6 vs Lemma 2", f"max rel diff {r.lemma6_vs_lemma2_rel_diff:.3g}"),
+            ("Lemma 3 Γ_e ⪰ Γ ⪰ 0", f"{r.lemma3_holds} (min eig {r.min_eig_gamma_e_minus_gamma:.3g}, "
+                                   f"{r.min_eig_gamma:.3g})"),
+            ("Lemma 4 rank [J_e; G_c]", f"{r.rank} of {r.rank_needed}"),
+            ("squeeze forces", f"{d['squeeze_dimension']} directions"),
+            ("OSIM Γ⁻¹", "exists" if r.osim_exists else f"does not exist: {r.osim_reason}")]
+    print(f"operational-space compliance of {scenario.name} at its initial configuration (Jain)")
+    print(_table(rows))
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(d, indent=2))
+    return 0
+
+
 def cmd_map(args) -> int:
     from drake_coop.analysis.maps import plot_map, stability_map
 
@@ -115,6 +141,10 @@ def main(argv=None) -> int:
     p.add_argument("--out", help="folder for poles.png and analysis.json (default out/<scenario>_analysis)")
     p.add_argument("--settle", type=float, help="settling time before the equilibrium refinement [s]")
     p.set_defaults(func=cmd_analyze)
+    p = sub.add_parser("osim", help="Jain's closed-chain OSCM/OSIM of the live plant at the scenario's configuration")
+    p.add_argument("scenario", help="scenario name or path")
+    p.add_argument("--json", help="also write the result to this JSON file")
+    p.set_defaults(func=cmd_osim)
     from drake_coop.analysis.maps import MAPS
 
     p = sub.add_parser("map", help="stability map over two gains (parallel, CSV + PNG)")

@@ -6,7 +6,6 @@ Marked slow (they simulate seconds of the closed loop); CI runs them.
 import importlib.util
 import pathlib
 
-import numpy as np
 import pytest
 
 from drake_coop.runner import run

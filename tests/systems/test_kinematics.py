@@ -3,10 +3,7 @@
 import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.analysis import Simulator
 
-from drake_coop.plant import add_abdallah_world
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel
 
 RTOL_FD = 1e-6
