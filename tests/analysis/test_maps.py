@@ -1,0 +1,54 @@
+"""Stability maps against the analytic sufficient condition and against simulation (slow)."""
+
+import numpy as np
+import pytest
+
+from drake_coop.analysis.analyze import analyze_sampled
+from drake_coop.analysis.linearize import set_by_path
+from drake_coop.analysis.maps import MAPS, plot_map, stability_map
+from drake_coop.errors import SimulationError
+from drake_coop.math.distributed_planner import measured_internal_force
+from drake_coop.runner import run
+from drake_coop.scenario import load_scenario
+
+pytestmark = pytest.mark.slow
+
+
+def test_transport_force_loop_map_eq_25_is_sufficient_and_conservative(tmp_path):
+    result = stability_map("transport_force_loop", grid=5, processes=2, progress=False)
+    spec = result.spec
+    margins = np.array([[spec.analytic(x, y) for x in spec.x.values] for y in spec.y.values])
+    assert not np.isnan(result.max_real_part).any()
+    # sufficient: wherever Eq. (25) holds the linearized loop is stable
+    assert np.all(result.stable[margins > 0])
+    # conservative: some gains violate Eq. (25) and are stable anyway; some are unstable
+    assert np.any(result.stable & (margins < 0)) and np.any(~result.stable)
+    result.to_csv(tmp_path / "m.csv")
+    plot_map(result, tmp_path / "m.png")
+    assert (tmp_path / "m.csv").read_text().count("\n") == 26 and (tmp_path / "m.png").stat().st_size > 5000
+
+
+def _contact(m, zeta):
+    s = load_scenario("szewczyk_contact")
+    overrides = {**MAPS["contact_mass_damping"].x.overrides(m), **MAPS["contact_mass_damping"].y.overrides(zeta)}
+    for path, value in overrides.items():
+        set_by_path(s, path, value)
+    s.validate()
+    return s
+
+
+@pytest.mark.parametrize("m,zeta,stable", [(60.0, 0.02, False), (60.0, 0.2, True)])
+def test_contact_loop_linearization_agrees_with_simulation(tmp_path, m, zeta, stable):
+    """Our prototype saw the internal force grow at m = 60 with 2 % contact damping and settle at 20 %."""
+    s = _contact(m, zeta)
+    r = analyze_sampled(s, s.simulation.duration, expected_zeros=1)
+    assert r["stable"] is stable
+    if not stable:
+        with pytest.raises(SimulationError):  # the growth ends in a divergence
+            run(s, tmp_path, meshcat=False, progress=False)
+        return
+    metrics = run(s, tmp_path, meshcat=False, progress=False)
+    sig = np.load(tmp_path / "signals.npz")
+    eta = np.array([measured_internal_force(F[:, :2], P[:, :2])
+                    for F, P in zip(sig["contact_forces"], sig["contact_points"])])
+    assert np.abs(eta[-50:] - 12.0).max() < 0.3 and metrics["contact_force_error_final_N"] < 0.3
