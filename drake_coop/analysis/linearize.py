@@ -78,6 +78,21 @@ def continuous_state_names(diagram) -> list[str]:
     return names
 
 
+def central_difference(f, x0: np.ndarray, step: float = FD_STEP) -> np.ndarray:
+    """Jacobian of f at x0 by central differences, step h_i = step·max(1, |x_i|)."""
+    n = x0.size
+    D = None
+    for i in range(n):
+        h = step * max(1.0, abs(x0[i]))
+        e = np.zeros(n)
+        e[i] = h
+        col = (f(x0 + e) - f(x0 - e)) / (2 * h)
+        if D is None:
+            D = np.zeros((col.size, n))
+        D[:, i] = col
+    return D if D is not None else np.zeros((0, 0))
+
+
 @dc.dataclass
 class LinearModel:
     """A linearized closed loop ẋ ≈ A (x − x₀) (continuous) or x_{k+1} ≈ Φ x_k (sampled).
@@ -167,15 +182,8 @@ class Linearizer:
 
     def finite_difference(self, context, step: float = FD_STEP) -> np.ndarray:
         """A by central differences of ẋ (step h_i = step·max(1, |x_i|))."""
-        x0 = context.get_continuous_state_vector().CopyToVector()
-        n = x0.size
-        A = np.zeros((n, n))
-        for i in range(n):
-            h = step * max(1.0, abs(x0[i]))
-            e = np.zeros(n)
-            e[i] = h
-            A[:, i] = (self.derivatives(context, x0 + e) - self.derivatives(context, x0 - e)) / (2 * h)
-        return A
+        return central_difference(lambda x: self.derivatives(context, x),
+                                  context.get_continuous_state_vector().CopyToVector(), step)
 
     def linearize(self, context, *, method: str = "autodiff", cross_check: bool = True) -> LinearModel:
         """Linearizes at the context: autodiff (with a finite-difference cross-check) or FD only.
@@ -329,13 +337,7 @@ def sampled_linearization(diagram, context, period: float, *, step: float = FD_S
         return get(sim.get_context())
 
     x0 = get(base)
-    n = x0.size
-    Phi = np.zeros((n, n))
-    for i in range(n):
-        h = step * max(1.0, abs(x0[i]))
-        e = np.zeros(n)
-        e[i] = h
-        Phi[:, i] = (advance(x0 + e) - advance(x0 - e)) / (2 * h)
+    Phi = central_difference(advance, x0, step)
     residual = float(np.max(np.abs(advance(x0) - x0)))
     names = continuous_state_names(diagram) if nc else []
     owners = []  # diagram-level discrete groups are the subsystems' groups, in subsystem order

@@ -11,10 +11,10 @@ from drake_coop.errors import ConfigError, GeometryError, RankDeficiencyError, S
 from drake_coop.math import closed_chain as cc
 from drake_coop.math import grasp as gr
 from drake_coop.math.control import commanded_joint_acceleration
+from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_ID = 1e-9  # identities through a pseudo-inverse / SVD of O(1) well-conditioned matrices
-AD_FD_STEP = 1e-6
 ATOL_AD_FD = 1e-6
 
 unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
@@ -34,28 +34,6 @@ def _triangle_ok(r):
 
 def _rank(A):
     return np.linalg.matrix_rank(A, tol=1e-8)
-
-
-def _ad_eval(fun, x0):
-    ad = pytest.importorskip("pydrake.autodiffutils")
-    xa = ad.InitializeAutoDiff(np.asarray(x0, float)).ravel()
-    out = np.asarray(fun(xa), dtype=object).ravel()
-    val = np.array([e.value() if hasattr(e, "value") else float(e) for e in out])
-    grad = np.zeros((out.size, len(x0)))
-    for k, e in enumerate(out):
-        if hasattr(e, "derivatives") and e.derivatives().size:
-            grad[k] = e.derivatives()
-    return val, grad
-
-
-def _fd_jac(fun, x0, step=AD_FD_STEP):
-    x0 = np.asarray(x0, float)
-    cols = []
-    for k in range(x0.size):
-        dx = np.zeros_like(x0)
-        dx[k] = step
-        cols.append((np.ravel(fun(x0 + dx)) - np.ravel(fun(x0 - dx))) / (2 * step))
-    return np.stack(cols, axis=1)
 
 
 # --------------------------------------------------------------------------- S
@@ -265,9 +243,9 @@ def test_explicit_annihilator_autodiff(grasp, task, n):
     rng = np.random.default_rng(7)
     r0 = rng.uniform(-1, 1, 3 * n)
     f = lambda x: cc.explicit_annihilator(x.reshape(n, 3), grasp, task)  # noqa: E731
-    val, grad = _ad_eval(f, r0)
+    val, grad = ad_eval(f, r0)
     np.testing.assert_allclose(val, f(r0).ravel(), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(f, r0), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(f, r0), atol=ATOL_AD_FD)
 
 
 def test_numeric_annihilator_autodiff_value_and_exact_annihilation():
@@ -279,10 +257,10 @@ def test_numeric_annihilator_autodiff_value_and_exact_annihilation():
         G = gr.grasp_matrix(x.reshape(3, 3), "finger")
         return cc.annihilator(G, "position") @ G @ S_perp
 
-    val, grad = _ad_eval(lambda x: cc.annihilator(gr.grasp_matrix(x.reshape(3, 3), "finger"), "position"), r0)
+    val, grad = ad_eval(lambda x: cc.annihilator(gr.grasp_matrix(x.reshape(3, 3), "finger"), "position"), r0)
     np.testing.assert_allclose(val, cc.annihilator(gr.grasp_matrix(r0.reshape(3, 3), "finger"), "position").ravel(),
                                atol=ATOL_EXACT)
-    val, grad = _ad_eval(EA, r0)
+    val, grad = ad_eval(EA, r0)
     np.testing.assert_allclose(val, 0.0, atol=ATOL_ID)
     np.testing.assert_allclose(grad, 0.0, atol=ATOL_ID)  # E·G·S⊥ = 0 to first order too
 
@@ -305,8 +283,8 @@ def test_q_ddot_derivative_through_annihilator(grasp, task, kind):
         q = cc.closed_chain_quantities(E, J, jd, G, task, gr.velocity_product(omega, r, grasp))
         return commanded_joint_acceleration(q, None, ydd, qns).qdd
 
-    val, grad = _ad_eval(qdd, x0)
+    val, grad = ad_eval(qdd, x0)
     np.testing.assert_allclose(val, qdd(x0), atol=ATOL_ID)
-    fd = _fd_jac(qdd, x0)
+    fd = fd_jac(qdd, x0)
     assert np.abs(fd).max() > 1e-3  # the test can see a wrong derivative
     np.testing.assert_allclose(grad, fd, atol=ATOL_AD_FD * max(1.0, np.abs(fd).max()))

@@ -17,11 +17,11 @@ from drake_coop.errors import (
 from drake_coop.math import closed_chain as cc
 from drake_coop.math import control as ct
 from drake_coop.math import grasp as gr
+from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_ID = 1e-9  # identities through Cholesky / pseudo-inverses of well-conditioned matrices
 ATOL_ROTVEC = 1e-9
-AD_FD_STEP = 1e-6
 ATOL_AD_FD = 1e-6
 
 unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
@@ -29,28 +29,6 @@ unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 
 def _ad():
     return pytest.importorskip("pydrake.autodiffutils")
-
-
-def _ad_eval(fun, x0):
-    ad = _ad()
-    xa = ad.InitializeAutoDiff(np.asarray(x0, float)).ravel()
-    out = np.asarray(fun(xa), dtype=object).ravel()
-    val = np.array([e.value() if hasattr(e, "value") else float(e) for e in out])
-    grad = np.zeros((out.size, len(x0)))
-    for k, e in enumerate(out):
-        if hasattr(e, "derivatives") and e.derivatives().size:
-            grad[k] = e.derivatives()
-    return val, grad
-
-
-def _fd_jac(fun, x0, step=AD_FD_STEP):
-    x0 = np.asarray(x0, float)
-    cols = []
-    for k in range(x0.size):
-        dx = np.zeros_like(x0)
-        dx[k] = step
-        cols.append((np.ravel(fun(x0 + dx)) - np.ravel(fun(x0 - dx))) / (2 * step))
-    return np.stack(cols, axis=1)
 
 
 def _skew(d):
@@ -126,9 +104,9 @@ def test_orientation_error_autodiff_at_zero_is_identity():
 def test_orientation_error_autodiff_matches_finite_differences(d0):
     R_des = Rotation.from_rotvec([0.1, 0.2, -0.3]).as_matrix()
     f = lambda d: ct.orientation_error(_exp_so3(d) @ R_des, R_des)  # noqa: E731
-    val, grad = _ad_eval(f, np.asarray(d0))
+    val, grad = ad_eval(f, np.asarray(d0))
     np.testing.assert_allclose(val, f(np.asarray(d0)), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(f, np.asarray(d0)), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(f, np.asarray(d0)), atol=ATOL_AD_FD)
 
 
 def test_orientation_error_rejects_non_rotations():
@@ -348,9 +326,9 @@ def test_commanded_acceleration_autodiff(weighted):
         M = (A + x[-1] * np.eye(nq)) @ (A + x[-1] * np.eye(nq)).T + np.eye(nq) if weighted else None
         return ct.commanded_joint_acceleration(q, None, x[:6], x[6:6 + nq], weight=M).qdd
 
-    val, grad = _ad_eval(qdd, x0)
+    val, grad = ad_eval(qdd, x0)
     np.testing.assert_allclose(val, qdd(x0), atol=ATOL_ID)
-    fd = _fd_jac(qdd, x0)
+    fd = fd_jac(qdd, x0)
     np.testing.assert_allclose(grad, fd, atol=ATOL_AD_FD * max(1.0, np.abs(fd).max()))
 
 
@@ -412,9 +390,9 @@ def test_interaction_force_pi_autodiff(xi0):
         return np.array([out.acceleration, out.integral_rate], dtype=object if x.dtype == object else float)
 
     x0 = np.array([15.0, 20.0, xi0])
-    val, grad = _ad_eval(f, x0)
+    val, grad = ad_eval(f, x0)
     np.testing.assert_allclose(val, f(x0), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(f, x0), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(f, x0), atol=ATOL_AD_FD)
     ki_eff = 0.7 if xi0 < 3.0 else 0.0  # clamped integral has no derivative
     np.testing.assert_allclose(grad[0], [-0.2, 0.2, ki_eff], atol=ATOL_EXACT)
 
@@ -472,7 +450,7 @@ def test_impedance_laws_autodiff():
     rng = np.random.default_rng(13)
     x0 = rng.standard_normal(24)
     f = lambda x: ct.object_impedance_acceleration(x[:6], x[6:12], x[12:18], x[18:24], g_o)  # noqa: E731
-    val, grad = _ad_eval(f, x0)
+    val, grad = ad_eval(f, x0)
     np.testing.assert_allclose(val, f(x0), atol=ATOL_EXACT)
     np.testing.assert_allclose(grad, np.hstack([np.eye(6), -np.eye(6), -g_o.damping, -g_o.stiffness]), atol=ATOL_EXACT)
 
@@ -485,9 +463,9 @@ def test_impedance_laws_autodiff():
         M = (A + x[-1] * np.eye(n)) @ (A + x[-1] * np.eye(n)).T + np.eye(n)
         return ct.joint_impedance_acceleration(x[:n], x[n:2 * n], x[2 * n:3 * n], g_j, M)
 
-    val, grad = _ad_eval(fj, x1)
+    val, grad = ad_eval(fj, x1)
     np.testing.assert_allclose(val, fj(x1), atol=ATOL_ID)
-    np.testing.assert_allclose(grad, _fd_jac(fj, x1), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(fj, x1), atol=ATOL_AD_FD)
 
 
 def test_dynamics_and_relative_acceleration_autodiff():
@@ -501,12 +479,12 @@ def test_dynamics_and_relative_acceleration_autodiff():
         qdd, c, f = x[n * n:n * n + n], x[n * n + n:n * n + 2 * n], x[n * n + 3 * n:]
         return ct.inverse_dynamics_torque(M, qdd, c, ct.contact_joint_torques(J, f))
 
-    val, grad = _ad_eval(tau, x0)
+    val, grad = ad_eval(tau, x0)
     np.testing.assert_allclose(val, tau(x0), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(tau, x0), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(tau, x0), atol=ATOL_AD_FD)
 
     x1 = np.concatenate([rng.uniform(-1, 1, 9), [0.7, -0.3]])
     rel = lambda x: ct.relative_acceleration_command(x[:9].reshape(3, 3), [(0, 1), (2, 1)], x[9:])  # noqa: E731
-    val, grad = _ad_eval(rel, x1)
+    val, grad = ad_eval(rel, x1)
     np.testing.assert_allclose(val, rel(x1).ravel(), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(rel, x1), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(rel, x1), atol=ATOL_AD_FD)

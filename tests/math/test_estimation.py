@@ -8,37 +8,15 @@ from hypothesis.extra.numpy import arrays
 from drake_coop.errors import ConfigError, RankDeficiencyError, ShapeError
 from drake_coop.math import estimation as es
 from drake_coop.math import grasp as gr
+from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_ID = 1e-9
-AD_FD_STEP = 1e-6
 ATOL_AD_FD = 1e-7
 GRAVITY = np.array([0.0, 0.0, -9.81])
 
 unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 vec3 = arrays(float, (3,), elements=unit)
-
-
-def _ad_eval(fun, x0):
-    ad = pytest.importorskip("pydrake.autodiffutils")
-    xa = ad.InitializeAutoDiff(np.asarray(x0, float)).ravel()
-    out = np.asarray(fun(xa), dtype=object).ravel()
-    val = np.array([e.value() if hasattr(e, "value") else float(e) for e in out])
-    grad = np.zeros((out.size, len(x0)))
-    for k, e in enumerate(out):
-        if hasattr(e, "derivatives") and e.derivatives().size:
-            grad[k] = e.derivatives()
-    return val, grad
-
-
-def _fd_jac(fun, x0, step=AD_FD_STEP):
-    x0 = np.asarray(x0, float)
-    cols = []
-    for k in range(x0.size):
-        dx = np.zeros_like(x0)
-        dx[k] = step
-        cols.append((np.ravel(fun(x0 + dx)) - np.ravel(fun(x0 - dx))) / (2 * step))
-    return np.stack(cols, axis=1)
 
 
 @given(st.integers(2, 4).flatmap(lambda n: arrays(float, (n, 9), elements=unit)), vec3,
@@ -122,9 +100,9 @@ def test_autodiff_matches_float_and_finite_differences():
         G = gr.grasp_matrix(x[:6].reshape(2, 3), "hand")
         return es.external_wrench_estimate(G, x[6:18], mass=2.0, gravity=GRAVITY, r_G=x[18:21])
 
-    val, grad = _ad_eval(wrench, x0)
+    val, grad = ad_eval(wrench, x0)
     np.testing.assert_allclose(val, wrench(x0), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(wrench, x0), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(wrench, x0), atol=ATOL_AD_FD)
 
     J = rng.standard_normal((12, 14))
     x1 = np.concatenate([r0, rng.standard_normal(14)])
@@ -132,6 +110,6 @@ def test_autodiff_matches_float_and_finite_differences():
     def velocity(x):
         return es.object_velocity_estimate(gr.grasp_matrix(x[:6].reshape(2, 3), "hand"), J, x[6:])
 
-    val, grad = _ad_eval(velocity, x1)
+    val, grad = ad_eval(velocity, x1)
     np.testing.assert_allclose(val, velocity(x1), atol=ATOL_ID)
-    np.testing.assert_allclose(grad, _fd_jac(velocity, x1), atol=1e-6)
+    np.testing.assert_allclose(grad, fd_jac(velocity, x1), atol=1e-6)

@@ -8,11 +8,11 @@ from scipy.spatial.transform import Rotation
 
 from drake_coop.errors import GeometryError, NonFiniteError, ShapeError, UnknownNameError
 from drake_coop.math import grasp as gr
+from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_FD = 1e-7  # 4th-order central differences with FD_STEP on O(1) motions
 FD_STEP = 1e-3
-AD_FD_STEP = 1e-6
 ATOL_AD_FD = 1e-7
 
 unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
@@ -37,30 +37,6 @@ def _d1(f, h=FD_STEP):
 
 def _d2(f, h=FD_STEP):
     return (-f(2 * h) + 16 * f(h) - 30 * f(0.0) + 16 * f(-h) - f(-2 * h)) / (12 * h * h)
-
-
-def _ad_eval(fun, x0):
-    """Value and gradient of fun at x0 through AutoDiffXd."""
-    ad = pytest.importorskip("pydrake.autodiffutils")
-    xa = ad.InitializeAutoDiff(np.asarray(x0, float)).ravel()
-    out = np.asarray(fun(xa), dtype=object).ravel()
-    n = len(x0)
-    val = np.array([e.value() if hasattr(e, "value") else float(e) for e in out])
-    grad = np.zeros((out.size, n))
-    for k, e in enumerate(out):
-        if hasattr(e, "derivatives") and e.derivatives().size:
-            grad[k] = e.derivatives()
-    return val, grad
-
-
-def _fd_jac(fun, x0, step=AD_FD_STEP):
-    x0 = np.asarray(x0, float)
-    cols = []
-    for k in range(x0.size):
-        dx = np.zeros_like(x0)
-        dx[k] = step
-        cols.append((np.ravel(fun(x0 + dx)) - np.ravel(fun(x0 - dx))) / (2 * step))
-    return np.stack(cols, axis=1)
 
 
 # --------------------------------------------------------------------------- G
@@ -222,9 +198,9 @@ def test_grasp_matrix_autodiff_matches_float_and_finite_differences():
     r0 = rng.uniform(-1, 1, 9)
     for grasp in ("hand", "finger"):
         f = lambda x, g=grasp: gr.grasp_matrix(x.reshape(3, 3), g)  # noqa: E731
-        val, grad = _ad_eval(f, r0)
+        val, grad = ad_eval(f, r0)
         np.testing.assert_allclose(val, f(r0).ravel(), atol=ATOL_EXACT)
-        np.testing.assert_allclose(grad, _fd_jac(f, r0), atol=ATOL_AD_FD)
+        np.testing.assert_allclose(grad, fd_jac(f, r0), atol=ATOL_AD_FD)
 
 
 def test_velocity_product_autodiff_matches_float_and_finite_differences():
@@ -236,15 +212,15 @@ def test_velocity_product_autodiff_matches_float_and_finite_differences():
         w, rest = x[:3], x[3:].reshape(4, n, 3)
         return gr.velocity_product(w, rest[0], "hand", v_rel=rest[1], a_rel=rest[2], alpha_rel=rest[3])
 
-    val, grad = _ad_eval(f, x0)
+    val, grad = ad_eval(f, x0)
     np.testing.assert_allclose(val, f(x0), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(f, x0), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(f, x0), atol=ATOL_AD_FD)
 
 
 def test_interaction_force_autodiff_gradient():
     rng = np.random.default_rng(5)
     x0 = rng.uniform(-1, 1, 12)
     f = lambda x: gr.interaction_force(x[0:3], x[3:6], x[6:9], x[9:12])  # noqa: E731
-    val, grad = _ad_eval(f, x0)
+    val, grad = ad_eval(f, x0)
     assert val[0] == pytest.approx(float(f(x0)), abs=ATOL_EXACT)
-    np.testing.assert_allclose(grad, _fd_jac(f, x0), atol=ATOL_AD_FD)
+    np.testing.assert_allclose(grad, fd_jac(f, x0), atol=ATOL_AD_FD)

@@ -24,19 +24,23 @@ def _world(builder=None, **kw):
     return add_planar_cell(builder or DiagramBuilder(), initial_squeeze=12.0, **kw)
 
 
-def test_each_arm_controller_holds_and_reads_only_its_own_arm():
-    """Szewczyk's point: every controller has its own arm's model and sensors, nothing else."""
+def _closed_loop():
+    """Continuous controllers, the box at rest, references constant: (diagram, world, handles)."""
     builder = DiagramBuilder()
     world = _world(builder)
     sensor = add_grasp_force_sensor(builder, world)
     cfg = DistributedImpedanceConfig(control_period=0.0)
     ctrl = add_distributed_impedance(builder, world, grasp_forces_port=sensor.get_output_port_grasp_forces(),
                                      config=cfg, initial_internal_force=12.0)
-    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(9))).get_output_port(), ctrl.desired_object_state)
-    builder.Connect(builder.AddSystem(ConstantVectorSource([12.0])).get_output_port(), ctrl.desired_internal_force)
-    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(3))).get_output_port(),
-                    ctrl.desired_external_force)
-    diagram = builder.Build()
+    for port, value in ((ctrl.desired_object_state, np.zeros(9)), (ctrl.desired_internal_force, [12.0]),
+                        (ctrl.desired_external_force, np.zeros(3))):
+        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(), port)
+    return builder.Build(), world, ctrl
+
+
+def test_each_arm_controller_holds_and_reads_only_its_own_arm():
+    """Szewczyk's point: every controller has its own arm's model and sensors, nothing else."""
+    diagram, world, ctrl = _closed_loop()
     for k, (arm, c) in enumerate(ctrl.controllers.items()):
         plant = c.model.plant
         assert plant.num_positions() == 2 and plant.num_model_instances() == 3  # world, default, its arm
@@ -97,16 +101,7 @@ def test_rank_deficient_force_selection_is_rejected():
 
 
 def test_continuous_closed_loop_converts_to_autodiff():
-    builder = DiagramBuilder()
-    world = _world(builder)
-    sensor = add_grasp_force_sensor(builder, world)
-    cfg = DistributedImpedanceConfig(control_period=0.0)
-    ctrl = add_distributed_impedance(builder, world, grasp_forces_port=sensor.get_output_port_grasp_forces(),
-                                     config=cfg, initial_internal_force=12.0)
-    for port, value in ((ctrl.desired_object_state, np.zeros(9)), (ctrl.desired_internal_force, [12.0]),
-                        (ctrl.desired_external_force, np.zeros(3))):
-        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(), port)
-    diagram = builder.Build()
+    diagram, world, _ = _closed_loop()
     ctx = diagram.CreateDefaultContext()
     x0 = ctx.get_continuous_state_vector().CopyToVector()
     xd = diagram.EvalTimeDerivatives(ctx).CopyToVector()
