@@ -22,7 +22,7 @@ from pydrake.systems.framework import DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from drake_coop import plots, viz
-from drake_coop.errors import SimulationError
+from drake_coop.errors import ConfigError, SimulationError
 from drake_coop.math.grasp import interaction_force
 from drake_coop.plant.builder import (
     add_abdallah_world,
@@ -66,7 +66,8 @@ def _add_joint_pd(builder, handles, sensor, arm_state_port, scenario: Scenario) 
     cfg = scenario.controller.joint_pd
     model = ArmModel.for_model_set(handles.model_set) if handles.model_set == "abdallah" else None
     if model is None:
-        raise NotImplementedError("joint_pd on the planar cell: use the distributed impedance controller")
+        raise ConfigError("controller.type: 'joint_pd' drives Abdallah's humanoid; for the planar cell use "
+                          "'distributed_impedance'")
     ctrl = builder.AddSystem(JointPdController(model, cfg.kp, cfg.kd))
     ctrl.set_name("joint_pd")
     q0 = handles.plant.GetPositions(handles.plant.CreateDefaultContext())[handles.arm_position_indices]

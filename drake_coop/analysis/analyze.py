@@ -35,7 +35,7 @@ def expected_structural_zeros(built, context) -> dict | None:
     """For Abdallah's controller: the closed loop has a continuum of equilibria along the
     closed-chain null-space directions without joint stiffness. Their number is
     dim null(Ĵ) − rank(Nᵀ K_j N) (N a basis of null(Ĵ)); returns it with the explanation."""
-    from drake_coop.math._linalg import null_space, numerical_rank
+    from drake_coop.math import null_space, numerical_rank
     from drake_coop.systems.object_impedance import ObjectImpedanceController
 
     ctrl = built.setup.controller

@@ -12,8 +12,13 @@ Modules:
     operational_space: tree and closed-chain OSCM, squeeze forces, OSIM (Jain).
     distributed: W, W♯, internal-force basis, desired contact forces, reference filter (Szewczyk Sec. 2).
     stability: hyperstability and stiffness conditions (Szewczyk Sec. 3, 5).
+    distributed_planner: the per-arm law and the shared reference planner, per tick (Szewczyk).
+    object_impedance_law: Abdallah's whole controller per tick, validated once.
+    trajectories: rest-to-rest quintic task profiles (Szewczyk Secs. 5.3, 6).
+    pose: rotation helpers (roll-pitch-yaw, quaternions, mean rotation).
 """
 
-from drake_coop.math._linalg import SpdFactor  # noqa: E402  (shared by the systems layer)
+# Linear-algebra kernels the other layers use (systems, analysis).
+from drake_coop.math._linalg import SpdFactor, null_space, numerical_rank  # noqa: E402
 
-__all__ = ["SpdFactor"]
+__all__ = ["SpdFactor", "null_space", "numerical_rank"]

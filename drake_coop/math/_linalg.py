@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-from drake_coop.errors import NotPositiveDefiniteError, RankDeficiencyError, ShapeError
+from drake_coop.errors import ArgumentTypeError, NotPositiveDefiniteError, RankDeficiencyError, ShapeError
 from drake_coop.math._validate import values
 
 #: Default relative tolerance for numerical rank decisions: singular values below
@@ -115,7 +115,7 @@ class SpdFactor:
         """A⁻¹ B for B of shape (n,) or (n, k)."""
         if self.generic or (isinstance(B, np.ndarray) and B.dtype == object):
             if not self.generic:
-                raise TypeError("SpdFactor: a float factor cannot solve an AutoDiffXd right-hand side")
+                raise ArgumentTypeError("B: a float factor cannot solve an AutoDiffXd right-hand side")
             return _generic_ldlt_solve(self._L, self._d, B)
         x, _ = lapack.dpotrs(self._c, B, lower=1)
         return x

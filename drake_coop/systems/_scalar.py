@@ -6,6 +6,8 @@ import weakref
 
 from pydrake.autodiffutils import AutoDiffXd
 
+from drake_coop.errors import ArgumentTypeError
+
 _converted: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
 
@@ -19,7 +21,7 @@ def plant_for_scalar(plant, T):
     if T is float:
         return plant
     if T is not AutoDiffXd:
-        raise TypeError(f"plant_for_scalar: expected T in [float, AutoDiffXd], got {T}")
+        raise ArgumentTypeError(f"T: expected float or AutoDiffXd, got {T}")
     try:
         return _converted[plant]
     except KeyError:
