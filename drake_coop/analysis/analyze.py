@@ -24,10 +24,18 @@ from drake_coop.analysis.linearize import (
 )
 
 
-def _is_sampled(scenario) -> bool:
+def control_period(scenario) -> float:
+    """The sample period of the scenario's controller [s] (0: continuous)."""
     t = scenario.controller.type
-    return (t == "distributed_impedance" and scenario.controller.distributed.control_period > 0) or \
-        (t == "object_impedance" and scenario.controller.object_impedance.control_period > 0)
+    if t == "distributed_impedance":
+        return scenario.controller.distributed.control_period
+    if t == "object_impedance":
+        return scenario.controller.object_impedance.control_period
+    return 0.0
+
+
+def _is_sampled(scenario) -> bool:
+    return control_period(scenario) > 0.0
 from drake_coop.analysis.report import pole_plot, stability_report
 
 
@@ -155,7 +163,7 @@ def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> di
     s = copy.deepcopy(scenario)
     built = build(s, loggers=False)
     sim = make_simulator(built)
-    period = s.controller.distributed.control_period
+    period = control_period(s)
     t = period * round(settle_time / period)
     try:
         sim.AdvanceTo(t)
@@ -165,5 +173,6 @@ def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> di
     model = sampled_linearization(built.diagram, sim.get_context(), period, configure=_configure_integrator(s))
     rep = stability_report(model, expected_zeros=expected_zeros)
     return {"period_s": period, "spectral_radius": rep.spectral_radius, "stable": rep.stable,
+            "stable_excluding_neutral": rep.stable_excluding_neutral,
             "max_real_part_equivalent": rep.max_real_part, "verdict": rep.verdict(),
             "periodic_residual": model.equilibrium_residual}

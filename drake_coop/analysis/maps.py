@@ -5,6 +5,10 @@ gains, target masses — do not move the static equilibrium, and each point is N
 anyway); every grid point then rebuilds the analysis diagram with its gains, refines the
 equilibrium and linearizes by autodiff. Points run in parallel over the machine's cores.
 
+A point is stable when every mode decays apart from the structural zeros and the neutral
+directions the scenario's structure predicts (``expected_zeros``, e.g. the contact task's free
+object direction); points whose evaluation failed are marked as such, not as unstable.
+
 Presets (:data:`MAPS`):
 
 * ``transport_force_loop`` — b and k_F of Szewczyk's F_y¹ loop in the transport task, with the
@@ -106,7 +110,7 @@ def _init_worker(scenario, x_eq, hold, expected_zeros, sampled):
 def _evaluate_sampled(i, j, overrides):
     import copy
 
-    from drake_coop.analysis.analyze import _configure_integrator
+    from drake_coop.analysis.analyze import _configure_integrator, control_period
     from drake_coop.analysis.linearize import sampled_linearization, set_by_path
     from drake_coop.analysis.report import stability_report
     from drake_coop.runner import build
@@ -122,10 +126,10 @@ def _evaluate_sampled(i, j, overrides):
     ctx.SetContinuousState(xc)
     for g, v in enumerate(xd):
         ctx.SetDiscreteState(g, v)
-    period = s.controller.distributed.control_period
+    period = control_period(s)
     model = sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s))
     rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
-    return i, j, rep.max_real_part, rep.stable, model.equilibrium_residual
+    return i, j, rep.max_real_part, rep.stable_excluding_neutral, model.equilibrium_residual
 
 
 def _evaluate(task):
@@ -146,9 +150,9 @@ def _evaluate(task):
         ctx, residual = find_equilibrium(built.diagram, ctx, settle_time=0.0)
         model = Linearizer(built.diagram).linearize(ctx, cross_check=False)
         rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
-        return i, j, rep.max_real_part, rep.stable, residual
-    except Exception as err:  # a failing point is reported, not fatal
-        return i, j, float("nan"), False, repr(err)
+        return i, j, rep.max_real_part, rep.stable_excluding_neutral, residual
+    except Exception as err:  # a failing point is reported (as "failed"), not fatal
+        return i, j, float("nan"), None, repr(err)
 
 
 def _progress(done, total, start):
@@ -165,6 +169,7 @@ class MapResult:
     max_real_part: np.ndarray  # (len(y), len(x))
     stable: np.ndarray
     residual: np.ndarray
+    failed: np.ndarray = None  # points whose evaluation raised (neither stable nor unstable)
 
     def to_csv(self, path):
         with open(path, "w", newline="") as fh:
@@ -174,16 +179,19 @@ class MapResult:
             for j, yv in enumerate(self.spec.y.values):
                 for i, xv in enumerate(self.spec.x.values):
                     a = self.spec.analytic(xv, yv) if self.spec.analytic else ""
-                    w.writerow([xv, yv, self.max_real_part[j, i], bool(self.stable[j, i]), self.residual[j, i], a])
+                    state = "failed" if self.failed is not None and self.failed[j, i] else bool(self.stable[j, i])
+                    w.writerow([xv, yv, self.max_real_part[j, i], state, self.residual[j, i], a])
 
 
 def sampled_steady_state(scenario):
     """The nominal sampled run's state at the end: (time, continuous state, discrete groups)."""
     from drake_coop.runner import build, make_simulator
 
+    from drake_coop.analysis.analyze import control_period
+
     built = build(scenario, loggers=False)
     sim = make_simulator(built)
-    period = scenario.controller.distributed.control_period
+    period = control_period(scenario)
     t_end = max(built.setup.hold_time, scenario.simulation.duration)
     sim.AdvanceTo(period * round(t_end / period))
     ctx = sim.get_context()
@@ -232,19 +240,20 @@ def stability_map(name: str, *, processes: int | None = None, grid: int | None =
              for j, yv in enumerate(spec.y.values) for i, xv in enumerate(spec.x.values)]
     shape = (len(spec.y.values), len(spec.x.values))
     re, st, res = np.full(shape, np.nan), np.zeros(shape, bool), np.full(shape, np.nan)
+    failed = np.zeros(shape, bool)
     processes = processes or os.cpu_count() or 1
     ctx = multiprocessing.get_context("fork")
     start = time.time()
     with ctx.Pool(processes, initializer=_init_worker,
                   initargs=(scenario, x_eq, hold, spec.expected_zeros, spec.sampled)) as pool:
         for k, (i, j, r, s, q) in enumerate(pool.imap_unordered(_evaluate, tasks), start=1):
-            re[j, i], st[j, i] = r, s
+            re[j, i], st[j, i], failed[j, i] = r, bool(s), s is None
             res[j, i] = q if isinstance(q, float) else np.nan
             if progress:
                 _progress(k, len(tasks), start)
     if progress:
         sys.stderr.write("\n")
-    return MapResult(spec, re, st, res)
+    return MapResult(spec, re, st, res, failed)
 
 
 def _regrid(values, n):
@@ -265,10 +274,15 @@ def plot_map(result: MapResult, path: pathlib.Path):
     spec = result.spec
     X, Y = np.meshgrid(spec.x.values, spec.y.values)
     fig, ax = plt.subplots(figsize=(6.8, 5.0))
-    ax.pcolormesh(X, Y, result.stable.astype(float), cmap=ListedColormap(["#e8a0a0", "#a0d8a0"]), shading="nearest",
+    state = result.stable.astype(float)
+    if result.failed is not None:
+        state[result.failed] = 0.5
+    ax.pcolormesh(X, Y, state, cmap=ListedColormap(["#e8a0a0", "#cccccc", "#a0d8a0"]), shading="nearest",
                   vmin=0, vmax=1)
     for (j, i), s in np.ndenumerate(result.stable):
         ax.plot(spec.x.values[i], spec.y.values[j], "o" if s else "x", color="k", ms=3)
+    if result.failed is not None and result.failed.any():
+        ax.plot([], [], "s", color="#cccccc", label="evaluation failed")
     if spec.analytic is not None:
         xs = np.geomspace(spec.x.values[0], spec.x.values[-1], 200) if spec.x.values[-1] / spec.x.values[0] > 20 \
             else np.linspace(spec.x.values[0], spec.x.values[-1], 200)

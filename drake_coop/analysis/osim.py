@@ -5,10 +5,13 @@ For a world from :mod:`drake_coop.plant` at a configuration q:
 * the tree is the plant itself — the arms and the object as a free body, M = blockdiag(M_arms,
   M_object) (the grasps are force elements or constraints, not joints);
 * the end-effector nodes are the robot's contact frames (hands or fingertips): J_e;
-* the closure nodes are the robot's contact frames and the object's grasp frames, with the loop
-  constraints Q (V_robot,i − V_object,i) = 0 along the grasp's constrained directions (all six
-  for a hand, the three translations for a point contact, the two in-plane translations for the
-  planar cell): J_b, G_c = Q J_b (Jain Eqs. 16–18).
+* the closure nodes are the robot's contact frames and the points of the object body that
+  coincide with them at q, with the loop constraints Q (V_robot,i − V_object,i) = 0 along the
+  grasp's constrained directions (all six for a hand, the three translations for a point
+  contact, the two in-plane translations for the planar cell): J_b, G_c = Q J_b (Jain Eqs. 16–18).
+  Taking the object point at the contact (rather than the object's grasp frame, which a
+  compliant grasp or an arbitrary q moves away from it) keeps the loop closed at every q; the
+  report gives the distance between the two (``closure_gap_m``).
 
 It returns the tree OSCM Γ_e (Eq. 5), the closed-chain OSCM by Lemma 6 (Eq. 24, the Schur
 complement of the extended tree OSCM Γ_f) and by Lemma 2 (Eq. 10) with their relative
@@ -70,11 +73,25 @@ class LivePlantOscm:
 
     def jacobians(self, q):
         """(M, J_e, J_b) at plant positions q (the plant's full q, free body included)."""
-        self.plant.SetPositions(self.context, q)
-        M = self.plant.CalcMassMatrix(self.context)
+        plant, ctx = self.plant, self.context
+        plant.SetPositions(ctx, q)
+        M = plant.CalcMassMatrix(ctx)
         J_e = np.vstack([self._jac(c.robot_frame, r) for c, r in zip(self.world.contacts, self.rows)])
-        J_o = np.vstack([self._jac(c.object_frame, r) for c, r in zip(self.world.contacts, self.rows)])
-        return M, J_e, np.vstack([J_e, J_o])
+        body = self.world.object_body.body_frame()
+        X_WO = body.CalcPoseInWorld(ctx)
+        J_o = []
+        for c, r in zip(self.world.contacts, self.rows):
+            p_OC = X_WO.inverse() @ c.robot_frame.CalcPoseInWorld(ctx).translation()  # object point at the contact
+            J_o.append(spatial_to_paper(plant.CalcJacobianSpatialVelocity(
+                ctx, JacobianWrtVariable.kV, body, p_OC, self._W, self._W))[r])
+        return M, J_e, np.vstack([J_e, np.vstack(J_o)])
+
+    def closure_gap(self, q) -> float:
+        """Largest distance between a robot contact frame and the object's grasp frame [m]."""
+        self.plant.SetPositions(self.context, q)
+        return max(float(np.linalg.norm(c.robot_frame.CalcPoseInWorld(self.context).translation()
+                                        - c.object_frame.CalcPoseInWorld(self.context).translation()))
+                   for c in self.world.contacts)
 
     def closed_chain(self, q) -> np.ndarray:
         """Γ by Lemma 6 (Eq. 24) from q: the benchmarked path (Drake calls + Schur complement)."""
@@ -104,7 +121,8 @@ class LivePlantOscm:
                           lemma3_holds=bool(eig_gap.min() >= -PSD_RTOL * scale and eig_g.min() >= -PSD_RTOL * scale),
                           min_eig_gamma_e_minus_gamma=float(eig_gap.min()), min_eig_gamma=float(eig_g.min()),
                           rank=int(cond.rank), rank_needed=int(cond.expected), squeeze_basis=sq.forces,
-                          osim_exists=exists, osim_reason=why, n_e=self.n_e, G_c=G_c, J_e=J_e, M=M)
+                          osim_exists=exists, osim_reason=why, n_e=self.n_e, G_c=G_c, J_e=J_e, M=M,
+                          closure_gap_m=self.closure_gap(q))
 
 
 @dc.dataclass
@@ -127,6 +145,7 @@ class OscmReport:
     G_c: np.ndarray
     J_e: np.ndarray
     M: np.ndarray
+    closure_gap_m: float = 0.0
 
     @property
     def gamma_rank(self) -> int:
@@ -148,6 +167,7 @@ class OscmReport:
             "squeeze_basis": self.squeeze_basis.tolist(),
             "osim_exists": self.osim_exists,
             "osim": self.osim_reason,
+            "closure_gap_m": self.closure_gap_m,
         }
 
 

@@ -45,7 +45,9 @@ class StabilityReport:
         spectral_radius: max |λ| (sampled models), else None.
         modes: all modes, slowest first. structural_zeros: the excluded ones.
         slowest, fastest: the slowest and fastest non-structural modes.
-        offending: the non-structural modes that do not decay.
+        offending: the modes that do not decay (neutral ones included).
+        neutral: predicted near-zero modes beyond the exact structural zeros (see
+            :func:`stability_report`); stable_excluding_neutral: the verdict without them.
     """
 
     stable: bool
@@ -56,23 +58,34 @@ class StabilityReport:
     slowest: Mode | None
     fastest: Mode | None
     offending: list
+    neutral: list = dc.field(default_factory=list)
+    stable_excluding_neutral: bool = True
 
     def as_dict(self) -> dict:
         return {
             "stable": self.stable,
-            "max_real_part": self.max_real_part,
+            "max_real_part": self.max_real_part if np.isfinite(self.max_real_part) else None,
             "spectral_radius": self.spectral_radius,
             "eigenvalues": [[m.eigenvalue.real, m.eigenvalue.imag] for m in self.modes],
             "structural_zeros": [m.as_dict() for m in self.structural_zeros],
             "slowest_mode": self.slowest.as_dict() if self.slowest else None,
             "fastest_mode": self.fastest.as_dict() if self.fastest else None,
             "offending_modes": [m.as_dict() for m in self.offending],
+            "neutral_modes": [m.as_dict() for m in self.neutral],
+            "stable_excluding_neutral": self.stable_excluding_neutral,
         }
 
     def verdict(self) -> str:
+        zeros = f"{len(self.structural_zeros)} structural zero(s) excluded"
+        if self.neutral:
+            zeros += (f", {len(self.neutral)} predicted neutral mode(s) with Re(λ) = "
+                      + ", ".join(f"{m.eigenvalue.real:+.2g}" for m in self.neutral) + " 1/s")
         if self.stable:
             return (f"STABLE: max Re(λ) = {self.max_real_part:.4g} 1/s; slowest mode "
-                    f"{_fmt(self.slowest)}; {len(self.structural_zeros)} structural zero(s) excluded")
+                    f"{_fmt(self.slowest)}; {zeros}")
+        if self.stable_excluding_neutral:
+            return (f"UNSTABLE only along the predicted neutral direction(s) ({zeros}); every other mode "
+                    f"decays: max Re(λ) = {self.max_real_part:.4g} 1/s, slowest {_fmt(self.slowest)}")
         worst = self.offending[0]
         return (f"UNSTABLE: {len(self.offending)} growing mode(s); worst λ = {worst.eigenvalue:.4g} "
                 f"dominated by {', '.join(worst.dominant_states)}")
@@ -88,13 +101,30 @@ def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCT
                      unstable_tol: float = UNSTABLE_TOL, expected_zeros: int = 0) -> StabilityReport:
     """Eigen-analysis of a :class:`~drake_coop.analysis.linearize.LinearModel`.
 
-    Structural zeros (|λ| < ``structural_tol`` for continuous models, |λ − 1| < T·tol for sampled
-    ones) are neutral directions of a continuum of equilibria; they are listed with their
-    dominant states and excluded from the verdict.
+    Structural zeros — neutral directions of a continuum of equilibria — are the eigenvalues
+    with |λ| < ``structural_tol`` (sampled models: |λ − 1| < T·tol) *provided* their number equals
+    the nullity of A (resp. Φ − I): a larger cluster is a Jordan block (a double integrator
+    grows like t) and counts as unstable. They are listed by dominant state and excluded from
+    the verdict. ``expected_zeros``: how many the model's structure predicts; when fewer are
+    found, the next near-zero modes (|λ| < NEAR_ZERO_TOL) are reported as *neutral* modes — kept
+    in the verdict (a neutral mode with Re λ > ``unstable_tol`` makes the loop unstable) and
+    listed separately, so the verdict of the other modes stays visible
+    (``stable_excluding_neutral``).
+
+    Raises:
+        NonFiniteError: A contains NaN or infinity.
     """
+    from drake_coop.errors import NonFiniteError
+
     A = np.asarray(model.A, float)
+    if not np.isfinite(A).all():
+        raise NonFiniteError("A: the linear model contains non-finite entries")
     w, V = np.linalg.eig(A)
     names = list(model.state_names)
+    n = A.shape[0]
+    ref = np.eye(n) if model.discrete else np.zeros((n, n))
+    scale = structural_tol * (model.period if model.discrete else 1.0)
+    nullity = n - np.linalg.matrix_rank(A - ref, tol=max(scale, 1e-12 * max(1.0, np.abs(A).max())))
     modes, zeros = [], []
     for k in range(w.size):
         lam = complex(w[k])
@@ -106,21 +136,32 @@ def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCT
         wn = abs(lam_c)
         zeta = -lam_c.real / wn if wn > 0 else 1.0
         mode = Mode(complex(lam_c), float(wn), float(zeta), top)
-        is_zero = (abs(lam - 1.0) < structural_tol * model.period) if model.discrete else abs(lam) < structural_tol
+        is_zero = abs(lam - 1.0) < scale if model.discrete else abs(lam) < scale
         (zeros if is_zero else modes).append(mode)
+    if len(zeros) > nullity:  # a Jordan block: not a continuum of equilibria
+        modes.extend(zeros)
+        for m in modes[-len(zeros):]:
+            m.dominant_states = m.dominant_states + ["(defective zero: grows like t)"]
+        defective = list(modes[-len(zeros):])
+        zeros = []
+    else:
+        defective = []
     modes.sort(key=lambda m: m.natural_frequency)
-    while len(zeros) < expected_zeros and modes and modes[0].natural_frequency < NEAR_ZERO_TOL:
-        zeros.append(modes.pop(0))
-    active = [m for m in modes]
-    max_re = max((m.eigenvalue.real for m in active), default=-np.inf)
-    offending = sorted([m for m in active if m.eigenvalue.real > unstable_tol], key=lambda m: -m.eigenvalue.real)
+    neutral = []
+    while len(zeros) + len(neutral) < expected_zeros and modes and modes[0].natural_frequency < NEAR_ZERO_TOL:
+        neutral.append(modes.pop(0))
+    active = list(modes)
+    offending = sorted([m for m in active + neutral if m.eigenvalue.real > unstable_tol] + defective,
+                       key=lambda m: -m.eigenvalue.real)
+    max_re = max((m.eigenvalue.real for m in active), default=-1e300)
     decaying = [m for m in active if m.eigenvalue.real <= unstable_tol]
     slowest = min(decaying, key=lambda m: -m.eigenvalue.real, default=None)
     fastest = max(active, key=lambda m: m.natural_frequency, default=None)
     radius = float(np.max(np.abs(w))) if model.discrete else None
     return StabilityReport(stable=not offending, max_real_part=float(max_re), spectral_radius=radius,
-                           modes=modes + zeros, structural_zeros=zeros, slowest=slowest, fastest=fastest,
-                           offending=offending)
+                           modes=modes + neutral + zeros, structural_zeros=zeros, slowest=slowest, fastest=fastest,
+                           offending=offending, neutral=neutral,
+                           stable_excluding_neutral=not [m for m in offending if m not in neutral])
 
 
 def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Closed-loop poles"):

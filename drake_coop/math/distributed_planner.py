@@ -23,6 +23,7 @@ import numpy as np
 
 from drake_coop.errors import (
     ConfigError,
+    GeometryError,
     NonFiniteError,
     NotPositiveDefiniteError,
     RankDeficiencyError,
@@ -183,6 +184,9 @@ class ArmImpedanceLaw:
         b0 = ax + x00 * c0 + x10 * c1 - Jdot_v[0]
         b1 = ay + x01 * c0 + x11 * c1 - Jdot_v[1]
         gd = g00 * g11 - g01 * g01
+        if not float(getattr(gd, "value", lambda: gd)()) > 1e-12 * float(getattr(g00 * g11, "value", lambda: g00 * g11)()):
+            raise RankDeficiencyError("J: expected a nonsingular 2x2 fingertip Jacobian (the arm is at a singularity)",
+                                      rank=1, expected=2)
         f0 = (g11 * b0 - g01 * b1) / gd + fx
         f1 = (-g01 * b0 + g00 * b1) / gd + fy
         dt = object if generic else float
@@ -309,8 +313,10 @@ def measured_internal_force(F_base, contact_points_base) -> float:
         F_base: forces of the effectors on the object, base components, shape (2, d) [N].
         contact_points_base: contact positions, shape (2, d) [m].
     """
-    F = np.asarray(F_base, float)
-    p = np.asarray(contact_points_base, float)
+    F = as_array("F_base", F_base, (2, None))
+    p = as_array("contact_points_base", contact_points_base, (2, F.shape[1]))
     d = p[1] - p[0]
-    u = d / np.linalg.norm(d)
-    return float((F[0] - F[1]) @ u / 2.0)
+    n = float(np.linalg.norm(d))
+    if not n > 1e-9:
+        raise GeometryError(f"contact_points_base: the two contacts coincide (distance {n:.3g} m)")
+    return float((F[0] - F[1]) @ (d / n) / 2.0)

@@ -17,12 +17,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.errors import ArgumentTypeError, ConfigError, NonFiniteError, ShapeError, UnknownNameError
+from drake_coop.errors import (
+    ArgumentTypeError,
+    ConfigError,
+    GeometryError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+)
 from drake_coop.math._linalg import SpdFactor, solve_spd
 from drake_coop.math._validate import as_array, as_scalar
 from drake_coop.math.closed_chain import annihilator, explicit_annihilator, task_selection
 from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains, _rotation_log, _solve_gram
-from drake_coop.math.grasp import GRASP_TYPES
+from drake_coop.math.grasp import COINCIDENT_ATOL, GRASP_TYPES
 from drake_coop.math.pose import _mean_rotation, _rpy_rows
 
 PROJECTORS = ("orthogonal", "dynamic")
@@ -102,6 +109,8 @@ class ObjectImpedanceLaw:
         self.mass = as_scalar("mass", mass, low=0.0)
         self.gravity = as_array("gravity", gravity, (3,)).astype(float)
         self.com_offset = as_array("com_offset", com_offset, (3,)).astype(float)
+        if not isinstance(grasp_offsets, (list, tuple)):
+            raise ArgumentTypeError(f"grasp_offsets: expected a list of (p_HO, R_HO) pairs, got {type(grasp_offsets).__name__}")
         if len(grasp_offsets) != self.k:
             raise ShapeError(f"grasp_offsets: expected {self.k} (p_HO, R_HO) pairs, got {len(grasp_offsets)}")
         self.grasp_offsets = [(as_array("p_HO", p, (3,)).astype(float), as_array("R_HO", R, (3, 3)).astype(float))
@@ -227,7 +236,10 @@ class ObjectImpedanceLaw:
         L = self.integral_limit
         for (i, j), ref, x in zip(self.pairs, f_ref, xi):
             d = p[j] - p[i]
-            u = d / np.sqrt(d @ d)
+            dd = d @ d
+            if not float(getattr(dd, "value", lambda: dd)()) > COINCIDENT_ATOL ** 2:
+                raise GeometryError(f"p: contacts {i} and {j} coincide (distance <= {COINCIDENT_ATOL} m)")
+            u = d / np.sqrt(dd)
             fv = (fk[i, :3] - fk[j, :3]) @ u
             e = ref - fv
             xv, ev = float(getattr(x, "value", lambda: x)()), float(getattr(e, "value", lambda: e)())
@@ -250,7 +262,8 @@ class ObjectImpedanceLaw:
             a_rel[0, 3:] -= self.k_r * dt_
             a_rel[1, 3:] += self.k_r * dt_
         dt = object if generic else float
-        return a_rel, np.array(fij, dtype=dt), np.array(rates, dtype=dt)
+        return (_check_finite("a_rel", a_rel), _check_finite("f_ij", np.array(fij, dtype=dt)),
+                _check_finite("integral_rate", np.array(rates, dtype=dt)))
 
     def null_space_acceleration(self, M, J, v, q, q_ref, f, M_factor: SpdFactor | None = None):
         """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), τ_f = −Jᵀf (Eqs. 17, 22)."""

@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
-from drake_coop.errors import ShapeError
-from drake_coop.math._validate import as_array
+from drake_coop.errors import GeometryError, ShapeError
+from drake_coop.math._validate import as_array, values
 
 
 def rpy_to_rotation(rpy) -> np.ndarray:
@@ -71,7 +71,10 @@ def _quaternion_list(rows, generic: bool) -> list:
 
 def quaternion_to_rotation(q) -> np.ndarray:
     """Rotation matrix of a quaternion (w, x, y, z) (normalized here), shape (4,) → (3, 3)."""
-    return _rotation(as_array("q", q, (4,)))
+    a = as_array("q", q, (4,))
+    if not float(np.linalg.norm(values(a))) > 1e-12:
+        raise GeometryError(f"q: expected a nonzero quaternion, got {values(a).tolist()}")
+    return _rotation(a)
 
 
 def _rotation(a: np.ndarray) -> np.ndarray:
@@ -104,7 +107,9 @@ def mean_rotation(Rs) -> np.ndarray:
     if a.ndim != 3 or a.shape[1:] != (3, 3) or a.shape[0] < 1:
         raise ShapeError(f"Rs: expected shape (k, 3, 3) with k >= 1, got {a.shape}")
     for R in a:
-        as_array("Rs", R, (3, 3))
+        v = values(as_array("Rs", R, (3, 3)))
+        if not (np.allclose(v @ v.T, np.eye(3), atol=1e-6) and np.linalg.det(v) > 0):
+            raise GeometryError(f"Rs: expected rotation matrices, got {v.tolist()}")
     return _mean_rotation(a)
 
 

@@ -42,7 +42,7 @@ def test_contact_loop_linearization_agrees_with_simulation(tmp_path, m, zeta, st
     """Our prototype saw the internal force grow at m = 60 with 2 % contact damping and settle at 20 %."""
     s = _contact(m, zeta)
     r = analyze_sampled(s, s.simulation.duration, expected_zeros=1)
-    assert r["stable"] is stable
+    assert r["stable_excluding_neutral"] is stable
     if not stable:
         with pytest.raises(SimulationError):  # the growth ends in a divergence
             run(s, tmp_path, meshcat=False, progress=False)

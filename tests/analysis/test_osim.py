@@ -89,30 +89,5 @@ def test_closed_chain_oscm_matches_pinocchio_constrained_dynamics(abdallah):
         f[k] = 1.0
         ddq = pin.constraintDynamics(model, data, qp, np.zeros(model.nv), J_e.T @ f, models_vec, datas_vec, settings)
         Gamma[:, k] = J_e @ ddq
-    # Drake's plant at the same q, but with the object's grasp frames where the hands are
-    np.testing.assert_allclose(Gamma, _drake_gamma_at_hands(world, live, q), rtol=0,
-                               atol=RTOL_PIN * np.abs(Gamma).max())
-
-
-def _drake_gamma_at_hands(world, live, q):
-    """Γ with the closure at the hands' current poses (the object frames offset to coincide)."""
-    from drake_coop.math.operational_space import closed_chain_oscm
-    from drake_coop.plant.adapter import spatial_to_paper
-    from pydrake.multibody.tree import JacobianWrtVariable
-
-    plant, ctx = world.plant, live.context
-    plant.SetPositions(ctx, q)
-    M = plant.CalcMassMatrix(ctx)
-    W = plant.world_frame()
-    J_e, J_o = [], []
-    for c in world.contacts:
-        J_e.append(spatial_to_paper(plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV, c.robot_frame,
-                                                                      np.zeros(3), W, W)))
-        p_hand = c.robot_frame.CalcPoseInWorld(ctx).translation()
-        X_WB = plant.EvalBodyPoseInWorld(ctx, world.object_body)
-        p_BoH_B = X_WB.inverse() @ p_hand  # the point of the object body at the hand
-        J_o.append(spatial_to_paper(plant.CalcJacobianSpatialVelocity(ctx, JacobianWrtVariable.kV,
-                                                                      world.object_body.body_frame(), p_BoH_B, W, W)))
-    J_e = np.vstack(J_e)
-    G_c = J_e - np.vstack(J_o)
-    return closed_chain_oscm(M, J_e, G_c)
+    np.testing.assert_allclose(Gamma, r.Gamma, rtol=0, atol=RTOL_PIN * np.abs(Gamma).max())
+    assert r.closure_gap_m > 0.1  # the arms were moved away from the object's grasp frames

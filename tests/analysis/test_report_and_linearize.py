@@ -45,10 +45,20 @@ def test_structural_zeros_are_excluded_and_named():
     A = np.diag([0.0, -1.0, -3.0])
     rep = stability_report(LinearModel(A, ["free", "a", "b"], np.zeros(3), 0.0, "autodiff", None, 0.0))
     assert rep.stable and len(rep.structural_zeros) == 1 and rep.structural_zeros[0].dominant_states[0] == "free"
-    # a slightly positive near-zero mode counts only when the structure predicts it
+    # a predicted near-zero mode is reported as neutral but still decides the verdict
     A = np.diag([4e-4, -1.0])
-    assert not stability_report(LinearModel(A, ["w", "a"], np.zeros(2), 0.0, "fd", None, 0.0)).stable
+    rep = stability_report(LinearModel(A, ["w", "a"], np.zeros(2), 0.0, "fd", None, 0.0), expected_zeros=1)
+    assert not rep.stable and rep.stable_excluding_neutral and len(rep.neutral) == 1
+    assert "only along the predicted neutral" in rep.verdict()
+    A = np.diag([-4e-4, -1.0])
     assert stability_report(LinearModel(A, ["w", "a"], np.zeros(2), 0.0, "fd", None, 0.0), expected_zeros=1).stable
+
+
+def test_a_double_integrator_is_not_a_structural_zero():
+    """A Jordan block [[0, 1], [0, 0]] grows like t: two zero eigenvalues but nullity 1."""
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    rep = stability_report(LinearModel(A, ["x", "v"], np.zeros(2), 0.0, "autodiff", None, 0.0))
+    assert not rep.stable and not rep.structural_zeros and "defective" in " ".join(rep.offending[0].dominant_states)
 
 
 def test_discrete_models_use_the_spectral_radius():

@@ -24,7 +24,9 @@ def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zer
         assert key in r
     assert r["stable"] and r["max_real_part"] < 0
     assert r["method"] == "autodiff" and r["autodiff_vs_fd_max_rel_diff"] <= AD_FD_RTOL
-    assert len(r["structural_zeros"]) == r["structural_zeros_expected"]["count"] == 3
+    assert len(r["structural_zeros"]) == r["structural_zeros_expected"]["count"] == 3 and not r["neutral_modes"]
+    for z in r["structural_zeros"]:  # exact zeros (a continuum of equilibria), not near-zero modes
+        assert abs(complex(*z["eigenvalue"])) < 1e-6
     assert r["structural_zeros_expected"]["null_space_dimension"] == 5  # 14 joints − 9 rows of Ĵ
     assert (tmp_path / "poles.png").stat().st_size > 5000
 
@@ -52,5 +54,7 @@ def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path
 def test_contact_task_f_y2_loop_violates_eq_25_yet_is_stable_in_the_linearized_loop():
     r = analyze(load_scenario("szewczyk_contact"))
     assert not r["szewczyk_conditions"]["F_y^2 Eqs. (24)-(25)"]["ok"]
-    assert r["stable"] and r["sampled"]["stable"]
-    assert len(r["structural_zeros"]) == 1  # the free object direction of the contact task
+    # every mode decays except the predicted free object direction, a drift of Re λ ~ +7e-4 /s
+    assert r["stable_excluding_neutral"] and r["max_real_part"] < -1.0
+    assert len(r["neutral_modes"]) == 1 and abs(r["neutral_modes"][0]["eigenvalue"][0]) < 1e-2
+    assert r["sampled"]["stable_excluding_neutral"]
