@@ -211,6 +211,13 @@ class DistributedReferencePlanner:
     - reference X̃ⁱ = X̃ₐⁱ + R(φᵢ)X̃₊ⁱ, X̃̇ⁱ = X̃̇ₐⁱ + R(φᵢ)X̃̇₊ⁱ + φ̇ᵢ ẑ×R(φᵢ)X̃₊ⁱ (φ̇ = θ̇ for
       object frames, neglected for force-aligned frames), X̃̈ⁱ = X̃̈ₐⁱ.
 
+    What X̃̇ⁱ omits, deliberately: the rate of the deflection term, R(φ) d/dt(F̃ⁱ_c/k_c) (it is
+    zero when F̃_c is constant in the contact frame — a held squeeze, the transport at rest
+    between moves — and of order |Ḟ̃_c|/k_c otherwise: 2e-5 m/s for a 2 N/s force ramp on
+    the scenarios' k_c = 1e5 N/m), the rotation rate of force-aligned frames, and X̃₊'s second derivative in
+    X̃̈ⁱ. Szewczyk's Eq. (14) defines X̃₊ only as a position offset; these terms enter the
+    impedance as a small velocity/acceleration feed-forward error, not as a steady-state error.
+
     Args:
         contact_points: rⁱ_O in the object frame, shape (n, 2) [m].
         object_mass: m° [kg]. object_inertia: I°_zz [kg·m²].

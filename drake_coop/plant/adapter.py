@@ -59,14 +59,21 @@ def spatial_force_to_paper(F) -> np.ndarray:
     return np.concatenate([F.translational(), F.rotational()])
 
 
-def paper_to_spatial_force(w):
-    """A wrench (f, τ) in the papers' order, shape (6,) → a pydrake ``SpatialForce``."""
-    from pydrake.multibody.math import SpatialForce
+def paper_to_spatial_force(w, T=float):
+    """A wrench (f, τ) in the papers' order, shape (6,) → a pydrake ``SpatialForce_[T]``.
 
-    w = np.asarray(w, dtype=float)
+    Args:
+        w: (f [N], τ [N·m]), shape (6,); floats, or AutoDiffXd entries when ``T`` is AutoDiffXd.
+        T: the scalar type of the result (float or AutoDiffXd).
+    """
+    from pydrake.multibody.math import SpatialForce_
+
+    w = np.asarray(w, dtype=float if T is float else object)
     if w.shape != (6,):
         raise ShapeError(f"w: expected a wrench of shape (6,) (force, torque), got {w.shape}")
-    return SpatialForce(tau=w[3:], f=w[:3])
+    if T is not float:
+        w = np.array([x if isinstance(x, T) else T(float(x)) for x in w], dtype=object)
+    return SpatialForce_[T](tau=w[3:], f=w[:3])
 
 
 def spatial_velocity_to_paper(V) -> np.ndarray:

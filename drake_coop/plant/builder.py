@@ -22,8 +22,9 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (
+    AddMultibodyPlant,
     AddMultibodyPlantSceneGraph,
-    DiscreteContactApproximation,
+    MultibodyPlantConfig,
     MultibodyPlant,
 )
 from pydrake.multibody.tree import LinearBushingRollPitchYaw, PlanarJoint, RpyFloatingJoint
@@ -172,11 +173,16 @@ def _check_choice(name: str, value: str, choices: Sequence[str]) -> None:
 
 
 def _new_plant(builder, grasp: GraspConfig):
-    time_step = grasp.time_step if grasp.model == "rigid" else 0.0
-    plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
-    if grasp.model == "rigid":
-        plant.set_discrete_contact_approximation(DiscreteContactApproximation.kSap)
-    return plant, scene_graph
+    if grasp.model != "rigid":
+        return AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    # Unsampled output ports: the reaction forces and body accelerations the rigid grasp sensor
+    # reads are then those of the step taken FROM the current state, consistent with the
+    # state's kinematics. Drake's default (sampled ports) reports the previous step's values,
+    # which leaves the sensor's Newton–Euler balance off by O(h) (0.3 N of 13 N at h = 1 ms in
+    # tests/plant/test_sensor_newton_euler.py); it is also what Linearize needs.
+    config = MultibodyPlantConfig(time_step=grasp.time_step, discrete_contact_approximation="sap",
+                                  use_sampled_output_ports=False)
+    return AddMultibodyPlant(config, builder)
 
 
 def _add_object_joint(plant, body, object_joint: str, name: str):

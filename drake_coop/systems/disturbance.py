@@ -1,51 +1,69 @@
-"""A step external wrench on the object (the disturbance input of the scenarios)."""
+"""A step external wrench on the object (the disturbance input of the scenarios) and the
+float-only wall-force reader of the contact task."""
 
 from __future__ import annotations
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import LeafSystem
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
+from pydrake.systems.framework import LeafSystem, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_coop.errors import ShapeError
+from drake_coop.errors import NonFiniteError, ShapeError
 from drake_coop.plant.adapter import paper_to_spatial_force
 
 
-class ObjectWrenchDisturbance(LeafSystem):
-    """Applies a wrench (papers' order: force [N], torque [N·m], world frame, at the body origin)
-    to a body from ``start_time`` on; zero before. Output for the plant's
-    ``applied_spatial_force`` input.
+@TemplateSystem.define("ObjectWrenchDisturbance_", T_list=[float, AutoDiffXd])
+def ObjectWrenchDisturbance_(T):
+    class Impl(LeafSystem_[T]):
+        """Applies a wrench (papers' order: force [N], torque [N·m], world frame, at the body
+        origin) to a body from ``start_time`` on; zero before. Output for the plant's
+        ``applied_spatial_force`` input. Float and AutoDiffXd (the wrench carries no
+        derivatives), so a diagram with a disturbance converts with ``ToAutoDiffXd()``.
 
-    .. pydrake_system::
+        .. pydrake_system::
 
-        name: ObjectWrenchDisturbance
-        output_ports:
-        - applied_spatial_force
+            name: ObjectWrenchDisturbance
+            output_ports:
+            - applied_spatial_force
 
-    Args:
-        body: the body the wrench acts on (the object).
-        wrench: (f_x, f_y, f_z, τ_x, τ_y, τ_z), shape (6,).
-        start_time: when the step starts [s].
-    """
+        Args:
+            body: the body the wrench acts on (the object).
+            wrench: (f_x, f_y, f_z, τ_x, τ_y, τ_z), shape (6,).
+            start_time: when the step starts [s].
+        """
 
-    def __init__(self, body, wrench, start_time: float):
-        super().__init__()
-        w = np.asarray(wrench, dtype=float)
-        if w.shape != (6,):
-            raise ShapeError(f"wrench: expected shape (6,) (force, torque), got {w.shape}")
-        self._body_index = body.index()
-        self._wrench = w
-        self._start = float(start_time)
-        self.DeclareAbstractOutputPort("applied_spatial_force",
-                                       lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]), self._calc)
+        def _construct(self, body, wrench, start_time: float, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            w = np.asarray(wrench, dtype=float)
+            if w.shape != (6,):
+                raise ShapeError(f"wrench: expected shape (6,) (force, torque), got {w.shape}")
+            if not np.all(np.isfinite(w)):
+                raise NonFiniteError(f"wrench: expected finite entries, got {w}")
+            self._body = body
+            self._body_index = body.index()
+            self._wrench = w
+            self._start = float(start_time)
+            self.DeclareAbstractOutputPort(
+                "applied_spatial_force",
+                lambda: AbstractValue.Make([ExternallyAppliedSpatialForce_[T]()]), self._calc)
 
-    def _calc(self, context, output):
-        F = ExternallyAppliedSpatialForce()
-        F.body_index = self._body_index
-        F.p_BoBq_B = np.zeros(3)
-        on = context.get_time() >= self._start
-        F.F_Bq_W = paper_to_spatial_force(self._wrench if on else np.zeros(6))
-        output.set_value([F])
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._body, other._wrench, other._start, converter=converter)
+
+        def _calc(self, context, output):
+            F = ExternallyAppliedSpatialForce_[T]()
+            F.body_index = self._body_index
+            F.p_BoBq_B = np.zeros(3)
+            on = context.get_time() >= self._start
+            F.F_Bq_W = paper_to_spatial_force(self._wrench if on else np.zeros(6), T=T)
+            output.set_value([F])
+
+    return Impl
+
+
+ObjectWrenchDisturbance = ObjectWrenchDisturbance_[None]
 
 
 class ContactForceReader(LeafSystem):

@@ -16,7 +16,7 @@ from pydrake.systems.framework import LeafSystem, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
-from drake_coop.plant.adapter import spatial_force_to_paper
+from drake_coop.plant.adapter import spatial_force_to_paper, spatial_velocity_to_paper
 from drake_coop.systems._scalar import plant_for_scalar
 
 
@@ -104,6 +104,11 @@ class RigidGraspForceSensor(LeafSystem):
         output_ports:
         - grasp_forces
 
+    The ports must be unsampled (``use_sampled_output_ports=False``, as
+    :func:`drake_coop.plant.add_abdallah_world` builds rigid plants): sampled ports report the
+    previous step's reactions and accelerations, inconsistent with the current state by O(h).
+    Float only (Drake's discrete SAP plant is not linearized here; see DRAKE_NOTES).
+
     Args:
         plant: the world's discrete MultibodyPlant.
         contacts: ``WorldHandles.contacts`` (rigid; each with its ``constraint_body``).
@@ -111,6 +116,11 @@ class RigidGraspForceSensor(LeafSystem):
 
     def __init__(self, plant, contacts):
         super().__init__()
+        if plant.has_sampled_output_ports():
+            raise ConfigError("plant: RigidGraspForceSensor needs unsampled output ports "
+                              "(use_sampled_output_ports=False); got a plant with sampled ports")
+        if any(c.constraint_body is None for c in contacts):
+            raise ConfigError("contacts: RigidGraspForceSensor needs each contact's constraint_body")
         self._plant = plant
         self._contacts = list(contacts)
         self._context = plant.CreateDefaultContext()
@@ -146,17 +156,16 @@ class RigidGraspForceSensor(LeafSystem):
             m, p_BoBcm_B = M_BBo_B.get_mass(), M_BBo_B.get_com()
             R = X_WB.rotation().matrix()
             p_cm = X_WB.translation() + R @ p_BoBcm_B
-            w, alpha = V_WB.rotational(), A_WB.rotational()
+            w = spatial_velocity_to_paper(V_WB)[3:]
+            a_Bo, alpha = np.split(spatial_velocity_to_paper(A_WB), 2)
             r = R @ p_BoBcm_B
-            a_cm = A_WB.translational() + np.cross(alpha, r) + np.cross(w, np.cross(w, r))
+            a_cm = a_Bo + np.cross(alpha, r) + np.cross(w, np.cross(w, r))
             I_cm = R @ M_BBo_B.Shift(p_BoBcm_B).CalcRotationalInertia().CopyToFullMatrix3() @ R.T
             f_total = m * a_cm
             t_total_cm = I_cm @ alpha + np.cross(w, I_cm @ w)
             # Joint reaction on the body at the joint's child frame Jc, expressed in Jc.
-            F_J = reactions[int(joint.index())]
             X_WJc = joint.frame_on_child().CalcPoseInWorld(ctx)
-            f_J = X_WJc.rotation().matrix() @ F_J.translational()
-            t_J = X_WJc.rotation().matrix() @ F_J.rotational()
+            f_J, t_J = np.split(spatial_force_to_paper(reactions[int(joint.index())].Rotate(X_WJc.rotation())), 2)
             t_J_cm = t_J + np.cross(X_WJc.translation() - p_cm, f_J)
             # Constraint force on the robot body (about its COM); gravity acts at the COM.
             f_c = f_total - f_J - m * self._g

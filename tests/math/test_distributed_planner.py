@@ -111,6 +111,32 @@ def test_accompanying_trajectory_is_the_rigid_contact_point_motion():
         np.testing.assert_allclose(refs[i, 4:6], acc, rtol=1e-6, atol=1e-8)
 
 
+def test_reference_velocity_carries_the_rotating_frame_term_with_a_deflected_filter():
+    """X̃̇ⁱ = X̃̇ₐⁱ + R(φ)X̃̇₊ⁱ + φ̇ ẑ×R(φ)(X̃₊ⁱ + F̃ⁱ_c/k_c) against a finite difference of X̃ⁱ.
+
+    The object spins at constant θ̇ with a pure squeeze (F̃_ext = 0, no acceleration): F̃ⁱ_c is
+    then constant in the object-fixed contact frames, so the omitted d/dt(F̃_c/k_c) is zero and the
+    finite difference of X̃ⁱ(t) (with X̃₊ advanced by its own rate) must match exactly.
+    """
+    planner = _planner("object", k_c=2e3)
+    omega, eta = 1.7, 12.0  # [rad/s], [N]
+    x_plus0 = np.array([1e-3, 3e-3, -2e-3, 1.5e-3])  # [m], off its static value: the filter moves
+
+    def x_of(t):
+        return np.r_[0.02 + 0.1 * t, -0.01 + 0.05 * t, 0.3 + omega * t, 0.1, 0.05, omega, 0.0, 0.0, 0.0]
+
+    refs, F_c, rate, phis = planner.plan(x_of(0.0), eta, np.zeros(3), x_plus0)
+    h = 1e-6
+    pos = lambda s: planner.plan(x_of(s), eta, np.zeros(3), x_plus0 + s * rate)[0][:, :2]  # noqa: E731
+    vel = (pos(h) - pos(-h)) / (2 * h)
+    np.testing.assert_allclose(refs[:, 2:4], vel, rtol=1e-6, atol=1e-9)
+    # the rotating-frame term is not negligible here: dropping it would fail by far
+    for i in range(2):
+        offset = x_plus0[2 * i:2 * i + 2] + F_c[i] / planner.contact_stiffness
+        term = omega * (np.array([[0.0, -1.0], [1.0, 0.0]]) @ rot2(phis[i]) @ offset)
+        assert np.linalg.norm(term) > 1e4 * 1e-9
+
+
 def test_force_selection_rank_check():
     planner = _planner("object")
     W = planner.grasp_map_contact(0.0, [0.0, np.pi])

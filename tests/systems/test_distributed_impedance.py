@@ -112,3 +112,33 @@ def test_continuous_closed_loop_converts_to_autodiff():
     xd_ad = ad.EvalTimeDerivatives(actx).CopyToVector()
     assert isinstance(xd_ad[0], AutoDiffXd)
     np.testing.assert_allclose([e.value() for e in xd_ad], xd, atol=1e-9)
+
+
+#: AutoDiff vs central differences, relative to the largest entry (measured 5e-11; step 1e-6).
+AD_FD_RTOL = 1e-7
+
+
+def test_continuous_closed_loop_derivatives_match_finite_differences():
+    """The AutoDiffXd Jacobian of ẋ of the whole loop (plant, bushings, sensor, planner, both arm
+    controllers with their force loops) equals central differences of the float diagram, every
+    column, at a perturbed off-equilibrium state."""
+    diagram, world, _ = _closed_loop()
+    ctx = diagram.CreateDefaultContext()
+    x0 = ctx.get_continuous_state_vector().CopyToVector()
+    x0 = x0 + 1e-3 * np.random.default_rng(1).standard_normal(x0.size)
+    ad = diagram.ToAutoDiffXd()
+    actx = ad.CreateDefaultContext()
+    actx.SetContinuousState(InitializeAutoDiff(x0).ravel())
+    xd_ad = ad.EvalTimeDerivatives(actx).CopyToVector()
+    A = np.vstack([e.derivatives() for e in xd_ad])
+    assert A.shape == (x0.size, x0.size)
+
+    def xdot(x):
+        ctx.SetContinuousState(x)
+        return diagram.EvalTimeDerivatives(ctx).CopyToVector()
+
+    np.testing.assert_allclose([e.value() for e in xd_ad], xdot(x0), rtol=1e-10, atol=1e-10)
+    eps = 1e-6
+    fd = np.column_stack([(xdot(x0 + eps * e) - xdot(x0 - eps * e)) / (2 * eps) for e in np.eye(x0.size)])
+    assert np.abs(fd).max() > 1e3  # stiff bushings and impedance gains: a non-trivial Jacobian
+    np.testing.assert_allclose(A, fd, rtol=AD_FD_RTOL, atol=AD_FD_RTOL * np.abs(fd).max())
