@@ -40,6 +40,10 @@ task:
   pause: 0.3
 simulation:
   duration: 10.0
-  integrator: runge_kutta2            # fixed 1 ms steps: the plant (C++) between the 5 ms samples
+  # Fixed 1 ms symplectic-Euler steps of the plant (C++) between the 5 ms samples: one plant
+  # evaluation per step. Converged: the hold errors agree with runge_kutta2 at 1 ms and with
+  # this scheme at 0.5 ms to 0.002 N (wall force 0.142 / 0.140 / 0.141 N, internal force
+  # 0.0245 / 0.0249 / 0.0247 N); real-time factor 5.8 vs 4.9 with runge_kutta2.
+  integrator: semi_explicit_euler
   accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
   max_step: 0.001

@@ -77,13 +77,27 @@ def cmd_analyze(args) -> int:
     for name, cond in result.get("szewczyk_conditions", {}).items():
         rows.append((name, f"{'ok' if cond['ok'] else 'VIOLATED'} (margin {cond['margin']:.3g})"))
     if "sampled" in result:
-        rows.append(("sampled loop", result["sampled"]["verdict"] +
-                     f" (spectral radius {result['sampled']['spectral_radius']:.6f})"))
+        smp = result["sampled"]
+        rows.append(("sampled loop", smp["verdict"] + f" (spectral radius {smp['spectral_radius']:.6f}; plant: "
+                     f"{smp['plant_integration']})"))
+        own = smp["scenario_integrator"]
+        rows.append(("with the scenario's integrator",
+                     f"spectral radius {own['spectral_radius']:.6f}: " + _integrator_check(smp)))
     print(_table(rows))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(result, indent=2, default=float))
     print(f"pole plot and analysis.json in {out}/")
     return 0
+
+
+def _integrator_check(smp) -> str:
+    if smp["integrator_converged"]:
+        return "agrees (converged)"
+    if smp["integrator_verdicts_agree"]:
+        return "same verdict, spectral radius off by more than 1e-3 (the scenario's step is coarse)"
+    if smp["stable_excluding_neutral"]:
+        return "UNSTABLE only with the scenario's step: that growth is numerical, not the controller's"
+    return "STABLE only with the scenario's step: it hides the loop's instability"
 
 
 def cmd_osim(args) -> int:

@@ -14,6 +14,7 @@ import json
 import pathlib
 
 import numpy as np
+from pydrake.systems.analysis import Simulator
 
 from drake_coop.analysis.linearize import (
     Linearizer,
@@ -37,6 +38,7 @@ def control_period(scenario) -> float:
 def _is_sampled(scenario) -> bool:
     return control_period(scenario) > 0.0
 from drake_coop.analysis.report import pole_plot, stability_report
+from drake_coop.errors import SimulationError
 
 
 def expected_structural_zeros(built, context) -> dict | None:
@@ -138,8 +140,21 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     return out
 
 
-def _configure_integrator(scenario):
-    """A callable that gives a Simulator the scenario's integrator settings."""
+#: The period map of a sampled loop is that of the physical sampled-data system only if the
+#: plant's integration between samples is converged. The analysis integrates it with the
+#: scenario's scheme at 1/ANALYSIS_REFINEMENT of its step (error-controlled schemes: also
+#: accuracy / ANALYSIS_REFINEMENT²) and, separately, with the scenario's own settings, and says
+#: when the two disagree. Measured on szewczyk_contact at m = 60 kg, ζ_c = 2 %: 1 ms steps give
+#: ρ = 1.17 (runge_kutta2; the run diverges) and 1.07 (semi_explicit_euler), 0.5 ms and 0.2 ms
+#: give 1.0000035 with both schemes (the neutral direction; the run is regulated).
+ANALYSIS_REFINEMENT = 5
+#: Spectral radii that differ by more than this [-] mean the scenario's integrator is not converged.
+RHO_AGREEMENT_TOL = 1e-3
+
+
+def _configure_integrator(scenario, refine: int = 1):
+    """A callable that gives a Simulator the scenario's integrator settings, with the step (and
+    for error-controlled schemes the accuracy) refined ``refine`` times."""
     from pydrake.systems.analysis import ResetIntegratorFromFlags
 
     from drake_coop.scenario import FIXED_STEP_INTEGRATORS
@@ -147,32 +162,61 @@ def _configure_integrator(scenario):
     cfg = scenario.simulation
 
     def configure(simulator):
-        ResetIntegratorFromFlags(simulator, cfg.integrator, cfg.max_step)
+        ResetIntegratorFromFlags(simulator, cfg.integrator, cfg.max_step / refine)
         if cfg.integrator not in FIXED_STEP_INTEGRATORS:
-            simulator.get_mutable_integrator().set_target_accuracy(cfg.accuracy)
+            simulator.get_mutable_integrator().set_target_accuracy(cfg.accuracy / refine ** 2)
 
     return configure
 
 
 def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> dict:
-    """The sampled loop's one-period map Φ at its periodic steady state: |λ(Φ)| < 1 ⇔ stable."""
+    """The sampled loop's one-period map Φ at its periodic steady state: |λ(Φ)| < 1 ⇔ stable.
+
+    The verdict is that of the physical sampled-data loop: the plant is integrated with the
+    scenario's scheme refined :data:`ANALYSIS_REFINEMENT` times (settling and Φ). Φ is also
+    computed with the scenario's own integrator at the same state (``scenario_integrator``).
+    ``integrator_verdicts_agree`` is False when only one of them is stable — an instability
+    (or a divergence of ``drake-coop run``) seen only with the scenario's step is numerical,
+    not the controller's; ``integrator_converged`` also needs the spectral radii within
+    :data:`RHO_AGREEMENT_TOL`.
+    """
     import copy
 
-    from drake_coop.runner import build, make_simulator
+    from drake_coop.runner import build
 
     s = copy.deepcopy(scenario)
     built = build(s, loggers=False)
-    sim = make_simulator(built)
     period = control_period(s)
     t = period * round(settle_time / period)
+    refined = _configure_integrator(s, ANALYSIS_REFINEMENT)
+    sim = Simulator(built.diagram)
+    refined(sim)
+    sim.Initialize()
     try:
         sim.AdvanceTo(t)
     except (SystemExit, RuntimeError):
         # diverging loop: linearize the period map at the (equilibrium) start instead
-        sim = make_simulator(built)
-    model = sampled_linearization(built.diagram, sim.get_context(), period, configure=_configure_integrator(s))
+        sim = Simulator(built.diagram)
+        sim.Initialize()
+    ctx = sim.get_context()
+    model = sampled_linearization(built.diagram, ctx, period, configure=refined)
     rep = stability_report(model, expected_zeros=expected_zeros)
+    try:
+        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s)),
+                               expected_zeros=expected_zeros)
+        own_out = {"spectral_radius": own.spectral_radius, "stable_excluding_neutral": own.stable_excluding_neutral,
+                   "verdict": own.verdict()}
+        agree = own.stable_excluding_neutral == rep.stable_excluding_neutral
+        converged = agree and abs(own.spectral_radius - rep.spectral_radius) <= RHO_AGREEMENT_TOL
+    except SimulationError as err:
+        own_out, agree, converged = {"spectral_radius": float("nan"), "stable_excluding_neutral": False,
+                                     "verdict": f"the scenario's integrator fails over one period ({err})"}, False, False
+    cfg = s.simulation
     return {"period_s": period, "spectral_radius": rep.spectral_radius, "stable": rep.stable,
             "stable_excluding_neutral": rep.stable_excluding_neutral,
             "max_real_part_equivalent": rep.max_real_part, "verdict": rep.verdict(),
-            "periodic_residual": model.equilibrium_residual}
+            "periodic_residual": model.equilibrium_residual,
+            "plant_integration": f"{cfg.integrator}, step {cfg.max_step / ANALYSIS_REFINEMENT:g} s "
+                                 f"(the scenario's {cfg.max_step:g} s / {ANALYSIS_REFINEMENT})",
+            "scenario_integrator": own_out, "integrator_verdicts_agree": bool(agree),
+            "integrator_converged": bool(converged)}

@@ -8,6 +8,10 @@ equilibrium and linearizes by autodiff. Points run in parallel over the machine'
 A point is stable when every mode decays apart from the structural zeros and the neutral
 directions the scenario's structure predicts (``expected_zeros``, e.g. the contact task's free
 object direction); points whose evaluation failed are marked as such, not as unstable.
+Sampled maps (period maps) integrate the plant with the scenario's step refined
+``ANALYSIS_REFINEMENT`` times, so the verdict is the sampled-data loop's, and also with the
+scenario's own step: points stable only with the refined step are circled — there the
+scenario's integrator is not converged and its growth is numerical.
 
 Presets (:data:`MAPS`):
 
@@ -30,7 +34,7 @@ import time
 
 import numpy as np
 
-from drake_coop.errors import UnknownNameError
+from drake_coop.errors import SimulationError, UnknownNameError
 
 
 @dc.dataclass
@@ -110,7 +114,7 @@ def _init_worker(scenario, x_eq, hold, expected_zeros, sampled):
 def _evaluate_sampled(i, j, overrides):
     import copy
 
-    from drake_coop.analysis.analyze import _configure_integrator, control_period
+    from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, _configure_integrator, control_period
     from drake_coop.analysis.linearize import sampled_linearization, set_by_path
     from drake_coop.analysis.report import stability_report
     from drake_coop.runner import build
@@ -127,13 +131,19 @@ def _evaluate_sampled(i, j, overrides):
     for g, v in enumerate(xd):
         ctx.SetDiscreteState(g, v)
     period = control_period(s)
-    model = sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s))
+    model = sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s, ANALYSIS_REFINEMENT))
     rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
-    return i, j, rep.max_real_part, rep.stable_excluding_neutral, model.equilibrium_residual
+    try:  # the same period map with the scenario's own integration step (what `run` does)
+        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s)),
+                               expected_zeros=_WORK["expected_zeros"]).stable_excluding_neutral
+    except SimulationError:
+        own = False
+    return i, j, rep.max_real_part, rep.stable_excluding_neutral, model.equilibrium_residual, own
 
 
 def _evaluate(task):
-    """One grid point: (i, j, overrides) -> (i, j, max real part, stable, residual)."""
+    """One grid point: (i, j, overrides) -> (i, j, max real part, stable, residual, stable with the
+    scenario's integrator (sampled maps; None otherwise))."""
     from drake_coop.analysis.linearize import Linearizer, analysis_scenario, find_equilibrium
     from drake_coop.analysis.report import stability_report
     from drake_coop.runner import build
@@ -150,9 +160,9 @@ def _evaluate(task):
         ctx, residual = find_equilibrium(built.diagram, ctx, settle_time=0.0)
         model = Linearizer(built.diagram).linearize(ctx, cross_check=False)
         rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
-        return i, j, rep.max_real_part, rep.stable_excluding_neutral, residual
+        return i, j, rep.max_real_part, rep.stable_excluding_neutral, residual, None
     except Exception as err:  # a failing point is reported (as "failed"), not fatal
-        return i, j, float("nan"), None, repr(err)
+        return i, j, float("nan"), None, repr(err), None
 
 
 def _progress(done, total, start):
@@ -170,27 +180,39 @@ class MapResult:
     stable: np.ndarray
     residual: np.ndarray
     failed: np.ndarray = None  # points whose evaluation raised (neither stable nor unstable)
+    #: sampled maps: the verdict with the scenario's own integration step (``stable`` is that of
+    #: the refined, converged integration; where they differ the instability is numerical)
+    scenario_integrator_stable: np.ndarray = None
 
     def to_csv(self, path):
         with open(path, "w", newline="") as fh:
             w = csv.writer(fh)
+            own = self.scenario_integrator_stable
             w.writerow([self.spec.x.label, self.spec.y.label, "max_real_part_1_per_s", "stable",
-                        "equilibrium_residual", "analytic_margin"])
+                        "equilibrium_residual", "analytic_margin"]
+                       + (["stable_with_scenario_integrator"] if own is not None else []))
             for j, yv in enumerate(self.spec.y.values):
                 for i, xv in enumerate(self.spec.x.values):
                     a = self.spec.analytic(xv, yv) if self.spec.analytic else ""
-                    state = "failed" if self.failed is not None and self.failed[j, i] else bool(self.stable[j, i])
-                    w.writerow([xv, yv, self.max_real_part[j, i], state, self.residual[j, i], a])
+                    failed = self.failed is not None and self.failed[j, i]
+                    state = "failed" if failed else bool(self.stable[j, i])
+                    row = [xv, yv, self.max_real_part[j, i], state, self.residual[j, i], a]
+                    if own is not None:
+                        row.append("failed" if failed else bool(own[j, i]))
+                    w.writerow(row)
 
 
 def sampled_steady_state(scenario):
     """The nominal sampled run's state at the end: (time, continuous state, discrete groups)."""
-    from drake_coop.runner import build, make_simulator
+    from pydrake.systems.analysis import Simulator
 
-    from drake_coop.analysis.analyze import control_period
+    from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, _configure_integrator, control_period
+    from drake_coop.runner import build
 
     built = build(scenario, loggers=False)
-    sim = make_simulator(built)
+    sim = Simulator(built.diagram)
+    _configure_integrator(scenario, ANALYSIS_REFINEMENT)(sim)  # converged plant integration
+    sim.Initialize()
     period = control_period(scenario)
     t_end = max(built.setup.hold_time, scenario.simulation.duration)
     sim.AdvanceTo(period * round(t_end / period))
@@ -241,19 +263,22 @@ def stability_map(name: str, *, processes: int | None = None, grid: int | None =
     shape = (len(spec.y.values), len(spec.x.values))
     re, st, res = np.full(shape, np.nan), np.zeros(shape, bool), np.full(shape, np.nan)
     failed = np.zeros(shape, bool)
+    own = np.zeros(shape, bool) if spec.sampled else None
     processes = processes or os.cpu_count() or 1
     ctx = multiprocessing.get_context("fork")
     start = time.time()
     with ctx.Pool(processes, initializer=_init_worker,
                   initargs=(scenario, x_eq, hold, spec.expected_zeros, spec.sampled)) as pool:
-        for k, (i, j, r, s, q) in enumerate(pool.imap_unordered(_evaluate, tasks), start=1):
+        for k, (i, j, r, s, q, o) in enumerate(pool.imap_unordered(_evaluate, tasks), start=1):
             re[j, i], st[j, i], failed[j, i] = r, bool(s), s is None
+            if own is not None:
+                own[j, i] = bool(o)
             res[j, i] = q if isinstance(q, float) else np.nan
             if progress:
                 _progress(k, len(tasks), start)
     if progress:
         sys.stderr.write("\n")
-    return MapResult(spec, re, st, res, failed)
+    return MapResult(spec, re, st, res, failed, own)
 
 
 def _regrid(values, n):
@@ -273,7 +298,7 @@ def plot_map(result: MapResult, path: pathlib.Path):
 
     spec = result.spec
     X, Y = np.meshgrid(spec.x.values, spec.y.values)
-    fig, ax = plt.subplots(figsize=(6.8, 5.0))
+    fig, ax = plt.subplots(figsize=(6.8, 5.6))
     state = result.stable.astype(float)
     if result.failed is not None:
         state[result.failed] = 0.5
@@ -283,6 +308,15 @@ def plot_map(result: MapResult, path: pathlib.Path):
         ax.plot(spec.x.values[i], spec.y.values[j], "o" if s else "x", color="k", ms=3)
     if result.failed is not None and result.failed.any():
         ax.plot([], [], "s", color="#cccccc", label="evaluation failed")
+    own = result.scenario_integrator_stable
+    if own is not None:
+        numerical = result.stable & ~own & ~(result.failed if result.failed is not None else False)
+        for (j, i), bad in np.ndenumerate(numerical):
+            if bad:
+                ax.plot(spec.x.values[i], spec.y.values[j], "o", mfc="none", mec="#b00000", ms=8, mew=1.2)
+        if numerical.any():
+            ax.plot([], [], "o", mfc="none", mec="#b00000", ms=8, mew=1.2,
+                    label="unstable only with the scenario's integration step (numerical)")
     if spec.analytic is not None:
         xs = np.geomspace(spec.x.values[0], spec.x.values[-1], 200) if spec.x.values[-1] / spec.x.values[0] > 20 \
             else np.linspace(spec.x.values[0], spec.x.values[-1], 200)
@@ -301,8 +335,8 @@ def plot_map(result: MapResult, path: pathlib.Path):
     ax.set_xlabel(spec.x.label)
     ax.set_ylabel(spec.y.label)
     ax.set_title(f"stability map: {spec.name}" + (" (sampled loop, period map)" if spec.sampled else
-                                                    " (continuous controllers)"))
-    ax.legend(fontsize=7, loc="best")
+                                                    " (continuous controllers)"), fontsize=10)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -248,6 +248,10 @@ class DistributedReferencePlanner:
         self.Lambda_o = np.diag([self.mass, self.mass, self.inertia])
         self._B = np.concatenate([z.damping for z in self.impedances])
         self._K = np.concatenate([z.stiffness for z in self.impedances])
+        self._filter_coeff: dict = {}
+        gap = float(np.linalg.norm(self.r_O[1] - self.r_O[0]))
+        if not gap > 1e-9:
+            raise GeometryError(f"contact_points: the two contacts coincide (distance {gap:.3g} m)")
 
     def contact_forces(self, x_des, eta, F_ext):
         """F̃ in base components, shape (n, 2), Eq. (13) (see the class docstring)."""
@@ -278,6 +282,14 @@ class DistributedReferencePlanner:
         Returns:
             (references (n, 7), F̃_c (n, 2) [N], Ẋ₊ (2n,) [m/s], φ (n,) [rad]).
         """
+        if (type(x_des) is np.ndarray and x_des.dtype == float and type(x_plus) is np.ndarray
+                and x_plus.dtype == float and type(F_ext) is np.ndarray and F_ext.dtype == float
+                and isinstance(eta, float) and x_des.shape == (9,) and x_plus.shape == (4,)
+                and F_ext.shape == (3,)):
+            return self._plan_float(x_des, eta, F_ext, x_plus)
+        return self._plan_generic(x_des, eta, F_ext, x_plus)
+
+    def _plan_generic(self, x_des, eta, F_ext, x_plus):
         F_base, r = self.contact_forces(x_des, eta, F_ext)
         th_d, thdd = x_des[5], x_des[8]
         phis = self.frame_angles(x_des[2], F_base)
@@ -301,9 +313,64 @@ class DistributedReferencePlanner:
         refs = np.array(refs)
         return _finite("references", refs), np.array(F_c_all), np.concatenate(rates), np.array(phis)
 
+    def _plan_float(self, x_des, eta, F_ext, x_plus):
+        # The same computation as _plan_generic for two planar contacts on Python floats (numpy's
+        # per-call overhead on 2-vectors is most of the cost; tests check both paths agree).
+        # W♯ b in closed form: with s = r¹ + r², W Wᵀ = [[2, 0, −s_y], [0, 2, s_x], [−s_y, s_x,
+        # |r¹|² + |r²|²]], eliminated to y₂ = (b₂ + (s_y b₀ − s_x b₁)/2) / (|r¹ − r²|²/2).
+        xs = x_des.tolist()
+        x, y, th, xd, yd, thd, xdd, ydd, thdd = xs
+        ct, st = math.cos(th), math.sin(th)
+        (a1, b1), (a2, b2) = self.r_O.tolist()
+        r = ((ct * a1 - st * b1, st * a1 + ct * b1), (ct * a2 - st * b2, st * a2 + ct * b2))
+        fe = F_ext.tolist()
+        w0, w1, w2 = self.mass * xdd - fe[0], self.mass * ydd - fe[1], self.inertia * thdd - fe[2]
+        sx, sy = r[0][0] + r[1][0], r[0][1] + r[1][1]
+        dx, dy = r[1][0] - r[0][0], r[1][1] - r[0][1]
+        dd = dx * dx + dy * dy
+        y2 = (w2 + 0.5 * (sy * w0 - sx * w1)) / (0.5 * dd)
+        y0, y1 = 0.5 * (w0 + sy * y2), 0.5 * (w1 - sx * y2)
+        dn = math.sqrt(dd)
+        ux, uy = eta * dx / dn, eta * dy / dn
+        F_base = ((y0 - r[0][1] * y2 + ux, y1 + r[0][0] * y2 + uy),
+                  (y0 - r[1][1] * y2 - ux, y1 + r[1][0] * y2 - uy))
+        xp = x_plus.tolist()
+        object_frames = self.frame_mode == "object"
+        kc = self.contact_stiffness
+        refs, F_c_all, rates, phis = [], [], [], []
+        for i in range(2):
+            fx, fy = F_base[i]
+            phi = th + float(self.frame_offsets[i]) if object_frames else math.atan2(-fx, fy)
+            c, s_ = math.cos(phi), math.sin(phi)
+            fcx, fcy = c * fx + s_ * fy, -s_ * fx + c * fy
+            B, K = self._B[2 * i:2 * i + 2].tolist(), self._K[2 * i:2 * i + 2].tolist()
+            px, py = xp[2 * i], xp[2 * i + 1]
+            rx_, ry_ = (fcx - K[0] * px) / B[0], (fcy - K[1] * py) / B[1]
+            ox, oy = (px + fcx / kc, py + fcy / kc) if kc else (px, py)
+            rix, riy = r[i]
+            Rox, Roy = c * ox - s_ * oy, s_ * ox + c * oy
+            phi_dot = thd if object_frames else 0.0
+            refs.append((x + rix + Rox, y + riy + Roy,
+                         xd - thd * riy + (c * rx_ - s_ * ry_) - phi_dot * Roy,
+                         yd + thd * rix + (s_ * rx_ + c * ry_) + phi_dot * Rox,
+                         xdd - thdd * riy - thd * thd * rix, ydd + thdd * rix - thd * thd * riy, phi))
+            F_c_all.append((fcx, fcy))
+            rates += (rx_, ry_)
+            phis.append(phi)
+        return (_finite("references", np.array(refs)), np.array(F_c_all), np.array(rates), np.array(phis))
+
     def filter_step(self, x_plus, F_c, dt: float):
         """Exact zero-order-hold update of the Eq. (14) filters over dt [s]."""
-        return reference_filter_step(x_plus, np.asarray(F_c).reshape(-1), self._B, self._K, dt)
+        F = np.asarray(F_c).reshape(-1)
+        x = np.asarray(x_plus)
+        if x.dtype == float and F.dtype == float and x.shape == F.shape == self._K.shape:
+            # the same exact step as reference_filter_step, its coefficients computed once per dt
+            a = self._filter_coeff.get(dt)
+            if a is None:
+                h = as_scalar("dt", dt, low=0.0, low_open=True)
+                a = self._filter_coeff.setdefault(dt, -np.expm1(-self._K * h / self._B))
+            return _finite("x_plus", x + a * (F / self._K - x))
+        return reference_filter_step(x_plus, F, self._B, self._K, dt)
 
     def grasp_map_contact(self, theta, phis):
         """W̃ in contact-frame components at orientation θ and frame angles φ, shape (3, 2n)."""

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from drake_coop.analysis.analyze import analyze_sampled
+from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, RHO_AGREEMENT_TOL, analyze_sampled
 from drake_coop.analysis.linearize import set_by_path
 from drake_coop.analysis.maps import MAPS, plot_map, stability_map
 from drake_coop.errors import SimulationError
@@ -37,18 +37,30 @@ def _contact(m, zeta):
     return s
 
 
-@pytest.mark.parametrize("m,zeta,stable", [(60.0, 0.02, False), (60.0, 0.2, True)])
-def test_contact_loop_linearization_agrees_with_simulation(tmp_path, m, zeta, stable):
-    """Our prototype saw the internal force grow at m = 60 with 2 % contact damping and settle at 20 %."""
-    s = _contact(m, zeta)
-    r = analyze_sampled(s, s.simulation.duration, expected_zeros=1)
-    assert r["stable_excluding_neutral"] is stable
-    if not stable:
-        with pytest.raises(SimulationError):  # the growth ends in a divergence
-            run(s, tmp_path, meshcat=False, progress=False)
-        return
+def _regulated(s, tmp_path):
     metrics = run(s, tmp_path, meshcat=False, progress=False)
     sig = np.load(tmp_path / "signals.npz")
     eta = np.array([measured_internal_force(F[:, :2], P[:, :2])
                     for F, P in zip(sig["contact_forces"], sig["contact_points"])])
-    assert np.abs(eta[-50:] - 12.0).max() < 0.3 and metrics["contact_force_error_final_N"] < 0.3
+    return np.abs(eta[-50:] - 12.0).max() < 0.3 and metrics["contact_force_error_final_N"] < 0.3
+
+
+@pytest.mark.parametrize("m,zeta", [(60.0, 0.02), (60.0, 0.2)])
+def test_contact_loop_period_map_agrees_with_simulation(tmp_path, m, zeta):
+    """Our prototype saw the internal force grow at m = 60 kg with 2 % contact damping and settle
+    at 20 %. With the plant integrated to convergence both are stable, and both runs are
+    regulated: the growth at 2 % is that of 1 ms runge_kutta2 steps (which the analysis flags
+    as not converged, and whose run does diverge)."""
+    s = _contact(m, zeta)
+    if zeta < 0.1:
+        s.simulation.integrator = "runge_kutta2"  # the prototype's (and our first) integration
+    r = analyze_sampled(s, s.simulation.duration, expected_zeros=1)
+    assert r["stable_excluding_neutral"]
+    assert abs(r["spectral_radius"] - 1.0) < RHO_AGREEMENT_TOL  # only the neutral direction is ~1
+    assert r["integrator_converged"] is (zeta > 0.1)
+    if zeta < 0.1:
+        assert not r["scenario_integrator"]["stable_excluding_neutral"]
+        with pytest.raises(SimulationError):  # the numerical growth ends in a divergence
+            run(s, tmp_path / "coarse", meshcat=False, progress=False)
+        s.simulation.max_step /= ANALYSIS_REFINEMENT
+    assert _regulated(s, tmp_path)

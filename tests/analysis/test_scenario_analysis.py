@@ -31,13 +31,20 @@ def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zer
     assert (tmp_path / "poles.png").stat().st_size > 5000
 
 
-def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path):
+def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path, capsys):
     s = load_scenario("szewczyk_transport_unstable")
-    r = analyze(s)
+    assert main(["analyze", "szewczyk_transport_unstable", "--json", str(tmp_path / "u.json"),
+                 "--out", str(tmp_path)]) == 0
+    printed = capsys.readouterr().out
+    assert "sampled loop" in printed and "with the scenario's integrator" in printed
+    r = json.loads((tmp_path / "u.json").read_text())
     assert not r["stable"] and r["offending_modes"]
     assert any(name.startswith("arm1") for name in r["offending_modes"][0]["dominant_states"])
     assert not r["szewczyk_conditions"]["F_y^1 Eqs. (24)-(25)"]["ok"]
     assert not r["sampled"]["stable"] and r["sampled"]["spectral_radius"] > 1
+    # a genuine instability: the converged and the scenario's own integration agree on it
+    # (ρ = 1.0145 vs 1.0123 at 1 ms)
+    assert r["sampled"]["integrator_verdicts_agree"] and r["sampled"]["scenario_integrator"]["spectral_radius"] > 1
     # simulation: the internal-force error grows at about the predicted (sampled) rate
     run(s, tmp_path, meshcat=False, progress=False)
     sig = np.load(tmp_path / "signals.npz")
@@ -57,4 +64,4 @@ def test_contact_task_f_y2_loop_violates_eq_25_yet_is_stable_in_the_linearized_l
     # every mode decays except the predicted free object direction, a drift of Re λ ~ +7e-4 /s
     assert r["stable_excluding_neutral"] and r["max_real_part"] < -1.0
     assert len(r["neutral_modes"]) == 1 and abs(r["neutral_modes"][0]["eigenvalue"][0]) < 1e-2
-    assert r["sampled"]["stable_excluding_neutral"]
+    assert r["sampled"]["stable_excluding_neutral"] and r["sampled"]["integrator_converged"]

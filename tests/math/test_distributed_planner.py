@@ -137,6 +137,32 @@ def test_reference_velocity_carries_the_rotating_frame_term_with_a_deflected_fil
         assert np.linalg.norm(term) > 1e4 * 1e-9
 
 
+@settings(max_examples=60)
+@given(st.integers(0, 10_000), st.sampled_from(["object", "force"]), st.sampled_from([0.0, 1e5]))
+def test_float_fast_path_equals_the_generic_plan(seed, mode, k_c):
+    """plan() on float inputs takes a closed-form two-contact path; it must equal the generic one
+    (grasp map, right inverse by Cholesky, rot2 matrices) entry by entry."""
+    rng = np.random.default_rng(seed)
+    planner = _planner(mode, k_c=k_c)
+    x_des = rng.standard_normal(9) * [0.1, 0.1, 2.0, 0.2, 0.2, 1, 1, 1, 3]
+    F_ext, x_plus, eta = rng.standard_normal(3), 1e-3 * rng.standard_normal(4), float(rng.uniform(0, 20))
+    fast = planner.plan(x_des, eta, F_ext, x_plus)
+    generic = planner._plan_generic(x_des, eta, F_ext, x_plus)
+    for a, b in zip(fast, generic):
+        np.testing.assert_allclose(a, b, rtol=RTOL, atol=1e-12)
+
+
+def test_float_filter_step_equals_the_exact_zoh_step():
+    from drake_coop.math.distributed import reference_filter_step
+
+    planner = _planner()
+    rng = np.random.default_rng(3)
+    x, F = 1e-3 * rng.standard_normal(4), rng.standard_normal((2, 2))
+    for dt in (0.005, 0.005, 1e-4):  # the second call reuses the cached coefficients
+        np.testing.assert_allclose(planner.filter_step(x, F, dt),
+                                   reference_filter_step(x, F.ravel(), planner._B, planner._K, dt), rtol=1e-14)
+
+
 def test_force_selection_rank_check():
     planner = _planner("object")
     W = planner.grasp_map_contact(0.0, [0.0, np.pi])
