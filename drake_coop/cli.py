@@ -79,10 +79,14 @@ def cmd_analyze(args) -> int:
     if "sampled" in result:
         smp = result["sampled"]
         rows.append(("sampled loop", smp["verdict"] + f" (spectral radius {smp['spectral_radius']:.6f}; plant: "
-                     f"{smp['plant_integration']})"))
-        own = smp["scenario_integrator"]
-        rows.append(("with the scenario's integrator",
-                     f"spectral radius {own['spectral_radius']:.6f}: " + _integrator_check(smp)))
+                     f"{smp['plant_integration']}" + ("" if smp["refinement_converged"] else
+                                                      f"; NOT converged: twice finer gives "
+                                                      f"{smp['spectral_radius_finer']:.6f}") + ")"))
+        if not smp["settled"]:
+            rows.append(("sampled loop linearized at", f"t = {smp['linearized_at_s']:.3f} s, not a periodic steady "
+                         f"state (residual {smp['periodic_residual']:.3g}): settling diverged at "
+                         f"t = {smp['settle_diverged_at_s']:.3f} s ({smp['settle_divergence']})"))
+        rows.append(("with the scenario's integrator", _integrator_check(smp)))
     print(_table(rows))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(result, indent=2, default=float))
@@ -91,13 +95,17 @@ def cmd_analyze(args) -> int:
 
 
 def _integrator_check(smp) -> str:
+    """One line comparing the sampled loop's period map with the scenario's own integration."""
+    if smp["scenario_integrator_failed"]:
+        return f"FAILS over one period ({smp['scenario_integrator_failed']})"
+    rho = f"spectral radius {smp['scenario_integrator']['spectral_radius']:.6f}: "
     if smp["integrator_converged"]:
-        return "agrees (converged)"
+        return rho + "agrees (converged)"
     if smp["integrator_verdicts_agree"]:
-        return "same verdict, spectral radius off by more than 1e-3 (the scenario's step is coarse)"
+        return rho + "same verdict, but the spectral radius or abscissa differs (the scenario's step is coarse)"
     if smp["stable_excluding_neutral"]:
-        return "UNSTABLE only with the scenario's step: that growth is numerical, not the controller's"
-    return "STABLE only with the scenario's step: it hides the loop's instability"
+        return rho + "UNSTABLE only with the scenario's step: that growth is numerical, not the controller's"
+    return rho + "STABLE only with the scenario's step: it hides the loop's instability"
 
 
 def cmd_osim(args) -> int:

@@ -143,13 +143,17 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
 #: The period map of a sampled loop is that of the physical sampled-data system only if the
 #: plant's integration between samples is converged. The analysis integrates it with the
 #: scenario's scheme at 1/ANALYSIS_REFINEMENT of its step (error-controlled schemes: also
-#: accuracy / ANALYSIS_REFINEMENT²) and, separately, with the scenario's own settings, and says
-#: when the two disagree. Measured on szewczyk_contact at m = 60 kg, ζ_c = 2 %: 1 ms steps give
-#: ρ = 1.17 (runge_kutta2; the run diverges) and 1.07 (semi_explicit_euler), 0.5 ms and 0.2 ms
-#: give 1.0000035 with both schemes (the neutral direction; the run is regulated).
+#: accuracy / ANALYSIS_REFINEMENT²), checks that a twice finer step gives the same answer, and
+#: compares with the scenario's own settings. Measured on szewczyk_contact at m = 60 kg,
+#: ζ_c = 2 %, at its loaded steady state: semi_explicit_euler ρ = 1.067 at 1 ms, 1.0000035 at
+#: 0.5 ms and below; runge_kutta2 ρ = 2.3 at 1 ms (the run diverges), 1.08 at 0.5 ms (the run is
+#: not regulated), 1.0000035 at 0.2 ms and below (the neutral direction; the run is regulated).
 ANALYSIS_REFINEMENT = 5
-#: Spectral radii that differ by more than this [-] mean the scenario's integrator is not converged.
+#: Spectral radii that differ by more than this [-] are not converged.
 RHO_AGREEMENT_TOL = 1e-3
+#: ... nor are spectral abscissae of the non-neutral modes (equivalent continuous eigenvalues)
+#: that differ by more than this fraction of the larger magnitude (plus 1e-3 1/s).
+ABSCISSA_AGREEMENT_RTOL = 0.05
 
 
 def _configure_integrator(scenario, refine: int = 1):
@@ -169,54 +173,91 @@ def _configure_integrator(scenario, refine: int = 1):
     return configure
 
 
+def _agree(a, b) -> tuple[bool, bool]:
+    """(same verdict, converged) of two stability reports of the same period map."""
+    same = a.stable_excluding_neutral == b.stable_excluding_neutral
+    ra, rb = a.max_real_part, b.max_real_part
+    abscissa_ok = (not (np.isfinite(ra) and np.isfinite(rb))
+                   or abs(ra - rb) <= ABSCISSA_AGREEMENT_RTOL * max(abs(ra), abs(rb)) + 1e-3)
+    return same, same and abs(a.spectral_radius - b.spectral_radius) <= RHO_AGREEMENT_TOL and abscissa_ok
+
+
+def _finite_or_none(x):
+    return float(x) if np.isfinite(x) else None
+
+
 def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> dict:
     """The sampled loop's one-period map Φ at its periodic steady state: |λ(Φ)| < 1 ⇔ stable.
 
     The verdict is that of the physical sampled-data loop: the plant is integrated with the
-    scenario's scheme refined :data:`ANALYSIS_REFINEMENT` times (settling and Φ). Φ is also
-    computed with the scenario's own integrator at the same state (``scenario_integrator``).
-    ``integrator_verdicts_agree`` is False when only one of them is stable — an instability
-    (or a divergence of ``drake-coop run``) seen only with the scenario's step is numerical,
-    not the controller's; ``integrator_converged`` also needs the spectral radii within
-    :data:`RHO_AGREEMENT_TOL`.
+    scenario's scheme refined :data:`ANALYSIS_REFINEMENT` times (settling and Φ);
+    ``refinement_converged`` says whether twice that refinement gives the same Φ verdict,
+    spectral radius and abscissa. Φ is also computed with the scenario's own integrator at the
+    same state (``scenario_integrator``): ``integrator_verdicts_agree`` is False when only one
+    of the two is stable — an instability (or a divergence of ``drake-coop run``) seen only with
+    the scenario's step is numerical, not the controller's; ``integrator_converged`` also needs
+    the spectral radii within :data:`RHO_AGREEMENT_TOL` and the abscissae within
+    :data:`ABSCISSA_AGREEMENT_RTOL`. If settling diverges, Φ is taken after ten periods from the
+    start instead (``settled`` False, with the time of the divergence): a linearization about
+    the start, not about a periodic steady state — ``periodic_residual`` says how far from one.
     """
     import copy
 
+    from drake_coop.errors import DrakeCoopError
     from drake_coop.runner import build
 
     s = copy.deepcopy(scenario)
     built = build(s, loggers=False)
     period = control_period(s)
-    t = period * round(settle_time / period)
     refined = _configure_integrator(s, ANALYSIS_REFINEMENT)
-    sim = Simulator(built.diagram)
-    refined(sim)
-    sim.Initialize()
-    try:
-        sim.AdvanceTo(t)
-    except (SystemExit, RuntimeError):
-        # diverging loop: linearize the period map at the (equilibrium) start instead
+
+    def settle(t_end):
         sim = Simulator(built.diagram)
+        refined(sim)
         sim.Initialize()
+        try:
+            sim.AdvanceTo(period * round(t_end / period))
+            return sim, None
+        except (SystemExit, RuntimeError, DrakeCoopError) as err:
+            return None, (sim.get_context().get_time(), str(err).splitlines()[0][:160])
+
+    sim, diverged = settle(settle_time)
+    if sim is None:
+        sim, again = settle(10 * period)
+        if sim is None:
+            raise SimulationError(f"analyze_sampled: the sampled loop of '{s.name}' diverges within ten periods "
+                                  f"({again[1]})")
     ctx = sim.get_context()
     model = sampled_linearization(built.diagram, ctx, period, configure=refined)
     rep = stability_report(model, expected_zeros=expected_zeros)
+    finer = stability_report(sampled_linearization(built.diagram, ctx, period,
+                                                   configure=_configure_integrator(s, 2 * ANALYSIS_REFINEMENT)),
+                             expected_zeros=expected_zeros)
+    _, refinement_converged = _agree(rep, finer)
+    own_failed = None
     try:
         own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s)),
                                expected_zeros=expected_zeros)
         own_out = {"spectral_radius": own.spectral_radius, "stable_excluding_neutral": own.stable_excluding_neutral,
-                   "verdict": own.verdict()}
-        agree = own.stable_excluding_neutral == rep.stable_excluding_neutral
-        converged = agree and abs(own.spectral_radius - rep.spectral_radius) <= RHO_AGREEMENT_TOL
+                   "max_real_part_equivalent": _finite_or_none(own.max_real_part), "verdict": own.verdict()}
+        agree, converged = _agree(own, rep)
     except SimulationError as err:
-        own_out, agree, converged = {"spectral_radius": float("nan"), "stable_excluding_neutral": False,
-                                     "verdict": f"the scenario's integrator fails over one period ({err})"}, False, False
+        own_failed = str(err)
+        own_out = {"spectral_radius": None, "stable_excluding_neutral": None, "max_real_part_equivalent": None,
+                   "verdict": f"the scenario's integrator fails over one period ({err})"}
+        agree = converged = False
     cfg = s.simulation
     return {"period_s": period, "spectral_radius": rep.spectral_radius, "stable": rep.stable,
             "stable_excluding_neutral": rep.stable_excluding_neutral,
-            "max_real_part_equivalent": rep.max_real_part, "verdict": rep.verdict(),
+            "max_real_part_equivalent": _finite_or_none(rep.max_real_part), "verdict": rep.verdict(),
+            "settled": diverged is None,
+            "settle_diverged_at_s": None if diverged is None else diverged[0],
+            "settle_divergence": None if diverged is None else diverged[1],
+            "linearized_at_s": ctx.get_time(),
             "periodic_residual": model.equilibrium_residual,
             "plant_integration": f"{cfg.integrator}, step {cfg.max_step / ANALYSIS_REFINEMENT:g} s "
                                  f"(the scenario's {cfg.max_step:g} s / {ANALYSIS_REFINEMENT})",
-            "scenario_integrator": own_out, "integrator_verdicts_agree": bool(agree),
-            "integrator_converged": bool(converged)}
+            "refinement_converged": bool(refinement_converged),
+            "spectral_radius_finer": finer.spectral_radius,
+            "scenario_integrator": own_out, "scenario_integrator_failed": own_failed,
+            "integrator_verdicts_agree": bool(agree), "integrator_converged": bool(converged)}

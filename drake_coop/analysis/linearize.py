@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.autodiffutils import InitializeAutoDiff
 from pydrake.systems.analysis import Simulator
 
-from drake_coop.errors import ConfigError, SimulationError
+from drake_coop.errors import ConfigError, DrakeCoopError, SimulationError
 
 #: Central-difference step, relative to max(1, |x_i|).
 FD_STEP = 1e-6
@@ -240,7 +240,7 @@ def find_equilibrium(diagram, context=None, *, settle_time: float = 2.0, newton_
     try:
         if settle_time > 0.0:
             sim.AdvanceTo(start.get_time() + settle_time)
-    except (SystemExit, RuntimeError) as err:
+    except (SystemExit, RuntimeError, DrakeCoopError) as err:
         raise SimulationError(f"find_equilibrium: the settling simulation failed at "
                               f"t = {sim.get_context().get_time():.4f} s ({err})") from None
     ctx = sim.get_context().Clone()
@@ -332,7 +332,7 @@ def sampled_linearization(diagram, context, period: float, *, step: float = FD_S
             configure(sim)
         try:
             sim.AdvanceTo(t0 + period)
-        except (SystemExit, RuntimeError) as err:
+        except (SystemExit, RuntimeError, DrakeCoopError) as err:  # e.g. a controller's NonFiniteError
             raise SimulationError(f"sampled_linearization: simulation failed ({err})") from None
         return get(sim.get_context())
 

@@ -137,7 +137,7 @@ def _evaluate_sampled(i, j, overrides):
         own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s)),
                                expected_zeros=_WORK["expected_zeros"]).stable_excluding_neutral
     except SimulationError:
-        own = False
+        own = None  # the scenario's integrator fails over one period: shown as such, not as a verdict
     return i, j, rep.max_real_part, rep.stable_excluding_neutral, model.equilibrium_residual, own
 
 
@@ -180,8 +180,9 @@ class MapResult:
     stable: np.ndarray
     residual: np.ndarray
     failed: np.ndarray = None  # points whose evaluation raised (neither stable nor unstable)
-    #: sampled maps: the verdict with the scenario's own integration step (``stable`` is that of
-    #: the refined, converged integration; where they differ the instability is numerical)
+    #: sampled maps: the verdict with the scenario's own integration step, 1/0, NaN where it
+    #: fails (``stable`` is that of the refined, converged integration; where they differ, the
+    #: difference is numerical)
     scenario_integrator_stable: np.ndarray = None
 
     def to_csv(self, path):
@@ -198,7 +199,7 @@ class MapResult:
                     state = "failed" if failed else bool(self.stable[j, i])
                     row = [xv, yv, self.max_real_part[j, i], state, self.residual[j, i], a]
                     if own is not None:
-                        row.append("failed" if failed else bool(own[j, i]))
+                        row.append("failed" if failed or np.isnan(own[j, i]) else bool(own[j, i]))
                     w.writerow(row)
 
 
@@ -263,7 +264,7 @@ def stability_map(name: str, *, processes: int | None = None, grid: int | None =
     shape = (len(spec.y.values), len(spec.x.values))
     re, st, res = np.full(shape, np.nan), np.zeros(shape, bool), np.full(shape, np.nan)
     failed = np.zeros(shape, bool)
-    own = np.zeros(shape, bool) if spec.sampled else None
+    own = np.full(shape, np.nan) if spec.sampled else None  # 1 stable, 0 unstable, NaN failed
     processes = processes or os.cpu_count() or 1
     ctx = multiprocessing.get_context("fork")
     start = time.time()
@@ -271,8 +272,8 @@ def stability_map(name: str, *, processes: int | None = None, grid: int | None =
                   initargs=(scenario, x_eq, hold, spec.expected_zeros, spec.sampled)) as pool:
         for k, (i, j, r, s, q, o) in enumerate(pool.imap_unordered(_evaluate, tasks), start=1):
             re[j, i], st[j, i], failed[j, i] = r, bool(s), s is None
-            if own is not None:
-                own[j, i] = bool(o)
+            if own is not None and o is not None:
+                own[j, i] = float(bool(o))
             res[j, i] = q if isinstance(q, float) else np.nan
             if progress:
                 _progress(k, len(tasks), start)
@@ -310,13 +311,18 @@ def plot_map(result: MapResult, path: pathlib.Path):
         ax.plot([], [], "s", color="#cccccc", label="evaluation failed")
     own = result.scenario_integrator_stable
     if own is not None:
-        numerical = result.stable & ~own & ~(result.failed if result.failed is not None else False)
-        for (j, i), bad in np.ndenumerate(numerical):
-            if bad:
-                ax.plot(spec.x.values[i], spec.y.values[j], "o", mfc="none", mec="#b00000", ms=8, mew=1.2)
-        if numerical.any():
-            ax.plot([], [], "o", mfc="none", mec="#b00000", ms=8, mew=1.2,
-                    label="unstable only with the scenario's integration step (numerical)")
+        ok = ~result.failed if result.failed is not None else np.ones(own.shape, bool)
+        marks = ((result.stable & (own == 0.0) & ok, "o", "#b00000",
+                  "unstable only with the scenario's integration step (numerical)"),
+                 (~result.stable & (own == 1.0) & ok, "D", "#0050b0",
+                  "stable only with the scenario's integration step (it hides an instability)"),
+                 (np.isnan(own) & ok, "s", "#808080", "the scenario's integration step fails"))
+        for mask, marker, colour, label in marks:
+            for (j, i), hit in np.ndenumerate(mask):
+                if hit:
+                    ax.plot(spec.x.values[i], spec.y.values[j], marker, mfc="none", mec=colour, ms=8, mew=1.2)
+            if mask.any():
+                ax.plot([], [], marker, mfc="none", mec=colour, ms=8, mew=1.2, label=label)
     if spec.analytic is not None:
         xs = np.geomspace(spec.x.values[0], spec.x.values[-1], 200) if spec.x.values[-1] / spec.x.values[0] > 20 \
             else np.linspace(spec.x.values[0], spec.x.values[-1], 200)

@@ -80,12 +80,12 @@ class StabilityReport:
         if self.neutral:
             zeros += (f", {len(self.neutral)} predicted neutral mode(s) with Re(λ) = "
                       + ", ".join(f"{m.eigenvalue.real:+.2g}" for m in self.neutral) + " 1/s")
+        re = f"{self.max_real_part:.4g} 1/s" if np.isfinite(self.max_real_part) else "- (no other mode)"
         if self.stable:
-            return (f"STABLE: max Re(λ) = {self.max_real_part:.4g} 1/s; slowest mode "
-                    f"{_fmt(self.slowest)}; {zeros}")
+            return f"STABLE: max Re(λ) = {re}; slowest mode {_fmt(self.slowest)}; {zeros}"
         if self.stable_excluding_neutral:
             return (f"UNSTABLE only along the predicted neutral direction(s) ({zeros}); every other mode "
-                    f"decays: max Re(λ) = {self.max_real_part:.4g} 1/s, slowest {_fmt(self.slowest)}")
+                    f"decays: max Re(λ) = {re}, slowest {_fmt(self.slowest)}")
         worst = self.offending[0]
         return (f"UNSTABLE: {len(self.offending)} growing mode(s); worst λ = {worst.eigenvalue:.4g} "
                 f"dominated by {', '.join(worst.dominant_states)}")
@@ -138,30 +138,29 @@ def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCT
         mode = Mode(complex(lam_c), float(wn), float(zeta), top)
         is_zero = abs(lam - 1.0) < scale if model.discrete else abs(lam) < scale
         (zeros if is_zero else modes).append(mode)
+    defective = []
     if len(zeros) > nullity:  # a Jordan block: not a continuum of equilibria
-        modes.extend(zeros)
-        for m in modes[-len(zeros):]:
+        for m in zeros:
             m.dominant_states = m.dominant_states + ["(defective zero: grows like t)"]
-        defective = list(modes[-len(zeros):])
-        zeros = []
-    else:
-        defective = []
+        defective, zeros = zeros, []
     modes.sort(key=lambda m: m.natural_frequency)
+    # Predicted near-zero modes are taken from the ordinary modes only: a defective zero is
+    # never excused as "neutral" (it grows like t whatever the model predicts).
     neutral = []
     while len(zeros) + len(neutral) < expected_zeros and modes and modes[0].natural_frequency < NEAR_ZERO_TOL:
         neutral.append(modes.pop(0))
     active = list(modes)
-    offending = sorted([m for m in active + neutral if m.eigenvalue.real > unstable_tol] + defective,
-                       key=lambda m: -m.eigenvalue.real)
-    max_re = max((m.eigenvalue.real for m in active), default=-1e300)
+    growing = [m for m in active if m.eigenvalue.real > unstable_tol] + defective
+    growing_neutral = [m for m in neutral if m.eigenvalue.real > unstable_tol]
+    offending = sorted(growing + growing_neutral, key=lambda m: -m.eigenvalue.real)
+    max_re = max((m.eigenvalue.real for m in active + defective), default=float("-inf"))
     decaying = [m for m in active if m.eigenvalue.real <= unstable_tol]
     slowest = min(decaying, key=lambda m: -m.eigenvalue.real, default=None)
-    fastest = max(active, key=lambda m: m.natural_frequency, default=None)
+    fastest = max(active + defective, key=lambda m: m.natural_frequency, default=None)
     radius = float(np.max(np.abs(w))) if model.discrete else None
     return StabilityReport(stable=not offending, max_real_part=float(max_re), spectral_radius=radius,
-                           modes=modes + neutral + zeros, structural_zeros=zeros, slowest=slowest, fastest=fastest,
-                           offending=offending, neutral=neutral,
-                           stable_excluding_neutral=not [m for m in offending if m not in neutral])
+                           modes=modes + defective + neutral + zeros, structural_zeros=zeros, slowest=slowest,
+                           fastest=fastest, offending=offending, neutral=neutral, stable_excluding_neutral=not growing)
 
 
 def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Closed-loop poles"):

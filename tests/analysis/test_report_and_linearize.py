@@ -61,6 +61,24 @@ def test_a_double_integrator_is_not_a_structural_zero():
     assert not rep.stable and not rep.structural_zeros and "defective" in " ".join(rep.offending[0].dominant_states)
 
 
+@pytest.mark.parametrize("expected_zeros", [0, 1, 2])
+def test_a_jordan_block_is_never_excused_as_a_predicted_neutral_mode(expected_zeros):
+    """However many zeros the model predicts, a defective zero keeps the loop unstable, also in
+    ``stable_excluding_neutral`` (what the maps plot), and is not reported as decaying."""
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    rep = stability_report(LinearModel(A, ["x", "v", "a"], np.zeros(3), 0.0, "autodiff", None, 0.0),
+                           expected_zeros=expected_zeros)
+    assert not rep.stable and not rep.stable_excluding_neutral and not rep.neutral
+    assert len(rep.offending) == 2 and all("defective" in " ".join(m.dominant_states) for m in rep.offending)
+    assert rep.slowest.eigenvalue == pytest.approx(-1.0) and "defective" in rep.verdict()
+
+
+def test_no_ordinary_mode_left_gives_a_json_safe_report():
+    A = np.diag([0.0, 3e-4])  # one exact zero, one predicted near-zero mode: nothing else
+    rep = stability_report(LinearModel(A, ["z", "w"], np.zeros(2), 0.0, "fd", None, 0.0), expected_zeros=2)
+    assert rep.as_dict()["max_real_part"] is None and "no other mode" in rep.verdict()
+
+
 def test_discrete_models_use_the_spectral_radius():
     T = 0.01
     Phi = np.diag([0.9, 1.05])

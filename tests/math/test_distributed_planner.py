@@ -143,7 +143,13 @@ def test_float_fast_path_equals_the_generic_plan(seed, mode, k_c):
     """plan() on float inputs takes a closed-form two-contact path; it must equal the generic one
     (grasp map, right inverse by Cholesky, rot2 matrices) entry by entry."""
     rng = np.random.default_rng(seed)
-    planner = _planner(mode, k_c=k_c)
+    # asymmetric contacts (r¹ + r² ≠ 0), so that every term of the closed-form W♯ is exercised
+    points = rng.uniform(-0.2, 0.2, (2, 2))
+    points[1] += 0.05 * np.sign(points[1] - points[0] + 1e-12)  # at least 5 cm apart
+    planner = DistributedReferencePlanner(contact_points=points, object_mass=0.5, object_inertia=1.04e-3,
+                                          impedances=TABLE_I, frame_mode=mode, frame_offsets=rng.uniform(-3, 3, 2),
+                                          contact_stiffness=k_c)
+    assert np.linalg.norm(points.sum(axis=0)) > 0.0
     x_des = rng.standard_normal(9) * [0.1, 0.1, 2.0, 0.2, 0.2, 1, 1, 1, 3]
     F_ext, x_plus, eta = rng.standard_normal(3), 1e-3 * rng.standard_normal(4), float(rng.uniform(0, 20))
     fast = planner.plan(x_des, eta, F_ext, x_plus)
