@@ -29,9 +29,7 @@ def joint_angles(path: pathlib.Path, t, q_deg, *, names, bold=(), references=Non
     ax.set_title(title)
     ax.legend(ncol=4, fontsize=7, loc="best")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def object_pose(path: pathlib.Path, t, position, euler_deg, *, desired_position=None, desired_euler_deg=None,
@@ -52,25 +50,12 @@ def object_pose(path: pathlib.Path, t, position, euler_deg, *, desired_position=
     for a in (a1, a2):
         a.legend(fontsize=8)
         a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def interaction_force(path: pathlib.Path, t, f, *, reference=None, label="f_12", title="Interaction force"):
     """Interaction (squeeze) force vs time (Abdallah Fig. 5, Szewczyk Fig. 12a)."""
-    fig, ax = plt.subplots(figsize=(7, 3.2))
-    ax.plot(t, f, label=label)
-    if reference is not None:
-        ax.plot(t, np.broadcast_to(reference, np.shape(t)), ls=":", color="k", label="reference")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("force [N]")
-    ax.set_title(title)
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _force_plot(path, t, f, label, reference, "reference", "force [N]", title)
 
 
 def planar_tracking(path: pathlib.Path, t, actual, desired, *, title="Object tracking"):
@@ -88,21 +73,29 @@ def planar_tracking(path: pathlib.Path, t, actual, desired, *, title="Object tra
     axes[0].legend(fontsize=8)
     axes[0].set_title(title)
     axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def force_tracking(path: pathlib.Path, t, actual, desired, *, ylabel="force [N]", title="Force"):
     """A measured force and its reference vs time (Szewczyk Figs. 12a, 13)."""
+    _force_plot(path, t, actual, "measured", desired, "desired", ylabel, title)
+
+
+def _force_plot(path, t, f, label, reference, reference_label, ylabel, title):
     fig, ax = plt.subplots(figsize=(7, 3.2))
-    ax.plot(t, actual, label="measured")
-    ax.plot(t, np.broadcast_to(desired, np.shape(t)), ls=":", color="k", label="desired")
+    ax.plot(t, f, label=label)
+    if reference is not None:
+        ax.plot(t, np.broadcast_to(reference, np.shape(t)), ls=":", color="k", label=reference_label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    save_figure(fig, path)
+
+
+def save_figure(fig, path: pathlib.Path) -> None:
+    """Lays out, writes (PNG, 110 dpi) and closes a figure: every drake_coop plot ends here."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -84,34 +84,19 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     """
     from drake_coop.runner import build
 
-    from drake_coop.runner import make_simulator
-
     analysis = analysis_scenario(scenario)
     built = build(analysis, loggers=False)
     hold = built.setup.hold_time
     start = None
     settle = scenario.simulation.duration if settle_time is None else float(settle_time)
+    do_sampled = (sampled is None and _is_sampled(scenario) and scenario.world.model_set == "planar_cell") or sampled
+    settled = None
+    diverged = None
     if hold and _is_sampled(scenario):
-        # Run the scenario itself (sampled, fast: the plant integrates in C++ between samples)
-        # to the end of its references, then continue from its state in the continuous variant.
-        run_built = build(scenario, loggers=False)
-        sim = make_simulator(run_built)
-        try:
-            sim.AdvanceTo(max(hold, scenario.simulation.duration))
-        except (SystemExit, RuntimeError) as err:
-            # the sampled loop diverged: analyze around the start (an equilibrium at rest)
-            diverged = f"the sampled run diverged at t = {sim.get_context().get_time():.3f} s ({err})"
-            start = built.diagram.CreateDefaultContext()
-            start.SetTime(hold)
-        else:
-            diverged = None
-            start = built.diagram.CreateDefaultContext()
-            transfer_state(run_built.diagram, sim.get_context(), built.diagram, start)
+        start, settled, diverged = sampled_seed(scenario, built)
         # the sampled run has settled (or the start is at rest): only Newton refines —
         # settling an unstable continuous variant would diverge
         settle = 0.0 if settle_time is None else float(settle_time)
-    else:
-        diverged = None
     ctx, residual = find_equilibrium(built.diagram, start, settle_time=settle)
     model = Linearizer(built.diagram).linearize(ctx)
     expected = expected_structural_zeros(built, ctx)
@@ -129,9 +114,9 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
         out["structural_zeros_expected"] = expected
     if built.setup.stability_conditions:
         out["szewczyk_conditions"] = built.setup.stability_conditions
-    if (sampled is None and _is_sampled(scenario) and scenario.world.model_set == "planar_cell") or sampled:
+    if do_sampled:
         out["sampled"] = analyze_sampled(scenario, max(hold, scenario.simulation.duration),
-                                         expected["count"] if expected else 0)
+                                         expected["count"] if expected else 0, settled=settled)
     if out_dir is not None:
         out_dir = pathlib.Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -186,7 +171,63 @@ def _finite_or_none(x):
     return float(x) if np.isfinite(x) else None
 
 
-def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> dict:
+def sampled_seed(scenario, analysis_built):
+    """The start of the continuous analysis variant of a sampled scenario with a hold phase:
+    the scenario itself (sampled, fast: the plant integrates in C++ between samples) is run
+    with :func:`settle_sampled` to the end of its references and its state transferred into
+    ``analysis_built``'s diagram. Returns ``(start context, settled, diverged)``: ``settled`` is
+    ``(run built, (context, divergence))`` for :func:`analyze_sampled` to reuse; ``diverged``
+    None, or a message — then the start is the variant's default state (at rest) at the hold time.
+    """
+    from drake_coop.runner import build
+
+    run_built = build(scenario, loggers=False)
+    hold = analysis_built.setup.hold_time
+    settled = (run_built, settle_sampled(scenario, run_built, max(hold, scenario.simulation.duration)))
+    run_ctx, failed = settled[1]
+    start = analysis_built.diagram.CreateDefaultContext()
+    if failed is not None:
+        start.SetTime(hold)
+        return start, settled, f"the sampled run diverged at t = {failed[0]:.3f} s ({failed[1]})"
+    transfer_state(run_built.diagram, run_ctx, analysis_built.diagram, start)
+    return start, settled, None
+
+
+def settle_sampled(scenario, built, settle_time: float):
+    """Simulates a sampled scenario's diagram with the converged (refined) plant integration to
+    the sample instant nearest ``settle_time``: ``(context, diverged)``.
+
+    ``diverged`` is None, or ``(time [s], reason)`` when that run failed — then the context is
+    the one reached after ten periods from the start instead.
+
+    Raises:
+        SimulationError: the loop fails within ten periods too.
+    """
+    from drake_coop.errors import DrakeCoopError
+
+    period = control_period(scenario)
+    refined = _configure_integrator(scenario, ANALYSIS_REFINEMENT)
+
+    def run(t_end):
+        sim = Simulator(built.diagram)
+        refined(sim)
+        sim.Initialize()
+        try:
+            sim.AdvanceTo(period * round(t_end / period))
+            return sim, None
+        except (SystemExit, RuntimeError, DrakeCoopError) as err:
+            return None, (sim.get_context().get_time(), str(err).splitlines()[0][:160])
+
+    sim, diverged = run(settle_time)
+    if sim is None:
+        sim, again = run(10 * period)
+        if sim is None:
+            raise SimulationError(f"settle_sampled: the sampled loop of '{scenario.name}' diverges within ten "
+                                  f"periods ({again[1]})")
+    return sim.get_context(), diverged
+
+
+def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0, *, settled=None) -> dict:
     """The sampled loop's one-period map Φ at its periodic steady state: |λ(Φ)| < 1 ⇔ stable.
 
     The verdict is that of the physical sampled-data loop: the plant is integrated with the
@@ -200,34 +241,22 @@ def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0) -> di
     :data:`ABSCISSA_AGREEMENT_RTOL`. If settling diverges, Φ is taken after ten periods from the
     start instead (``settled`` False, with the time of the divergence): a linearization about
     the start, not about a periodic steady state — ``periodic_residual`` says how far from one.
+
+    ``settled``: ``(built, (context, diverged))`` from :func:`settle_sampled` on this scenario,
+    to reuse a run already made (``analyze`` does); settled here otherwise.
     """
     import copy
 
-    from drake_coop.errors import DrakeCoopError
     from drake_coop.runner import build
 
     s = copy.deepcopy(scenario)
-    built = build(s, loggers=False)
+    if settled is None:
+        built = build(s, loggers=False)
+        ctx, diverged = settle_sampled(s, built, settle_time)
+    else:
+        built, (ctx, diverged) = settled
     period = control_period(s)
     refined = _configure_integrator(s, ANALYSIS_REFINEMENT)
-
-    def settle(t_end):
-        sim = Simulator(built.diagram)
-        refined(sim)
-        sim.Initialize()
-        try:
-            sim.AdvanceTo(period * round(t_end / period))
-            return sim, None
-        except (SystemExit, RuntimeError, DrakeCoopError) as err:
-            return None, (sim.get_context().get_time(), str(err).splitlines()[0][:160])
-
-    sim, diverged = settle(settle_time)
-    if sim is None:
-        sim, again = settle(10 * period)
-        if sim is None:
-            raise SimulationError(f"analyze_sampled: the sampled loop of '{s.name}' diverges within ten periods "
-                                  f"({again[1]})")
-    ctx = sim.get_context()
     model = sampled_linearization(built.diagram, ctx, period, configure=refined)
     rep = stability_report(model, expected_zeros=expected_zeros)
     finer = stability_report(sampled_linearization(built.diagram, ctx, period,

@@ -204,38 +204,36 @@ class MapResult:
 
 
 def sampled_steady_state(scenario):
-    """The nominal sampled run's state at the end: (time, continuous state, discrete groups)."""
-    from pydrake.systems.analysis import Simulator
+    """The nominal sampled run's state at the end, with the converged plant integration of
+    :func:`~drake_coop.analysis.analyze.settle_sampled`: (time, continuous state, discrete groups).
 
-    from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, _configure_integrator, control_period
+    Raises:
+        SimulationError: the nominal run diverges (a map needs a periodic steady state).
+    """
+    from drake_coop.analysis.analyze import settle_sampled
     from drake_coop.runner import build
 
     built = build(scenario, loggers=False)
-    sim = Simulator(built.diagram)
-    _configure_integrator(scenario, ANALYSIS_REFINEMENT)(sim)  # converged plant integration
-    sim.Initialize()
-    period = control_period(scenario)
-    t_end = max(built.setup.hold_time, scenario.simulation.duration)
-    sim.AdvanceTo(period * round(t_end / period))
-    ctx = sim.get_context()
+    ctx, diverged = settle_sampled(scenario, built, max(built.setup.hold_time, scenario.simulation.duration))
+    if diverged is not None:
+        raise SimulationError(f"stability map: the nominal run of '{scenario.name}' diverges at "
+                              f"t = {diverged[0]:.3f} s ({diverged[1]})")
     return (ctx.get_time(), ctx.get_continuous_state_vector().CopyToVector(),
             [ctx.get_discrete_state(g).get_value().copy() for g in range(ctx.num_discrete_state_groups())])
 
 
 def equilibrium_state(scenario):
     """The nominal scenario's equilibrium (continuous analysis variant): state vector and time."""
-    from drake_coop.analysis.analyze import _is_sampled
-    from drake_coop.analysis.linearize import analysis_scenario, find_equilibrium, transfer_state
-    from drake_coop.runner import build, make_simulator
+    from drake_coop.analysis.analyze import _is_sampled, sampled_seed
+    from drake_coop.analysis.linearize import analysis_scenario, find_equilibrium
+    from drake_coop.runner import build
 
     built = build(analysis_scenario(scenario), loggers=False)
     hold = built.setup.hold_time
     if hold and _is_sampled(scenario):
-        run_built = build(scenario, loggers=False)
-        sim = make_simulator(run_built)
-        sim.AdvanceTo(max(hold, scenario.simulation.duration))
-        ctx = built.diagram.CreateDefaultContext()
-        transfer_state(run_built.diagram, sim.get_context(), built.diagram, ctx)
+        ctx, _, diverged = sampled_seed(scenario, built)
+        if diverged:
+            raise SimulationError(f"stability map: {diverged}")
         ctx, _ = find_equilibrium(built.diagram, ctx, settle_time=0.0)
     else:
         ctx, _ = find_equilibrium(built.diagram, settle_time=scenario.simulation.duration)
@@ -295,6 +293,8 @@ def plot_map(result: MapResult, path: pathlib.Path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from drake_coop.plots import save_figure
     from matplotlib.colors import ListedColormap
 
     spec = result.spec
@@ -343,6 +343,4 @@ def plot_map(result: MapResult, path: pathlib.Path):
     ax.set_title(f"stability map: {spec.name}" + (" (sampled loop, period map)" if spec.sampled else
                                                     " (continuous controllers)"), fontsize=10)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

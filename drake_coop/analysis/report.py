@@ -170,6 +170,8 @@ def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Clos
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from drake_coop.plots import save_figure
+
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     re = np.array([m.eigenvalue.real for m in report.modes])
     im = np.array([m.eigenvalue.imag for m in report.modes])
@@ -188,6 +190,4 @@ def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Clos
     ax.set_title(title)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)

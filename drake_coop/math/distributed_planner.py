@@ -249,6 +249,9 @@ class DistributedReferencePlanner:
         self._B = np.concatenate([z.damping for z in self.impedances])
         self._K = np.concatenate([z.stiffness for z in self.impedances])
         self._filter_coeff: dict = {}
+        # per contact (B_x, B_y, K_x, K_y, φ⁰) as Python floats, for the float path of plan()
+        self._contact_floats = [(*z.damping.tolist(), *z.stiffness.tolist(), float(o))
+                                for z, o in zip(self.impedances, self.frame_offsets)]
         gap = float(np.linalg.norm(self.r_O[1] - self.r_O[0]))
         if not gap > 1e-9:
             raise GeometryError(f"contact_points: the two contacts coincide (distance {gap:.3g} m)")
@@ -340,12 +343,12 @@ class DistributedReferencePlanner:
         refs, F_c_all, rates, phis = [], [], [], []
         for i in range(2):
             fx, fy = F_base[i]
-            phi = th + float(self.frame_offsets[i]) if object_frames else math.atan2(-fx, fy)
+            bx, by, kx, ky, phi0 = self._contact_floats[i]
+            phi = th + phi0 if object_frames else math.atan2(-fx, fy)
             c, s_ = math.cos(phi), math.sin(phi)
             fcx, fcy = c * fx + s_ * fy, -s_ * fx + c * fy
-            B, K = self._B[2 * i:2 * i + 2].tolist(), self._K[2 * i:2 * i + 2].tolist()
             px, py = xp[2 * i], xp[2 * i + 1]
-            rx_, ry_ = (fcx - K[0] * px) / B[0], (fcy - K[1] * py) / B[1]
+            rx_, ry_ = (fcx - kx * px) / bx, (fcy - ky * py) / by
             ox, oy = (px + fcx / kc, py + fcy / kc) if kc else (px, py)
             rix, riy = r[i]
             Rox, Roy = c * ox - s_ * oy, s_ * ox + c * oy

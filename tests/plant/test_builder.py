@@ -55,18 +55,13 @@ def test_bushing_grasp_holds_the_object_and_forces_sum_to_weight(object_joint):
     assert p0[2] - p1[2] == pytest.approx(OBJECT_MASS * G / (2 * k), rel=0.05)
 
 
-def test_sensor_reports_world_frame_force_of_a_stretched_bushing():
+def test_sensor_reports_world_frame_force_of_a_stretched_bushing(bushing_world):
     """Independent check: stretch the right bushing by a known offset, compare f = −k·δ (on the object)."""
-    builder = DiagramBuilder()
-    h = add_abdallah_world(builder)
-    sensor = add_grasp_force_sensor(builder, h)
-    diagram = builder.Build()
-    ctx = diagram.CreateDefaultContext()
-    pc = h.plant.GetMyContextFromRoot(ctx)
+    h, pc = bushing_world.handles, bushing_world.plant_context
     X = h.plant.EvalBodyPoseInWorld(pc, h.object_body)
     delta = np.array([0.001, -0.002, 0.003])
     h.plant.SetFreeBodyPose(pc, h.object_body, RigidTransform(X.rotation(), X.translation() + delta))
-    f = sensor.get_output_port_grasp_forces().Eval(sensor.GetMyContextFromRoot(ctx)).reshape(2, 6)
+    f = bushing_world.forces().reshape(2, 6)
     k = h.grasp.translational_stiffness
     for i in range(2):
         # the object moved by δ away from both hands: each hand pulls it back

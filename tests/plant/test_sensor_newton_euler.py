@@ -59,21 +59,15 @@ def _object_residuals(h, pc, f):
     return f_sum + m * g - m * a_c, t_sum - (I_c @ alpha + np.cross(w, I_c @ w)), np.abs(f).max(), lever
 
 
-def test_bushing_sensor_satisfies_object_newton_euler_at_a_moving_state():
-    builder = DiagramBuilder()
-    h = add_abdallah_world(builder)
-    sensor = add_grasp_force_sensor(builder, h)
-    diagram = builder.Build()
-    ctx = diagram.CreateDefaultContext()
-    pc = h.plant.GetMyContextFromRoot(ctx)
-    h.plant.get_actuation_input_port().FixValue(pc, np.zeros(h.num_arm_dofs))
+def test_bushing_sensor_satisfies_object_newton_euler_at_a_moving_state(bushing_world):
+    h, pc = bushing_world.handles, bushing_world.plant_context
     # Move the object off both hands (translation and rotation, so the bushings carry torques),
     # and give it a twist so that the gyroscopic term is exercised.
     X = h.plant.EvalBodyPoseInWorld(pc, h.object_body)
     dR = RollPitchYaw(0.03, -0.02, 0.05).ToRotationMatrix()
     h.plant.SetFreeBodyPose(pc, h.object_body, RigidTransform(dR @ X.rotation(), X.translation() + [0.004, -0.003, 0.002]))
     h.plant.SetFreeBodySpatialVelocity(pc, h.object_body, SpatialVelocity(w=[0.4, -0.7, 0.9], v=[0.05, 0.02, -0.03]))
-    f = sensor.get_output_port_grasp_forces().Eval(sensor.GetMyContextFromRoot(ctx))
+    f = bushing_world.forces()
     res_f, res_t, scale, lever = _object_residuals(h, pc, f)
     assert scale > 10.0  # the state really loads the grasps (not a trivial zero check)
     # the moment point matters: Σ (O_i − c) × f_i is far above the tolerance, so torques
@@ -100,7 +94,7 @@ def test_rigid_sensor_satisfies_object_newton_euler_while_the_arms_move():
     res_f, res_t, scale, lever = _object_residuals(h, pc, f)
     assert np.linalg.norm(lever) > 100 * RIGID_RESIDUAL_RTOL * scale
     accel = h.plant.get_body_spatial_accelerations_output_port().Eval(pc)[int(h.object_body.index())]
-    assert np.linalg.norm(accel.rotational()) > 0.1  # the object really rotates
+    assert np.linalg.norm(spatial_velocity_to_paper(accel)[3:]) > 0.1  # the object really rotates
     np.testing.assert_allclose(res_f, 0.0, atol=RIGID_RESIDUAL_RTOL * scale)
     np.testing.assert_allclose(res_t, 0.0, atol=RIGID_RESIDUAL_RTOL * scale)
 
