@@ -57,7 +57,7 @@ def ours():
     ctx = diagram.CreateDefaultContext()
     plant_ctx = world.plant.GetMyMutableContextFromRoot(ctx)
     x = world.plant.GetPositionsAndVelocities(plant_ctx) + 1e-3
-    out = ctrl.inverse_dynamics.GetOutputPort("actuation")
+    out = ctrl.inverse_dynamics.get_output_port_actuation()
     sub = ctrl.inverse_dynamics.GetMyContextFromRoot(ctx)
 
     def tick():

@@ -16,7 +16,7 @@ initial:
   elbows: [-1.0, 1.0]                 # elbows away from the wall
 controller:
   type: distributed_impedance
-  distributed:
+  distributed_impedance:
     arm1:
       x: {mass: 45.0, stiffness: 5800.0, damping: 630.0, force_gain: 0.0}
       y: {mass: 45.0, stiffness: 5800.0, damping: 630.0, force_gain: 7.0e-3}

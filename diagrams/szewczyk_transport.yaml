@@ -15,7 +15,7 @@ initial:
   contact_preload: 12.0               # [N] the grasp is established before the path starts
 controller:
   type: distributed_impedance
-  distributed:
+  distributed_impedance:
     arm1:
       x: {mass: 45.0, stiffness: 18900.0, damping: 1260.0, force_gain: 0.0}
       y: {mass: 45.0, stiffness: 6200.0, damping: 1930.0, force_gain: 7.0e-3}

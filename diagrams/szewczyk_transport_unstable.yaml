@@ -17,7 +17,7 @@ initial:
   contact_preload: 11.5               # [N] 0.5 N below the reference: excites the loop
 controller:
   type: distributed_impedance
-  distributed:
+  distributed_impedance:
     arm1:
       x: {mass: 45.0, stiffness: 18900.0, damping: 1260.0, force_gain: 0.0}
       y: {mass: 45.0, stiffness: 6200.0, damping: 20.0, force_gain: 0.2}   # far outside Eq. (25)

@@ -13,13 +13,14 @@ import math
 import typing
 from typing import List
 
-from pydrake.common.yaml import yaml_load, yaml_load_typed
+from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load_typed
 
-from drake_coop.errors import ConfigError, ScenarioError
-from drake_coop.plant.builder import OBJECT_JOINTS, PLANAR_OBJECTS, GraspConfig
+from drake_coop.controllers import registry
+from drake_coop.errors import ConfigError, DrakeCoopError, ScenarioError
+from drake_coop.plant.grasp_models import GraspConfig
+from drake_coop.plant.planar_cell import PLANAR_OBJECTS
+from drake_coop.plant.world import OBJECT_JOINTS
 from drake_coop.resources import diagrams_dir, scenario_path
-from drake_coop.systems.distributed_impedance import DistributedImpedanceConfig
-from drake_coop.systems.object_impedance import ObjectImpedanceConfig
 
 MODEL_SETS = ("abdallah", "planar_cell")
 INTEGRATORS = ("radau3", "radau1", "implicit_euler", "runge_kutta3", "runge_kutta5", "bogacki_shampine3",
@@ -93,47 +94,63 @@ class InitialConfig:
             raise ConfigError(f"{where}.elbows: expected two values in {{+1, -1}}, got {self.elbows}")
 
 
-@dc.dataclass
-class JointPdConfig:
-    """The joint-space hold controller (gravity and grasp-force compensation + joint PD).
-
-    Attributes:
-        kp: joint stiffness [N·m/rad]. kd: joint damping [N·m·s/rad].
-        q_ref_deg: joint references [deg]; empty = hold the initial configuration.
-    """
-
-    kp: float = 400.0
-    kd: float = 40.0
-    q_ref_deg: List[float] = dc.field(default_factory=list)
-
-    def validate(self, where="controller.joint_pd"):
-        _positive(where, "kp", self.kp, allow_zero=True)
-        _positive(where, "kd", self.kd, allow_zero=True)
-
-
-@dc.dataclass
 class ControllerConfig:
-    """Which controller drives the arms, and its parameters (one sub-block per type).
+    """The scenario's controller: ``type`` and the one block named like it.
+
+    In a scenario file::
+
+        controller:
+          type: object_impedance        # a module of drake_coop.controllers
+          object_impedance: {...}       # that controller's block (its spec's config_type)
+
+    Only the chosen controller's block may appear, and only it is validated. ``controller.<type>``
+    reads the block (so dotted keys such as ``controller.object_impedance.object_damping`` work).
 
     Attributes:
-        type: a name registered in :data:`drake_coop.runner.CONTROLLERS`.
-        joint_pd: gains of the "joint_pd" controller.
-        object_impedance: gains and options of the "object_impedance" controller (Abdallah).
-        distributed: gains and options of the "distributed_impedance" controllers (Szewczyk).
+        type: the controller type (see :func:`drake_coop.controllers.registry.available`).
+        config: its configuration (an instance of ``spec.config_type``).
+        spec: its :class:`~drake_coop.controllers.spec.ControllerSpec`.
     """
 
-    type: str = "joint_pd"
-    joint_pd: JointPdConfig = dc.field(default_factory=JointPdConfig)
-    object_impedance: ObjectImpedanceConfig = dc.field(default_factory=ObjectImpedanceConfig)
-    distributed: DistributedImpedanceConfig = dc.field(default_factory=DistributedImpedanceConfig)
+    def __init__(self, type: str = "joint_pd", config=None):
+        spec = registry.get(type)
+        self.__dict__.update(type=type, spec=spec, config=config if config is not None else spec.default_config())
+
+    def __getattr__(self, name):
+        d = self.__dict__
+        if "type" in d and name == d["type"]:
+            return d["config"]
+        raise AttributeError(f"controller: no field {name!r} (the block of this scenario's controller is "
+                             f"{d.get('type')!r})")
+
+    def __setattr__(self, name, value):
+        if name == self.__dict__.get("type"):
+            name = "config"
+        if name not in ("config",):
+            raise AttributeError(f"controller.{name}: read-only (choose the type when loading)")
+        self.__dict__[name] = value
+
+    def __repr__(self):
+        return f"ControllerConfig(type={self.type!r}, config={self.config!r})"
+
+    def __eq__(self, other):
+        return isinstance(other, ControllerConfig) and (self.type, self.config) == (other.type, other.config)
+
+    @property
+    def control_period(self) -> float:
+        """The controller's sample period [s] (0: continuous)."""
+        return self.spec.control_period(self.config)
+
+    @property
+    def is_sampled(self) -> bool:
+        return self.control_period > 0.0
+
+    def continuous(self) -> "ControllerConfig":
+        """The continuous variant (for linear analysis)."""
+        return ControllerConfig(self.type, self.spec.continuous(self.config))
 
     def validate(self, where="controller"):
-        from drake_coop.runner import CONTROLLERS
-
-        _choice(where, "type", self.type, tuple(CONTROLLERS))
-        self.joint_pd.validate(f"{where}.joint_pd")
-        self.object_impedance.validate(f"{where}.object_impedance")
-        self.distributed.validate(f"{where}.distributed")
+        self.spec.validate(self.config, f"{where}.{self.type}")
 
 
 @dc.dataclass
@@ -266,6 +283,7 @@ class Scenario:
             getattr(self, f).validate(f)
         if self.initial.q_deg and self.world.model_set == "abdallah" and len(self.initial.q_deg) != 14:
             raise ConfigError(f"initial.q_deg: expected 14 angles (q1..q14) [deg], got {len(self.initial.q_deg)}")
+        self.controller.spec.check_scenario(self.controller.config, self, f"controller.{self.controller.type}")
 
 
 # ------------------------------------------------------------------------------- schema pass
@@ -278,48 +296,49 @@ def _strip_optional(tp):
     return tp
 
 
-def _check_schema(data, schema, key: str) -> None:
-    """Rejects unknown keys and wrong scalar types, naming the dotted key."""
+def _normalize(data, schema, key: str):
+    """Checks ``data`` against ``schema`` and returns it with numbers as floats where the schema
+    says float: unknown keys, wrong types and non-finite numbers are refused with the dotted key."""
     schema = _strip_optional(schema)
+    where = key or "<top>"
     if dc.is_dataclass(schema):
         if data is None:
-            return
+            return {}
         if not isinstance(data, dict):
-            raise ConfigError(f"{key or '<top>'}: expected a mapping, got {type(data).__name__}")
+            raise ConfigError(f"{where}: expected a mapping, got {type(data).__name__}")
         hints = typing.get_type_hints(schema)
         fields = {f.name for f in dc.fields(schema)}
+        out = {}
         for k, v in data.items():
             sub = f"{key}.{k}" if key else k
             if k not in fields:
                 raise ConfigError(f"{sub}: unknown key; valid keys here: {sorted(fields)}")
-            _check_schema(v, hints[k], sub)
-        return
+            out[k] = _normalize(v, hints[k], sub)
+        return out
     origin = typing.get_origin(schema)
     if origin is dict:
         if not isinstance(data, dict):
             raise ConfigError(f"{key}: expected a mapping, got {type(data).__name__} ({data!r})")
         kt, vt = typing.get_args(schema)
-        for k, v in data.items():
-            _check_schema(k, kt, f"{key} key")
-            _check_schema(v, vt, f"{key}.{k}")
-        return
+        return {_normalize(k, kt, f"{key} key"): _normalize(v, vt, f"{key}.{k}") for k, v in data.items()}
     if origin in (list, List):
         if not isinstance(data, list):
             raise ConfigError(f"{key}: expected a list, got {type(data).__name__} ({data!r})")
         (inner,) = typing.get_args(schema)
-        for i, v in enumerate(data):
-            _check_schema(v, inner, f"{key}[{i}]")
-        return
+        return [_normalize(v, inner, f"{key}[{i}]") for i, v in enumerate(data)]
     if schema is float:
-        if isinstance(data, str):  # PyYAML (YAML 1.1) reads 1.0e5 as a string; Drake converts it
+        value = data
+        if isinstance(data, str):  # PyYAML (YAML 1.1) reads 1.0e5 as a string
             try:
-                float(data)
-                return
+                value = float(data)
             except ValueError:
-                pass
-        if isinstance(data, bool) or not isinstance(data, (int, float)):
+                raise ConfigError(f"{key}: expected a number, got str ({data!r})") from None
+        elif isinstance(data, bool) or not isinstance(data, (int, float)):
             raise ConfigError(f"{key}: expected a number, got {type(data).__name__} ({data!r})")
-    elif schema is int:
+        if not math.isfinite(value):
+            raise ConfigError(f"{key}: expected a finite number, got {value!r}")
+        return float(value)
+    if schema is int:
         if isinstance(data, bool) or not isinstance(data, int):
             raise ConfigError(f"{key}: expected an integer, got {type(data).__name__} ({data!r})")
     elif schema is bool:
@@ -328,28 +347,89 @@ def _check_schema(data, schema, key: str) -> None:
     elif schema is str:
         if not isinstance(data, str):
             raise ConfigError(f"{key}: expected a string, got {type(data).__name__} ({data!r})")
+    return data
+
+
+def _load_typed(schema, data):
+    """``data`` (normalized by :func:`_normalize`) as a ``schema`` instance, with Drake's
+    ``yaml_load_typed`` (mappings are merged into the defaults)."""
+    if not data:
+        return schema()
+    return yaml_load_typed(schema=schema, data=yaml_dump(data))
+
+
+#: Blocks of the pre-registry scenario format that a migration message names.
+_LEGACY_BLOCKS = {"distributed": "distributed_impedance"}
+
+
+def _load_controller(raw) -> ControllerConfig:
+    """The ``controller`` mapping: ``type`` plus one block named like it (see ControllerConfig)."""
+    if raw is None:
+        return ControllerConfig()
+    if not isinstance(raw, dict):
+        raise ConfigError(f"controller: expected a mapping with 'type' and its block, got {type(raw).__name__}")
+    kind = raw.get("type", "joint_pd")
+    try:
+        spec = registry.get(kind)
+    except DrakeCoopError as err:
+        raise ConfigError(str(err)) from None
+    types = registry.available()
+    for k in raw:
+        if k in ("type", kind):
+            continue
+        if _LEGACY_BLOCKS.get(k) == kind:
+            raise ConfigError(f"controller.{k}: the block of controller type '{kind}' is now named like the type; "
+                              f"rename 'controller.{k}' to 'controller.{kind}'")
+        if k in types or k in _LEGACY_BLOCKS:
+            raise ConfigError(f"controller.{k}: only the chosen controller's block belongs here (type is "
+                              f"'{kind}'); remove 'controller.{k}' (older files listed every controller's block)")
+        raise ConfigError(f"controller.{k}: unknown key; valid keys here: ['type', '{kind}']")
+    block = _normalize(raw.get(kind), spec.config_type, f"controller.{kind}")
+    return ControllerConfig(kind, _load_typed(spec.config_type, block) if block else spec.default_config())
 
 
 def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
     """Parses and validates a scenario from YAML text.
 
     Raises:
-        ScenarioError: unknown key, wrong type or out-of-range value; the message starts with
-            the file name and names the key.
+        ScenarioError: empty file, unknown key, wrong type or out-of-range value; the message
+            starts with the file name and names the dotted key.
     """
     try:
-        raw = yaml_load(data=text) or {}
+        raw = yaml_load(data=text)
     except Exception as err:  # PyYAML's errors (Drake's YAML parser)
         raise ScenarioError(f"{filename}: not valid YAML: {err}") from None
+    if raw is None:
+        raise ScenarioError(f"{filename}: empty scenario file; expected a mapping with at least 'world' and "
+                            f"'controller' (see diagrams/README.md)")
+    if not isinstance(raw, dict):
+        raise ScenarioError(f"{filename}: expected a mapping at the top level, got {type(raw).__name__}")
     try:
-        _check_schema(raw, Scenario, "")
-        scenario = yaml_load_typed(schema=Scenario, data=text)
+        raw = dict(raw)
+        controller = _load_controller(raw.pop("controller", None))
+        scenario = _load_typed(Scenario, _normalize(raw, Scenario, ""))
+        scenario.controller = controller
         scenario.validate()
     except ConfigError as err:
         raise ScenarioError(f"{filename}: {err}") from None
     except (RuntimeError, ValueError, TypeError, AssertionError) as err:
         raise ScenarioError(f"{filename}: {err}") from None
     return scenario
+
+
+def dump_scenario(scenario: Scenario) -> str:
+    """The scenario as YAML text that :func:`load_scenario_text` reads back to an equal scenario."""
+    data = {}
+    for f in dc.fields(Scenario):
+        value = getattr(scenario, f.name)
+        if f.name == "controller":
+            c = value
+            data["controller"] = {"type": c.type, c.type: yaml_load(data=yaml_dump_typed(c.config))}
+        elif dc.is_dataclass(value):
+            data[f.name] = yaml_load(data=yaml_dump_typed(value))
+        else:
+            data[f.name] = value
+    return yaml_dump(data)
 
 
 def load_scenario(name_or_path: str) -> Scenario:

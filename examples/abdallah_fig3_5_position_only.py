@@ -51,8 +51,8 @@ def build(meshcat=None):
                     ctrl.desired_interaction_forces)  # f*_12 [N]
     logs = {
         "state": LogVectorOutput(world.plant.get_state_output_port(), builder, 0.01),
-        "f12": LogVectorOutput(ctrl.internal_force.GetOutputPort("interaction_forces"), builder, 0.01),
-        "pose": LogVectorOutput(ctrl.estimator.GetOutputPort("estimated_object_pose"), builder, 0.01),
+        "f12": LogVectorOutput(ctrl.internal_force.get_output_port_interaction_forces(), builder, 0.01),
+        "pose": LogVectorOutput(ctrl.estimator.get_output_port_estimated_object_pose(), builder, 0.01),
     }
     if meshcat is not None:
         viz.set_scene(meshcat, "abdallah")

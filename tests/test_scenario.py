@@ -3,11 +3,11 @@
 import dataclasses as dc
 
 import pytest
-from pydrake.common.yaml import yaml_dump_typed
+
 
 from drake_coop.errors import ScenarioError, UnknownNameError
 from drake_coop.resources import diagrams_dir
-from drake_coop.scenario import Scenario, list_scenarios, load_scenario, load_scenario_text
+from drake_coop.scenario import Scenario, dump_scenario, list_scenarios, load_scenario, load_scenario_text
 
 SHIPPED = sorted(p.stem for p in diagrams_dir().glob("*.yaml"))
 
@@ -16,7 +16,7 @@ SHIPPED = sorted(p.stem for p in diagrams_dir().glob("*.yaml"))
 def test_every_shipped_scenario_loads_and_round_trips(name):
     s = load_scenario(name)
     assert s.description
-    again = load_scenario_text(yaml_dump_typed(s), filename="dump")
+    again = load_scenario_text(dump_scenario(s), filename="dump")
     again.name = s.name
     assert dc.asdict(again) == dc.asdict(s)
 

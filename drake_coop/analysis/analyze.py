@@ -23,55 +23,15 @@ from drake_coop.analysis.linearize import (
     sampled_linearization,
     transfer_state,
 )
-
-
-def control_period(scenario) -> float:
-    """The sample period of the scenario's controller [s] (0: continuous)."""
-    t = scenario.controller.type
-    if t == "distributed_impedance":
-        return scenario.controller.distributed.control_period
-    if t == "object_impedance":
-        return scenario.controller.object_impedance.control_period
-    return 0.0
-
-
-def _is_sampled(scenario) -> bool:
-    return control_period(scenario) > 0.0
 from drake_coop.analysis.report import pole_plot, stability_report
-from drake_coop.errors import SimulationError
+from drake_coop.errors import DrakeCoopError, SimulationError
+from drake_coop.runner import build, configure_integrator
 
 
 def expected_structural_zeros(built, context) -> dict | None:
-    """For Abdallah's controller: the closed loop has a continuum of equilibria along the
-    closed-chain null-space directions without joint stiffness. Their number is
-    dim null(Ĵ) − rank(Nᵀ K_j N) (N a basis of null(Ĵ)); returns it with the explanation."""
-    from drake_coop.math import null_space, numerical_rank
-    from drake_coop.systems.object_impedance import ObjectImpedanceController
-
-    ctrl = built.setup.controller
-    scenario = built.scenario
-    if scenario.controller.type == "distributed_impedance":
-        k = scenario.controller.distributed.free_object_directions
-        return {"count": int(k), "reason": "object direction(s) left to the force loops: the purely "
-                "impedance-controlled components give a rank-deficient πW (check_force_selection)"} if k else None
-    if not isinstance(ctrl, ObjectImpedanceController):
-        return None
-    law = ctrl.inverse_dynamics._law
-    model = ctrl.kinematics.model
-    h = built.handles
-    plant_ctx = h.plant.GetMyContextFromRoot(context)
-    x = h.plant.GetPositionsAndVelocities(plant_ctx)
-    q = x[h.arm_position_indices]
-    s = model.evaluate(q, np.zeros(q.size))
-    p_O = s.p.mean(axis=0)
-    r = s.p - p_O
-    E = law.annihilator(r, law.grasp_matrix(r))
-    Nb = null_space(E @ s.J)
-    dim = Nb.shape[1]
-    rank_k = numerical_rank(Nb.T @ law.joint_gains.stiffness @ Nb) if dim else 0
-    return {"count": int(dim - rank_k), "null_space_dimension": int(dim), "stiffened_directions": int(rank_k),
-            "reason": "closed-chain null-space directions without joint stiffness (K_j = 0 there): "
-                      "a continuum of equilibria, each a zero eigenvalue"}
+    """The zero eigenvalues the controller's structure predicts (its ControllerSetup says), or None."""
+    fn = built.setup.structural_zeros
+    return fn(context) if fn is not None else None
 
 
 def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled: bool | None = None) -> dict:
@@ -82,17 +42,15 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     expected count and reason), ``slowest_mode``, ``fastest_mode``, ``offending_modes``,
     ``verdict``, and ``szewczyk_conditions`` / ``sampled`` where they apply.
     """
-    from drake_coop.runner import build
-
     analysis = analysis_scenario(scenario)
     built = build(analysis, loggers=False)
     hold = built.setup.hold_time
     start = None
     settle = scenario.simulation.duration if settle_time is None else float(settle_time)
-    do_sampled = (sampled is None and _is_sampled(scenario) and scenario.world.model_set == "planar_cell") or sampled
+    do_sampled = (sampled is None and scenario.controller.is_sampled and scenario.world.model_set == "planar_cell") or sampled
     settled = None
     diverged = None
-    if hold and _is_sampled(scenario):
+    if hold and scenario.controller.is_sampled:
         start, settled, diverged = sampled_seed(scenario, built)
         # the sampled run has settled (or the start is at rest): only Newton refines —
         # settling an unstable continuous variant would diverge
@@ -141,19 +99,13 @@ RHO_AGREEMENT_TOL = 1e-3
 ABSCISSA_AGREEMENT_RTOL = 0.05
 
 
-def _configure_integrator(scenario, refine: int = 1):
+def integrator_setup(scenario, refine: int = 1):
     """A callable that gives a Simulator the scenario's integrator settings, with the step (and
     for error-controlled schemes the accuracy) refined ``refine`` times."""
-    from pydrake.systems.analysis import ResetIntegratorFromFlags
-
-    from drake_coop.scenario import FIXED_STEP_INTEGRATORS
-
     cfg = scenario.simulation
 
     def configure(simulator):
-        ResetIntegratorFromFlags(simulator, cfg.integrator, cfg.max_step / refine)
-        if cfg.integrator not in FIXED_STEP_INTEGRATORS:
-            simulator.get_mutable_integrator().set_target_accuracy(cfg.accuracy / refine ** 2)
+        configure_integrator(simulator, cfg, refine)
 
     return configure
 
@@ -179,8 +131,6 @@ def sampled_seed(scenario, analysis_built):
     ``(run built, (context, divergence))`` for :func:`analyze_sampled` to reuse; ``diverged``
     None, or a message — then the start is the variant's default state (at rest) at the hold time.
     """
-    from drake_coop.runner import build
-
     run_built = build(scenario, loggers=False)
     hold = analysis_built.setup.hold_time
     settled = (run_built, settle_sampled(scenario, run_built, max(hold, scenario.simulation.duration)))
@@ -203,10 +153,8 @@ def settle_sampled(scenario, built, settle_time: float):
     Raises:
         SimulationError: the loop fails within ten periods too.
     """
-    from drake_coop.errors import DrakeCoopError
-
-    period = control_period(scenario)
-    refined = _configure_integrator(scenario, ANALYSIS_REFINEMENT)
+    period = scenario.controller.control_period
+    refined = integrator_setup(scenario, ANALYSIS_REFINEMENT)
 
     def run(t_end):
         sim = Simulator(built.diagram)
@@ -247,25 +195,23 @@ def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0, *, se
     """
     import copy
 
-    from drake_coop.runner import build
-
     s = copy.deepcopy(scenario)
     if settled is None:
         built = build(s, loggers=False)
         ctx, diverged = settle_sampled(s, built, settle_time)
     else:
         built, (ctx, diverged) = settled
-    period = control_period(s)
-    refined = _configure_integrator(s, ANALYSIS_REFINEMENT)
+    period = s.controller.control_period
+    refined = integrator_setup(s, ANALYSIS_REFINEMENT)
     model = sampled_linearization(built.diagram, ctx, period, configure=refined)
     rep = stability_report(model, expected_zeros=expected_zeros)
     finer = stability_report(sampled_linearization(built.diagram, ctx, period,
-                                                   configure=_configure_integrator(s, 2 * ANALYSIS_REFINEMENT)),
+                                                   configure=integrator_setup(s, 2 * ANALYSIS_REFINEMENT)),
                              expected_zeros=expected_zeros)
     _, refinement_converged = _agree(rep, finer)
     own_failed = None
     try:
-        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s)),
+        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
                                expected_zeros=expected_zeros)
         own_out = {"spectral_radius": own.spectral_radius, "stable_excluding_neutral": own.stable_excluding_neutral,
                    "max_real_part_equivalent": _finite_or_none(own.max_real_part), "verdict": own.verdict()}

@@ -31,11 +31,10 @@ FD_STEP = 1e-6
 def analysis_scenario(scenario, **overrides):
     """A copy of ``scenario`` for linear analysis: continuous controllers, RPY object joint.
 
-    Keyword overrides are dotted paths, e.g. ``{"controller.distributed.arm1.y.damping": 900}``.
+    Keyword overrides are dotted paths, e.g. ``{"controller.distributed_impedance.arm1.y.damping": 900}``.
     """
     s = copy.deepcopy(scenario)
-    s.controller.object_impedance.control_period = 0.0
-    s.controller.distributed.control_period = 0.0
+    s.controller = s.controller.continuous()
     if s.world.model_set == "abdallah":
         s.world.object_joint = "rpy"
     for path, value in overrides.items():
@@ -45,7 +44,7 @@ def analysis_scenario(scenario, **overrides):
 
 
 def set_by_path(obj, path: str, value):
-    """Sets a dotted attribute path (``"controller.distributed.arm1.y.damping"``) on a dataclass tree."""
+    """Sets a dotted attribute path (``"controller.distributed_impedance.arm1.y.damping"``) on a dataclass tree."""
     parts = path.split(".")
     for p in parts[:-1]:
         if not hasattr(obj, p):

@@ -64,7 +64,7 @@ def _scalar(path):
 
 
 def _mass(arm):
-    return lambda v: {f"controller.distributed.{arm}.x.mass": float(v), f"controller.distributed.{arm}.y.mass": float(v)}
+    return lambda v: {f"controller.distributed_impedance.{arm}.x.mass": float(v), f"controller.distributed_impedance.{arm}.y.mass": float(v)}
 
 
 def _contact_damping(k_c=1.0e5, m_obj=0.5):
@@ -85,8 +85,8 @@ def _eq25(m, k):
 MAPS = {
     "transport_force_loop": MapSpec(
         "transport_force_loop", "szewczyk_transport",
-        Axis("b of F_y¹ [N·s/m]", np.geomspace(5.0, 3000.0, 10), _scalar("controller.distributed.arm1.y.damping")),
-        Axis("k_F of F_y¹ [m/(s·N)]", np.geomspace(1e-3, 1.0, 10), _scalar("controller.distributed.arm1.y.force_gain")),
+        Axis("b of F_y¹ [N·s/m]", np.geomspace(5.0, 3000.0, 10), _scalar("controller.distributed_impedance.arm1.y.damping")),
+        Axis("k_F of F_y¹ [m/(s·N)]", np.geomspace(1e-3, 1.0, 10), _scalar("controller.distributed_impedance.arm1.y.force_gain")),
         analytic=_eq25(45.0, 6200.0), analytic_label="Eq. (25): b(b + 1/k_F) = m k"),
     "contact_mass_damping": MapSpec(
         "contact_mass_damping", "szewczyk_contact",
@@ -114,7 +114,7 @@ def _init_worker(scenario, x_eq, hold, expected_zeros, sampled):
 def _evaluate_sampled(i, j, overrides):
     import copy
 
-    from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, _configure_integrator, control_period
+    from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, integrator_setup
     from drake_coop.analysis.linearize import sampled_linearization, set_by_path
     from drake_coop.analysis.report import stability_report
     from drake_coop.runner import build
@@ -130,11 +130,11 @@ def _evaluate_sampled(i, j, overrides):
     ctx.SetContinuousState(xc)
     for g, v in enumerate(xd):
         ctx.SetDiscreteState(g, v)
-    period = control_period(s)
-    model = sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s, ANALYSIS_REFINEMENT))
+    period = s.controller.control_period
+    model = sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s, ANALYSIS_REFINEMENT))
     rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
     try:  # the same period map with the scenario's own integration step (what `run` does)
-        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=_configure_integrator(s)),
+        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
                                expected_zeros=_WORK["expected_zeros"]).stable_excluding_neutral
     except SimulationError:
         own = None  # the scenario's integrator fails over one period: shown as such, not as a verdict
@@ -224,13 +224,13 @@ def sampled_steady_state(scenario):
 
 def equilibrium_state(scenario):
     """The nominal scenario's equilibrium (continuous analysis variant): state vector and time."""
-    from drake_coop.analysis.analyze import _is_sampled, sampled_seed
+    from drake_coop.analysis.analyze import sampled_seed
     from drake_coop.analysis.linearize import analysis_scenario, find_equilibrium
     from drake_coop.runner import build
 
     built = build(analysis_scenario(scenario), loggers=False)
     hold = built.setup.hold_time
-    if hold and _is_sampled(scenario):
+    if hold and scenario.controller.is_sampled:
         ctx, _, diverged = sampled_seed(scenario, built)
         if diverged:
             raise SimulationError(f"stability map: {diverged}")

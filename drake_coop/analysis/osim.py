@@ -35,6 +35,7 @@ from drake_coop.math.operational_space import (
     squeeze_forces,
     tree_oscm,
 )
+from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.adapter import spatial_to_paper
 
 #: Tolerance of the semidefiniteness checks of Lemma 3, relative to ‖Γ_e‖.
@@ -42,7 +43,7 @@ PSD_RTOL = 1e-10
 
 
 def _rows(world, contact) -> list:
-    if contact.kind == "hand":
+    if contact.kind is ContactKind.HAND:
         return list(range(6))
     return [0, 1] if world.model_set == "planar_cell" else [0, 1, 2]
 
@@ -175,7 +176,7 @@ def osim_for_scenario(scenario) -> OscmReport:
     """The live-plant OSCM at the scenario's initial configuration."""
     from pydrake.systems.framework import DiagramBuilder
 
-    from drake_coop.plant.builder import add_abdallah_world, add_planar_cell
+    from drake_coop.plant import add_abdallah_world, add_planar_cell
 
     w = scenario.world
     if w.model_set == "abdallah":

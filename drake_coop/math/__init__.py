@@ -8,8 +8,9 @@ Modules:
     grasp: grasp matrix, velocity-product terms, interaction forces (Abdallah Sec. III, V).
     closed_chain: task selection, annihilator E, closed-chain Ĵ, Ĝ, ĥ (Abdallah Sec. III-C, IV).
     estimation: quasi-static wrench and object velocity estimates (Abdallah Sec. VI-A).
-    control: object/joint impedance, projectors, inverse dynamics, internal-force PI (Abdallah Sec. VI).
-    operational_space: tree and closed-chain OSCM, squeeze forces, OSIM (Jain).
+    control: pose error, gains, projectors, inverse dynamics, internal-force loop (Abdallah Sec. VI).
+    operational_space: tree and closed-chain OSCM, closed-chain dynamics (Jain).
+    oscm_existence: squeeze forces and existence of the OSIM (Jain Lemma 4).
     distributed: W, W♯, internal-force basis, desired contact forces, reference filter (Szewczyk Sec. 2).
     stability: hyperstability and stiffness conditions (Szewczyk Sec. 3, 5).
     distributed_planner: the per-arm law and the shared reference planner, per tick (Szewczyk).
@@ -18,7 +19,8 @@ Modules:
     pose: rotation helpers (roll-pitch-yaw, quaternions, mean rotation).
 """
 
-# Linear-algebra kernels the other layers use (systems, analysis).
-from drake_coop.math._linalg import SpdFactor, null_space, numerical_rank  # noqa: E402
+# Kernels the other layers use (systems, analysis).
+from drake_coop.math._linalg import SpdFactor, null_space, numerical_rank
+from drake_coop.math._validate import as_gain_vector
 
-__all__ = ["SpdFactor", "null_space", "numerical_rank"]
+__all__ = ["SpdFactor", "as_gain_vector", "null_space", "numerical_rank"]

@@ -12,15 +12,55 @@ import numpy as np
 from scipy.linalg import lapack
 
 from drake_coop.errors import ArgumentTypeError, NotPositiveDefiniteError, RankDeficiencyError, ShapeError
-from drake_coop.math._validate import values
+from drake_coop.math._validate import is_object, values
 
 #: Default relative tolerance for numerical rank decisions: singular values below
 #: ``RANK_RTOL * max(shape) * sigma_max`` count as zero.
 RANK_RTOL = 1e-10
 
+#: A Cholesky pivot d_i² ≤ PIVOT_RTOL · A_ii, or a diagonal entry A_ii ≤ PIVOT_RTOL · max_j A_jj,
+#: marks the SPD matrix A as numerically singular (:func:`cholesky_checked`). d_i²/A_ii is the
+#: squared sine between row i of the Gram factor and the span of the rows before it, so the test
+#: is invariant to scaling the constraint rows; λ_min(A) ≤ min(d_i², A_ii) makes a flagged
+#: matrix also rank deficient for :func:`numerical_rank` (threshold RANK_RTOL·n·σ_max). No
+#: eigendecomposition per call.
+PIVOT_RTOL = 1e-12
 
-def _is_obj(*arrays) -> bool:
-    return any(isinstance(a, np.ndarray) and a.dtype == object for a in arrays)
+_dpotrf = lapack.dpotrf
+
+
+def cross(a, b):
+    """a × b for (3,) vectors or row stacks (k, 3); scalar-generic (np.cross is slow on objects)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def cross3(a, b) -> list:
+    """a × b for two 3-sequences of Python scalars (floats or AutoDiffXd), as a list: on
+    3-vectors ~10x cheaper than np.cross, whose per-call overhead dominates at this size."""
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def cholesky_pivots_ok(c: np.ndarray, A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL) -> bool:
+    """Cholesky factor c of A passes the pivot test with ``rtol`` (False for NaN/inf pivots)."""
+    a = A.diagonal().tolist()
+    # A diagonal entry that is zero to rounding (a hand row fixed by the closure) would pass the
+    # relative test with a rounding-noise pivot, hence the floor relative to the largest one.
+    floor = rtol * max(max(a), scale)
+    for i, d in enumerate(c.diagonal().tolist()):
+        if not (d * d > rtol * a[i] and a[i] > floor):
+            return False
+    return True
+
+
+def cholesky_checked(A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL):
+    """Lower Cholesky factor of float A, or None when A is not numerically positive definite
+    (:data:`PIVOT_RTOL` pivot test)."""
+    c, info = _dpotrf(A, lower=1, clean=1)
+    if info != 0 or not cholesky_pivots_ok(c, A, scale, rtol):
+        return None
+    return c
 
 
 def skew(r) -> np.ndarray:
@@ -80,7 +120,7 @@ def solve_spd(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
     Raises:
         NotPositiveDefiniteError: A is not positive definite (Cholesky fails).
     """
-    if _is_obj(A, B):
+    if is_object(A, B):
         return _generic_cholesky_solve(np.asarray(A, dtype=object), np.asarray(B, dtype=object), name)
     c, info = lapack.dpotrf(A, lower=1, clean=0)
     if info != 0:
@@ -166,7 +206,7 @@ def solve(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
     Raises:
         RankDeficiencyError: A is singular.
     """
-    if _is_obj(A, B):
+    if is_object(A, B):
         return _generic_solve(A, B, name)
     lu, piv, x, info = lapack.dgesv(A, B)
     if info != 0:

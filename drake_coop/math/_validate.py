@@ -8,13 +8,16 @@ closed loop is linearized by autodiff); finiteness is checked on the values in b
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
+from scipy.linalg import blas
 
 from drake_coop.errors import (
     ArgumentTypeError,
     ConfigError,
+    DrakeCoopError,
     NonFiniteError,
     NotPositiveDefiniteError,
     ShapeError,
@@ -23,10 +26,59 @@ from drake_coop.errors import (
 #: Tolerance for symmetry checks of gain matrices, relative to their largest entry.
 SYMMETRY_RTOL = 1e-9
 
+_F64 = np.dtype(np.float64)
+_ZEROS: dict[int, np.ndarray] = {}
+_ddot = blas.ddot
+_isfinite = math.isfinite
+
 
 def is_float(a: np.ndarray) -> bool:
     """True when ``a`` holds plain floats (not AutoDiffXd objects)."""
     return a.dtype != object
+
+
+def is_object(*arrays) -> bool:
+    """True when any argument is a numpy object array (AutoDiffXd entries)."""
+    for a in arrays:
+        if isinstance(a, np.ndarray) and a.dtype == object:
+            return True
+    return False
+
+
+def scalar_value(x) -> float:
+    """Float value of a scalar (AutoDiffXd or float), for branching decisions only."""
+    return x.value() if hasattr(x, "value") else float(x)
+
+
+def zero_vector(n: int) -> np.ndarray:
+    """A cached read-only float zero vector of length n (for BLAS finiteness tests)."""
+    z = _ZEROS.get(n)
+    if z is None:
+        if len(_ZEROS) > 256:
+            _ZEROS.clear()
+        z = np.zeros(n)
+        z.flags.writeable = False
+        _ZEROS[n] = z
+    return z
+
+
+def zeros_like(shape, like: np.ndarray) -> np.ndarray:
+    """Float zeros, or an object array of float zeros (when ``like`` is an object array) that
+    AutoDiffXd entries can be stored in."""
+    if like.dtype == object:
+        return np.full(shape, 0.0, dtype=object)
+    return np.zeros(shape)
+
+
+def all_finite(a: np.ndarray) -> bool:
+    """True when every entry of the float array ``a`` is finite.
+
+    x·0 = 0 for every finite x while NaN·0 = inf·0 = NaN, so one BLAS ddot with zeros decides
+    the finiteness of all entries: 0.5 µs against 3 µs for np.isfinite(a).all(). The raw f2py
+    ddot also leaves numpy's floating-point warnings (inf·0) out of it.
+    """
+    n = a.size
+    return n == 0 or _isfinite(_ddot(a.ravel("K"), zero_vector(n)))
 
 
 def values(a: np.ndarray) -> np.ndarray:
@@ -54,6 +106,11 @@ def as_array(name: str, x, shape: Sequence[int | None] | None = None) -> np.ndar
         ShapeError: the shape differs from ``shape``.
         NonFiniteError: an entry is NaN or infinite.
     """
+    # Fast path for the per-tick float arrays: a finite float64 array of the expected shape is
+    # returned as is (the slow path below returns the same object for such input).
+    if (type(x) is np.ndarray and x.dtype == _F64 and shape is not None and x.ndim == len(shape)
+            and all(e is None or e == s for e, s in zip(shape, x.shape)) and all_finite(x)):
+        return x
     if isinstance(x, np.ndarray) and x.dtype == object:
         a = x
     else:
@@ -141,3 +198,73 @@ def as_scalar(name: str, x, *, low: float | None = None, high: float | None = No
     if high is not None and v > high:
         raise ConfigError(f"{name}: expected <= {high}, got {v}")
     return v
+
+
+def as_vector(name: str, x) -> np.ndarray:
+    """A scalar (float or AutoDiffXd) or a 1-D array as a finite 1-D array, shape (k,)."""
+    if hasattr(x, "value") and not isinstance(x, np.ndarray):
+        x = np.array([x], dtype=object)
+    a = as_array(name, x)
+    if a.ndim > 1:
+        raise ShapeError(f"{name}: expected a scalar or shape (k,), got shape {a.shape}")
+    return a.reshape(-1)
+
+
+def as_points(name: str, x) -> np.ndarray:
+    """Contact points (or vectors r_i), shape (n, 3) with n >= 1."""
+    r = as_array(name, x, (None, 3))
+    if r.shape[0] == 0:
+        raise ShapeError(f"{name}: expected at least one contact, shape (n, 3), got {r.shape}")
+    return r
+
+
+def as_pairs(pairs, n: int) -> list[tuple[int, int]]:
+    """Validated contact index pairs (i, j), 0 <= i, j < n, i != j."""
+    try:
+        out = [(int(i), int(j)) for i, j in pairs]
+    except (TypeError, ValueError):
+        raise ArgumentTypeError(f"pairs: expected a sequence of (i, j) contact index pairs, got {pairs!r}") from None
+    for i, j in out:
+        if not (0 <= i < n and 0 <= j < n) or i == j:
+            raise ShapeError(f"pairs: expected distinct contact indices in [0, {n}), got ({i}, {j})")
+    return out
+
+
+def as_gain(name: str, x, n: int, *, definite: bool) -> np.ndarray:
+    """A validated gain matrix (:func:`as_gain_matrix`) as a read-only float n×n array; every
+    failure is a ConfigError naming ``name`` (gains are configuration)."""
+    try:
+        a = as_gain_matrix(name, x, n, definite=definite)
+    except DrakeCoopError as err:
+        raise ConfigError(str(err)) from err
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"{name}: expected a number, a list of {n} numbers or a {n}×{n} nested list, "
+                          f"got {x!r} ({err})") from None
+    a = np.array(values(a), dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+def as_gain_vector(name: str, x, n: int, *, strict: bool = True) -> np.ndarray:
+    """A scalar (broadcast) or shape (n,) array of finite gains (float or AutoDiffXd), each > 0
+    (``strict``) or >= 0.
+
+    Raises:
+        ShapeError, NonFiniteError: bad shape or entries.
+        ConfigError: an entry is not positive (or negative when not ``strict``).
+    """
+    a = x if isinstance(x, np.ndarray) and x.dtype == object else np.asarray(x, dtype=float)
+    if a.ndim == 0:
+        a = np.full(n, a.item() if a.dtype != object else a[()], dtype=a.dtype)
+    a = as_array(name, a, (n,))
+    v = values(a).tolist()
+    if not all((e > 0.0) if strict else (e >= 0.0) for e in v):
+        raise ConfigError(f"{name}: expected {'positive' if strict else 'non-negative'} entries, got {v}")
+    return a
+
+
+def as_diagonal_or_matrix(name: str, x, m: int) -> np.ndarray:
+    """A gain given as a (m, m) matrix or its (m,) diagonal (no definiteness check)."""
+    if type(x) is np.ndarray and x.ndim == 2:
+        return as_array(name, x, (m, m))
+    return as_array(name, x, (m,))

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from drake_coop.errors import ConfigError, GeometryError, RankDeficiencyError, ShapeError, UnknownNameError
-from drake_coop.math._linalg import RANK_RTOL, numerical_rank, right_pinv, skew, solve_spd
-from drake_coop.math._validate import as_array, values
-from drake_coop.math.grasp import _cross, _points, _zeros, rows_per_contact
+from drake_coop.math._linalg import RANK_RTOL, cross, numerical_rank, right_pinv, skew, solve_spd
+from drake_coop.math._validate import as_array, as_points, values, zeros_like
+from drake_coop.math.grasp import ContactKind
 
 __all__ = [
     "TASK_NAMES",
@@ -187,7 +187,7 @@ def annihilator(G, S) -> np.ndarray:
 
 def _blocks(rows, like: np.ndarray) -> np.ndarray:
     """Assembles a block matrix from rows of 3×3 blocks (None = zero), keeping object dtype."""
-    out = _zeros((3 * len(rows), 3 * len(rows[0])), like)
+    out = zeros_like((3 * len(rows), 3 * len(rows[0])), like)
     for bi, row in enumerate(rows):
         for bj, blk in enumerate(row):
             if blk is not None:
@@ -197,7 +197,7 @@ def _blocks(rows, like: np.ndarray) -> np.ndarray:
 
 def _alpha_beta_gamma(r1, r2, r3):
     # Eq. (12) by Gram (pure arithmetic): with n = r1×r2, |n|² = |r1|²|r2|² − (r1·r2)².
-    nvec = _cross(r1, r2)
+    nvec = cross(r1, r2)
     n2 = nvec @ nvec
     a11, a22, a12 = r1 @ r1, r2 @ r2, r1 @ r2
     b1, b2 = r3 @ r1, r3 @ r2
@@ -211,13 +211,13 @@ def _three_finger_position(r: np.ndarray) -> np.ndarray:
     rv = values(r).astype(float)
     sides = [rv[1] - rv[0], rv[2] - rv[0], rv[2] - rv[1]]
     longest2 = max(float(d @ d) for d in sides)
-    area = float(np.linalg.norm(_cross(sides[0], sides[1])))
+    area = float(np.linalg.norm(cross(sides[0], sides[1])))
     if longest2 == 0.0 or area <= COLLINEAR_RTOL * longest2:
         raise GeometryError(
             "contact_points: the three finger contacts are collinear (Abdallah Eq. 12 needs a "
             f"non-degenerate triangle), got |(p2-p1)x(p3-p1)| = {area:.3g} m² for sides up to "
             f"{np.sqrt(longest2):.3g} m")
-    crosses = {(i, j): float(np.linalg.norm(_cross(rv[i], rv[j]))) for i, j in ((0, 1), (0, 2), (1, 2))}
+    crosses = {(i, j): float(np.linalg.norm(cross(rv[i], rv[j]))) for i, j in ((0, 1), (0, 2), (1, 2))}
     best = max(crosses, key=crosses.get)
     first, second = (0, 1) if crosses[(0, 1)] >= RENUMBER_RTOL * crosses[best] else best
     order = (first, second, 3 - first - second)
@@ -233,7 +233,7 @@ def _three_finger_position(r: np.ndarray) -> np.ndarray:
     Ep[3:6, 3:6] = beta * eye + gamma * skew(r1)
     Ep[3:6, 6:9] = -eye
     # Column blocks of Ep follow the renumbered contacts; put them back in the caller's order.
-    E = _zeros((6, 9), r)
+    E = zeros_like((6, 9), r)
     for pos, contact in enumerate(order):
         E[:, 3 * contact:3 * contact + 3] = Ep[:, 3 * pos:3 * pos + 3]
     return E
@@ -250,7 +250,7 @@ def explicit_annihilator(contact_points, grasp: str, task) -> np.ndarray:
 
     Args:
         contact_points: r_i, shape (n, 3) [m].
-        grasp: "hand" or "finger".
+        grasp: "hand" or "point" ("finger"), see :class:`~drake_coop.math.grasp.ContactKind`.
         task: "pose", "position", "orientation", or a named :class:`TaskSelection`.
 
     Returns:
@@ -261,7 +261,8 @@ def explicit_annihilator(contact_points, grasp: str, task) -> np.ndarray:
         ConfigError: no closed form for this combination (use :func:`annihilator`).
         GeometryError: three collinear finger contacts (case D).
     """
-    k = rows_per_contact(grasp)
+    kind = ContactKind.parse(grasp)
+    k = kind.rows
     if isinstance(task, TaskSelection):
         if task.name is None:
             raise ConfigError("task: explicit_annihilator needs a named task ('pose', 'position', "
@@ -271,16 +272,16 @@ def explicit_annihilator(contact_points, grasp: str, task) -> np.ndarray:
         raise ConfigError(f"task: explicit_annihilator needs a task name ('pose', 'position', 'orientation'), "
                           f"got {type(task).__name__}; for a selection matrix use annihilator(G, S)")
     name = _task_name(task)
-    r = _points("contact_points", contact_points)
+    r = as_points("contact_points", contact_points)
     n = r.shape[0]
     if name == "pose":
         return np.eye(k * n)
     eye = np.eye(3)
-    if grasp == "hand" and n == 2:
+    if kind is ContactKind.HAND and n == 2:
         if name == "orientation":
             return _blocks([[eye, None, -eye, None], [None, eye, None, None], [None, None, None, eye]], r)
         return _blocks([[eye, skew(r[0]), None, None], [None, None, eye, skew(r[1])], [None, eye, None, -eye]], r)
-    if grasp == "finger" and n == 3:
+    if kind is ContactKind.POINT and n == 3:
         if name == "orientation":
             return _blocks([[eye, -eye, None], [eye, None, -eye]], r)
         return _three_finger_position(r)

@@ -44,9 +44,16 @@ from drake_coop.errors import (
     RankDeficiencyError,
     ShapeError,
 )
-from drake_coop.math._linalg import null_space, numerical_rank, right_pinv, skew, solve
-from drake_coop.math._validate import as_array, as_scalar, is_float, values
-from drake_coop.math.operational_space import _arr, _chol_checked, _is_obj
+from drake_coop.math._linalg import cholesky_checked, null_space, numerical_rank, right_pinv, skew, solve
+from drake_coop.math._validate import (
+    as_array,
+    as_diagonal_or_matrix,
+    as_gain_vector,
+    as_scalar,
+    is_float,
+    is_object,
+    values,
+)
 
 __all__ = [
     "ROTATION_ATOL",
@@ -58,7 +65,7 @@ __all__ = [
     "desired_contact_forces",
     "grasp_map",
     "impedance_operational_force",
-    "internal_force_basis",
+    "grasp_map_null_space",
     "object_dynamics_terms",
     "planar_object_dynamics_terms",
     "planar_pair_internal_force_basis",
@@ -72,10 +79,6 @@ __all__ = [
 ROTATION_ATOL = 1e-9
 #: Tolerance on ‖W N‖_max relative to ‖W‖_max ‖N‖_max for an internal-force basis N.
 INTERNAL_FORCE_ATOL = 1e-9
-
-
-def _vec(name: str, x, n: int) -> np.ndarray:
-    return _arr(name, x, (n,))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -169,21 +172,19 @@ def right_inverse(W) -> np.ndarray:
     Raises:
         RankDeficiencyError: W has no full row rank (e.g. two contacts in 3-D, collinear contacts).
     """
-    W = _arr2d("W", W)
+    W = as_array("W", W, (None, None))
     if W.shape[0] > W.shape[1]:
         raise RankDeficiencyError(f"W: expected at least as many columns as rows, got shape {W.shape}",
                                   rank=numerical_rank(values(W)), expected=W.shape[0])
     return right_pinv(W, name="W")
 
 
-def _arr2d(name: str, x) -> np.ndarray:
-    if type(x) is np.ndarray and x.ndim == 2:
-        return _arr(name, x, x.shape)
-    return as_array(name, x, (None, None))
-
-
-def internal_force_basis(W) -> np.ndarray:
+def grasp_map_null_space(W) -> np.ndarray:
     """Orthonormal basis N of the internal forces (null space of W), Szewczyk Eq. (7).
+
+    The same space as :func:`drake_coop.math.grasp.internal_force_basis`, which takes Abdallah's
+    G (the internal forces are null(Gᵀ) there); here the input is Szewczyk's W (3-D or planar)
+    and W must have full row rank.
 
     Float only (an SVD of the values of W). For the paper's planar two-contact basis
     N = (0, 1, 0, 1)ᵀ see :func:`planar_pair_internal_force_basis`.
@@ -197,7 +198,7 @@ def internal_force_basis(W) -> np.ndarray:
     Raises:
         RankDeficiencyError: W has no full row rank.
     """
-    Wv = values(_arr2d("W", W))
+    Wv = values(as_array("W", W, (None, None)))
     k, c = Wv.shape
     rank = numerical_rank(Wv) if Wv.size else 0
     if rank < k:
@@ -213,7 +214,7 @@ def planar_pair_internal_force_basis(W=None) -> np.ndarray:
     Valid when both contact frames have their local y axis along the line of the contacts,
     pointing toward the other contact (Fig. 11(a), Eq. 38): η > 0 then squeezes the object with
     η newtons at each contact. Not normalized (‖N‖ = √2): the orthonormal basis of
-    :func:`internal_force_basis` gives η_orthonormal = √2 η.
+    :func:`grasp_map_null_space` gives η_orthonormal = √2 η.
 
     Args:
         W: optional planar grasp matrix, shape (3, 4), checked to satisfy W N = 0.
@@ -227,11 +228,12 @@ def planar_pair_internal_force_basis(W=None) -> np.ndarray:
     N = np.array([[0.0], [1.0], [0.0], [1.0]])
     if W is not None:
         W = as_array("W", W, (3, 4))
-        _check_internal(values(W), N, "N = (0, 1, 0, 1)ᵀ")
+        check_internal_forces(values(W), N, "N = (0, 1, 0, 1)ᵀ")
     return N
 
 
-def _check_internal(Wv: np.ndarray, Nv: np.ndarray, name: str) -> None:
+def check_internal_forces(Wv: np.ndarray, Nv: np.ndarray, name: str) -> None:
+    """Raises GeometryError unless W N = 0 to :data:`INTERNAL_FORCE_ATOL` (float W and N)."""
     if Nv.size == 0:
         return
     res = float(np.max(np.abs(Wv @ Nv)))
@@ -241,13 +243,13 @@ def _check_internal(Wv: np.ndarray, Nv: np.ndarray, name: str) -> None:
 
 
 def _check_W_N(W, N):
-    W = _arr2d("W", W)
+    W = as_array("W", W, (None, None))
     k, c = W.shape
     if type(N) is np.ndarray and N.ndim == 2 and N.shape[0] == c:
-        N = _arr("N", N, N.shape)
+        N = as_array("N", N, N.shape)
     else:
         N = as_array("N", N, (c, None))
-    _check_internal(values(W), values(N), "N")
+    check_internal_forces(values(W), values(N), "N")
     return W, N, k
 
 
@@ -270,8 +272,8 @@ def contact_forces(W, F_o, eta, N) -> np.ndarray:
         RankDeficiencyError: W has no full row rank.
     """
     W, N, k = _check_W_N(W, N)
-    F_o = _vec("F_o", F_o, k)
-    eta = _vec("eta", eta, N.shape[1])
+    F_o = as_array("F_o", F_o, (k,))
+    eta = as_array("eta", eta, (N.shape[1],))
     return right_inverse(W) @ F_o + N @ eta
 
 
@@ -306,16 +308,16 @@ def object_dynamics_terms(mass, inertia, omega, gravity) -> ObjectDynamicsTerms:
         NotPositiveDefiniteError: inertia is not symmetric positive definite.
     """
     m = as_scalar("mass", mass, low=0.0, low_open=True)
-    I_o = _arr("inertia", inertia, (3, 3))
-    omega = _vec("omega", omega, 3)
-    g = _vec("gravity", gravity, 3)
+    I_o = as_array("inertia", inertia, (3, 3))
+    omega = as_array("omega", omega, (3,))
+    g = as_array("gravity", gravity, (3,))
     Iv = np.ascontiguousarray(values(I_o))
     asym = float(np.max(np.abs(Iv - Iv.T)))
-    if not asym <= 1e-9 * float(np.max(np.abs(Iv))) or _chol_checked(Iv) is None:
+    if not asym <= 1e-9 * float(np.max(np.abs(Iv))) or cholesky_checked(Iv) is None:
         raise NotPositiveDefiniteError(
             f"inertia: expected a symmetric positive definite 3×3 inertia, got asymmetry "
             f"{asym:.3g}, diagonal {np.diag(Iv).tolist()}")
-    dt = object if _is_obj(I_o, omega, g) else float
+    dt = object if is_object(I_o, omega, g) else float
     Lam = np.zeros((6, 6), dtype=dt)
     Lam[0, 0] = Lam[1, 1] = Lam[2, 2] = m
     Lam[3:, 3:] = I_o
@@ -339,7 +341,7 @@ def planar_object_dynamics_terms(mass, inertia_zz, gravity=(0.0, 0.0)) -> Object
     """
     m = as_scalar("mass", mass, low=0.0, low_open=True)
     izz = as_scalar("inertia_zz", inertia_zz, low=0.0, low_open=True)
-    g = _vec("gravity", gravity, 2)
+    g = as_array("gravity", gravity, (2,))
     return ObjectDynamicsTerms(Lambda=np.diag([m, m, izz]), C=np.concatenate((-m * g, [0.0 * g[0]])))
 
 
@@ -363,11 +365,11 @@ def desired_contact_forces(W, Lambda_o, Vdot_o, C_o, N, eta, F_ext=None) -> np.n
         F̃, shape (c,) [N]; F̃ⁱ = F̃[d i : d (i + 1)] (:func:`contact_force_component`).
     """
     W, N, k = _check_W_N(W, N)
-    Lambda_o = _arr("Lambda_o", Lambda_o, (k, k))
-    wrench = Lambda_o @ _vec("Vdot_o", Vdot_o, k) + _vec("C_o", C_o, k)
+    Lambda_o = as_array("Lambda_o", Lambda_o, (k, k))
+    wrench = Lambda_o @ as_array("Vdot_o", Vdot_o, (k,)) + as_array("C_o", C_o, (k,))
     if F_ext is not None:
-        wrench = wrench - _vec("F_ext", F_ext, k)
-    return right_inverse(W) @ wrench + N @ _vec("eta", eta, N.shape[1])
+        wrench = wrench - as_array("F_ext", F_ext, (k,))
+    return right_inverse(W) @ wrench + N @ as_array("eta", eta, (N.shape[1],))
 
 
 def contact_force_component(F, i: int, dim: int = 3) -> np.ndarray:
@@ -398,16 +400,6 @@ def contact_force_component(F, i: int, dim: int = 3) -> np.ndarray:
 # additional reference trajectory, Eq. (14)
 
 
-def _gain_vec(name: str, x, n: int) -> np.ndarray:
-    a = x if isinstance(x, np.ndarray) and x.dtype == object else np.asarray(x, dtype=float)
-    if a.ndim == 0:
-        a = np.full(n, a.item() if a.dtype != object else a[()], dtype=a.dtype)
-    a = _arr(name, a, (n,))
-    if not all(v > 0.0 for v in values(a).tolist()):
-        raise ConfigError(f"{name}: expected positive entries, got {values(a).tolist()}")
-    return a
-
-
 def reference_filter_derivative(x_plus, F_des, B, K) -> np.ndarray:
     """Rate of the additional reference X̃̇₊ = (F̃ − K X̃₊)/B, Szewczyk Eq. (14) (B p X̃₊ + K X̃₊ = F̃).
 
@@ -424,8 +416,8 @@ def reference_filter_derivative(x_plus, F_des, B, K) -> np.ndarray:
     """
     x = as_array("x_plus", x_plus, (None,))
     d = x.shape[0]
-    F = _vec("F_des", F_des, d)
-    return (F - _gain_vec("K", K, d) * x) / _gain_vec("B", B, d)
+    F = as_array("F_des", F_des, (d,))
+    return (F - as_gain_vector("K", K, d) * x) / as_gain_vector("B", B, d)
 
 
 def reference_filter_step(x_plus, F_des, B, K, dt) -> np.ndarray:
@@ -446,8 +438,8 @@ def reference_filter_step(x_plus, F_des, B, K, dt) -> np.ndarray:
     """
     x = as_array("x_plus", x_plus, (None,))
     d = x.shape[0]
-    F = _vec("F_des", F_des, d)
-    Bv, Kv = _gain_vec("B", B, d), _gain_vec("K", K, d)
+    F = as_array("F_des", F_des, (d,))
+    Bv, Kv = as_gain_vector("B", B, d), as_gain_vector("K", K, d)
     h = as_scalar("dt", dt, low=0.0, low_open=True)
     if is_float(Bv) and is_float(Kv):
         a = -np.expm1(-Kv * h / Bv)  # accurate for small K dt / B
@@ -467,7 +459,7 @@ def reference_filter_static(F_des, K) -> np.ndarray:
         F̃/K, shape (d,) [m].
     """
     F = as_array("F_des", F_des, (None,))
-    return F / _gain_vec("K", K, F.shape[0])
+    return F / as_gain_vector("K", K, F.shape[0])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -518,12 +510,6 @@ class TargetImpedance:
         return int(self.mass.shape[0])
 
 
-def _gain(name: str, x, m: int) -> np.ndarray:
-    if type(x) is np.ndarray and x.ndim == 2:
-        return _arr(name, x, (m, m))
-    return _arr(name, x, (m,))
-
-
 def _mul(G: np.ndarray, v: np.ndarray) -> np.ndarray:
     return G @ v if G.ndim == 2 else G * v
 
@@ -560,15 +546,15 @@ def impedance_operational_force(Lambda, mu, M, B, K, X, Xdot, X_ref, Xdot_ref, X
         ShapeError, NonFiniteError: bad shapes or entries.
         ConfigError: a diagonal target mass entry is not positive.
     """
-    Lambda = _arr2d("Lambda", Lambda)
+    Lambda = as_array("Lambda", Lambda, (None, None))
     m = Lambda.shape[0]
     if Lambda.shape[1] != m:
         raise ShapeError(f"Lambda: expected a square matrix, got shape {Lambda.shape}")
-    mu = _vec("mu", mu, m)
-    M, B, K = _gain("M", M, m), _gain("B", B, m), _gain("K", K, m)
-    e = _vec("X", X, m) - _vec("X_ref", X_ref, m)
-    ed = _vec("Xdot", Xdot, m) - _vec("Xdot_ref", Xdot_ref, m)
-    F = _vec("F", F, m)
+    mu = as_array("mu", mu, (m,))
+    M, B, K = as_diagonal_or_matrix("M", M, m), as_diagonal_or_matrix("B", B, m), as_diagonal_or_matrix("K", K, m)
+    e = as_array("X", X, (m,)) - as_array("X_ref", X_ref, (m,))
+    ed = as_array("Xdot", Xdot, (m,)) - as_array("Xdot_ref", Xdot_ref, (m,))
+    F = as_array("F", F, (m,))
     u = _mul(B, ed) + _mul(K, e) + F
     if M.ndim == 2:
         Minv_u = solve(M, u, name="M")
@@ -576,4 +562,4 @@ def impedance_operational_force(Lambda, mu, M, B, K, X, Xdot, X_ref, Xdot_ref, X
         if not all(v > 0.0 for v in values(M).tolist()):
             raise ConfigError(f"M: expected positive target masses, got {values(M).tolist()}")
         Minv_u = u / M
-    return Lambda @ (_vec("Xddot_ref", Xddot_ref, m) - Minv_u) + mu + F
+    return Lambda @ (as_array("Xddot_ref", Xddot_ref, (m,)) - Minv_u) + mu + F

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math._linalg import left_pinv
+from drake_coop.math._linalg import cross
 from drake_coop.math._validate import as_array, as_scalar
-from drake_coop.math.grasp import _cross
 
 __all__ = ["gravity_wrench", "external_wrench_estimate", "object_velocity_estimate"]
 
@@ -28,7 +28,7 @@ def gravity_wrench(gravity, r_G=None) -> np.ndarray:
     g = as_array("gravity", gravity, (3,))
     if r_G is None:
         return np.concatenate([g, np.zeros(3)])
-    return np.concatenate([g, _cross(as_array("r_G", r_G, (3,)), g)])
+    return np.concatenate([g, cross(as_array("r_G", r_G, (3,)), g)])
 
 
 def external_wrench_estimate(G, f, *, mass: float, gravity, r_G=None) -> np.ndarray:

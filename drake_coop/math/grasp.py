@@ -14,15 +14,17 @@ All per-tick functions accept float arrays and numpy object arrays of Drake's ``
 
 from __future__ import annotations
 
+import enum
 from typing import Sequence
 
 import numpy as np
 
-from drake_coop.errors import ArgumentTypeError, GeometryError, ShapeError, UnknownNameError
-from drake_coop.math._linalg import RANK_RTOL, null_space
-from drake_coop.math._validate import as_array, values
+from drake_coop.errors import ConfigError, GeometryError, ShapeError, UnknownNameError
+from drake_coop.math._linalg import RANK_RTOL, cross, null_space
+from drake_coop.math._validate import as_array, as_pairs, as_points, scalar_value, values, zeros_like
 
 __all__ = [
+    "ContactKind",
     "GRASP_TYPES",
     "COINCIDENT_ATOL",
     "rows_per_contact",
@@ -34,51 +36,78 @@ __all__ = [
     "internal_force_basis",
 ]
 
-#: Valid grasp types: a rigid "hand" contact constrains v_i and ω_i, a no-slip point "finger"
-#: contact constrains v_i only (Abdallah Sec. III-B).
-GRASP_TYPES = ("hand", "finger")
+
+class ContactKind(str, enum.Enum):
+    """The kind of a grasp contact, used by every layer (math, plant, systems, controllers).
+
+    A rigid ``HAND`` contact constrains v_i and ω_i and transmits force and torque (6 rows of G
+    and of f); a no-slip ``POINT`` contact (Abdallah's "finger", Sec. III-B) constrains v_i only
+    and transmits force (3 rows). A ``str`` enum: ``ContactKind.HAND == "hand"``.
+    """
+
+    HAND = "hand"
+    POINT = "point"
+
+    @property
+    def rows(self) -> int:
+        """Rows of G (and entries of f) per contact: 6 or 3."""
+        return 6 if self is ContactKind.HAND else 3
+
+    @classmethod
+    def parse(cls, value) -> "ContactKind":
+        """A ContactKind from itself or its name; "finger" is accepted for ``POINT`` (the papers' word).
+
+        Raises:
+            UnknownNameError: not a contact kind.
+        """
+        if isinstance(value, cls):
+            return value
+        if isinstance(value, str):
+            if value == "finger":
+                return cls.POINT
+            try:
+                return cls(value)
+            except ValueError:
+                pass
+        raise UnknownNameError(f"grasp: expected one of {', '.join(map(repr, GRASP_TYPES))}, got {value!r}")
+
+    @classmethod
+    def of_rows(cls, rows: int) -> "ContactKind":
+        """The kind with ``rows`` rows per contact (6 or 3)."""
+        if rows == 6:
+            return cls.HAND
+        if rows == 3:
+            return cls.POINT
+        raise ShapeError(f"rows: expected 6 (hand) or 3 (point) rows per contact, got {rows}")
+
+    @classmethod
+    def common(cls, kinds) -> "ContactKind":
+        """The one kind shared by every contact of a grasp.
+
+        Raises:
+            ConfigError: mixed hand and point contacts.
+        """
+        parsed = {cls.parse(k) for k in kinds}
+        if len(parsed) != 1:
+            raise ConfigError(f"contacts: expected all hand or all point contacts, got "
+                              f"{sorted(k.value for k in parsed)}")
+        return parsed.pop()
+
+
+#: Valid grasp names: "hand", "point" and "finger" (an alias of "point", the papers' word).
+GRASP_TYPES = ("hand", "point", "finger")
 
 #: Two contact points closer than this [m] have no defined unit vector u_ij.
 COINCIDENT_ATOL = 1e-9
 
-_ROWS = {"hand": 6, "finger": 3}
 
-
-def rows_per_contact(grasp: str) -> int:
-    """Rows of G per contact: 6 for "hand", 3 for "finger".
+def rows_per_contact(grasp) -> int:
+    """Rows of G per contact: 6 for "hand", 3 for "point" ("finger").
 
     Raises:
         UnknownNameError: ``grasp`` is not one of :data:`GRASP_TYPES`.
     """
-    if not isinstance(grasp, str) or grasp not in _ROWS:
-        raise UnknownNameError(f"grasp: expected one of {', '.join(map(repr, GRASP_TYPES))}, got {grasp!r}")
-    return _ROWS[grasp]
-
-
-def _zeros(shape, like: np.ndarray) -> np.ndarray:
-    # Float zeros, or an object array of float zeros that AutoDiffXd entries can be stored in.
-    if like.dtype == object:
-        return np.full(shape, 0.0, dtype=object)
-    return np.zeros(shape)
-
-
-def _points(name: str, x) -> np.ndarray:
-    r = as_array(name, x, (None, 3))
-    if r.shape[0] == 0:
-        raise ShapeError(f"{name}: expected at least one contact, shape (n, 3), got {r.shape}")
-    return r
-
-
-def _value(x) -> float:
-    """Float value of a scalar (AutoDiffXd or float), for branching decisions only."""
-    return x.value() if hasattr(x, "value") else float(x)
-
-
-def _cross(a, b):
-    """a × b for (3,) vectors or row stacks (k, 3); scalar-generic (np.cross is slow on objects)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    return ContactKind.parse(grasp).rows
 
 
 def grasp_matrix(contact_points, grasp: str) -> np.ndarray:
@@ -90,7 +119,7 @@ def grasp_matrix(contact_points, grasp: str) -> np.ndarray:
     Args:
         contact_points: r_i, vectors from the object reference point O to the contacts in
             world components, shape (n, 3) [m].
-        grasp: "hand" or "finger".
+        grasp: "hand" or "point" (or "finger"), see :class:`ContactKind`.
 
     Returns:
         G, shape (6n, 6) for hands (rows v_1, ω_1, v_2, ω_2, …) or (3n, 6) for fingers
@@ -101,9 +130,9 @@ def grasp_matrix(contact_points, grasp: str) -> np.ndarray:
         ShapeError, NonFiniteError: bad ``contact_points``.
     """
     k = rows_per_contact(grasp)
-    r = _points("contact_points", contact_points)
+    r = as_points("contact_points", contact_points)
     n = r.shape[0]
-    G = _zeros((n, k, 6), r)
+    G = zeros_like((n, k, 6), r)
     G[:, 0, 0] = G[:, 1, 1] = G[:, 2, 2] = 1.0
     # −r× = [[0, r_z, −r_y], [−r_z, 0, r_x], [r_y, −r_x, 0]]
     G[:, 0, 4] = r[:, 2]
@@ -126,7 +155,7 @@ def velocity_product(omega, contact_points, grasp: str, *, v_rel=None, a_rel=Non
     Args:
         omega: object angular velocity ω in world components, shape (3,) [rad/s].
         contact_points: r_i, shape (n, 3) [m] (see :func:`grasp_matrix`).
-        grasp: "hand" or "finger".
+        grasp: "hand" or "point" (or "finger"), see :class:`ContactKind`.
         v_rel: first derivative of r_i in the object frame B, world components, shape (n, 3) [m/s].
         a_rel: second derivative of r_i in the object frame B, world components, shape (n, 3) [m/s²].
         alpha_rel: angular acceleration of contact frame i relative to B, shape (n, 3) [rad/s²];
@@ -140,13 +169,13 @@ def velocity_product(omega, contact_points, grasp: str, *, v_rel=None, a_rel=Non
         ShapeError, NonFiniteError: bad arguments; ``alpha_rel`` given for a finger grasp.
     """
     k = rows_per_contact(grasp)
-    r = _points("contact_points", contact_points)
+    r = as_points("contact_points", contact_points)
     w = as_array("omega", omega, (3,))
     n = r.shape[0]
     # ω × (ω × r) = ω (ω·r) − r (ω·ω)
     lin = np.outer(r @ w, w) - (w @ w) * r
     if v_rel is not None:
-        lin = lin + 2.0 * _cross(w, as_array("v_rel", v_rel, (n, 3)))
+        lin = lin + 2.0 * cross(w, as_array("v_rel", v_rel, (n, 3)))
     if a_rel is not None:
         lin = lin + as_array("a_rel", a_rel, (n, 3))
     if k == 3:
@@ -155,7 +184,7 @@ def velocity_product(omega, contact_points, grasp: str, *, v_rel=None, a_rel=Non
                              f"got shape {np.shape(alpha_rel)}")
         return lin.reshape(3 * n)
     if alpha_rel is None:
-        ang = _zeros((n, 3), lin)
+        ang = zeros_like((n, 3), lin)
     else:
         ang = as_array("alpha_rel", alpha_rel, (n, 3))
     return np.concatenate([lin, ang], axis=1).reshape(6 * n)
@@ -176,7 +205,7 @@ def unit_vector(p_i, p_j) -> np.ndarray:
     """
     d = as_array("p_j", p_j, (3,)) - as_array("p_i", p_i, (3,))
     d2 = d @ d
-    dist2 = _value(d2)
+    dist2 = scalar_value(d2)
     if dist2 <= COINCIDENT_ATOL ** 2:
         raise GeometryError(f"p_i, p_j: expected distinct contact points (> {COINCIDENT_ATOL} m apart), "
                             f"got distance {np.sqrt(dist2):.3g} m")
@@ -205,18 +234,6 @@ def interaction_force(f_i, f_j, p_i, p_j):
     return (as_array("f_i", f_i, (3,)) - as_array("f_j", f_j, (3,))) @ u
 
 
-def _check_pairs(pairs, n: int) -> list[tuple[int, int]]:
-    """Validates contact index pairs (i, j), 0 <= i, j < n, i != j."""
-    try:
-        out = [(int(i), int(j)) for i, j in pairs]
-    except (TypeError, ValueError):
-        raise ArgumentTypeError(f"pairs: expected a sequence of (i, j) contact index pairs, got {pairs!r}") from None
-    for i, j in out:
-        if not (0 <= i < n and 0 <= j < n) or i == j:
-            raise ShapeError(f"pairs: expected distinct contact indices in [0, {n}), got ({i}, {j})")
-    return out
-
-
 def interaction_forces(f, contact_points, grasp: str, pairs: Sequence[tuple[int, int]]) -> np.ndarray:
     """Interaction forces f_ij of several contact pairs from stacked contact forces, Abdallah Eq. (15).
 
@@ -224,17 +241,17 @@ def interaction_forces(f, contact_points, grasp: str, pairs: Sequence[tuple[int,
         f: contact forces/torques on the object stacked like the rows of G, shape (6n,) for
             hands or (3n,) for fingers [N, N·m]; only the forces enter.
         contact_points: r_i, shape (n, 3) [m].
-        grasp: "hand" or "finger".
+        grasp: "hand" or "point" (or "finger"), see :class:`ContactKind`.
         pairs: contact index pairs (i, j), zero-based.
 
     Returns:
         f_ij for each pair, shape (len(pairs),) [N] (see :func:`interaction_force` for the sign).
     """
     k = rows_per_contact(grasp)
-    r = _points("contact_points", contact_points)
+    r = as_points("contact_points", contact_points)
     n = r.shape[0]
     fa = as_array("f", f, (k * n,)).reshape(n, k)
-    out = [interaction_force(fa[i, :3], fa[j, :3], r[i], r[j]) for i, j in _check_pairs(pairs, n)]
+    out = [interaction_force(fa[i, :3], fa[j, :3], r[i], r[j]) for i, j in as_pairs(pairs, n)]
     return np.array(out, dtype=object if (fa.dtype == object or r.dtype == object) else float)
 
 

@@ -25,21 +25,15 @@ from drake_coop.errors import (
     ShapeError,
     UnknownNameError,
 )
-from drake_coop.math._linalg import SpdFactor, solve_spd
-from drake_coop.math._validate import as_array, as_scalar
+from drake_coop.math._linalg import SpdFactor, cross3, solve_spd
+from drake_coop.math._validate import as_array, as_pairs, as_scalar, scalar_value
 from drake_coop.math.closed_chain import annihilator, explicit_annihilator, task_selection
-from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains, _rotation_log, _solve_gram
-from drake_coop.math.grasp import COINCIDENT_ATOL, GRASP_TYPES
-from drake_coop.math.pose import _mean_rotation, _rpy_rows
+from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains, rotation_log, solve_gram
+from drake_coop.math.grasp import COINCIDENT_ATOL, ContactKind
+from drake_coop.math.pose import mean_rotation_unchecked, rpy_rows
 
 PROJECTORS = ("orthogonal", "dynamic")
 ANNIHILATORS = ("explicit", "numeric")
-
-
-def _cross3(a, b):
-    # a × b for two 3-sequences of Python scalars (floats or AutoDiffXd): on 3-vectors this is
-    # ~10x cheaper than np.cross, whose per-call overhead dominates at this size.
-    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
 def _check_finite(name: str, x: np.ndarray) -> np.ndarray:
@@ -53,7 +47,8 @@ class ObjectImpedanceLaw:
 
     Args:
         num_joints: n, the arms' joints (papers' order).
-        grasp: "hand" (6-D contacts) or "finger" (point contacts, Sec. III-B).
+        grasp: a :class:`~drake_coop.math.grasp.ContactKind` or its name: "hand" (6-D contacts)
+            or "point" (Abdallah's "finger", Sec. III-B).
         num_contacts: number of contacts k.
         task: "pose", "position", "orientation" or a p×6 selection matrix S (Sec. III-C).
         object_gains: M_o, B_o, K_o (:class:`~drake_coop.math.control.ObjectImpedanceGains`).
@@ -79,14 +74,14 @@ class ObjectImpedanceLaw:
         k_r: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
     """
 
-    def __init__(self, *, num_joints: int, grasp: str = "hand", num_contacts: int = 2, task="position",
+    def __init__(self, *, num_joints: int, grasp: ContactKind | str = ContactKind.HAND, num_contacts: int = 2, task="position",
                  object_gains: ObjectImpedanceGains, joint_gains: JointImpedanceGains,
                  projector: str = "dynamic", annihilator: str = "explicit", pinv_damping: float = 0.0,
                  include_contact_torque: bool = True, mass: float, gravity, grasp_offsets,
                  com_offset=(0.0, 0.0, 0.0), pairs=((0, 1),), k_p: float = 0.2, k_i: float = 0.0,
                  integral_limit: float = 100.0, internal_components: str = "squeeze", k_r: float = 0.0):
-        if grasp not in GRASP_TYPES:
-            raise UnknownNameError(f"grasp: expected one of {list(GRASP_TYPES)}, got {grasp!r}")
+        grasp = ContactKind.parse(grasp)
+        hand, point = grasp is ContactKind.HAND, grasp is ContactKind.POINT
         if projector not in PROJECTORS:
             raise UnknownNameError(f"projector: expected one of {list(PROJECTORS)}, got {projector!r}")
         if annihilator not in ANNIHILATORS:
@@ -98,7 +93,7 @@ class ObjectImpedanceLaw:
         if joint_gains.num_joints != int(num_joints):
             raise ShapeError(f"joint_gains: expected {num_joints} joints, got {joint_gains.num_joints}")
         self.n, self.k, self.grasp = int(num_joints), int(num_contacts), grasp
-        self.rows = 6 if grasp == "hand" else 3
+        self.rows = grasp.rows
         self.selection = task_selection(task)
         self.task = task
         self.object_gains, self.joint_gains = object_gains, joint_gains
@@ -115,16 +110,13 @@ class ObjectImpedanceLaw:
             raise ShapeError(f"grasp_offsets: expected {self.k} (p_HO, R_HO) pairs, got {len(grasp_offsets)}")
         self.grasp_offsets = [(as_array("p_HO", p, (3,)).astype(float), as_array("R_HO", R, (3, 3)).astype(float))
                               for p, R in grasp_offsets]
-        self.pairs = [(int(i), int(j)) for i, j in pairs]
-        for i, j in self.pairs:
-            if not (0 <= i < self.k and 0 <= j < self.k) or i == j:
-                raise ShapeError(f"pairs: expected distinct contact indices in [0, {self.k}), got ({i}, {j})")
+        self.pairs = as_pairs(pairs, self.k)
         self.k_p = as_scalar("k_p", k_p, low=0.0)
         self.k_i = as_scalar("k_i", k_i, low=0.0)
         self.integral_limit = as_scalar("integral_limit", integral_limit, low=0.0)
         if internal_components not in ("squeeze", "all"):
             raise UnknownNameError(f"internal_components: expected 'squeeze' or 'all', got {internal_components!r}")
-        if internal_components == "all" and not (grasp == "hand" and self.k == 2):
+        if internal_components == "all" and not (hand and self.k == 2):
             raise ConfigError("internal_components: 'all' is defined for a two-hand grasp; use 'squeeze'")
         self.internal_components = internal_components
         self.k_r = as_scalar("k_r", k_r, low=0.0)
@@ -141,14 +133,13 @@ class ObjectImpedanceLaw:
             if self.selection.name is None:
                 raise ConfigError("annihilator: 'explicit' needs a named task; use 'numeric' for a selection matrix")
             r0 = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])[: self.k] if self.k <= 3 else None
-            if name == "pose" or (name == "orientation" and ((grasp == "hand" and self.k == 2) or
-                                                            (grasp == "finger" and self.k == 3))):
+            if name == "pose" or (name == "orientation" and ((hand and self.k == 2) or (point and self.k == 3))):
                 self._E_const = explicit_annihilator(r0 if r0 is not None else np.eye(3)[:1].repeat(self.k, 0)
                                                      if name != "pose" else np.zeros((self.k, 3)), grasp, name)
-            elif name == "position" and grasp == "hand" and self.k == 2:
+            elif name == "position" and hand and self.k == 2:
                 # Sec. IV-B: E = [[I, r1×, 0, 0], [0, 0, I, r2×], [0, I, 0, −I]]; r× blocks filled per tick.
-                self._E_template = explicit_annihilator(np.zeros((2, 3)), "hand", "position")
-            elif not (name == "position" and grasp == "finger" and self.k == 3):
+                self._E_template = explicit_annihilator(np.zeros((2, 3)), ContactKind.HAND, "position")
+            elif not (name == "position" and point and self.k == 3):
                 explicit_annihilator(np.zeros((self.k, 3)), grasp, name)  # raises the ConfigError
         self._B_o, self._K_o, self._Mo_inv = object_gains.damping, object_gains.stiffness, object_gains.inertia_inv
         self._B_j, self._K_j = joint_gains.damping, joint_gains.stiffness
@@ -201,21 +192,21 @@ class ObjectImpedanceLaw:
         """
         p_est = [p[i] + R[i] @ po for i, (po, _) in enumerate(self.grasp_offsets)]
         p_O = sum(p_est[1:], p_est[0]) / self.k
-        R_O = _mean_rotation([R[i] @ Ro for i, (_, Ro) in enumerate(self.grasp_offsets)])
+        R_O = mean_rotation_unchecked([R[i] @ Ro for i, (_, Ro) in enumerate(self.grasp_offsets)])
         r = p - p_O
         G = self.grasp_matrix(r)
         fk = f.reshape(self.k, self.rows).tolist()
         m, g = self.mass, self.gravity
         F = [-m * g[0], -m * g[1], -m * g[2], 0.0, 0.0, 0.0]
         for ri, fi in zip(r.tolist(), fk):
-            tq = _cross3(ri, fi)
+            tq = cross3(ri, fi)
             if self.rows == 6:
                 tq = [tq[0] + fi[3], tq[1] + fi[4], tq[2] + fi[5]]
             F = [F[0] - fi[0], F[1] - fi[1], F[2] - fi[2], F[3] - tq[0], F[4] - tq[1], F[5] - tq[2]]
         generic = isinstance(r, np.ndarray) and r.dtype == object or f.dtype == object
         F = np.array(F, dtype=object if generic else float)
         if self.com_offset.any():
-            F[3:] = F[3:] - m * np.array(_cross3((R_O @ self.com_offset).tolist(), g.tolist()))
+            F[3:] = F[3:] - m * np.array(cross3((R_O @ self.com_offset).tolist(), g.tolist()))
         ydot = solve_spd(G.T @ G, G.T @ (J @ v), name="G^T G")
         return p_O, R_O, _check_finite("ydot", ydot), _check_finite("F", F)
 
@@ -237,12 +228,12 @@ class ObjectImpedanceLaw:
         for (i, j), ref, x in zip(self.pairs, f_ref, xi):
             d = p[j] - p[i]
             dd = d @ d
-            if not float(getattr(dd, "value", lambda: dd)()) > COINCIDENT_ATOL ** 2:
+            if not scalar_value(dd) > COINCIDENT_ATOL ** 2:
                 raise GeometryError(f"p: contacts {i} and {j} coincide (distance <= {COINCIDENT_ATOL} m)")
             u = d / np.sqrt(dd)
             fv = (fk[i, :3] - fk[j, :3]) @ u
             e = ref - fv
-            xv, ev = float(getattr(x, "value", lambda: x)()), float(getattr(e, "value", lambda: e)())
+            xv, ev = scalar_value(x), scalar_value(e)
             x_eff = L if xv > L else (-L if xv < -L else x)
             hold = (xv >= L and ev > 0.0) or (xv <= -L and ev < 0.0)
             a = self.k_p * e + self.k_i * x_eff
@@ -296,7 +287,7 @@ class ObjectImpedanceLaw:
         w = ydot[3:].tolist()
         h = []
         for ri, ai in zip(r.tolist(), a_rel.tolist()):
-            wr = _cross3(w, _cross3(w, ri))  # ω×(ω×r_i) + a_rel_i (v_rel = 0); angular rows α_rel_i
+            wr = cross3(w, cross3(w, ri))  # ω×(ω×r_i) + a_rel_i (v_rel = 0); angular rows α_rel_i
             h.extend([wr[0] + ai[0], wr[1] + ai[1], wr[2] + ai[2]])
             if self.rows == 6:
                 h.extend(ai[3:6])
@@ -313,7 +304,7 @@ class ObjectImpedanceLaw:
         gram = J_hat @ X
         if self.damping:
             gram = gram + (self.damping ** 2) * np.eye(gram.shape[0])
-        y = _solve_gram(gram, (b_dy - J_hat @ qdd_ns).reshape(-1, 1), J_hat, check_rank=not self.damping)
+        y = solve_gram(gram, (b_dy - J_hat @ qdd_ns).reshape(-1, 1), J_hat, check_rank=not self.damping)
         qdd = qdd_ns + X @ y.reshape(-1)
         tau = M @ qdd + c + J.T @ f
         return _check_finite("tau", tau)
@@ -321,6 +312,6 @@ class ObjectImpedanceLaw:
     def _ydd(self, p_O, R_O, ydot, F, x_des, F_des):
         """ÿ* = M_o⁻¹(F − F* − B_o ẏ − K_o Δy) with Δy = (p − p*, log(R R*ᵀ)) (Eqs. 1, 22)."""
         generic = any(isinstance(a, np.ndarray) and a.dtype == object for a in (R_O, x_des))
-        R_des = np.array(_rpy_rows(x_des[3:].tolist(), generic), dtype=object if generic else float)
-        dy = np.concatenate([p_O - x_des[:3], _rotation_log((R_O @ R_des.T).tolist(), generic)])
+        R_des = np.array(rpy_rows(x_des[3:].tolist(), generic), dtype=object if generic else float)
+        dy = np.concatenate([p_O - x_des[:3], rotation_log((R_O @ R_des.T).tolist(), generic)])
         return self._Mo_inv @ (F - F_des - self._B_o @ ydot - self._K_o @ dy)

@@ -26,7 +26,6 @@ Errata of the transcription (checked numerically in tests/math/test_operational_
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -34,13 +33,20 @@ from scipy.linalg import blas, lapack
 
 from drake_coop.errors import ArgumentTypeError, NotPositiveDefiniteError, RankDeficiencyError, ShapeError
 from drake_coop.math._linalg import (
-    RANK_RTOL,
+    PIVOT_RTOL,
     cholesky,
+    cholesky_checked,
     numerical_rank,
-    null_space,
     solve_spd,
 )
-from drake_coop.math._validate import as_array, as_scalar, values
+from drake_coop.math._validate import all_finite, as_array, is_object, values
+from drake_coop.math.oscm_existence import (  # re-exported: Jain Lemma 4
+    OscmRankCondition,
+    SqueezeForces,
+    oscm_rank_condition,
+    osim,
+    squeeze_forces,
+)
 
 __all__ = [
     "PIVOT_RTOL",
@@ -58,95 +64,16 @@ __all__ = [
     "tree_oscm",
 ]
 
-#: A Cholesky pivot d_i² ≤ PIVOT_RTOL · A_ii, or a diagonal entry A_ii ≤ PIVOT_RTOL · max_j A_jj,
-#: marks the SPD matrix A as numerically singular. d_i²/A_ii is the squared sine between row i
-#: of the Gram factor and the span of the rows before it, so the test is invariant to scaling
-#: the constraint rows; λ_min(A) ≤ min(d_i², A_ii) makes a flagged matrix also rank deficient
-#: for :func:`numerical_rank` (threshold RANK_RTOL·n·σ_max). No eigendecomposition per call.
-PIVOT_RTOL = 1e-12
 _PIVOT_RATIO = math.sqrt(PIVOT_RTOL)
 
-_F64 = np.dtype(np.float64)
-_ZEROS: dict[int, np.ndarray] = {}
 _dposv = lapack.dposv
-_dpotrf = lapack.dpotrf
 _dtrsm = blas.dtrsm
 _dgemm = blas.dgemm
-_ddot = blas.ddot
 _dot = np.dot
-_isfinite = math.isfinite
 
 
 # ----------------------------------------------------------------------------------------------
-# private helpers (also used by drake_coop.math.distributed and drake_coop.math.stability)
-
-
-def _zeros(n: int) -> np.ndarray:
-    z = _ZEROS.get(n)
-    if z is None:
-        if len(_ZEROS) > 256:
-            _ZEROS.clear()
-        z = np.zeros(n)
-        z.flags.writeable = False
-        _ZEROS[n] = z
-    return z
-
-
-def _all_finite(a: np.ndarray) -> bool:
-    # x·0 = 0 for every finite x while NaN·0 = inf·0 = NaN, so one BLAS ddot with zeros decides
-    # the finiteness of all entries: 0.5 µs against 3 µs for np.isfinite(a).all(). The raw
-    # f2py ddot also leaves numpy's floating-point warnings (inf·0) out of it.
-    n = a.size
-    return n == 0 or _isfinite(_ddot(a.ravel("K"), _zeros(n)))
-
-
-def _is_obj(*arrays) -> bool:
-    for a in arrays:
-        if a.dtype == object:
-            return True
-    return False
-
-
-def _arr(name: str, x, shape: tuple) -> np.ndarray:
-    """Float fast path of :func:`as_array`; any other input (or any failure) goes to as_array."""
-    if type(x) is np.ndarray and x.dtype == _F64 and x.shape == shape and _all_finite(x):
-        return x
-    return as_array(name, x, shape)
-
-
-def _arr2(name: str, x) -> np.ndarray:
-    """A finite 2-D array of any shape (float fast path)."""
-    if type(x) is np.ndarray and x.dtype == _F64 and x.ndim == 2 and _all_finite(x):
-        return x
-    return as_array(name, x, (None, None))
-
-
-def _arr_cols(name: str, x, cols: int) -> np.ndarray:
-    """A finite 2-D array with ``cols`` columns and any number of rows (float fast path)."""
-    if (type(x) is np.ndarray and x.dtype == _F64 and x.ndim == 2 and x.shape[1] == cols
-            and _all_finite(x)):
-        return x
-    return as_array(name, x, (None, cols))
-
-
-def _pivots_ok(c: np.ndarray, A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL) -> bool:
-    """Cholesky factor c of A passes the pivot test with ``rtol`` (False for NaN/inf pivots)."""
-    a = A.diagonal().tolist()
-    # A diagonal entry that is zero to rounding (a hand row fixed by the closure) would pass the
-    # relative test with a rounding-noise pivot, hence the floor relative to the largest one.
-    floor = rtol * max(max(a), scale)
-    for i, d in enumerate(c.diagonal().tolist()):
-        if not (d * d > rtol * a[i] and a[i] > floor):
-            return False
-    return True
-
-
-def _chol_checked(A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL):
-    """Lower Cholesky factor of float A, or None when A is not numerically positive definite."""
-    c, info = _dpotrf(A, lower=1, clean=1)
-    if info != 0 or not _pivots_ok(c, A, scale, rtol):
-        return None
-    return c
+# private helpers
 
 
 def _schur(A: np.ndarray, B: np.ndarray, D: np.ndarray):
@@ -157,13 +84,13 @@ def _schur(A: np.ndarray, B: np.ndarray, D: np.ndarray):
     """
     if D.shape[0] == 0:
         return A.copy()
-    if _is_obj(A, B, D):
+    if is_object(A, B, D):
         Dv = values(D)
-        if _chol_checked(np.ascontiguousarray(Dv)) is None:
+        if cholesky_checked(np.ascontiguousarray(Dv)) is None:
             return None
         G = A - B @ solve_spd(D, B.T)
         return 0.5 * (G + G.T)
-    c = _chol_checked(D)
+    c = cholesky_checked(D)
     if c is None:
         return None
     W = _dtrsm(1.0, c, B.T, lower=1)
@@ -172,8 +99,8 @@ def _schur(A: np.ndarray, B: np.ndarray, D: np.ndarray):
 
 def _minv_rhs(M: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """Float: (L⁻¹R, L) with M = L Lᵀ; object: (M⁻¹R, None)."""
-    if _is_obj(M, R):
-        if _chol_checked(np.ascontiguousarray(values(M))) is None:
+    if is_object(M, R):
+        if cholesky_checked(np.ascontiguousarray(values(M))) is None:
             raise NotPositiveDefiniteError("M: expected a positive definite mass matrix (Cholesky failed)")
         return solve_spd(M, R, name="M"), None
     L = cholesky(M, name="M")
@@ -220,9 +147,9 @@ def tree_oscm(M, J) -> np.ndarray:
         ShapeError, NonFiniteError: bad shapes or entries.
         NotPositiveDefiniteError: M is not symmetric positive definite.
     """
-    J = _arr2("J", J)
+    J = as_array("J", J, (None, None))
     N = J.shape[1]
-    M = _arr("M", M, (N, N))
+    M = as_array("M", M, (N, N))
     return _gram(M, J)
 
 
@@ -247,10 +174,10 @@ def closed_chain_oscm(M, J_e, G_c) -> np.ndarray:
         NotPositiveDefiniteError: M is not SPD.
         RankDeficiencyError: G_c does not have full row rank (G_c M⁻¹ G_cᵀ singular).
     """
-    J_e = _arr2("J_e", J_e)
+    J_e = as_array("J_e", J_e, (None, None))
     m, N = J_e.shape
-    M = _arr("M", M, (N, N))
-    G_c = _arr_cols("G_c", G_c, N)
+    M = as_array("M", M, (N, N))
+    G_c = as_array("G_c", G_c, (None, N))
     X = _gram(M, np.concatenate((J_e, G_c), axis=0))
     G = _schur(X[:m, :m], X[:m, m:], X[m:, m:])
     if G is None:
@@ -289,17 +216,14 @@ def loop_closure_oscm(Gamma_f, n_e: int, Q) -> np.ndarray:
     # the checked path with the full PIVOT_RTOL test. A NaN/inf in Q makes a pivot of Q Γ_b Qᵀ
     # NaN/inf (Gamma_f is finite), so Q needs no separate finiteness test here.
     try:
-        z = _ZEROS.get(Gamma_f.size)
-        if z is None:
-            z = _zeros(Gamma_f.size)
-        if type(n_e) is int and n_e > 0 and _isfinite(_ddot(Gamma_f.ravel("K"), z)):
+        if type(n_e) is int and n_e > 0 and all_finite(Gamma_f):
             T = _dot(Gamma_f[:, n_e:], Q.T)         # [Γ_eb Qᵀ; Γ_b Qᵀ]
             A = T[:n_e]
             S = _dot(Q, T[n_e:])                    # Q Γ_b Qᵀ
             c, Z, info = _dposv(S, A.T)             # Z = (Q Γ_b Qᵀ)⁻¹ Q Γ_ebᵀ
             d = c.diagonal().tolist()
             # OpenBLAS's potrf lets NaN pivots through with info = 0, and min/max skip NaN.
-            if info == 0 and _isfinite(sum(d)) and min(d) > _PIVOT_RATIO * max(d):
+            if info == 0 and math.isfinite(sum(d)) and min(d) > _PIVOT_RATIO * max(d):
                 return _dgemm(-1.0, A.T, Z, 1.0, Gamma_f[:n_e, :n_e], 1)  # Γ_e − A Z
     except Exception:  # noqa: BLE001 - diagnosed below
         pass
@@ -398,168 +322,6 @@ def mixed_closure_oscm(Gamma_f, n_e: int, Q, J_e, J_b, M, G_n) -> np.ndarray:
     return G
 
 
-# ----------------------------------------------------------------------------------------------
-# Lemma 4: squeeze forces and existence of the OSIM
-
-
-@dataclass(frozen=True)
-class SqueezeForces:
-    """Squeeze end-effector forces of a closed-chain system, Jain Lemma 4.
-
-    Attributes:
-        forces: orthonormal basis of the squeeze forces f_e = x, shape (m, dimension) [N, N·m].
-        multipliers: the matching Lagrange multipliers λ = y with J_eᵀ x + G_cᵀ y = 0,
-            shape (n_c, dimension); Eq. (7) produces exactly these λ, so θ̈ = 0.
-        dimension: number of squeeze directions (dimension of the null space of [J_eᵀ G_cᵀ]).
-    """
-
-    forces: np.ndarray
-    multipliers: np.ndarray
-    dimension: int
-
-
-@dataclass(frozen=True)
-class OscmRankCondition:
-    """Lemma 4 test: Γ ≻ 0 iff [J_e; G_c] has full row rank.
-
-    Attributes:
-        rank: numerical rank of [J_e; G_c].
-        expected: m + n_c, the number of rows.
-        ok: rank == expected (Γ positive definite, the OSIM exists).
-    """
-
-    rank: int
-    expected: int
-    ok: bool
-
-    @property
-    def squeeze_dimension(self) -> int:
-        """Number of squeeze directions, expected − rank (G_c of full row rank)."""
-        return self.expected - self.rank
-
-
-def _two_jacobians(J_e, G_c):
-    J_e = as_array("J_e", J_e, (None, None))
-    G_c = as_array("G_c", G_c, (None, J_e.shape[1]))
-    return values(J_e), values(G_c)
-
-
-def oscm_rank_condition(J_e, G_c, *, rtol: float = RANK_RTOL) -> OscmRankCondition:
-    """Positive definiteness of the closed-chain OSCM, Jain Lemma 4.
-
-    Γ ≻ 0 ⇔ [J_e; G_c] has full row rank (rank decided by SVD with ``rtol``, see
-    :func:`drake_coop.math._linalg.numerical_rank`). For the tree case pass G_c with 0 rows.
-
-    Args:
-        J_e: end-effector Jacobian, shape (m, N).
-        G_c: closure-constraint matrix, shape (n_c, N).
-        rtol: relative singular-value threshold.
-
-    Returns:
-        OscmRankCondition(rank, expected = m + n_c, ok).
-    """
-    Je, Gc = _two_jacobians(J_e, G_c)
-    A = np.concatenate((Je, Gc), axis=0)
-    r = numerical_rank(A, rtol) if A.size else 0
-    return OscmRankCondition(rank=r, expected=A.shape[0], ok=r == A.shape[0])
-
-
-def squeeze_forces(J_e, G_c, *, rtol: float = RANK_RTOL) -> SqueezeForces:
-    """Squeeze end-effector forces, Jain Lemma 4.
-
-    The null space of [J_eᵀ G_cᵀ] (shape N × (m + n_c)) holds the pairs (x, y) with
-    J_eᵀ x = −G_cᵀ y; f_e = x then gives θ̈ = 0 through Eq. (8). The x parts are returned
-    orthonormalized (QR) with the y parts transformed alike, so J_eᵀ X + G_cᵀ Y = 0 still holds.
-
-    Args:
-        J_e: end-effector Jacobian, shape (m, N).
-        G_c: closure-constraint matrix, shape (n_c, N), full row rank (0 rows: tree squeezes).
-        rtol: relative singular-value threshold of the null-space computation.
-
-    Returns:
-        SqueezeForces(forces (m, d), multipliers (n_c, d), dimension d).
-
-    Raises:
-        RankDeficiencyError: G_c does not have full row rank.
-    """
-    Je, Gc = _two_jacobians(J_e, G_c)
-    m, n_c = Je.shape[0], Gc.shape[0]
-    if n_c:
-        rc = numerical_rank(Gc, rtol)
-        if rc < n_c:
-            raise RankDeficiencyError(f"G_c: expected full row rank {n_c}, got rank {rc}",
-                                      rank=rc, expected=n_c)
-    Z = null_space(np.concatenate((Je, Gc), axis=0).T, rtol)
-    d = Z.shape[1]
-    if d == 0:
-        return SqueezeForces(np.zeros((m, 0)), np.zeros((n_c, 0)), 0)
-    Qx, R = np.linalg.qr(Z[:m])
-    # R is invertible: x = 0 forces G_cᵀ y = 0, hence y = 0, for full-row-rank G_c.
-    Y = np.linalg.solve(R.T, Z[m:].T).T
-    return SqueezeForces(forces=Qx, multipliers=Y, dimension=d)
-
-
-def osim(Gamma, *, scale: float | None = None, name: str = "Gamma") -> np.ndarray:
-    """Operational space inertia matrix Λ = Γ⁻¹ (exists iff Γ ≻ 0), Jain Lemma 4.
-
-    Float: Cholesky of Γ, then Γ⁻¹ from the factor (symmetrized); object arrays: LDLᵀ solves.
-    Γ is singular when a Cholesky pivot d_i² ≤ RANK_RTOL·m·Γ_ii or a diagonal entry
-    Γ_ii ≤ RANK_RTOL·m·max(max_j Γ_jj, scale) — the threshold of :func:`numerical_rank`, since Γ
-    from a closed chain carries rounding noise of order cond(G_c M⁻¹ G_cᵀ)·ε·‖Γ_e‖ in its
-    null directions. No eigendecomposition unless Γ is singular; then the error reports the
-    numerical rank (eigenvalues ≤ RANK_RTOL·m·max(λ_max, scale) count as zero) and the number
-    of squeeze directions m − rank.
-
-    Γ alone carries no absolute scale: a Γ that is zero to rounding in every direction (e.g.
-    a 1×1 Γ of a hand row the closure fixes) looks positive definite. Pass ``scale`` (e.g. the
-    largest diagonal entry of the tree OSCM Γ_e) to make such directions count as zero.
-
-    Args:
-        Gamma: OSCM, shape (m, m), symmetric positive semidefinite [1/kg, ...]; only its lower
-            triangle is read.
-        scale: optional compliance scale [same units as Gamma], see above.
-        name: argument name used in error messages.
-
-    Returns:
-        Λ, shape (m, m) [kg, ...].
-
-    Raises:
-        RankDeficiencyError: Γ is singular (rank found vs. m needed, squeeze directions).
-        NotPositiveDefiniteError: Γ is of full rank but indefinite, or not symmetric.
-    """
-    G = _arr2(name, Gamma)
-    m = G.shape[0]
-    if G.shape[1] != m:
-        raise ShapeError(f"{name}: expected a square matrix, got shape {G.shape}")
-    if m == 0:
-        return np.zeros((0, 0))
-    ref = 0.0 if scale is None else as_scalar("scale", scale, low=0.0)
-    Gv = np.ascontiguousarray(values(G))
-    c = _chol_checked(Gv, ref, RANK_RTOL * m)
-    if c is None:
-        w = np.linalg.eigvalsh(np.tril(Gv) + np.tril(Gv, -1).T)
-        # Scale from the largest eigenvalue: with none positive, Γ is zero to rounding (rank 0).
-        top = max(float(w[-1]), ref)
-        tol = RANK_RTOL * m * top if top > 0.0 else np.inf
-        if w[0] < -tol:
-            raise NotPositiveDefiniteError(
-                f"{name}: expected a positive semidefinite OSCM, got smallest eigenvalue {w[0]:.6g}")
-        r = int(np.count_nonzero(w > tol))
-        if r == m:
-            raise NotPositiveDefiniteError(
-                f"{name}: expected a numerically positive definite OSCM, Cholesky failed "
-                f"(smallest eigenvalue {w[0]:.6g}, largest {w[-1]:.6g})")
-        raise RankDeficiencyError(
-            f"{name}: the OSIM {name}⁻¹ does not exist: {name} has rank {r}, {m} needed "
-            f"({m - r} squeeze direction{'s' if m - r != 1 else ''}; Jain Lemma 4: "
-            f"[J_e; G_c] lacks full row rank)", rank=r, expected=m)
-    if _is_obj(G):
-        Lam = solve_spd(G, np.eye(m, dtype=object), name=name)
-    else:
-        Lam, _ = lapack.dpotrs(c, np.eye(m), lower=1)
-    return 0.5 * (Lam + Lam.T)
-
-
 def closed_chain_forward_dynamics(M, J_e, G_c, f_e, *, return_multipliers: bool = False):
     """Closed-chain forward dynamics θ̈ = M⁻¹{I − G_cᵀ[G_c M⁻¹ G_cᵀ]⁻¹ G_c M⁻¹} J_eᵀ f_e, Jain Lemma 1, Eq. (8).
 
@@ -582,7 +344,7 @@ def closed_chain_forward_dynamics(M, J_e, G_c, f_e, *, return_multipliers: bool 
     """
     J_e = as_array("J_e", J_e, (None, None))
     m, N = J_e.shape
-    M = _arr("M", M, (N, N))
+    M = as_array("M", M, (N, N))
     G_c = as_array("G_c", G_c, (None, N))
     f_e = as_array("f_e", f_e, (m,))
     n_c = G_c.shape[0]
@@ -598,7 +360,7 @@ def closed_chain_forward_dynamics(M, J_e, G_c, f_e, *, return_multipliers: bool 
         S = Yc.T @ Yc
         rhs = Yc.T @ yu
     if n_c:
-        if (_chol_checked(np.ascontiguousarray(values(S))) is None):
+        if (cholesky_checked(np.ascontiguousarray(values(S))) is None):
             raise _rank_error("G_c", "G_c M⁻¹ G_cᵀ", G_c, n_c,
                               "Jain Sec. 3 requires a full-row-rank closure-constraint matrix G_c")
         lam = -solve_spd(S, rhs, name="G_c M⁻¹ G_cᵀ")
@@ -651,11 +413,11 @@ def operational_space_terms(M, J, Jdot_qdot, c) -> OperationalSpaceTerms:
     Raises:
         RankDeficiencyError: J has no full row rank (singular configuration).
     """
-    J = _arr2("J", J)
+    J = as_array("J", J, (None, None))
     m, N = J.shape
-    M = _arr("M", M, (N, N))
-    Jdot_qdot = _arr("Jdot_qdot", Jdot_qdot, (m,))
-    c = _arr("c", c, (N,))
+    M = as_array("M", M, (N, N))
+    Jdot_qdot = as_array("Jdot_qdot", Jdot_qdot, (m,))
+    c = as_array("c", c, (N,))
     Y, L = _minv_rhs(M, np.concatenate((J.T, c[:, None]), axis=1))
     if L is None:
         Gam = J @ Y[:, :m]

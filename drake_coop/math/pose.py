@@ -14,16 +14,26 @@ import numpy as np
 from drake_coop.errors import GeometryError, ShapeError
 from drake_coop.math._validate import as_array, values
 
+__all__ = [
+    "mean_rotation",
+    "mean_rotation_unchecked",
+    "quaternion_to_rotation",
+    "rotation_to_quaternion",
+    "rpy_rows",
+    "rpy_to_rotation",
+]
+
 
 def rpy_to_rotation(rpy) -> np.ndarray:
     """R = Rz(y) Ry(p) Rx(r) from roll-pitch-yaw (xyz Euler) angles [rad], shape (3,) → (3, 3)."""
     a = as_array("rpy", rpy, (3,))
     generic = a.dtype == object
-    return np.array(_rpy_rows(a.tolist(), generic), dtype=object if generic else float)
+    return np.array(rpy_rows(a.tolist(), generic), dtype=object if generic else float)
 
 
-def _rpy_rows(rpy, generic: bool) -> list:
-    # Kernel of rpy_to_rotation on Python scalars (no validation).
+def rpy_rows(rpy, generic: bool) -> list:
+    """Kernel of :func:`rpy_to_rotation` on Python scalars, nested lists (no validation:
+    for per-tick callers that checked their inputs once)."""
     sin, cos = (np.sin, np.cos) if generic else (math.sin, math.cos)
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = cos(r), sin(r), cos(p), sin(p), cos(y), sin(y)
@@ -110,11 +120,11 @@ def mean_rotation(Rs) -> np.ndarray:
         v = values(as_array("Rs", R, (3, 3)))
         if not (np.allclose(v @ v.T, np.eye(3), atol=1e-6) and np.linalg.det(v) > 0):
             raise GeometryError(f"Rs: expected rotation matrices, got {v.tolist()}")
-    return _mean_rotation(a)
+    return mean_rotation_unchecked(a)
 
 
-def _mean_rotation(a) -> np.ndarray:
-    # Kernel of mean_rotation (no validation); ``a`` is a sequence of 3x3 arrays.
+def mean_rotation_unchecked(a) -> np.ndarray:
+    """Kernel of :func:`mean_rotation` (no validation); ``a`` is a sequence of 3x3 arrays."""
     generic = any(R.dtype == object for R in a)
     qs = [_quaternion_list(R.tolist(), generic) for R in a]
     total = list(qs[0])

@@ -35,7 +35,7 @@ import numpy as np
 from drake_coop.errors import ArgumentTypeError, ConfigError, GeometryError, RankDeficiencyError, ShapeError
 from drake_coop.math._linalg import numerical_rank
 from drake_coop.math._validate import as_array, as_scalar
-from drake_coop.math.distributed import _check_internal, grasp_map, internal_force_basis, right_inverse
+from drake_coop.math.distributed import check_internal_forces, grasp_map, grasp_map_null_space, right_inverse
 
 __all__ = [
     "StabilityResult",
@@ -297,9 +297,9 @@ def position_stiffness_condition(contact_points, contact_rotations, selection: S
         raise RankDeficiencyError(
             f"selection: expected πW̃ of full rank {dof} (the π components must fix the object "
             f"configuration), got rank {rank}", rank=rank, expected=dof)
-    N = internal_force_basis(W) if internal_basis is None else as_array("internal_basis", internal_basis,
+    N = grasp_map_null_space(W) if internal_basis is None else as_array("internal_basis", internal_basis,
                                                                         (d * n, None))
-    _check_internal(W, N, "internal_basis")
+    check_internal_forces(W, N, "internal_basis")
     eta_v = np.zeros(N.shape[1]) if eta is None else as_array("eta", eta, (N.shape[1],))
     m_o = as_scalar("mass", mass, low=0.0)
     g = np.zeros(d) if gravity is None else as_array("gravity", gravity, (d,))

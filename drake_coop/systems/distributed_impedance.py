@@ -14,7 +14,7 @@ integrates in C++ between samples.
 """
 
 import dataclasses as dc
-from typing import List
+from typing import List, NamedTuple
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -32,10 +32,27 @@ from drake_coop.math.distributed_planner import (
     DistributedReferencePlanner,
     check_force_selection,
 )
+from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmModel
 
 #: Size of the desired object state: (x, y, θ), their rates and accelerations.
 OBJECT_STATE_SIZE = 9
+
+
+class ArmStep(NamedTuple):
+    """One evaluation of an arm's law (:meth:`ArmImpedanceLaw.step`): the cache entry."""
+
+    tau: np.ndarray  #: joint torques [N·m], size n
+    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ, size 2
+
+
+class Plan(NamedTuple):
+    """One evaluation of the planner (:meth:`DistributedReferencePlanner.plan`): the cache entry."""
+
+    references: np.ndarray  #: per arm (X̃, X̃̇, X̃̈, φ), shape (n, 7)
+    contact_forces: np.ndarray  #: per arm F̃ in its contact frame, shape (n, 2)
+    filter_rates: np.ndarray  #: d/dt of the Eq. (14) filter states, size 2n
+    frame_angles: np.ndarray  #: per arm φ [rad], size n
 
 
 @TemplateSystem.define("ArmImpedanceController_", T_list=[float, AutoDiffXd])
@@ -67,16 +84,17 @@ def ArmImpedanceController_(T):
             actuation: joint torques [N·m], size 2.
 
         Args:
-            arm: "arm1" or "arm2" (the model this controller loads and holds).
+            arm_model: the model of this arm only (:class:`~drake_coop.systems.kinematics.ArmModel`
+                of its own arms plant, e.g. ``make_arms_model_plant("planar_cell", arm="arm1")``).
             law: :class:`~drake_coop.math.distributed_planner.ArmImpedanceLaw`.
             period: 0 (continuous force loop) or the sample period [s].
         """
 
-        def _construct(self, arm, law, period=0.0, converter=None):
+        def _construct(self, arm_model, law, period=0.0, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._arm, self._law, self._period = arm, law, float(period)
-            self._source_model = ArmModel.for_model_set("planar_cell", arm=arm)
-            self._model = self._source_model.to_scalar(T)
+            self._law, self._period = law, float(period)
+            self._source_model = arm_model
+            self._model = arm_model.to_scalar(T)
             n = self._model.n
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
@@ -93,14 +111,30 @@ def ArmImpedanceController_(T):
                 else:
                     self._delta = self.DeclareContinuousState(len(self._fc))
             # One evaluation of the law per context change, shared by the output and the update.
+            placeholder = ArmStep(np.zeros(n), np.zeros(2))
             self._cache = self.DeclareCacheEntry(
-                "law", ValueProducer(lambda: AbstractValue.Make(None), self._calc_step),
+                "law", ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
                 prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()})
-            self.DeclareVectorOutputPort("actuation", n, self._calc_tau,
-                                         prerequisites_of_calc={self._cache.ticket()})
+            self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc_tau,
+                                                           prerequisites_of_calc={self._cache.ticket()})
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._arm, other._law, other._period, converter=converter)
+            Impl._construct(self, other._source_model, other._law, other._period, converter=converter)
+
+        def get_input_port_arm_state(self):
+            return self._state
+
+        def get_input_port_contact_force(self):
+            return self._force
+
+        def get_input_port_reference(self):
+            return self._ref
+
+        def get_input_port_desired_contact_force(self):
+            return self._fdes
+
+        def get_output_port_actuation(self):
+            return self._actuation
 
         @property
         def model(self) -> ArmModel:
@@ -122,22 +156,22 @@ def ArmImpedanceController_(T):
             x = self._state.Eval(context)
             s = self._model.evaluate(x[: self._n], x[self._n:])
             X, Xd = s.p[0][:2], s.J[:2] @ s.v
-            value.set_value(self._law.step(s.M, s.c, s.J[:2], s.Jdot_qdot[:2], X, Xd, self._force.Eval(context)[:2],
-                                           self._ref.Eval(context), self._fdes.Eval(context),
-                                           self._delta_value(context)))
+            value.set_value(ArmStep(*self._law.step(
+                s.M, s.c, s.J[:2], s.Jdot_qdot[:2], X, Xd, self._force.Eval(context)[:2], self._ref.Eval(context),
+                self._fdes.Eval(context), self._delta_value(context))))
 
         def _step(self, context):
             return self._cache.Eval(context)
 
         def _calc_tau(self, context, output):
-            output.SetFromVector(self._step(context)[0])
+            output.SetFromVector(self._step(context).tau)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             if self._delta is not None and self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._step(context)[1][self._fc])
+                derivatives.get_mutable_vector().SetFromVector(self._step(context).delta_rate[self._fc])
 
         def _update(self, context, discrete_state):
-            d = self._delta_value(context) + self._period * self._step(context)[1]
+            d = self._delta_value(context) + self._period * self._step(context).delta_rate
             discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
 
     return Impl
@@ -194,19 +228,40 @@ def ReferencePlanner_(T):
                 self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
             else:
                 self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
+            m = planner.n
+            placeholder = Plan(np.zeros((m, REFERENCE_SIZE)), np.zeros((m, 2)), np.zeros(2 * m), np.zeros(m))
             self._cache = self.DeclareCacheEntry(
-                "plan", ValueProducer(lambda: AbstractValue.Make(None), self._calc_plan),
+                "plan", ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
                 prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()})
+            self._references, self._forces = {}, {}
             for i, arm in enumerate(self._arms):
-                self.DeclareVectorOutputPort(f"{arm}.reference", REFERENCE_SIZE,
-                                             lambda c, o, i=i: o.SetFromVector(self._plan(c)[0][i]),
-                                             prerequisites_of_calc={self._cache.ticket()})
-                self.DeclareVectorOutputPort(f"{arm}.desired_contact_force", 2,
-                                             lambda c, o, i=i: o.SetFromVector(self._plan(c)[1][i]),
-                                             prerequisites_of_calc={self._cache.ticket()})
+                self._references[arm] = self.DeclareVectorOutputPort(
+                    f"{arm}.reference", REFERENCE_SIZE, lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
+                    prerequisites_of_calc={self._cache.ticket()})
+                self._forces[arm] = self.DeclareVectorOutputPort(
+                    f"{arm}.desired_contact_force", 2,
+                    lambda c, o, i=i: o.SetFromVector(self._plan(c).contact_forces[i]),
+                    prerequisites_of_calc={self._cache.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._planner, other._arms, other._period, other._x0, converter=converter)
+
+        def get_input_port_desired_object_state(self):
+            return self._xdes
+
+        def get_input_port_desired_internal_force(self):
+            return self._eta
+
+        def get_input_port_desired_external_force(self):
+            return self._fext
+
+        def get_output_port_reference(self, arm: str):
+            """``<arm>.reference`` (X̃, X̃̇, X̃̈, φ), size 7."""
+            return self._references[arm]
+
+        def get_output_port_desired_contact_force(self, arm: str):
+            """``<arm>.desired_contact_force`` F̃ in the arm's contact frame, size 2."""
+            return self._forces[arm]
 
         def _x_plus(self, context):
             if self._period > 0.0:
@@ -214,18 +269,18 @@ def ReferencePlanner_(T):
             return context.get_continuous_state_vector().CopyToVector()
 
         def _calc_plan(self, context, value):
-            value.set_value(self._planner.plan(self._xdes.Eval(context), self._eta.Eval(context)[0],
-                                               self._fext.Eval(context), self._x_plus(context)))
+            value.set_value(Plan(*self._planner.plan(self._xdes.Eval(context), self._eta.Eval(context)[0],
+                                                     self._fext.Eval(context), self._x_plus(context))))
 
         def _plan(self, context):
             return self._cache.Eval(context)
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             if self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._plan(context)[2])
+                derivatives.get_mutable_vector().SetFromVector(self._plan(context).filter_rates)
 
         def _update(self, context, discrete_state):
-            F_c = self._plan(context)[1]
+            F_c = self._plan(context).contact_forces
             discrete_state.get_mutable_vector(self._filt).SetFromVector(
                 self._planner.filter_step(self._x_plus(context), F_c, self._period))
 
@@ -292,7 +347,7 @@ class DistributedImpedanceConfig:
     free_object_directions: int = 0
     control_period: float = 0.005
 
-    def validate(self, where="controller.distributed"):
+    def validate(self, where="controller.distributed_impedance"):
         if self.frame_mode not in FRAME_MODES:
             raise ConfigError(f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}")
         if not self.control_period >= 0.0:
@@ -329,6 +384,7 @@ class DistributedImpedanceHandles:
         planner: the ReferencePlanner system; controllers: {arm: ArmImpedanceController}.
         planner_math: the DistributedReferencePlanner it runs.
         desired_object_state, desired_internal_force, desired_external_force: planner inputs.
+        actuation: {arm: its joint-torque output port (after its zero-order hold when sampled)}.
     """
 
     planner: object
@@ -337,6 +393,7 @@ class DistributedImpedanceHandles:
     desired_object_state: object
     desired_internal_force: object
     desired_external_force: object
+    actuation: dict = dc.field(default_factory=dict)
 
 
 def make_planner(world, config: DistributedImpedanceConfig) -> DistributedReferencePlanner:
@@ -410,25 +467,27 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
     demux.set_name("contact_force_demux")
     builder.Connect(grasp_forces_port, demux.get_input_port())
     controllers = {}
+    actuation = {}
     for k, c in enumerate(world.contacts):
-        ctrl = builder.AddSystem(ArmImpedanceController(c.name, config.gains(c.name).law(), period))
+        model = ArmModel.from_arms_plant(make_arms_model_plant(world.model_set, arm=c.name))
+        ctrl = builder.AddSystem(ArmImpedanceController(model, config.gains(c.name).law(), period))
         ctrl.set_name(f"{c.name}.impedance_controller")
         inst = world.robot_instances[c.name]
-        builder.Connect(world.plant.get_state_output_port(inst), ctrl.GetInputPort("arm_state"))
-        builder.Connect(demux.get_output_port(k), ctrl.GetInputPort("contact_force"))
-        builder.Connect(planner.GetOutputPort(f"{c.name}.reference"), ctrl.GetInputPort("reference"))
-        builder.Connect(planner.GetOutputPort(f"{c.name}.desired_contact_force"),
-                        ctrl.GetInputPort("desired_contact_force"))
-        target = world.plant.get_actuation_input_port(inst)
+        builder.Connect(world.plant.get_state_output_port(inst), ctrl.get_input_port_arm_state())
+        builder.Connect(demux.get_output_port(k), ctrl.get_input_port_contact_force())
+        builder.Connect(planner.get_output_port_reference(c.name), ctrl.get_input_port_reference())
+        builder.Connect(planner.get_output_port_desired_contact_force(c.name),
+                        ctrl.get_input_port_desired_contact_force())
+        out = ctrl.get_output_port_actuation()
         if period > 0.0:
-            zoh = builder.AddSystem(ZeroOrderHold(period, ctrl.GetOutputPort("actuation").size()))
+            zoh = builder.AddSystem(ZeroOrderHold(period, out.size()))
             zoh.set_name(f"{c.name}.actuation_zoh")
-            builder.Connect(ctrl.GetOutputPort("actuation"), zoh.get_input_port())
-            builder.Connect(zoh.get_output_port(), target)
-        else:
-            builder.Connect(ctrl.GetOutputPort("actuation"), target)
+            builder.Connect(out, zoh.get_input_port())
+            out = zoh.get_output_port()
+        builder.Connect(out, world.plant.get_actuation_input_port(inst))
         controllers[c.name] = ctrl
+        actuation[c.name] = out
     return DistributedImpedanceHandles(planner, controllers, planner_math,
-                                       planner.GetInputPort("desired_object_state"),
-                                       planner.GetInputPort("desired_internal_force"),
-                                       planner.GetInputPort("desired_external_force"))
+                                       planner.get_input_port_desired_object_state(),
+                                       planner.get_input_port_desired_internal_force(),
+                                       planner.get_input_port_desired_external_force(), actuation)

@@ -45,12 +45,15 @@ def ObjectWrenchDisturbance_(T):
             self._body_index = body.index()
             self._wrench = w
             self._start = float(start_time)
-            self.DeclareAbstractOutputPort(
+            self._force = self.DeclareAbstractOutputPort(
                 "applied_spatial_force",
                 lambda: AbstractValue.Make([ExternallyAppliedSpatialForce_[T]()]), self._calc)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._body, other._wrench, other._start, converter=converter)
+
+        def get_output_port_applied_spatial_force(self):
+            return self._force
 
         def _calc(self, context, output):
             F = ExternallyAppliedSpatialForce_[T]()
@@ -89,11 +92,17 @@ class ContactForceReader(LeafSystem):
         self._plant = plant
         self._body = body.index()
         self._inspector = None
-        self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
-        self.DeclareVectorOutputPort("contact_force", 3, self._calc)
+        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._force = self.DeclareVectorOutputPort("contact_force", 3, self._calc)
+
+    def get_input_port_contact_results(self):
+        return self._results
+
+    def get_output_port_contact_force(self):
+        return self._force
 
     def _calc(self, context, output):
-        results = self.get_input_port(0).Eval(context)
+        results = self._results.Eval(context)
         f = np.zeros(3)
         for k in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(k)

@@ -138,6 +138,15 @@ class RigidGraspForceSensor(LeafSystem):
             "body_spatial_accelerations", AbstractValue.Make([SpatialAcceleration()] * plant.num_bodies()))
         self._force_port = self.DeclareVectorOutputPort("grasp_forces", sum(c.dim for c in contacts), self._calc)
 
+    def get_input_port_plant_state(self):
+        return self._state_port
+
+    def get_input_port_reaction_forces(self):
+        return self._reaction_port
+
+    def get_input_port_body_spatial_accelerations(self):
+        return self._accel_port
+
     def get_output_port_grasp_forces(self):
         return self._force_port
 
@@ -188,9 +197,9 @@ def add_grasp_force_sensor(builder, handles):
         builder.Connect(plant.get_state_output_port(), sensor.get_input_port_plant_state())
     else:
         sensor = builder.AddSystem(RigidGraspForceSensor(plant, handles.contacts))
-        builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
-        builder.Connect(plant.get_reaction_forces_output_port(), sensor.GetInputPort("reaction_forces"))
+        builder.Connect(plant.get_state_output_port(), sensor.get_input_port_plant_state())
+        builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port_reaction_forces())
         builder.Connect(plant.get_body_spatial_accelerations_output_port(),
-                        sensor.GetInputPort("body_spatial_accelerations"))
+                        sensor.get_input_port_body_spatial_accelerations())
     sensor.set_name("grasp_force_sensor")
     return sensor

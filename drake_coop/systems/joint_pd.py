@@ -7,12 +7,11 @@ compared with (one joint controller per arm, as robosuite/franka_ros do).
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from drake_coop.errors import ConfigError, ShapeError
+from drake_coop.math import as_gain_vector
 
 
 @TemplateSystem.define("JointPdController_", T_list=[float, AutoDiffXd])
@@ -51,16 +50,28 @@ def JointPdController_(T):
             self._source_model = arm_model
             self._model = arm_model.to_scalar(T)
             self._kp_in, self._kd_in = kp, kd
-            self._kp = _gain("kp", kp, n)
-            self._kd = _gain("kd", kd, n)
+            self._kp = as_gain_vector("kp", kp, n, strict=False)
+            self._kd = as_gain_vector("kd", kd, n, strict=False)
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
             self._forces = self.DeclareVectorInputPort("grasp_forces", sum(arm_model.dims))
             self._desired = self.DeclareVectorInputPort("desired_positions", n)
-            self.DeclareVectorOutputPort("actuation", n, self._calc)
+            self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._source_model, other._kp_in, other._kd_in, converter=converter)
+
+        def get_input_port_arm_state(self):
+            return self._state
+
+        def get_input_port_grasp_forces(self):
+            return self._forces
+
+        def get_input_port_desired_positions(self):
+            return self._desired
+
+        def get_output_port_actuation(self):
+            return self._actuation
 
         def _calc(self, context, output):
             x = self._state.Eval(context)
@@ -72,17 +83,6 @@ def JointPdController_(T):
             output.SetFromVector(tau)
 
     return Impl
-
-
-def _gain(name, value, n):
-    a = np.asarray(value, dtype=float)
-    if a.ndim == 0:
-        a = np.full(n, float(a))
-    if a.shape != (n,):
-        raise ShapeError(f"{name}: expected a scalar or shape ({n},), got {a.shape}")
-    if not np.all(np.isfinite(a)) or np.any(a < 0):
-        raise ConfigError(f"{name}: expected finite gains >= 0, got {a.tolist()}")
-    return a
 
 
 JointPdController = JointPdController_[None]

@@ -13,12 +13,15 @@ import dataclasses as dc
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import UnknownNameError
 from drake_coop.math import SpdFactor
+from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
-from drake_coop.plant.builder import make_arms_plant
 from drake_coop.systems._scalar import plant_for_scalar
 
 
@@ -47,6 +50,14 @@ class ArmState:
     Jdot_qdot: np.ndarray
     _M_factor: object = None
 
+    @classmethod
+    def placeholder(cls, n: int, dims) -> "ArmState":
+        """A zero state of the right shapes: the model value of abstract ``arm_kinematics`` ports."""
+        k, m = len(dims), int(sum(dims))
+        z = np.zeros(n)
+        return cls(q=z, v=z, M=np.eye(n), c=z, p=np.zeros((k, 3)), R=np.tile(np.eye(3), (k, 1, 1)),
+                   J=np.zeros((m, n)), Jdot_qdot=np.zeros(m))
+
     @property
     def M_factor(self):
         """Cholesky (or LDLᵀ for AutoDiffXd) factor of M, computed once and shared by the
@@ -59,21 +70,26 @@ class ArmState:
 class ArmModel:
     """A controller's model of the arms: Drake calls for M, c, J, J̇q̇ of named frames.
 
+    The model is given its plant: build one with
+    :func:`drake_coop.plant.make_arms_model_plant` (and :meth:`from_arms_plant`).
+
     Args:
-        plant: a finalized MultibodyPlant of the arms only (see ``make_arms_plant``), with
-            plant q equal to the papers' joint order; float or AutoDiffXd.
+        plant: a finalized MultibodyPlant of the arms only, with plant q equal to the papers'
+            joint order; float or AutoDiffXd.
         frame_names: contact frame names on the arms (e.g. ["right_grasp", "left_grasp"]).
-        dims: per frame, 6 (hand: linear and angular rows) or 3 (point: linear rows).
+        kinds: per frame, a :class:`~drake_coop.math.grasp.ContactKind` (or its name): HAND
+            (linear and angular rows) or POINT (linear rows).
     """
 
-    def __init__(self, plant, frame_names, dims):
+    def __init__(self, plant, frame_names, kinds):
         self.plant = plant
         try:
             self.frames = [plant.GetFrameByName(n) for n in frame_names]
         except RuntimeError as err:
             raise UnknownNameError(f"frame_names: {err}") from None
         self.frame_names = list(frame_names)
-        self.dims = list(dims)
+        self.kinds = [ContactKind.parse(k) for k in kinds]
+        self.dims = [k.rows for k in self.kinds]
         self.context = plant.CreateDefaultContext()
         self.n = plant.num_velocities()
 
@@ -82,15 +98,12 @@ class ArmModel:
 
     def to_scalar(self, T):
         """The same model with scalar type T (float or AutoDiffXd)."""
-        return ArmModel(plant_for_scalar(self.plant, T), self.frame_names, self.dims)
+        return ArmModel(plant_for_scalar(self.plant, T), self.frame_names, self.kinds)
 
     @classmethod
-    def for_model_set(cls, model_set: str, *, arm: str | None = None):
-        """The model of Abdallah's two arms (hands as 6-D contacts) or of one planar-cell arm."""
-        plant, _ = make_arms_plant(model_set, arm=arm)
-        if model_set == "abdallah":
-            return cls(plant, ["right_grasp", "left_grasp"], [6, 6])
-        return cls(plant, ["fingertip"], [3])
+    def from_arms_plant(cls, arms) -> "ArmModel":
+        """The model of an :class:`~drake_coop.plant.ArmsPlant` (plant, frames, kinds)."""
+        return cls(arms.plant, arms.frame_names, arms.kinds)
 
     def evaluate(self, q, v) -> ArmState:
         """All quantities at (q, q̇); ``q``, ``v`` shape (n,)."""
@@ -103,7 +116,7 @@ class ArmModel:
             X = frame.CalcPoseInWorld(ctx)
             ps.append(X.translation())
             Rs.append(X.rotation().matrix())
-            if dim == 3:
+            if dim == ContactKind.POINT.rows:
                 # point contacts: translational rows only (already in the papers' order)
                 Js.append(plant.CalcJacobianTranslationalVelocity(
                     ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
@@ -120,9 +133,6 @@ class ArmModel:
                         Jdot_qdot=np.concatenate(As))
 
 
-from pydrake.common.value import AbstractValue  # noqa: E402
-from pydrake.systems.framework import LeafSystem_  # noqa: E402
-from pydrake.systems.scalar_conversion import TemplateSystem  # noqa: E402
 
 
 @TemplateSystem.define("ArmKinematics_", T_list=[float, AutoDiffXd])
@@ -156,9 +166,18 @@ def ArmKinematics_(T):
             n = arm_model.n
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
-            self.DeclareAbstractOutputPort(
-                "arm_kinematics", lambda: AbstractValue.Make(None), self._calc,
+            model_value = ArmState.placeholder(n, arm_model.dims)
+            self._kinematics = self.DeclareAbstractOutputPort(
+                "arm_kinematics", lambda: AbstractValue.Make(model_value), self._calc,
                 prerequisites_of_calc={self.input_port_ticket(self._state.get_index())})
+
+        def get_input_port_arm_state(self):
+            """(q, q̇) of the arms, size 2n."""
+            return self._state
+
+        def get_output_port_arm_kinematics(self):
+            """The :class:`ArmState` (abstract)."""
+            return self._kinematics
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._source_model, converter=converter)

@@ -24,7 +24,7 @@ primary task. Both are offered; the scenarios say which they use and why.
 
 
 import dataclasses as dc
-from typing import Dict, List
+from typing import Dict, List, NamedTuple
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -35,8 +35,10 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains
+from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ANNIHILATORS, PROJECTORS, ObjectImpedanceLaw
-from drake_coop.systems.kinematics import ArmKinematics, ArmModel
+from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems.kinematics import ArmKinematics, ArmModel, ArmState
 
 
 #: Size of the estimated-pose vector: position (3) and the rotation matrix R_WO row by row (9).
@@ -53,12 +55,17 @@ def vector_to_pose(x):
     return x[:3], x[3:12].reshape(3, 3)
 
 
-def _grasp_kind(dims):
-    if all(d == 6 for d in dims):
-        return "hand"
-    if all(d == 3 for d in dims):
-        return "finger"
-    raise ConfigError(f"contacts: expected all hand (6) or all point (3) contacts, got dims {dims}")
+class ObjectEstimate(NamedTuple):
+    """One evaluation of :class:`ObjectStateEstimator` (its cache entry)."""
+
+    pose: np.ndarray  #: (p_WO [m], R_WO row-major), size 12
+    velocity: np.ndarray  #: ẏ = (v [m/s], ω [rad/s]), size 6
+    wrench: np.ndarray  #: F = (force [N], torque about O [N·m]), size 6
+
+
+def _kinematics_value(law):
+    """Model value of the abstract ``arm_kinematics`` input port (an ArmState of the law's shapes)."""
+    return AbstractValue.Make(ArmState.placeholder(law.n, [law.rows] * law.k))
 
 
 @TemplateSystem.define("ObjectStateEstimator_", T_list=[float, AutoDiffXd])
@@ -97,34 +104,55 @@ def ObjectStateEstimator_(T):
         def _construct(self, law, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._law = law
-            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", _kinematics_value(law))
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
+            placeholder = ObjectEstimate(np.zeros(POSE_SIZE), np.zeros(6), np.zeros(6))
             self._cache = self.DeclareCacheEntry(
-                "estimate", ValueProducer(lambda: AbstractValue.Make(None), self._calc_estimate),
+                "estimate", ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_estimate),
                 prerequisites_of_calc={self.all_input_ports_ticket()})
-            self.DeclareVectorOutputPort("estimated_object_pose", POSE_SIZE, self._out_pose,
-                                         prerequisites_of_calc={self._cache.ticket()})
-            self.DeclareVectorOutputPort("estimated_object_velocity", 6, self._out_velocity,
-                                         prerequisites_of_calc={self._cache.ticket()})
-            self.DeclareVectorOutputPort("estimated_external_wrench", 6, self._out_wrench,
-                                         prerequisites_of_calc={self._cache.ticket()})
+            self._pose = self.DeclareVectorOutputPort("estimated_object_pose", POSE_SIZE, self._out_pose,
+                                                      prerequisites_of_calc={self._cache.ticket()})
+            self._velocity = self.DeclareVectorOutputPort("estimated_object_velocity", 6, self._out_velocity,
+                                                          prerequisites_of_calc={self._cache.ticket()})
+            self._wrench = self.DeclareVectorOutputPort("estimated_external_wrench", 6, self._out_wrench,
+                                                        prerequisites_of_calc={self._cache.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._law, converter=converter)
 
+        @property
+        def law(self) -> ObjectImpedanceLaw:
+            """The per-tick law this system evaluates."""
+            return self._law
+
+        def get_input_port_arm_kinematics(self):
+            return self._kin
+
+        def get_input_port_grasp_forces(self):
+            return self._forces
+
+        def get_output_port_estimated_object_pose(self):
+            return self._pose
+
+        def get_output_port_estimated_object_velocity(self):
+            return self._velocity
+
+        def get_output_port_estimated_external_wrench(self):
+            return self._wrench
+
         def _calc_estimate(self, context, value):
             s = self._kin.Eval(context)
             p_O, R_O, ydot, F = self._law.estimate(s.p, s.R, s.J, s.v, self._forces.Eval(context))
-            value.set_value((pose_to_vector(p_O, R_O), ydot, F))
+            value.set_value(ObjectEstimate(pose_to_vector(p_O, R_O), ydot, F))
 
         def _out_pose(self, context, output):
-            output.SetFromVector(self._cache.Eval(context)[0])
+            output.SetFromVector(self._cache.Eval(context).pose)
 
         def _out_velocity(self, context, output):
-            output.SetFromVector(self._cache.Eval(context)[1])
+            output.SetFromVector(self._cache.Eval(context).velocity)
 
         def _out_wrench(self, context, output):
-            output.SetFromVector(self._cache.Eval(context)[2])
+            output.SetFromVector(self._cache.Eval(context).wrench)
 
     return Impl
 
@@ -173,7 +201,7 @@ def InternalForcePI_(T):
             if self._period < 0:
                 raise ConfigError(f"period: expected >= 0 [s], got {self._period}")
             npairs = len(law.pairs)
-            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", _kinematics_value(law))
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
             self._ref = self.DeclareVectorInputPort("desired_interaction_forces", npairs)
             self._integral = None
@@ -183,11 +211,26 @@ def InternalForcePI_(T):
                     self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._discrete_update)
                 else:
                     self._integral = self.DeclareContinuousState(npairs)
-            self.DeclareVectorOutputPort("relative_accelerations", law.rows * law.k, self._calc_arel)
-            self.DeclareVectorOutputPort("interaction_forces", npairs, self._calc_fij)
+            self._arel = self.DeclareVectorOutputPort("relative_accelerations", law.rows * law.k, self._calc_arel)
+            self._fij = self.DeclareVectorOutputPort("interaction_forces", npairs, self._calc_fij)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._law, other._period, converter=converter)
+
+        def get_input_port_arm_kinematics(self):
+            return self._kin
+
+        def get_input_port_grasp_forces(self):
+            return self._forces
+
+        def get_input_port_desired_interaction_forces(self):
+            return self._ref
+
+        def get_output_port_relative_accelerations(self):
+            return self._arel
+
+        def get_output_port_interaction_forces(self):
+            return self._fij
 
         def _xi(self, context):
             if self._integral is None:
@@ -251,13 +294,25 @@ def JointImpedance_(T):
         def _construct(self, law, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._law = law
-            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", _kinematics_value(law))
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
             self._ref = self.DeclareVectorInputPort("joint_reference", law.n)
-            self.DeclareVectorOutputPort("null_space_acceleration", law.n, self._calc)
+            self._qdd_ns = self.DeclareVectorOutputPort("null_space_acceleration", law.n, self._calc)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._law, converter=converter)
+
+        def get_input_port_arm_kinematics(self):
+            return self._kin
+
+        def get_input_port_grasp_forces(self):
+            return self._forces
+
+        def get_input_port_joint_reference(self):
+            return self._ref
+
+        def get_output_port_null_space_acceleration(self):
+            return self._qdd_ns
 
         def _calc(self, context, output):
             s = self._kin.Eval(context)
@@ -318,7 +373,7 @@ def ObjectImpedanceInverseDynamics_(T):
             LeafSystem_[T].__init__(self, converter)
             self._law = law
             n, k = law.n, law.k
-            self._kin = self.DeclareAbstractInputPort("arm_kinematics", AbstractValue.Make(None))
+            self._kin = self.DeclareAbstractInputPort("arm_kinematics", _kinematics_value(law))
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * k)
             self._pose = self.DeclareVectorInputPort("estimated_object_pose", POSE_SIZE)
             self._vel = self.DeclareVectorInputPort("estimated_object_velocity", 6)
@@ -327,10 +382,45 @@ def ObjectImpedanceInverseDynamics_(T):
             self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
             self._qdd_ns = self.DeclareVectorInputPort("null_space_acceleration", n)
             self._a_rel = self.DeclareVectorInputPort("relative_accelerations", law.rows * k)
-            self.DeclareVectorOutputPort("actuation", n, self._calc)
+            self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._law, converter=converter)
+
+        @property
+        def law(self) -> ObjectImpedanceLaw:
+            """The per-tick law this system evaluates."""
+            return self._law
+
+        def get_input_port_arm_kinematics(self):
+            return self._kin
+
+        def get_input_port_grasp_forces(self):
+            return self._forces
+
+        def get_input_port_estimated_object_pose(self):
+            return self._pose
+
+        def get_input_port_estimated_object_velocity(self):
+            return self._vel
+
+        def get_input_port_estimated_external_wrench(self):
+            return self._wrench
+
+        def get_input_port_desired_object_pose(self):
+            return self._pose_des
+
+        def get_input_port_desired_wrench(self):
+            return self._wrench_des
+
+        def get_input_port_null_space_acceleration(self):
+            return self._qdd_ns
+
+        def get_input_port_relative_accelerations(self):
+            return self._a_rel
+
+        def get_output_port_actuation(self):
+            return self._actuation
 
         def _calc(self, context, output):
             s = self._kin.Eval(context)
@@ -459,11 +549,11 @@ class ObjectImpedanceConfig:
     def law(self, world) -> ObjectImpedanceLaw:
         """The per-tick law for a world from :func:`drake_coop.plant.add_abdallah_world`."""
         names = [j.name() for j in world.arm_joints]
-        dims = [c.dim for c in world.contacts]
-        k = len(dims)
+        k = len(world.contacts)
         pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)]
         return ObjectImpedanceLaw(
-            num_joints=len(names), grasp=_grasp_kind(dims), num_contacts=k, task=self.task,
+            num_joints=len(names), grasp=ContactKind.common(c.kind for c in world.contacts), num_contacts=k,
+            task=self.task,
             object_gains=self.object_gains(), joint_gains=self.joint_gains(names), projector=self.projector,
             annihilator=self.annihilator, pinv_damping=self.pinv_damping,
             include_contact_torque=self.include_contact_torque, mass=world.object_body.default_mass(),
@@ -492,6 +582,7 @@ class ObjectImpedanceController:
         zoh: the zero-order hold on the actuation (sampled mode) or None.
         desired_object_pose, desired_wrench, joint_reference, desired_interaction_forces:
             the input ports to drive.
+        actuation: the joint-torque output port (after the zero-order hold when sampled).
     """
 
     kinematics: object
@@ -504,6 +595,12 @@ class ObjectImpedanceController:
     desired_wrench: object
     joint_reference: object
     desired_interaction_forces: object
+    actuation: object = None
+
+    @property
+    def law(self) -> ObjectImpedanceLaw:
+        """The per-tick law shared by the controller's systems."""
+        return self.inverse_dynamics.law
 
 
 def grasp_offsets_from_world(world, context=None):
@@ -538,9 +635,8 @@ def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_for
     config = config if config is not None else ObjectImpedanceConfig.abdallah_sec_vii_b()
     joint_names = [j.name() for j in world.arm_joints]
     config.validate(joint_names=joint_names)
-    model = arm_model if arm_model is not None else ArmModel.for_model_set(world.model_set)
-    dims = [c.dim for c in world.contacts]
-    if _grasp_kind(dims) != "hand":
+    model = arm_model if arm_model is not None else ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+    if ContactKind.common(c.kind for c in world.contacts) is not ContactKind.HAND:
         raise ConfigError("world: the object impedance estimator needs hand grasps (6-D contacts) for the object "
                           "orientation; finger grasps would need a pose estimate from >= 3 contact points")
     period = config.control_period
@@ -555,23 +651,24 @@ def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_for
     ji.set_name("joint_impedance")
     idc = builder.AddSystem(ObjectImpedanceInverseDynamics(law))
     idc.set_name("object_impedance_inverse_dynamics")
-    builder.Connect(arm_state_port, kin.get_input_port())
+    builder.Connect(arm_state_port, kin.get_input_port_arm_state())
     for system in (est, pi, ji, idc):
-        builder.Connect(kin.get_output_port(), system.GetInputPort("arm_kinematics"))
-        builder.Connect(grasp_forces_port, system.GetInputPort("grasp_forces"))
-    for name in ("estimated_object_pose", "estimated_object_velocity", "estimated_external_wrench"):
-        builder.Connect(est.GetOutputPort(name), idc.GetInputPort(name))
-    builder.Connect(ji.GetOutputPort("null_space_acceleration"), idc.GetInputPort("null_space_acceleration"))
-    builder.Connect(pi.GetOutputPort("relative_accelerations"), idc.GetInputPort("relative_accelerations"))
+        builder.Connect(kin.get_output_port_arm_kinematics(), system.get_input_port_arm_kinematics())
+        builder.Connect(grasp_forces_port, system.get_input_port_grasp_forces())
+    builder.Connect(est.get_output_port_estimated_object_pose(), idc.get_input_port_estimated_object_pose())
+    builder.Connect(est.get_output_port_estimated_object_velocity(), idc.get_input_port_estimated_object_velocity())
+    builder.Connect(est.get_output_port_estimated_external_wrench(), idc.get_input_port_estimated_external_wrench())
+    builder.Connect(ji.get_output_port_null_space_acceleration(), idc.get_input_port_null_space_acceleration())
+    builder.Connect(pi.get_output_port_relative_accelerations(), idc.get_input_port_relative_accelerations())
     target = actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
     zoh = None
+    actuation = idc.get_output_port_actuation()
     if period > 0.0:
         zoh = builder.AddSystem(ZeroOrderHold(period, len(joint_names)))
         zoh.set_name("actuation_zoh")
-        builder.Connect(idc.GetOutputPort("actuation"), zoh.get_input_port())
-        builder.Connect(zoh.get_output_port(), target)
-    else:
-        builder.Connect(idc.GetOutputPort("actuation"), target)
-    return ObjectImpedanceController(kin, est, pi, ji, idc, zoh, idc.GetInputPort("desired_object_pose"),
-                                     idc.GetInputPort("desired_wrench"), ji.GetInputPort("joint_reference"),
-                                     pi.GetInputPort("desired_interaction_forces"))
+        builder.Connect(actuation, zoh.get_input_port())
+        actuation = zoh.get_output_port()
+    builder.Connect(actuation, target)
+    return ObjectImpedanceController(kin, est, pi, ji, idc, zoh, idc.get_input_port_desired_object_pose(),
+                                     idc.get_input_port_desired_wrench(), ji.get_input_port_joint_reference(),
+                                     pi.get_input_port_desired_interaction_forces(), actuation)

@@ -27,11 +27,15 @@ def QuinticTrajectorySource_(T):
             LeafSystem_[T].__init__(self, converter)
             self._traj, self._deriv, self._sign = trajectory, bool(with_derivatives), float(sign)
             d = trajectory.dim
-            self.DeclareVectorOutputPort("y0", 3 * d if self._deriv else d, self._calc,
-                                         prerequisites_of_calc={self.time_ticket()})
+            self._output = self.DeclareVectorOutputPort("y0", 3 * d if self._deriv else d, self._calc,
+                                                        prerequisites_of_calc={self.time_ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._traj, other._deriv, other._sign, converter=converter)
+
+        def get_output_port_value(self):
+            """(q, q̇, q̈) or q at the context's time."""
+            return self._output
 
         def _calc(self, context, output):
             t = context.get_time()

@@ -416,6 +416,41 @@ def test_relative_acceleration_command_is_an_internal_squeeze(r, a):
     np.testing.assert_allclose(gr.grasp_matrix(r, "finger").T @ a_rel.ravel(), 0.0, atol=1e-9)
 
 
+@given(arrays(float, (2, 3), elements=unit), arrays(float, (12,), elements=st.floats(-20, 20)),
+       st.floats(0.0, 30.0), st.floats(-3.0, 3.0))
+def test_internal_wrench_command_is_eq_15_along_u_and_a_relative_motion(p, f, f_ref, xi):
+    assume(np.linalg.norm(p[1] - p[0]) > 1e-2)
+    kw = dict(k_p=0.2, k_r=0.3, k_i=0.5, integral=xi, integral_limit=2.0)
+    out = ct.internal_wrench_command(p[0], p[1], f[:6], f[6:], f_ref, **kw)
+    u = (p[1] - p[0]) / np.linalg.norm(p[1] - p[0])
+    # Along u_12: Eq. (15) exactly (interaction force, PI with anti-windup, relative acceleration).
+    assert out.f_12 == pytest.approx(gr.interaction_force(f[:3], f[6:9], p[0], p[1]), abs=ATOL_ID)
+    pi = ct.interaction_force_pi(out.f_12, f_ref, xi, k_p=0.2, k_i=0.5, integral_limit=2.0)
+    assert out.integral_rate == pytest.approx(pi.integral_rate, abs=ATOL_ID)
+    eq15 = ct.relative_acceleration_command(p, [(0, 1)], [pi.acceleration])
+    np.testing.assert_allclose(out.a_rel @ u, eq15 @ u, atol=ATOL_ID)
+    # Across u: the P law drives the shear (f_1 − f_2)_⟂ and the relative torque to zero.
+    df = f[:3] - f[6:9]
+    np.testing.assert_allclose(out.a_rel[0] - (out.a_rel[0] @ u) * u, -0.2 * (df - (df @ u) * u), atol=ATOL_ID)
+    np.testing.assert_allclose(out.alpha_rel[0], -0.3 * (f[3:6] - f[9:]), atol=ATOL_ID)
+    # Antisymmetric: a relative motion of the hands, the object task (their mean) is untouched.
+    np.testing.assert_allclose(out.a_rel.sum(axis=0), 0.0, atol=ATOL_ID)
+    np.testing.assert_allclose(out.alpha_rel.sum(axis=0), 0.0, atol=ATOL_ID)
+
+
+def test_internal_wrench_command_sign_and_pure_squeeze():
+    p1, p2 = np.array([0.2, 0.0, 0.0]), np.array([-0.2, 0.0, 0.0])
+    u = np.array([-1.0, 0.0, 0.0])
+    squeeze = np.r_[5.0 * u, 0, 0, 0]  # 10 N interaction force, no shear, no torque
+    out = ct.internal_wrench_command(p1, p2, squeeze, -squeeze, 20.0, k_p=0.2, k_r=0.3)
+    assert out.f_12 == pytest.approx(10.0, abs=ATOL_EXACT)
+    # too little squeeze: the hands approach each other, d²|p2 − p1|/dt² = −2 k_P e
+    assert (out.a_rel[1] - out.a_rel[0]) @ u == pytest.approx(-2 * 0.2 * 10.0, abs=ATOL_EXACT)
+    np.testing.assert_allclose(out.alpha_rel, 0.0, atol=ATOL_EXACT)
+    with pytest.raises(GeometryError, match="distinct contact points"):
+        ct.internal_wrench_command(p1, p1, squeeze, -squeeze, 20.0, k_p=0.2, k_r=0.3)
+
+
 def test_relative_acceleration_command_errors():
     r = np.array([[0.0, 0, 0], [0.0, 0, 0], [1.0, 0, 0]])
     with pytest.raises(GeometryError, match="distinct contact points"):

@@ -25,7 +25,7 @@ from drake_coop.math.distributed import (
     desired_contact_forces,
     grasp_map,
     impedance_operational_force,
-    internal_force_basis,
+    grasp_map_null_space,
     object_dynamics_terms,
     planar_object_dynamics_terms,
     planar_pair_internal_force_basis,
@@ -170,7 +170,7 @@ def test_right_inverse_and_internal_force_basis(grasp):
     Ws = right_inverse(W)
     np.testing.assert_allclose(W @ Ws, np.eye(k), atol=RTOL_SOLVE)
     np.testing.assert_allclose(Ws, np.linalg.pinv(W), atol=RTOL_SOLVE * np.linalg.cond(W))
-    N = internal_force_basis(W)
+    N = grasp_map_null_space(W)
     assert N.shape == (d * n, d * n - k)  # 3n − 6 (n_φ of Sec. 3) or 2n − 3
     np.testing.assert_allclose(W @ N, 0.0, atol=RTOL_SOLVE)
     np.testing.assert_allclose(N.T @ N, np.eye(N.shape[1]), atol=RTOL_SOLVE)
@@ -183,12 +183,12 @@ def test_right_inverse_and_internal_force_basis(grasp):
 def test_rank_deficient_grasps_name_w():
     two_contacts = grasp_map([[0.1, 0, 0], [-0.1, 0, 0]])  # rotation about the contact line is free
     with pytest.raises(RankDeficiencyError, match=r"W: expected full row rank 6 .* got rank 5"):
-        internal_force_basis(two_contacts)
+        grasp_map_null_space(two_contacts)
     with pytest.raises(RankDeficiencyError, match="W: expected full row rank 6, got rank 5"):
         right_inverse(two_contacts)
     collinear = grasp_map([[0.1, 0, 0], [0.0, 0, 0], [-0.2, 0, 0]])
     with pytest.raises(RankDeficiencyError, match="got rank 5"):
-        internal_force_basis(collinear)
+        grasp_map_null_space(collinear)
     with pytest.raises(RankDeficiencyError, match="W: expected at least as many columns"):
         right_inverse(grasp_map([[0.1, 0, 0]]))
 
@@ -254,7 +254,7 @@ def test_object_dynamics_gyroscopic_term_is_the_rate_of_angular_momentum():
 def test_desired_contact_forces_realize_the_object_dynamics(grasp, with_external):
     W, d, n, rng = grasp
     k = W.shape[0]
-    N = internal_force_basis(W)
+    N = grasp_map_null_space(W)
     if k == 6:
         Lam, C = object_dynamics_terms(0.5, spd(rng, 3, 4.0) * 1e-3, rng.standard_normal(3), [0, 0, -9.81])
     else:

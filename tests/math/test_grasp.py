@@ -6,7 +6,7 @@ from hypothesis import assume, given, strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
-from drake_coop.errors import GeometryError, NonFiniteError, ShapeError, UnknownNameError
+from drake_coop.errors import ConfigError, GeometryError, NonFiniteError, ShapeError, UnknownNameError
 from drake_coop.math import grasp as gr
 from autodiff_check import ad_eval, fd_jac
 
@@ -168,7 +168,7 @@ def test_internal_force_basis_dimension_for_two_hands():
 
 def test_errors_name_the_argument():
     r = np.zeros((2, 3))
-    with pytest.raises(UnknownNameError, match=r"grasp: expected one of 'hand', 'finger', got 'palm'"):
+    with pytest.raises(UnknownNameError, match=r"grasp: expected one of 'hand', 'point', 'finger', got 'palm'"):
         gr.grasp_matrix(r, "palm")
     with pytest.raises(ShapeError, match=r"contact_points: expected shape \(n, 3\), got \(2, 2\)"):
         gr.grasp_matrix(np.zeros((2, 2)), "hand")
@@ -224,3 +224,17 @@ def test_interaction_force_autodiff_gradient():
     val, grad = ad_eval(f, x0)
     assert val[0] == pytest.approx(float(f(x0)), abs=ATOL_EXACT)
     np.testing.assert_allclose(grad, fd_jac(f, x0), atol=ATOL_AD_FD)
+
+
+def test_contact_kind_is_one_enum_for_every_layer():
+    assert gr.ContactKind.parse("hand") is gr.ContactKind.HAND and gr.ContactKind.HAND == "hand"
+    assert gr.ContactKind.parse("finger") is gr.ContactKind.parse("point") is gr.ContactKind.POINT
+    assert (gr.ContactKind.HAND.rows, gr.ContactKind.POINT.rows) == (6, 3)
+    assert gr.ContactKind.of_rows(3) is gr.ContactKind.POINT
+    assert gr.ContactKind.common(["point", gr.ContactKind.POINT]) is gr.ContactKind.POINT
+    r = np.array([[0.1, 0.0, 0.0], [-0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
+    np.testing.assert_array_equal(gr.grasp_matrix(r, "finger"), gr.grasp_matrix(r, gr.ContactKind.POINT))
+    with pytest.raises(ConfigError, match="expected all hand or all point contacts"):
+        gr.ContactKind.common(["hand", "point"])
+    with pytest.raises(ShapeError, match="expected 6 \\(hand\\) or 3 \\(point\\) rows"):
+        gr.ContactKind.of_rows(4)

@@ -13,6 +13,7 @@ from drake_coop.math.control import (
     commanded_joint_acceleration,
     contact_joint_torques,
     interaction_force_pi,
+    internal_wrench_command,
     inverse_dynamics_torque,
     joint_impedance_acceleration,
     object_impedance_acceleration,
@@ -108,6 +109,20 @@ def test_null_space_and_interaction_equal_eqs_15_22(seed, with_tau_f):
     np.testing.assert_allclose(a_rel[:, :3], relative_acceleration_command(P["p"], [(0, 1)], pi.acceleration),
                                atol=1e-12)
     np.testing.assert_allclose(a_rel[:, 3:], 0.0)  # Eq. (15) as printed: no relative rotation command
+
+
+@settings(max_examples=25)
+@given(st.integers(0, 10_000), st.floats(-3.0, 3.0))
+def test_interaction_on_all_components_equals_the_reference_law(seed, xi):
+    P = _problem(seed)
+    law = _law(internal_components="all", k_r=0.3, k_i=0.5, integral_limit=2.0)
+    a_rel, fij, rate = law.interaction(P["p"], P["f"], [20.0], [xi])
+    ref = internal_wrench_command(P["p"][0], P["p"][1], P["f"][:6], P["f"][6:], 20.0, k_p=0.2, k_r=0.3, k_i=0.5,
+                                  integral=xi, integral_limit=2.0)
+    np.testing.assert_allclose(a_rel[:, :3], ref.a_rel, rtol=RTOL, atol=1e-12)
+    np.testing.assert_allclose(a_rel[:, 3:], ref.alpha_rel, rtol=RTOL, atol=1e-12)
+    np.testing.assert_allclose(fij, [ref.f_12], rtol=RTOL)
+    np.testing.assert_allclose(rate, [ref.integral_rate], atol=1e-12)
 
 
 def test_internal_loop_on_all_components_keeps_eq_15_along_u_and_opposes_shear_and_twist():

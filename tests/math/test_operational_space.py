@@ -17,6 +17,8 @@ from drake_coop.errors import (
     ShapeError,
 )
 from drake_coop.math import operational_space as dut
+from drake_coop.math._linalg import solve_spd
+from drake_coop.math._validate import all_finite
 from drake_coop.math.operational_space import (
     closed_chain_forward_dynamics,
     closed_chain_oscm,
@@ -348,10 +350,10 @@ def test_closed_chain_routes_autodiff_match_float_and_finite_differences(route):
             return closed_chain_oscm(M, J, Q @ Jb)
         if route == "lemma6":
             J_f = np.vstack([J, Jb])
-            return loop_closure_oscm(J_f @ dut.solve_spd(M, J_f.T), 6, Q)
+            return loop_closure_oscm(J_f @ solve_spd(M, J_f.T), 6, Q)
         if route == "mixed":
             J_f = np.vstack([J, Jb])
-            return mixed_closure_oscm(J_f @ dut.solve_spd(M, J_f.T), 6, Q, J, Jb, M, G_n)
+            return mixed_closure_oscm(J_f @ solve_spd(M, J_f.T), 6, Q, J, Jb, M, G_n)
         if route == "dynamics":
             return closed_chain_forward_dynamics(M, J, Q @ Jb, f_e)
         if route == "osim":
@@ -448,6 +450,6 @@ def test_finiteness_fast_check_sees_every_entry(value):
         for k in range(a.size):
             b = np.array(a, order=order)
             b.flat[k] = value
-            assert not dut._all_finite(b)
-        assert dut._all_finite(np.array(a, order=order))
-    assert dut._all_finite(np.zeros((0, 3)))
+            assert not all_finite(b)
+        assert all_finite(np.array(a, order=order))
+    assert all_finite(np.zeros((0, 3)))

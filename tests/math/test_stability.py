@@ -18,7 +18,7 @@ from drake_coop.errors import (
     NonFiniteError,
     RankDeficiencyError,
 )
-from drake_coop.math.distributed import grasp_map, internal_force_basis, planar_pair_internal_force_basis
+from drake_coop.math.distributed import grasp_map, grasp_map_null_space, planar_pair_internal_force_basis
 from drake_coop.math.stability import (
     StabilityResult,
     force_loop_conditions,
@@ -298,7 +298,7 @@ def test_spatial_three_finger_grasp_with_orthonormal_basis():
         x = np.array([0.0, 0.0, 1.0])
         R.append(np.column_stack([x, np.cross(z, x), z]))
     W = grasp_map(pts, contact_rotations=R)
-    N = internal_force_basis(W)
+    N = grasp_map_null_space(W)
     normals = np.zeros(9)
     normals[[2, 5, 8]] = 1.0
     eta = N.T @ normals * 5.0  # 5 N inward at each finger

@@ -12,6 +12,7 @@ from drake_coop.errors import ConfigError, UnknownNameError
 from drake_coop.plant import GraspConfig, add_abdallah_world, add_arm_state_selector, add_planar_cell
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 from drake_coop.systems.joint_pd import JointPdController
+from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmModel
 
 G = 9.81
@@ -25,13 +26,13 @@ def _hold_diagram(grasp=None, object_joint="quaternion"):
     h = add_abdallah_world(builder, grasp=grasp, object_joint=object_joint)
     sensor = add_grasp_force_sensor(builder, h)
     selector = add_arm_state_selector(builder, h)
-    ctrl = builder.AddSystem(JointPdController(ArmModel.for_model_set("abdallah"), 400.0, 40.0))
+    ctrl = builder.AddSystem(JointPdController(ArmModel.from_arms_plant(make_arms_model_plant("abdallah")), 400.0, 40.0))
     q0 = h.plant.GetPositions(h.plant.CreateDefaultContext())[h.arm_position_indices]
     src = builder.AddSystem(ConstantVectorSource(q0))
-    builder.Connect(selector.get_output_port(), ctrl.GetInputPort("arm_state"))
-    builder.Connect(sensor.get_output_port_grasp_forces(), ctrl.GetInputPort("grasp_forces"))
-    builder.Connect(src.get_output_port(), ctrl.GetInputPort("desired_positions"))
-    builder.Connect(ctrl.GetOutputPort("actuation"), h.plant.get_actuation_input_port())
+    builder.Connect(selector.get_output_port(), ctrl.get_input_port_arm_state())
+    builder.Connect(sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())
+    builder.Connect(src.get_output_port(), ctrl.get_input_port_desired_positions())
+    builder.Connect(ctrl.get_output_port_actuation(), h.plant.get_actuation_input_port())
     return builder.Build(), h, sensor
 
 

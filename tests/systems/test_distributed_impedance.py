@@ -7,7 +7,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_coop.errors import RankDeficiencyError
-from drake_coop.plant import add_planar_cell
+from drake_coop.plant import add_planar_cell, make_arms_model_plant
+from drake_coop.systems.kinematics import ArmModel
 from drake_coop.systems.distributed_impedance import (
     ArmImpedanceController,
     DistributedImpedanceConfig,
@@ -60,7 +61,7 @@ def test_controller_and_planner_outputs_equal_the_math_layer():
     cfg = DistributedImpedanceConfig()
     planner = make_planner(world, cfg)
     law = cfg.arm1.law()
-    dut = ArmImpedanceController("arm1", law, 0.0)
+    dut = ArmImpedanceController(ArmModel.from_arms_plant(make_arms_model_plant("planar_cell", arm="arm1")), law, 0.0)
     ctx = dut.CreateDefaultContext()
     rng = np.random.default_rng(3)
     x = np.r_[-0.7, 1.6, 0.3, -0.2]
@@ -73,20 +74,20 @@ def test_controller_and_planner_outputs_equal_the_math_layer():
     ctx.SetContinuousState(delta[1:])
     s = dut.model.evaluate(x[:2], x[2:])
     tau, dd = law.step(s.M, s.c, s.J[:2], s.Jdot_qdot[:2], s.p[0][:2], s.J[:2] @ s.v, f[:2], ref, fdes, delta)
-    np.testing.assert_allclose(dut.GetOutputPort("actuation").Eval(ctx), tau, atol=ATOL)
+    np.testing.assert_allclose(dut.get_output_port_actuation().Eval(ctx), tau, atol=ATOL)
     np.testing.assert_allclose(dut.EvalTimeDerivatives(ctx).CopyToVector(), dd[1:], atol=ATOL)
 
     sysp = ReferencePlanner(planner, ("arm1", "arm2"), 0.0)
     pctx = sysp.CreateDefaultContext()
     x_des = np.r_[0.01, -0.02, 0.1, 0.05, 0.0, 0.3, 0.2, -0.1, 1.0]
-    sysp.GetInputPort("desired_object_state").FixValue(pctx, x_des)
-    sysp.GetInputPort("desired_internal_force").FixValue(pctx, [12.0])
-    sysp.GetInputPort("desired_external_force").FixValue(pctx, [0.0, 0.0, 0.0])
+    sysp.get_input_port_desired_object_state().FixValue(pctx, x_des)
+    sysp.get_input_port_desired_internal_force().FixValue(pctx, [12.0])
+    sysp.get_input_port_desired_external_force().FixValue(pctx, [0.0, 0.0, 0.0])
     x_plus = rng.standard_normal(4) * 1e-3
     pctx.SetContinuousState(x_plus)
     refs, F_c, rate, _ = planner.plan(x_des, 12.0, np.zeros(3), x_plus)
-    np.testing.assert_allclose(sysp.GetOutputPort("arm2.reference").Eval(pctx), refs[1], atol=ATOL)
-    np.testing.assert_allclose(sysp.GetOutputPort("arm1.desired_contact_force").Eval(pctx), F_c[0], atol=ATOL)
+    np.testing.assert_allclose(sysp.get_output_port_reference("arm2").Eval(pctx), refs[1], atol=ATOL)
+    np.testing.assert_allclose(sysp.get_output_port_desired_contact_force("arm1").Eval(pctx), F_c[0], atol=ATOL)
     np.testing.assert_allclose(sysp.EvalTimeDerivatives(pctx).CopyToVector(), rate, atol=ATOL)
 
 

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
 
+from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel
 
 RTOL_FD = 1e-6
@@ -11,7 +12,7 @@ RTOL_FD = 1e-6
 
 @pytest.fixture(scope="module")
 def model():
-    return ArmModel.for_model_set("abdallah")
+    return ArmModel.from_arms_plant(make_arms_model_plant("abdallah"))
 
 
 def _qv(seed):

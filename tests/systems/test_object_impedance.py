@@ -12,6 +12,7 @@ from drake_coop.math.control import JointImpedanceGains, joint_impedance_acceler
 from drake_coop.math.grasp import interaction_forces
 from drake_coop.plant import add_abdallah_world, add_arm_state_selector
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
+from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmModel
 from drake_coop.systems.object_impedance import (
     InternalForcePI,
@@ -34,7 +35,7 @@ def world():
 
 @pytest.fixture(scope="module")
 def model():
-    return ArmModel.for_model_set("abdallah")
+    return ArmModel.from_arms_plant(make_arms_model_plant("abdallah"))
 
 
 @pytest.fixture(scope="module")
@@ -72,11 +73,11 @@ def test_estimator_recovers_the_true_pose_and_a_known_wrench(world, model, law):
     f_each = np.r_[weight / 2 - F_ext[:3] / 2, 0.0, 0.0, 0.0]
     _fix(dut, ctx, "arm_kinematics", s)
     _fix(dut, ctx, "grasp_forces", np.r_[f_each, f_each])
-    p, R = vector_to_pose(dut.GetOutputPort("estimated_object_pose").Eval(ctx))
+    p, R = vector_to_pose(dut.get_output_port_estimated_object_pose().Eval(ctx))
     np.testing.assert_allclose(p, X_WO.translation(), atol=1e-12)
     np.testing.assert_allclose(R, X_WO.rotation().matrix(), atol=1e-12)
-    np.testing.assert_allclose(dut.GetOutputPort("estimated_external_wrench").Eval(ctx), F_ext, atol=1e-9)
-    np.testing.assert_allclose(dut.GetOutputPort("estimated_object_velocity").Eval(ctx), 0.0, atol=1e-12)
+    np.testing.assert_allclose(dut.get_output_port_estimated_external_wrench().Eval(ctx), F_ext, atol=1e-9)
+    np.testing.assert_allclose(dut.get_output_port_estimated_object_velocity().Eval(ctx), 0.0, atol=1e-12)
 
 
 def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
@@ -88,8 +89,8 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(est, ectx, "arm_kinematics", s)
     _fix(est, ectx, "grasp_forces", f)
     p_O, R_O, ydot, F = law.estimate(s.p, s.R, s.J, s.v, f)
-    np.testing.assert_allclose(est.GetOutputPort("estimated_object_velocity").Eval(ectx), ydot, atol=ATOL)
-    np.testing.assert_allclose(est.GetOutputPort("estimated_external_wrench").Eval(ectx), F, atol=ATOL)
+    np.testing.assert_allclose(est.get_output_port_estimated_object_velocity().Eval(ectx), ydot, atol=ATOL)
+    np.testing.assert_allclose(est.get_output_port_estimated_external_wrench().Eval(ectx), F, atol=ATOL)
 
     pi = InternalForcePI(law, 0.0)
     pctx = pi.CreateDefaultContext()
@@ -98,9 +99,9 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(pi, pctx, "desired_interaction_forces", [20.0])
     pctx.SetContinuousState([0.7])
     a_rel, fij, rate = law.interaction(s.p, f, [20.0], [0.7])
-    np.testing.assert_allclose(pi.GetOutputPort("interaction_forces").Eval(pctx),
+    np.testing.assert_allclose(pi.get_output_port_interaction_forces().Eval(pctx),
                                interaction_forces(f, s.p, "hand", [(0, 1)]), atol=ATOL)
-    np.testing.assert_allclose(pi.GetOutputPort("relative_accelerations").Eval(pctx), a_rel.ravel(), atol=ATOL)
+    np.testing.assert_allclose(pi.get_output_port_relative_accelerations().Eval(pctx), a_rel.ravel(), atol=ATOL)
     np.testing.assert_allclose(pi.EvalTimeDerivatives(pctx).CopyToVector(), rate, atol=ATOL)
 
     ji = JointImpedance(law)
@@ -109,7 +110,7 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(ji, jctx, "arm_kinematics", s)
     _fix(ji, jctx, "grasp_forces", f)
     _fix(ji, jctx, "joint_reference", q_ref)
-    qdd_ns = ji.GetOutputPort("null_space_acceleration").Eval(jctx)
+    qdd_ns = ji.get_output_port_null_space_acceleration().Eval(jctx)
     expected = joint_impedance_acceleration(contact_joint_torques(s.J, f), s.v, s.q - q_ref,
                                             JointImpedanceGains.table_ii(N), s.M)
     np.testing.assert_allclose(qdd_ns, expected, atol=ATOL)
@@ -124,7 +125,7 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
                       ("relative_accelerations", a_rel.ravel())):
         _fix(idc, ictx, name, val)
     tau = law.torque(s.M, s.c, s.J, s.Jdot_qdot, s.v, f, s.p, p_O, R_O, ydot, F, x_des, np.zeros(6), qdd_ns, a_rel)
-    np.testing.assert_allclose(idc.GetOutputPort("actuation").Eval(ictx), tau, atol=1e-9)
+    np.testing.assert_allclose(idc.get_output_port_actuation().Eval(ictx), tau, atol=1e-9)
 
 
 def _closed_loop(config, object_joint="rpy"):

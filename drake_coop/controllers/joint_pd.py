@@ -1,0 +1,69 @@
+"""``controller.type: joint_pd`` — the joint-space baseline (gravity and grasp-force
+compensation + joint PD), :class:`drake_coop.systems.joint_pd.JointPdController`.
+
+The smallest controller: the worked example of "Adding a controller" in README.md.
+"""
+
+# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field types.
+
+import dataclasses as dc
+
+import numpy as np
+
+from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.errors import ConfigError
+from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems.joint_pd import JointPdController
+from drake_coop.systems.kinematics import ArmModel
+
+__all__ = ["JointPdConfig", "SPEC"]
+
+
+@dc.dataclass
+class JointPdConfig:
+    """The ``controller.joint_pd`` block.
+
+    Attributes:
+        kp: joint stiffness [N·m/rad]. kd: joint damping [N·m·s/rad].
+        q_ref_deg: joint references [deg]; empty = hold the initial configuration.
+    """
+
+    kp: float = 400.0
+    kd: float = 40.0
+    q_ref_deg: list[float] = dc.field(default_factory=list)
+
+    def validate(self, where: str = "controller.joint_pd") -> None:
+        for name in ("kp", "kd"):
+            v = getattr(self, name)
+            if not (np.isfinite(v) and v >= 0.0):
+                raise ConfigError(f"{where}.{name}: expected a finite value >= 0, got {v!r}")
+
+
+class JointPdSpec(ControllerSpec):
+    name = "joint_pd"
+    config_type = JointPdConfig
+    model_sets = ("abdallah",)
+    description = "joint PD with gravity and grasp-force compensation (baseline)"
+
+    def check_scenario(self, config, scenario, where):
+        super().check_scenario(config, scenario, where)
+        n = len(scenario.initial.q_deg) if scenario.initial.q_deg else 14
+        if config.q_ref_deg and len(config.q_ref_deg) != n:
+            raise ConfigError(f"{where}.q_ref_deg: expected {n} angles [deg], got {len(config.q_ref_deg)}")
+
+    def add(self, request: AddRequest) -> ControllerSetup:
+        b, world, cfg = request.builder, request.world, request.config
+        model = ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+        ctrl = b.AddSystem(JointPdController(model, cfg.kp, cfg.kd))
+        ctrl.set_name("joint_pd")
+        q0 = world.plant.GetPositions(world.plant.CreateDefaultContext())[world.arm_position_indices]
+        q_ref = np.deg2rad(cfg.q_ref_deg) if cfg.q_ref_deg else q0
+        b.Connect(request.arm_state_port, ctrl.get_input_port_arm_state())
+        b.Connect(request.sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())
+        b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.get_input_port_desired_positions())
+        b.Connect(ctrl.get_output_port_actuation(), world.plant.get_actuation_input_port())
+        refs = {i: float(np.rad2deg(r)) for i, r in enumerate(q_ref)} if cfg.q_ref_deg else {}
+        return ControllerSetup(controller=ctrl, actuation=ctrl.get_output_port_actuation(), joint_references_deg=refs)
+
+
+SPEC = JointPdSpec()

@@ -1,0 +1,149 @@
+"""The controller spec: everything that belongs to one controller type, in one unit.
+
+A controller type is one module ``drake_coop/controllers/<type>.py`` that defines ``SPEC``, an
+instance of a :class:`ControllerSpec` subclass. The spec owns
+
+* its configuration dataclass (:attr:`ControllerSpec.config_type`, the scenario file's
+  ``controller.<type>`` block, loaded with Drake's ``yaml_load_typed``) and its validation;
+* the worlds it can drive (:attr:`ControllerSpec.model_sets`);
+* how it is added to a diagram (:meth:`ControllerSpec.add`, which returns a
+  :class:`ControllerSetup` with its ports, references, metrics, plots and the structural zeros
+  the linear analysis should expect);
+* its control period and its continuous variant for analysis.
+
+Runner, analysis, maps and CLI use only this interface (:mod:`drake_coop.controllers.registry`
+finds the module from the YAML ``type``); nothing outside the controller's own module names a
+controller type.
+"""
+
+from __future__ import annotations
+
+import abc
+import copy
+import dataclasses as dc
+from typing import Any, Callable, ClassVar, Protocol
+
+import numpy as np
+
+from drake_coop.errors import ConfigError
+
+__all__ = ["AddRequest", "ControllerSetup", "ControllerSpec", "ScenarioLike", "constant_source"]
+
+
+class ScenarioLike(Protocol):
+    """What a controller may read of its scenario (:class:`drake_coop.scenario.Scenario`)."""
+
+    name: str
+    world: Any
+    initial: Any
+    task: Any
+    disturbance: Any
+    simulation: Any
+
+
+@dc.dataclass
+class AddRequest:
+    """Everything :meth:`ControllerSpec.add` gets: where to add the controller and what to read.
+
+    Attributes:
+        builder: the DiagramBuilder.
+        world: :class:`~drake_coop.plant.WorldHandles` of the scenario's world.
+        sensor: the grasp force sensor system (``get_output_port_grasp_forces()``).
+        arm_state_port: output port with (q, q̇) of all arms, papers' joint order.
+        config: the controller's configuration (an instance of the spec's ``config_type``).
+        scenario: the whole scenario (initial state, task, disturbance), read only.
+    """
+
+    builder: Any
+    world: Any
+    sensor: Any
+    arm_state_port: Any
+    config: Any
+    scenario: ScenarioLike
+
+
+@dc.dataclass
+class ControllerSetup:
+    """What a controller tells the runner and the analysis once it is added.
+
+    Attributes:
+        controller: the controller's handles (system, subdiagram or a dataclass of systems).
+        actuation: the port(s) its torques leave by (after any zero-order hold), for monitoring.
+        joint_references_deg: {joint index: reference [deg]} (bold + dotted in the joint plot).
+        interaction_force_reference: the squeeze reference [N] or None.
+        desired_object_position: callable t → desired object position [m] (default: initial).
+        extra_metrics: callable (signals dict) → dict of the controller's own metrics.
+        extra_plots: callable (signals dict, out_dir, name) → list of PNG paths it wrote.
+        interaction_force_plot: write the Abdallah-style f_12 plot.
+        stability_conditions: analytic stability conditions of the gains, by name.
+        hold_time: time from which on every reference is constant [s] (linear analysis).
+        structural_zeros: callable (root context) → None or {"count": int, "reason": str, ...}:
+            the zero eigenvalues the linearized closed loop must have by structure.
+    """
+
+    controller: object
+    actuation: object = None
+    joint_references_deg: dict = dc.field(default_factory=dict)
+    interaction_force_reference: float | None = None
+    desired_object_position: Callable | None = None
+    extra_metrics: Callable | None = None
+    extra_plots: Callable | None = None
+    interaction_force_plot: bool = True
+    stability_conditions: dict = dc.field(default_factory=dict)
+    hold_time: float = 0.0
+    structural_zeros: Callable | None = None
+
+
+class ControllerSpec(abc.ABC):
+    """One controller type. Subclass it in ``drake_coop/controllers/<name>.py`` and set ``SPEC``.
+
+    Class attributes:
+        name: the scenario file's ``controller.type``; equals the module name.
+        config_type: the dataclass of the ``controller.<name>`` block (``validate(where)``).
+        model_sets: the worlds (``world.model_set``) it can drive.
+        description: one line for ``drake-coop`` and the docs.
+    """
+
+    name: ClassVar[str]
+    config_type: ClassVar[type]
+    model_sets: ClassVar[tuple[str, ...]]
+    description: ClassVar[str] = ""
+
+    def default_config(self):
+        """The configuration of an absent or empty block."""
+        return self.config_type()
+
+    def validate(self, config, where: str) -> None:
+        """Raises ConfigError naming ``where`` and the field (default: ``config.validate(where)``)."""
+        config.validate(where)
+
+    def check_scenario(self, config, scenario: ScenarioLike, where: str) -> None:
+        """Checks the combination of this controller with the scenario's world (at load time)."""
+        if scenario.world.model_set not in self.model_sets:
+            raise ConfigError(f"{where}: controller '{self.name}' drives {list(self.model_sets)}, "
+                              f"got world.model_set '{scenario.world.model_set}'")
+
+    def control_period(self, config) -> float:
+        """The controller's sample period [s] (0: continuous)."""
+        return float(getattr(config, "control_period", 0.0))
+
+    def continuous(self, config):
+        """The continuous variant of ``config`` for linear analysis (a copy, period 0)."""
+        out = copy.deepcopy(config)
+        if hasattr(out, "control_period"):
+            out.control_period = 0.0
+        return out
+
+    @abc.abstractmethod
+    def add(self, request: AddRequest) -> ControllerSetup:
+        """Adds the controller to ``request.builder``, connects it to the plant's actuation and
+        the references it needs, and returns its :class:`ControllerSetup`."""
+
+
+def constant_source(builder, value, name: str):
+    """Adds a named ConstantVectorSource of ``value`` and returns its output port."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    src = builder.AddSystem(ConstantVectorSource(np.asarray(value, dtype=float)))
+    src.set_name(name)
+    return src.get_output_port()

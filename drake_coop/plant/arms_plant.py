@@ -1,0 +1,73 @@
+"""The controllers' model of the robot: a standalone plant of the arms only (no object)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+from pydrake.multibody.plant import MultibodyPlant
+
+from drake_coop.errors import UnknownNameError
+from drake_coop.math.grasp import ContactKind
+from drake_coop.plant.abdallah_world import HUMANOID_URL
+from drake_coop.plant.planar_cell import PLANAR_ARM_URLS, PLANAR_ARMS
+from drake_coop.plant.world import add_actuators, check_choice, make_parser
+
+__all__ = ["ArmsPlant", "make_arms_plant", "make_arms_model_plant"]
+
+
+def make_arms_plant(model_set: str, *, arm: str | None = None) -> tuple[MultibodyPlant, list]:
+    """A finalized, standalone MultibodyPlant of the robot only (no object, no grasps).
+
+    Controllers hold this model, like Drake's InverseDynamicsController: M, c and Jacobians of
+    the arms, with no object dynamics (Abdallah Sec. VI). For the planar cell, ``arm`` selects
+    one arm ("arm1" or "arm2"): a distributed controller holds only its own arm's model.
+
+    Returns:
+        (plant, joints) with the joints in the papers' order (plant q equals that order).
+    """
+    plant = MultibodyPlant(0.0)
+    parser = make_parser(plant)
+    if model_set == "abdallah":
+        (humanoid,) = parser.AddModels(url=HUMANOID_URL)
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", humanoid))
+        joints = [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)]
+        add_actuators(plant, joints)
+        plant.Finalize()
+    elif model_set == "planar_cell":
+        check_choice("arm", arm, PLANAR_ARMS)
+        (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[arm])
+        joints = [plant.GetJointByName(n, inst) for n in ("shoulder", "elbow")]
+        add_actuators(plant, joints)
+        plant.Finalize()
+    else:
+        raise UnknownNameError(f"model_set: expected one of ['abdallah', 'planar_cell'], got '{model_set}'")
+    for k, j in enumerate(joints):
+        if j.position_start() != k:
+            raise AssertionError(f"arms plant: joint {j.name()} at q[{j.position_start()}], expected q[{k}]")
+    return plant, joints
+
+
+@dc.dataclass(frozen=True)
+class ArmsPlant:
+    """A controller's plant of the arms and the contact frames it controls.
+
+    Attributes:
+        plant: finalized MultibodyPlant of the arms only (q in the papers' joint order).
+        joints: the joints in the papers' order.
+        frame_names: the contact frames on the arms (hands or fingertips), contact order.
+        kinds: the :class:`~drake_coop.math.grasp.ContactKind` of each contact frame.
+    """
+
+    plant: MultibodyPlant
+    joints: list
+    frame_names: list
+    kinds: list
+
+
+def make_arms_model_plant(model_set: str, *, arm: str | None = None) -> ArmsPlant:
+    """The arms plant of a model set with its contact frames: Abdallah's two hands (6-D
+    contacts) or one planar-cell arm's fingertip (point contact)."""
+    plant, joints = make_arms_plant(model_set, arm=arm)
+    if model_set == "abdallah":
+        return ArmsPlant(plant, joints, ["right_grasp", "left_grasp"], [ContactKind.HAND] * 2)
+    return ArmsPlant(plant, joints, ["fingertip"], [ContactKind.POINT])

@@ -1,0 +1,123 @@
+"""Grasp models: how a robot frame holds an object frame, and the plant that supports it.
+
+* ``"bushing"`` (default): compliant spring-damper grasps on a continuous plant
+  (``time_step = 0``), as in Abdallah Sec. VII-A ("contact constraints ... enforced through
+  spring-damper forces"). A hand grasp is a 6-DOF ``LinearBushingRollPitchYaw``; a point
+  contact (finger) is the same element with zero torque stiffness and damping, so it holds
+  translation only. Continuous plants can be linearized (drake_coop.analysis).
+* ``"rigid"``: weld (hand) or ball (point) constraints on a discrete SAP plant.
+
+Contact forces are read by :class:`drake_coop.systems.grasp_sensor.GraspForceSensor`, the
+force sensors of the controllers. The measured trade-offs are in the README (Design).
+"""
+
+# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field types.
+
+import dataclasses as dc
+import math
+
+from pydrake.multibody.plant import AddMultibodyPlant, AddMultibodyPlantSceneGraph, MultibodyPlantConfig
+from pydrake.multibody.tree import LinearBushingRollPitchYaw
+
+from drake_coop.errors import ConfigError, UnknownNameError
+from drake_coop.math.grasp import ContactKind
+
+__all__ = ["GRASP_MODELS", "Contact", "GraspConfig", "attach_contact", "new_plant"]
+
+GRASP_MODELS = ("bushing", "rigid")
+
+
+@dc.dataclass
+class GraspConfig:
+    """Grasp attachment model and its parameters.
+
+    Attributes:
+        model: "bushing" (spring-damper, continuous plant) or "rigid" (SAP constraints).
+        translational_stiffness: bushing force stiffness per axis [N/m].
+        translational_damping: bushing force damping per axis [N·s/m].
+        rotational_stiffness: bushing torque stiffness per axis [N·m/rad] (hand grasps only).
+        rotational_damping: bushing torque damping per axis [N·m·s/rad] (hand grasps only).
+        time_step: discrete plant period for "rigid" [s] (ignored for "bushing").
+    """
+
+    model: str = "bushing"
+    translational_stiffness: float = 1.0e5
+    translational_damping: float = 400.0
+    rotational_stiffness: float = 500.0
+    rotational_damping: float = 5.0
+    time_step: float = 1.0e-3
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, where: str = "grasp") -> None:
+        """Raises ConfigError naming the field when a value is out of range."""
+        if self.model not in GRASP_MODELS:
+            raise UnknownNameError(f"{where}.model: expected one of {list(GRASP_MODELS)}, got '{self.model}'")
+        for name in ("translational_stiffness", "translational_damping", "rotational_stiffness",
+                     "rotational_damping"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
+                raise ConfigError(f"{where}.{name}: expected a finite value >= 0, got {v!r}")
+        if self.model == "bushing" and self.translational_stiffness <= 0.0:
+            raise ConfigError(f"{where}.translational_stiffness: expected > 0 for a bushing grasp, got "
+                              f"{self.translational_stiffness}")
+        if self.model == "rigid" and not (math.isfinite(self.time_step) and self.time_step > 0.0):
+            raise ConfigError(f"{where}.time_step: expected > 0 for a rigid grasp (discrete SAP plant), got "
+                              f"{self.time_step}")
+
+
+@dc.dataclass(frozen=True)
+class Contact:
+    """One grasp contact between a robot frame and an object frame.
+
+    Attributes:
+        name: contact name ("right", "left", "arm1", ...), also the arm it belongs to.
+        kind: :class:`~drake_coop.math.grasp.ContactKind` — HAND (transmits force and torque) or
+            POINT (force only).
+        robot_frame: frame on the robot (hand tip or fingertip).
+        object_frame: frame on the object (its origin is the contact point O_i).
+        bushing: the spring-damper element (None for rigid grasps).
+        constraint_body: the robot body whose joint reaction measures a rigid grasp's force.
+    """
+
+    name: str
+    kind: ContactKind
+    robot_frame: object
+    object_frame: object
+    bushing: object = None
+    constraint_body: object = None
+
+    @property
+    def dim(self) -> int:
+        """Components of this contact in the stacked force vector f: 6 (f, τ) or 3 (f)."""
+        return self.kind.rows
+
+
+def new_plant(builder, grasp: GraspConfig):
+    if grasp.model != "rigid":
+        return AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    # Unsampled output ports: the reaction forces and body accelerations the rigid grasp sensor
+    # reads are then those of the step taken FROM the current state, consistent with the
+    # state's kinematics. Drake's default (sampled ports) reports the previous step's values,
+    # which leaves the sensor's Newton–Euler balance off by O(h) (0.3 N of 13 N at h = 1 ms in
+    # tests/plant/test_sensor_newton_euler.py); it is also what Linearize needs.
+    config = MultibodyPlantConfig(time_step=grasp.time_step, discrete_contact_approximation="sap",
+                                  use_sampled_output_ports=False)
+    return AddMultibodyPlant(config, builder)
+
+
+def attach_contact(plant, grasp: GraspConfig, name: str, kind: ContactKind, robot_frame, object_frame, constraint_body):
+    if grasp.model == "bushing":
+        kt, ct = grasp.translational_stiffness, grasp.translational_damping
+        kr, cr = (grasp.rotational_stiffness, grasp.rotational_damping) if kind is ContactKind.HAND else (0.0, 0.0)
+        bushing = plant.AddForceElement(LinearBushingRollPitchYaw(
+            robot_frame, object_frame, [kr] * 3, [cr] * 3, [kt] * 3, [ct] * 3))
+        return Contact(name, kind, robot_frame, object_frame, bushing=bushing, constraint_body=constraint_body)
+    X_A = robot_frame.GetFixedPoseInBodyFrame()
+    X_B = object_frame.GetFixedPoseInBodyFrame()
+    if kind is ContactKind.HAND:
+        plant.AddWeldConstraint(robot_frame.body(), X_A, object_frame.body(), X_B)
+    else:
+        plant.AddBallConstraint(robot_frame.body(), X_A.translation(), object_frame.body(), X_B.translation())
+    return Contact(name, kind, robot_frame, object_frame, constraint_body=constraint_body)

@@ -1,0 +1,174 @@
+"""World handles and the helpers every world builder shares (parser, joints, default pose)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from typing import Sequence
+
+import numpy as np
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import PlanarJoint, RpyFloatingJoint
+
+from drake_coop.errors import ShapeError, UnknownNameError
+from drake_coop.plant.grasp_models import GraspConfig
+from drake_coop.resources import package_xml
+
+__all__ = [
+    "OBJECT_JOINTS",
+    "WorldHandles",
+    "add_arm_state_selector",
+    "make_parser",
+    "object_pose_from_grasp",
+    "set_default_configuration",
+]
+
+OBJECT_JOINTS = ("quaternion", "rpy")
+
+
+@dc.dataclass
+class WorldHandles:
+    """What :func:`add_abdallah_world` and :func:`add_planar_cell` return.
+
+    Attributes:
+        model_set: "abdallah" or "planar_cell".
+        plant, scene_graph: the MultibodyPlant and SceneGraph in the builder.
+        robot_instances: model instance per robot name.
+        object_instance, object_body, object_joint: the manipulated object and its joint.
+        contacts: the grasp contacts, in the papers' order (Abdallah: 1 = right, 2 = left).
+        arm_joints: the arm joints in the papers' order (Abdallah: q1..q14).
+        arm_position_indices, arm_velocity_indices: their indices in the plant's q and v.
+        grasp: the grasp configuration used.
+        arms: arm names and, per arm, the slice of ``arm_joints`` it owns.
+        wall_instance: the contact task's wall (planar cell only).
+    """
+
+    model_set: str
+    plant: MultibodyPlant
+    scene_graph: object
+    robot_instances: dict
+    object_instance: object
+    object_body: object
+    object_joint: object
+    contacts: list
+    arm_joints: list
+    arm_position_indices: np.ndarray
+    arm_velocity_indices: np.ndarray
+    grasp: GraspConfig
+    arms: dict
+    wall_instance: object = None
+
+    @property
+    def num_arm_dofs(self) -> int:
+        return len(self.arm_joints)
+
+    @property
+    def force_dim(self) -> int:
+        """Length of the stacked contact force vector f (Abdallah Eq. 14)."""
+        return sum(c.dim for c in self.contacts)
+
+
+def make_parser(plant: MultibodyPlant) -> Parser:
+    """A Parser on ``plant`` that resolves ``package://drake_coop/...``."""
+    parser = Parser(plant)
+    parser.package_map().AddPackageXml(str(package_xml()))
+    return parser
+
+
+def check_choice(name: str, value: str, choices: Sequence[str]) -> None:
+    if value not in choices:
+        raise UnknownNameError(f"{name}: expected one of {list(choices)}, got '{value}'")
+
+
+def add_object_joint(plant, body, object_joint: str, name: str):
+    if object_joint == "rpy":
+        return plant.AddJoint(RpyFloatingJoint(name, plant.world_frame(), body.body_frame()))
+    return None  # Finalize() adds a quaternion free joint
+
+
+def joint_of_body(plant, body):
+    """The joint whose child is ``body`` (e.g. the quaternion free joint Finalize() added)."""
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.child_body().index() == body.index():
+            return joint
+    raise AssertionError(f"no joint has body '{body.name()}' as its child")
+
+
+def add_actuators(plant, joints):
+    # Actuators are added here, not in the model files, so the URDF stays plain; the plant's
+    # actuation input port then takes the arm torques in the papers' joint order. (Drake's
+    # SDFormat parser already adds one per revolute joint: those are kept.)
+    actuated = {plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()}
+    for j in joints:
+        if j.index() not in actuated:
+            plant.AddJointActuator(f"{j.name()}_actuator", j)
+
+
+def arm_indices(plant, joints):
+    pos = np.array([j.position_start() for j in joints])
+    vel = np.array([j.velocity_start() for j in joints])
+    return pos, vel
+
+
+def set_default_configuration(handles: WorldHandles, q_arms, *, object_offset=(0.0, 0.0, 0.0)) -> RigidTransform:
+    """Sets the plant's default arm angles and places the object at the first contact's grasp.
+
+    Args:
+        q_arms: arm angles in the papers' order [rad], shape (num_arm_dofs,).
+        object_offset: added to the object's position [m], shape (3,).
+    Returns:
+        X_WO, the object's default pose.
+    """
+    q_arms = np.asarray(q_arms, dtype=float)
+    if q_arms.shape != (handles.num_arm_dofs,):
+        raise ShapeError(f"q_arms: expected shape ({handles.num_arm_dofs},), got {q_arms.shape}")
+    for j, qj in zip(handles.arm_joints, q_arms):
+        j.set_default_angle(float(qj))
+    X_WO = object_pose_from_grasp(handles, q_arms)
+    X_WO = RigidTransform(X_WO.rotation(), X_WO.translation() + np.asarray(object_offset, dtype=float))
+    set_default_object_pose(handles, X_WO)
+    return X_WO
+
+
+def set_default_object_pose(handles: WorldHandles, X_WO: RigidTransform) -> None:
+    plant, body = handles.plant, handles.object_body
+    joint = handles.object_joint
+    if isinstance(joint, PlanarJoint):
+        theta = RollPitchYaw(X_WO.rotation()).yaw_angle()
+        joint.set_default_translation(X_WO.translation()[:2])
+        joint.set_default_rotation(theta)
+    elif isinstance(joint, RpyFloatingJoint):
+        joint.SetDefaultPose(X_WO)
+    else:
+        plant.SetDefaultFloatingBaseBodyPose(body, X_WO)
+
+
+def object_pose_from_grasp(handles: WorldHandles, q_arms) -> RigidTransform:
+    """X_WO such that the first contact's object frame coincides with its robot frame at q_arms."""
+    plant = handles.plant
+    context = plant.CreateDefaultContext()
+    q = plant.GetPositions(context)
+    q[handles.arm_position_indices] = q_arms
+    plant.SetPositions(context, q)
+    c = handles.contacts[0]
+    X_WR = c.robot_frame.CalcPoseInWorld(context)
+    X_OC = c.object_frame.GetFixedPoseInBodyFrame()
+    return X_WR @ X_OC.inverse()
+
+
+def add_arm_state_selector(builder, handles: WorldHandles):
+    """Adds a MatrixGain that extracts the arm state (q_arms, q̇_arms), papers' joint order,
+    from the plant's state output; returns it (output port 0, size 2n)."""
+    from pydrake.systems.primitives import MatrixGain
+
+    plant = handles.plant
+    n, nx, nq = handles.num_arm_dofs, plant.num_multibody_states(), plant.num_positions()
+    D = np.zeros((2 * n, nx))
+    D[np.arange(n), handles.arm_position_indices] = 1.0
+    D[n + np.arange(n), nq + handles.arm_velocity_indices] = 1.0
+    selector = builder.AddSystem(MatrixGain(D))
+    selector.set_name("arm_state_selector")
+    builder.Connect(plant.get_state_output_port(), selector.get_input_port())
+    return selector
