@@ -69,14 +69,20 @@ def main():
     print(f"linearization of the position-only closed loop ({n} states), median:")
     print(f"  autodiff (diagram converted once)   {t_ad:9.1f} ms")
     print(f"  central finite differences          {t_fd:9.1f} ms")
-    print(f"  ratio FD / autodiff                 {t_fd / t_ad:9.2f}   (A agree to {rel:.2e} relative)")
+    print(
+        f"  ratio FD / autodiff                 {t_fd / t_ad:9.2f}   (A agree to {rel:.2e} "
+        "relative)"
+    )
     print(f"  goal autodiff <= 100 ms: {'met' if t_ad <= 100 else 'MISSED'}")
     t_s, t_n, t_c, diff = oscm()
     print("live-plant closed-chain OSCM from q (two hands + object, 20 DOF), median:")
     print(f"  Lemma 6 Schur route (incl. Drake calls)  {t_s:8.1f} µs")
     print(f"  naive explicit inverses (same calls)     {t_n:8.1f} µs")
     print(f"  of which Drake calls (M, 4 Jacobians)    {t_c:8.1f} µs")
-    print(f"  ratio naive / Schur                      {t_n / t_s:8.2f}   (agree to {diff:.2e} relative)")
+    print(
+        f"  ratio naive / Schur                      {t_n / t_s:8.2f}   (agree to {diff:.2e} "
+        "relative)"
+    )
     print(f"  goal <= 40 µs: {'met' if t_s <= 40 else 'MISSED'}")
 
 

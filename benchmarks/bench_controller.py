@@ -20,7 +20,10 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_plant
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
-from drake_coop.systems.object_impedance import ObjectImpedanceConfig, add_object_impedance_controller
+from drake_coop.systems.object_impedance import (
+    ObjectImpedanceConfig,
+    add_object_impedance_controller,
+)
 
 REPEATS, CALLS = 7, 300
 
@@ -43,15 +46,22 @@ def ours():
     sensor = add_grasp_force_sensor(builder, world)
     selector = add_arm_state_selector(builder, world)
     config = ObjectImpedanceConfig.abdallah_sec_vii_b()
-    ctrl = add_object_impedance_controller(builder, world, arm_state_port=selector.get_output_port(),
-                                           grasp_forces_port=sensor.get_output_port_grasp_forces(), config=config)
+    ctrl = add_object_impedance_controller(
+        builder,
+        world,
+        arm_state_port=selector.get_output_port(),
+        grasp_forces_port=sensor.get_output_port_grasp_forces(),
+        config=config,
+    )
     ctx0 = world.plant.CreateDefaultContext()
     X = world.plant.EvalBodyPoseInWorld(ctx0, world.object_body)
     q0 = world.plant.GetPositions(ctx0)[world.arm_position_indices]
-    for port, value in ((ctrl.desired_object_pose, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()]),
-                        (ctrl.desired_wrench, np.zeros(6)),
-                        (ctrl.joint_reference, config.joint_reference([j.name() for j in world.arm_joints], q0)),
-                        (ctrl.desired_interaction_forces, [20.0])):
+    for port, value in (
+        (ctrl.desired_object_pose, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()]),
+        (ctrl.desired_wrench, np.zeros(6)),
+        (ctrl.joint_reference, config.joint_reference([j.name() for j in world.arm_joints], q0)),
+        (ctrl.desired_interaction_forces, [20.0]),
+    ):
         builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(), port)
     diagram = builder.Build()
     ctx = diagram.CreateDefaultContext()
@@ -70,8 +80,13 @@ def ours():
 def drake_idc():
     plant, _ = make_arms_plant("abdallah")
     n = plant.num_velocities()
-    idc = InverseDynamicsController(plant, kp=np.full(n, 100.0), ki=np.zeros(n), kd=np.full(n, 20.0),
-                                    has_reference_acceleration=True)
+    idc = InverseDynamicsController(
+        plant,
+        kp=np.full(n, 100.0),
+        ki=np.zeros(n),
+        kd=np.full(n, 20.0),
+        has_reference_acceleration=True,
+    )
     ctx = idc.CreateDefaultContext()
     x = np.r_[np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2), np.zeros(n)] + 1e-3
     idc.get_input_port_desired_state().FixValue(ctx, x)
@@ -93,7 +108,10 @@ def main():
     print(f"  Drake InverseDynamicsController (C++)        {t_drake:8.1f}")
     print(f"  ratio ours / Drake IDC                        {t_ours / t_drake:8.2f}")
     goal = 60.0
-    print(f"goal (stack <= {goal:.0f} µs on this machine class): {'met' if t_ours <= goal else 'MISSED'}")
+    print(
+        f"goal (stack <= {goal:.0f} µs on this machine class): "
+        f"{'met' if t_ours <= goal else 'MISSED'}"
+    )
     return t_ours, t_drake
 
 

@@ -31,7 +31,6 @@ import argparse
 import gc
 import sys
 import time
-
 from pathlib import Path
 
 import numpy as np
@@ -42,8 +41,8 @@ except ModuleNotFoundError:  # run from a source checkout without installing the
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from drake_coop.math.operational_space import closed_chain_oscm, loop_closure_oscm
 
-GOAL_US = 12.0          # loop_closure_oscm median [µs]
-GOAL_SPEEDUP = 2.0      # against the naive Eq. (10) route, same run
+GOAL_US = 12.0  # loop_closure_oscm median [µs]
+GOAL_SPEEDUP = 2.0  # against the naive Eq. (10) route, same run
 RTOL_AGREE = 1e-10
 
 
@@ -67,12 +66,12 @@ def problem(seed: int = 0):
     J_e = np.zeros((12, 14))
     J_e[:6, :7], J_e[6:, 7:] = _hand_jacobian(rng), _hand_jacobian(rng)
     Q = np.hstack([np.eye(6), -np.eye(6)])
-    J_b = J_e                       # closure nodes = the hand frames at the object point
+    J_b = J_e  # closure nodes = the hand frames at the object point
     G_c = Q @ J_b
     J_f = np.vstack([J_e, J_b])
     L = np.linalg.cholesky(M)
     Y = np.linalg.solve(L, J_f.T)
-    Gamma_f = Y.T @ Y               # Eq. (22), symmetric
+    Gamma_f = Y.T @ Y  # Eq. (22), symmetric
     return M, J_e, G_c, Gamma_f, Q
 
 
@@ -113,8 +112,10 @@ def main(argv=None) -> int:
     scale = np.max(np.abs(ref))
     worst = max(np.max(np.abs(G - ref)) / scale for G in results.values())
     print("two hands, rigid massless object: M 14x14, J_e 12x14, Gamma_f 24x24, Q = [I6, -I6]")
-    print(f"routes agree: max relative difference {worst:.2e} (tolerance {RTOL_AGREE:g}); "
-          f"rank(Gamma) = {np.linalg.matrix_rank(ref)} of 12 (6 squeeze directions)")
+    print(
+        f"routes agree: max relative difference {worst:.2e} (tolerance {RTOL_AGREE:g}); "
+        f"rank(Gamma) = {np.linalg.matrix_rank(ref)} of 12 (6 squeeze directions)"
+    )
     if not worst <= RTOL_AGREE:
         print("FAIL: routes disagree", file=sys.stderr)
         return 1
@@ -144,8 +145,10 @@ def main(argv=None) -> int:
     print(f"  naive Eq. (24) / loop_closure_oscm   {n24 / loop:6.2f}")
     print(f"  closed_chain_oscm / loop_closure_oscm {cc / loop:5.2f}")
     met = loop <= GOAL_US and n10 / loop >= GOAL_SPEEDUP
-    print(f"goal (loop_closure_oscm <= {GOAL_US:g} µs and >= {GOAL_SPEEDUP:g}x naive Eq. (10)): "
-          f"{'met' if met else 'MISSED'}")
+    print(
+        f"goal (loop_closure_oscm <= {GOAL_US:g} µs and >= {GOAL_SPEEDUP:g}x naive Eq. (10)): "
+        f"{'met' if met else 'MISSED'}"
+    )
     return 0
 
 

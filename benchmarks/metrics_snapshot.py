@@ -32,8 +32,13 @@ def snapshot(names=None, duration=None) -> dict:
             continue
         with tempfile.TemporaryDirectory() as tmp:
             try:
-                result = run(load_scenario(name), pathlib.Path(tmp) / name, duration=duration, meshcat=False,
-                             progress=False)
+                result = run(
+                    load_scenario(name),
+                    pathlib.Path(tmp) / name,
+                    duration=duration,
+                    meshcat=False,
+                    progress=False,
+                )
             except Exception as err:  # a failed run is part of the snapshot (e.g. a safety stop)
                 result = {"error": f"{type(err).__name__}: {err}"}
         out[name] = result
@@ -71,13 +76,17 @@ def compare(before: dict, after: dict, rtol: float, atol: float):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("action", choices=["save", "compare"])
     ap.add_argument("file")
     ap.add_argument("--only", nargs="*", help="scenario names (default: all shipped)")
     ap.add_argument("--rtol", type=float, default=1e-9)
     ap.add_argument("--atol", type=float, default=1e-12)
-    ap.add_argument("--allow-new", action="store_true", help="keys only in the new run are not failures")
+    ap.add_argument(
+        "--allow-new", action="store_true", help="keys only in the new run are not failures"
+    )
     args = ap.parse_args(argv)
     path = pathlib.Path(args.file)
     if args.action == "save":
@@ -97,8 +106,10 @@ def main(argv=None) -> int:
         print(f"ONLY {side}: {key}")
     n = sum(1 for _ in before)
     bad = diffs or any(side == "before" or not args.allow_new for _, side in only)
-    print(f"{n} scenarios compared: {len(diffs)} numbers differ beyond rtol {args.rtol:g} "
-          f"(worst {worst:.3g}); {len(only)} keys on one side only")
+    print(
+        f"{n} scenarios compared: {len(diffs)} numbers differ beyond rtol {args.rtol:g} "
+        f"(worst {worst:.3g}); {len(only)} keys on one side only"
+    )
     return 1 if bad else 0
 
 

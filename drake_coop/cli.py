@@ -47,7 +47,11 @@ def cmd_run(args) -> int:
     result = run(scenario, out, duration=args.duration, meshcat=not args.no_meshcat)
     keys = [k for k in result if k not in ("files", "scenario", "contact_forces_final_N")]
     print(_table([(k, _fmt(result[k])) for k in keys]))
-    print(f"outputs in {out}/: " + ", ".join(pathlib.Path(f).name for f in result["files"]) + ", metrics.json, signals.npz")
+    print(
+        f"outputs in {out}/: "
+        + ", ".join(pathlib.Path(f).name for f in result["files"])
+        + ", metrics.json, signals.npz"
+    )
     if not args.no_meshcat:
         print(f"replay: open {(out / 'replay.html').resolve()} in a browser")
     return 0
@@ -61,31 +65,55 @@ def cmd_analyze(args) -> int:
 
     scenario = load_scenario(args.scenario)
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_analysis"
-    print(f"analyzing {scenario.name}: settle, refine the equilibrium, linearize (autodiff + finite differences)",
-          flush=True)
+    print(
+        f"analyzing {scenario.name}: settle, refine the equilibrium, linearize (autodiff + finite "
+        "differences)",
+        flush=True,
+    )
     result = analyze(scenario, settle_time=args.settle, out_dir=out)
-    rows = [("verdict", result["verdict"]), ("method", result["method"]),
-            ("autodiff_vs_fd_max_rel_diff", _fmt(result["autodiff_vs_fd_max_rel_diff"])),
-            ("equilibrium_residual", _fmt(result["equilibrium_residual"])),
-            ("max_real_part", _fmt(result["max_real_part"])), ("states", str(result["num_states"])),
-            ("structural zeros", str(len(result["structural_zeros"])))]
+    rows = [
+        ("verdict", result["verdict"]),
+        ("method", result["method"]),
+        ("autodiff_vs_fd_max_rel_diff", _fmt(result["autodiff_vs_fd_max_rel_diff"])),
+        ("equilibrium_residual", _fmt(result["equilibrium_residual"])),
+        ("max_real_part", _fmt(result["max_real_part"])),
+        ("states", str(result["num_states"])),
+        ("structural zeros", str(len(result["structural_zeros"]))),
+    ]
     if "structural_zeros_expected" in result:
         e = result["structural_zeros_expected"]
-        detail = (f" = dim null(Ĵ) {e['null_space_dimension']} − stiffened {e['stiffened_directions']}"
-                  if "null_space_dimension" in e else "")
+        detail = (
+            f" = dim null(Ĵ) {e['null_space_dimension']} − stiffened {e['stiffened_directions']}"
+            if "null_space_dimension" in e
+            else ""
+        )
         rows.append(("expected structural zeros", f"{e['count']}{detail}: {e['reason']}"))
     for name, cond in result.get("szewczyk_conditions", {}).items():
         rows.append((name, f"{'ok' if cond['ok'] else 'VIOLATED'} (margin {cond['margin']:.3g})"))
     if "sampled" in result:
         smp = result["sampled"]
-        rows.append(("sampled loop", smp["verdict"] + f" (spectral radius {smp['spectral_radius']:.6f}; plant: "
-                     f"{smp['plant_integration']}" + ("" if smp["refinement_converged"] else
-                                                      f"; NOT converged: twice finer gives "
-                                                      f"{smp['spectral_radius_finer']:.6f}") + ")"))
+        rows.append(
+            (
+                "sampled loop",
+                smp["verdict"] + f" (spectral radius {smp['spectral_radius']:.6f}; plant: "
+                f"{smp['plant_integration']}"
+                + (
+                    ""
+                    if smp["refinement_converged"]
+                    else f"; NOT converged: twice finer gives {smp['spectral_radius_finer']:.6f}"
+                )
+                + ")",
+            )
+        )
         if not smp["settled"]:
-            rows.append(("sampled loop linearized at", f"t = {smp['linearized_at_s']:.3f} s, not a periodic steady "
-                         f"state (residual {smp['periodic_residual']:.3g}): settling diverged at "
-                         f"t = {smp['settle_diverged_at_s']:.3f} s ({smp['settle_divergence']})"))
+            rows.append(
+                (
+                    "sampled loop linearized at",
+                    f"t = {smp['linearized_at_s']:.3f} s, not a periodic steady "
+                    f"state (residual {smp['periodic_residual']:.3g}): settling diverged at "
+                    f"t = {smp['settle_diverged_at_s']:.3f} s ({smp['settle_divergence']})",
+                )
+            )
         rows.append(("with the scenario's integrator", _integrator_check(smp)))
     print(_table(rows))
     if args.json:
@@ -102,9 +130,16 @@ def _integrator_check(smp) -> str:
     if smp["integrator_converged"]:
         return rho + "agrees (converged)"
     if smp["integrator_verdicts_agree"]:
-        return rho + "same verdict, but the spectral radius or abscissa differs (the scenario's step is coarse)"
+        return (
+            rho
+            + "same verdict, but the spectral radius or abscissa differs (the scenario's step is "
+            "coarse)"
+        )
     if smp["stable_excluding_neutral"]:
-        return rho + "UNSTABLE only with the scenario's step: that growth is numerical, not the controller's"
+        return (
+            rho + "UNSTABLE only with the scenario's step: that growth is numerical, not the "
+            "controller's"
+        )
     return rho + "STABLE only with the scenario's step: it hides the loop's instability"
 
 
@@ -117,14 +152,20 @@ def cmd_osim(args) -> int:
     scenario = load_scenario(args.scenario)
     r = osim_for_scenario(scenario)
     d = r.as_dict()
-    rows = [("end-effector rows", str(r.n_e)), ("rank Γ_e (tree)", str(np.linalg.matrix_rank(r.Gamma_e))),
-            ("rank Γ (closed chain)", str(d["rank_Gamma"])),
-            ("Lemma 6 vs Lemma 2", f"max rel diff {r.lemma6_vs_lemma2_rel_diff:.3g}"),
-            ("Lemma 3 Γ_e ⪰ Γ ⪰ 0", f"{r.lemma3_holds} (min eig {r.min_eig_gamma_e_minus_gamma:.3g}, "
-                                   f"{r.min_eig_gamma:.3g})"),
-            ("Lemma 4 rank [J_e; G_c]", f"{r.rank} of {r.rank_needed}"),
-            ("squeeze forces", f"{d['squeeze_dimension']} directions"),
-            ("OSIM Γ⁻¹", "exists" if r.osim_exists else f"does not exist: {r.osim_reason}")]
+    rows = [
+        ("end-effector rows", str(r.n_e)),
+        ("rank Γ_e (tree)", str(np.linalg.matrix_rank(r.Gamma_e))),
+        ("rank Γ (closed chain)", str(d["rank_Gamma"])),
+        ("Lemma 6 vs Lemma 2", f"max rel diff {r.lemma6_vs_lemma2_rel_diff:.3g}"),
+        (
+            "Lemma 3 Γ_e ⪰ Γ ⪰ 0",
+            f"{r.lemma3_holds} (min eig {r.min_eig_gamma_e_minus_gamma:.3g}, "
+            f"{r.min_eig_gamma:.3g})",
+        ),
+        ("Lemma 4 rank [J_e; G_c]", f"{r.rank} of {r.rank_needed}"),
+        ("squeeze forces", f"{d['squeeze_dimension']} directions"),
+        ("OSIM Γ⁻¹", "exists" if r.osim_exists else f"does not exist: {r.osim_reason}"),
+    ]
     print(f"operational-space compliance of {scenario.name} at its initial configuration (Jain)")
     print(_table(rows))
     if args.json:
@@ -137,17 +178,25 @@ def cmd_map(args) -> int:
 
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / "maps"
     out.mkdir(parents=True, exist_ok=True)
-    print(f"stability map {args.name}: one equilibrium, then a linearization per grid point", flush=True)
+    print(
+        f"stability map {args.name}: one equilibrium, then a linearization per grid point",
+        flush=True,
+    )
     result = stability_map(args.name, processes=args.processes, grid=args.grid)
     plot_map(result, out / f"{args.name}.png")
     result.to_csv(out / f"{args.name}.csv")
     n, k = result.stable.size, int(result.stable.sum())
-    print(f"{k} of {n} points stable; figure {out / (args.name + '.png')}, table {out / (args.name + '.csv')}")
+    print(
+        f"{k} of {n} points stable; figure {out / (args.name + '.png')}, table "
+        f"{out / (args.name + '.csv')}"
+    )
     return 0
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="drake-coop", description="Cooperative manipulation control on Drake.")
+    parser = argparse.ArgumentParser(
+        prog="drake-coop", description="Cooperative manipulation control on Drake."
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
     p.set_defaults(func=cmd_list)
@@ -157,13 +206,22 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, help="override the simulated time [s]")
     p.add_argument("--no-meshcat", action="store_true", help="skip the Meshcat replay")
     p.set_defaults(func=cmd_run)
-    p = sub.add_parser("analyze", help="linearize a scenario's closed loop at its equilibrium and report stability")
+    p = sub.add_parser(
+        "analyze", help="linearize a scenario's closed loop at its equilibrium and report stability"
+    )
     p.add_argument("scenario", help="scenario name or path")
     p.add_argument("--json", help="also write the result to this JSON file")
-    p.add_argument("--out", help="folder for poles.png and analysis.json (default out/<scenario>_analysis)")
-    p.add_argument("--settle", type=float, help="settling time before the equilibrium refinement [s]")
+    p.add_argument(
+        "--out", help="folder for poles.png and analysis.json (default out/<scenario>_analysis)"
+    )
+    p.add_argument(
+        "--settle", type=float, help="settling time before the equilibrium refinement [s]"
+    )
     p.set_defaults(func=cmd_analyze)
-    p = sub.add_parser("osim", help="Jain's closed-chain OSCM/OSIM of the live plant at the scenario's configuration")
+    p = sub.add_parser(
+        "osim",
+        help="Jain's closed-chain OSCM/OSIM of the live plant at the scenario's configuration",
+    )
     p.add_argument("scenario", help="scenario name or path")
     p.add_argument("--json", help="also write the result to this JSON file")
     p.set_defaults(func=cmd_osim)

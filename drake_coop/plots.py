@@ -11,7 +11,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def joint_angles(path: pathlib.Path, t, q_deg, *, names, bold=(), references=None, title="Joint angles"):
+def joint_angles(
+    path: pathlib.Path, t, q_deg, *, names, bold=(), references=None, title="Joint angles"
+):
     """Joint angles vs time (Abdallah Fig. 4): commanded joints bold, references dotted.
 
     Args:
@@ -22,7 +24,7 @@ def joint_angles(path: pathlib.Path, t, q_deg, *, names, bold=(), references=Non
     fig, ax = plt.subplots(figsize=(7, 4.2))
     for i, name in enumerate(names):
         ax.plot(t, q_deg[:, i], lw=2.6 if i in bold else 0.9, label=name)
-    for i, ref in (references or {}).items():
+    for ref in (references or {}).values():
         ax.axhline(ref, ls=":", color="k", lw=1.2)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint angle [deg]")
@@ -32,15 +34,23 @@ def joint_angles(path: pathlib.Path, t, q_deg, *, names, bold=(), references=Non
     save_figure(fig, path)
 
 
-def object_pose(path: pathlib.Path, t, position, euler_deg, *, desired_position=None, desired_euler_deg=None,
-                title="Object pose"):
+def object_pose(
+    path: pathlib.Path,
+    t,
+    position,
+    euler_deg,
+    *,
+    desired_position=None,
+    desired_euler_deg=None,
+    title="Object pose",
+):
     """Object position [m] and xyz-Euler angles [deg] vs time (Abdallah Fig. 3)."""
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     for k, lab in enumerate("xyz"):
-        line, = a1.plot(t, position[:, k], label=lab)
+        (line,) = a1.plot(t, position[:, k], label=lab)
         if desired_position is not None:
             a1.plot(t, desired_position[:, k], ls=":", color=line.get_color())
-        line, = a2.plot(t, euler_deg[:, k], label=lab)
+        (line,) = a2.plot(t, euler_deg[:, k], label=lab)
         if desired_euler_deg is not None:
             a2.plot(t, desired_euler_deg[:, k], ls=":", color=line.get_color())
     a1.set_ylabel("position [m]")
@@ -53,7 +63,9 @@ def object_pose(path: pathlib.Path, t, position, euler_deg, *, desired_position=
     save_figure(fig, path)
 
 
-def interaction_force(path: pathlib.Path, t, f, *, reference=None, label="f_12", title="Interaction force"):
+def interaction_force(
+    path: pathlib.Path, t, f, *, reference=None, label="f_12", title="Interaction force"
+):
     """Interaction (squeeze) force vs time (Abdallah Fig. 5, Szewczyk Fig. 12a)."""
     _force_plot(path, t, f, label, reference, "reference", "force [N]", title)
 
@@ -85,7 +97,9 @@ def _force_plot(path, t, f, label, reference, reference_label, ylabel, title):
     fig, ax = plt.subplots(figsize=(7, 3.2))
     ax.plot(t, f, label=label)
     if reference is not None:
-        ax.plot(t, np.broadcast_to(reference, np.shape(t)), ls=":", color="k", label=reference_label)
+        ax.plot(
+            t, np.broadcast_to(reference, np.shape(t)), ls=":", color="k", label=reference_label
+        )
     ax.set_xlabel("time [s]")
     ax.set_ylabel(ylabel)
     ax.set_title(title)

@@ -18,7 +18,9 @@ def _find(name: str) -> pathlib.Path:
     for candidate in (_PKG / name, _PKG.parent / name):
         if candidate.is_dir():
             return candidate
-    raise FileNotFoundError(f"drake_coop resources: no '{name}' folder next to {_PKG} or in {_PKG.parent}")
+    raise FileNotFoundError(
+        f"drake_coop resources: no '{name}' folder next to {_PKG} or in {_PKG.parent}"
+    )
 
 
 def models_dir() -> pathlib.Path:

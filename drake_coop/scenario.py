@@ -7,11 +7,9 @@ wrong types with the file, the dotted key and the reason, and after it every val
 checked the same way (:class:`drake_coop.errors.ScenarioError`).
 """
 
-
 import dataclasses as dc
 import math
 import typing
-from typing import List
 
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load_typed
 
@@ -23,8 +21,17 @@ from drake_coop.plant.world import OBJECT_JOINTS
 from drake_coop.resources import diagrams_dir, scenario_path
 
 MODEL_SETS = ("abdallah", "planar_cell")
-INTEGRATORS = ("radau3", "radau1", "implicit_euler", "runge_kutta3", "runge_kutta5", "bogacki_shampine3",
-               "velocity_implicit_euler", "runge_kutta2", "semi_explicit_euler")
+INTEGRATORS = (
+    "radau3",
+    "radau1",
+    "implicit_euler",
+    "runge_kutta3",
+    "runge_kutta5",
+    "bogacki_shampine3",
+    "velocity_implicit_euler",
+    "runge_kutta2",
+    "semi_explicit_euler",
+)
 #: Fixed-step schemes (no error control; ``accuracy`` is ignored).
 FIXED_STEP_INTEGRATORS = ("runge_kutta2", "semi_explicit_euler")
 
@@ -32,7 +39,9 @@ FIXED_STEP_INTEGRATORS = ("runge_kutta2", "semi_explicit_euler")
 def _positive(where, name, v, *, allow_zero=False):
     ok = isinstance(v, (int, float)) and math.isfinite(v) and (v >= 0 if allow_zero else v > 0)
     if not ok:
-        raise ConfigError(f"{where}.{name}: expected a finite value {'>=' if allow_zero else '>'} 0, got {v!r}")
+        raise ConfigError(
+            f"{where}.{name}: expected a finite value {'>=' if allow_zero else '>'} 0, got {v!r}"
+        )
 
 
 def _choice(where, name, v, choices):
@@ -55,7 +64,7 @@ class WorldConfig:
     model_set: str = "abdallah"
     object: str = "bar"
     object_joint: str = "quaternion"
-    object_offset: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    object_offset: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
     grasp: GraspConfig = dc.field(default_factory=GraspConfig)
 
     def validate(self, where="world"):
@@ -64,7 +73,9 @@ class WorldConfig:
         _choice(where, "object", self.object, objects)
         _choice(where, "object_joint", self.object_joint, OBJECT_JOINTS)
         if len(self.object_offset) != 3:
-            raise ConfigError(f"{where}.object_offset: expected 3 values [m], got {len(self.object_offset)}")
+            raise ConfigError(
+                f"{where}.object_offset: expected 3 values [m], got {len(self.object_offset)}"
+            )
         self.grasp.validate(f"{where}.grasp")
 
 
@@ -81,17 +92,21 @@ class InitialConfig:
         elbows: planar cell only: elbow branch (+1 / −1) of arm1 and arm2.
     """
 
-    q_deg: List[float] = dc.field(default_factory=list)
-    object_pose: List[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    q_deg: list[float] = dc.field(default_factory=list)
+    object_pose: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
     contact_preload: float = 0.0
-    elbows: List[float] = dc.field(default_factory=lambda: [1.0, -1.0])
+    elbows: list[float] = dc.field(default_factory=lambda: [1.0, -1.0])
 
     def validate(self, where="initial"):
         if len(self.object_pose) != 3:
-            raise ConfigError(f"{where}.object_pose: expected (x, y, theta), got {len(self.object_pose)} values")
+            raise ConfigError(
+                f"{where}.object_pose: expected (x, y, theta), got {len(self.object_pose)} values"
+            )
         _positive(where, "contact_preload", self.contact_preload, allow_zero=True)
         if len(self.elbows) != 2 or any(e not in (1.0, -1.0) for e in self.elbows):
-            raise ConfigError(f"{where}.elbows: expected two values in {{+1, -1}}, got {self.elbows}")
+            raise ConfigError(
+                f"{where}.elbows: expected two values in {{+1, -1}}, got {self.elbows}"
+            )
 
 
 class ControllerConfig:
@@ -114,14 +129,18 @@ class ControllerConfig:
 
     def __init__(self, type: str = "joint_pd", config=None):
         spec = registry.get(type)
-        self.__dict__.update(type=type, spec=spec, config=config if config is not None else spec.default_config())
+        self.__dict__.update(
+            type=type, spec=spec, config=config if config is not None else spec.default_config()
+        )
 
     def __getattr__(self, name):
         d = self.__dict__
         if "type" in d and name == d["type"]:
             return d["config"]
-        raise AttributeError(f"controller: no field {name!r} (the block of this scenario's controller is "
-                             f"{d.get('type')!r})")
+        raise AttributeError(
+            f"controller: no field {name!r} (the block of this scenario's controller is "
+            f"{d.get('type')!r})"
+        )
 
     def __setattr__(self, name, value):
         if name == self.__dict__.get("type"):
@@ -134,7 +153,10 @@ class ControllerConfig:
         return f"ControllerConfig(type={self.type!r}, config={self.config!r})"
 
     def __eq__(self, other):
-        return isinstance(other, ControllerConfig) and (self.type, self.config) == (other.type, other.config)
+        return isinstance(other, ControllerConfig) and (self.type, self.config) == (
+            other.type,
+            other.config,
+        )
 
     @property
     def control_period(self) -> float:
@@ -203,7 +225,7 @@ class PlanarTaskConfig:
     pause: float = 0.5
     approach_gap: float = 0.01
     approach_duration: float = 1.0
-    wall_forces: List[float] = dc.field(default_factory=lambda: [0.5, 7.5, 3.0, 7.5, 0.5])
+    wall_forces: list[float] = dc.field(default_factory=lambda: [0.5, 7.5, 3.0, 7.5, 0.5])
     ramp_duration: float = 0.5
     hold_duration: float = 1.0
     wall_stiffness: float = 1.0e6
@@ -212,13 +234,22 @@ class PlanarTaskConfig:
 
     def validate(self, where="task"):
         _choice(where, "kind", self.kind, ("transport", "contact"))
-        for name in ("side", "segment_duration", "approach_duration", "ramp_duration", "hold_duration",
-                     "wall_stiffness"):
+        for name in (
+            "side",
+            "segment_duration",
+            "approach_duration",
+            "ramp_duration",
+            "hold_duration",
+            "wall_stiffness",
+        ):
             _positive(where, name, getattr(self, name))
         for name in ("pause", "approach_gap", "wall_dissipation", "transient_window"):
             _positive(where, name, getattr(self, name), allow_zero=True)
         if not self.wall_forces or any(f < 0 for f in self.wall_forces):
-            raise ConfigError(f"{where}.wall_forces: expected a non-empty list of forces >= 0 [N], got {self.wall_forces}")
+            raise ConfigError(
+                f"{where}.wall_forces: expected a non-empty list of forces >= 0 [N], got "
+                f"{self.wall_forces}"
+            )
 
 
 @dc.dataclass
@@ -233,12 +264,14 @@ class DisturbanceConfig:
 
     enabled: bool = False
     start_time: float = 1.0
-    wrench: List[float] = dc.field(default_factory=lambda: [5.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    wrench: list[float] = dc.field(default_factory=lambda: [5.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
     def validate(self, where="disturbance"):
         _positive(where, "start_time", self.start_time, allow_zero=True)
         if len(self.wrench) != 6:
-            raise ConfigError(f"{where}.wrench: expected 6 values (force, torque), got {len(self.wrench)}")
+            raise ConfigError(
+                f"{where}.wrench: expected 6 values (force, torque), got {len(self.wrench)}"
+            )
 
 
 @dc.dataclass
@@ -279,14 +312,31 @@ class Scenario:
     name: str = ""
 
     def validate(self):
-        for f in ("world", "initial", "controller", "simulation", "task", "disturbance", "visualization"):
+        for f in (
+            "world",
+            "initial",
+            "controller",
+            "simulation",
+            "task",
+            "disturbance",
+            "visualization",
+        ):
             getattr(self, f).validate(f)
-        if self.initial.q_deg and self.world.model_set == "abdallah" and len(self.initial.q_deg) != 14:
-            raise ConfigError(f"initial.q_deg: expected 14 angles (q1..q14) [deg], got {len(self.initial.q_deg)}")
-        self.controller.spec.check_scenario(self.controller.config, self, f"controller.{self.controller.type}")
+        if (
+            self.initial.q_deg
+            and self.world.model_set == "abdallah"
+            and len(self.initial.q_deg) != 14
+        ):
+            raise ConfigError(
+                f"initial.q_deg: expected 14 angles (q1..q14) [deg], got {len(self.initial.q_deg)}"
+            )
+        self.controller.spec.check_scenario(
+            self.controller.config, self, f"controller.{self.controller.type}"
+        )
 
 
 # ------------------------------------------------------------------------------- schema pass
+
 
 def _strip_optional(tp):
     if typing.get_origin(tp) is typing.Union:
@@ -320,8 +370,11 @@ def _normalize(data, schema, key: str):
         if not isinstance(data, dict):
             raise ConfigError(f"{key}: expected a mapping, got {type(data).__name__} ({data!r})")
         kt, vt = typing.get_args(schema)
-        return {_normalize(k, kt, f"{key} key"): _normalize(v, vt, f"{key}.{k}") for k, v in data.items()}
-    if origin in (list, List):
+        return {
+            _normalize(k, kt, f"{key} key"): _normalize(v, vt, f"{key}.{k}")
+            for k, v in data.items()
+        }
+    if origin in (list, list):
         if not isinstance(data, list):
             raise ConfigError(f"{key}: expected a list, got {type(data).__name__} ({data!r})")
         (inner,) = typing.get_args(schema)
@@ -367,7 +420,9 @@ def _load_controller(raw) -> ControllerConfig:
     if raw is None:
         return ControllerConfig()
     if not isinstance(raw, dict):
-        raise ConfigError(f"controller: expected a mapping with 'type' and its block, got {type(raw).__name__}")
+        raise ConfigError(
+            f"controller: expected a mapping with 'type' and its block, got {type(raw).__name__}"
+        )
     kind = raw.get("type", "joint_pd")
     try:
         spec = registry.get(kind)
@@ -378,14 +433,21 @@ def _load_controller(raw) -> ControllerConfig:
         if k in ("type", kind):
             continue
         if _LEGACY_BLOCKS.get(k) == kind:
-            raise ConfigError(f"controller.{k}: the block of controller type '{kind}' is now named like the type; "
-                              f"rename 'controller.{k}' to 'controller.{kind}'")
+            raise ConfigError(
+                f"controller.{k}: the block of controller type '{kind}' is now named like the "
+                "type; "
+                f"rename 'controller.{k}' to 'controller.{kind}'"
+            )
         if k in types or k in _LEGACY_BLOCKS:
-            raise ConfigError(f"controller.{k}: only the chosen controller's block belongs here (type is "
-                              f"'{kind}'); remove 'controller.{k}' (older files listed every controller's block)")
+            raise ConfigError(
+                f"controller.{k}: only the chosen controller's block belongs here (type is "
+                f"'{kind}'); remove 'controller.{k}' (older files listed every controller's block)"
+            )
         raise ConfigError(f"controller.{k}: unknown key; valid keys here: ['type', '{kind}']")
     block = _normalize(raw.get(kind), spec.config_type, f"controller.{kind}")
-    return ControllerConfig(kind, _load_typed(spec.config_type, block) if block else spec.default_config())
+    return ControllerConfig(
+        kind, _load_typed(spec.config_type, block) if block else spec.default_config()
+    )
 
 
 def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
@@ -400,10 +462,14 @@ def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
     except Exception as err:  # PyYAML's errors (Drake's YAML parser)
         raise ScenarioError(f"{filename}: not valid YAML: {err}") from None
     if raw is None:
-        raise ScenarioError(f"{filename}: empty scenario file; expected a mapping with at least 'world' and "
-                            f"'controller' (see diagrams/README.md)")
+        raise ScenarioError(
+            f"{filename}: empty scenario file; expected a mapping with at least 'world' and "
+            f"'controller' (see diagrams/README.md)"
+        )
     if not isinstance(raw, dict):
-        raise ScenarioError(f"{filename}: expected a mapping at the top level, got {type(raw).__name__}")
+        raise ScenarioError(
+            f"{filename}: expected a mapping at the top level, got {type(raw).__name__}"
+        )
     try:
         raw = dict(raw)
         controller = _load_controller(raw.pop("controller", None))

@@ -9,8 +9,15 @@ self-contained replay.
 from __future__ import annotations
 
 import numpy as np
-from pydrake.geometry import Cylinder, Meshcat, MeshcatCone, MeshcatParams, MeshcatVisualizer, \
-    MeshcatVisualizerParams, Rgba
+from pydrake.geometry import (
+    Cylinder,
+    Meshcat,
+    MeshcatCone,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    Rgba,
+)
 from pydrake.math import RigidTransform, RotationMatrix
 
 #: Colour of the grasp-force arrows (yellow), distinct from the arms and the object.
@@ -32,7 +39,8 @@ def start_meshcat() -> Meshcat:
 
 
 def set_scene(meshcat: Meshcat, model_set: str) -> None:
-    """Hides the grid and axes (the humanoid hangs below z = 0) and points the camera at the robot."""
+    """Hides the grid and axes (the humanoid hangs below z = 0) and points the camera at the
+    robot."""
     meshcat.SetProperty("/Grid", "visible", False)
     meshcat.SetProperty("/Axes", "visible", False)
     position, target = CAMERAS[model_set]
@@ -65,10 +73,14 @@ def add_force_arrows(meshcat: Meshcat, times, contact_points, forces, names, sca
         names: k contact names.
         scale: arrow length per newton [m/N].
     """
-    for i, name in enumerate(names):
+    for name in names:
         root = f"/grasp_forces/{name}"
         meshcat.SetObject(f"{root}/shaft", Cylinder(ARROW_RADIUS, 1.0), ARROW_RGBA)
-        meshcat.SetObject(f"{root}/head", MeshcatCone(HEAD_LENGTH, 2.5 * ARROW_RADIUS, 2.5 * ARROW_RADIUS), ARROW_RGBA)
+        meshcat.SetObject(
+            f"{root}/head",
+            MeshcatCone(HEAD_LENGTH, 2.5 * ARROW_RADIUS, 2.5 * ARROW_RADIUS),
+            ARROW_RGBA,
+        )
     for t, P, F in zip(times, contact_points, forces):
         for i, name in enumerate(names):
             root = f"/grasp_forces/{name}"
@@ -78,5 +90,8 @@ def add_force_arrows(meshcat: Meshcat, times, contact_points, forces, names, sca
             meshcat.SetTransform(f"{root}/shaft", RigidTransform([0.0, 0.0, L / 2]), float(t))
             meshcat.SetProperty(f"{root}/shaft", "scale", [1.0, 1.0, L], float(t))
             # MeshcatCone's apex is at its origin and it opens along +z: flip it to point along +z.
-            meshcat.SetTransform(f"{root}/head", RigidTransform(RotationMatrix.MakeXRotation(np.pi),
-                                                                [0.0, 0.0, L + HEAD_LENGTH]), float(t))
+            meshcat.SetTransform(
+                f"{root}/head",
+                RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, L + HEAD_LENGTH]),
+                float(t),
+            )

@@ -29,8 +29,12 @@ def variants():
     orth_no_tau = copy.deepcopy(orth)
     orth_no_tau.controller.object_impedance.include_contact_torque = False
     full = load_scenario("abdallah_full_pose")
-    return {"position-only, dynamic N (default)": base, "position-only, orthogonal N (Eq. 21)": orth,
-            "position-only, orthogonal N, no tau_f": orth_no_tau, "full pose, dynamic N": full}
+    return {
+        "position-only, dynamic N (default)": base,
+        "position-only, orthogonal N (Eq. 21)": orth,
+        "position-only, orthogonal N, no tau_f": orth_no_tau,
+        "full pose, dynamic N": full,
+    }
 
 
 def rotation_deg(R):
@@ -54,9 +58,18 @@ def main(argv=None):
         axes[1].plot(t, q[:, 8], label=label)
         axes[2].plot(t, rot, label=label)
         i2 = int(np.searchsorted(t, 2.0))
-        summary[label] = dict(q1_at_2s=q[i2, 0], q9_at_2s=q[i2, 8], q1_end=q[-1, 0], q9_end=q[-1, 8],
-                              rotation_end_deg=rot[-1])
-    for ax, ref, name in ((axes[0], 30.0, "q1 [deg]"), (axes[1], -10.0, "q9 [deg]"), (axes[2], None, "object rotation [deg]")):
+        summary[label] = dict(
+            q1_at_2s=q[i2, 0],
+            q9_at_2s=q[i2, 8],
+            q1_end=q[-1, 0],
+            q9_end=q[-1, 8],
+            rotation_end_deg=rot[-1],
+        )
+    for ax, ref, name in (
+        (axes[0], 30.0, "q1 [deg]"),
+        (axes[1], -10.0, "q9 [deg]"),
+        (axes[2], None, "object rotation [deg]"),
+    ):
         if ref is not None:
             ax.axhline(ref, ls=":", color="k", lw=1)
         ax.set_ylabel(name)

@@ -25,8 +25,12 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def position_only(tmp_path_factory):
-    return run(load_scenario("abdallah_position_only"), tmp_path_factory.mktemp("pos"), meshcat=False,
-               progress=False)
+    return run(
+        load_scenario("abdallah_position_only"),
+        tmp_path_factory.mktemp("pos"),
+        meshcat=False,
+        progress=False,
+    )
 
 
 def test_position_only_reaches_the_joint_references_holding_the_object(position_only):
@@ -44,7 +48,10 @@ def test_position_only_regulates_the_interaction_force(position_only):
     m = position_only
     assert m["interaction_force_final_N"] == pytest.approx(20.0, abs=FORCE_TOL)
     assert m["interaction_force_error_max_after_settle_N"] <= FORCE_TOL
-    assert m["interaction_force_settle_time_s"] is not None and m["interaction_force_settle_time_s"] < 0.5
+    assert (
+        m["interaction_force_settle_time_s"] is not None
+        and m["interaction_force_settle_time_s"] < 0.5
+    )
 
 
 def test_full_pose_keeps_the_orientation_and_moves_only_by_self_motion(tmp_path, position_only):
@@ -62,7 +69,10 @@ def test_true_object_impedance_under_a_step_force(tmp_path):
     m = run(s, tmp_path / "kj0", meshcat=False, progress=False)
     dx = m["disturbance_displacement_m"][0]
     assert dx == pytest.approx(5.0 / 200.0, rel=IMPEDANCE_RTOL)
-    assert abs(m["disturbance_displacement_m"][1]) < 1e-3 and abs(m["disturbance_displacement_m"][2]) < 1e-3
+    assert (
+        abs(m["disturbance_displacement_m"][1]) < 1e-3
+        and abs(m["disturbance_displacement_m"][2]) < 1e-3
+    )
     # with the secondary task active (Table II joint stiffness) the object response is the same
     s.controller.object_impedance.joint_stiffness = {"q1": 600.0, "q9": 600.0}
     m2 = run(s, tmp_path / "kj", meshcat=False, progress=False)

@@ -4,10 +4,15 @@ import dataclasses as dc
 
 import pytest
 
-
 from drake_coop.errors import ScenarioError, UnknownNameError
 from drake_coop.resources import diagrams_dir
-from drake_coop.scenario import Scenario, dump_scenario, list_scenarios, load_scenario, load_scenario_text
+from drake_coop.scenario import (
+    Scenario,
+    dump_scenario,
+    list_scenarios,
+    load_scenario,
+    load_scenario_text,
+)
 
 SHIPPED = sorted(p.stem for p in diagrams_dir().glob("*.yaml"))
 
@@ -26,17 +31,38 @@ def test_list_has_descriptions():
     assert "hold_posture" in names and "invalid" not in names["hold_posture"]
 
 
-@pytest.mark.parametrize("text,match", [
-    ("simulation: {durration: 2.0}", r"bad\.yaml: simulation\.durration: unknown key; valid keys here: \[.*'duration'"),
-    ("simulation: {duration: abc}", r"bad\.yaml: simulation\.duration: expected a number, got str"),
-    ("simulation: {duration: -1}", r"bad\.yaml: simulation\.duration: expected a finite value > 0, got -1"),
-    ("world: {grasp: {model: glue}}", r"bad\.yaml: world\.grasp\.model: expected one of \['bushing', 'rigid'\], got 'glue'"),
-    ("world: {grasp: {translational_stiffness: -5}}", r"world\.grasp\.translational_stiffness: expected a finite value >= 0"),
-    ("controller: {type: magic}", r"controller\.type: expected one of \[.*'joint_pd'.*\], got 'magic'"),
-    ("initial: {q_deg: [1, 2]}", r"initial\.q_deg: expected 14 angles"),
-    ("world: [1, 2]", r"world: expected a mapping"),
-    ("simulation: {integrator: euler_forward}", r"simulation\.integrator: expected one of"),
-])
+@pytest.mark.parametrize(
+    "text,match",
+    [
+        (
+            "simulation: {durration: 2.0}",
+            r"bad\.yaml: simulation\.durration: unknown key; valid keys here: \[.*'duration'",
+        ),
+        (
+            "simulation: {duration: abc}",
+            r"bad\.yaml: simulation\.duration: expected a number, got str",
+        ),
+        (
+            "simulation: {duration: -1}",
+            r"bad\.yaml: simulation\.duration: expected a finite value > 0, got -1",
+        ),
+        (
+            "world: {grasp: {model: glue}}",
+            r"bad\.yaml: world\.grasp\.model: expected one of \['bushing', 'rigid'\], got 'glue'",
+        ),
+        (
+            "world: {grasp: {translational_stiffness: -5}}",
+            r"world\.grasp\.translational_stiffness: expected a finite value >= 0",
+        ),
+        (
+            "controller: {type: magic}",
+            r"controller\.type: expected one of \[.*'joint_pd'.*\], got 'magic'",
+        ),
+        ("initial: {q_deg: [1, 2]}", r"initial\.q_deg: expected 14 angles"),
+        ("world: [1, 2]", r"world: expected a mapping"),
+        ("simulation: {integrator: euler_forward}", r"simulation\.integrator: expected one of"),
+    ],
+)
 def test_bad_files_name_file_key_and_reason(text, match):
     with pytest.raises(ScenarioError, match=match):
         load_scenario_text(text, filename="bad.yaml")

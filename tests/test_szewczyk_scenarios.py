@@ -21,12 +21,22 @@ MIN_RTF = 1.0  # sanity only: the speed goal (>= 5) is measured and reported, no
 
 @pytest.fixture(scope="module")
 def transport(tmp_path_factory):
-    return run(load_scenario("szewczyk_transport"), tmp_path_factory.mktemp("tr"), meshcat=False, progress=False)
+    return run(
+        load_scenario("szewczyk_transport"),
+        tmp_path_factory.mktemp("tr"),
+        meshcat=False,
+        progress=False,
+    )
 
 
 @pytest.fixture(scope="module")
 def contact(tmp_path_factory):
-    return run(load_scenario("szewczyk_contact"), tmp_path_factory.mktemp("ct"), meshcat=False, progress=False)
+    return run(
+        load_scenario("szewczyk_contact"),
+        tmp_path_factory.mktemp("ct"),
+        meshcat=False,
+        progress=False,
+    )
 
 
 def test_transport_tracks_the_square_within_the_papers_bounds_and_the_goal(transport):

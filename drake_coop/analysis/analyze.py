@@ -29,12 +29,15 @@ from drake_coop.runner import build, configure_integrator
 
 
 def expected_structural_zeros(built, context) -> dict | None:
-    """The zero eigenvalues the controller's structure predicts (its ControllerSetup says), or None."""
+    """The zero eigenvalues the controller's structure predicts (its ControllerSetup says), or
+    None."""
     fn = built.setup.structural_zeros
     return fn(context) if fn is not None else None
 
 
-def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled: bool | None = None) -> dict:
+def analyze(
+    scenario, *, settle_time: float | None = None, out_dir=None, sampled: bool | None = None
+) -> dict:
     """Runs the analysis of one scenario; returns the JSON-ready result (see module docstring).
 
     Keys: ``stable``, ``max_real_part``, ``eigenvalues``, ``method``,
@@ -47,7 +50,11 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     hold = built.setup.hold_time
     start = None
     settle = scenario.simulation.duration if settle_time is None else float(settle_time)
-    do_sampled = (sampled is None and scenario.controller.is_sampled and scenario.world.model_set == "planar_cell") or sampled
+    do_sampled = (
+        sampled is None
+        and scenario.controller.is_sampled
+        and scenario.world.model_set == "planar_cell"
+    ) or sampled
     settled = None
     diverged = None
     if hold and scenario.controller.is_sampled:
@@ -59,11 +66,17 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     model = Linearizer(built.diagram).linearize(ctx)
     expected = expected_structural_zeros(built, ctx)
     report = stability_report(model, expected_zeros=expected["count"] if expected else 0)
-    out = {"scenario": scenario.name, "analysis_variant": "continuous controllers" +
-           (", RpyFloatingJoint object" if scenario.world.model_set == "abdallah" else ""),
-           "settle_time_s": settle, "equilibrium_time_s": float(ctx.get_time()), "method": model.method,
-           "autodiff_vs_fd_max_rel_diff": model.autodiff_vs_fd_max_rel_diff,
-           "equilibrium_residual": residual, "num_states": int(model.A.shape[0])}
+    out = {
+        "scenario": scenario.name,
+        "analysis_variant": "continuous controllers"
+        + (", RpyFloatingJoint object" if scenario.world.model_set == "abdallah" else ""),
+        "settle_time_s": settle,
+        "equilibrium_time_s": float(ctx.get_time()),
+        "method": model.method,
+        "autodiff_vs_fd_max_rel_diff": model.autodiff_vs_fd_max_rel_diff,
+        "equilibrium_residual": residual,
+        "num_states": int(model.A.shape[0]),
+    }
     out.update(report.as_dict())
     out["verdict"] = report.verdict()
     if diverged:
@@ -73,8 +86,12 @@ def analyze(scenario, *, settle_time: float | None = None, out_dir=None, sampled
     if built.setup.stability_conditions:
         out["szewczyk_conditions"] = built.setup.stability_conditions
     if do_sampled:
-        out["sampled"] = analyze_sampled(scenario, max(hold, scenario.simulation.duration),
-                                         expected["count"] if expected else 0, settled=settled)
+        out["sampled"] = analyze_sampled(
+            scenario,
+            max(hold, scenario.simulation.duration),
+            expected["count"] if expected else 0,
+            settled=settled,
+        )
     if out_dir is not None:
         out_dir = pathlib.Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
@@ -114,9 +131,13 @@ def _agree(a, b) -> tuple[bool, bool]:
     """(same verdict, converged) of two stability reports of the same period map."""
     same = a.stable_excluding_neutral == b.stable_excluding_neutral
     ra, rb = a.max_real_part, b.max_real_part
-    abscissa_ok = (not (np.isfinite(ra) and np.isfinite(rb))
-                   or abs(ra - rb) <= ABSCISSA_AGREEMENT_RTOL * max(abs(ra), abs(rb)) + 1e-3)
-    return same, same and abs(a.spectral_radius - b.spectral_radius) <= RHO_AGREEMENT_TOL and abscissa_ok
+    abscissa_ok = (
+        not (np.isfinite(ra) and np.isfinite(rb))
+        or abs(ra - rb) <= ABSCISSA_AGREEMENT_RTOL * max(abs(ra), abs(rb)) + 1e-3
+    )
+    return same, same and abs(
+        a.spectral_radius - b.spectral_radius
+    ) <= RHO_AGREEMENT_TOL and abscissa_ok
 
 
 def _finite_or_none(x):
@@ -133,7 +154,10 @@ def sampled_seed(scenario, analysis_built):
     """
     run_built = build(scenario, loggers=False)
     hold = analysis_built.setup.hold_time
-    settled = (run_built, settle_sampled(scenario, run_built, max(hold, scenario.simulation.duration)))
+    settled = (
+        run_built,
+        settle_sampled(scenario, run_built, max(hold, scenario.simulation.duration)),
+    )
     run_ctx, failed = settled[1]
     start = analysis_built.diagram.CreateDefaultContext()
     if failed is not None:
@@ -170,8 +194,10 @@ def settle_sampled(scenario, built, settle_time: float):
     if sim is None:
         sim, again = run(10 * period)
         if sim is None:
-            raise SimulationError(f"settle_sampled: the sampled loop of '{scenario.name}' diverges within ten "
-                                  f"periods ({again[1]})")
+            raise SimulationError(
+                f"settle_sampled: the sampled loop of '{scenario.name}' diverges within ten "
+                f"periods ({again[1]})"
+            )
     return sim.get_context(), diverged
 
 
@@ -205,34 +231,54 @@ def analyze_sampled(scenario, settle_time: float, expected_zeros: int = 0, *, se
     refined = integrator_setup(s, ANALYSIS_REFINEMENT)
     model = sampled_linearization(built.diagram, ctx, period, configure=refined)
     rep = stability_report(model, expected_zeros=expected_zeros)
-    finer = stability_report(sampled_linearization(built.diagram, ctx, period,
-                                                   configure=integrator_setup(s, 2 * ANALYSIS_REFINEMENT)),
-                             expected_zeros=expected_zeros)
+    finer = stability_report(
+        sampled_linearization(
+            built.diagram, ctx, period, configure=integrator_setup(s, 2 * ANALYSIS_REFINEMENT)
+        ),
+        expected_zeros=expected_zeros,
+    )
     _, refinement_converged = _agree(rep, finer)
     own_failed = None
     try:
-        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
-                               expected_zeros=expected_zeros)
-        own_out = {"spectral_radius": own.spectral_radius, "stable_excluding_neutral": own.stable_excluding_neutral,
-                   "max_real_part_equivalent": _finite_or_none(own.max_real_part), "verdict": own.verdict()}
+        own = stability_report(
+            sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
+            expected_zeros=expected_zeros,
+        )
+        own_out = {
+            "spectral_radius": own.spectral_radius,
+            "stable_excluding_neutral": own.stable_excluding_neutral,
+            "max_real_part_equivalent": _finite_or_none(own.max_real_part),
+            "verdict": own.verdict(),
+        }
         agree, converged = _agree(own, rep)
     except SimulationError as err:
         own_failed = str(err)
-        own_out = {"spectral_radius": None, "stable_excluding_neutral": None, "max_real_part_equivalent": None,
-                   "verdict": f"the scenario's integrator fails over one period ({err})"}
+        own_out = {
+            "spectral_radius": None,
+            "stable_excluding_neutral": None,
+            "max_real_part_equivalent": None,
+            "verdict": f"the scenario's integrator fails over one period ({err})",
+        }
         agree = converged = False
     cfg = s.simulation
-    return {"period_s": period, "spectral_radius": rep.spectral_radius, "stable": rep.stable,
-            "stable_excluding_neutral": rep.stable_excluding_neutral,
-            "max_real_part_equivalent": _finite_or_none(rep.max_real_part), "verdict": rep.verdict(),
-            "settled": diverged is None,
-            "settle_diverged_at_s": None if diverged is None else diverged[0],
-            "settle_divergence": None if diverged is None else diverged[1],
-            "linearized_at_s": ctx.get_time(),
-            "periodic_residual": model.equilibrium_residual,
-            "plant_integration": f"{cfg.integrator}, step {cfg.max_step / ANALYSIS_REFINEMENT:g} s "
-                                 f"(the scenario's {cfg.max_step:g} s / {ANALYSIS_REFINEMENT})",
-            "refinement_converged": bool(refinement_converged),
-            "spectral_radius_finer": finer.spectral_radius,
-            "scenario_integrator": own_out, "scenario_integrator_failed": own_failed,
-            "integrator_verdicts_agree": bool(agree), "integrator_converged": bool(converged)}
+    return {
+        "period_s": period,
+        "spectral_radius": rep.spectral_radius,
+        "stable": rep.stable,
+        "stable_excluding_neutral": rep.stable_excluding_neutral,
+        "max_real_part_equivalent": _finite_or_none(rep.max_real_part),
+        "verdict": rep.verdict(),
+        "settled": diverged is None,
+        "settle_diverged_at_s": None if diverged is None else diverged[0],
+        "settle_divergence": None if diverged is None else diverged[1],
+        "linearized_at_s": ctx.get_time(),
+        "periodic_residual": model.equilibrium_residual,
+        "plant_integration": f"{cfg.integrator}, step {cfg.max_step / ANALYSIS_REFINEMENT:g} s "
+        f"(the scenario's {cfg.max_step:g} s / {ANALYSIS_REFINEMENT})",
+        "refinement_converged": bool(refinement_converged),
+        "spectral_radius_finer": finer.spectral_radius,
+        "scenario_integrator": own_out,
+        "scenario_integrator_failed": own_failed,
+        "integrator_verdicts_agree": bool(agree),
+        "integrator_converged": bool(converged),
+    }

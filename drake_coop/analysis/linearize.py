@@ -31,7 +31,8 @@ FD_STEP = 1e-6
 def analysis_scenario(scenario, **overrides):
     """A copy of ``scenario`` for linear analysis: continuous controllers, RPY object joint.
 
-    Keyword overrides are dotted paths, e.g. ``{"controller.distributed_impedance.arm1.y.damping": 900}``.
+    Keyword overrides are dotted paths, e.g. ``{"controller.distributed_impedance.arm1.y.damping":
+    900}``.
     """
     s = copy.deepcopy(scenario)
     s.controller = s.controller.continuous()
@@ -44,7 +45,8 @@ def analysis_scenario(scenario, **overrides):
 
 
 def set_by_path(obj, path: str, value):
-    """Sets a dotted attribute path (``"controller.distributed_impedance.arm1.y.damping"``) on a dataclass tree."""
+    """Sets a dotted attribute path (``"controller.distributed_impedance.arm1.y.damping"``) on a
+    dataclass tree."""
     parts = path.split(".")
     for p in parts[:-1]:
         if not hasattr(obj, p):
@@ -131,8 +133,10 @@ class Linearizer:
         self.diagram = diagram
         ctx = diagram.CreateDefaultContext()
         if ctx.num_discrete_state_groups() or ctx.num_abstract_states():
-            raise ConfigError("diagram: Linearizer needs a continuous-time closed loop (set control_period = 0) "
-                              f"— got {ctx.num_discrete_state_groups()} discrete state groups")
+            raise ConfigError(
+                "diagram: Linearizer needs a continuous-time closed loop (set control_period = 0) "
+                f"— got {ctx.num_discrete_state_groups()} discrete state groups"
+            )
         self._ad = None
         self._ad_context = None
 
@@ -152,7 +156,9 @@ class Linearizer:
         try:
             return self.diagram.EvalTimeDerivatives(ctx).CopyToVector()
         except SystemExit as err:
-            raise SimulationError(f"derivatives: Drake failed at the operating point ({err})") from None
+            raise SimulationError(
+                f"derivatives: Drake failed at the operating point ({err})"
+            ) from None
 
     def autodiff(self, context) -> np.ndarray:
         """A = ∂ẋ/∂x by AutoDiffXd at the context's state."""
@@ -163,7 +169,9 @@ class Linearizer:
         try:
             xd = ad.EvalTimeDerivatives(actx).CopyToVector()
         except SystemExit as err:
-            raise SimulationError(f"autodiff: Drake failed at the operating point ({err})") from None
+            raise SimulationError(
+                f"autodiff: Drake failed at the operating point ({err})"
+            ) from None
         n = x0.size
         A = np.zeros((n, n))
         for i, e in enumerate(xd):
@@ -181,10 +189,15 @@ class Linearizer:
 
     def finite_difference(self, context, step: float = FD_STEP) -> np.ndarray:
         """A by central differences of ẋ (step h_i = step·max(1, |x_i|))."""
-        return central_difference(lambda x: self.derivatives(context, x),
-                                  context.get_continuous_state_vector().CopyToVector(), step)
+        return central_difference(
+            lambda x: self.derivatives(context, x),
+            context.get_continuous_state_vector().CopyToVector(),
+            step,
+        )
 
-    def linearize(self, context, *, method: str = "autodiff", cross_check: bool = True) -> LinearModel:
+    def linearize(
+        self, context, *, method: str = "autodiff", cross_check: bool = True
+    ) -> LinearModel:
         """Linearizes at the context: autodiff (with a finite-difference cross-check) or FD only.
 
         If autodiff fails (a system or geometry without AutoDiffXd support) the finite-difference
@@ -192,27 +205,50 @@ class Linearizer:
         """
         x0 = context.get_continuous_state_vector().CopyToVector()
         residual = float(np.max(np.abs(self.derivatives(context, x0)))) if x0.size else 0.0
-        A_fd = self.finite_difference(context) if (cross_check or method == "finite_difference") else None
+        A_fd = (
+            self.finite_difference(context)
+            if (cross_check or method == "finite_difference")
+            else None
+        )
         rel = None
         if method == "autodiff":
             try:
                 A = self.autodiff(context)
             except (ConfigError, SimulationError, RuntimeError):
                 # e.g. point-contact geometry without AutoDiffXd support: finite differences only
-                A, method = A_fd if A_fd is not None else self.finite_difference(context), "finite_difference"
+                A, method = (
+                    A_fd if A_fd is not None else self.finite_difference(context),
+                    "finite_difference",
+                )
             else:
                 if A_fd is not None:
                     rel = float(np.max(np.abs(A - A_fd)) / max(np.max(np.abs(A)), 1e-300))
         else:
             A = A_fd
         names = continuous_state_names(self.diagram)
-        return LinearModel(A=A, state_names=names, x0=x0, time=context.get_time(), method=method,
-                           autodiff_vs_fd_max_rel_diff=rel, equilibrium_residual=residual)
+        return LinearModel(
+            A=A,
+            state_names=names,
+            x0=x0,
+            time=context.get_time(),
+            method=method,
+            autodiff_vs_fd_max_rel_diff=rel,
+            equilibrium_residual=residual,
+        )
 
 
-def find_equilibrium(diagram, context=None, *, settle_time: float = 2.0, newton_steps: int = 8,
-                     integrator: str = "radau3", accuracy: float = 1e-6, max_step: float = 0.01,
-                     tolerance: float = 1e-9, start_time: float | None = None):
+def find_equilibrium(
+    diagram,
+    context=None,
+    *,
+    settle_time: float = 2.0,
+    newton_steps: int = 8,
+    integrator: str = "radau3",
+    accuracy: float = 1e-6,
+    max_step: float = 0.01,
+    tolerance: float = 1e-9,
+    start_time: float | None = None,
+):
     """An equilibrium of a continuous closed loop: settle by simulation, then Newton on ẋ = 0.
 
     Newton uses least squares on the autodiff Jacobian, so a continuum of equilibria (zero
@@ -240,8 +276,10 @@ def find_equilibrium(diagram, context=None, *, settle_time: float = 2.0, newton_
         if settle_time > 0.0:
             sim.AdvanceTo(start.get_time() + settle_time)
     except (SystemExit, RuntimeError, DrakeCoopError) as err:
-        raise SimulationError(f"find_equilibrium: the settling simulation failed at "
-                              f"t = {sim.get_context().get_time():.4f} s ({err})") from None
+        raise SimulationError(
+            f"find_equilibrium: the settling simulation failed at "
+            f"t = {sim.get_context().get_time():.4f} s ({err})"
+        ) from None
     ctx = sim.get_context().Clone()
     lin = Linearizer(diagram)
     x = ctx.get_continuous_state_vector().CopyToVector()
@@ -283,20 +321,26 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
             continue
         other = src.get(system.get_name())
         if other is None:
-            raise ConfigError(f"transfer_state: no subsystem named {system.get_name()!r} in the source diagram")
+            raise ConfigError(
+                f"transfer_state: no subsystem named {system.get_name()!r} in the source diagram"
+            )
         sctx = other.GetMyContextFromRoot(src_context)
         if sctx.num_continuous_states() == n:
             value = sctx.get_continuous_state_vector().CopyToVector()
         elif sctx.num_discrete_state_groups() == 1 and sctx.get_discrete_state(0).size() == n:
             value = sctx.get_discrete_state(0).get_value().copy()
         else:
-            raise ConfigError(f"transfer_state: {system.get_name()!r} has {n} continuous states and no "
-                              f"matching state in the source diagram")
+            raise ConfigError(
+                f"transfer_state: {system.get_name()!r} has {n} continuous states and no "
+                f"matching state in the source diagram"
+            )
         dctx.SetContinuousState(value)
     dst_context.SetTime(src_context.get_time())
 
 
-def sampled_linearization(diagram, context, period: float, *, step: float = FD_STEP, configure=None) -> LinearModel:
+def sampled_linearization(
+    diagram, context, period: float, *, step: float = FD_STEP, configure=None
+) -> LinearModel:
     """The one-period map Φ of a sampled closed loop by finite differences of the simulation.
 
     State: the continuous state followed by every discrete state group. The context should be
@@ -318,7 +362,7 @@ def sampled_linearization(diagram, context, period: float, *, step: float = FD_S
         ctx.SetContinuousState(x[:nc])
         k = nc
         for g, m in enumerate(sizes):
-            ctx.SetDiscreteState(g, x[k:k + m])
+            ctx.SetDiscreteState(g, x[k : k + m])
             k += m
 
     t0 = base.get_time()
@@ -331,7 +375,11 @@ def sampled_linearization(diagram, context, period: float, *, step: float = FD_S
             configure(sim)
         try:
             sim.AdvanceTo(t0 + period)
-        except (SystemExit, RuntimeError, DrakeCoopError) as err:  # e.g. a controller's NonFiniteError
+        except (
+            SystemExit,
+            RuntimeError,
+            DrakeCoopError,
+        ) as err:  # e.g. a controller's NonFiniteError
             raise SimulationError(f"sampled_linearization: simulation failed ({err})") from None
         return get(sim.get_context())
 
@@ -339,13 +387,26 @@ def sampled_linearization(diagram, context, period: float, *, step: float = FD_S
     Phi = central_difference(advance, x0, step)
     residual = float(np.max(np.abs(advance(x0) - x0)))
     names = continuous_state_names(diagram) if nc else []
-    owners = []  # diagram-level discrete groups are the subsystems' groups, in subsystem order
+    # diagram-level discrete groups are the subsystems' groups, in subsystem order
+    owners: list[str] = []
     for system in diagram.GetSystems():
         sub = system.CreateDefaultContext()
-        owners.extend(system.get_name() if sub.num_discrete_state_groups() == 1 else f"{system.get_name()}#{g}"
-                      for g in range(sub.num_discrete_state_groups()))
+        owners.extend(
+            system.get_name()
+            if sub.num_discrete_state_groups() == 1
+            else f"{system.get_name()}#{g}"
+            for g in range(sub.num_discrete_state_groups())
+        )
     for g, m in enumerate(sizes):
         owner = owners[g] if g < len(owners) else f"discrete_group{g}"
         names.extend(f"{owner}[{i}]" for i in range(m))
-    return LinearModel(A=Phi, state_names=names, x0=x0, time=t0, method="sampled_finite_difference",
-                       autodiff_vs_fd_max_rel_diff=None, equilibrium_residual=residual, period=period)
+    return LinearModel(
+        A=Phi,
+        state_names=names,
+        x0=x0,
+        time=t0,
+        method="sampled_finite_difference",
+        autodiff_vs_fd_max_rel_diff=None,
+        equilibrium_residual=residual,
+        period=period,
+    )

@@ -31,6 +31,8 @@ import os
 import pathlib
 import sys
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -43,7 +45,7 @@ class Axis:
 
     label: str
     values: np.ndarray
-    overrides: callable  # value -> {dotted path: value}
+    overrides: Callable[[float], dict]  # value -> {dotted path: value}
 
 
 @dc.dataclass
@@ -53,7 +55,8 @@ class MapSpec:
     x: Axis
     y: Axis
     expected_zeros: int = 0
-    analytic: callable = None  # (x, y) -> margin (> 0: the sufficient condition holds), or None
+    # (x, y) -> margin (> 0: the sufficient condition holds), or None
+    analytic: Callable[[float, float], float] | None = None
     analytic_label: str = ""
     disable_disturbance: bool = False
     sampled: bool = False  # analyze the sampled loop (period map) instead of the continuous variant
@@ -64,7 +67,10 @@ def _scalar(path):
 
 
 def _mass(arm):
-    return lambda v: {f"controller.distributed_impedance.{arm}.x.mass": float(v), f"controller.distributed_impedance.{arm}.y.mass": float(v)}
+    return lambda v: {
+        f"controller.distributed_impedance.{arm}.x.mass": float(v),
+        f"controller.distributed_impedance.{arm}.y.mass": float(v),
+    }
 
 
 def _contact_damping(k_c=1.0e5, m_obj=0.5):
@@ -79,36 +85,65 @@ def _eq25(m, k):
     def margin(b, kf):
         lhs = b * (b + 1.0 / kf)
         return (lhs - m * k) / (lhs + m * k)
+
     return margin
 
 
 MAPS = {
     "transport_force_loop": MapSpec(
-        "transport_force_loop", "szewczyk_transport",
-        Axis("b of F_y¹ [N·s/m]", np.geomspace(5.0, 3000.0, 10), _scalar("controller.distributed_impedance.arm1.y.damping")),
-        Axis("k_F of F_y¹ [m/(s·N)]", np.geomspace(1e-3, 1.0, 10), _scalar("controller.distributed_impedance.arm1.y.force_gain")),
-        analytic=_eq25(45.0, 6200.0), analytic_label="Eq. (25): b(b + 1/k_F) = m k"),
+        "transport_force_loop",
+        "szewczyk_transport",
+        Axis(
+            "b of F_y¹ [N·s/m]",
+            np.geomspace(5.0, 3000.0, 10),
+            _scalar("controller.distributed_impedance.arm1.y.damping"),
+        ),
+        Axis(
+            "k_F of F_y¹ [m/(s·N)]",
+            np.geomspace(1e-3, 1.0, 10),
+            _scalar("controller.distributed_impedance.arm1.y.force_gain"),
+        ),
+        analytic=_eq25(45.0, 6200.0),
+        analytic_label="Eq. (25): b(b + 1/k_F) = m k",
+    ),
     "contact_mass_damping": MapSpec(
-        "contact_mass_damping", "szewczyk_contact",
+        "contact_mass_damping",
+        "szewczyk_contact",
         Axis("target mass m of arm 2 [kg]", np.linspace(20.0, 80.0, 9), _mass("arm2")),
         Axis("contact damping ratio ζ_c", np.geomspace(0.01, 0.4, 9), _contact_damping()),
-        expected_zeros=1, sampled=True,
-        analytic=lambda m, z: _eq25(m, 5400.0)(85.0, 6e-3), analytic_label="Eq. (25) for F_y² (fails everywhere)"),
+        expected_zeros=1,
+        sampled=True,
+        analytic=lambda m, z: _eq25(m, 5400.0)(85.0, 6e-3),
+        analytic_label="Eq. (25) for F_y² (fails everywhere)",
+    ),
     "object_impedance": MapSpec(
-        "object_impedance", "abdallah_object_impedance_step",
-        Axis("B_o translational [N·s/m]", np.geomspace(1.0, 300.0, 8), _object_gain("object_damping", [3.0] * 3)),
-        Axis("K_o translational [N/m]", np.geomspace(10.0, 3000.0, 8), _object_gain("object_stiffness", [5.0] * 3)),
-        expected_zeros=3, disable_disturbance=True),
+        "object_impedance",
+        "abdallah_object_impedance_step",
+        Axis(
+            "B_o translational [N·s/m]",
+            np.geomspace(1.0, 300.0, 8),
+            _object_gain("object_damping", [3.0] * 3),
+        ),
+        Axis(
+            "K_o translational [N/m]",
+            np.geomspace(10.0, 3000.0, 8),
+            _object_gain("object_stiffness", [5.0] * 3),
+        ),
+        expected_zeros=3,
+        disable_disturbance=True,
+    ),
 }
 
 
 # ------------------------------------------------------------------------------- the workers
 
-_WORK = {}
+_WORK: dict[str, Any] = {}
 
 
 def _init_worker(scenario, x_eq, hold, expected_zeros, sampled):
-    _WORK.update(scenario=scenario, x_eq=x_eq, hold=hold, expected_zeros=expected_zeros, sampled=sampled)
+    _WORK.update(
+        scenario=scenario, x_eq=x_eq, hold=hold, expected_zeros=expected_zeros, sampled=sampled
+    )
 
 
 def _evaluate_sampled(i, j, overrides):
@@ -131,13 +166,19 @@ def _evaluate_sampled(i, j, overrides):
     for g, v in enumerate(xd):
         ctx.SetDiscreteState(g, v)
     period = s.controller.control_period
-    model = sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s, ANALYSIS_REFINEMENT))
+    model = sampled_linearization(
+        built.diagram, ctx, period, configure=integrator_setup(s, ANALYSIS_REFINEMENT)
+    )
     rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
     try:  # the same period map with the scenario's own integration step (what `run` does)
-        own = stability_report(sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
-                               expected_zeros=_WORK["expected_zeros"]).stable_excluding_neutral
+        own = stability_report(
+            sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
+            expected_zeros=_WORK["expected_zeros"],
+        ).stable_excluding_neutral
     except SimulationError:
-        own = None  # the scenario's integrator fails over one period: shown as such, not as a verdict
+        own = (
+            None  # the scenario's integrator fails over one period: shown as such, not as a verdict
+        )
     return i, j, rep.max_real_part, rep.stable_excluding_neutral, model.equilibrium_residual, own
 
 
@@ -189,9 +230,17 @@ class MapResult:
         with open(path, "w", newline="") as fh:
             w = csv.writer(fh)
             own = self.scenario_integrator_stable
-            w.writerow([self.spec.x.label, self.spec.y.label, "max_real_part_1_per_s", "stable",
-                        "equilibrium_residual", "analytic_margin"]
-                       + (["stable_with_scenario_integrator"] if own is not None else []))
+            w.writerow(
+                [
+                    self.spec.x.label,
+                    self.spec.y.label,
+                    "max_real_part_1_per_s",
+                    "stable",
+                    "equilibrium_residual",
+                    "analytic_margin",
+                ]
+                + (["stable_with_scenario_integrator"] if own is not None else [])
+            )
             for j, yv in enumerate(self.spec.y.values):
                 for i, xv in enumerate(self.spec.x.values):
                     a = self.spec.analytic(xv, yv) if self.spec.analytic else ""
@@ -214,12 +263,22 @@ def sampled_steady_state(scenario):
     from drake_coop.runner import build
 
     built = build(scenario, loggers=False)
-    ctx, diverged = settle_sampled(scenario, built, max(built.setup.hold_time, scenario.simulation.duration))
+    ctx, diverged = settle_sampled(
+        scenario, built, max(built.setup.hold_time, scenario.simulation.duration)
+    )
     if diverged is not None:
-        raise SimulationError(f"stability map: the nominal run of '{scenario.name}' diverges at "
-                              f"t = {diverged[0]:.3f} s ({diverged[1]})")
-    return (ctx.get_time(), ctx.get_continuous_state_vector().CopyToVector(),
-            [ctx.get_discrete_state(g).get_value().copy() for g in range(ctx.num_discrete_state_groups())])
+        raise SimulationError(
+            f"stability map: the nominal run of '{scenario.name}' diverges at "
+            f"t = {diverged[0]:.3f} s ({diverged[1]})"
+        )
+    return (
+        ctx.get_time(),
+        ctx.get_continuous_state_vector().CopyToVector(),
+        [
+            ctx.get_discrete_state(g).get_value().copy()
+            for g in range(ctx.num_discrete_state_groups())
+        ],
+    )
 
 
 def equilibrium_state(scenario):
@@ -240,16 +299,22 @@ def equilibrium_state(scenario):
     return ctx.get_continuous_state_vector().CopyToVector(), ctx.get_time()
 
 
-def stability_map(name: str, *, processes: int | None = None, grid: int | None = None, progress: bool = True):
-    """Computes a preset map (see :data:`MAPS`); ``grid`` overrides the number of values per axis."""
+def stability_map(
+    name: str, *, processes: int | None = None, grid: int | None = None, progress: bool = True
+):
+    """Computes a preset map (see :data:`MAPS`); ``grid`` overrides the number of values per
+    axis."""
     from drake_coop.scenario import load_scenario
 
     if name not in MAPS:
         raise UnknownNameError(f"map: expected one of {sorted(MAPS)}, got {name!r}")
     spec = MAPS[name]
     if grid:
-        spec = dc.replace(spec, x=dc.replace(spec.x, values=_regrid(spec.x.values, grid)),
-                          y=dc.replace(spec.y, values=_regrid(spec.y.values, grid)))
+        spec = dc.replace(
+            spec,
+            x=dc.replace(spec.x, values=_regrid(spec.x.values, grid)),
+            y=dc.replace(spec.y, values=_regrid(spec.y.values, grid)),
+        )
     scenario = load_scenario(spec.scenario)
     if spec.disable_disturbance:
         scenario.disturbance.enabled = False
@@ -257,8 +322,11 @@ def stability_map(name: str, *, processes: int | None = None, grid: int | None =
         x_eq, hold = sampled_steady_state(scenario), 0.0
     else:
         x_eq, hold = equilibrium_state(scenario)
-    tasks = [(i, j, {**spec.x.overrides(xv), **spec.y.overrides(yv)})
-             for j, yv in enumerate(spec.y.values) for i, xv in enumerate(spec.x.values)]
+    tasks = [
+        (i, j, {**spec.x.overrides(xv), **spec.y.overrides(yv)})
+        for j, yv in enumerate(spec.y.values)
+        for i, xv in enumerate(spec.x.values)
+    ]
     shape = (len(spec.y.values), len(spec.x.values))
     re, st, res = np.full(shape, np.nan), np.zeros(shape, bool), np.full(shape, np.nan)
     failed = np.zeros(shape, bool)
@@ -266,8 +334,11 @@ def stability_map(name: str, *, processes: int | None = None, grid: int | None =
     processes = processes or os.cpu_count() or 1
     ctx = multiprocessing.get_context("fork")
     start = time.time()
-    with ctx.Pool(processes, initializer=_init_worker,
-                  initargs=(scenario, x_eq, hold, spec.expected_zeros, spec.sampled)) as pool:
+    with ctx.Pool(
+        processes,
+        initializer=_init_worker,
+        initargs=(scenario, x_eq, hold, spec.expected_zeros, spec.sampled),
+    ) as pool:
         for k, (i, j, r, s, q, o) in enumerate(pool.imap_unordered(_evaluate, tasks), start=1):
             re[j, i], st[j, i], failed[j, i] = r, bool(s), s is None
             if own is not None and o is not None:
@@ -293,9 +364,9 @@ def plot_map(result: MapResult, path: pathlib.Path):
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
 
     from drake_coop.plots import save_figure
-    from matplotlib.colors import ListedColormap
 
     spec = result.spec
     X, Y = np.meshgrid(spec.x.values, spec.y.values)
@@ -303,8 +374,15 @@ def plot_map(result: MapResult, path: pathlib.Path):
     state = result.stable.astype(float)
     if result.failed is not None:
         state[result.failed] = 0.5
-    ax.pcolormesh(X, Y, state, cmap=ListedColormap(["#e8a0a0", "#cccccc", "#a0d8a0"]), shading="nearest",
-                  vmin=0, vmax=1)
+    ax.pcolormesh(
+        X,
+        Y,
+        state,
+        cmap=ListedColormap(["#e8a0a0", "#cccccc", "#a0d8a0"]),
+        shading="nearest",
+        vmin=0,
+        vmax=1,
+    )
     for (j, i), s in np.ndenumerate(result.stable):
         ax.plot(spec.x.values[i], spec.y.values[j], "o" if s else "x", color="k", ms=3)
     if result.failed is not None and result.failed.any():
@@ -312,22 +390,46 @@ def plot_map(result: MapResult, path: pathlib.Path):
     own = result.scenario_integrator_stable
     if own is not None:
         ok = ~result.failed if result.failed is not None else np.ones(own.shape, bool)
-        marks = ((result.stable & (own == 0.0) & ok, "o", "#b00000",
-                  "unstable only with the scenario's integration step (numerical)"),
-                 (~result.stable & (own == 1.0) & ok, "D", "#0050b0",
-                  "stable only with the scenario's integration step (it hides an instability)"),
-                 (np.isnan(own) & ok, "s", "#808080", "the scenario's integration step fails"))
+        marks = (
+            (
+                result.stable & (own == 0.0) & ok,
+                "o",
+                "#b00000",
+                "unstable only with the scenario's integration step (numerical)",
+            ),
+            (
+                ~result.stable & (own == 1.0) & ok,
+                "D",
+                "#0050b0",
+                "stable only with the scenario's integration step (it hides an instability)",
+            ),
+            (np.isnan(own) & ok, "s", "#808080", "the scenario's integration step fails"),
+        )
         for mask, marker, colour, label in marks:
             for (j, i), hit in np.ndenumerate(mask):
                 if hit:
-                    ax.plot(spec.x.values[i], spec.y.values[j], marker, mfc="none", mec=colour, ms=8, mew=1.2)
+                    ax.plot(
+                        spec.x.values[i],
+                        spec.y.values[j],
+                        marker,
+                        mfc="none",
+                        mec=colour,
+                        ms=8,
+                        mew=1.2,
+                    )
             if mask.any():
                 ax.plot([], [], marker, mfc="none", mec=colour, ms=8, mew=1.2, label=label)
     if spec.analytic is not None:
-        xs = np.geomspace(spec.x.values[0], spec.x.values[-1], 200) if spec.x.values[-1] / spec.x.values[0] > 20 \
+        xs = (
+            np.geomspace(spec.x.values[0], spec.x.values[-1], 200)
+            if spec.x.values[-1] / spec.x.values[0] > 20
             else np.linspace(spec.x.values[0], spec.x.values[-1], 200)
-        ys = np.geomspace(spec.y.values[0], spec.y.values[-1], 200) if spec.y.values[-1] / spec.y.values[0] > 20 \
+        )
+        ys = (
+            np.geomspace(spec.y.values[0], spec.y.values[-1], 200)
+            if spec.y.values[-1] / spec.y.values[0] > 20
             else np.linspace(spec.y.values[0], spec.y.values[-1], 200)
+        )
         XX, YY = np.meshgrid(xs, ys)
         M = np.vectorize(spec.analytic)(XX, YY)
         if np.nanmin(M) < 0 < np.nanmax(M):
@@ -340,7 +442,10 @@ def plot_map(result: MapResult, path: pathlib.Path):
     ax.plot([], [], "s", color="#e8a0a0", label="unstable (linearization)")
     ax.set_xlabel(spec.x.label)
     ax.set_ylabel(spec.y.label)
-    ax.set_title(f"stability map: {spec.name}" + (" (sampled loop, period map)" if spec.sampled else
-                                                    " (continuous controllers)"), fontsize=10)
+    ax.set_title(
+        f"stability map: {spec.name}"
+        + (" (sampled loop, period map)" if spec.sampled else " (continuous controllers)"),
+        fontsize=10,
+    )
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
     save_figure(fig, path)

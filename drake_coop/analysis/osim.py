@@ -27,15 +27,15 @@ import numpy as np
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from drake_coop.errors import RankDeficiencyError
+from drake_coop.math.grasp import ContactKind
 from drake_coop.math.operational_space import (
     closed_chain_oscm,
     loop_closure_oscm,
-    osim,
     oscm_rank_condition,
+    osim,
     squeeze_forces,
     tree_oscm,
 )
-from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.adapter import spatial_to_paper
 
 #: Tolerance of the semidefiniteness checks of Lemma 3, relative to ‖Γ_e‖.
@@ -68,8 +68,11 @@ class LivePlantOscm:
         self._z = np.zeros(3)
 
     def _jac(self, frame, rows):
-        J = spatial_to_paper(self.plant.CalcJacobianSpatialVelocity(
-            self.context, JacobianWrtVariable.kV, frame, self._z, self._W, self._W))
+        J = spatial_to_paper(
+            self.plant.CalcJacobianSpatialVelocity(
+                self.context, JacobianWrtVariable.kV, frame, self._z, self._W, self._W
+            )
+        )
         return J[rows]
 
     def jacobians(self, q):
@@ -77,22 +80,37 @@ class LivePlantOscm:
         plant, ctx = self.plant, self.context
         plant.SetPositions(ctx, q)
         M = plant.CalcMassMatrix(ctx)
-        J_e = np.vstack([self._jac(c.robot_frame, r) for c, r in zip(self.world.contacts, self.rows)])
+        J_e = np.vstack(
+            [self._jac(c.robot_frame, r) for c, r in zip(self.world.contacts, self.rows)]
+        )
         body = self.world.object_body.body_frame()
         X_WO = body.CalcPoseInWorld(ctx)
         J_o = []
         for c, r in zip(self.world.contacts, self.rows):
-            p_OC = X_WO.inverse() @ c.robot_frame.CalcPoseInWorld(ctx).translation()  # object point at the contact
-            J_o.append(spatial_to_paper(plant.CalcJacobianSpatialVelocity(
-                ctx, JacobianWrtVariable.kV, body, p_OC, self._W, self._W))[r])
+            p_OC = (
+                X_WO.inverse() @ c.robot_frame.CalcPoseInWorld(ctx).translation()
+            )  # object point at the contact
+            J_o.append(
+                spatial_to_paper(
+                    plant.CalcJacobianSpatialVelocity(
+                        ctx, JacobianWrtVariable.kV, body, p_OC, self._W, self._W
+                    )
+                )[r]
+            )
         return M, J_e, np.vstack([J_e, np.vstack(J_o)])
 
     def closure_gap(self, q) -> float:
         """Largest distance between a robot contact frame and the object's grasp frame [m]."""
         self.plant.SetPositions(self.context, q)
-        return max(float(np.linalg.norm(c.robot_frame.CalcPoseInWorld(self.context).translation()
-                                        - c.object_frame.CalcPoseInWorld(self.context).translation()))
-                   for c in self.world.contacts)
+        return max(
+            float(
+                np.linalg.norm(
+                    c.robot_frame.CalcPoseInWorld(self.context).translation()
+                    - c.object_frame.CalcPoseInWorld(self.context).translation()
+                )
+            )
+            for c in self.world.contacts
+        )
 
     def closed_chain(self, q) -> np.ndarray:
         """Γ by Lemma 6 (Eq. 24) from q: the benchmarked path (Drake calls + Schur complement)."""
@@ -100,7 +118,7 @@ class LivePlantOscm:
         Gamma_f = tree_oscm(M, np.vstack([J_e, J_b]))
         return loop_closure_oscm(Gamma_f, self.n_e, self.Q)
 
-    def compute(self, q) -> "OscmReport":
+    def compute(self, q) -> OscmReport:
         M, J_e, J_b = self.jacobians(q)
         G_c = self.Q @ J_b
         Gamma_e = tree_oscm(M, J_e)
@@ -118,12 +136,27 @@ class LivePlantOscm:
             exists, why = True, "Γ is positive definite"
         except RankDeficiencyError as err:
             exists, why = False, str(err)
-        return OscmReport(Gamma_e=Gamma_e, Gamma=Gamma, Gamma_lemma2=Gamma_l2, lemma6_vs_lemma2_rel_diff=rel,
-                          lemma3_holds=bool(eig_gap.min() >= -PSD_RTOL * scale and eig_g.min() >= -PSD_RTOL * scale),
-                          min_eig_gamma_e_minus_gamma=float(eig_gap.min()), min_eig_gamma=float(eig_g.min()),
-                          rank=int(cond.rank), rank_needed=int(cond.expected), squeeze_basis=sq.forces,
-                          osim_exists=exists, osim_reason=why, n_e=self.n_e, G_c=G_c, J_e=J_e, M=M,
-                          closure_gap_m=self.closure_gap(q))
+        return OscmReport(
+            Gamma_e=Gamma_e,
+            Gamma=Gamma,
+            Gamma_lemma2=Gamma_l2,
+            lemma6_vs_lemma2_rel_diff=rel,
+            lemma3_holds=bool(
+                eig_gap.min() >= -PSD_RTOL * scale and eig_g.min() >= -PSD_RTOL * scale
+            ),
+            min_eig_gamma_e_minus_gamma=float(eig_gap.min()),
+            min_eig_gamma=float(eig_g.min()),
+            rank=int(cond.rank),
+            rank_needed=int(cond.expected),
+            squeeze_basis=sq.forces,
+            osim_exists=exists,
+            osim_reason=why,
+            n_e=self.n_e,
+            G_c=G_c,
+            J_e=J_e,
+            M=M,
+            closure_gap_m=self.closure_gap(q),
+        )
 
 
 @dc.dataclass
@@ -183,7 +216,12 @@ def osim_for_scenario(scenario) -> OscmReport:
         q0 = np.deg2rad(scenario.initial.q_deg) if scenario.initial.q_deg else None
         world = add_abdallah_world(DiagramBuilder(), grasp=w.grasp, q0=q0)
     else:
-        world = add_planar_cell(DiagramBuilder(), object=w.object, grasp=w.grasp,
-                                object_pose=scenario.initial.object_pose, elbows=tuple(scenario.initial.elbows))
+        world = add_planar_cell(
+            DiagramBuilder(),
+            object=w.object,
+            grasp=w.grasp,
+            object_pose=scenario.initial.object_pose,
+            elbows=tuple(scenario.initial.elbows),
+        )
     live = LivePlantOscm(world)
     return live.compute(world.plant.GetPositions(live.context))

@@ -29,9 +29,12 @@ class Mode:
     dominant_states: list
 
     def as_dict(self):
-        return {"eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
-                "natural_frequency_rad_s": self.natural_frequency, "damping_ratio": self.damping_ratio,
-                "dominant_states": self.dominant_states}
+        return {
+            "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
+            "natural_frequency_rad_s": self.natural_frequency,
+            "damping_ratio": self.damping_ratio,
+            "dominant_states": self.dominant_states,
+        }
 
 
 @dc.dataclass
@@ -78,27 +81,45 @@ class StabilityReport:
     def verdict(self) -> str:
         zeros = f"{len(self.structural_zeros)} structural zero(s) excluded"
         if self.neutral:
-            zeros += (f", {len(self.neutral)} predicted neutral mode(s) with Re(λ) = "
-                      + ", ".join(f"{m.eigenvalue.real:+.2g}" for m in self.neutral) + " 1/s")
-        re = f"{self.max_real_part:.4g} 1/s" if np.isfinite(self.max_real_part) else "- (no other mode)"
+            zeros += (
+                f", {len(self.neutral)} predicted neutral mode(s) with Re(λ) = "
+                + ", ".join(f"{m.eigenvalue.real:+.2g}" for m in self.neutral)
+                + " 1/s"
+            )
+        re = (
+            f"{self.max_real_part:.4g} 1/s"
+            if np.isfinite(self.max_real_part)
+            else "- (no other mode)"
+        )
         if self.stable:
             return f"STABLE: max Re(λ) = {re}; slowest mode {_fmt(self.slowest)}; {zeros}"
         if self.stable_excluding_neutral:
-            return (f"UNSTABLE only along the predicted neutral direction(s) ({zeros}); every other mode "
-                    f"decays: max Re(λ) = {re}, slowest {_fmt(self.slowest)}")
+            return (
+                f"UNSTABLE only along the predicted neutral direction(s) ({zeros}); "
+                f"every other mode decays: max Re(λ) = {re}, slowest {_fmt(self.slowest)}"
+            )
         worst = self.offending[0]
-        return (f"UNSTABLE: {len(self.offending)} growing mode(s); worst λ = {worst.eigenvalue:.4g} "
-                f"dominated by {', '.join(worst.dominant_states)}")
+        return (
+            f"UNSTABLE: {len(self.offending)} growing mode(s); worst λ = {worst.eigenvalue:.4g} "
+            f"dominated by {', '.join(worst.dominant_states)}"
+        )
 
 
 def _fmt(mode):
     if mode is None:
         return "-"
-    return f"λ = {mode.eigenvalue:.4g} (ζ = {mode.damping_ratio:.3g}, {', '.join(mode.dominant_states[:2])})"
+    states = ", ".join(mode.dominant_states[:2])
+    return f"λ = {mode.eigenvalue:.4g} (ζ = {mode.damping_ratio:.3g}, {states})"
 
 
-def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCTURAL_ZERO_TOL,
-                     unstable_tol: float = UNSTABLE_TOL, expected_zeros: int = 0) -> StabilityReport:
+def stability_report(
+    model,
+    *,
+    dominant: int = 3,
+    structural_tol: float = STRUCTURAL_ZERO_TOL,
+    unstable_tol: float = UNSTABLE_TOL,
+    expected_zeros: int = 0,
+) -> StabilityReport:
     """Eigen-analysis of a :class:`~drake_coop.analysis.linearize.LinearModel`.
 
     Structural zeros — neutral directions of a continuum of equilibria — are the eigenvalues
@@ -125,11 +146,14 @@ def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCT
     ref = np.eye(n) if model.discrete else np.zeros((n, n))
     scale = structural_tol * (model.period if model.discrete else 1.0)
     nullity = n - np.linalg.matrix_rank(A - ref, tol=max(scale, 1e-12 * max(1.0, np.abs(A).max())))
-    modes, zeros = [], []
+    modes: list[Mode] = []
+    zeros: list[Mode] = []
     for k in range(w.size):
         lam = complex(w[k])
         # discrete → equivalent continuous eigenvalue log(λ)/T (λ = 0, a deadbeat mode: very fast)
-        lam_c = np.log(lam if abs(lam) > 1e-300 else 1e-300) / model.period if model.discrete else lam
+        lam_c = (
+            np.log(lam if abs(lam) > 1e-300 else 1e-300) / model.period if model.discrete else lam
+        )
         v = np.abs(V[:, k])
         v = v / max(v.max(), 1e-300)
         top = [names[i] for i in np.argsort(-v)[:dominant]]
@@ -146,8 +170,12 @@ def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCT
     modes.sort(key=lambda m: m.natural_frequency)
     # Predicted near-zero modes are taken from the ordinary modes only: a defective zero is
     # never excused as "neutral" (it grows like t whatever the model predicts).
-    neutral = []
-    while len(zeros) + len(neutral) < expected_zeros and modes and modes[0].natural_frequency < NEAR_ZERO_TOL:
+    neutral: list[Mode] = []
+    while (
+        len(zeros) + len(neutral) < expected_zeros
+        and modes
+        and modes[0].natural_frequency < NEAR_ZERO_TOL
+    ):
         neutral.append(modes.pop(0))
     active = list(modes)
     growing = [m for m in active if m.eigenvalue.real > unstable_tol] + defective
@@ -158,9 +186,18 @@ def stability_report(model, *, dominant: int = 3, structural_tol: float = STRUCT
     slowest = min(decaying, key=lambda m: -m.eigenvalue.real, default=None)
     fastest = max(active + defective, key=lambda m: m.natural_frequency, default=None)
     radius = float(np.max(np.abs(w))) if model.discrete else None
-    return StabilityReport(stable=not offending, max_real_part=float(max_re), spectral_radius=radius,
-                           modes=modes + defective + neutral + zeros, structural_zeros=zeros, slowest=slowest,
-                           fastest=fastest, offending=offending, neutral=neutral, stable_excluding_neutral=not growing)
+    return StabilityReport(
+        stable=not offending,
+        max_real_part=float(max_re),
+        spectral_radius=radius,
+        modes=modes + defective + neutral + zeros,
+        structural_zeros=zeros,
+        slowest=slowest,
+        fastest=fastest,
+        offending=offending,
+        neutral=neutral,
+        stable_excluding_neutral=not growing,
+    )
 
 
 def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Closed-loop poles"):
@@ -179,8 +216,15 @@ def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Clos
     zero = np.array([m in report.structural_zeros for m in report.modes])
     ax.scatter(re[~bad & ~zero], im[~bad & ~zero], s=18, label="decaying")
     if zero.any():
-        ax.scatter(re[zero], im[zero], s=30, marker="s", facecolors="none", edgecolors="gray",
-                   label="structural zero")
+        ax.scatter(
+            re[zero],
+            im[zero],
+            s=30,
+            marker="s",
+            facecolors="none",
+            edgecolors="gray",
+            label="structural zero",
+        )
     if bad.any():
         ax.scatter(re[bad], im[bad], s=40, color="red", marker="x", label="growing")
     ax.axvline(0.0, color="k", lw=0.8)

@@ -4,7 +4,8 @@ compensation + joint PD), :class:`drake_coop.systems.joint_pd.JointPdController`
 The smallest controller: the worked example of "Adding a controller" in README.md.
 """
 
-# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field types.
+# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field
+# types.
 
 import dataclasses as dc
 
@@ -49,21 +50,29 @@ class JointPdSpec(ControllerSpec):
         super().check_scenario(config, scenario, where)
         n = len(scenario.initial.q_deg) if scenario.initial.q_deg else 14
         if config.q_ref_deg and len(config.q_ref_deg) != n:
-            raise ConfigError(f"{where}.q_ref_deg: expected {n} angles [deg], got {len(config.q_ref_deg)}")
+            raise ConfigError(
+                f"{where}.q_ref_deg: expected {n} angles [deg], got {len(config.q_ref_deg)}"
+            )
 
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
         model = ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
         ctrl = b.AddSystem(JointPdController(model, cfg.kp, cfg.kd))
         ctrl.set_name("joint_pd")
-        q0 = world.plant.GetPositions(world.plant.CreateDefaultContext())[world.arm_position_indices]
+        q0 = world.plant.GetPositions(world.plant.CreateDefaultContext())[
+            world.arm_position_indices
+        ]
         q_ref = np.deg2rad(cfg.q_ref_deg) if cfg.q_ref_deg else q0
         b.Connect(request.arm_state_port, ctrl.get_input_port_arm_state())
         b.Connect(request.sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())
-        b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.get_input_port_desired_positions())
+        b.Connect(
+            constant_source(b, q_ref, "joint_reference"), ctrl.get_input_port_desired_positions()
+        )
         b.Connect(ctrl.get_output_port_actuation(), world.plant.get_actuation_input_port())
         refs = {i: float(np.rad2deg(r)) for i, r in enumerate(q_ref)} if cfg.q_ref_deg else {}
-        return ControllerSetup(controller=ctrl, actuation=ctrl.get_output_port_actuation(), joint_references_deg=refs)
+        return ControllerSetup(
+            controller=ctrl, actuation=ctrl.get_output_port_actuation(), joint_references_deg=refs
+        )
 
 
 SPEC = JointPdSpec()

@@ -13,7 +13,10 @@ from pydrake.math import RollPitchYaw
 
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.math import null_space, numerical_rank
-from drake_coop.systems.object_impedance import ObjectImpedanceConfig, add_object_impedance_controller
+from drake_coop.systems.object_impedance import (
+    ObjectImpedanceConfig,
+    add_object_impedance_controller,
+)
 
 __all__ = ["SPEC"]
 
@@ -36,40 +39,76 @@ class ObjectImpedanceSpec(ControllerSpec):
 
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
-        ctrl = add_object_impedance_controller(b, world, arm_state_port=request.arm_state_port,
-                                               grasp_forces_port=request.sensor.get_output_port_grasp_forces(),
-                                               config=cfg)
+        ctrl = add_object_impedance_controller(
+            b,
+            world,
+            arm_state_port=request.arm_state_port,
+            grasp_forces_port=request.sensor.get_output_port_grasp_forces(),
+            config=cfg,
+        )
         plant = world.plant
         ctx = plant.CreateDefaultContext()
         X_WO = plant.EvalBodyPoseInWorld(ctx, world.object_body)
-        p_des = np.array(cfg.desired_position, float) if cfg.desired_position else X_WO.translation()
-        rpy_des = np.deg2rad(cfg.desired_rpy_deg) if cfg.desired_rpy_deg else RollPitchYaw(X_WO.rotation()).vector()
+        p_des = (
+            np.array(cfg.desired_position, float) if cfg.desired_position else X_WO.translation()
+        )
+        rpy_des = (
+            np.deg2rad(cfg.desired_rpy_deg)
+            if cfg.desired_rpy_deg
+            else RollPitchYaw(X_WO.rotation()).vector()
+        )
         names = [j.name() for j in world.arm_joints]
         q0 = plant.GetPositions(ctx)[world.arm_position_indices]
         q_ref = cfg.joint_reference(names, q0)
-        b.Connect(constant_source(b, np.r_[p_des, rpy_des], "desired_object_pose"), ctrl.desired_object_pose)
+        b.Connect(
+            constant_source(b, np.r_[p_des, rpy_des], "desired_object_pose"),
+            ctrl.desired_object_pose,
+        )
         b.Connect(constant_source(b, np.zeros(6), "desired_wrench"), ctrl.desired_wrench)
         b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.joint_reference)
         n_pairs = ctrl.desired_interaction_forces.size()
-        b.Connect(constant_source(b, [cfg.interaction_force_reference] * n_pairs, "desired_interaction_forces"),
-                  ctrl.desired_interaction_forces)
+        b.Connect(
+            constant_source(
+                b, [cfg.interaction_force_reference] * n_pairs, "desired_interaction_forces"
+            ),
+            ctrl.desired_interaction_forces,
+        )
         refs = {names.index(n): float(v) for n, v in cfg.joint_reference_deg.items()}
         stiffness = np.diag(cfg.object_gains().stiffness)
         dist = request.scenario.disturbance
 
         def extra(sig):
             t, f = sig["t"], sig.get("interaction_force")
-            out = {"controller": {"task": cfg.task, "projector": cfg.projector,
-                                  "control_period_s": cfg.control_period}}
+            out = {
+                "controller": {
+                    "task": cfg.task,
+                    "projector": cfg.projector,
+                    "control_period_s": cfg.control_period,
+                }
+            }
             q_deg = np.rad2deg(sig["q_arms"])
-            err = {n: float(q_deg[-1, names.index(n)] - v) for n, v in cfg.joint_reference_deg.items()}
+            err = {
+                n: float(q_deg[-1, names.index(n)] - v) for n, v in cfg.joint_reference_deg.items()
+            }
             out["commanded_joint_errors_final_deg"] = err
-            within = np.all([np.abs(q_deg[:, names.index(n)] - v) <= JOINT_BAND_DEG
-                             for n, v in cfg.joint_reference_deg.items()], axis=0) if err else np.ones(len(t), bool)
+            within = (
+                np.all(
+                    [
+                        np.abs(q_deg[:, names.index(n)] - v) <= JOINT_BAND_DEG
+                        for n, v in cfg.joint_reference_deg.items()
+                    ],
+                    axis=0,
+                )
+                if err
+                else np.ones(len(t), bool)
+            )
             # first time after which every commanded joint stays within the band of its reference
             bad = np.nonzero(~within)[0]
-            out["commanded_joints_within_0p5deg_time_s"] = float(t[bad[-1] + 1]) if bad.size and bad[-1] + 1 < len(t) \
+            out["commanded_joints_within_0p5deg_time_s"] = (
+                float(t[bad[-1] + 1])
+                if bad.size and bad[-1] + 1 < len(t)
                 else (0.0 if not bad.size else None)
+            )
             if f is not None:
                 e = np.abs(f - cfg.interaction_force_reference)
                 settled = np.nonzero(e <= FORCE_BAND_N)[0]
@@ -83,24 +122,36 @@ class ObjectImpedanceSpec(ControllerSpec):
             if dist.enabled:
                 i0 = max(0, int(np.searchsorted(t, dist.start_time)) - 1)
                 disp = sig["object_position"][-1] - sig["object_position"][i0]
-                expected = np.divide(np.asarray(dist.wrench[:3]), stiffness[:3], out=np.full(3, np.nan),
-                                     where=stiffness[:3] > 0)
+                expected = np.divide(
+                    np.asarray(dist.wrench[:3]),
+                    stiffness[:3],
+                    out=np.full(3, np.nan),
+                    where=stiffness[:3] > 0,
+                )
                 out["disturbance_displacement_m"] = disp.tolist()
-                out["disturbance_expected_displacement_m"] = [None if np.isnan(x) else float(x) for x in expected]
+                out["disturbance_expected_displacement_m"] = [
+                    None if np.isnan(x) else float(x) for x in expected
+                ]
             return out
 
         def structural_zeros(context):
             return _expected_structural_zeros(ctrl, world, context)
 
-        return ControllerSetup(controller=ctrl, actuation=ctrl.actuation, joint_references_deg=refs,
-                               interaction_force_reference=cfg.interaction_force_reference,
-                               desired_object_position=lambda t: p_des, extra_metrics=extra,
-                               structural_zeros=structural_zeros)
+        return ControllerSetup(
+            controller=ctrl,
+            actuation=ctrl.actuation,
+            joint_references_deg=refs,
+            interaction_force_reference=cfg.interaction_force_reference,
+            desired_object_position=lambda t: p_des,
+            extra_metrics=extra,
+            structural_zeros=structural_zeros,
+        )
 
 
 def _expected_structural_zeros(ctrl, world, context) -> dict:
     """The closed loop has a continuum of equilibria along the closed-chain null-space directions
-    without joint stiffness: dim null(Ĵ) − rank(Nᵀ K_j N) zero eigenvalues (N a basis of null(Ĵ))."""
+    without joint stiffness: dim null(Ĵ) − rank(Nᵀ K_j N) zero eigenvalues (N a basis of
+        null(Ĵ))."""
     law = ctrl.law
     model = ctrl.kinematics.model
     plant_ctx = world.plant.GetMyContextFromRoot(context)
@@ -113,9 +164,13 @@ def _expected_structural_zeros(ctrl, world, context) -> dict:
     Nb = null_space(E @ s.J)
     dim = Nb.shape[1]
     rank_k = numerical_rank(Nb.T @ law.joint_gains.stiffness @ Nb) if dim else 0
-    return {"count": int(dim - rank_k), "null_space_dimension": int(dim), "stiffened_directions": int(rank_k),
-            "reason": "closed-chain null-space directions without joint stiffness (K_j = 0 there): "
-                      "a continuum of equilibria, each a zero eigenvalue"}
+    return {
+        "count": int(dim - rank_k),
+        "null_space_dimension": int(dim),
+        "stiffened_directions": int(rank_k),
+        "reason": "closed-chain null-space directions without joint stiffness (K_j = 0 there): "
+        "a continuum of equilibria, each a zero eigenvalue",
+    }
 
 
 SPEC = ObjectImpedanceSpec()

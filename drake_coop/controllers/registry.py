@@ -1,4 +1,5 @@
-"""Maps a scenario's ``controller.type`` to its :class:`~drake_coop.controllers.spec.ControllerSpec`.
+"""Maps a scenario's ``controller.type`` to its
+:class:`~drake_coop.controllers.spec.ControllerSpec`.
 
 Every module of :mod:`drake_coop.controllers` other than ``spec`` and ``registry`` (and names
 starting with ``_``) is a controller type named like the module; it is imported only when its
@@ -22,8 +23,11 @@ def available() -> list[str]:
     """The controller types, sorted (module names; nothing is imported)."""
     import drake_coop.controllers as package
 
-    return sorted(m.name for m in pkgutil.iter_modules(package.__path__)
-                  if not m.name.startswith("_") and m.name not in _NOT_CONTROLLERS)
+    return sorted(
+        m.name
+        for m in pkgutil.iter_modules(package.__path__)
+        if not m.name.startswith("_") and m.name not in _NOT_CONTROLLERS
+    )
 
 
 @functools.cache
@@ -41,6 +45,8 @@ def get(name: str):
     module = importlib.import_module(f"drake_coop.controllers.{name}")
     spec = getattr(module, "SPEC", None)
     if not isinstance(spec, ControllerSpec) or spec.name != name:
-        raise UnknownNameError(f"controller.type: module drake_coop.controllers.{name} defines no SPEC "
-                               f"(a ControllerSpec named {name!r})")
+        raise UnknownNameError(
+            f"controller.type: module drake_coop.controllers.{name} defines no SPEC "
+            f"(a ControllerSpec named {name!r})"
+        )
     return spec

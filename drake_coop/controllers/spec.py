@@ -21,7 +21,8 @@ from __future__ import annotations
 import abc
 import copy
 import dataclasses as dc
-from typing import Any, Callable, ClassVar, Protocol
+from collections.abc import Callable
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
@@ -114,14 +115,17 @@ class ControllerSpec(abc.ABC):
         return self.config_type()
 
     def validate(self, config, where: str) -> None:
-        """Raises ConfigError naming ``where`` and the field (default: ``config.validate(where)``)."""
+        """Raises ConfigError naming ``where`` and the field (default:
+        ``config.validate(where)``)."""
         config.validate(where)
 
     def check_scenario(self, config, scenario: ScenarioLike, where: str) -> None:
         """Checks the combination of this controller with the scenario's world (at load time)."""
         if scenario.world.model_set not in self.model_sets:
-            raise ConfigError(f"{where}: controller '{self.name}' drives {list(self.model_sets)}, "
-                              f"got world.model_set '{scenario.world.model_set}'")
+            raise ConfigError(
+                f"{where}: controller '{self.name}' drives {list(self.model_sets)}, "
+                f"got world.model_set '{scenario.world.model_set}'"
+            )
 
     def control_period(self, config) -> float:
         """The controller's sample period [s] (0: continuous)."""

@@ -8,10 +8,12 @@ Modules:
     grasp: grasp matrix, velocity-product terms, interaction forces (Abdallah Sec. III, V).
     closed_chain: task selection, annihilator E, closed-chain Ĵ, Ĝ, ĥ (Abdallah Sec. III-C, IV).
     estimation: quasi-static wrench and object velocity estimates (Abdallah Sec. VI-A).
-    control: pose error, gains, projectors, inverse dynamics, internal-force loop (Abdallah Sec. VI).
+    control: pose error, gains, projectors, inverse dynamics, internal-force loop (Abdallah Sec.
+        VI).
     operational_space: tree and closed-chain OSCM, closed-chain dynamics (Jain).
     oscm_existence: squeeze forces and existence of the OSIM (Jain Lemma 4).
-    distributed: W, W♯, internal-force basis, desired contact forces, reference filter (Szewczyk Sec. 2).
+    distributed: W, W♯, internal-force basis, desired contact forces, reference filter (Szewczyk
+        Sec. 2).
     stability: hyperstability and stiffness conditions (Szewczyk Sec. 3, 5).
     distributed_planner: the per-arm law and the shared reference planner, per tick (Szewczyk).
     object_impedance_law: Abdallah's whole controller per tick, validated once.

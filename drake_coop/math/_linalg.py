@@ -11,7 +11,12 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-from drake_coop.errors import ArgumentTypeError, NotPositiveDefiniteError, RankDeficiencyError, ShapeError
+from drake_coop.errors import (
+    ArgumentTypeError,
+    NotPositiveDefiniteError,
+    RankDeficiencyError,
+    ShapeError,
+)
 from drake_coop.math._validate import is_object, values
 
 #: Default relative tolerance for numerical rank decisions: singular values below
@@ -42,7 +47,9 @@ def cross3(a, b) -> list:
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
-def cholesky_pivots_ok(c: np.ndarray, A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL) -> bool:
+def cholesky_pivots_ok(
+    c: np.ndarray, A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL
+) -> bool:
     """Cholesky factor c of A passes the pivot test with ``rtol`` (False for NaN/inf pivots)."""
     a = A.diagonal().tolist()
     # A diagonal entry that is zero to rounding (a hand row fixed by the closure) would pass the
@@ -65,8 +72,10 @@ def cholesky_checked(A: np.ndarray, scale: float = 0.0, rtol: float = PIVOT_RTOL
 
 def skew(r) -> np.ndarray:
     """Cross-product matrix r^× with ``skew(r) @ x == np.cross(r, x)``; shape (3, 3)."""
-    return np.array([[0.0 * r[0], -r[2], r[1]], [r[2], 0.0 * r[0], -r[0]], [-r[1], r[0], 0.0 * r[0]]],
-                    dtype=r.dtype if isinstance(r, np.ndarray) and r.dtype == object else float)
+    return np.array(
+        [[0.0 * r[0], -r[2], r[1]], [r[2], 0.0 * r[0], -r[0]], [-r[1], r[0], 0.0 * r[0]]],
+        dtype=r.dtype if isinstance(r, np.ndarray) and r.dtype == object else float,
+    )
 
 
 def _generic_ldlt(A: np.ndarray, name: str):
@@ -79,7 +88,9 @@ def _generic_ldlt(A: np.ndarray, name: str):
         for k in range(j):
             s = s - L[j, k] * L[j, k] * d[k]
         if float(values(np.array([s], dtype=object))[0]) <= 0.0:
-            raise NotPositiveDefiniteError(f"{name}: expected a positive definite matrix (LDL^T pivot {j} <= 0)")
+            raise NotPositiveDefiniteError(
+                f"{name}: expected a positive definite matrix (LDL^T pivot {j} <= 0)"
+            )
         d[j] = s
         L[j, j] = 1.0
         for i in range(j + 1, n):
@@ -121,15 +132,17 @@ def solve_spd(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
         NotPositiveDefiniteError: A is not positive definite (Cholesky fails).
     """
     if is_object(A, B):
-        return _generic_cholesky_solve(np.asarray(A, dtype=object), np.asarray(B, dtype=object), name)
+        return _generic_cholesky_solve(
+            np.asarray(A, dtype=object), np.asarray(B, dtype=object), name
+        )
     c, info = lapack.dpotrf(A, lower=1, clean=0)
     if info != 0:
         raise NotPositiveDefiniteError(
-            f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of {A.shape[0]}"
+            f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of "
+            f"{A.shape[0]}"
         )
     x, info = lapack.dpotrs(c, B, lower=1)
     return x
-
 
 
 class SpdFactor:
@@ -148,25 +161,31 @@ class SpdFactor:
             c, info = lapack.dpotrf(A, lower=1, clean=0)
             if info != 0:
                 raise NotPositiveDefiniteError(
-                    f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of {A.shape[0]}")
+                    f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} "
+                    f"of {A.shape[0]}"
+                )
             self._c = c
 
     def solve(self, B: np.ndarray) -> np.ndarray:
         """A⁻¹ B for B of shape (n,) or (n, k)."""
         if self.generic or (isinstance(B, np.ndarray) and B.dtype == object):
             if not self.generic:
-                raise ArgumentTypeError("B: a float factor cannot solve an AutoDiffXd right-hand side")
+                raise ArgumentTypeError(
+                    "B: a float factor cannot solve an AutoDiffXd right-hand side"
+                )
             return _generic_ldlt_solve(self._L, self._d, B)
         x, _ = lapack.dpotrs(self._c, B, lower=1)
         return x
 
 
 def cholesky(A: np.ndarray, *, name: str = "A") -> np.ndarray:
-    """Lower Cholesky factor L (A = L Lᵀ) of an SPD float matrix; raises NotPositiveDefiniteError."""
+    """Lower Cholesky factor L (A = L Lᵀ) of an SPD float matrix; raises
+    NotPositiveDefiniteError."""
     c, info = lapack.dpotrf(A, lower=1, clean=1)
     if info != 0:
         raise NotPositiveDefiniteError(
-            f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of {A.shape[0]}"
+            f"{name}: expected a positive definite matrix, Cholesky failed at pivot {info} of "
+            f"{A.shape[0]}"
         )
     return c
 
@@ -185,7 +204,11 @@ def _generic_solve(A: np.ndarray, B: np.ndarray, name: str) -> np.ndarray:
         col = np.abs(values(M[j:, j]))
         p = j + int(np.argmax(col))
         if col[p - j] == 0.0:
-            raise RankDeficiencyError(f"{name}: expected a nonsingular matrix, elimination found a zero pivot", rank=j, expected=n)
+            raise RankDeficiencyError(
+                f"{name}: expected a nonsingular matrix, elimination found a zero pivot",
+                rank=j,
+                expected=n,
+            )
         if p != j:
             M[[j, p]] = M[[p, j]]
             Y[[j, p]] = Y[[p, j]]
@@ -210,8 +233,10 @@ def solve(A: np.ndarray, B: np.ndarray, *, name: str = "A") -> np.ndarray:
         return _generic_solve(A, B, name)
     lu, piv, x, info = lapack.dgesv(A, B)
     if info != 0:
-        raise RankDeficiencyError(f"{name}: expected a nonsingular matrix, LU found a zero pivot at {info}",
-                                  expected=A.shape[0])
+        raise RankDeficiencyError(
+            f"{name}: expected a nonsingular matrix, LU found a zero pivot at {info}",
+            expected=A.shape[0],
+        )
     return x
 
 
@@ -236,7 +261,9 @@ def right_pinv(A: np.ndarray, *, damping: float = 0.0, name: str = "A") -> np.nd
     except NotPositiveDefiniteError:
         raise RankDeficiencyError(
             f"{name}: expected full row rank {A.shape[0]}, got rank {numerical_rank(values(A))}",
-            rank=numerical_rank(values(A)), expected=A.shape[0]) from None
+            rank=numerical_rank(values(A)),
+            expected=A.shape[0],
+        ) from None
     return X.T
 
 
@@ -247,7 +274,9 @@ def left_pinv(A: np.ndarray, *, name: str = "A") -> np.ndarray:
     except NotPositiveDefiniteError:
         raise RankDeficiencyError(
             f"{name}: expected full column rank {A.shape[1]}, got rank {numerical_rank(values(A))}",
-            rank=numerical_rank(values(A)), expected=A.shape[1]) from None
+            rank=numerical_rank(values(A)),
+            expected=A.shape[1],
+        ) from None
 
 
 def singular_values(A: np.ndarray) -> np.ndarray:
@@ -256,7 +285,8 @@ def singular_values(A: np.ndarray) -> np.ndarray:
 
 
 def numerical_rank(A: np.ndarray, rtol: float = RANK_RTOL) -> int:
-    """Rank of A: singular values above ``rtol * max(A.shape) * sigma_max`` (absolute floor 1e-300)."""
+    """Rank of A: singular values above ``rtol * max(A.shape) * sigma_max`` (absolute floor
+    1e-300)."""
     s = singular_values(A)
     if s.size == 0 or s[0] == 0.0:
         return 0

@@ -9,7 +9,7 @@ closed loop is linearized by autodiff); finiteness is checked on the values in b
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.linalg import blas
@@ -90,7 +90,12 @@ def values(a: np.ndarray) -> np.ndarray:
 
 
 def _shape_str(shape: Sequence[int | None]) -> str:
-    return "(" + ", ".join("n" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+    return (
+        "("
+        + ", ".join("n" if s is None else str(s) for s in shape)
+        + ("," if len(shape) == 1 else "")
+        + ")"
+    )
 
 
 def as_array(name: str, x, shape: Sequence[int | None] | None = None) -> np.ndarray:
@@ -108,8 +113,14 @@ def as_array(name: str, x, shape: Sequence[int | None] | None = None) -> np.ndar
     """
     # Fast path for the per-tick float arrays: a finite float64 array of the expected shape is
     # returned as is (the slow path below returns the same object for such input).
-    if (type(x) is np.ndarray and x.dtype == _F64 and shape is not None and x.ndim == len(shape)
-            and all(e is None or e == s for e, s in zip(shape, x.shape)) and all_finite(x)):
+    if (
+        type(x) is np.ndarray
+        and x.dtype == _F64
+        and shape is not None
+        and x.ndim == len(shape)
+        and all(e is None or e == s for e, s in zip(shape, x.shape))
+        and all_finite(x)
+    ):
         return x
     if isinstance(x, np.ndarray) and x.dtype == object:
         a = x
@@ -133,7 +144,10 @@ def as_array(name: str, x, shape: Sequence[int | None] | None = None) -> np.ndar
             raise ShapeError(f"{name}: expected shape {_shape_str(shape)}, got {a.shape}")
     if a.dtype != object:
         if not np.all(np.isfinite(a)):
-            raise NonFiniteError(f"{name}: expected finite entries, got {np.count_nonzero(~np.isfinite(a))} non-finite")
+            raise NonFiniteError(
+                f"{name}: expected finite entries, got {np.count_nonzero(~np.isfinite(a))} "
+                "non-finite"
+            )
     elif not np.all(np.isfinite(values(a))):
         raise NonFiniteError(f"{name}: expected finite entries (AutoDiffXd values are not finite)")
     return a
@@ -147,8 +161,11 @@ def as_square(name: str, x, n: int | None = None) -> np.ndarray:
     return a
 
 
-def as_gain_matrix(name: str, x, n: int, *, definite: bool = True, allow_vector: bool = True) -> np.ndarray:
-    """A symmetric gain matrix of size ``n``: positive definite, or semidefinite when ``definite`` is False.
+def as_gain_matrix(
+    name: str, x, n: int, *, definite: bool = True, allow_vector: bool = True
+) -> np.ndarray:
+    """A symmetric gain matrix of size ``n``: positive definite, or semidefinite when ``definite``
+    is False.
 
     A scalar or a length-``n`` vector is accepted as a diagonal when ``allow_vector``.
 
@@ -166,11 +183,15 @@ def as_gain_matrix(name: str, x, n: int, *, definite: bool = True, allow_vector:
     v = values(a)
     scale = max(1.0, float(np.max(np.abs(v))))
     if not np.allclose(v, v.T, rtol=0.0, atol=SYMMETRY_RTOL * scale):
-        raise NotPositiveDefiniteError(f"{name}: expected a symmetric matrix, got asymmetry {np.max(np.abs(v - v.T)):.3g}")
+        raise NotPositiveDefiniteError(
+            f"{name}: expected a symmetric matrix, got asymmetry {np.max(np.abs(v - v.T)):.3g}"
+        )
     w = np.linalg.eigvalsh(0.5 * (v + v.T))
     lo = float(w[0]) if w.size else 0.0
     if definite and lo <= 0.0:
-        raise NotPositiveDefiniteError(f"{name}: expected a positive definite matrix, got smallest eigenvalue {lo:.6g}")
+        raise NotPositiveDefiniteError(
+            f"{name}: expected a positive definite matrix, got smallest eigenvalue {lo:.6g}"
+        )
     if not definite and lo < -SYMMETRY_RTOL * scale:
         raise NotPositiveDefiniteError(
             f"{name}: expected a positive semidefinite matrix, got smallest eigenvalue {lo:.6g}"
@@ -178,8 +199,9 @@ def as_gain_matrix(name: str, x, n: int, *, definite: bool = True, allow_vector:
     return a
 
 
-def as_scalar(name: str, x, *, low: float | None = None, high: float | None = None,
-              low_open: bool = False) -> float:
+def as_scalar(
+    name: str, x, *, low: float | None = None, high: float | None = None, low_open: bool = False
+) -> float:
     """A finite float in ``[low, high]`` (``(low, high]`` when ``low_open``).
 
     Raises:
@@ -223,10 +245,14 @@ def as_pairs(pairs, n: int) -> list[tuple[int, int]]:
     try:
         out = [(int(i), int(j)) for i, j in pairs]
     except (TypeError, ValueError):
-        raise ArgumentTypeError(f"pairs: expected a sequence of (i, j) contact index pairs, got {pairs!r}") from None
+        raise ArgumentTypeError(
+            f"pairs: expected a sequence of (i, j) contact index pairs, got {pairs!r}"
+        ) from None
     for i, j in out:
         if not (0 <= i < n and 0 <= j < n) or i == j:
-            raise ShapeError(f"pairs: expected distinct contact indices in [0, {n}), got ({i}, {j})")
+            raise ShapeError(
+                f"pairs: expected distinct contact indices in [0, {n}), got ({i}, {j})"
+            )
     return out
 
 
@@ -238,8 +264,10 @@ def as_gain(name: str, x, n: int, *, definite: bool) -> np.ndarray:
     except DrakeCoopError as err:
         raise ConfigError(str(err)) from err
     except (TypeError, ValueError) as err:
-        raise ConfigError(f"{name}: expected a number, a list of {n} numbers or a {n}×{n} nested list, "
-                          f"got {x!r} ({err})") from None
+        raise ConfigError(
+            f"{name}: expected a number, a list of {n} numbers or a {n}×{n} nested list, "
+            f"got {x!r} ({err})"
+        ) from None
     a = np.array(values(a), dtype=float)
     a.setflags(write=False)
     return a
@@ -259,7 +287,9 @@ def as_gain_vector(name: str, x, n: int, *, strict: bool = True) -> np.ndarray:
     a = as_array(name, a, (n,))
     v = values(a).tolist()
     if not all((e > 0.0) if strict else (e >= 0.0) for e in v):
-        raise ConfigError(f"{name}: expected {'positive' if strict else 'non-negative'} entries, got {v}")
+        raise ConfigError(
+            f"{name}: expected {'positive' if strict else 'non-negative'} entries, got {v}"
+        )
     return a
 
 

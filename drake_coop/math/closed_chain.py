@@ -23,7 +23,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from drake_coop.errors import ConfigError, GeometryError, RankDeficiencyError, ShapeError, UnknownNameError
+from drake_coop.errors import (
+    ConfigError,
+    GeometryError,
+    RankDeficiencyError,
+    ShapeError,
+    UnknownNameError,
+)
 from drake_coop.math._linalg import RANK_RTOL, cross, numerical_rank, right_pinv, skew, solve_spd
 from drake_coop.math._validate import as_array, as_points, values, zeros_like
 from drake_coop.math.grasp import ContactKind
@@ -54,7 +60,9 @@ RENUMBER_RTOL = 0.1
 
 def _task_name(task) -> str:
     if not isinstance(task, str) or task not in TASK_NAMES:
-        raise UnknownNameError(f"task: expected one of {', '.join(map(repr, TASK_NAMES))}, got {task!r}")
+        raise UnknownNameError(
+            f"task: expected one of {', '.join(map(repr, TASK_NAMES))}, got {task!r}"
+        )
     return task
 
 
@@ -102,12 +110,14 @@ class TaskSelection:
     name: str | None = None
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _named_selection(name: str) -> TaskSelection:
     S = selection_matrix(name)
     eye = np.eye(6)
     S_perp = {"pose": np.zeros((6, 0)), "position": eye[:, 3:], "orientation": eye[:, :3]}[name]
-    return TaskSelection(_readonly(S), _readonly(S.T), _readonly(S_perp), S.shape[0], _readonly(S.T @ S), name)
+    return TaskSelection(
+        _readonly(S), _readonly(S.T), _readonly(S_perp), S.shape[0], _readonly(S.T @ S), name
+    )
 
 
 def task_selection(task_or_S) -> TaskSelection:
@@ -136,10 +146,14 @@ def task_selection(task_or_S) -> TaskSelection:
         raise ShapeError(f"S: expected shape (p, 6) with 1 <= p <= 6, got {S.shape}")
     rank = numerical_rank(S)
     if rank < p:
-        raise RankDeficiencyError(f"S: expected full row rank {p}, got rank {rank}", rank=rank, expected=p)
+        raise RankDeficiencyError(
+            f"S: expected full row rank {p}, got rank {rank}", rank=rank, expected=p
+        )
     _, _, vt = np.linalg.svd(S)
     S_pinv = right_pinv(S, name="S")
-    return TaskSelection(_readonly(S), _readonly(S_pinv), _readonly(vt[p:].T), p, _readonly(S_pinv @ S), None)
+    return TaskSelection(
+        _readonly(S), _readonly(S_pinv), _readonly(vt[p:].T), p, _readonly(S_pinv @ S), None
+    )
 
 
 def annihilator(G, S) -> np.ndarray:
@@ -177,7 +191,10 @@ def annihilator(G, S) -> np.ndarray:
         raise RankDeficiencyError(
             f"G·S_perp: expected full column rank {k} (the contacts must determine the free object "
             f"DOFs), got rank {rank}; e.g. finger contacts on one line through the reference point "
-            "cannot fix a position-only task", rank=rank, expected=k)
+            "cannot fix a position-only task",
+            rank=rank,
+            expected=k,
+        )
     E0 = U[:, k:].T.copy()
     if A.dtype != object:
         return E0
@@ -191,7 +208,7 @@ def _blocks(rows, like: np.ndarray) -> np.ndarray:
     for bi, row in enumerate(rows):
         for bj, blk in enumerate(row):
             if blk is not None:
-                out[3 * bi:3 * bi + 3, 3 * bj:3 * bj + 3] = blk
+                out[3 * bi : 3 * bi + 3, 3 * bj : 3 * bj + 3] = blk
     return out
 
 
@@ -216,9 +233,12 @@ def _three_finger_position(r: np.ndarray) -> np.ndarray:
         raise GeometryError(
             "contact_points: the three finger contacts are collinear (Abdallah Eq. 12 needs a "
             f"non-degenerate triangle), got |(p2-p1)x(p3-p1)| = {area:.3g} m² for sides up to "
-            f"{np.sqrt(longest2):.3g} m")
-    crosses = {(i, j): float(np.linalg.norm(cross(rv[i], rv[j]))) for i, j in ((0, 1), (0, 2), (1, 2))}
-    best = max(crosses, key=crosses.get)
+            f"{np.sqrt(longest2):.3g} m"
+        )
+    crosses = {
+        (i, j): float(np.linalg.norm(cross(rv[i], rv[j]))) for i, j in ((0, 1), (0, 2), (1, 2))
+    }
+    best = max(crosses, key=lambda pair: crosses[pair])
     first, second = (0, 1) if crosses[(0, 1)] >= RENUMBER_RTOL * crosses[best] else best
     order = (first, second, 3 - first - second)
     r1, r2, r3 = r[order[0]], r[order[1]], r[order[2]]
@@ -235,7 +255,7 @@ def _three_finger_position(r: np.ndarray) -> np.ndarray:
     # Column blocks of Ep follow the renumbered contacts; put them back in the caller's order.
     E = zeros_like((6, 9), r)
     for pos, contact in enumerate(order):
-        E[:, 3 * contact:3 * contact + 3] = Ep[:, 3 * pos:3 * pos + 3]
+        E[:, 3 * contact : 3 * contact + 3] = Ep[:, 3 * pos : 3 * pos + 3]
     return E
 
 
@@ -265,12 +285,16 @@ def explicit_annihilator(contact_points, grasp: str, task) -> np.ndarray:
     k = kind.rows
     if isinstance(task, TaskSelection):
         if task.name is None:
-            raise ConfigError("task: explicit_annihilator needs a named task ('pose', 'position', "
-                              "'orientation'), got a custom selection matrix; use annihilator(G, S)")
+            raise ConfigError(
+                "task: explicit_annihilator needs a named task ('pose', 'position', "
+                "'orientation'), got a custom selection matrix; use annihilator(G, S)"
+            )
         task = task.name
     elif not isinstance(task, str):
-        raise ConfigError(f"task: explicit_annihilator needs a task name ('pose', 'position', 'orientation'), "
-                          f"got {type(task).__name__}; for a selection matrix use annihilator(G, S)")
+        raise ConfigError(
+            f"task: explicit_annihilator needs a task name ('pose', 'position', 'orientation'), "
+            f"got {type(task).__name__}; for a selection matrix use annihilator(G, S)"
+        )
     name = _task_name(task)
     r = as_points("contact_points", contact_points)
     n = r.shape[0]
@@ -279,15 +303,22 @@ def explicit_annihilator(contact_points, grasp: str, task) -> np.ndarray:
     eye = np.eye(3)
     if kind is ContactKind.HAND and n == 2:
         if name == "orientation":
-            return _blocks([[eye, None, -eye, None], [None, eye, None, None], [None, None, None, eye]], r)
-        return _blocks([[eye, skew(r[0]), None, None], [None, None, eye, skew(r[1])], [None, eye, None, -eye]], r)
+            return _blocks(
+                [[eye, None, -eye, None], [None, eye, None, None], [None, None, None, eye]], r
+            )
+        return _blocks(
+            [[eye, skew(r[0]), None, None], [None, None, eye, skew(r[1])], [None, eye, None, -eye]],
+            r,
+        )
     if kind is ContactKind.POINT and n == 3:
         if name == "orientation":
             return _blocks([[eye, -eye, None], [eye, None, -eye]], r)
         return _three_finger_position(r)
     raise ConfigError(
-        f"explicit_annihilator: no closed form for grasp={grasp!r} with n={n} contacts and task={name!r} "
-        "(Abdallah Sec. IV covers full pose, two hands and three fingers); use annihilator(G, S)")
+        f"explicit_annihilator: no closed form for grasp={grasp!r} with n={n} contacts and "
+        f"task={name!r} "
+        "(Abdallah Sec. IV covers full pose, two hands and three fingers); use annihilator(G, S)"
+    )
 
 
 @dataclass(frozen=True, eq=False)

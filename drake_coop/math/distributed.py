@@ -1,4 +1,5 @@
-"""Distributed impedance: grasp map, internal forces, reference forces and the per-arm law (Szewczyk Sec. 2).
+"""Distributed impedance: grasp map, internal forces, reference forces and the per-arm law (Szewczyk
+Sec. 2).
 
 Implements J. Szewczyk, F. Plumet, P. Bidaud, "Planning and Controlling Cooperating Robots
 through Distributed Impedance" (J. Robotic Systems 19(6), 2002), Section 2: the grasp matrix W
@@ -44,7 +45,14 @@ from drake_coop.errors import (
     RankDeficiencyError,
     ShapeError,
 )
-from drake_coop.math._linalg import cholesky_checked, null_space, numerical_rank, right_pinv, skew, solve
+from drake_coop.math._linalg import (
+    cholesky_checked,
+    null_space,
+    numerical_rank,
+    right_pinv,
+    skew,
+    solve,
+)
 from drake_coop.math._validate import (
     as_array,
     as_diagonal_or_matrix,
@@ -93,11 +101,13 @@ def _check_rotations(R: np.ndarray, d: int) -> None:
         if not (err[i] <= ROTATION_ATOL and det[i] > 0.0):
             raise GeometryError(
                 f"contact_rotations[{i}]: expected a rotation matrix (R Rᵀ = I, det R = +1), "
-                f"got ‖R Rᵀ − I‖ = {err[i]:.3g}, det R = {det[i]:.6g}")
+                f"got ‖R Rᵀ − I‖ = {err[i]:.3g}, det R = {det[i]:.6g}"
+            )
 
 
 def grasp_map(contact_points, *, contact_rotations=None, planar: bool = False) -> np.ndarray:
-    """Grasp matrix W of point contacts, F° = W F, Szewczyk Eq. (4) (moment rows +S(rⁱ), see erratum).
+    """Grasp matrix W of point contacts, F° = W F, Szewczyk Eq. (4) (moment rows +S(rⁱ), see
+    erratum).
 
     Column block i is [I₃; S(rⁱ)] (3-D, W is 6 × 3n) or [[1, 0], [0, 1], [−r_y, r_x]]
     (planar, W is 3 × 2n, rows F_x, F_y, M_z), where rⁱ = O°Oⁱ is the vector from the object
@@ -145,7 +155,7 @@ def grasp_map(contact_points, *, contact_rotations=None, planar: bool = False) -
     if R is not None:
         top = R.astype(dt, copy=False)
         mom = mom @ R
-    blocks = np.concatenate((top, mom), axis=1)   # (n, k, d): column blocks
+    blocks = np.concatenate((top, mom), axis=1)  # (n, k, d): column blocks
     return blocks.transpose(1, 0, 2).reshape(blocks.shape[1], n * d)
 
 
@@ -174,8 +184,11 @@ def right_inverse(W) -> np.ndarray:
     """
     W = as_array("W", W, (None, None))
     if W.shape[0] > W.shape[1]:
-        raise RankDeficiencyError(f"W: expected at least as many columns as rows, got shape {W.shape}",
-                                  rank=numerical_rank(values(W)), expected=W.shape[0])
+        raise RankDeficiencyError(
+            f"W: expected at least as many columns as rows, got shape {W.shape}",
+            rank=numerical_rank(values(W)),
+            expected=W.shape[0],
+        )
     return right_pinv(W, name="W")
 
 
@@ -204,12 +217,16 @@ def grasp_map_null_space(W) -> np.ndarray:
     if rank < k:
         raise RankDeficiencyError(
             f"W: expected full row rank {k} (contacts that resist every object wrench, e.g. not "
-            f"all on one line), got rank {rank}", rank=rank, expected=k)
+            f"all on one line), got rank {rank}",
+            rank=rank,
+            expected=k,
+        )
     return null_space(Wv)
 
 
 def planar_pair_internal_force_basis(W=None) -> np.ndarray:
-    """The paper's internal-force basis N = (0, 1, 0, 1)ᵀ of the planar two-contact grasp, Szewczyk Sec. 5.1.
+    """The paper's internal-force basis N = (0, 1, 0, 1)ᵀ of the planar two-contact grasp, Szewczyk
+    Sec. 5.1.
 
     Valid when both contact frames have their local y axis along the line of the contacts,
     pointing toward the other contact (Fig. 11(a), Eq. 38): η > 0 then squeezes the object with
@@ -316,7 +333,8 @@ def object_dynamics_terms(mass, inertia, omega, gravity) -> ObjectDynamicsTerms:
     if not asym <= 1e-9 * float(np.max(np.abs(Iv))) or cholesky_checked(Iv) is None:
         raise NotPositiveDefiniteError(
             f"inertia: expected a symmetric positive definite 3×3 inertia, got asymmetry "
-            f"{asym:.3g}, diagonal {np.diag(Iv).tolist()}")
+            f"{asym:.3g}, diagonal {np.diag(Iv).tolist()}"
+        )
     dt = object if is_object(I_o, omega, g) else float
     Lam = np.zeros((6, 6), dtype=dt)
     Lam[0, 0] = Lam[1, 1] = Lam[2, 2] = m
@@ -326,7 +344,8 @@ def object_dynamics_terms(mass, inertia, omega, gravity) -> ObjectDynamicsTerms:
 
 
 def planar_object_dynamics_terms(mass, inertia_zz, gravity=(0.0, 0.0)) -> ObjectDynamicsTerms:
-    """Planar object dynamics terms Λ° = diag(m°, m°, I_zz), C° = (−m° g_x, −m° g_y, 0), Szewczyk Eq. (2).
+    """Planar object dynamics terms Λ° = diag(m°, m°, I_zz), C° = (−m° g_x, −m° g_y, 0), Szewczyk
+    Eq. (2).
 
     In the plane Ω × I Ω = 0 (Ω along z, a principal axis for planar motion).
 
@@ -342,7 +361,9 @@ def planar_object_dynamics_terms(mass, inertia_zz, gravity=(0.0, 0.0)) -> Object
     m = as_scalar("mass", mass, low=0.0, low_open=True)
     izz = as_scalar("inertia_zz", inertia_zz, low=0.0, low_open=True)
     g = as_array("gravity", gravity, (2,))
-    return ObjectDynamicsTerms(Lambda=np.diag([m, m, izz]), C=np.concatenate((-m * g, [0.0 * g[0]])))
+    return ObjectDynamicsTerms(
+        Lambda=np.diag([m, m, izz]), C=np.concatenate((-m * g, [0.0 * g[0]]))
+    )
 
 
 def desired_contact_forces(W, Lambda_o, Vdot_o, C_o, N, eta, F_ext=None) -> np.ndarray:
@@ -388,12 +409,17 @@ def contact_force_component(F, i: int, dim: int = 3) -> np.ndarray:
         ConfigError: i out of range.
     """
     F = as_array("F", F, (None,))
-    if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim <= 0 or F.shape[0] % dim:
+    if (
+        isinstance(dim, bool)
+        or not isinstance(dim, (int, np.integer))
+        or dim <= 0
+        or F.shape[0] % dim
+    ):
         raise ShapeError(f"F: expected a length that is a multiple of dim={dim}, got {F.shape[0]}")
     n = F.shape[0] // dim
     if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not 0 <= i < n:
         raise ConfigError(f"i: expected a contact index in 0..{n - 1}, got {i!r}")
-    return F[dim * i: dim * (i + 1)].copy()
+    return F[dim * i : dim * (i + 1)].copy()
 
 
 # ----------------------------------------------------------------------------------------------
@@ -401,7 +427,8 @@ def contact_force_component(F, i: int, dim: int = 3) -> np.ndarray:
 
 
 def reference_filter_derivative(x_plus, F_des, B, K) -> np.ndarray:
-    """Rate of the additional reference X̃̇₊ = (F̃ − K X̃₊)/B, Szewczyk Eq. (14) (B p X̃₊ + K X̃₊ = F̃).
+    """Rate of the additional reference X̃̇₊ = (F̃ − K X̃₊)/B, Szewczyk Eq. (14) (B p X̃₊ + K X̃₊ =
+    F̃).
 
     Per component (diagonal B, K). Scalar-generic.
 
@@ -489,18 +516,24 @@ class TargetImpedance:
             except (TypeError, ValueError):
                 a = None
             if a is None:
-                raise ConfigError(f"TargetImpedance.{field}: expected a vector of per-component "
-                                  f"diagonal values, got {raw!r}")
+                raise ConfigError(
+                    f"TargetImpedance.{field}: expected a vector of per-component "
+                    f"diagonal values, got {raw!r}"
+                )
             if size is None:
                 size = a.shape[0]
             if a.shape[0] != size or size == 0:
-                raise ConfigError(f"TargetImpedance.{field}: expected {size} components "
-                                  f"(as mass), got {a.shape[0]}")
+                raise ConfigError(
+                    f"TargetImpedance.{field}: expected {size} components "
+                    f"(as mass), got {a.shape[0]}"
+                )
             bad = [(k, float(v)) for k, v in enumerate(a) if not (np.isfinite(v) and v > 0.0)]
             if bad:
                 k, v = bad[0]
-                raise ConfigError(f"TargetImpedance.{field}: expected finite positive entries, "
-                                  f"got {v} at index {k}")
+                raise ConfigError(
+                    f"TargetImpedance.{field}: expected finite positive entries, "
+                    f"got {v} at index {k}"
+                )
             a.flags.writeable = False
             object.__setattr__(self, field, a)
 
@@ -514,8 +547,11 @@ def _mul(G: np.ndarray, v: np.ndarray) -> np.ndarray:
     return G @ v if G.ndim == 2 else G * v
 
 
-def impedance_operational_force(Lambda, mu, M, B, K, X, Xdot, X_ref, Xdot_ref, Xddot_ref, F) -> np.ndarray:
-    """Force-based impedance law of one arm, Szewczyk Eqs. (8)-(10) (Eq. 10 re-derived, see erratum).
+def impedance_operational_force(
+    Lambda, mu, M, B, K, X, Xdot, X_ref, Xdot_ref, Xddot_ref, F
+) -> np.ndarray:
+    """Force-based impedance law of one arm, Szewczyk Eqs. (8)-(10) (Eq. 10 re-derived, see
+    erratum).
 
     Arm model (Eq. 9, :func:`operational_space_terms`): Λ Ẍ + μ = F_cmd − F, where F is the
     force the effector applies on the object (the arm feels −F) and τ = Jᵀ F_cmd. Target
@@ -551,7 +587,11 @@ def impedance_operational_force(Lambda, mu, M, B, K, X, Xdot, X_ref, Xdot_ref, X
     if Lambda.shape[1] != m:
         raise ShapeError(f"Lambda: expected a square matrix, got shape {Lambda.shape}")
     mu = as_array("mu", mu, (m,))
-    M, B, K = as_diagonal_or_matrix("M", M, m), as_diagonal_or_matrix("B", B, m), as_diagonal_or_matrix("K", K, m)
+    M, B, K = (
+        as_diagonal_or_matrix("M", M, m),
+        as_diagonal_or_matrix("B", B, m),
+        as_diagonal_or_matrix("K", K, m),
+    )
     e = as_array("X", X, (m,)) - as_array("X_ref", X_ref, (m,))
     ed = as_array("Xdot", Xdot, (m,)) - as_array("Xdot_ref", Xdot_ref, (m,))
     F = as_array("F", F, (m,))

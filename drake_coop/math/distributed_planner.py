@@ -1,4 +1,5 @@
-"""Distributed impedance per tick: the shared reference planner and the per-arm law (Szewczyk Secs. 2–3).
+"""Distributed impedance per tick: the shared reference planner and the per-arm law (Szewczyk Secs.
+2–3).
 
 Planar (the paper's experiments move the object in a horizontal plane): object configuration
 (x, y, θ), point-contact forces (F_x, F_y), contact frames given by their angle φ in the plane.
@@ -17,7 +18,7 @@ manipulator's impedance and force loop are defined along its own contact axes.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -32,7 +33,12 @@ from drake_coop.errors import (
 )
 from drake_coop.math._linalg import SpdFactor, numerical_rank, solve_spd
 from drake_coop.math._validate import as_array, as_scalar
-from drake_coop.math.distributed import TargetImpedance, grasp_map, reference_filter_step, right_inverse
+from drake_coop.math.distributed import (
+    TargetImpedance,
+    grasp_map,
+    reference_filter_step,
+    right_inverse,
+)
 
 FRAME_MODES = ("object", "force")
 #: Size of a per-arm reference: X̃ (2), X̃̇ (2), X̃̈ (2) [m, m/s, m/s²] and the frame angle φ [rad].
@@ -49,12 +55,15 @@ def rot2(phi) -> np.ndarray:
 
 def _finite(name, x):
     if x.dtype != object and not np.isfinite(x).all():
-        raise NonFiniteError(f"{name}: the distributed impedance law produced non-finite values {x.tolist()}")
+        raise NonFiniteError(
+            f"{name}: the distributed impedance law produced non-finite values {x.tolist()}"
+        )
     return x
 
 
-def check_force_selection(W, force_controlled: Sequence[int], extra_position_rows=None, *,
-                          free_directions: int = 0) -> int:
+def check_force_selection(
+    W, force_controlled: Sequence[int], extra_position_rows=None, *, free_directions: int = 0
+) -> int:
     """Validates the choice of force-controlled components, Szewczyk Sec. 2.3: the remaining
     (purely impedance-controlled) columns πW of W must have full row rank, so that they fix the
     object's configuration (n_π ≥ 3 planar, ≥ 6 spatial).
@@ -89,9 +98,14 @@ def check_force_selection(W, force_controlled: Sequence[int], extra_position_row
     needed = d - int(free_directions)
     if rank < needed:
         raise RankDeficiencyError(
-            f"force_controlled: the purely impedance-controlled components {pi} give πW of rank {rank}, "
-            f"expected {needed} (they must fix the object; choose fewer or other force-controlled components "
-            f"than {sel})", rank=rank, expected=needed)
+            f"force_controlled: the purely impedance-controlled components {pi} give πW of rank "
+            f"{rank}, "
+            f"expected {needed} (they must fix the object; choose fewer or other force-controlled "
+            "components "
+            f"than {sel})",
+            rank=rank,
+            expected=needed,
+        )
     return W_pi.shape[1]
 
 
@@ -114,7 +128,9 @@ class ArmImpedanceLaw:
 
     def __init__(self, *, impedance: TargetImpedance, force_gains=(0.0, 0.0)):
         if not isinstance(impedance, TargetImpedance) or impedance.size != 2:
-            raise ConfigError(f"impedance: expected a 2-component TargetImpedance, got {impedance!r}")
+            raise ConfigError(
+                f"impedance: expected a 2-component TargetImpedance, got {impedance!r}"
+            )
         kf = as_array("force_gains", force_gains, (2,)).astype(float)
         if np.any(kf < 0):
             raise ConfigError(f"force_gains: expected k_F >= 0 [m/(s·N)], got {kf.tolist()}")
@@ -151,7 +167,6 @@ class ArmImpedanceLaw:
         F_cmd = solve_spd(J @ X_, a_des + X_.T @ c - Jdot_v, name="J M^-1 J^T") + F
         return _finite("tau", J.T @ F_cmd), delta_dot
 
-
     def _step_2dof(self, M, c, J, Jdot_v, X, Xdot, F, ref, F_des, delta):
         # The same law as step() for a 2-joint arm, on Python scalars (floats or AutoDiffXd):
         # on 2x2 matrices numpy's per-call overhead is most of the cost.
@@ -169,11 +184,17 @@ class ArmImpedanceLaw:
         e_c = [cp * ex + sp * ey - delta[0], -sp * ex + cp * ey - delta[1]]
         ed_c = [cp * vx + sp * vy - dd[0], -sp * vx + cp * vy - dd[1]]
         imp = self.impedance
-        u = [(imp.damping[k] * ed_c[k] + imp.stiffness[k] * e_c[k] + Fc[k]) / imp.mass[k] for k in range(2)]
+        u = [
+            (imp.damping[k] * ed_c[k] + imp.stiffness[k] * e_c[k] + Fc[k]) / imp.mass[k]
+            for k in range(2)
+        ]
         ax = ref[4] - (cp * u[0] - sp * u[1])
         ay = ref[5] - (sp * u[0] + cp * u[1])
         det = m00 * m11 - m01 * m01
-        if not (float(getattr(det, "value", lambda: det)()) > 0.0 and float(getattr(m00, "value", lambda: m00)()) > 0.0):
+        if not (
+            float(getattr(det, "value", lambda: det)()) > 0.0
+            and float(getattr(m00, "value", lambda: m00)()) > 0.0
+        ):
             raise NotPositiveDefiniteError("M: expected a positive definite 2x2 inertia matrix")
         # M⁻¹Jᵀ, Γ = J M⁻¹ Jᵀ, F_cmd = Γ⁻¹(a_des + J M⁻¹ c − J̇q̇) + F, τ = Jᵀ F_cmd
         i00, i01, i11 = m11 / det, -m01 / det, m00 / det
@@ -184,9 +205,14 @@ class ArmImpedanceLaw:
         b0 = ax + x00 * c0 + x10 * c1 - Jdot_v[0]
         b1 = ay + x01 * c0 + x11 * c1 - Jdot_v[1]
         gd = g00 * g11 - g01 * g01
-        if not float(getattr(gd, "value", lambda: gd)()) > 1e-12 * float(getattr(g00 * g11, "value", lambda: g00 * g11)()):
-            raise RankDeficiencyError("J: expected a nonsingular 2x2 fingertip Jacobian (the arm is at a singularity)",
-                                      rank=1, expected=2)
+        if not float(getattr(gd, "value", lambda: gd)()) > 1e-12 * float(
+            getattr(g00 * g11, "value", lambda: g00 * g11)()
+        ):
+            raise RankDeficiencyError(
+                "J: expected a nonsingular 2x2 fingertip Jacobian (the arm is at a singularity)",
+                rank=1,
+                expected=2,
+            )
         f0 = (g11 * b0 - g01 * b1) / gd + fx
         f1 = (-g01 * b0 + g00 * b1) / gd + fy
         dt = object if generic else float
@@ -214,7 +240,8 @@ class DistributedReferencePlanner:
     What X̃̇ⁱ omits, deliberately: the rate of the deflection term, R(φ) d/dt(F̃ⁱ_c/k_c) (it is
     zero when F̃_c is constant in the contact frame — a held squeeze, the transport at rest
     between moves — and of order |Ḟ̃_c|/k_c otherwise: 2e-5 m/s for a 2 N/s force ramp on
-    the scenarios' k_c = 1e5 N/m), the rotation rate of force-aligned frames, and X̃₊'s second derivative in
+    the scenarios' k_c = 1e5 N/m), the rotation rate of force-aligned frames, and X̃₊'s second
+    derivative in
     X̃̈ⁱ. Szewczyk's Eq. (14) defines X̃₊ only as a position offset; these terms enter the
     impedance as a small velocity/acceleration feed-forward error, not as a steady-state error.
 
@@ -227,31 +254,53 @@ class DistributedReferencePlanner:
         contact_stiffness: k_c of the grasp springs [N/m] (0 = rigid, no deflection term).
     """
 
-    def __init__(self, *, contact_points, object_mass: float, object_inertia: float, impedances,
-                 frame_mode: str = "object", frame_offsets=None, contact_stiffness: float = 0.0):
+    def __init__(
+        self,
+        *,
+        contact_points,
+        object_mass: float,
+        object_inertia: float,
+        impedances,
+        frame_mode: str = "object",
+        frame_offsets=None,
+        contact_stiffness: float = 0.0,
+    ):
         self.r_O = as_array("contact_points", contact_points, (None, 2)).astype(float)
         self.n = self.r_O.shape[0]
         if self.n != 2:
-            raise ConfigError(f"contact_points: the planner handles two point contacts (Szewczyk Secs. 5–6), "
-                              f"got {self.n}")
+            raise ConfigError(
+                f"contact_points: the planner handles two point contacts (Szewczyk Secs. 5–6), "
+                f"got {self.n}"
+            )
         self.mass = as_scalar("object_mass", object_mass, low=0.0, low_open=True)
         self.inertia = as_scalar("object_inertia", object_inertia, low=0.0, low_open=True)
-        if len(impedances) != self.n or not all(isinstance(z, TargetImpedance) and z.size == 2 for z in impedances):
-            raise ConfigError(f"impedances: expected {self.n} two-component TargetImpedance objects")
+        if len(impedances) != self.n or not all(
+            isinstance(z, TargetImpedance) and z.size == 2 for z in impedances
+        ):
+            raise ConfigError(
+                f"impedances: expected {self.n} two-component TargetImpedance objects"
+            )
         self.impedances = list(impedances)
         if frame_mode not in FRAME_MODES:
-            raise UnknownNameError(f"frame_mode: expected one of {list(FRAME_MODES)}, got {frame_mode!r}")
+            raise UnknownNameError(
+                f"frame_mode: expected one of {list(FRAME_MODES)}, got {frame_mode!r}"
+            )
         self.frame_mode = frame_mode
-        self.frame_offsets = (as_array("frame_offsets", frame_offsets, (self.n,)).astype(float)
-                              if frame_offsets is not None else np.zeros(self.n))
+        self.frame_offsets = (
+            as_array("frame_offsets", frame_offsets, (self.n,)).astype(float)
+            if frame_offsets is not None
+            else np.zeros(self.n)
+        )
         self.contact_stiffness = as_scalar("contact_stiffness", contact_stiffness, low=0.0)
         self.Lambda_o = np.diag([self.mass, self.mass, self.inertia])
         self._B = np.concatenate([z.damping for z in self.impedances])
         self._K = np.concatenate([z.stiffness for z in self.impedances])
         self._filter_coeff: dict = {}
         # per contact (B_x, B_y, K_x, K_y, φ⁰) as Python floats, for the float path of plan()
-        self._contact_floats = [(*z.damping.tolist(), *z.stiffness.tolist(), float(o))
-                                for z, o in zip(self.impedances, self.frame_offsets)]
+        self._contact_floats = [
+            (*z.damping.tolist(), *z.stiffness.tolist(), float(o))
+            for z, o in zip(self.impedances, self.frame_offsets)
+        ]
         gap = float(np.linalg.norm(self.r_O[1] - self.r_O[0]))
         if not gap > 1e-9:
             raise GeometryError(f"contact_points: the two contacts coincide (distance {gap:.3g} m)")
@@ -271,8 +320,10 @@ class DistributedReferencePlanner:
         """Contact frame angles φᵢ [rad], shape (n,)."""
         if self.frame_mode == "object":
             return [theta + o for o in self.frame_offsets]
-        return [np.arctan2(-f[0], f[1]) if not isinstance(f[0], float) else math.atan2(-f[0], f[1])
-                for f in F_base]
+        return [
+            np.arctan2(-f[0], f[1]) if not isinstance(f[0], float) else math.atan2(-f[0], f[1])
+            for f in F_base
+        ]
 
     def plan(self, x_des, eta, F_ext, x_plus):
         """References, desired contact-frame forces and the filter's rate.
@@ -285,10 +336,18 @@ class DistributedReferencePlanner:
         Returns:
             (references (n, 7), F̃_c (n, 2) [N], Ẋ₊ (2n,) [m/s], φ (n,) [rad]).
         """
-        if (type(x_des) is np.ndarray and x_des.dtype == float and type(x_plus) is np.ndarray
-                and x_plus.dtype == float and type(F_ext) is np.ndarray and F_ext.dtype == float
-                and isinstance(eta, float) and x_des.shape == (9,) and x_plus.shape == (4,)
-                and F_ext.shape == (3,)):
+        if (
+            type(x_des) is np.ndarray
+            and x_des.dtype == float
+            and type(x_plus) is np.ndarray
+            and x_plus.dtype == float
+            and type(F_ext) is np.ndarray
+            and F_ext.dtype == float
+            and isinstance(eta, float)
+            and x_des.shape == (9,)
+            and x_plus.shape == (4,)
+            and F_ext.shape == (3,)
+        ):
             return self._plan_float(x_des, eta, F_ext, x_plus)
         return self._plan_generic(x_des, eta, F_ext, x_plus)
 
@@ -303,14 +362,18 @@ class DistributedReferencePlanner:
             F_c = R.T @ F_base[i]
             B, K = self.impedances[i].damping, self.impedances[i].stiffness
             rate = (F_c - K * x_plus[i]) / B
-            offset = x_plus[i] + (F_c / self.contact_stiffness if self.contact_stiffness else 0.0 * F_c)
+            offset = x_plus[i] + (
+                F_c / self.contact_stiffness if self.contact_stiffness else 0.0 * F_c
+            )
             Jr = _J2 @ r[i]
             X_a = x_des[0:2] + r[i]
             Xd_a = x_des[3:5] + th_d * Jr
             Xdd_a = x_des[6:8] + thdd * Jr - th_d * th_d * r[i]
             Ro = R @ offset
             phi_dot = th_d if self.frame_mode == "object" else 0.0 * th_d
-            refs.append(np.concatenate([X_a + Ro, Xd_a + R @ rate + phi_dot * (_J2 @ Ro), Xdd_a, [phis[i]]]))
+            refs.append(
+                np.concatenate([X_a + Ro, Xd_a + R @ rate + phi_dot * (_J2 @ Ro), Xdd_a, [phis[i]]])
+            )
             F_c_all.append(F_c)
             rates.append(rate)
         refs = np.array(refs)
@@ -335,8 +398,10 @@ class DistributedReferencePlanner:
         y0, y1 = 0.5 * (w0 + sy * y2), 0.5 * (w1 - sx * y2)
         dn = math.sqrt(dd)
         ux, uy = eta * dx / dn, eta * dy / dn
-        F_base = ((y0 - r[0][1] * y2 + ux, y1 + r[0][0] * y2 + uy),
-                  (y0 - r[1][1] * y2 - ux, y1 + r[1][0] * y2 - uy))
+        F_base = (
+            (y0 - r[0][1] * y2 + ux, y1 + r[0][0] * y2 + uy),
+            (y0 - r[1][1] * y2 - ux, y1 + r[1][0] * y2 - uy),
+        )
         xp = x_plus.tolist()
         object_frames = self.frame_mode == "object"
         kc = self.contact_stiffness
@@ -353,14 +418,26 @@ class DistributedReferencePlanner:
             rix, riy = r[i]
             Rox, Roy = c * ox - s_ * oy, s_ * ox + c * oy
             phi_dot = thd if object_frames else 0.0
-            refs.append((x + rix + Rox, y + riy + Roy,
-                         xd - thd * riy + (c * rx_ - s_ * ry_) - phi_dot * Roy,
-                         yd + thd * rix + (s_ * rx_ + c * ry_) + phi_dot * Rox,
-                         xdd - thdd * riy - thd * thd * rix, ydd + thdd * rix - thd * thd * riy, phi))
+            refs.append(
+                (
+                    x + rix + Rox,
+                    y + riy + Roy,
+                    xd - thd * riy + (c * rx_ - s_ * ry_) - phi_dot * Roy,
+                    yd + thd * rix + (s_ * rx_ + c * ry_) + phi_dot * Rox,
+                    xdd - thdd * riy - thd * thd * rix,
+                    ydd + thdd * rix - thd * thd * riy,
+                    phi,
+                )
+            )
             F_c_all.append((fcx, fcy))
             rates += (rx_, ry_)
             phis.append(phi)
-        return (_finite("references", np.array(refs)), np.array(F_c_all), np.array(rates), np.array(phis))
+        return (
+            _finite("references", np.array(refs)),
+            np.array(F_c_all),
+            np.array(rates),
+            np.array(phis),
+        )
 
     def filter_step(self, x_plus, F_c, dt: float):
         """Exact zero-order-hold update of the Eq. (14) filters over dt [s]."""

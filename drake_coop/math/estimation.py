@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.math._linalg import left_pinv
-from drake_coop.math._linalg import cross
+from drake_coop.math._linalg import cross, left_pinv
 from drake_coop.math._validate import as_array, as_scalar
 
 __all__ = ["gravity_wrench", "external_wrench_estimate", "object_velocity_estimate"]

@@ -15,13 +15,20 @@ All per-tick functions accept float arrays and numpy object arrays of Drake's ``
 from __future__ import annotations
 
 import enum
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
 from drake_coop.errors import ConfigError, GeometryError, ShapeError, UnknownNameError
 from drake_coop.math._linalg import RANK_RTOL, cross, null_space
-from drake_coop.math._validate import as_array, as_pairs, as_points, scalar_value, values, zeros_like
+from drake_coop.math._validate import (
+    as_array,
+    as_pairs,
+    as_points,
+    scalar_value,
+    values,
+    zeros_like,
+)
 
 __all__ = [
     "ContactKind",
@@ -54,8 +61,9 @@ class ContactKind(str, enum.Enum):
         return 6 if self is ContactKind.HAND else 3
 
     @classmethod
-    def parse(cls, value) -> "ContactKind":
-        """A ContactKind from itself or its name; "finger" is accepted for ``POINT`` (the papers' word).
+    def parse(cls, value) -> ContactKind:
+        """A ContactKind from itself or its name; "finger" is accepted for ``POINT`` (the papers'
+        word).
 
         Raises:
             UnknownNameError: not a contact kind.
@@ -69,10 +77,12 @@ class ContactKind(str, enum.Enum):
                 return cls(value)
             except ValueError:
                 pass
-        raise UnknownNameError(f"grasp: expected one of {', '.join(map(repr, GRASP_TYPES))}, got {value!r}")
+        raise UnknownNameError(
+            f"grasp: expected one of {', '.join(map(repr, GRASP_TYPES))}, got {value!r}"
+        )
 
     @classmethod
-    def of_rows(cls, rows: int) -> "ContactKind":
+    def of_rows(cls, rows: int) -> ContactKind:
         """The kind with ``rows`` rows per contact (6 or 3)."""
         if rows == 6:
             return cls.HAND
@@ -81,7 +91,7 @@ class ContactKind(str, enum.Enum):
         raise ShapeError(f"rows: expected 6 (hand) or 3 (point) rows per contact, got {rows}")
 
     @classmethod
-    def common(cls, kinds) -> "ContactKind":
+    def common(cls, kinds) -> ContactKind:
         """The one kind shared by every contact of a grasp.
 
         Raises:
@@ -89,8 +99,10 @@ class ContactKind(str, enum.Enum):
         """
         parsed = {cls.parse(k) for k in kinds}
         if len(parsed) != 1:
-            raise ConfigError(f"contacts: expected all hand or all point contacts, got "
-                              f"{sorted(k.value for k in parsed)}")
+            raise ConfigError(
+                f"contacts: expected all hand or all point contacts, got "
+                f"{sorted(k.value for k in parsed)}"
+            )
         return parsed.pop()
 
 
@@ -146,7 +158,9 @@ def grasp_matrix(contact_points, grasp: str) -> np.ndarray:
     return G.reshape(n * k, 6)
 
 
-def velocity_product(omega, contact_points, grasp: str, *, v_rel=None, a_rel=None, alpha_rel=None) -> np.ndarray:
+def velocity_product(
+    omega, contact_points, grasp: str, *, v_rel=None, a_rel=None, alpha_rel=None
+) -> np.ndarray:
     """Velocity-product and relative-acceleration term h of ẍ = Gÿ + h, Abdallah Eqs. (3)–(4).
 
     Per contact, the linear rows are ω × (ω × r_i) + 2 ω × v_rel_i + a_rel_i and, for hands,
@@ -157,7 +171,8 @@ def velocity_product(omega, contact_points, grasp: str, *, v_rel=None, a_rel=Non
         contact_points: r_i, shape (n, 3) [m] (see :func:`grasp_matrix`).
         grasp: "hand" or "point" (or "finger"), see :class:`ContactKind`.
         v_rel: first derivative of r_i in the object frame B, world components, shape (n, 3) [m/s].
-        a_rel: second derivative of r_i in the object frame B, world components, shape (n, 3) [m/s²].
+        a_rel: second derivative of r_i in the object frame B, world components, shape (n, 3)
+            [m/s²].
         alpha_rel: angular acceleration of contact frame i relative to B, shape (n, 3) [rad/s²];
             hand grasps only.
 
@@ -180,8 +195,10 @@ def velocity_product(omega, contact_points, grasp: str, *, v_rel=None, a_rel=Non
         lin = lin + as_array("a_rel", a_rel, (n, 3))
     if k == 3:
         if alpha_rel is not None:
-            raise ShapeError("alpha_rel: a finger grasp constrains no angular motion, expected None, "
-                             f"got shape {np.shape(alpha_rel)}")
+            raise ShapeError(
+                "alpha_rel: a finger grasp constrains no angular motion, expected None, "
+                f"got shape {np.shape(alpha_rel)}"
+            )
         return lin.reshape(3 * n)
     if alpha_rel is None:
         ang = zeros_like((n, 3), lin)
@@ -206,9 +223,11 @@ def unit_vector(p_i, p_j) -> np.ndarray:
     d = as_array("p_j", p_j, (3,)) - as_array("p_i", p_i, (3,))
     d2 = d @ d
     dist2 = scalar_value(d2)
-    if dist2 <= COINCIDENT_ATOL ** 2:
-        raise GeometryError(f"p_i, p_j: expected distinct contact points (> {COINCIDENT_ATOL} m apart), "
-                            f"got distance {np.sqrt(dist2):.3g} m")
+    if dist2 <= COINCIDENT_ATOL**2:
+        raise GeometryError(
+            f"p_i, p_j: expected distinct contact points (> {COINCIDENT_ATOL} m apart), "
+            f"got distance {np.sqrt(dist2):.3g} m"
+        )
     return d / np.sqrt(d2)
 
 
@@ -234,8 +253,11 @@ def interaction_force(f_i, f_j, p_i, p_j):
     return (as_array("f_i", f_i, (3,)) - as_array("f_j", f_j, (3,))) @ u
 
 
-def interaction_forces(f, contact_points, grasp: str, pairs: Sequence[tuple[int, int]]) -> np.ndarray:
-    """Interaction forces f_ij of several contact pairs from stacked contact forces, Abdallah Eq. (15).
+def interaction_forces(
+    f, contact_points, grasp: str, pairs: Sequence[tuple[int, int]]
+) -> np.ndarray:
+    """Interaction forces f_ij of several contact pairs from stacked contact forces, Abdallah Eq.
+    (15).
 
     Args:
         f: contact forces/torques on the object stacked like the rows of G, shape (6n,) for

@@ -28,7 +28,12 @@ from drake_coop.errors import (
 from drake_coop.math._linalg import SpdFactor, cross3, solve_spd
 from drake_coop.math._validate import as_array, as_pairs, as_scalar, scalar_value
 from drake_coop.math.closed_chain import annihilator, explicit_annihilator, task_selection
-from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains, rotation_log, solve_gram
+from drake_coop.math.control import (
+    JointImpedanceGains,
+    ObjectImpedanceGains,
+    rotation_log,
+    solve_gram,
+)
 from drake_coop.math.grasp import COINCIDENT_ATOL, ContactKind
 from drake_coop.math.pose import mean_rotation_unchecked, rpy_rows
 
@@ -74,24 +79,52 @@ class ObjectImpedanceLaw:
         k_r: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
     """
 
-    def __init__(self, *, num_joints: int, grasp: ContactKind | str = ContactKind.HAND, num_contacts: int = 2, task="position",
-                 object_gains: ObjectImpedanceGains, joint_gains: JointImpedanceGains,
-                 projector: str = "dynamic", annihilator: str = "explicit", pinv_damping: float = 0.0,
-                 include_contact_torque: bool = True, mass: float, gravity, grasp_offsets,
-                 com_offset=(0.0, 0.0, 0.0), pairs=((0, 1),), k_p: float = 0.2, k_i: float = 0.0,
-                 integral_limit: float = 100.0, internal_components: str = "squeeze", k_r: float = 0.0):
+    def __init__(
+        self,
+        *,
+        num_joints: int,
+        grasp: ContactKind | str = ContactKind.HAND,
+        num_contacts: int = 2,
+        task="position",
+        object_gains: ObjectImpedanceGains,
+        joint_gains: JointImpedanceGains,
+        projector: str = "dynamic",
+        annihilator: str = "explicit",
+        pinv_damping: float = 0.0,
+        include_contact_torque: bool = True,
+        mass: float,
+        gravity,
+        grasp_offsets,
+        com_offset=(0.0, 0.0, 0.0),
+        pairs=((0, 1),),
+        k_p: float = 0.2,
+        k_i: float = 0.0,
+        integral_limit: float = 100.0,
+        internal_components: str = "squeeze",
+        k_r: float = 0.0,
+    ):
         grasp = ContactKind.parse(grasp)
         hand, point = grasp is ContactKind.HAND, grasp is ContactKind.POINT
         if projector not in PROJECTORS:
-            raise UnknownNameError(f"projector: expected one of {list(PROJECTORS)}, got {projector!r}")
+            raise UnknownNameError(
+                f"projector: expected one of {list(PROJECTORS)}, got {projector!r}"
+            )
         if annihilator not in ANNIHILATORS:
-            raise UnknownNameError(f"annihilator: expected one of {list(ANNIHILATORS)}, got {annihilator!r}")
+            raise UnknownNameError(
+                f"annihilator: expected one of {list(ANNIHILATORS)}, got {annihilator!r}"
+            )
         if not isinstance(object_gains, ObjectImpedanceGains):
-            raise ArgumentTypeError(f"object_gains: expected ObjectImpedanceGains, got {type(object_gains).__name__}")
+            raise ArgumentTypeError(
+                f"object_gains: expected ObjectImpedanceGains, got {type(object_gains).__name__}"
+            )
         if not isinstance(joint_gains, JointImpedanceGains):
-            raise ArgumentTypeError(f"joint_gains: expected JointImpedanceGains, got {type(joint_gains).__name__}")
+            raise ArgumentTypeError(
+                f"joint_gains: expected JointImpedanceGains, got {type(joint_gains).__name__}"
+            )
         if joint_gains.num_joints != int(num_joints):
-            raise ShapeError(f"joint_gains: expected {num_joints} joints, got {joint_gains.num_joints}")
+            raise ShapeError(
+                f"joint_gains: expected {num_joints} joints, got {joint_gains.num_joints}"
+            )
         self.n, self.k, self.grasp = int(num_joints), int(num_contacts), grasp
         self.rows = grasp.rows
         self.selection = task_selection(task)
@@ -105,43 +138,77 @@ class ObjectImpedanceLaw:
         self.gravity = as_array("gravity", gravity, (3,)).astype(float)
         self.com_offset = as_array("com_offset", com_offset, (3,)).astype(float)
         if not isinstance(grasp_offsets, (list, tuple)):
-            raise ArgumentTypeError(f"grasp_offsets: expected a list of (p_HO, R_HO) pairs, got {type(grasp_offsets).__name__}")
+            raise ArgumentTypeError(
+                "grasp_offsets: expected a list of (p_HO, R_HO) pairs, got "
+                f"{type(grasp_offsets).__name__}"
+            )
         if len(grasp_offsets) != self.k:
-            raise ShapeError(f"grasp_offsets: expected {self.k} (p_HO, R_HO) pairs, got {len(grasp_offsets)}")
-        self.grasp_offsets = [(as_array("p_HO", p, (3,)).astype(float), as_array("R_HO", R, (3, 3)).astype(float))
-                              for p, R in grasp_offsets]
+            raise ShapeError(
+                f"grasp_offsets: expected {self.k} (p_HO, R_HO) pairs, got {len(grasp_offsets)}"
+            )
+        self.grasp_offsets = [
+            (as_array("p_HO", p, (3,)).astype(float), as_array("R_HO", R, (3, 3)).astype(float))
+            for p, R in grasp_offsets
+        ]
         self.pairs = as_pairs(pairs, self.k)
         self.k_p = as_scalar("k_p", k_p, low=0.0)
         self.k_i = as_scalar("k_i", k_i, low=0.0)
         self.integral_limit = as_scalar("integral_limit", integral_limit, low=0.0)
         if internal_components not in ("squeeze", "all"):
-            raise UnknownNameError(f"internal_components: expected 'squeeze' or 'all', got {internal_components!r}")
+            raise UnknownNameError(
+                f"internal_components: expected 'squeeze' or 'all', got {internal_components!r}"
+            )
         if internal_components == "all" and not (hand and self.k == 2):
-            raise ConfigError("internal_components: 'all' is defined for a two-hand grasp; use 'squeeze'")
+            raise ConfigError(
+                "internal_components: 'all' is defined for a two-hand grasp; use 'squeeze'"
+            )
         self.internal_components = internal_components
         self.k_r = as_scalar("k_r", k_r, low=0.0)
         self._SpS = self.selection.range_projector  # S⁺S, (6, 6)
         self._G_template = np.zeros((self.rows * self.k, 6))
         for i in range(self.k):
-            self._G_template[self.rows * i:self.rows * i + 3, :3] = np.eye(3)
+            self._G_template[self.rows * i : self.rows * i + 3, :3] = np.eye(3)
             if self.rows == 6:
-                self._G_template[self.rows * i + 3:self.rows * i + 6, 3:] = np.eye(3)
+                self._G_template[self.rows * i + 3 : self.rows * i + 6, 3:] = np.eye(3)
         self._E_const = None  # E that does not depend on the contact points (Sec. IV)
         self._E_template = None
         name = self.selection.name if self.explicit else None
         if self.explicit:
             if self.selection.name is None:
-                raise ConfigError("annihilator: 'explicit' needs a named task; use 'numeric' for a selection matrix")
-            r0 = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])[: self.k] if self.k <= 3 else None
-            if name == "pose" or (name == "orientation" and ((hand and self.k == 2) or (point and self.k == 3))):
-                self._E_const = explicit_annihilator(r0 if r0 is not None else np.eye(3)[:1].repeat(self.k, 0)
-                                                     if name != "pose" else np.zeros((self.k, 3)), grasp, name)
+                raise ConfigError(
+                    "annihilator: 'explicit' needs a named task; use 'numeric' for a selection "
+                    "matrix"
+                )
+            r0 = (
+                np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])[: self.k]
+                if self.k <= 3
+                else None
+            )
+            if name == "pose" or (
+                name == "orientation" and ((hand and self.k == 2) or (point and self.k == 3))
+            ):
+                self._E_const = explicit_annihilator(
+                    r0
+                    if r0 is not None
+                    else np.eye(3)[:1].repeat(self.k, 0)
+                    if name != "pose"
+                    else np.zeros((self.k, 3)),
+                    grasp,
+                    name,
+                )
             elif name == "position" and hand and self.k == 2:
-                # Sec. IV-B: E = [[I, r1×, 0, 0], [0, 0, I, r2×], [0, I, 0, −I]]; r× blocks filled per tick.
-                self._E_template = explicit_annihilator(np.zeros((2, 3)), ContactKind.HAND, "position")
+                # Sec. IV-B: E = [[I, r1×, 0, 0], [0, 0, I, r2×], [0, I, 0, −I]]; r× blocks filled
+                # per tick.
+                self._E_template = explicit_annihilator(
+                    np.zeros((2, 3)), ContactKind.HAND, "position"
+                )
             elif not (name == "position" and point and self.k == 3):
                 explicit_annihilator(np.zeros((self.k, 3)), grasp, name)  # raises the ConfigError
-        self._B_o, self._K_o, self._Mo_inv = object_gains.damping, object_gains.stiffness, object_gains.inertia_inv
+        self._B_o, self._K_o, self._Mo_inv = (
+            object_gains.damping,
+            object_gains.stiffness,
+            object_gains.inertia_inv,
+        )
         self._B_j, self._K_j = joint_gains.damping, joint_gains.stiffness
 
     # ------------------------------------------------------------------------------- helpers
@@ -217,7 +284,8 @@ class ObjectImpedanceLaw:
             p: contact positions [m], (k, 3). f: stacked contact forces, (rows·k,).
             f_ref: f*_ij per pair [N]. xi: integral state per pair [N·s].
         Returns:
-            (relative accelerations (k, rows): (a_rel_i [m/s²], α_rel_i [rad/s²]) per hand or a_rel_i
+            (relative accelerations (k, rows): (a_rel_i [m/s²], α_rel_i [rad/s²]) per hand or
+            a_rel_i
             per finger, f_ij (pairs,) [N], ξ̇ (pairs,) [N]).
         """
         fk = f.reshape(self.k, self.rows)
@@ -228,8 +296,10 @@ class ObjectImpedanceLaw:
         for (i, j), ref, x in zip(self.pairs, f_ref, xi):
             d = p[j] - p[i]
             dd = d @ d
-            if not scalar_value(dd) > COINCIDENT_ATOL ** 2:
-                raise GeometryError(f"p: contacts {i} and {j} coincide (distance <= {COINCIDENT_ATOL} m)")
+            if not scalar_value(dd) > COINCIDENT_ATOL**2:
+                raise GeometryError(
+                    f"p: contacts {i} and {j} coincide (distance <= {COINCIDENT_ATOL} m)"
+                )
             u = d / np.sqrt(dd)
             fv = (fk[i, :3] - fk[j, :3]) @ u
             e = ref - fv
@@ -253,8 +323,11 @@ class ObjectImpedanceLaw:
             a_rel[0, 3:] -= self.k_r * dt_
             a_rel[1, 3:] += self.k_r * dt_
         dt = object if generic else float
-        return (_check_finite("a_rel", a_rel), _check_finite("f_ij", np.array(fij, dtype=dt)),
-                _check_finite("integral_rate", np.array(rates, dtype=dt)))
+        return (
+            _check_finite("a_rel", a_rel),
+            _check_finite("f_ij", np.array(fij, dtype=dt)),
+            _check_finite("integral_rate", np.array(rates, dtype=dt)),
+        )
 
     def null_space_acceleration(self, M, J, v, q, q_ref, f, M_factor: SpdFactor | None = None):
         """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), τ_f = −Jᵀf (Eqs. 17, 22)."""
@@ -266,8 +339,25 @@ class ObjectImpedanceLaw:
             return _check_finite("qdd_ns", factor.solve(rhs))
         return _check_finite("qdd_ns", self.joint_gains.inertia_inv @ rhs)
 
-    def torque(self, M, c, J, Jdot_v, v, f, p, p_O, R_O, ydot, F, x_des, F_des, qdd_ns, a_rel,
-               M_factor: SpdFactor | None = None):
+    def torque(
+        self,
+        M,
+        c,
+        J,
+        Jdot_v,
+        v,
+        f,
+        p,
+        p_O,
+        R_O,
+        ydot,
+        F,
+        x_des,
+        F_des,
+        qdd_ns,
+        a_rel,
+        M_factor: SpdFactor | None = None,
+    ):
         """Primary task and closed-chain inverse dynamics, Eqs. (3), (10), (20)–(22).
 
         Args:
@@ -303,8 +393,10 @@ class ObjectImpedanceLaw:
             X = J_hat.T
         gram = J_hat @ X
         if self.damping:
-            gram = gram + (self.damping ** 2) * np.eye(gram.shape[0])
-        y = solve_gram(gram, (b_dy - J_hat @ qdd_ns).reshape(-1, 1), J_hat, check_rank=not self.damping)
+            gram = gram + (self.damping**2) * np.eye(gram.shape[0])
+        y = solve_gram(
+            gram, (b_dy - J_hat @ qdd_ns).reshape(-1, 1), J_hat, check_rank=not self.damping
+        )
         qdd = qdd_ns + X @ y.reshape(-1)
         tau = M @ qdd + c + J.T @ f
         return _check_finite("tau", tau)

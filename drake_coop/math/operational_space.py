@@ -10,7 +10,8 @@ single-arm operational-space model Λ ẍ + μ = F used by the per-arm impedance
 Conventions: spatial vectors linear first, then angular (Jain's stacking is per node, 6 rows
 each); SI units. Jain's A* is the transpose Aᵀ. Float inputs go to LAPACK (Cholesky, never an
 explicit M⁻¹) and read only the lower triangle of the symmetric inputs M and Γ (no per-call
-symmetry test, as in LAPACK); numpy object arrays of Drake's ``AutoDiffXd`` go through the pure-Python
+symmetry test, as in LAPACK); numpy object arrays of Drake's ``AutoDiffXd`` go through the
+pure-Python
 eliminations of :mod:`drake_coop.math._linalg` (``tree_oscm``, ``closed_chain_oscm``,
 ``loop_closure_oscm``, ``mixed_closure_oscm``, ``closed_chain_forward_dynamics``, ``osim`` and
 ``operational_space_terms`` are scalar-generic).
@@ -31,7 +32,12 @@ from typing import NamedTuple
 import numpy as np
 from scipy.linalg import blas, lapack
 
-from drake_coop.errors import ArgumentTypeError, NotPositiveDefiniteError, RankDeficiencyError, ShapeError
+from drake_coop.errors import (
+    ArgumentTypeError,
+    NotPositiveDefiniteError,
+    RankDeficiencyError,
+    ShapeError,
+)
 from drake_coop.math._linalg import (
     PIVOT_RTOL,
     cholesky,
@@ -101,7 +107,9 @@ def _minv_rhs(M: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray | No
     """Float: (L⁻¹R, L) with M = L Lᵀ; object: (M⁻¹R, None)."""
     if is_object(M, R):
         if cholesky_checked(np.ascontiguousarray(values(M))) is None:
-            raise NotPositiveDefiniteError("M: expected a positive definite mass matrix (Cholesky failed)")
+            raise NotPositiveDefiniteError(
+                "M: expected a positive definite mass matrix (Cholesky failed)"
+            )
         return solve_spd(M, R, name="M"), None
     L = cholesky(M, name="M")
     return _dtrsm(1.0, L, R, lower=1), L
@@ -116,13 +124,17 @@ def _gram(M: np.ndarray, A: np.ndarray) -> np.ndarray:
     return Y.T @ Y
 
 
-def _rank_error(name: str, what: str, A: np.ndarray, expected: int, hint: str) -> RankDeficiencyError:
+def _rank_error(
+    name: str, what: str, A: np.ndarray, expected: int, hint: str
+) -> RankDeficiencyError:
     r = numerical_rank(values(A)) if A.size else 0
     got = f"numerical rank {r}" if r < expected else "an ill-conditioned matrix"
     return RankDeficiencyError(
         f"{name}: expected {what} of full rank {expected}, got {got}"
         f" (Cholesky pivot below PIVOT_RTOL={PIVOT_RTOL:g}); {hint}",
-        rank=r, expected=expected)
+        rank=r,
+        expected=expected,
+    )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -181,8 +193,13 @@ def closed_chain_oscm(M, J_e, G_c) -> np.ndarray:
     X = _gram(M, np.concatenate((J_e, G_c), axis=0))
     G = _schur(X[:m, :m], X[:m, m:], X[m:, m:])
     if G is None:
-        raise _rank_error("G_c", "G_c M⁻¹ G_cᵀ", G_c, G_c.shape[0],
-                          "Jain Sec. 3 requires a full-row-rank closure-constraint matrix G_c")
+        raise _rank_error(
+            "G_c",
+            "G_c M⁻¹ G_cᵀ",
+            G_c,
+            G_c.shape[0],
+            "Jain Sec. 3 requires a full-row-rank closure-constraint matrix G_c",
+        )
     return G
 
 
@@ -217,10 +234,10 @@ def loop_closure_oscm(Gamma_f, n_e: int, Q) -> np.ndarray:
     # NaN/inf (Gamma_f is finite), so Q needs no separate finiteness test here.
     try:
         if type(n_e) is int and n_e > 0 and all_finite(Gamma_f):
-            T = _dot(Gamma_f[:, n_e:], Q.T)         # [Γ_eb Qᵀ; Γ_b Qᵀ]
+            T = _dot(Gamma_f[:, n_e:], Q.T)  # [Γ_eb Qᵀ; Γ_b Qᵀ]
             A = T[:n_e]
-            S = _dot(Q, T[n_e:])                    # Q Γ_b Qᵀ
-            c, Z, info = _dposv(S, A.T)             # Z = (Q Γ_b Qᵀ)⁻¹ Q Γ_ebᵀ
+            S = _dot(Q, T[n_e:])  # Q Γ_b Qᵀ
+            c, Z, info = _dposv(S, A.T)  # Z = (Q Γ_b Qᵀ)⁻¹ Q Γ_ebᵀ
             d = c.diagonal().tolist()
             # OpenBLAS's potrf lets NaN pivots through with info = 0, and min/max skip NaN.
             if info == 0 and math.isfinite(sum(d)) and min(d) > _PIVOT_RATIO * max(d):
@@ -256,11 +273,19 @@ def _loop_closure_oscm_checked(Gamma_f, n_e, Q) -> np.ndarray:
         rq = numerical_rank(values(Q))
         if rq < Q.shape[0]:
             raise RankDeficiencyError(
-                f"Q: expected full row rank {Q.shape[0]} (independent loop constraints), got rank {rq}",
-                rank=rq, expected=Q.shape[0])
-        raise _rank_error("Q", "Q Γ_b Qᵀ (= G_c M⁻¹ G_cᵀ, Jain Eq. 25)", S, Q.shape[0],
-                          "G_c = Q J_b must have full row rank: the closure nodes of Gamma_f "
-                          "cannot move along some constrained direction")
+                f"Q: expected full row rank {Q.shape[0]} (independent loop constraints), got rank "
+                f"{rq}",
+                rank=rq,
+                expected=Q.shape[0],
+            )
+        raise _rank_error(
+            "Q",
+            "Q Γ_b Qᵀ (= G_c M⁻¹ G_cᵀ, Jain Eq. 25)",
+            S,
+            Q.shape[0],
+            "G_c = Q J_b must have full row rank: the closure nodes of Gamma_f "
+            "cannot move along some constrained direction",
+        )
     return G
 
 
@@ -303,13 +328,13 @@ def mixed_closure_oscm(Gamma_f, n_e: int, Q, J_e, J_b, M, G_n) -> np.ndarray:
     G_n = as_array("G_n", G_n, (None, N))
     Y, L = _minv_rhs(M, np.concatenate((J_e, J_b, G_n), axis=0).T)
     if L is None:  # object path: Y = M⁻¹ [J_eᵀ J_bᵀ G_nᵀ]
-        Minv_Gn = Y[:, n_e + n_b:]
+        Minv_Gn = Y[:, n_e + n_b :]
         JeMG = J_e @ Minv_Gn
         JbMG = J_b @ Minv_Gn
         GMG = G_n @ Minv_Gn
         GMG = 0.5 * (GMG + GMG.T)
     else:
-        Ye, Yb, Yn = Y[:, :n_e], Y[:, n_e:n_e + n_b], Y[:, n_e + n_b:]
+        Ye, Yb, Yn = Y[:, :n_e], Y[:, n_e : n_e + n_b], Y[:, n_e + n_b :]
         JeMG, JbMG, GMG = Ye.T @ Yn, Yb.T @ Yn, Yn.T @ Yn
     QGb = Q @ Gamma_f[n_e:, n_e:] @ Q.T
     Z12 = Q @ JbMG
@@ -317,13 +342,19 @@ def mixed_closure_oscm(Gamma_f, n_e: int, Q, J_e, J_b, M, G_n) -> np.ndarray:
     B = np.concatenate((Gamma_f[:n_e, n_e:] @ Q.T, JeMG), axis=1)
     G = _schur(Gamma_f[:n_e, :n_e], B, Z)
     if G is None:
-        raise _rank_error("G_c = [Q J_b; G_n]", "Z (Jain Eq. 28)", Z, Z.shape[0],
-                          "loop and non-loop constraints must be independent (Jain Sec. 3)")
+        raise _rank_error(
+            "G_c = [Q J_b; G_n]",
+            "Z (Jain Eq. 28)",
+            Z,
+            Z.shape[0],
+            "loop and non-loop constraints must be independent (Jain Sec. 3)",
+        )
     return G
 
 
 def closed_chain_forward_dynamics(M, J_e, G_c, f_e, *, return_multipliers: bool = False):
-    """Closed-chain forward dynamics θ̈ = M⁻¹{I − G_cᵀ[G_c M⁻¹ G_cᵀ]⁻¹ G_c M⁻¹} J_eᵀ f_e, Jain Lemma 1, Eq. (8).
+    """Closed-chain forward dynamics θ̈ = M⁻¹{I − G_cᵀ[G_c M⁻¹ G_cᵀ]⁻¹ G_c M⁻¹} J_eᵀ f_e, Jain Lemma
+    1, Eq. (8).
 
     Solves Eq. (7) M θ̈ − J_eᵀ f_e − G_cᵀ λ = 0, G_c θ̈ = 0 (system at rest, no joint torques or
     gravity, as assumed by Jain Sec. 2) with λ = −[G_c M⁻¹ G_cᵀ]⁻¹ G_c M⁻¹ J_eᵀ f_e.
@@ -360,9 +391,14 @@ def closed_chain_forward_dynamics(M, J_e, G_c, f_e, *, return_multipliers: bool 
         S = Yc.T @ Yc
         rhs = Yc.T @ yu
     if n_c:
-        if (cholesky_checked(np.ascontiguousarray(values(S))) is None):
-            raise _rank_error("G_c", "G_c M⁻¹ G_cᵀ", G_c, n_c,
-                              "Jain Sec. 3 requires a full-row-rank closure-constraint matrix G_c")
+        if cholesky_checked(np.ascontiguousarray(values(S))) is None:
+            raise _rank_error(
+                "G_c",
+                "G_c M⁻¹ G_cᵀ",
+                G_c,
+                n_c,
+                "Jain Sec. 3 requires a full-row-rank closure-constraint matrix G_c",
+            )
         lam = -solve_spd(S, rhs, name="G_c M⁻¹ G_cᵀ")
     else:
         lam = np.zeros(0, dtype=rhs.dtype)
@@ -390,7 +426,8 @@ class OperationalSpaceTerms(NamedTuple):
 
 
 def operational_space_terms(M, J, Jdot_qdot, c) -> OperationalSpaceTerms:
-    """Operational-space inertia and bias of one arm, Jain Eqs. (4)-(5) (Λ^i, C^i of Szewczyk Eq. (9)).
+    """Operational-space inertia and bias of one arm, Jain Eqs. (4)-(5) (Λ^i, C^i of Szewczyk Eq.
+    (9)).
 
     From M q̈ + c = τ + Jᵀ F_ext and ẍ = J q̈ + J̇q̇ (Jain Eqs. 2-4) with τ = Jᵀ F_cmd:
     ẍ = Γ (F_cmd + F_ext) − J M⁻¹ c + J̇q̇ with Γ = J M⁻¹ Jᵀ, hence exactly
@@ -432,5 +469,8 @@ def operational_space_terms(M, J, Jdot_qdot, c) -> OperationalSpaceTerms:
     except RankDeficiencyError as err:
         raise RankDeficiencyError(
             f"J: expected full row rank {m} (arm away from singularities), got J M⁻¹ Jᵀ of rank "
-            f"{err.rank}, {m} needed", rank=err.rank, expected=m) from None
+            f"{err.rank}, {m} needed",
+            rank=err.rank,
+            expected=m,
+        ) from None
     return OperationalSpaceTerms(Lambda=Lam, mu=Lam @ (JMc - Jdot_qdot))

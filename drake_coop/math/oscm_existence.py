@@ -14,7 +14,13 @@ import numpy as np
 from scipy.linalg import lapack
 
 from drake_coop.errors import NotPositiveDefiniteError, RankDeficiencyError, ShapeError
-from drake_coop.math._linalg import RANK_RTOL, cholesky_checked, null_space, numerical_rank, solve_spd
+from drake_coop.math._linalg import (
+    RANK_RTOL,
+    cholesky_checked,
+    null_space,
+    numerical_rank,
+    solve_spd,
+)
 from drake_coop.math._validate import as_array, as_scalar, is_object, values
 
 __all__ = ["OscmRankCondition", "SqueezeForces", "oscm_rank_condition", "osim", "squeeze_forces"]
@@ -109,8 +115,9 @@ def squeeze_forces(J_e, G_c, *, rtol: float = RANK_RTOL) -> SqueezeForces:
     if n_c:
         rc = numerical_rank(Gc, rtol)
         if rc < n_c:
-            raise RankDeficiencyError(f"G_c: expected full row rank {n_c}, got rank {rc}",
-                                      rank=rc, expected=n_c)
+            raise RankDeficiencyError(
+                f"G_c: expected full row rank {n_c}, got rank {rc}", rank=rc, expected=n_c
+            )
     Z = null_space(np.concatenate((Je, Gc), axis=0).T, rtol)
     d = Z.shape[1]
     if d == 0:
@@ -165,16 +172,21 @@ def osim(Gamma, *, scale: float | None = None, name: str = "Gamma") -> np.ndarra
         tol = RANK_RTOL * m * top if top > 0.0 else np.inf
         if w[0] < -tol:
             raise NotPositiveDefiniteError(
-                f"{name}: expected a positive semidefinite OSCM, got smallest eigenvalue {w[0]:.6g}")
+                f"{name}: expected a positive semidefinite OSCM, got smallest eigenvalue {w[0]:.6g}"
+            )
         r = int(np.count_nonzero(w > tol))
         if r == m:
             raise NotPositiveDefiniteError(
                 f"{name}: expected a numerically positive definite OSCM, Cholesky failed "
-                f"(smallest eigenvalue {w[0]:.6g}, largest {w[-1]:.6g})")
+                f"(smallest eigenvalue {w[0]:.6g}, largest {w[-1]:.6g})"
+            )
         raise RankDeficiencyError(
             f"{name}: the OSIM {name}⁻¹ does not exist: {name} has rank {r}, {m} needed "
             f"({m - r} squeeze direction{'s' if m - r != 1 else ''}; Jain Lemma 4: "
-            f"[J_e; G_c] lacks full row rank)", rank=r, expected=m)
+            f"[J_e; G_c] lacks full row rank)",
+            rank=r,
+            expected=m,
+        )
     if is_object(G):
         Lam = solve_spd(G, np.eye(m, dtype=object), name=name)
     else:

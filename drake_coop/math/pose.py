@@ -37,9 +37,11 @@ def rpy_rows(rpy, generic: bool) -> list:
     sin, cos = (np.sin, np.cos) if generic else (math.sin, math.cos)
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = cos(r), sin(r), cos(p), sin(p), cos(y), sin(y)
-    return [[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr]]
+    return [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
 
 
 def rotation_to_quaternion(R) -> np.ndarray:
@@ -97,9 +99,11 @@ def _rotation_list(q, generic: bool) -> list:
     sqrt = np.sqrt if generic else math.sqrt
     n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
     w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
-    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    return [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
 
 
 def mean_rotation(Rs) -> np.ndarray:
@@ -129,6 +133,10 @@ def mean_rotation_unchecked(a) -> np.ndarray:
     qs = [_quaternion_list(R.tolist(), generic) for R in a]
     total = list(qs[0])
     for q in qs[1:]:
-        sign = 1.0 if q[0] * qs[0][0] + q[1] * qs[0][1] + q[2] * qs[0][2] + q[3] * qs[0][3] >= 0.0 else -1.0
+        sign = (
+            1.0
+            if q[0] * qs[0][0] + q[1] * qs[0][1] + q[2] * qs[0][2] + q[3] * qs[0][3] >= 0.0
+            else -1.0
+        )
         total = [t + sign * x for t, x in zip(total, q)]
     return np.array(_rotation_list(total, generic), dtype=object if generic else float)

@@ -27,15 +27,27 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from drake_coop.errors import ArgumentTypeError, ConfigError, GeometryError, RankDeficiencyError, ShapeError
+from drake_coop.errors import (
+    ArgumentTypeError,
+    ConfigError,
+    GeometryError,
+    RankDeficiencyError,
+    ShapeError,
+)
 from drake_coop.math._linalg import numerical_rank
 from drake_coop.math._validate import as_array, as_scalar
-from drake_coop.math.distributed import check_internal_forces, grasp_map, grasp_map_null_space, right_inverse
+from drake_coop.math.distributed import (
+    check_internal_forces,
+    grasp_map,
+    grasp_map_null_space,
+    right_inverse,
+)
 
 __all__ = [
     "StabilityResult",
@@ -112,7 +124,8 @@ def force_loop_conditions(m, b, k, k_f) -> StabilityResult:
 
 
 def spr_check(m, b, k, k_f, omegas=None) -> StabilityResult:
-    """Strict real positiveness of h^v(p) = (m p² + b p + k)/((b k_F + 1) p + k k_F), Szewczyk Eq. (23).
+    """Strict real positiveness of h^v(p) = (m p² + b p + k)/((b k_F + 1) p + k k_F), Szewczyk Eq.
+    (23).
 
     Numerical cross-check of Eqs. (24)-(25). With d1 = b k_F + 1, d0 = k k_F and
     Δ = b d1 − m d0 = k_F (b (b + 1/k_F) − m k):
@@ -169,8 +182,13 @@ def spr_check(m, b, k, k_f, omegas=None) -> StabilityResult:
     re = (kv * d0 + w2 * delta) / (d0 * d0 + d1 * d1 * w2)
     re_0, re_inf = kv / d0, delta / (d1 * d1)
     i_min = int(np.argmin(re))
-    details.update(re_0=re_0, re_inf=re_inf, re_min=float(re[i_min]), omega_min=float(w[i_min]),
-                   grid_ok=bool(np.all(re > 0.0)))
+    details.update(
+        re_0=re_0,
+        re_inf=re_inf,
+        re_min=float(re[i_min]),
+        omega_min=float(w[i_min]),
+        grid_ok=bool(np.all(re > 0.0)),
+    )
     low = min(float(re[i_min]), re_0, re_inf)
     ok = details["grid_ok"] and re_0 > 0.0 and re_inf > 0.0
     return StabilityResult(cond, ok, kf * low, details)
@@ -217,8 +235,12 @@ def planar_stiffness_condition(k1x, k2x, k2y, eta, r) -> StabilityResult:
     margin = min(terms) / scale if scale > 0.0 else 0.0
     ok = parallel > 0.0 and series is not None and series > t and ky > 0.0
     H = np.array([[k1 - t, -t, 0.0], [-t, k2 - t, 0.0], [0.0, 0.0, ky]])
-    return StabilityResult("Szewczyk Eq. (44)", ok, margin,
-                           {"series": series, "threshold": t, "parallel": parallel, "hessian_pi": H})
+    return StabilityResult(
+        "Szewczyk Eq. (44)",
+        ok,
+        margin,
+        {"series": series, "threshold": t, "parallel": parallel, "hessian_pi": H},
+    )
 
 
 def _selection(selection, dof: int, size: int) -> list[int]:
@@ -227,15 +249,30 @@ def _selection(selection, dof: int, size: int) -> list[int]:
         sel = [operator.index(i) for i in items if not isinstance(i, (bool, np.bool_))]
     except TypeError:
         items, sel = [selection], []
-    if len(sel) != len(items) or len(sel) != dof or len(set(sel)) != dof or not all(0 <= i < size for i in sel):
-        raise ConfigError(f"selection: expected {dof} distinct component indices in 0..{size - 1} "
-                          f"(n_π = {dof}, Szewczyk Sec. 3), got {items!r}")
+    if (
+        len(sel) != len(items)
+        or len(sel) != dof
+        or len(set(sel)) != dof
+        or not all(0 <= i < size for i in sel)
+    ):
+        raise ConfigError(
+            f"selection: expected {dof} distinct component indices in 0..{size - 1} "
+            f"(n_π = {dof}, Szewczyk Sec. 3), got {items!r}"
+        )
     return sel
 
 
-def position_stiffness_condition(contact_points, contact_rotations, selection: Sequence[int], stiffness, *,
-                                 eta=None, internal_basis=None, mass: float = 0.0,
-                                 gravity=None) -> StabilityResult:
+def position_stiffness_condition(
+    contact_points,
+    contact_rotations,
+    selection: Sequence[int],
+    stiffness,
+    *,
+    eta=None,
+    internal_basis=None,
+    mass: float = 0.0,
+    gravity=None,
+) -> StabilityResult:
     """Position-stiffness condition in numeric form: Hessian of Q (Eq. 16) ≻ 0, Szewczyk Eq. (21).
 
     Model (the paper's Sec. 3.1): contacts fixed on the object; each contact's impedance acts
@@ -296,16 +333,22 @@ def position_stiffness_condition(contact_points, contact_rotations, selection: S
     if rank < dof:
         raise RankDeficiencyError(
             f"selection: expected πW̃ of full rank {dof} (the π components must fix the object "
-            f"configuration), got rank {rank}", rank=rank, expected=dof)
-    N = grasp_map_null_space(W) if internal_basis is None else as_array("internal_basis", internal_basis,
-                                                                        (d * n, None))
+            f"configuration), got rank {rank}",
+            rank=rank,
+            expected=dof,
+        )
+    N = (
+        grasp_map_null_space(W)
+        if internal_basis is None
+        else as_array("internal_basis", internal_basis, (d * n, None))
+    )
     check_internal_forces(W, N, "internal_basis")
     eta_v = np.zeros(N.shape[1]) if eta is None else as_array("eta", eta, (N.shape[1],))
     m_o = as_scalar("mass", mass, low=0.0)
     g = np.zeros(d) if gravity is None else as_array("gravity", gravity, (d,))
     C = np.concatenate((-m_o * g, np.zeros(dof - d)))
     F = W_sharp @ C + N @ eta_v
-    f = np.einsum("nij,nj->ni", R, F.reshape(n, d))    # base-frame feedforward forces
+    f = np.einsum("nij,nj->ni", R, F.reshape(n, d))  # base-frame feedforward forces
     H = W_pi @ (k[:, None] * W_pi.T)
     if planar:
         H[2, 2] += float(np.sum(f * pts))
@@ -319,6 +362,11 @@ def position_stiffness_condition(contact_points, contact_rotations, selection: S
     scale = float(np.max(np.abs(k)))
     if scale == 0.0:
         scale = max(float(np.max(np.abs(lam))), 1e-300)
-    details = {"hessian_pi": H_pi, "hessian_object": H, "eigenvalues": lam, "feedforward_forces": F,
-               "equilibrium_residual": W @ F - C}
+    details = {
+        "hessian_pi": H_pi,
+        "hessian_object": H,
+        "eigenvalues": lam,
+        "feedforward_forces": F,
+        "equilibrium_residual": W @ F - C,
+    }
     return StabilityResult("Szewczyk Eq. (21)", bool(lam[0] > 0.0), float(lam[0]) / scale, details)

@@ -8,7 +8,7 @@ outside its time span.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -19,7 +19,11 @@ from drake_coop.math._validate import as_array, as_scalar
 def quintic(tau: float):
     """s, ds/dτ, d²s/dτ² of the rest-to-rest quintic 10τ³ − 15τ⁴ + 6τ⁵ on τ ∈ [0, 1]."""
     t = min(max(tau, 0.0), 1.0)
-    return (t ** 3 * (10 - 15 * t + 6 * t * t), 30 * t * t * (1 - t) ** 2, 60 * t * (1 - 3 * t + 2 * t * t))
+    return (
+        t**3 * (10 - 15 * t + 6 * t * t),
+        30 * t * t * (1 - t) ** 2,
+        60 * t * (1 - 3 * t + 2 * t * t),
+    )
 
 
 class PiecewiseQuintic:
@@ -34,7 +38,9 @@ class PiecewiseQuintic:
         self.t = as_array("times", times, (None,)).astype(float)
         self.q = as_array("waypoints", waypoints, (self.t.shape[0], None)).astype(float)
         if self.t.shape[0] < 1 or np.any(np.diff(self.t) <= 0):
-            raise ConfigError(f"times: expected strictly increasing knot times, got {self.t.tolist()}")
+            raise ConfigError(
+                f"times: expected strictly increasing knot times, got {self.t.tolist()}"
+            )
 
     @property
     def dim(self) -> int:
@@ -58,8 +64,15 @@ class PiecewiseQuintic:
         return self.q[k] + s * dq, ds / T * dq, dds / (T * T) * dq
 
 
-def square_path(*, center=(0.0, 0.0), theta0: float = 0.0, side: float = 0.1, segment_duration: float = 1.5,
-                angle_deg: float = 20.0, pause: float = 0.5) -> PiecewiseQuintic:
+def square_path(
+    *,
+    center=(0.0, 0.0),
+    theta0: float = 0.0,
+    side: float = 0.1,
+    segment_duration: float = 1.5,
+    angle_deg: float = 20.0,
+    pause: float = 0.5,
+) -> PiecewiseQuintic:
     """The transport task of Szewczyk Sec. 5.3: the object's centre follows a horizontal square
     (fifth-order segments) while its orientation swings alternately by +angle and −angle.
 
@@ -94,9 +107,16 @@ def square_path(*, center=(0.0, 0.0), theta0: float = 0.0, side: float = 0.1, se
     return PiecewiseQuintic(times, points)
 
 
-def contact_task_profile(*, start=(0.0, 0.0, 0.0), touch_x: float, approach_duration: float = 1.0,
-                         wall_forces: Sequence[float] = (0.5, 7.5, 3.0, 7.5, 0.5), ramp_duration: float = 0.5,
-                         hold_duration: float = 1.0, pause: float = 0.3):
+def contact_task_profile(
+    *,
+    start=(0.0, 0.0, 0.0),
+    touch_x: float,
+    approach_duration: float = 1.0,
+    wall_forces: Sequence[float] = (0.5, 7.5, 3.0, 7.5, 0.5),
+    ramp_duration: float = 0.5,
+    hold_duration: float = 1.0,
+    pause: float = 0.3,
+):
     """The contact task of Szewczyk Sec. 6: move the object until it touches the wall, then
     press it with a desired contact force that steps between levels (0.5 N to 7.5 N).
 
@@ -109,7 +129,9 @@ def contact_task_profile(*, start=(0.0, 0.0, 0.0), touch_x: float, approach_dura
     ramp = as_scalar("ramp_duration", ramp_duration, low=0.0, low_open=True)
     hold = as_scalar("hold_duration", hold_duration, low=0.0, low_open=True)
     pause = as_scalar("pause", pause, low=0.0, low_open=True)
-    path = PiecewiseQuintic([0.0, pause, pause + T_a], [(x0, y0, th0), (x0, y0, th0), (touch_x, y0, th0)])
+    path = PiecewiseQuintic(
+        [0.0, pause, pause + T_a], [(x0, y0, th0), (x0, y0, th0), (touch_x, y0, th0)]
+    )
     t = pause + T_a + pause
     times, forces, holds = [0.0, t], [0.0, 0.0], []
     for F in wall_forces:

@@ -6,8 +6,10 @@ to a DiagramBuilder and return handles; :func:`make_arms_model_plant` gives a co
 own plant of the arms. :mod:`drake_coop.plant.adapter` is the single place where Drake's
 (angular, linear) spatial vectors become the papers' (linear, angular).
 
-Modules: :mod:`~drake_coop.plant.grasp_models` (bushing / rigid grasps), :mod:`~drake_coop.plant.world`
-(handles, shared helpers), :mod:`~drake_coop.plant.abdallah_world`, :mod:`~drake_coop.plant.planar_cell`,
+Modules: :mod:`~drake_coop.plant.grasp_models` (bushing / rigid grasps),
+    :mod:`~drake_coop.plant.world`
+(handles, shared helpers), :mod:`~drake_coop.plant.abdallah_world`,
+:mod:`~drake_coop.plant.planar_cell`,
 :mod:`~drake_coop.plant.arms_plant`.
 """
 

@@ -28,8 +28,14 @@ BAR_URL = "package://drake_coop/bar_object/bar_object.sdf"
 ABDALLAH_Q0_DEG = (0, 0, 0, 90, 0, 0, 0, 0, 0, 0, 90, 0, 0, 0)
 
 
-def add_abdallah_world(builder, *, grasp: GraspConfig | None = None, object_joint: str = "quaternion",
-                       q0=None, object_offset=(0.0, 0.0, 0.0)) -> WorldHandles:
+def add_abdallah_world(
+    builder,
+    *,
+    grasp: GraspConfig | None = None,
+    object_joint: str = "quaternion",
+    q0=None,
+    object_offset=(0.0, 0.0, 0.0),
+) -> WorldHandles:
     """Abdallah's simulation world: the Table I two-arm humanoid holding the bar with two hands.
 
     The torso is welded to the world (origin at the centre between the shoulders, x right,
@@ -58,20 +64,36 @@ def add_abdallah_world(builder, *, grasp: GraspConfig | None = None, object_join
     joint = add_object_joint(plant, bar_body, object_joint, "object_floating")
     contacts = []
     for side in ("right", "left"):
-        contacts.append(attach_contact(plant, grasp, side, ContactKind.HAND,
-                                plant.GetFrameByName(f"{side}_grasp", humanoid),
-                                plant.GetFrameByName(f"{side}_grasp", bar),
-                                plant.GetBodyByName(f"{side}_hand", humanoid)))
+        contacts.append(
+            attach_contact(
+                plant,
+                grasp,
+                side,
+                ContactKind.HAND,
+                plant.GetFrameByName(f"{side}_grasp", humanoid),
+                plant.GetFrameByName(f"{side}_grasp", bar),
+                plant.GetBodyByName(f"{side}_hand", humanoid),
+            )
+        )
     add_actuators(plant, [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)])
     plant.Finalize()
     arm_joints = [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)]
     pos, vel = arm_indices(plant, arm_joints)
     handles = WorldHandles(
-        model_set="abdallah", plant=plant, scene_graph=scene_graph, robot_instances={"humanoid": humanoid},
-        object_instance=bar, object_body=bar_body,
+        model_set="abdallah",
+        plant=plant,
+        scene_graph=scene_graph,
+        robot_instances={"humanoid": humanoid},
+        object_instance=bar,
+        object_body=bar_body,
         object_joint=joint if joint is not None else joint_of_body(plant, bar_body),
-        contacts=contacts, arm_joints=arm_joints, arm_position_indices=pos, arm_velocity_indices=vel,
-        grasp=grasp, arms={"right": slice(0, 7), "left": slice(7, 14)})
+        contacts=contacts,
+        arm_joints=arm_joints,
+        arm_position_indices=pos,
+        arm_velocity_indices=vel,
+        grasp=grasp,
+        arms={"right": slice(0, 7), "left": slice(7, 14)},
+    )
     q0 = np.deg2rad(ABDALLAH_Q0_DEG) if q0 is None else np.asarray(q0, dtype=float)
     set_default_configuration(handles, q0, object_offset=object_offset)
     return handles

@@ -24,7 +24,9 @@ _INDEX_CACHE: dict = {}
 
 def _check6(name: str, a: np.ndarray) -> None:
     if a.shape[0] % 6:
-        raise ShapeError(f"{name}: expected a multiple of 6 rows (stacked spatial vectors), got shape {a.shape}")
+        raise ShapeError(
+            f"{name}: expected a multiple of 6 rows (stacked spatial vectors), got shape {a.shape}"
+        )
 
 
 def _permutation(rows: int) -> np.ndarray:
@@ -50,7 +52,8 @@ def spatial_to_paper(x) -> np.ndarray:
 
 
 def spatial_to_drake(x) -> np.ndarray:
-    """Papers (linear, angular) → Drake (angular, linear); the inverse of :func:`spatial_to_paper`."""
+    """Papers (linear, angular) → Drake (angular, linear); the inverse of
+    :func:`spatial_to_paper`."""
     return spatial_to_paper(x)  # the block permutation is an involution
 
 

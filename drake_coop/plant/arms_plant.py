@@ -34,16 +34,20 @@ def make_arms_plant(model_set: str, *, arm: str | None = None) -> tuple[Multibod
         add_actuators(plant, joints)
         plant.Finalize()
     elif model_set == "planar_cell":
-        check_choice("arm", arm, PLANAR_ARMS)
-        (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[arm])
+        check_choice("arm", str(arm), PLANAR_ARMS)
+        (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[str(arm)])
         joints = [plant.GetJointByName(n, inst) for n in ("shoulder", "elbow")]
         add_actuators(plant, joints)
         plant.Finalize()
     else:
-        raise UnknownNameError(f"model_set: expected one of ['abdallah', 'planar_cell'], got '{model_set}'")
+        raise UnknownNameError(
+            f"model_set: expected one of ['abdallah', 'planar_cell'], got '{model_set}'"
+        )
     for k, j in enumerate(joints):
         if j.position_start() != k:
-            raise AssertionError(f"arms plant: joint {j.name()} at q[{j.position_start()}], expected q[{k}]")
+            raise AssertionError(
+                f"arms plant: joint {j.name()} at q[{j.position_start()}], expected q[{k}]"
+            )
     return plant, joints
 
 

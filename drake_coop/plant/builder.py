@@ -5,7 +5,12 @@ The builders live in :mod:`drake_coop.plant.grasp_models`, :mod:`~drake_coop.pla
 :mod:`~drake_coop.plant.arms_plant`; import from ``drake_coop.plant`` in new code.
 """
 
-from drake_coop.plant.abdallah_world import ABDALLAH_Q0_DEG, BAR_URL, HUMANOID_URL, add_abdallah_world
+from drake_coop.plant.abdallah_world import (
+    ABDALLAH_Q0_DEG,
+    BAR_URL,
+    HUMANOID_URL,
+    add_abdallah_world,
+)
 from drake_coop.plant.arms_plant import ArmsPlant, make_arms_model_plant, make_arms_plant
 from drake_coop.plant.grasp_models import GRASP_MODELS, Contact, GraspConfig
 from drake_coop.plant.planar_cell import (

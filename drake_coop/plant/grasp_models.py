@@ -11,12 +11,17 @@ Contact forces are read by :class:`drake_coop.systems.grasp_sensor.GraspForceSen
 force sensors of the controllers. The measured trade-offs are in the README (Design).
 """
 
-# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field types.
+# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field
+# types.
 
 import dataclasses as dc
 import math
 
-from pydrake.multibody.plant import AddMultibodyPlant, AddMultibodyPlantSceneGraph, MultibodyPlantConfig
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    AddMultibodyPlantSceneGraph,
+    MultibodyPlantConfig,
+)
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 
 from drake_coop.errors import ConfigError, UnknownNameError
@@ -53,18 +58,28 @@ class GraspConfig:
     def validate(self, where: str = "grasp") -> None:
         """Raises ConfigError naming the field when a value is out of range."""
         if self.model not in GRASP_MODELS:
-            raise UnknownNameError(f"{where}.model: expected one of {list(GRASP_MODELS)}, got '{self.model}'")
-        for name in ("translational_stiffness", "translational_damping", "rotational_stiffness",
-                     "rotational_damping"):
+            raise UnknownNameError(
+                f"{where}.model: expected one of {list(GRASP_MODELS)}, got '{self.model}'"
+            )
+        for name in (
+            "translational_stiffness",
+            "translational_damping",
+            "rotational_stiffness",
+            "rotational_damping",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"{where}.{name}: expected a finite value >= 0, got {v!r}")
         if self.model == "bushing" and self.translational_stiffness <= 0.0:
-            raise ConfigError(f"{where}.translational_stiffness: expected > 0 for a bushing grasp, got "
-                              f"{self.translational_stiffness}")
+            raise ConfigError(
+                f"{where}.translational_stiffness: expected > 0 for a bushing grasp, got "
+                f"{self.translational_stiffness}"
+            )
         if self.model == "rigid" and not (math.isfinite(self.time_step) and self.time_step > 0.0):
-            raise ConfigError(f"{where}.time_step: expected > 0 for a rigid grasp (discrete SAP plant), got "
-                              f"{self.time_step}")
+            raise ConfigError(
+                f"{where}.time_step: expected > 0 for a rigid grasp (discrete SAP plant), got "
+                f"{self.time_step}"
+            )
 
 
 @dc.dataclass(frozen=True)
@@ -102,22 +117,44 @@ def new_plant(builder, grasp: GraspConfig):
     # state's kinematics. Drake's default (sampled ports) reports the previous step's values,
     # which leaves the sensor's Newton–Euler balance off by O(h) (0.3 N of 13 N at h = 1 ms in
     # tests/plant/test_sensor_newton_euler.py); it is also what Linearize needs.
-    config = MultibodyPlantConfig(time_step=grasp.time_step, discrete_contact_approximation="sap",
-                                  use_sampled_output_ports=False)
+    config = MultibodyPlantConfig(
+        time_step=grasp.time_step,
+        discrete_contact_approximation="sap",
+        use_sampled_output_ports=False,
+    )
     return AddMultibodyPlant(config, builder)
 
 
-def attach_contact(plant, grasp: GraspConfig, name: str, kind: ContactKind, robot_frame, object_frame, constraint_body):
+def attach_contact(
+    plant,
+    grasp: GraspConfig,
+    name: str,
+    kind: ContactKind,
+    robot_frame,
+    object_frame,
+    constraint_body,
+):
     if grasp.model == "bushing":
         kt, ct = grasp.translational_stiffness, grasp.translational_damping
-        kr, cr = (grasp.rotational_stiffness, grasp.rotational_damping) if kind is ContactKind.HAND else (0.0, 0.0)
-        bushing = plant.AddForceElement(LinearBushingRollPitchYaw(
-            robot_frame, object_frame, [kr] * 3, [cr] * 3, [kt] * 3, [ct] * 3))
-        return Contact(name, kind, robot_frame, object_frame, bushing=bushing, constraint_body=constraint_body)
+        kr, cr = (
+            (grasp.rotational_stiffness, grasp.rotational_damping)
+            if kind is ContactKind.HAND
+            else (0.0, 0.0)
+        )
+        bushing = plant.AddForceElement(
+            LinearBushingRollPitchYaw(
+                robot_frame, object_frame, [kr] * 3, [cr] * 3, [kt] * 3, [ct] * 3
+            )
+        )
+        return Contact(
+            name, kind, robot_frame, object_frame, bushing=bushing, constraint_body=constraint_body
+        )
     X_A = robot_frame.GetFixedPoseInBodyFrame()
     X_B = object_frame.GetFixedPoseInBodyFrame()
     if kind is ContactKind.HAND:
         plant.AddWeldConstraint(robot_frame.body(), X_A, object_frame.body(), X_B)
     else:
-        plant.AddBallConstraint(robot_frame.body(), X_A.translation(), object_frame.body(), X_B.translation())
+        plant.AddBallConstraint(
+            robot_frame.body(), X_A.translation(), object_frame.body(), X_B.translation()
+        )
     return Contact(name, kind, robot_frame, object_frame, constraint_body=constraint_body)

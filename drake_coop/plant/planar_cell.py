@@ -1,4 +1,5 @@
-"""Szewczyk's cell: two planar 2-link arms holding a box or cylinder by point contacts, and a wall."""
+"""Szewczyk's cell: two planar 2-link arms holding a box or cylinder by point contacts, and a
+wall."""
 
 from __future__ import annotations
 
@@ -64,17 +65,27 @@ def planar_two_link_ik(p_base, yaw, lengths, p_target, *, elbow: float = 1.0) ->
     x, y = c * d[0] + s * d[1], -s * d[0] + c * d[1]
     c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2)
     if not -1.0 <= c2 <= 1.0:
-        raise ConfigError(f"p_target: {tuple(p_target)} is out of reach of an arm at {tuple(p_base)} "
-                          f"with links {lengths} (|d| = {math.hypot(x, y):.3f} m)")
+        raise ConfigError(
+            f"p_target: {tuple(p_target)} is out of reach of an arm at {tuple(p_base)} "
+            f"with links {lengths} (|d| = {math.hypot(x, y):.3f} m)"
+        )
     q2 = elbow * math.acos(c2)
     q1 = math.atan2(y, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
     return np.array([q1, q2])
 
 
-def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None = None,
-                    object_pose=(0.0, 0.0, 0.0), elbows=(1.0, -1.0), initial_squeeze: float = 0.0,
-                    wall_contact: bool = False,
-                    wall_stiffness: float = 1.0e6, wall_dissipation: float = 1.0) -> WorldHandles:
+def add_planar_cell(
+    builder,
+    *,
+    object: str = "box",
+    grasp: GraspConfig | None = None,
+    object_pose=(0.0, 0.0, 0.0),
+    elbows=(1.0, -1.0),
+    initial_squeeze: float = 0.0,
+    wall_contact: bool = False,
+    wall_stiffness: float = 1.0e6,
+    wall_dissipation: float = 1.0,
+) -> WorldHandles:
     """Szewczyk's cell: two planar 2-link arms (joints about the vertical) holding an object
     through point contacts, moving in the horizontal plane (gravity along the joint axes).
 
@@ -104,23 +115,51 @@ def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None =
     (wall,) = parser.AddModels(url=PLANAR_WALL_URL)
     (obj,) = parser.AddModels(url=PLANAR_OBJECT_URLS[object])
     body = plant.GetBodyByName(object, obj)
-    joint = plant.AddJoint(PlanarJoint("object_planar", plant.world_frame(), body.body_frame(), damping=[0, 0, 0]))
+    joint = plant.AddJoint(
+        PlanarJoint("object_planar", plant.world_frame(), body.body_frame(), damping=[0, 0, 0])
+    )
     if wall_contact:
-        _add_wall_contact(plant, plant.GetBodyByName("wall", wall), body, object, wall_stiffness, wall_dissipation)
+        _add_wall_contact(
+            plant, plant.GetBodyByName("wall", wall), body, object, wall_stiffness, wall_dissipation
+        )
     contacts = []
     for k, arm in enumerate(PLANAR_ARMS, start=1):
-        contacts.append(attach_contact(plant, grasp, arm, ContactKind.POINT, plant.GetFrameByName("fingertip", robots[arm]),
-                                plant.GetFrameByName(f"contact{k}", obj), plant.GetBodyByName("link2", robots[arm])))
-    add_actuators(plant, [plant.GetJointByName(n, robots[a]) for a in PLANAR_ARMS for n in ("shoulder", "elbow")])
+        contacts.append(
+            attach_contact(
+                plant,
+                grasp,
+                arm,
+                ContactKind.POINT,
+                plant.GetFrameByName("fingertip", robots[arm]),
+                plant.GetFrameByName(f"contact{k}", obj),
+                plant.GetBodyByName("link2", robots[arm]),
+            )
+        )
+    add_actuators(
+        plant,
+        [plant.GetJointByName(n, robots[a]) for a in PLANAR_ARMS for n in ("shoulder", "elbow")],
+    )
     plant.Finalize()
-    arm_joints = [plant.GetJointByName(n, robots[a]) for a in PLANAR_ARMS for n in ("shoulder", "elbow")]
+    arm_joints = [
+        plant.GetJointByName(n, robots[a]) for a in PLANAR_ARMS for n in ("shoulder", "elbow")
+    ]
     pos, vel = arm_indices(plant, arm_joints)
     handles = WorldHandles(
-        model_set="planar_cell", plant=plant, scene_graph=scene_graph, robot_instances=robots,
-        object_instance=obj, object_body=body, object_joint=joint, contacts=contacts, arm_joints=arm_joints,
+        model_set="planar_cell",
+        plant=plant,
+        scene_graph=scene_graph,
+        robot_instances=robots,
+        object_instance=obj,
+        object_body=body,
+        object_joint=joint,
+        contacts=contacts,
+        arm_joints=arm_joints,
         wall_instance=wall,
-        arm_position_indices=pos, arm_velocity_indices=vel, grasp=grasp,
-        arms={"arm1": slice(0, 2), "arm2": slice(2, 4)})
+        arm_position_indices=pos,
+        arm_velocity_indices=vel,
+        grasp=grasp,
+        arms={"arm1": slice(0, 2), "arm2": slice(2, 4)},
+    )
     x, y, th = (float(v) for v in object_pose)
     X_WO = RigidTransform(RotationMatrix.MakeZRotation(th), [x, y, 0.0])
     set_default_object_pose(handles, X_WO)
@@ -130,7 +169,8 @@ def add_planar_cell(builder, *, object: str = "box", grasp: GraspConfig | None =
     return handles
 
 
-#: Collision radius of the planar objects for the wall contact [m] (cylinder radius; box half-width).
+# : Collision radius of the planar objects for the wall contact [m] (cylinder radius; box half-
+# width).
 OBJECT_CONTACT_RADIUS = {"cylinder": 0.05, "box": 0.025}
 
 
@@ -143,23 +183,39 @@ def _add_wall_contact(plant, wall_body, body, object_name, stiffness, dissipatio
             raise ConfigError(f"{name}: expected a finite value >= 0, got {value}")
     plant.set_contact_model(ContactModel.kPoint)
     props = ProximityProperties()
-    AddContactMaterial(dissipation=dissipation, point_stiffness=stiffness, friction=CoulombFriction(0.0, 0.0),
-                       properties=props)
-    # The wall link frame is at the centre of its 0.04 x 0.6 x 0.1 m box (models/planar_cell/make_sdf.py).
-    plant.RegisterCollisionGeometry(wall_body, RigidTransform(), Box(0.04, 0.6, 0.1), "wall_collision", props)
-    plant.RegisterCollisionGeometry(body, RigidTransform(), Sphere(OBJECT_CONTACT_RADIUS[object_name]),
-                                    f"{object_name}_collision", props)
+    AddContactMaterial(
+        dissipation=dissipation,
+        point_stiffness=stiffness,
+        friction=CoulombFriction(0.0, 0.0),
+        properties=props,
+    )
+    # The wall link frame is at the centre of its 0.04 x 0.6 x 0.1 m box
+    # (models/planar_cell/make_sdf.py).
+    plant.RegisterCollisionGeometry(
+        wall_body, RigidTransform(), Box(0.04, 0.6, 0.1), "wall_collision", props
+    )
+    plant.RegisterCollisionGeometry(
+        body,
+        RigidTransform(),
+        Sphere(OBJECT_CONTACT_RADIUS[object_name]),
+        f"{object_name}_collision",
+        props,
+    )
 
 
 def wall_face_x(handles: WorldHandles) -> float:
     """x of the contact task's wall face in the world [m] (the wall model's frame ``face``)."""
     plant = handles.plant
-    return float(plant.GetFrameByName("face", handles.wall_instance).CalcPoseInWorld(
-        plant.CreateDefaultContext()).translation()[0])
+    return float(
+        plant.GetFrameByName("face", handles.wall_instance)
+        .CalcPoseInWorld(plant.CreateDefaultContext())
+        .translation()[0]
+    )
 
 
-def planar_initial_arm_angles(handles: WorldHandles, X_WO: RigidTransform, *, elbows=(1.0, -1.0),
-                              squeeze: float = 0.0) -> np.ndarray:
+def planar_initial_arm_angles(
+    handles: WorldHandles, X_WO: RigidTransform, *, elbows=(1.0, -1.0), squeeze: float = 0.0
+) -> np.ndarray:
     """Arm angles [rad] (arm1 shoulder, elbow, arm2 shoulder, elbow) touching the contacts at X_WO.
 
     With ``squeeze`` > 0 [N] each fingertip is placed squeeze / k_c further toward the other
@@ -168,14 +224,23 @@ def planar_initial_arm_angles(handles: WorldHandles, X_WO: RigidTransform, *, el
     """
     plant = handles.plant
     context = plant.CreateDefaultContext()
-    points = [(X_WO @ c.object_frame.GetFixedPoseInBodyFrame()).translation()[:2] for c in handles.contacts]
+    points = [
+        (X_WO @ c.object_frame.GetFixedPoseInBodyFrame()).translation()[:2]
+        for c in handles.contacts
+    ]
     k_c = handles.grasp.translational_stiffness
     q = []
     for k, (c, elbow) in enumerate(zip(handles.contacts, elbows)):
         inst = handles.robot_instances[c.name]
         X_WB = plant.GetFrameByName("base", inst).CalcPoseInWorld(context)
-        l1 = float(np.linalg.norm(plant.GetJointByName("elbow", inst).frame_on_parent()
-                                  .GetFixedPoseInBodyFrame().translation()))
+        l1 = float(
+            np.linalg.norm(
+                plant.GetJointByName("elbow", inst)
+                .frame_on_parent()
+                .GetFixedPoseInBodyFrame()
+                .translation()
+            )
+        )
         l2 = float(np.linalg.norm(c.robot_frame.GetFixedPoseInBodyFrame().translation()))
         yaw = RollPitchYaw(X_WB.rotation()).yaw_angle()
         p_target = points[k]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses as dc
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -100,7 +100,9 @@ def add_actuators(plant, joints):
     # Actuators are added here, not in the model files, so the URDF stays plain; the plant's
     # actuation input port then takes the arm torques in the papers' joint order. (Drake's
     # SDFormat parser already adds one per revolute joint: those are kept.)
-    actuated = {plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()}
+    actuated = {
+        plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()
+    }
     for j in joints:
         if j.index() not in actuated:
             plant.AddJointActuator(f"{j.name()}_actuator", j)
@@ -112,7 +114,9 @@ def arm_indices(plant, joints):
     return pos, vel
 
 
-def set_default_configuration(handles: WorldHandles, q_arms, *, object_offset=(0.0, 0.0, 0.0)) -> RigidTransform:
+def set_default_configuration(
+    handles: WorldHandles, q_arms, *, object_offset=(0.0, 0.0, 0.0)
+) -> RigidTransform:
     """Sets the plant's default arm angles and places the object at the first contact's grasp.
 
     Args:
@@ -127,7 +131,9 @@ def set_default_configuration(handles: WorldHandles, q_arms, *, object_offset=(0
     for j, qj in zip(handles.arm_joints, q_arms):
         j.set_default_angle(float(qj))
     X_WO = object_pose_from_grasp(handles, q_arms)
-    X_WO = RigidTransform(X_WO.rotation(), X_WO.translation() + np.asarray(object_offset, dtype=float))
+    X_WO = RigidTransform(
+        X_WO.rotation(), X_WO.translation() + np.asarray(object_offset, dtype=float)
+    )
     set_default_object_pose(handles, X_WO)
     return X_WO
 

@@ -1,4 +1,5 @@
-"""Builds a scenario's diagram, simulates it and writes its outputs (metrics, signals, plots, replay).
+"""Builds a scenario's diagram, simulates it and writes its outputs (metrics, signals, plots,
+replay).
 
 ``drake-coop run`` is a thin wrapper over :func:`run`. Controllers are added through their
 :class:`~drake_coop.controllers.spec.ControllerSpec` (found by ``controller.type``).

@@ -19,11 +19,13 @@ __all__ = ["configure_integrator", "make_simulator", "signals", "simulate"]
 
 
 def configure_integrator(simulator, simulation, refine: int = 1) -> None:
-    """Gives a Simulator the scenario's integrator settings (:class:`~drake_coop.scenario.SimulationConfig`),
-    with the step (and for error-controlled schemes the accuracy, squared) refined ``refine`` times."""
+    """Gives a Simulator the scenario's integrator settings
+    (:class:`~drake_coop.scenario.SimulationConfig`),
+    with the step (and for error-controlled schemes the accuracy, squared) refined ``refine``
+    times."""
     ResetIntegratorFromFlags(simulator, simulation.integrator, simulation.max_step / refine)
     if simulation.integrator not in FIXED_STEP_INTEGRATORS:
-        simulator.get_mutable_integrator().set_target_accuracy(simulation.accuracy / refine ** 2)
+        simulator.get_mutable_integrator().set_target_accuracy(simulation.accuracy / refine**2)
 
 
 def make_simulator(built: Built) -> Simulator:
@@ -49,8 +51,12 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
         now = time.perf_counter()
         if progress and now - last[0] > 2.0:
             t = root_context.get_time()
-            print(f"  t = {t:6.2f} / {duration:.2f} s ({100 * t / duration:5.1f} %), "
-                  f"real-time factor {t / (now - start):.2f}", file=sys.stderr, flush=True)
+            print(
+                f"  t = {t:6.2f} / {duration:.2f} s ({100 * t / duration:5.1f} %), "
+                f"real-time factor {t / (now - start):.2f}",
+                file=sys.stderr,
+                flush=True,
+            )
             last[0] = now
         return EventStatus.Succeeded()
 
@@ -59,7 +65,9 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
         simulator.AdvanceTo(duration)
     except (SystemExit, RuntimeError) as err:
         t = simulator.get_context().get_time()
-        raise SimulationError(f"simulation of '{built.scenario.name}' failed at t = {t:.4f} s: {err}") from None
+        raise SimulationError(
+            f"simulation of '{built.scenario.name}' failed at t = {t:.4f} s: {err}"
+        ) from None
     wall = time.perf_counter() - start
     out = signals(built, simulator.get_context())
     out["wall_time_s"] = wall
@@ -89,7 +97,7 @@ def signals(built: Built, root_context) -> dict:
     f = forces.data().T
     dims = [c.dim for c in h.contacts]
     offsets = np.cumsum([0] + dims)
-    f_lin = np.stack([f[:, offsets[i]:offsets[i] + 3] for i in range(len(dims))], axis=1)
+    f_lin = np.stack([f[:, offsets[i] : offsets[i] + 3] for i in range(len(dims))], axis=1)
     p_contacts = np.array(p_contacts)
     out = {
         "t": t,
@@ -105,6 +113,7 @@ def signals(built: Built, root_context) -> dict:
     if "wall_force" in built.loggers:
         out["wall_force"] = built.loggers["wall_force"].FindLog(root_context).data().T
     if len(h.contacts) == 2:
-        out["interaction_force"] = np.array([
-            interaction_force(fl[0], fl[1], pc[0], pc[1]) for fl, pc in zip(f_lin, p_contacts)])
+        out["interaction_force"] = np.array(
+            [interaction_force(fl[0], fl[1], pc[0], pc[1]) for fl, pc in zip(f_lin, p_contacts)]
+        )
     return out

@@ -8,7 +8,7 @@ from pydrake.autodiffutils import AutoDiffXd
 
 from drake_coop.errors import ArgumentTypeError
 
-_converted: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_converted: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def plant_for_scalar(plant, T):

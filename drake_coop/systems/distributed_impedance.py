@@ -14,7 +14,7 @@ integrates in C++ between samples.
 """
 
 import dataclasses as dc
-from typing import List, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -58,7 +58,8 @@ class Plan(NamedTuple):
 @TemplateSystem.define("ArmImpedanceController_", T_list=[float, AutoDiffXd])
 def ArmImpedanceController_(T):
     class Impl(LeafSystem_[T]):
-        """One arm's force-based impedance controller with an external force loop, Szewczyk Eqs. (8)–(10).
+        """One arm's force-based impedance controller with an external force loop, Szewczyk Eqs.
+        (8)–(10).
 
         Holds only this arm's model (a 2-link planar arm). The target impedance is diagonal in the
         contact frame given by the reference's angle φ; along force-controlled components the
@@ -113,13 +114,18 @@ def ArmImpedanceController_(T):
             # One evaluation of the law per context change, shared by the output and the update.
             placeholder = ArmStep(np.zeros(n), np.zeros(2))
             self._cache = self.DeclareCacheEntry(
-                "law", ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()})
-            self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc_tau,
-                                                           prerequisites_of_calc={self._cache.ticket()})
+                "law",
+                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+            )
+            self._actuation = self.DeclareVectorOutputPort(
+                "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
+            )
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._source_model, other._law, other._period, converter=converter)
+            Impl._construct(
+                self, other._source_model, other._law, other._period, converter=converter
+            )
 
         def get_input_port_arm_state(self):
             return self._state
@@ -154,11 +160,24 @@ def ArmImpedanceController_(T):
 
         def _calc_step(self, context, value):
             x = self._state.Eval(context)
-            s = self._model.evaluate(x[: self._n], x[self._n:])
+            s = self._model.evaluate(x[: self._n], x[self._n :])
             X, Xd = s.p[0][:2], s.J[:2] @ s.v
-            value.set_value(ArmStep(*self._law.step(
-                s.M, s.c, s.J[:2], s.Jdot_qdot[:2], X, Xd, self._force.Eval(context)[:2], self._ref.Eval(context),
-                self._fdes.Eval(context), self._delta_value(context))))
+            value.set_value(
+                ArmStep(
+                    *self._law.step(
+                        s.M,
+                        s.c,
+                        s.J[:2],
+                        s.Jdot_qdot[:2],
+                        X,
+                        Xd,
+                        self._force.Eval(context)[:2],
+                        self._ref.Eval(context),
+                        self._fdes.Eval(context),
+                        self._delta_value(context),
+                    )
+                )
+            )
 
         def _step(self, context):
             return self._cache.Eval(context)
@@ -168,7 +187,9 @@ def ArmImpedanceController_(T):
 
         def DoCalcTimeDerivatives(self, context, derivatives):
             if self._delta is not None and self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._step(context).delta_rate[self._fc])
+                derivatives.get_mutable_vector().SetFromVector(
+                    self._step(context).delta_rate[self._fc]
+                )
 
         def _update(self, context, discrete_state):
             d = self._delta_value(context) + self._period * self._step(context).delta_rate
@@ -212,10 +233,21 @@ def ReferencePlanner_(T):
             period: 0 (continuous Eq. 14 filters) or the sample period [s] (exact ZOH filters).
         """
 
-        def _construct(self, planner, arms=("arm1", "arm2"), period=0.0, initial_filter_state=None, converter=None):
+        def _construct(
+            self,
+            planner,
+            arms=("arm1", "arm2"),
+            period=0.0,
+            initial_filter_state=None,
+            converter=None,
+        ):
             LeafSystem_[T].__init__(self, converter)
             self._planner, self._arms, self._period = planner, tuple(arms), float(period)
-            x0 = np.zeros(2 * planner.n) if initial_filter_state is None else np.asarray(initial_filter_state, float)
+            x0 = (
+                np.zeros(2 * planner.n)
+                if initial_filter_state is None
+                else np.asarray(initial_filter_state, float)
+            )
             self._x0 = x0
             self._xdes = self.DeclareVectorInputPort("desired_object_state", OBJECT_STATE_SIZE)
             self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
@@ -229,22 +261,33 @@ def ReferencePlanner_(T):
             else:
                 self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
             m = planner.n
-            placeholder = Plan(np.zeros((m, REFERENCE_SIZE)), np.zeros((m, 2)), np.zeros(2 * m), np.zeros(m))
+            placeholder = Plan(
+                np.zeros((m, REFERENCE_SIZE)), np.zeros((m, 2)), np.zeros(2 * m), np.zeros(m)
+            )
             self._cache = self.DeclareCacheEntry(
-                "plan", ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()})
+                "plan",
+                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+            )
             self._references, self._forces = {}, {}
             for i, arm in enumerate(self._arms):
                 self._references[arm] = self.DeclareVectorOutputPort(
-                    f"{arm}.reference", REFERENCE_SIZE, lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
-                    prerequisites_of_calc={self._cache.ticket()})
+                    f"{arm}.reference",
+                    REFERENCE_SIZE,
+                    lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
+                    prerequisites_of_calc={self._cache.ticket()},
+                )
                 self._forces[arm] = self.DeclareVectorOutputPort(
-                    f"{arm}.desired_contact_force", 2,
+                    f"{arm}.desired_contact_force",
+                    2,
                     lambda c, o, i=i: o.SetFromVector(self._plan(c).contact_forces[i]),
-                    prerequisites_of_calc={self._cache.ticket()})
+                    prerequisites_of_calc={self._cache.ticket()},
+                )
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._planner, other._arms, other._period, other._x0, converter=converter)
+            Impl._construct(
+                self, other._planner, other._arms, other._period, other._x0, converter=converter
+            )
 
         def get_input_port_desired_object_state(self):
             return self._xdes
@@ -269,8 +312,16 @@ def ReferencePlanner_(T):
             return context.get_continuous_state_vector().CopyToVector()
 
         def _calc_plan(self, context, value):
-            value.set_value(Plan(*self._planner.plan(self._xdes.Eval(context), self._eta.Eval(context)[0],
-                                                     self._fext.Eval(context), self._x_plus(context))))
+            value.set_value(
+                Plan(
+                    *self._planner.plan(
+                        self._xdes.Eval(context),
+                        self._eta.Eval(context)[0],
+                        self._fext.Eval(context),
+                        self._x_plus(context),
+                    )
+                )
+            )
 
         def _plan(self, context):
             return self._cache.Eval(context)
@@ -282,7 +333,8 @@ def ReferencePlanner_(T):
         def _update(self, context, discrete_state):
             F_c = self._plan(context).contact_forces
             discrete_state.get_mutable_vector(self._filt).SetFromVector(
-                self._planner.filter_step(self._x_plus(context), F_c, self._period))
+                self._planner.filter_step(self._x_plus(context), F_c, self._period)
+            )
 
     return Impl
 
@@ -291,6 +343,7 @@ ReferencePlanner = ReferencePlanner_[None]
 
 
 # ------------------------------------------------------------------------------- configuration
+
 
 @dc.dataclass
 class ComponentGains:
@@ -315,11 +368,16 @@ class ArmGainsConfig:
     y: ComponentGains = dc.field(default_factory=ComponentGains)
 
     def impedance(self) -> TargetImpedance:
-        return TargetImpedance([self.x.mass, self.y.mass], [self.x.damping, self.y.damping],
-                               [self.x.stiffness, self.y.stiffness])
+        return TargetImpedance(
+            [self.x.mass, self.y.mass],
+            [self.x.damping, self.y.damping],
+            [self.x.stiffness, self.y.stiffness],
+        )
 
     def law(self) -> ArmImpedanceLaw:
-        return ArmImpedanceLaw(impedance=self.impedance(), force_gains=[self.x.force_gain, self.y.force_gain])
+        return ArmImpedanceLaw(
+            impedance=self.impedance(), force_gains=[self.x.force_gain, self.y.force_gain]
+        )
 
 
 @dc.dataclass
@@ -337,10 +395,17 @@ class DistributedImpedanceConfig:
         control_period: 0 = continuous; > 0 = sampled with zero-order holds [s] (paper: 5 ms).
     """
 
-    arm1: ArmGainsConfig = dc.field(default_factory=lambda: ArmGainsConfig(
-        x=ComponentGains(45.0, 18900.0, 1260.0, 0.0), y=ComponentGains(45.0, 6200.0, 1930.0, 7e-3)))
-    arm2: ArmGainsConfig = dc.field(default_factory=lambda: ArmGainsConfig(
-        x=ComponentGains(50.0, 5400.0, 85.0, 0.0), y=ComponentGains(50.0, 6100.0, 170.0, 0.0)))
+    arm1: ArmGainsConfig = dc.field(
+        default_factory=lambda: ArmGainsConfig(
+            x=ComponentGains(45.0, 18900.0, 1260.0, 0.0),
+            y=ComponentGains(45.0, 6200.0, 1930.0, 7e-3),
+        )
+    )
+    arm2: ArmGainsConfig = dc.field(
+        default_factory=lambda: ArmGainsConfig(
+            x=ComponentGains(50.0, 5400.0, 85.0, 0.0), y=ComponentGains(50.0, 6100.0, 170.0, 0.0)
+        )
+    )
     frame_mode: str = "object"
     internal_force: float = 12.0
     compensate_contact_deflection: bool = True
@@ -349,24 +414,35 @@ class DistributedImpedanceConfig:
 
     def validate(self, where="controller.distributed_impedance"):
         if self.frame_mode not in FRAME_MODES:
-            raise ConfigError(f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}")
+            raise ConfigError(
+                f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}"
+            )
         if not self.control_period >= 0.0:
-            raise ConfigError(f"{where}.control_period: expected >= 0 [s], got {self.control_period!r}")
+            raise ConfigError(
+                f"{where}.control_period: expected >= 0 [s], got {self.control_period!r}"
+            )
         if self.free_object_directions not in (0, 1, 2):
-            raise ConfigError(f"{where}.free_object_directions: expected 0, 1 or 2, got {self.free_object_directions!r}")
+            raise ConfigError(
+                f"{where}.free_object_directions: expected 0, 1 or 2, got "
+                f"{self.free_object_directions!r}"
+            )
         for arm in ("arm1", "arm2"):
             for comp in ("x", "y"):
                 g = getattr(getattr(self, arm), comp)
                 for name in ("mass", "stiffness", "damping"):
                     if not getattr(g, name) > 0.0:
-                        raise ConfigError(f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(g, name)!r}")
+                        raise ConfigError(
+                            f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(g, name)!r}"
+                        )
                 if not g.force_gain >= 0.0:
-                    raise ConfigError(f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {g.force_gain!r}")
+                    raise ConfigError(
+                        f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {g.force_gain!r}"
+                    )
 
     def gains(self, arm: str) -> ArmGainsConfig:
         return getattr(self, arm)
 
-    def force_controlled(self) -> List[int]:
+    def force_controlled(self) -> list[int]:
         """Stacked contact-frame component indices (x¹, y¹, x², y²) with a force loop."""
         out = []
         for k, arm in enumerate(("arm1", "arm2")):
@@ -397,24 +473,43 @@ class DistributedImpedanceHandles:
 
 
 def make_planner(world, config: DistributedImpedanceConfig) -> DistributedReferencePlanner:
-    """The planner math for a planar-cell world (contact geometry, object inertia from the model)."""
+    """The planner math for a planar-cell world (contact geometry, object inertia from the
+    model)."""
     plant = world.plant
-    r_O = np.array([c.object_frame.GetFixedPoseInBodyFrame().translation()[:2] for c in world.contacts])
+    r_O = np.array(
+        [c.object_frame.GetFixedPoseInBodyFrame().translation()[:2] for c in world.contacts]
+    )
     ctx = plant.CreateDefaultContext()
     M = world.object_body.CalcSpatialInertiaInBodyFrame(ctx)
     I_zz = M.CalcRotationalInertia().CopyToFullMatrix3()[2, 2]
     # Object-mode frame offsets: contact frame y toward the object centre (Eq. 38).
     offsets = np.array([np.arctan2(r[0], -r[1]) for r in r_O])
-    k_c = world.grasp.translational_stiffness if (config.compensate_contact_deflection and
-                                                  world.grasp.model == "bushing") else 0.0
+    k_c = (
+        world.grasp.translational_stiffness
+        if (config.compensate_contact_deflection and world.grasp.model == "bushing")
+        else 0.0
+    )
     return DistributedReferencePlanner(
-        contact_points=r_O, object_mass=M.get_mass(), object_inertia=I_zz,
-        impedances=[config.gains(c.name).impedance() for c in world.contacts], frame_mode=config.frame_mode,
-        frame_offsets=offsets, contact_stiffness=k_c)
+        contact_points=r_O,
+        object_mass=M.get_mass(),
+        object_inertia=I_zz,
+        impedances=[config.gains(c.name).impedance() for c in world.contacts],
+        frame_mode=config.frame_mode,
+        frame_offsets=offsets,
+        contact_stiffness=k_c,
+    )
 
 
-def add_distributed_impedance(builder, world, *, grasp_forces_port, config: DistributedImpedanceConfig | None = None,
-                              wall_normal=None, initial_internal_force: float = 0.0, initial_object_pose=None):
+def add_distributed_impedance(
+    builder,
+    world,
+    *,
+    grasp_forces_port,
+    config: DistributedImpedanceConfig | None = None,
+    wall_normal=None,
+    initial_internal_force: float = 0.0,
+    initial_object_pose=None,
+):
     """Adds one ArmImpedanceController per arm and the shared ReferencePlanner to a planar cell.
 
     Each controller reads its own arm's state (the plant's per-instance state port), its own
@@ -422,7 +517,8 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
     drives its own arm's actuation port.
 
     Args:
-        builder: the DiagramBuilder holding ``world`` (from :func:`drake_coop.plant.add_planar_cell`).
+        builder: the DiagramBuilder holding ``world`` (from
+            :func:`drake_coop.plant.add_planar_cell`).
         world: the planar-cell WorldHandles.
         grasp_forces_port: the grasp force sensor's output (3 entries per contact).
         config: gains and options (default: Table I, transport).
@@ -441,7 +537,9 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
     planner_math = make_planner(world, config)
     # Sec. 2.3: validate the repartition at the initial configuration.
     ctx = world.plant.CreateDefaultContext()
-    theta = world.object_joint.get_rotation(ctx) if hasattr(world.object_joint, "get_rotation") else 0.0
+    theta = (
+        world.object_joint.get_rotation(ctx) if hasattr(world.object_joint, "get_rotation") else 0.0
+    )
     x0 = np.zeros(OBJECT_STATE_SIZE)
     x0[2] = theta
     F_base, r = planner_math.contact_forces(x0, config.internal_force, np.zeros(3))
@@ -450,7 +548,9 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
     if wall_normal is not None:
         n = np.asarray(wall_normal, float)
         extra = np.array([[n[0]], [n[1]], [0.0]])  # the normal passes through the object's axis
-    check_force_selection(W, config.force_controlled(), extra, free_directions=config.free_object_directions)
+    check_force_selection(
+        W, config.force_controlled(), extra, free_directions=config.free_object_directions
+    )
     period = config.control_period
     # Start the Eq. (14) filters at their static value F̃/K for the object at rest: a grasp that
     # starts with its internal load (initial_squeeze of the plant builder) starts in equilibrium.
@@ -458,10 +558,13 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
     if initial_internal_force:
         x_des0 = np.zeros(OBJECT_STATE_SIZE)
         x_des0[:3] = initial_object_pose if initial_object_pose is not None else (0.0, 0.0, theta)
-        _, F_c, _, _ = planner_math.plan(x_des0, initial_internal_force, np.zeros(3), np.zeros(2 * planner_math.n))
+        _, F_c, _, _ = planner_math.plan(
+            x_des0, initial_internal_force, np.zeros(3), np.zeros(2 * planner_math.n)
+        )
         x_plus0 = (F_c / np.array([z.stiffness for z in planner_math.impedances])).reshape(-1)
-    planner = builder.AddSystem(ReferencePlanner(planner_math, tuple(c.name for c in world.contacts), period,
-                                                 x_plus0))
+    planner = builder.AddSystem(
+        ReferencePlanner(planner_math, tuple(c.name for c in world.contacts), period, x_plus0)
+    )
     planner.set_name("reference_planner")
     demux = builder.AddSystem(Demultiplexer([3] * len(world.contacts)))
     demux.set_name("contact_force_demux")
@@ -476,8 +579,10 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
         builder.Connect(world.plant.get_state_output_port(inst), ctrl.get_input_port_arm_state())
         builder.Connect(demux.get_output_port(k), ctrl.get_input_port_contact_force())
         builder.Connect(planner.get_output_port_reference(c.name), ctrl.get_input_port_reference())
-        builder.Connect(planner.get_output_port_desired_contact_force(c.name),
-                        ctrl.get_input_port_desired_contact_force())
+        builder.Connect(
+            planner.get_output_port_desired_contact_force(c.name),
+            ctrl.get_input_port_desired_contact_force(),
+        )
         out = ctrl.get_output_port_actuation()
         if period > 0.0:
             zoh = builder.AddSystem(ZeroOrderHold(period, out.size()))
@@ -487,7 +592,12 @@ def add_distributed_impedance(builder, world, *, grasp_forces_port, config: Dist
         builder.Connect(out, world.plant.get_actuation_input_port(inst))
         controllers[c.name] = ctrl
         actuation[c.name] = out
-    return DistributedImpedanceHandles(planner, controllers, planner_math,
-                                       planner.get_input_port_desired_object_state(),
-                                       planner.get_input_port_desired_internal_force(),
-                                       planner.get_input_port_desired_external_force(), actuation)
+    return DistributedImpedanceHandles(
+        planner,
+        controllers,
+        planner_math,
+        planner.get_input_port_desired_object_state(),
+        planner.get_input_port_desired_internal_force(),
+        planner.get_input_port_desired_external_force(),
+        actuation,
+    )

@@ -47,7 +47,9 @@ def ObjectWrenchDisturbance_(T):
             self._start = float(start_time)
             self._force = self.DeclareAbstractOutputPort(
                 "applied_spatial_force",
-                lambda: AbstractValue.Make([ExternallyAppliedSpatialForce_[T]()]), self._calc)
+                lambda: AbstractValue.Make([ExternallyAppliedSpatialForce_[T]()]),
+                self._calc,
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._body, other._wrench, other._start, converter=converter)
@@ -92,7 +94,9 @@ class ContactForceReader(LeafSystem):
         self._plant = plant
         self._body = body.index()
         self._inspector = None
-        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
+        self._results = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults())
+        )
         self._force = self.DeclareVectorOutputPort("contact_force", 3, self._calc)
 
     def get_input_port_contact_results(self):

@@ -45,8 +45,10 @@ def GraspForceSensor_(T):
         def _construct(self, plant, contacts, converter=None):
             LeafSystem_[T].__init__(self, converter)
             if any(c.bushing is None for c in contacts):
-                raise ConfigError("contacts: GraspForceSensor reads bushing grasps; for rigid grasps use "
-                                  "RigidGraspForceSensor")
+                raise ConfigError(
+                    "contacts: GraspForceSensor reads bushing grasps; for rigid grasps use "
+                    "RigidGraspForceSensor"
+                )
             self._source_plant = plant
             self._contacts = list(contacts)
             self._plant = plant_for_scalar(plant, T)
@@ -54,10 +56,15 @@ def GraspForceSensor_(T):
             self._object_frames = [self._plant.get_frame(c.object_frame.index()) for c in contacts]
             self._dims = [c.dim for c in contacts]
             self._plant_context = self._plant.CreateDefaultContext()
-            self._state_port = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+            self._state_port = self.DeclareVectorInputPort(
+                "plant_state", plant.num_multibody_states()
+            )
             self._force_port = self.DeclareVectorOutputPort(
-                "grasp_forces", sum(self._dims), self._calc,
-                prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())})
+                "grasp_forces",
+                sum(self._dims),
+                self._calc,
+                prerequisites_of_calc={self.input_port_ticket(self._state_port.get_index())},
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._source_plant, other._contacts, converter=converter)
@@ -117,26 +124,38 @@ class RigidGraspForceSensor(LeafSystem):
     def __init__(self, plant, contacts):
         super().__init__()
         if plant.has_sampled_output_ports():
-            raise ConfigError("plant: RigidGraspForceSensor needs unsampled output ports "
-                              "(use_sampled_output_ports=False); got a plant with sampled ports")
+            raise ConfigError(
+                "plant: RigidGraspForceSensor needs unsampled output ports "
+                "(use_sampled_output_ports=False); got a plant with sampled ports"
+            )
         if any(c.constraint_body is None for c in contacts):
-            raise ConfigError("contacts: RigidGraspForceSensor needs each contact's constraint_body")
+            raise ConfigError(
+                "contacts: RigidGraspForceSensor needs each contact's constraint_body"
+            )
         self._plant = plant
         self._contacts = list(contacts)
         self._context = plant.CreateDefaultContext()
         self._joints = []
         for c in contacts:
             body = c.constraint_body
-            joint = next(plant.get_joint(j) for j in plant.GetJointIndices()
-                         if plant.get_joint(j).child_body().index() == body.index())
+            joint = next(
+                plant.get_joint(j)
+                for j in plant.GetJointIndices()
+                if plant.get_joint(j).child_body().index() == body.index()
+            )
             self._joints.append(joint)
         self._g = plant.gravity_field().gravity_vector()
         self._state_port = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._reaction_port = self.DeclareAbstractInputPort(
-            "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints()))
+            "reaction_forces", AbstractValue.Make([SpatialForce()] * plant.num_joints())
+        )
         self._accel_port = self.DeclareAbstractInputPort(
-            "body_spatial_accelerations", AbstractValue.Make([SpatialAcceleration()] * plant.num_bodies()))
-        self._force_port = self.DeclareVectorOutputPort("grasp_forces", sum(c.dim for c in contacts), self._calc)
+            "body_spatial_accelerations",
+            AbstractValue.Make([SpatialAcceleration()] * plant.num_bodies()),
+        )
+        self._force_port = self.DeclareVectorOutputPort(
+            "grasp_forces", sum(c.dim for c in contacts), self._calc
+        )
 
     def get_input_port_plant_state(self):
         return self._state_port
@@ -174,7 +193,9 @@ class RigidGraspForceSensor(LeafSystem):
             t_total_cm = I_cm @ alpha + np.cross(w, I_cm @ w)
             # Joint reaction on the body at the joint's child frame Jc, expressed in Jc.
             X_WJc = joint.frame_on_child().CalcPoseInWorld(ctx)
-            f_J, t_J = np.split(spatial_force_to_paper(reactions[int(joint.index())].Rotate(X_WJc.rotation())), 2)
+            f_J, t_J = np.split(
+                spatial_force_to_paper(reactions[int(joint.index())].Rotate(X_WJc.rotation())), 2
+            )
             t_J_cm = t_J + np.cross(X_WJc.translation() - p_cm, f_J)
             # Constraint force on the robot body (about its COM); gravity acts at the COM.
             f_c = f_total - f_J - m * self._g
@@ -182,7 +203,7 @@ class RigidGraspForceSensor(LeafSystem):
             p_i = c.robot_frame.CalcPoseInWorld(ctx).translation()
             f_obj = -f_c
             t_obj = -(t_c_cm + np.cross(p_cm - p_i, f_c))
-            out.append(np.concatenate([f_obj, t_obj])[:c.dim])
+            out.append(np.concatenate([f_obj, t_obj])[: c.dim])
         output.SetFromVector(np.concatenate(out))
 
 
@@ -198,8 +219,12 @@ def add_grasp_force_sensor(builder, handles):
     else:
         sensor = builder.AddSystem(RigidGraspForceSensor(plant, handles.contacts))
         builder.Connect(plant.get_state_output_port(), sensor.get_input_port_plant_state())
-        builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_input_port_reaction_forces())
-        builder.Connect(plant.get_body_spatial_accelerations_output_port(),
-                        sensor.get_input_port_body_spatial_accelerations())
+        builder.Connect(
+            plant.get_reaction_forces_output_port(), sensor.get_input_port_reaction_forces()
+        )
+        builder.Connect(
+            plant.get_body_spatial_accelerations_output_port(),
+            sensor.get_input_port_body_spatial_accelerations(),
+        )
     sensor.set_name("grasp_force_sensor")
     return sensor

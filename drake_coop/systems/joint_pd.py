@@ -59,7 +59,9 @@ def JointPdController_(T):
             self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._source_model, other._kp_in, other._kd_in, converter=converter)
+            Impl._construct(
+                self, other._source_model, other._kp_in, other._kd_in, converter=converter
+            )
 
         def get_input_port_arm_state(self):
             return self._state
@@ -75,7 +77,7 @@ def JointPdController_(T):
 
         def _calc(self, context, output):
             x = self._state.Eval(context)
-            q, v = x[: self._n], x[self._n:]
+            q, v = x[: self._n], x[self._n :]
             s = self._model.evaluate(q, v)
             f = self._forces.Eval(context)
             tau_g = self._model.plant.CalcGravityGeneralizedForces(self._model.context)

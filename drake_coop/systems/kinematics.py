@@ -51,12 +51,21 @@ class ArmState:
     _M_factor: object = None
 
     @classmethod
-    def placeholder(cls, n: int, dims) -> "ArmState":
-        """A zero state of the right shapes: the model value of abstract ``arm_kinematics`` ports."""
+    def placeholder(cls, n: int, dims) -> ArmState:
+        """A zero state of the right shapes: the model value of abstract ``arm_kinematics``
+        ports."""
         k, m = len(dims), int(sum(dims))
         z = np.zeros(n)
-        return cls(q=z, v=z, M=np.eye(n), c=z, p=np.zeros((k, 3)), R=np.tile(np.eye(3), (k, 1, 1)),
-                   J=np.zeros((m, n)), Jdot_qdot=np.zeros(m))
+        return cls(
+            q=z,
+            v=z,
+            M=np.eye(n),
+            c=z,
+            p=np.zeros((k, 3)),
+            R=np.tile(np.eye(3), (k, 1, 1)),
+            J=np.zeros((m, n)),
+            Jdot_qdot=np.zeros(m),
+        )
 
     @property
     def M_factor(self):
@@ -101,7 +110,7 @@ class ArmModel:
         return ArmModel(plant_for_scalar(self.plant, T), self.frame_names, self.kinds)
 
     @classmethod
-    def from_arms_plant(cls, arms) -> "ArmModel":
+    def from_arms_plant(cls, arms) -> ArmModel:
         """The model of an :class:`~drake_coop.plant.ArmsPlant` (plant, frames, kinds)."""
         return cls(arms.plant, arms.frame_names, arms.kinds)
 
@@ -118,21 +127,39 @@ class ArmModel:
             Rs.append(X.rotation().matrix())
             if dim == ContactKind.POINT.rows:
                 # point contacts: translational rows only (already in the papers' order)
-                Js.append(plant.CalcJacobianTranslationalVelocity(
-                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
-                As.append(plant.CalcBiasTranslationalAcceleration(
-                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world).reshape(3))
+                Js.append(
+                    plant.CalcJacobianTranslationalVelocity(
+                        ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
+                    )
+                )
+                As.append(
+                    plant.CalcBiasTranslationalAcceleration(
+                        ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
+                    ).reshape(3)
+                )
                 continue
-            J = spatial_to_paper(plant.CalcJacobianSpatialVelocity(
-                ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
-            a = spatial_velocity_to_paper(plant.CalcBiasSpatialAcceleration(
-                ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world))
+            J = spatial_to_paper(
+                plant.CalcJacobianSpatialVelocity(
+                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
+                )
+            )
+            a = spatial_velocity_to_paper(
+                plant.CalcBiasSpatialAcceleration(
+                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
+                )
+            )
             Js.append(J[:dim])
             As.append(a[:dim])
-        return ArmState(q=q, v=v, M=M, c=c, p=np.array(ps), R=np.array(Rs), J=np.vstack(Js),
-                        Jdot_qdot=np.concatenate(As))
-
-
+        return ArmState(
+            q=q,
+            v=v,
+            M=M,
+            c=c,
+            p=np.array(ps),
+            R=np.array(Rs),
+            J=np.vstack(Js),
+            Jdot_qdot=np.concatenate(As),
+        )
 
 
 @TemplateSystem.define("ArmKinematics_", T_list=[float, AutoDiffXd])
@@ -168,8 +195,11 @@ def ArmKinematics_(T):
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
             model_value = ArmState.placeholder(n, arm_model.dims)
             self._kinematics = self.DeclareAbstractOutputPort(
-                "arm_kinematics", lambda: AbstractValue.Make(model_value), self._calc,
-                prerequisites_of_calc={self.input_port_ticket(self._state.get_index())})
+                "arm_kinematics",
+                lambda: AbstractValue.Make(model_value),
+                self._calc,
+                prerequisites_of_calc={self.input_port_ticket(self._state.get_index())},
+            )
 
         def get_input_port_arm_state(self):
             """(q, q̇) of the arms, size 2n."""
@@ -188,7 +218,7 @@ def ArmKinematics_(T):
 
         def _calc(self, context, output):
             x = self._state.Eval(context)
-            output.set_value(self._model.evaluate(x[: self._n], x[self._n:]))
+            output.set_value(self._model.evaluate(x[: self._n], x[self._n :]))
 
     return Impl
 

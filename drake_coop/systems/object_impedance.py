@@ -22,9 +22,8 @@ M_j = M, i.e. the joint impedance torques are projected so that they cannot acce
 primary task. Both are offered; the scenarios say which they use and why.
 """
 
-
 import dataclasses as dc
-from typing import Dict, List, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -39,7 +38,6 @@ from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ANNIHILATORS, PROJECTORS, ObjectImpedanceLaw
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel, ArmState
-
 
 #: Size of the estimated-pose vector: position (3) and the rotation matrix R_WO row by row (9).
 POSE_SIZE = 12
@@ -64,7 +62,8 @@ class ObjectEstimate(NamedTuple):
 
 
 def _kinematics_value(law):
-    """Model value of the abstract ``arm_kinematics`` input port (an ArmState of the law's shapes)."""
+    """Model value of the abstract ``arm_kinematics`` input port (an ArmState of the law's
+    shapes)."""
     return AbstractValue.Make(ArmState.placeholder(law.n, [law.rows] * law.k))
 
 
@@ -108,14 +107,28 @@ def ObjectStateEstimator_(T):
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
             placeholder = ObjectEstimate(np.zeros(POSE_SIZE), np.zeros(6), np.zeros(6))
             self._cache = self.DeclareCacheEntry(
-                "estimate", ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_estimate),
-                prerequisites_of_calc={self.all_input_ports_ticket()})
-            self._pose = self.DeclareVectorOutputPort("estimated_object_pose", POSE_SIZE, self._out_pose,
-                                                      prerequisites_of_calc={self._cache.ticket()})
-            self._velocity = self.DeclareVectorOutputPort("estimated_object_velocity", 6, self._out_velocity,
-                                                          prerequisites_of_calc={self._cache.ticket()})
-            self._wrench = self.DeclareVectorOutputPort("estimated_external_wrench", 6, self._out_wrench,
-                                                        prerequisites_of_calc={self._cache.ticket()})
+                "estimate",
+                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_estimate),
+                prerequisites_of_calc={self.all_input_ports_ticket()},
+            )
+            self._pose = self.DeclareVectorOutputPort(
+                "estimated_object_pose",
+                POSE_SIZE,
+                self._out_pose,
+                prerequisites_of_calc={self._cache.ticket()},
+            )
+            self._velocity = self.DeclareVectorOutputPort(
+                "estimated_object_velocity",
+                6,
+                self._out_velocity,
+                prerequisites_of_calc={self._cache.ticket()},
+            )
+            self._wrench = self.DeclareVectorOutputPort(
+                "estimated_external_wrench",
+                6,
+                self._out_wrench,
+                prerequisites_of_calc={self._cache.ticket()},
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._law, converter=converter)
@@ -208,10 +221,14 @@ def InternalForcePI_(T):
             if law.k_i > 0.0:
                 if self._period > 0.0:
                     self._integral = self.DeclareDiscreteState(npairs)
-                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._discrete_update)
+                    self.DeclarePeriodicDiscreteUpdateEvent(
+                        self._period, 0.0, self._discrete_update
+                    )
                 else:
                     self._integral = self.DeclareContinuousState(npairs)
-            self._arel = self.DeclareVectorOutputPort("relative_accelerations", law.rows * law.k, self._calc_arel)
+            self._arel = self.DeclareVectorOutputPort(
+                "relative_accelerations", law.rows * law.k, self._calc_arel
+            )
             self._fij = self.DeclareVectorOutputPort("interaction_forces", npairs, self._calc_fij)
 
         def _construct_copy(self, other, converter=None):
@@ -241,7 +258,9 @@ def InternalForcePI_(T):
 
         def _pi(self, context):
             s = self._kin.Eval(context)
-            return self._law.interaction(s.p, self._forces.Eval(context), self._ref.Eval(context), self._xi(context))
+            return self._law.interaction(
+                s.p, self._forces.Eval(context), self._ref.Eval(context), self._xi(context)
+            )
 
         def _calc_arel(self, context, output):
             output.SetFromVector(self._pi(context)[0].reshape(-1))
@@ -255,7 +274,8 @@ def InternalForcePI_(T):
 
         def _discrete_update(self, context, discrete_state):
             discrete_state.get_mutable_vector(self._integral).SetFromVector(
-                self._xi(context) + self._period * self._pi(context)[2])
+                self._xi(context) + self._period * self._pi(context)[2]
+            )
 
     return Impl
 
@@ -266,7 +286,8 @@ InternalForcePI = InternalForcePI_[None]
 @TemplateSystem.define("JointImpedance_", T_list=[float, AutoDiffXd])
 def JointImpedance_(T):
     class Impl(LeafSystem_[T]):
-        """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), Abdallah Eq. (22) (M_j = M allowed).
+        """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), Abdallah Eq. (22) (M_j = M
+        allowed).
 
         τ_f = −Jᵀf (Eq. 17) from the measured grasp forces (dropped when the law's
         ``include_contact_torque`` is False).
@@ -297,7 +318,9 @@ def JointImpedance_(T):
             self._kin = self.DeclareAbstractInputPort("arm_kinematics", _kinematics_value(law))
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
             self._ref = self.DeclareVectorInputPort("joint_reference", law.n)
-            self._qdd_ns = self.DeclareVectorOutputPort("null_space_acceleration", law.n, self._calc)
+            self._qdd_ns = self.DeclareVectorOutputPort(
+                "null_space_acceleration", law.n, self._calc
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._law, converter=converter)
@@ -316,8 +339,17 @@ def JointImpedance_(T):
 
         def _calc(self, context, output):
             s = self._kin.Eval(context)
-            output.SetFromVector(self._law.null_space_acceleration(
-                s.M, s.J, s.v, s.q, self._ref.Eval(context), self._forces.Eval(context), s.M_factor))
+            output.SetFromVector(
+                self._law.null_space_acceleration(
+                    s.M,
+                    s.J,
+                    s.v,
+                    s.q,
+                    self._ref.Eval(context),
+                    self._forces.Eval(context),
+                    s.M_factor,
+                )
+            )
 
     return Impl
 
@@ -328,7 +360,8 @@ JointImpedance = JointImpedance_[None]
 @TemplateSystem.define("ObjectImpedanceInverseDynamics_", T_list=[float, AutoDiffXd])
 def ObjectImpedanceInverseDynamics_(T):
     class Impl(LeafSystem_[T]):
-        """Primary object impedance with closed-chain inverse dynamics, Abdallah Eqs. (10)–(11), (20)–(22).
+        """Primary object impedance with closed-chain inverse dynamics, Abdallah Eqs. (10)–(11),
+        (20)–(22).
 
         Per evaluation, with r_i = p_i − p_O from the estimated pose:
         G (Eq. 4), h with the relative accelerations a_rel (Eq. 3), E for the grasp and task
@@ -426,10 +459,23 @@ def ObjectImpedanceInverseDynamics_(T):
             s = self._kin.Eval(context)
             p_O, R_O = vector_to_pose(self._pose.Eval(context))
             tau = self._law.torque(
-                s.M, s.c, s.J, s.Jdot_qdot, s.v, self._forces.Eval(context), s.p, p_O, R_O,
-                self._vel.Eval(context), self._wrench.Eval(context), self._pose_des.Eval(context),
-                self._wrench_des.Eval(context), self._qdd_ns.Eval(context),
-                self._a_rel.Eval(context).reshape(self._law.k, self._law.rows), s.M_factor)
+                s.M,
+                s.c,
+                s.J,
+                s.Jdot_qdot,
+                s.v,
+                self._forces.Eval(context),
+                s.p,
+                p_O,
+                R_O,
+                self._vel.Eval(context),
+                self._wrench.Eval(context),
+                self._pose_des.Eval(context),
+                self._wrench_des.Eval(context),
+                self._qdd_ns.Eval(context),
+                self._a_rel.Eval(context).reshape(self._law.k, self._law.rows),
+                s.M_factor,
+            )
             output.SetFromVector(tau)
 
     return Impl
@@ -439,6 +485,7 @@ ObjectImpedanceInverseDynamics = ObjectImpedanceInverseDynamics_[None]
 
 
 # ------------------------------------------------------------------------------- configuration
+
 
 @dc.dataclass
 class ObjectImpedanceConfig:
@@ -475,24 +522,24 @@ class ObjectImpedanceConfig:
     include_contact_torque: bool = True
     annihilator: str = "explicit"
     pinv_damping: float = 0.0
-    object_inertia: List[float] = dc.field(default_factory=lambda: [1.0] * 6)
-    object_damping: List[float] = dc.field(default_factory=lambda: [30.0] * 3 + [3.0] * 3)
-    object_stiffness: List[float] = dc.field(default_factory=lambda: [200.0] * 3 + [5.0] * 3)
+    object_inertia: list[float] = dc.field(default_factory=lambda: [1.0] * 6)
+    object_damping: list[float] = dc.field(default_factory=lambda: [30.0] * 3 + [3.0] * 3)
+    object_stiffness: list[float] = dc.field(default_factory=lambda: [200.0] * 3 + [5.0] * 3)
     joint_inertia: str = "M"
-    joint_inertia_diagonal: List[float] = dc.field(default_factory=list)
+    joint_inertia_diagonal: list[float] = dc.field(default_factory=list)
     joint_damping: float = 20.0
     # Drake's YAML loader merges mappings into the defaults, so these default to empty (a file
     # that names q1 only must not inherit q9): see abdallah_sec_vii_b() for Table II.
-    joint_stiffness: Dict[str, float] = dc.field(default_factory=dict)
-    joint_reference_deg: Dict[str, float] = dc.field(default_factory=dict)
+    joint_stiffness: dict[str, float] = dc.field(default_factory=dict)
+    joint_reference_deg: dict[str, float] = dc.field(default_factory=dict)
     internal_force_kp: float = 0.2
     internal_force_ki: float = 0.0
     internal_force_integral_limit: float = 100.0
     internal_force_components: str = "squeeze"
     internal_torque_kp: float = 0.0
     interaction_force_reference: float = 20.0
-    desired_position: List[float] = dc.field(default_factory=list)
-    desired_rpy_deg: List[float] = dc.field(default_factory=list)
+    desired_position: list[float] = dc.field(default_factory=list)
+    desired_rpy_deg: list[float] = dc.field(default_factory=list)
     control_period: float = 0.0
 
     @classmethod
@@ -500,40 +547,68 @@ class ObjectImpedanceConfig:
         """The experiment of Abdallah Sec. VII-B with Table II gains (position-only task, step
         references q1 = 30°, q9 = −10° through K_j11 = K_j99 = 600, f*_12 = 20 N), with the
         internal-force loop on the whole internal wrench (see ObjectImpedanceLaw)."""
-        base = dict(joint_stiffness={"q1": 600.0, "q9": 600.0}, joint_reference_deg={"q1": 30.0, "q9": -10.0},
-                    internal_force_components="all", internal_torque_kp=0.2)
+        base: dict[str, Any] = dict(
+            joint_stiffness={"q1": 600.0, "q9": 600.0},
+            joint_reference_deg={"q1": 30.0, "q9": -10.0},
+            internal_force_components="all",
+            internal_torque_kp=0.2,
+        )
         base.update(overrides)
         return cls(**base)
 
     def validate(self, where="controller.object_impedance", joint_names=None):
         """Raises ConfigError naming the field; builds (and so checks) the gain objects."""
-        for name, choices in (("task", ("pose", "position", "orientation")), ("projector", PROJECTORS),
-                              ("internal_force_components", ("squeeze", "all")),
-                              ("annihilator", ANNIHILATORS), ("joint_inertia", ("M", "diagonal"))):
+        for name, choices in (
+            ("task", ("pose", "position", "orientation")),
+            ("projector", PROJECTORS),
+            ("internal_force_components", ("squeeze", "all")),
+            ("annihilator", ANNIHILATORS),
+            ("joint_inertia", ("M", "diagonal")),
+        ):
             if getattr(self, name) not in choices:
-                raise ConfigError(f"{where}.{name}: expected one of {list(choices)}, got {getattr(self, name)!r}")
+                raise ConfigError(
+                    f"{where}.{name}: expected one of {list(choices)}, got {getattr(self, name)!r}"
+                )
         for name in ("object_inertia", "object_damping", "object_stiffness"):
             if len(getattr(self, name)) != 6:
-                raise ConfigError(f"{where}.{name}: expected 6 diagonal entries, got {len(getattr(self, name))}")
-        for name in ("pinv_damping", "joint_damping", "internal_force_kp", "internal_force_ki", "internal_torque_kp",
-                     "internal_force_integral_limit", "control_period"):
+                raise ConfigError(
+                    f"{where}.{name}: expected 6 diagonal entries, got {len(getattr(self, name))}"
+                )
+        for name in (
+            "pinv_damping",
+            "joint_damping",
+            "internal_force_kp",
+            "internal_force_ki",
+            "internal_torque_kp",
+            "internal_force_integral_limit",
+            "control_period",
+        ):
             if not getattr(self, name) >= 0.0:
                 raise ConfigError(f"{where}.{name}: expected >= 0, got {getattr(self, name)!r}")
         if self.desired_position and len(self.desired_position) != 3:
-            raise ConfigError(f"{where}.desired_position: expected 3 values [m], got {len(self.desired_position)}")
+            raise ConfigError(
+                f"{where}.desired_position: expected 3 values [m], got {len(self.desired_position)}"
+            )
         if self.desired_rpy_deg and len(self.desired_rpy_deg) != 3:
-            raise ConfigError(f"{where}.desired_rpy_deg: expected 3 values [deg], got {len(self.desired_rpy_deg)}")
+            raise ConfigError(
+                f"{where}.desired_rpy_deg: expected 3 values [deg], got {len(self.desired_rpy_deg)}"
+            )
         if joint_names is not None:
             for field in ("joint_stiffness", "joint_reference_deg"):
                 for name in getattr(self, field):
                     if name not in joint_names:
-                        raise ConfigError(f"{where}.{field}: unknown joint {name!r}; joints are {list(joint_names)}")
+                        raise ConfigError(
+                            f"{where}.{field}: unknown joint {name!r}; joints are "
+                            f"{list(joint_names)}"
+                        )
             self.object_gains()
             self.joint_gains(joint_names)
 
     def object_gains(self) -> ObjectImpedanceGains:
         try:
-            return ObjectImpedanceGains(self.object_inertia, self.object_damping, self.object_stiffness)
+            return ObjectImpedanceGains(
+                self.object_inertia, self.object_damping, self.object_stiffness
+            )
         except ConfigError as err:
             raise ConfigError(f"controller.object_impedance: {err}") from None
 
@@ -552,15 +627,26 @@ class ObjectImpedanceConfig:
         k = len(world.contacts)
         pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)]
         return ObjectImpedanceLaw(
-            num_joints=len(names), grasp=ContactKind.common(c.kind for c in world.contacts), num_contacts=k,
+            num_joints=len(names),
+            grasp=ContactKind.common(c.kind for c in world.contacts),
+            num_contacts=k,
             task=self.task,
-            object_gains=self.object_gains(), joint_gains=self.joint_gains(names), projector=self.projector,
-            annihilator=self.annihilator, pinv_damping=self.pinv_damping,
-            include_contact_torque=self.include_contact_torque, mass=world.object_body.default_mass(),
-            gravity=world.plant.gravity_field().gravity_vector(), grasp_offsets=grasp_offsets_from_world(world),
-            pairs=pairs, k_p=self.internal_force_kp, k_i=self.internal_force_ki,
-            integral_limit=self.internal_force_integral_limit, internal_components=self.internal_force_components,
-            k_r=self.internal_torque_kp)
+            object_gains=self.object_gains(),
+            joint_gains=self.joint_gains(names),
+            projector=self.projector,
+            annihilator=self.annihilator,
+            pinv_damping=self.pinv_damping,
+            include_contact_torque=self.include_contact_torque,
+            mass=world.object_body.default_mass(),
+            gravity=world.plant.gravity_field().gravity_vector(),
+            grasp_offsets=grasp_offsets_from_world(world),
+            pairs=pairs,
+            k_p=self.internal_force_kp,
+            k_i=self.internal_force_ki,
+            integral_limit=self.internal_force_integral_limit,
+            internal_components=self.internal_force_components,
+            k_r=self.internal_torque_kp,
+        )
 
     def joint_reference(self, joint_names, q0) -> np.ndarray:
         """q* [rad]: the named references, the initial angles elsewhere."""
@@ -585,17 +671,17 @@ class ObjectImpedanceController:
         actuation: the joint-torque output port (after the zero-order hold when sampled).
     """
 
-    kinematics: object
-    estimator: object
-    internal_force: object
-    joint_impedance: object
-    inverse_dynamics: object
-    zoh: object
-    desired_object_pose: object
-    desired_wrench: object
-    joint_reference: object
-    desired_interaction_forces: object
-    actuation: object = None
+    kinematics: Any
+    estimator: Any
+    internal_force: Any
+    joint_impedance: Any
+    inverse_dynamics: Any
+    zoh: Any
+    desired_object_pose: Any
+    desired_wrench: Any
+    joint_reference: Any
+    desired_interaction_forces: Any
+    actuation: Any = None
 
     @property
     def law(self) -> ObjectImpedanceLaw:
@@ -615,9 +701,16 @@ def grasp_offsets_from_world(world, context=None):
     return out
 
 
-def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_forces_port,
-                                    config: ObjectImpedanceConfig | None = None, arm_model: ArmModel | None = None,
-                                    actuation_port=None):
+def add_object_impedance_controller(
+    builder,
+    world,
+    *,
+    arm_state_port,
+    grasp_forces_port,
+    config: ObjectImpedanceConfig | None = None,
+    arm_model: ArmModel | None = None,
+    actuation_port=None,
+):
     """Adds Abdallah's controller (estimator, PI loop, joint impedance, object impedance + ID).
 
     Args:
@@ -635,10 +728,16 @@ def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_for
     config = config if config is not None else ObjectImpedanceConfig.abdallah_sec_vii_b()
     joint_names = [j.name() for j in world.arm_joints]
     config.validate(joint_names=joint_names)
-    model = arm_model if arm_model is not None else ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+    model = (
+        arm_model
+        if arm_model is not None
+        else ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+    )
     if ContactKind.common(c.kind for c in world.contacts) is not ContactKind.HAND:
-        raise ConfigError("world: the object impedance estimator needs hand grasps (6-D contacts) for the object "
-                          "orientation; finger grasps would need a pose estimate from >= 3 contact points")
+        raise ConfigError(
+            "world: the object impedance estimator needs hand grasps (6-D contacts) for the object "
+            "orientation; finger grasps would need a pose estimate from >= 3 contact points"
+        )
     period = config.control_period
     law = config.law(world)
     kin = builder.AddSystem(ArmKinematics(model))
@@ -653,14 +752,30 @@ def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_for
     idc.set_name("object_impedance_inverse_dynamics")
     builder.Connect(arm_state_port, kin.get_input_port_arm_state())
     for system in (est, pi, ji, idc):
-        builder.Connect(kin.get_output_port_arm_kinematics(), system.get_input_port_arm_kinematics())
+        builder.Connect(
+            kin.get_output_port_arm_kinematics(), system.get_input_port_arm_kinematics()
+        )
         builder.Connect(grasp_forces_port, system.get_input_port_grasp_forces())
-    builder.Connect(est.get_output_port_estimated_object_pose(), idc.get_input_port_estimated_object_pose())
-    builder.Connect(est.get_output_port_estimated_object_velocity(), idc.get_input_port_estimated_object_velocity())
-    builder.Connect(est.get_output_port_estimated_external_wrench(), idc.get_input_port_estimated_external_wrench())
-    builder.Connect(ji.get_output_port_null_space_acceleration(), idc.get_input_port_null_space_acceleration())
-    builder.Connect(pi.get_output_port_relative_accelerations(), idc.get_input_port_relative_accelerations())
-    target = actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
+    builder.Connect(
+        est.get_output_port_estimated_object_pose(), idc.get_input_port_estimated_object_pose()
+    )
+    builder.Connect(
+        est.get_output_port_estimated_object_velocity(),
+        idc.get_input_port_estimated_object_velocity(),
+    )
+    builder.Connect(
+        est.get_output_port_estimated_external_wrench(),
+        idc.get_input_port_estimated_external_wrench(),
+    )
+    builder.Connect(
+        ji.get_output_port_null_space_acceleration(), idc.get_input_port_null_space_acceleration()
+    )
+    builder.Connect(
+        pi.get_output_port_relative_accelerations(), idc.get_input_port_relative_accelerations()
+    )
+    target = (
+        actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
+    )
     zoh = None
     actuation = idc.get_output_port_actuation()
     if period > 0.0:
@@ -669,6 +784,16 @@ def add_object_impedance_controller(builder, world, *, arm_state_port, grasp_for
         builder.Connect(actuation, zoh.get_input_port())
         actuation = zoh.get_output_port()
     builder.Connect(actuation, target)
-    return ObjectImpedanceController(kin, est, pi, ji, idc, zoh, idc.get_input_port_desired_object_pose(),
-                                     idc.get_input_port_desired_wrench(), ji.get_input_port_joint_reference(),
-                                     pi.get_input_port_desired_interaction_forces(), actuation)
+    return ObjectImpedanceController(
+        kin,
+        est,
+        pi,
+        ji,
+        idc,
+        zoh,
+        idc.get_input_port_desired_object_pose(),
+        idc.get_input_port_desired_wrench(),
+        ji.get_input_port_joint_reference(),
+        pi.get_input_port_desired_interaction_forces(),
+        actuation,
+    )

@@ -27,8 +27,12 @@ def QuinticTrajectorySource_(T):
             LeafSystem_[T].__init__(self, converter)
             self._traj, self._deriv, self._sign = trajectory, bool(with_derivatives), float(sign)
             d = trajectory.dim
-            self._output = self.DeclareVectorOutputPort("y0", 3 * d if self._deriv else d, self._calc,
-                                                        prerequisites_of_calc={self.time_ticket()})
+            self._output = self.DeclareVectorOutputPort(
+                "y0",
+                3 * d if self._deriv else d,
+                self._calc,
+                prerequisites_of_calc={self.time_ticket()},
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._traj, other._deriv, other._sign, converter=converter)

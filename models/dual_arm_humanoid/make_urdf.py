@@ -10,13 +10,13 @@ from __future__ import annotations
 import pathlib
 
 # Abdallah Table I (inertias printed in g·m², converted to kg·m²).
-SHOULDER_OFFSET = 0.2      # [m] origin (centre between the shoulders) to each shoulder
-SHOULDER_INERTIA = 0.200   # [kg·m²] about the q1 axis (the shoulder link's long axis, x)
-SHOULDER_MASS = 1.0        # [kg] not in Table I ("-"): COM on the q1 axis, so it has no effect
+SHOULDER_OFFSET = 0.2  # [m] origin (centre between the shoulders) to each shoulder
+SHOULDER_INERTIA = 0.200  # [kg·m²] about the q1 axis (the shoulder link's long axis, x)
+SHOULDER_MASS = 1.0  # [kg] not in Table I ("-"): COM on the q1 axis, so it has no effect
 UPPER_ARM = dict(length=0.4, mass=7.0, inertia=(0.100, 0.100, 0.001))
 LOWER_ARM = dict(length=0.4, mass=7.0, inertia=(0.100, 0.100, 0.001))
 HAND = dict(length=0.1, mass=2.0, inertia=(0.008, 0.008, 0.008))
-LIMIT = 6.2831853          # [rad] wide limits: never reached in the scenarios
+LIMIT = 6.2831853  # [rad] wide limits: never reached in the scenarios
 
 # Joint axes of the RIGHT arm in the parent frame at the zero configuration (arms hanging
 # straight down, all frames aligned with the world: x right, y forward, z up). The left arm is
@@ -52,23 +52,29 @@ def _fmt(v):
 
 def _inertial(mass, com, inertia):
     ixx, iyy, izz = inertia
-    return (f'    <inertial>\n      <origin xyz="{_fmt(com)}" rpy="0 0 0"/>\n'
-            f'      <mass value="{mass:g}"/>\n'
-            f'      <inertia ixx="{ixx:g}" iyy="{iyy:g}" izz="{izz:g}" ixy="0" ixz="0" iyz="0"/>\n'
-            f'    </inertial>\n')
+    return (
+        f'    <inertial>\n      <origin xyz="{_fmt(com)}" rpy="0 0 0"/>\n'
+        f'      <mass value="{mass:g}"/>\n'
+        f'      <inertia ixx="{ixx:g}" iyy="{iyy:g}" izz="{izz:g}" ixy="0" ixz="0" iyz="0"/>\n'
+        f"    </inertial>\n"
+    )
 
 
 def _cylinder_visual(length, radius, rgba, side):
-    return (f'    <visual>\n      <origin xyz="0 0 {-length / 2:g}" rpy="0 0 0"/>\n'
-            f'      <geometry><cylinder length="{length:g}" radius="{radius:g}"/></geometry>\n'
-            f'      <material name="{side}_arm"><color rgba="{rgba}"/></material>\n    </visual>\n')
+    return (
+        f'    <visual>\n      <origin xyz="0 0 {-length / 2:g}" rpy="0 0 0"/>\n'
+        f'      <geometry><cylinder length="{length:g}" radius="{radius:g}"/></geometry>\n'
+        f'      <material name="{side}_arm"><color rgba="{rgba}"/></material>\n    </visual>\n'
+    )
 
 
 def _joint(name, parent, child, xyz, axis):
-    return (f'  <joint name="{name}" type="revolute">\n    <parent link="{parent}"/>\n'
-            f'    <child link="{child}"/>\n    <origin xyz="{_fmt(xyz)}" rpy="0 0 0"/>\n'
-            f'    <axis xyz="{_fmt(axis)}"/>\n'
-            f'    <limit lower="{-LIMIT}" upper="{LIMIT}" effort="1000" velocity="100"/>\n  </joint>\n')
+    return (
+        f'  <joint name="{name}" type="revolute">\n    <parent link="{parent}"/>\n'
+        f'    <child link="{child}"/>\n    <origin xyz="{_fmt(xyz)}" rpy="0 0 0"/>\n'
+        f'    <axis xyz="{_fmt(axis)}"/>\n'
+        f'    <limit lower="{-LIMIT}" upper="{LIMIT}" effort="1000" velocity="100"/>\n  </joint>\n'
+    )
 
 
 def arm(side: str, first_index: int) -> str:
@@ -79,45 +85,75 @@ def arm(side: str, first_index: int) -> str:
     p = side
     out = [f"  <!-- {side} arm: joints {q[1]}..{q[7]} -->\n"]
     # q1 turns the shoulder link (the 0.2 m "shoulders" link of Table I) about its own axis.
-    out.append(f'  <link name="{p}_shoulder">\n'
-               + _inertial(SHOULDER_MASS, (0, 0, 0), (SHOULDER_INERTIA, SHOULDER_INERTIA / 2, SHOULDER_INERTIA / 2))
-               + f'    <visual>\n      <origin xyz="{sign * SHOULDER_OFFSET / 2:g} 0 0" rpy="0 1.5707963 0"/>\n'
-               f'      <geometry><cylinder length="{SHOULDER_OFFSET:g}" radius="0.03"/></geometry>\n'
-               f'      <material name="{side}_arm"><color rgba="{color}"/></material>\n    </visual>\n  </link>\n')
+    out.append(
+        f'  <link name="{p}_shoulder">\n'
+        + _inertial(
+            SHOULDER_MASS, (0, 0, 0), (SHOULDER_INERTIA, SHOULDER_INERTIA / 2, SHOULDER_INERTIA / 2)
+        )
+        + f'    <visual>\n      <origin xyz="{sign * SHOULDER_OFFSET / 2:g} 0 0" rpy="0 1.5707963 0"/>\n'
+        f'      <geometry><cylinder length="{SHOULDER_OFFSET:g}" radius="0.03"/></geometry>\n'
+        f'      <material name="{side}_arm"><color rgba="{color}"/></material>\n    </visual>\n  </link>\n'
+    )
     out.append(_joint(q[1], "torso", f"{p}_shoulder", (0, 0, 0), axes[1]))
     out.append(f'  <link name="{p}_shoulder_abduction"/>\n')
-    out.append(_joint(q[2], f"{p}_shoulder", f"{p}_shoulder_abduction", (sign * SHOULDER_OFFSET, 0, 0), axes[2]))
+    out.append(
+        _joint(
+            q[2],
+            f"{p}_shoulder",
+            f"{p}_shoulder_abduction",
+            (sign * SHOULDER_OFFSET, 0, 0),
+            axes[2],
+        )
+    )
     for link, spec, parent, joint_index, offset in (
         ("upper_arm", UPPER_ARM, f"{p}_shoulder_abduction", 3, 0.0),
         ("lower_arm", LOWER_ARM, f"{p}_upper_arm", 4, UPPER_ARM["length"]),
     ):
-        out.append(f'  <link name="{p}_{link}">\n'
-                   + _inertial(spec["mass"], (0, 0, -spec["length"] / 2), spec["inertia"])
-                   + _cylinder_visual(spec["length"], 0.035, color, side) + '  </link>\n')
-        out.append(_joint(q[joint_index], parent, f"{p}_{link}", (0, 0, -offset), axes[joint_index]))
+        out.append(
+            f'  <link name="{p}_{link}">\n'
+            + _inertial(spec["mass"], (0, 0, -spec["length"] / 2), spec["inertia"])
+            + _cylinder_visual(spec["length"], 0.035, color, side)
+            + "  </link>\n"
+        )
+        out.append(
+            _joint(q[joint_index], parent, f"{p}_{link}", (0, 0, -offset), axes[joint_index])
+        )
     out.append(f'  <link name="{p}_forearm_rotation"/>\n')
-    out.append(_joint(q[5], f"{p}_lower_arm", f"{p}_forearm_rotation", (0, 0, -LOWER_ARM["length"]), axes[5]))
+    out.append(
+        _joint(
+            q[5], f"{p}_lower_arm", f"{p}_forearm_rotation", (0, 0, -LOWER_ARM["length"]), axes[5]
+        )
+    )
     out.append(f'  <link name="{p}_wrist_flexion"/>\n')
     out.append(_joint(q[6], f"{p}_forearm_rotation", f"{p}_wrist_flexion", (0, 0, 0), axes[6]))
-    out.append(f'  <link name="{p}_hand">\n'
-               + _inertial(HAND["mass"], (0, 0, -HAND["length"] / 2), HAND["inertia"])
-               + _cylinder_visual(HAND["length"], 0.03, color, side) + '  </link>\n')
+    out.append(
+        f'  <link name="{p}_hand">\n'
+        + _inertial(HAND["mass"], (0, 0, -HAND["length"] / 2), HAND["inertia"])
+        + _cylinder_visual(HAND["length"], 0.03, color, side)
+        + "  </link>\n"
+    )
     out.append(_joint(q[7], f"{p}_wrist_flexion", f"{p}_hand", (0, 0, 0), axes[7]))
     # The grasp frame: the hand tip, with the hand's orientation.
     out.append(f'  <link name="{p}_grasp"/>\n')
-    out.append(f'  <joint name="{p}_grasp_fixed" type="fixed">\n    <parent link="{p}_hand"/>\n'
-               f'    <child link="{p}_grasp"/>\n    <origin xyz="0 0 {-HAND["length"]:g}" rpy="0 0 0"/>\n  </joint>\n')
+    out.append(
+        f'  <joint name="{p}_grasp_fixed" type="fixed">\n    <parent link="{p}_hand"/>\n'
+        f'    <child link="{p}_grasp"/>\n    <origin xyz="0 0 {-HAND["length"]:g}" rpy="0 0 0"/>\n  </joint>\n'
+    )
     return "".join(out)
 
 
 def urdf() -> str:
-    return ('<?xml version="1.0"?>\n'
-            "<!-- Generated by make_urdf.py; do not edit by hand. Abdallah et al., Table I. -->\n"
-            '<robot name="dual_arm_humanoid">\n'
-            '  <link name="torso">\n    <visual>\n      <origin xyz="0 -0.08 0.25" rpy="0 0 0"/>\n'
-            '      <geometry><box size="0.3 0.12 0.5"/></geometry>\n'
-            '      <material name="torso"><color rgba="0.6 0.6 0.62 1"/></material>\n    </visual>\n  </link>\n'
-            + arm("right", 1) + arm("left", 8) + "</robot>\n")
+    return (
+        '<?xml version="1.0"?>\n'
+        "<!-- Generated by make_urdf.py; do not edit by hand. Abdallah et al., Table I. -->\n"
+        '<robot name="dual_arm_humanoid">\n'
+        '  <link name="torso">\n    <visual>\n      <origin xyz="0 -0.08 0.25" rpy="0 0 0"/>\n'
+        '      <geometry><box size="0.3 0.12 0.5"/></geometry>\n'
+        '      <material name="torso"><color rgba="0.6 0.6 0.62 1"/></material>\n    </visual>\n  </link>\n'
+        + arm("right", 1)
+        + arm("left", 8)
+        + "</robot>\n"
+    )
 
 
 if __name__ == "__main__":

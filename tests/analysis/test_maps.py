@@ -25,12 +25,17 @@ def test_transport_force_loop_map_eq_25_is_sufficient_and_conservative(tmp_path)
     assert np.any(result.stable & (margins < 0)) and np.any(~result.stable)
     result.to_csv(tmp_path / "m.csv")
     plot_map(result, tmp_path / "m.png")
-    assert (tmp_path / "m.csv").read_text().count("\n") == 26 and (tmp_path / "m.png").stat().st_size > 5000
+    assert (tmp_path / "m.csv").read_text().count("\n") == 26 and (
+        tmp_path / "m.png"
+    ).stat().st_size > 5000
 
 
 def _contact(m, zeta):
     s = load_scenario("szewczyk_contact")
-    overrides = {**MAPS["contact_mass_damping"].x.overrides(m), **MAPS["contact_mass_damping"].y.overrides(zeta)}
+    overrides = {
+        **MAPS["contact_mass_damping"].x.overrides(m),
+        **MAPS["contact_mass_damping"].y.overrides(zeta),
+    }
     for path, value in overrides.items():
         set_by_path(s, path, value)
     s.validate()
@@ -40,8 +45,12 @@ def _contact(m, zeta):
 def _regulated(s, tmp_path):
     metrics = run(s, tmp_path, meshcat=False, progress=False)
     sig = np.load(tmp_path / "signals.npz")
-    eta = np.array([measured_internal_force(F[:, :2], P[:, :2])
-                    for F, P in zip(sig["contact_forces"], sig["contact_points"])])
+    eta = np.array(
+        [
+            measured_internal_force(F[:, :2], P[:, :2])
+            for F, P in zip(sig["contact_forces"], sig["contact_points"])
+        ]
+    )
     return np.abs(eta[-50:] - 12.0).max() < 0.3 and metrics["contact_force_error_final_N"] < 0.3
 
 

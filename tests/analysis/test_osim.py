@@ -19,7 +19,9 @@ def abdallah():
     world = add_abdallah_world(DiagramBuilder())
     live = LivePlantOscm(world)
     q = world.plant.GetPositions(live.context).copy()
-    q[world.arm_position_indices] += np.random.default_rng(0).uniform(-0.2, 0.2, 14)  # a generic pose
+    q[world.arm_position_indices] += np.random.default_rng(0).uniform(
+        -0.2, 0.2, 14
+    )  # a generic pose
     return world, live, q, live.compute(q)
 
 
@@ -44,9 +46,13 @@ def test_closed_chain_oscm_matches_pinocchio_constrained_dynamics(abdallah):
     pin = pytest.importorskip("pinocchio")
     world, live, q, r = abdallah
     plant = world.plant
-    model = pin.buildModelFromUrdf(str(models_dir() / "dual_arm_humanoid" / "dual_arm_humanoid.urdf"))
+    model = pin.buildModelFromUrdf(
+        str(models_dir() / "dual_arm_humanoid" / "dual_arm_humanoid.urdf")
+    )
     obj = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "object")
-    model.appendBodyToJoint(obj, pin.Inertia(2.0, np.zeros(3), 0.008 * np.eye(3)), pin.SE3.Identity())
+    model.appendBodyToJoint(
+        obj, pin.Inertia(2.0, np.zeros(3), 0.008 * np.eye(3)), pin.SE3.Identity()
+    )
     model.gravity.linear[:] = 0.0
     data = model.createData()
     # the same configuration: arm joints by name, the object's pose from the Drake plant
@@ -58,7 +64,7 @@ def test_closed_chain_oscm_matches_pinocchio_constrained_dynamics(abdallah):
     X = plant.EvalBodyPoseInWorld(live.context, world.object_body)
     quat = X.rotation().ToQuaternion()
     iq = model.joints[obj].idx_q
-    qp[iq:iq + 7] = np.r_[X.translation(), quat.x(), quat.y(), quat.z(), quat.w()]
+    qp[iq : iq + 7] = np.r_[X.translation(), quat.x(), quat.y(), quat.z(), quat.w()]
     pin.forwardKinematics(model, data, qp)
     pin.updateFramePlacements(model, data)
     contacts, hands = [], []
@@ -66,13 +72,22 @@ def test_closed_chain_oscm_matches_pinocchio_constrained_dynamics(abdallah):
         fid = model.getFrameId(c.robot_frame.name())
         hands.append(fid)
         X_OC = c.object_frame.GetFixedPoseInBodyFrame()
-        # the bushing grasps start unstretched: at q the hand frame and the object frame coincide only at the
+        # the bushing grasps start unstretched: at q the hand frame and the object frame coincide
+        # only at the
         # default pose, so constrain the object frame where it is (placement from the current poses)
         oMh = data.oMf[fid]
         oMo = data.oMi[obj]
-        contacts.append(pin.RigidConstraintModel(pin.ContactType.CONTACT_6D, model, model.frames[fid].parentJoint,
-                                                 model.frames[fid].placement, obj, oMo.inverse() * oMh,
-                                                 pin.ReferenceFrame.LOCAL))
+        contacts.append(
+            pin.RigidConstraintModel(
+                pin.ContactType.CONTACT_6D,
+                model,
+                model.frames[fid].parentJoint,
+                model.frames[fid].placement,
+                obj,
+                oMo.inverse() * oMh,
+                pin.ReferenceFrame.LOCAL,
+            )
+        )
         assert np.allclose(X_OC.translation()[1:], 0.0)
     models_vec = pin.StdVec_RigidConstraintModel()
     datas_vec = pin.StdVec_RigidConstraintData()
@@ -81,13 +96,20 @@ def test_closed_chain_oscm_matches_pinocchio_constrained_dynamics(abdallah):
         datas_vec.append(cm.createData())
     pin.initConstraintDynamics(model, data, models_vec, datas_vec)
     pin.computeJointJacobians(model, data, qp)
-    J_e = np.vstack([pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED) for fid in hands])
+    J_e = np.vstack(
+        [
+            pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            for fid in hands
+        ]
+    )
     settings = pin.ProximalSettings(1e-14, 0.0, 50)
     Gamma = np.zeros((12, 12))
     for k in range(12):
         f = np.zeros(12)
         f[k] = 1.0
-        ddq = pin.constraintDynamics(model, data, qp, np.zeros(model.nv), J_e.T @ f, models_vec, datas_vec, settings)
+        ddq = pin.constraintDynamics(
+            model, data, qp, np.zeros(model.nv), J_e.T @ f, models_vec, datas_vec, settings
+        )
         Gamma[:, k] = J_e @ ddq
     np.testing.assert_allclose(Gamma, r.Gamma, rtol=0, atol=RTOL_PIN * np.abs(Gamma).max())
     assert r.closure_gap_m > 0.1  # the arms were moved away from the object's grasp frames

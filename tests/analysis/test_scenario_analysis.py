@@ -1,4 +1,5 @@
-"""`drake-coop analyze` on the scenarios, against the issue's claims (slow: they settle the loops)."""
+"""`drake-coop analyze` on the scenarios, against the issue's claims (slow: they settle the
+loops)."""
 
 import json
 
@@ -17,14 +18,28 @@ AD_FD_RTOL = 1e-6  # the issue: autodiff and finite differences agree to <= 1e-6
 
 
 def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zeros(tmp_path):
-    assert main(["analyze", "abdallah_position_only", "--json", str(tmp_path / "a.json"),
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "analyze",
+                "abdallah_position_only",
+                "--json",
+                str(tmp_path / "a.json"),
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     r = json.loads((tmp_path / "a.json").read_text())
     for key in ("stable", "max_real_part", "eigenvalues", "method", "autodiff_vs_fd_max_rel_diff"):
         assert key in r
     assert r["stable"] and r["max_real_part"] < 0
     assert r["method"] == "autodiff" and r["autodiff_vs_fd_max_rel_diff"] <= AD_FD_RTOL
-    assert len(r["structural_zeros"]) == r["structural_zeros_expected"]["count"] == 3 and not r["neutral_modes"]
+    assert (
+        len(r["structural_zeros"]) == r["structural_zeros_expected"]["count"] == 3
+        and not r["neutral_modes"]
+    )
     for z in r["structural_zeros"]:  # exact zeros (a continuum of equilibria), not near-zero modes
         assert abs(complex(*z["eigenvalue"])) < 1e-6
     assert r["structural_zeros_expected"]["null_space_dimension"] == 5  # 14 joints − 9 rows of Ĵ
@@ -33,8 +48,19 @@ def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zer
 
 def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path, capsys):
     s = load_scenario("szewczyk_transport_unstable")
-    assert main(["analyze", "szewczyk_transport_unstable", "--json", str(tmp_path / "u.json"),
-                 "--out", str(tmp_path)]) == 0
+    assert (
+        main(
+            [
+                "analyze",
+                "szewczyk_transport_unstable",
+                "--json",
+                str(tmp_path / "u.json"),
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert "sampled loop" in printed and "with the scenario's integrator" in printed
     r = json.loads((tmp_path / "u.json").read_text())
@@ -44,13 +70,20 @@ def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path
     assert not r["sampled"]["stable"] and r["sampled"]["spectral_radius"] > 1
     # a genuine instability: the converged and the scenario's own integration agree on it
     # (ρ = 1.0145 vs 1.0123 at 1 ms)
-    assert r["sampled"]["integrator_verdicts_agree"] and r["sampled"]["scenario_integrator"]["spectral_radius"] > 1
+    assert (
+        r["sampled"]["integrator_verdicts_agree"]
+        and r["sampled"]["scenario_integrator"]["spectral_radius"] > 1
+    )
     # simulation: the internal-force error grows at about the predicted (sampled) rate
     run(s, tmp_path, meshcat=False, progress=False)
     sig = np.load(tmp_path / "signals.npz")
     t = sig["t"]
-    eta = np.array([measured_internal_force(F[:, :2], P[:, :2])
-                    for F, P in zip(sig["contact_forces"], sig["contact_points"])])
+    eta = np.array(
+        [
+            measured_internal_force(F[:, :2], P[:, :2])
+            for F, P in zip(sig["contact_forces"], sig["contact_points"])
+        ]
+    )
     err = np.abs(eta - 12.0)
     early, late = err[(t > 0.05) & (t < 0.3)].max(), err[(t > 1.7) & (t < 2.0)].max()
     rate = r["sampled"]["max_real_part_equivalent"]

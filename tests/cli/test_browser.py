@@ -45,10 +45,23 @@ def test_replay_shows_arms_object_and_force_arrows(tmp_path):
     html = tmp_path / "replay.html"
     assert html.stat().st_size > 100_000
     shot = tmp_path / "shot.png"
-    cmd = [exe, "--headless=new", "--no-sandbox", "--use-gl=angle", "--use-angle=swiftshader",
-           "--enable-unsafe-swiftshader", "--disable-background-networking", "--disable-component-update",
-           "--disable-sync", "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
-           "--window-size=1280,800", "--virtual-time-budget=8000", f"--screenshot={shot}", html.as_uri()]
+    cmd = [
+        exe,
+        "--headless=new",
+        "--no-sandbox",
+        "--use-gl=angle",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        f"--user-data-dir={tmp_path / 'profile'}",
+        "--window-size=1280,800",
+        "--virtual-time-budget=8000",
+        f"--screenshot={shot}",
+        html.as_uri(),
+    ]
     subprocess.run(cmd, check=True, timeout=120, capture_output=True)
     import matplotlib.image as mpimg
 

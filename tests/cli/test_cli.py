@@ -18,7 +18,10 @@ def test_list_prints_every_scenario(capsys):
 
 
 def test_run_writes_outputs_with_real_content(tmp_path, capsys):
-    assert main(["run", "hold_posture", "--out", str(tmp_path), "--duration", "0.3", "--no-meshcat"]) == 0
+    assert (
+        main(["run", "hold_posture", "--out", str(tmp_path), "--duration", "0.3", "--no-meshcat"])
+        == 0
+    )
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert len(metrics["q_final_deg"]) == 14
     assert metrics["q_final_deg"][3] == pytest.approx(90.0, abs=0.1)

@@ -4,14 +4,21 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from autodiff_check import ad_eval, fd_jac
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from drake_coop.errors import ConfigError, GeometryError, RankDeficiencyError, ShapeError, UnknownNameError
+from drake_coop.errors import (
+    ConfigError,
+    GeometryError,
+    RankDeficiencyError,
+    ShapeError,
+    UnknownNameError,
+)
 from drake_coop.math import closed_chain as cc
 from drake_coop.math import grasp as gr
 from drake_coop.math.control import commanded_joint_acceleration
-from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_ID = 1e-9  # identities through a pseudo-inverse / SVD of O(1) well-conditioned matrices
@@ -43,9 +50,13 @@ def test_named_selections_follow_the_erratum():
     pos, ori = cc.task_selection("position"), cc.task_selection("orientation")
     np.testing.assert_array_equal(pos.S, np.hstack([np.eye(3), np.zeros((3, 3))]))
     np.testing.assert_array_equal(pos.S_pinv, np.vstack([np.eye(3), np.zeros((3, 3))]))
-    np.testing.assert_array_equal(pos.S_perp, np.vstack([np.zeros((3, 3)), np.eye(3)]))  # orientation free
+    np.testing.assert_array_equal(
+        pos.S_perp, np.vstack([np.zeros((3, 3)), np.eye(3)])
+    )  # orientation free
     np.testing.assert_array_equal(ori.S, np.hstack([np.zeros((3, 3)), np.eye(3)]))
-    np.testing.assert_array_equal(ori.S_perp, np.vstack([np.eye(3), np.zeros((3, 3))]))  # position free
+    np.testing.assert_array_equal(
+        ori.S_perp, np.vstack([np.eye(3), np.zeros((3, 3))])
+    )  # position free
     pose = cc.task_selection("pose")
     assert pose.p == 6 and pose.S_perp.shape == (6, 0)
     np.testing.assert_array_equal(cc.selection_matrix("pose"), np.eye(6))
@@ -63,7 +74,9 @@ def test_custom_selection_properties(p, data):
     np.testing.assert_allclose(S @ sel.S_pinv, np.eye(p), atol=ATOL_ID)
     np.testing.assert_allclose(S @ sel.S_perp, 0.0, atol=ATOL_ID)
     np.testing.assert_allclose(sel.S_perp.T @ sel.S_perp, np.eye(6 - p), atol=ATOL_ID)
-    np.testing.assert_allclose(sel.range_projector + sel.S_perp @ sel.S_perp.T, np.eye(6), atol=ATOL_ID)
+    np.testing.assert_allclose(
+        sel.range_projector + sel.S_perp @ sel.S_perp.T, np.eye(6), atol=ATOL_ID
+    )
 
 
 # --------------------------------------------------------------------------- E
@@ -104,20 +117,30 @@ def test_explicit_annihilator_matches_numeric_row_space(grasp, task, data):
     _check_annihilator(E, G, sel)
     E_num = cc.annihilator(G, sel)
     # Same row space: E's rows have no component outside the orthonormal rows of E_num.
-    np.testing.assert_allclose(E - (E @ E_num.T) @ E_num, 0.0, atol=ATOL_ID * max(1.0, np.abs(E).max()))
+    np.testing.assert_allclose(
+        E - (E @ E_num.T) @ E_num, 0.0, atol=ATOL_ID * max(1.0, np.abs(E).max())
+    )
 
 
 def test_explicit_paper_cases_written_out():
     r = np.array([[0.2, 0.0, 0.0], [-0.2, 0.0, 0.0]])
     I3, Z = np.eye(3), np.zeros((3, 3))
-    np.testing.assert_array_equal(cc.explicit_annihilator(r, "hand", "orientation"),
-                                  np.block([[I3, Z, -I3, Z], [Z, I3, Z, Z], [Z, Z, Z, I3]]))
-    np.testing.assert_allclose(cc.explicit_annihilator(r, "hand", "position"),
-                               np.block([[I3, gr_skew(r[0]), Z, Z], [Z, Z, I3, gr_skew(r[1])], [Z, I3, Z, -I3]]))
-    np.testing.assert_array_equal(cc.explicit_annihilator(np.eye(3), "finger", "orientation"),
-                                  np.block([[I3, -I3, Z], [I3, Z, -I3]]))
+    np.testing.assert_array_equal(
+        cc.explicit_annihilator(r, "hand", "orientation"),
+        np.block([[I3, Z, -I3, Z], [Z, I3, Z, Z], [Z, Z, Z, I3]]),
+    )
+    np.testing.assert_allclose(
+        cc.explicit_annihilator(r, "hand", "position"),
+        np.block([[I3, gr_skew(r[0]), Z, Z], [Z, Z, I3, gr_skew(r[1])], [Z, I3, Z, -I3]]),
+    )
+    np.testing.assert_array_equal(
+        cc.explicit_annihilator(np.eye(3), "finger", "orientation"),
+        np.block([[I3, -I3, Z], [I3, Z, -I3]]),
+    )
     # Full pose: I_m, m = 6n / 3n (erratum: the paper prints I_6).
-    np.testing.assert_array_equal(cc.explicit_annihilator(np.zeros((3, 3)), "hand", "pose"), np.eye(18))
+    np.testing.assert_array_equal(
+        cc.explicit_annihilator(np.zeros((3, 3)), "hand", "pose"), np.eye(18)
+    )
     np.testing.assert_array_equal(cc.explicit_annihilator(np.eye(3), "finger", "pose"), np.eye(9))
     # Eq. (12)-(13) with r1 = e_x, r2 = e_y, r3 = (1, 2, 3): α = 1, β = 2, γ = 3.
     r3 = np.array([[1.0, 0, 0], [0, 1.0, 0], [1.0, 2.0, 3.0]])
@@ -131,11 +154,14 @@ def gr_skew(r):
     return np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
 
 
-@pytest.mark.parametrize("r", [
-    [[0.1, 0.2, 0.3], [0.2, 0.4, 0.6], [0.0, 0.5, -0.2]],  # r1 ∥ r2
-    [[0.0, 0.0, 0.0], [0.2, 0.4, 0.6], [0.0, 0.5, -0.2]],  # contact 1 at the reference point
-    [[0.3, 0.1, 0.0], [0.0, 0.0, 0.0], [0.0, 0.5, -0.2]],  # contact 2 at the reference point
-])
+@pytest.mark.parametrize(
+    "r",
+    [
+        [[0.1, 0.2, 0.3], [0.2, 0.4, 0.6], [0.0, 0.5, -0.2]],  # r1 ∥ r2
+        [[0.0, 0.0, 0.0], [0.2, 0.4, 0.6], [0.0, 0.5, -0.2]],  # contact 1 at the reference point
+        [[0.3, 0.1, 0.0], [0.0, 0.0, 0.0], [0.0, 0.5, -0.2]],  # contact 2 at the reference point
+    ],
+)
 def test_three_finger_position_renumbers_and_permutes_back(r):
     r = np.asarray(r)
     G = gr.grasp_matrix(r, "finger")
@@ -163,7 +189,9 @@ def test_degenerate_geometries_raise():
     with pytest.raises(GeometryError, match="collinear.*Eq. 12"):
         cc.explicit_annihilator(collinear, "finger", "position")
     through_origin = np.array([[0.1, 0.0, 0.0], [0.2, 0.0, 0.0], [-0.3, 0.0, 0.0]])
-    with pytest.raises(RankDeficiencyError, match=r"G·S_perp: expected full column rank 3.*got rank 2") as info:
+    with pytest.raises(
+        RankDeficiencyError, match=r"G·S_perp: expected full column rank 3.*got rank 2"
+    ) as info:
         cc.annihilator(gr.grasp_matrix(through_origin, "finger"), "position")
     assert info.value.rank == 2 and info.value.expected == 3
 
@@ -177,7 +205,10 @@ def test_unsupported_and_unknown_names():
         cc.explicit_annihilator(np.eye(3), "finger", cc.task_selection(np.eye(6)[:4]))
     with pytest.raises(ConfigError, match="got ndarray; for a selection matrix use annihilator"):
         cc.explicit_annihilator(np.eye(3), "finger", np.eye(6)[:3])
-    with pytest.raises(UnknownNameError, match=r"task: expected one of 'pose', 'position', 'orientation', got 'yaw'"):
+    with pytest.raises(
+        UnknownNameError,
+        match=r"task: expected one of 'pose', 'position', 'orientation', got 'yaw'",
+    ):
         cc.selection_matrix("yaw")
     with pytest.raises(UnknownNameError, match="grasp"):
         cc.explicit_annihilator(np.eye(3), "claw", "pose")
@@ -186,8 +217,9 @@ def test_unsupported_and_unknown_names():
     with pytest.raises(ShapeError, match=r"S: expected shape \(n, 6\)"):
         cc.task_selection(np.eye(3))
     with pytest.raises(ShapeError, match=r"J: expected shape \(12, n\), got \(11, 14\)"):
-        cc.closed_chain_quantities(np.eye(12), np.zeros((11, 14)), np.zeros(12), np.zeros((12, 6)), "pose",
-                                   np.zeros(12))
+        cc.closed_chain_quantities(
+            np.eye(12), np.zeros((11, 14)), np.zeros(12), np.zeros((12, 6)), "pose", np.zeros(12)
+        )
 
 
 # --------------------------------------------------------------------------- closed chain
@@ -212,9 +244,15 @@ def test_closed_chain_identity_for_consistent_motion(grasp, task, kind):
         r, G, h, J = _random_motion(rng, grasp, n, 14)
         ydd, qdd = rng.standard_normal(6), rng.standard_normal(14)
         Jdot_qdot = G @ ydd + h - J @ qdd  # makes J q̈ + J̇q̇ = G ÿ + h (Eq. 5)
-        E = cc.annihilator(G, task) if kind == "numeric" else cc.explicit_annihilator(r, grasp, task)
+        E = (
+            cc.annihilator(G, task)
+            if kind == "numeric"
+            else cc.explicit_annihilator(r, grasp, task)
+        )
         q = cc.closed_chain_quantities(E, J, Jdot_qdot, G, task, h)
-        np.testing.assert_allclose(q.J_hat @ qdd + q.Jdot_qdot_hat, q.G_hat @ ydd + q.h_hat, atol=ATOL_ID)
+        np.testing.assert_allclose(
+            q.J_hat @ qdd + q.Jdot_qdot_hat, q.G_hat @ ydd + q.h_hat, atol=ATOL_ID
+        )
         sel = cc.task_selection(task)
         np.testing.assert_allclose(q.G_hat, E @ G @ sel.S_pinv @ sel.S, atol=ATOL_EXACT)
         np.testing.assert_allclose(q.J_hat, E @ J, atol=ATOL_EXACT)
@@ -226,7 +264,11 @@ def test_q_ddot_is_the_same_for_explicit_and_numeric_annihilators():
     rng = np.random.default_rng(11)
     for grasp, task in itertools.product(GRASPS, ("position", "orientation")):
         r, G, h, J = _random_motion(rng, grasp, PAPER_N[grasp], 14)
-        jd, ydd, qns = rng.standard_normal(G.shape[0]), rng.standard_normal(6), rng.standard_normal(14)
+        jd, ydd, qns = (
+            rng.standard_normal(G.shape[0]),
+            rng.standard_normal(6),
+            rng.standard_normal(14),
+        )
         out = []
         for E in (cc.annihilator(G, task), cc.explicit_annihilator(r, grasp, task)):
             q = cc.closed_chain_quantities(E, J, jd, G, task, h)
@@ -237,8 +279,15 @@ def test_q_ddot_is_the_same_for_explicit_and_numeric_annihilators():
 # --------------------------------------------------------------------------- AutoDiff
 
 
-@pytest.mark.parametrize("grasp,task,n", [("hand", "position", 2), ("hand", "orientation", 2),
-                                          ("finger", "position", 3), ("finger", "orientation", 3)])
+@pytest.mark.parametrize(
+    "grasp,task,n",
+    [
+        ("hand", "position", 2),
+        ("hand", "orientation", 2),
+        ("finger", "position", 3),
+        ("finger", "orientation", 3),
+    ],
+)
 def test_explicit_annihilator_autodiff(grasp, task, n):
     rng = np.random.default_rng(7)
     r0 = rng.uniform(-1, 1, 3 * n)
@@ -257,16 +306,28 @@ def test_numeric_annihilator_autodiff_value_and_exact_annihilation():
         G = gr.grasp_matrix(x.reshape(3, 3), "finger")
         return cc.annihilator(G, "position") @ G @ S_perp
 
-    val, grad = ad_eval(lambda x: cc.annihilator(gr.grasp_matrix(x.reshape(3, 3), "finger"), "position"), r0)
-    np.testing.assert_allclose(val, cc.annihilator(gr.grasp_matrix(r0.reshape(3, 3), "finger"), "position").ravel(),
-                               atol=ATOL_EXACT)
+    val, grad = ad_eval(
+        lambda x: cc.annihilator(gr.grasp_matrix(x.reshape(3, 3), "finger"), "position"), r0
+    )
+    np.testing.assert_allclose(
+        val,
+        cc.annihilator(gr.grasp_matrix(r0.reshape(3, 3), "finger"), "position").ravel(),
+        atol=ATOL_EXACT,
+    )
     val, grad = ad_eval(EA, r0)
     np.testing.assert_allclose(val, 0.0, atol=ATOL_ID)
     np.testing.assert_allclose(grad, 0.0, atol=ATOL_ID)  # E·G·S⊥ = 0 to first order too
 
 
-@pytest.mark.parametrize("grasp,task,kind", [("hand", "position", "numeric"), ("finger", "position", "numeric"),
-                                             ("hand", "orientation", "numeric"), ("hand", "position", "explicit")])
+@pytest.mark.parametrize(
+    "grasp,task,kind",
+    [
+        ("hand", "position", "numeric"),
+        ("finger", "position", "numeric"),
+        ("hand", "orientation", "numeric"),
+        ("hand", "position", "explicit"),
+    ],
+)
 def test_q_ddot_derivative_through_annihilator(grasp, task, kind):
     rng = np.random.default_rng(9)
     n = PAPER_N[grasp]
@@ -277,9 +338,13 @@ def test_q_ddot_derivative_through_annihilator(grasp, task, kind):
     x0 = np.concatenate([rng.uniform(-0.6, 0.6, 3 * n), rng.uniform(-1, 1, 3)])
 
     def qdd(x):
-        r, omega = x[:3 * n].reshape(n, 3), x[3 * n:]
+        r, omega = x[: 3 * n].reshape(n, 3), x[3 * n :]
         G = gr.grasp_matrix(r, grasp)
-        E = cc.annihilator(G, task) if kind == "numeric" else cc.explicit_annihilator(r, grasp, task)
+        E = (
+            cc.annihilator(G, task)
+            if kind == "numeric"
+            else cc.explicit_annihilator(r, grasp, task)
+        )
         q = cc.closed_chain_quantities(E, J, jd, G, task, gr.velocity_product(omega, r, grasp))
         return commanded_joint_acceleration(q, None, ydd, qns).qdd
 

@@ -2,7 +2,9 @@
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from autodiff_check import ad_eval, fd_jac
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
@@ -17,7 +19,6 @@ from drake_coop.errors import (
 from drake_coop.math import closed_chain as cc
 from drake_coop.math import control as ct
 from drake_coop.math import grasp as gr
-from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_ID = 1e-9  # identities through Cholesky / pseudo-inverses of well-conditioned matrices
@@ -32,8 +33,10 @@ def _ad():
 
 
 def _skew(d):
-    return np.array([[0.0 * d[0], -d[2], d[1]], [d[2], 0.0 * d[0], -d[0]], [-d[1], d[0], 0.0 * d[0]]],
-                    dtype=d.dtype)
+    return np.array(
+        [[0.0 * d[0], -d[2], d[1]], [d[2], 0.0 * d[0], -d[0]], [-d[1], d[0], 0.0 * d[0]]],
+        dtype=d.dtype,
+    )
 
 
 def _exp_so3(d):
@@ -64,7 +67,9 @@ def test_orientation_error_matches_scipy_rotvec(a, b):
     np.testing.assert_allclose(ct.orientation_error(R, R_des), expected, atol=ATOL_ROTVEC)
 
 
-@pytest.mark.parametrize("angle", [0.0, 1e-9, 1e-7, 1e-3, 0.5, np.pi / 2, 2.0, 3.0, np.pi - 1e-6, np.pi - 1e-9, np.pi])
+@pytest.mark.parametrize(
+    "angle", [0.0, 1e-9, 1e-7, 1e-3, 0.5, np.pi / 2, 2.0, 3.0, np.pi - 1e-6, np.pi - 1e-9, np.pi]
+)
 def test_orientation_error_is_the_log_over_the_whole_range(angle):
     rng = np.random.default_rng(int(angle * 1e3) % 1000)
     axis = rng.standard_normal(3)
@@ -80,7 +85,9 @@ def test_orientation_error_is_the_log_over_the_whole_range(angle):
 
 def test_orientation_error_convention_desired_to_actual():
     R_des = Rotation.from_euler("x", 90, degrees=True).as_matrix()
-    R = Rotation.from_euler("z", 0.1).as_matrix() @ R_des  # actual = desired turned +0.1 rad about world z
+    R = (
+        Rotation.from_euler("z", 0.1).as_matrix() @ R_des
+    )  # actual = desired turned +0.1 rad about world z
     np.testing.assert_allclose(ct.orientation_error(R, R_des), [0.0, 0.0, 0.1], atol=ATOL_EXACT)
     dy = ct.pose_error([1.0, 2.0, 3.0], R, [0.5, 2.0, 3.5], R_des)
     np.testing.assert_allclose(dy, [0.5, 0.0, -0.5, 0.0, 0.0, 0.1], atol=ATOL_EXACT)
@@ -99,8 +106,16 @@ def test_orientation_error_autodiff_at_zero_is_identity():
     np.testing.assert_allclose(ad.ExtractGradient(e), -np.eye(3), atol=ATOL_EXACT)
 
 
-@pytest.mark.parametrize("d0", [[1e-8, -2e-8, 5e-9], [1e-4, 2e-4, -1e-4], [0.3, -0.4, 0.2], [1.5, 1.2, -0.5],
-                                [2.5, -1.0, 1.0]])
+@pytest.mark.parametrize(
+    "d0",
+    [
+        [1e-8, -2e-8, 5e-9],
+        [1e-4, 2e-4, -1e-4],
+        [0.3, -0.4, 0.2],
+        [1.5, 1.2, -0.5],
+        [2.5, -1.0, 1.0],
+    ],
+)
 def test_orientation_error_autodiff_matches_finite_differences(d0):
     R_des = Rotation.from_rotvec([0.1, 0.2, -0.3]).as_matrix()
     f = lambda d: ct.orientation_error(_exp_so3(d) @ R_des, R_des)  # noqa: E731
@@ -112,7 +127,9 @@ def test_orientation_error_autodiff_matches_finite_differences(d0):
 def test_orientation_error_rejects_non_rotations():
     with pytest.raises(GeometryError, match=r"R: expected a rotation matrix .*got 0.364"):
         ct.orientation_error(1.1 * np.eye(3), np.eye(3))
-    with pytest.raises(GeometryError, match=r"R_des: expected a proper rotation \(det = \+1\), got det = -1"):
+    with pytest.raises(
+        GeometryError, match=r"R_des: expected a proper rotation \(det = \+1\), got det = -1"
+    ):
         ct.orientation_error(np.eye(3), np.diag([1.0, 1.0, -1.0]))
     with pytest.raises(ShapeError, match=r"R: expected shape \(3, 3\)"):
         ct.orientation_error(np.eye(4), np.eye(3))
@@ -147,21 +164,34 @@ joint: {inertia: M, damping: 20.0, stiffness: [600, 0, 0, 0, 0, 0, 0, 0, 600, 0,
     assert j.uses_mass_matrix and j.num_joints == 14 and j.inertia_inv is None
     np.testing.assert_array_equal(j.stiffness, ref_j.stiffness)
     np.testing.assert_array_equal(j.damping, 20.0 * np.eye(14))
-    assert ref_j.stiffness[0, 0] == ref_j.stiffness[8, 8] == 600.0 and np.count_nonzero(ref_j.stiffness) == 2
+    assert (
+        ref_j.stiffness[0, 0] == ref_j.stiffness[8, 8] == 600.0
+        and np.count_nonzero(ref_j.stiffness) == 2
+    )
 
 
 def test_gain_errors_name_the_field():
-    with pytest.raises(ConfigError, match="ObjectImpedanceGains.inertia: expected a positive definite"):
+    with pytest.raises(
+        ConfigError, match="ObjectImpedanceGains.inertia: expected a positive definite"
+    ):
         ct.ObjectImpedanceGains([1, 1, 1, 1, 1, 0], 1.0, 1.0)
-    with pytest.raises(ConfigError, match="ObjectImpedanceGains.damping: expected a positive semidefinite"):
+    with pytest.raises(
+        ConfigError, match="ObjectImpedanceGains.damping: expected a positive semidefinite"
+    ):
         ct.ObjectImpedanceGains(1.0, -1.0, 1.0)
-    with pytest.raises(ConfigError, match="ObjectImpedanceGains.stiffness: expected a symmetric matrix"):
+    with pytest.raises(
+        ConfigError, match="ObjectImpedanceGains.stiffness: expected a symmetric matrix"
+    ):
         ct.ObjectImpedanceGains(1.0, 1.0, np.eye(6) + np.triu(np.ones((6, 6)), 1))
-    with pytest.raises(ConfigError, match=r"ObjectImpedanceGains.stiffness: expected shape \(6,\), got \(5,\)"):
+    with pytest.raises(
+        ConfigError, match=r"ObjectImpedanceGains.stiffness: expected shape \(6,\), got \(5,\)"
+    ):
         ct.ObjectImpedanceGains(1.0, 1.0, [1, 2, 3, 4, 5])
     with pytest.raises(ConfigError, match="ObjectImpedanceGains.damping: expected a number"):
         ct.ObjectImpedanceGains(1.0, "lots", 1.0)
-    with pytest.raises(ConfigError, match=r"unknown key\(s\) 'stifness'; valid keys are 'inertia', 'damping'"):
+    with pytest.raises(
+        ConfigError, match=r"unknown key\(s\) 'stifness'; valid keys are 'inertia', 'damping'"
+    ):
         ct.ObjectImpedanceGains.from_dict({"inertia": 1, "damping": 1, "stifness": 1})
     with pytest.raises(ConfigError, match=r"missing key\(s\) 'stiffness'"):
         ct.ObjectImpedanceGains.from_dict({"inertia": 1, "damping": 1})
@@ -171,9 +201,13 @@ def test_gain_errors_name_the_field():
         ct.JointImpedanceGains("M", 1.0, 1.0)
     with pytest.raises(ConfigError, match="JointImpedanceGains.stiffness: expected size 3 .*got 4"):
         ct.JointImpedanceGains("M", [1, 1, 1], [1, 1, 1, 1])
-    with pytest.raises(ConfigError, match="JointImpedanceGains.num_joints: expected a positive integer"):
+    with pytest.raises(
+        ConfigError, match="JointImpedanceGains.num_joints: expected a positive integer"
+    ):
         ct.JointImpedanceGains("M", 1.0, 1.0, 0)
-    with pytest.raises(ConfigError, match="JointImpedanceGains.inertia: expected a positive definite"):
+    with pytest.raises(
+        ConfigError, match="JointImpedanceGains.inertia: expected a positive definite"
+    ):
         ct.JointImpedanceGains(-np.eye(2), 1.0, 1.0)
 
 
@@ -186,7 +220,9 @@ def test_object_impedance_acceleration_solves_eq1(v):
     A = np.arange(36.0).reshape(6, 6) / 36.0
     g = ct.ObjectImpedanceGains(A @ A.T + np.eye(6), [30] * 3 + [3] * 3, [200] * 3 + [5] * 3)
     ydd = ct.object_impedance_acceleration(F, F_des, ydot, dy, g)
-    np.testing.assert_allclose(g.inertia @ ydd + g.damping @ ydot + g.stiffness @ dy, F - F_des, atol=ATOL_ID * 100)
+    np.testing.assert_allclose(
+        g.inertia @ ydd + g.damping @ ydot + g.stiffness @ dy, F - F_des, atol=ATOL_ID * 100
+    )
 
 
 def test_joint_impedance_acceleration_with_mass_matrix_and_without_contact_torque():
@@ -201,13 +237,18 @@ def test_joint_impedance_acceleration_with_mass_matrix_and_without_contact_torqu
     qdd0 = ct.joint_impedance_acceleration(None, qdot, dq, g, M, include_contact_torque=False)
     np.testing.assert_allclose(M @ qdd0 + g.damping @ qdot + g.stiffness @ dq, 0.0, atol=ATOL_ID)
     g2 = ct.JointImpedanceGains(np.diag([1.0, 2, 3, 4, 5]), 1.0, 0.0)
-    np.testing.assert_allclose(ct.joint_impedance_acceleration(tau_f, qdot, dq, g2), (tau_f - qdot) / [1, 2, 3, 4, 5],
-                               atol=ATOL_ID)
+    np.testing.assert_allclose(
+        ct.joint_impedance_acceleration(tau_f, qdot, dq, g2),
+        (tau_f - qdot) / [1, 2, 3, 4, 5],
+        atol=ATOL_ID,
+    )
     with pytest.raises(ConfigError, match="M: required because JointImpedanceGains.inertia is 'M'"):
         ct.joint_impedance_acceleration(tau_f, qdot, dq, g)
     with pytest.raises(NotPositiveDefiniteError, match="M: expected a positive definite matrix"):
         ct.joint_impedance_acceleration(tau_f, qdot, dq, g, -M)
-    with pytest.raises(ArgumentTypeError, match="gains: expected JointImpedanceGains, got ObjectImpedanceGains"):
+    with pytest.raises(
+        ArgumentTypeError, match="gains: expected JointImpedanceGains, got ObjectImpedanceGains"
+    ):
         ct.joint_impedance_acceleration(tau_f, qdot, dq, ct.ObjectImpedanceGains.table_ii(), M)
     with pytest.raises(ShapeError, match=r"qdot: expected shape \(5,\), got \(4,\)"):
         ct.joint_impedance_acceleration(tau_f, qdot[:4], dq, g, M)
@@ -239,7 +280,9 @@ def test_projector_properties(r, extra, seed):
         assert np.linalg.matrix_rank(P, tol=1e-6) == n - r
     Jsharp, Nm = ct.null_space_projector(J, weight=M)
     tol = ATOL_ID * np.linalg.cond(J) ** 2 * np.linalg.cond(M)
-    np.testing.assert_allclose(J @ np.linalg.solve(M, Nm.T), 0.0, atol=tol)  # dynamic consistency Ĵ M⁻¹ Nᵀ = 0
+    np.testing.assert_allclose(
+        J @ np.linalg.solve(M, Nm.T), 0.0, atol=tol
+    )  # dynamic consistency Ĵ M⁻¹ Nᵀ = 0
     np.testing.assert_allclose(M @ Nm, Nm.T @ M, atol=tol * np.abs(M).max())
     Minv = np.linalg.inv(M)
     np.testing.assert_allclose(Jsharp, Minv @ J.T @ np.linalg.inv(J @ Minv @ J.T), atol=tol)
@@ -254,7 +297,9 @@ def test_damped_projector_and_errors():
     np.testing.assert_allclose(Jp, J.T @ np.linalg.inv(J @ J.T + lam**2 * np.eye(3)), atol=ATOL_ID)
     Jp, _ = ct.null_space_projector(J, weight=M, damping=lam)
     Minv = np.linalg.inv(M)
-    np.testing.assert_allclose(Jp, Minv @ J.T @ np.linalg.inv(J @ Minv @ J.T + lam**2 * np.eye(3)), atol=ATOL_ID)
+    np.testing.assert_allclose(
+        Jp, Minv @ J.T @ np.linalg.inv(J @ Minv @ J.T + lam**2 * np.eye(3)), atol=ATOL_ID
+    )
     singular = np.vstack([J[:2], J[0]])
     with pytest.raises(RankDeficiencyError, match="J_hat: expected full row rank 3, got rank 2"):
         ct.null_space_projector(singular)
@@ -282,8 +327,12 @@ def _closed_chain(rng, grasp, task, nq):
     return cc.closed_chain_quantities(E, J, rng.standard_normal(G.shape[0]), G, task, h)
 
 
-@given(st.sampled_from(["hand", "finger"]), st.sampled_from(["pose", "position", "orientation"]),
-       st.booleans(), st.integers(0, 2**32 - 1))
+@given(
+    st.sampled_from(["hand", "finger"]),
+    st.sampled_from(["pose", "position", "orientation"]),
+    st.booleans(),
+    st.integers(0, 2**32 - 1),
+)
 def test_commanded_acceleration_achieves_the_closed_chain_task(grasp, task, weighted, seed):
     rng = np.random.default_rng(seed)
     nq = 14
@@ -293,7 +342,9 @@ def test_commanded_acceleration_achieves_the_closed_chain_task(grasp, task, weig
     ydd, qns, qdot = rng.standard_normal(6), rng.standard_normal(nq), rng.standard_normal(nq)
     out = ct.commanded_joint_acceleration(q, qdot, ydd, qns, weight=M)
     tol = ATOL_ID * np.linalg.cond(q.J_hat) ** 2 * (np.linalg.cond(M) if weighted else 1.0)
-    np.testing.assert_allclose(q.J_hat @ out.qdd + q.Jdot_qdot_hat, q.G_hat @ ydd + q.h_hat, atol=tol)
+    np.testing.assert_allclose(
+        q.J_hat @ out.qdd + q.Jdot_qdot_hat, q.G_hat @ ydd + q.h_hat, atol=tol
+    )
     np.testing.assert_allclose(out.qdd, out.qdd_task + out.qdd_null, atol=ATOL_EXACT)
     np.testing.assert_allclose(q.J_hat @ out.qdd_null, 0.0, atol=tol)
     np.testing.assert_allclose(out.qdd_null, out.N @ qns, atol=ATOL_EXACT)
@@ -324,7 +375,7 @@ def test_commanded_acceleration_autodiff(weighted):
         J_hat = q0.J_hat + x[-2] * dJ
         q = cc.ClosedChain(J_hat, q0.Jdot_qdot_hat, q0.G_hat, q0.h_hat)
         M = (A + x[-1] * np.eye(nq)) @ (A + x[-1] * np.eye(nq)).T + np.eye(nq) if weighted else None
-        return ct.commanded_joint_acceleration(q, None, x[:6], x[6:6 + nq], weight=M).qdd
+        return ct.commanded_joint_acceleration(q, None, x[:6], x[6 : 6 + nq], weight=M).qdd
 
     val, grad = ad_eval(qdd, x0)
     np.testing.assert_allclose(val, qdd(x0), atol=ATOL_ID)
@@ -360,14 +411,18 @@ def test_interaction_force_pi_law_and_sign():
     out = ct.interaction_force_pi(15.0, 20.0, 2.0, k_p=0.2, k_i=0.5)
     assert out.acceleration == pytest.approx(0.2 * 5.0 + 0.5 * 2.0, abs=ATOL_EXACT)
     assert out.integral_rate == pytest.approx(5.0, abs=ATOL_EXACT)
-    assert ct.interaction_force_pi(25.0, 20.0, 0.0, k_p=0.2, k_i=0.0).acceleration < 0.0  # too much squeeze
+    assert (
+        ct.interaction_force_pi(25.0, 20.0, 0.0, k_p=0.2, k_i=0.0).acceleration < 0.0
+    )  # too much squeeze
     v = ct.interaction_force_pi([15.0, 25.0], [20.0, 20.0], [0.0, 0.0], k_p=0.2, k_i=0.0)
     np.testing.assert_allclose(v.acceleration, [1.0, -1.0], atol=ATOL_EXACT)
 
 
 def test_interaction_force_pi_anti_windup():
     kw = dict(k_p=0.0, k_i=1.0, integral_limit=3.0)
-    at_limit = ct.interaction_force_pi([10.0, 30.0, 30.0, 10.0], [20.0, 20.0, 20.0, 20.0], [5.0, 5.0, -5.0, -5.0], **kw)
+    at_limit = ct.interaction_force_pi(
+        [10.0, 30.0, 30.0, 10.0], [20.0, 20.0, 20.0, 20.0], [5.0, 5.0, -5.0, -5.0], **kw
+    )
     np.testing.assert_allclose(at_limit.acceleration, [3.0, 3.0, -3.0, -3.0], atol=ATOL_EXACT)
     # Integration stops only while the error pushes further out.
     np.testing.assert_allclose(at_limit.integral_rate, [0.0, -10.0, 0.0, 10.0], atol=ATOL_EXACT)
@@ -387,7 +442,9 @@ def test_interaction_force_pi_autodiff(xi0):
 
     def f(x):
         out = ct.interaction_force_pi(x[0], x[1], x[2], **kw)
-        return np.array([out.acceleration, out.integral_rate], dtype=object if x.dtype == object else float)
+        return np.array(
+            [out.acceleration, out.integral_rate], dtype=object if x.dtype == object else float
+        )
 
     x0 = np.array([15.0, 20.0, xi0])
     val, grad = ad_eval(f, x0)
@@ -412,12 +469,18 @@ def test_relative_acceleration_command_is_an_internal_squeeze(r, a):
         assert (one[j] - one[i]) @ u == pytest.approx(-2 * ak, abs=1e-10)
     np.testing.assert_allclose(a_rel, expected, atol=ATOL_ID)
     hand = np.hstack([a_rel, np.zeros((3, 3))]).ravel()
-    np.testing.assert_allclose(gr.grasp_matrix(r, "hand").T @ hand, 0.0, atol=1e-9)  # no net wrench direction
+    np.testing.assert_allclose(
+        gr.grasp_matrix(r, "hand").T @ hand, 0.0, atol=1e-9
+    )  # no net wrench direction
     np.testing.assert_allclose(gr.grasp_matrix(r, "finger").T @ a_rel.ravel(), 0.0, atol=1e-9)
 
 
-@given(arrays(float, (2, 3), elements=unit), arrays(float, (12,), elements=st.floats(-20, 20)),
-       st.floats(0.0, 30.0), st.floats(-3.0, 3.0))
+@given(
+    arrays(float, (2, 3), elements=unit),
+    arrays(float, (12,), elements=st.floats(-20, 20)),
+    st.floats(0.0, 30.0),
+    st.floats(-3.0, 3.0),
+)
 def test_internal_wrench_command_is_eq_15_along_u_and_a_relative_motion(p, f, f_ref, xi):
     assume(np.linalg.norm(p[1] - p[0]) > 1e-2)
     kw = dict(k_p=0.2, k_r=0.3, k_i=0.5, integral=xi, integral_limit=2.0)
@@ -431,7 +494,9 @@ def test_internal_wrench_command_is_eq_15_along_u_and_a_relative_motion(p, f, f_
     np.testing.assert_allclose(out.a_rel @ u, eq15 @ u, atol=ATOL_ID)
     # Across u: the P law drives the shear (f_1 − f_2)_⟂ and the relative torque to zero.
     df = f[:3] - f[6:9]
-    np.testing.assert_allclose(out.a_rel[0] - (out.a_rel[0] @ u) * u, -0.2 * (df - (df @ u) * u), atol=ATOL_ID)
+    np.testing.assert_allclose(
+        out.a_rel[0] - (out.a_rel[0] @ u) * u, -0.2 * (df - (df @ u) * u), atol=ATOL_ID
+    )
     np.testing.assert_allclose(out.alpha_rel[0], -0.3 * (f[3:6] - f[9:]), atol=ATOL_ID)
     # Antisymmetric: a relative motion of the hands, the object task (their mean) is untouched.
     np.testing.assert_allclose(out.a_rel.sum(axis=0), 0.0, atol=ATOL_ID)
@@ -455,14 +520,17 @@ def test_relative_acceleration_command_errors():
     r = np.array([[0.0, 0, 0], [0.0, 0, 0], [1.0, 0, 0]])
     with pytest.raises(GeometryError, match="distinct contact points"):
         ct.relative_acceleration_command(r, [(0, 1)], [1.0])
-    with pytest.raises(ShapeError, match=r"accelerations: expected 2 entries \(one per pair\), got 1"):
+    with pytest.raises(
+        ShapeError, match=r"accelerations: expected 2 entries \(one per pair\), got 1"
+    ):
         ct.relative_acceleration_command(r, [(0, 2), (1, 2)], [1.0])
     with pytest.raises(ArgumentTypeError, match="pairs: expected a sequence of"):
         ct.relative_acceleration_command(r, [0, 2], [1.0])
 
 
 def test_internal_force_loop_feeds_h_and_q_ddot():
-    """End to end: the PI output, through a_rel in h and Eq. (21), accelerates the hands toward each other."""
+    """End to end: the PI output, through a_rel in h and Eq. (21), accelerates the hands toward
+    each other."""
     rng = np.random.default_rng(21)
     r = np.array([[0.2, 0.0, 0.0], [-0.2, 0.0, 0.0]])
     G = gr.grasp_matrix(r, "hand")
@@ -473,7 +541,9 @@ def test_internal_force_loop_feeds_h_and_q_ddot():
     q = cc.closed_chain_quantities(np.eye(12), J, np.zeros(12), G, "pose", h)
     out = ct.commanded_joint_acceleration(q, None, np.zeros(6), np.zeros(14))
     xdd = (J @ out.qdd).reshape(2, 6)
-    np.testing.assert_allclose(xdd[0, :3], [-a, 0.0, 0.0], atol=ATOL_ID)  # contact 0 at +x moves toward −x
+    np.testing.assert_allclose(
+        xdd[0, :3], [-a, 0.0, 0.0], atol=ATOL_ID
+    )  # contact 0 at +x moves toward −x
     np.testing.assert_allclose(xdd[1, :3], [a, 0.0, 0.0], atol=ATOL_ID)
 
 
@@ -484,10 +554,15 @@ def test_impedance_laws_autodiff():
     g_o = ct.ObjectImpedanceGains.table_ii()
     rng = np.random.default_rng(13)
     x0 = rng.standard_normal(24)
-    f = lambda x: ct.object_impedance_acceleration(x[:6], x[6:12], x[12:18], x[18:24], g_o)  # noqa: E731
+
+    def f(x):
+        return ct.object_impedance_acceleration(x[:6], x[6:12], x[12:18], x[18:24], g_o)
+
     val, grad = ad_eval(f, x0)
     np.testing.assert_allclose(val, f(x0), atol=ATOL_EXACT)
-    np.testing.assert_allclose(grad, np.hstack([np.eye(6), -np.eye(6), -g_o.damping, -g_o.stiffness]), atol=ATOL_EXACT)
+    np.testing.assert_allclose(
+        grad, np.hstack([np.eye(6), -np.eye(6), -g_o.damping, -g_o.stiffness]), atol=ATOL_EXACT
+    )
 
     n = 4
     g_j = ct.JointImpedanceGains("M", 2.0, [5.0, 0.0, 1.0, 0.0])
@@ -496,7 +571,7 @@ def test_impedance_laws_autodiff():
 
     def fj(x):
         M = (A + x[-1] * np.eye(n)) @ (A + x[-1] * np.eye(n)).T + np.eye(n)
-        return ct.joint_impedance_acceleration(x[:n], x[n:2 * n], x[2 * n:3 * n], g_j, M)
+        return ct.joint_impedance_acceleration(x[:n], x[n : 2 * n], x[2 * n : 3 * n], g_j, M)
 
     val, grad = ad_eval(fj, x1)
     np.testing.assert_allclose(val, fj(x1), atol=ATOL_ID)
@@ -510,8 +585,8 @@ def test_dynamics_and_relative_acceleration_autodiff():
     x0 = rng.standard_normal(n * n + 3 * n + m)
 
     def tau(x):
-        M = x[:n * n].reshape(n, n)
-        qdd, c, f = x[n * n:n * n + n], x[n * n + n:n * n + 2 * n], x[n * n + 3 * n:]
+        M = x[: n * n].reshape(n, n)
+        qdd, c, f = x[n * n : n * n + n], x[n * n + n : n * n + 2 * n], x[n * n + 3 * n :]
         return ct.inverse_dynamics_torque(M, qdd, c, ct.contact_joint_torques(J, f))
 
     val, grad = ad_eval(tau, x0)
@@ -519,7 +594,10 @@ def test_dynamics_and_relative_acceleration_autodiff():
     np.testing.assert_allclose(grad, fd_jac(tau, x0), atol=ATOL_AD_FD)
 
     x1 = np.concatenate([rng.uniform(-1, 1, 9), [0.7, -0.3]])
-    rel = lambda x: ct.relative_acceleration_command(x[:9].reshape(3, 3), [(0, 1), (2, 1)], x[9:])  # noqa: E731
+
+    def rel(x):
+        return ct.relative_acceleration_command(x[:9].reshape(3, 3), [(0, 1), (2, 1)], x[9:])
+
     val, grad = ad_eval(rel, x1)
     np.testing.assert_allclose(val, rel(x1).ravel(), atol=ATOL_EXACT)
     np.testing.assert_allclose(grad, fd_jac(rel, x1), atol=ATOL_AD_FD)

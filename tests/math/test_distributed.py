@@ -7,7 +7,8 @@ exponential, and the per-arm impedance law by plugging it into a random arm mode
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from scipy.linalg import expm
 
 from drake_coop.errors import (
@@ -24,8 +25,8 @@ from drake_coop.math.distributed import (
     contact_forces,
     desired_contact_forces,
     grasp_map,
-    impedance_operational_force,
     grasp_map_null_space,
+    impedance_operational_force,
     object_dynamics_terms,
     planar_object_dynamics_terms,
     planar_pair_internal_force_basis,
@@ -63,7 +64,8 @@ def spd(rng, n, cond=50.0):
 
 
 def transport_grasp(theta_frames=0.0, theta_object=None, r=R_HALF):
-    """Fig. 11: contact 1 at (0, −r), contact 2 at (0, +r) of the object, local y toward the centre."""
+    """Fig. 11: contact 1 at (0, −r), contact 2 at (0, +r) of the object, local y toward the
+    centre."""
     theta_object = theta_frames if theta_object is None else theta_object
     p = [rot2(theta_object) @ [0.0, -r], rot2(theta_object) @ [0.0, r]]
     R = [rot2(theta_frames), -rot2(theta_frames)]
@@ -84,8 +86,9 @@ def test_grasp_map_is_rigid_body_statics_and_kinematics(seed, n):
     wrench = np.concatenate([F.sum(0), np.cross(r, F).sum(0)])  # Σ Fⁱ, Σ rⁱ × Fⁱ
     np.testing.assert_allclose(W @ F.ravel(), wrench, atol=ATOL_EXACT)
     v, w = rng.standard_normal(3), rng.standard_normal(3)
-    np.testing.assert_allclose(W.T @ np.concatenate([v, w]), (v + np.cross(w, r)).ravel(),
-                               atol=ATOL_EXACT)  # Eq. (5): Ẋⁱ = v + Ω × rⁱ
+    np.testing.assert_allclose(
+        W.T @ np.concatenate([v, w]), (v + np.cross(w, r)).ravel(), atol=ATOL_EXACT
+    )  # Eq. (5): Ẋⁱ = v + Ω × rⁱ
     # contact frames: forces given in local coordinates
     R = np.stack([random_rotation(rng) for _ in range(n)])
     W_loc = grasp_map(r, contact_rotations=R)
@@ -133,8 +136,9 @@ def test_eq39_to_41_perturbed_orientation(theta, delta):
     # Eq. (39) holds with the frames at θ and the object at θ + δθ (δθ = θ_object − θ_frames) ...
     W = transport_grasp(theta_frames=theta, theta_object=theta + delta)
     np.testing.assert_allclose(W, eq39, atol=ATOL_EXACT)
-    np.testing.assert_allclose(W[:, [0, 2, 3]], [[c, -c, s], [s, -s, -c], [r * cd, r * cd, r * sd]],
-                               atol=ATOL_EXACT)  # Eq. (40), π = {x¹, x², y²}
+    np.testing.assert_allclose(
+        W[:, [0, 2, 3]], [[c, -c, s], [s, -s, -c], [r * cd, r * cd, r * sd]], atol=ATOL_EXACT
+    )  # Eq. (40), π = {x¹, x², y²}
     np.testing.assert_allclose(W[:, 1], [-s, c, r * sd], atol=ATOL_EXACT)  # Eq. (41)
     # ... while the printed definition δθ = θ̃ − θ (frames at θ̃, object at θ) flips the sines
     W_def = transport_grasp(theta_frames=theta, theta_object=theta - delta)
@@ -207,7 +211,9 @@ def test_contact_force_inputs_are_checked():
     with pytest.raises(ShapeError, match=r"contact_points: expected shape \(n, 2\)"):
         grasp_map(np.zeros((2, 3)), planar=True)
     with pytest.raises(GeometryError, match=r"contact_rotations\[1\]: expected a rotation matrix"):
-        grasp_map(np.zeros((2, 2)), contact_rotations=[np.eye(2), np.diag([1.0, -1.0])], planar=True)
+        grasp_map(
+            np.zeros((2, 2)), contact_rotations=[np.eye(2), np.diag([1.0, -1.0])], planar=True
+        )
     with pytest.raises(GeometryError, match=r"contact_rotations\[0\]"):
         grasp_map(np.zeros((1, 3)), contact_rotations=[2 * np.eye(3)])
 
@@ -240,7 +246,9 @@ def test_object_dynamics_gyroscopic_term_is_the_rate_of_angular_momentum():
     Lam, C = object_dynamics_terms(0.5, I_o, w, g)
     np.testing.assert_allclose(C[3:], dh, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose(C[:3], [0.0, 0.0, 0.5 * 9.81], atol=ATOL_EXACT)  # −m° g
-    np.testing.assert_allclose(Lam, np.block([[0.5 * np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), I_o]]))
+    np.testing.assert_allclose(
+        Lam, np.block([[0.5 * np.eye(3), np.zeros((3, 3))], [np.zeros((3, 3)), I_o]])
+    )
     Lp, Cp = planar_object_dynamics_terms(0.5, 1e-3, gravity=[0.0, -9.81])
     np.testing.assert_allclose(Lp, np.diag([0.5, 0.5, 1e-3]))
     np.testing.assert_allclose(Cp, [0.0, 0.5 * 9.81, 0.0])
@@ -256,7 +264,9 @@ def test_desired_contact_forces_realize_the_object_dynamics(grasp, with_external
     k = W.shape[0]
     N = grasp_map_null_space(W)
     if k == 6:
-        Lam, C = object_dynamics_terms(0.5, spd(rng, 3, 4.0) * 1e-3, rng.standard_normal(3), [0, 0, -9.81])
+        Lam, C = object_dynamics_terms(
+            0.5, spd(rng, 3, 4.0) * 1e-3, rng.standard_normal(3), [0, 0, -9.81]
+        )
     else:
         Lam, C = planar_object_dynamics_terms(0.5, 1e-3, rng.standard_normal(2))
     Vdot, eta = rng.standard_normal(k), rng.standard_normal(N.shape[1])
@@ -330,8 +340,11 @@ def arms(draw):
 
 def _closed_loop_residual(rng, M_arm, J, c, Jdqd, law):
     m = J.shape[0]
-    imp = TargetImpedance(mass=rng.uniform(30, 60, m), damping=rng.uniform(85, 2000, m),
-                          stiffness=rng.uniform(5000, 19000, m))
+    imp = TargetImpedance(
+        mass=rng.uniform(30, 60, m),
+        damping=rng.uniform(85, 2000, m),
+        stiffness=rng.uniform(5000, 19000, m),
+    )
     X, Xd, Xr, Xdr, Xddr = (rng.standard_normal(m) * s for s in (0.01, 0.1, 0.01, 0.1, 1.0))
     F = rng.standard_normal(m) * 10  # force of the effector on the object
     Lam, mu = operational_space_terms(M_arm, J, Jdqd, c)
@@ -357,7 +370,9 @@ def test_transcribed_eq10_does_not_give_the_target_impedance():
 
     rng = np.random.default_rng(3)
     M_arm, J = spd(rng, 3), rng.standard_normal((3, 3))
-    res = _closed_loop_residual(rng, M_arm, J, rng.standard_normal(3), rng.standard_normal(3), eq10_as_printed)
+    res = _closed_loop_residual(
+        rng, M_arm, J, rng.standard_normal(3), rng.standard_normal(3), eq10_as_printed
+    )
     assert res > 1.0
 
 
@@ -369,15 +384,23 @@ def test_impedance_law_with_matrix_gains_and_errors():
     args = [rng.standard_normal(m) for _ in range(6)]
     X, Xd, Xr, Xdr, Xddr, F = args
     F_cmd = impedance_operational_force(Lam, mu, Md, Bd, Kd, *args)
-    ref = Lam @ Xddr - Lam @ np.linalg.solve(Md, Bd @ (Xd - Xdr) + Kd @ (X - Xr)) + mu \
+    ref = (
+        Lam @ Xddr
+        - Lam @ np.linalg.solve(Md, Bd @ (Xd - Xdr) + Kd @ (X - Xr))
+        + mu
         + (np.eye(m) - Lam @ np.linalg.inv(Md)) @ F
+    )
     np.testing.assert_allclose(F_cmd, ref, rtol=1e-10, atol=1e-12)
     with pytest.raises(ShapeError, match=r"F: expected shape \(3,\)"):
-        impedance_operational_force(Lam, mu, np.ones(3), np.ones(3), np.ones(3), X, Xd, Xr, Xdr, Xddr, F[:2])
+        impedance_operational_force(
+            Lam, mu, np.ones(3), np.ones(3), np.ones(3), X, Xd, Xr, Xdr, Xddr, F[:2]
+        )
     with pytest.raises(ConfigError, match="M: expected positive target masses"):
         impedance_operational_force(Lam, mu, np.zeros(3), np.ones(3), np.ones(3), *args)
     with pytest.raises(NonFiniteError, match="X_ref"):
-        impedance_operational_force(Lam, mu, np.ones(3), np.ones(3), np.ones(3), X, Xd, Xr * np.inf, Xdr, Xddr, F)
+        impedance_operational_force(
+            Lam, mu, np.ones(3), np.ones(3), np.ones(3), X, Xd, Xr * np.inf, Xdr, Xddr, F
+        )
 
 
 def test_target_impedance_validation():
@@ -385,11 +408,16 @@ def test_target_impedance_validation():
     assert imp.size == 2 and imp.stiffness.dtype == float
     with pytest.raises(ValueError):
         imp.mass[0] = 1.0  # read-only
-    with pytest.raises(ConfigError, match=r"TargetImpedance.damping: expected finite positive entries, got -1.0 at index 1"):
+    with pytest.raises(
+        ConfigError,
+        match=r"TargetImpedance.damping: expected finite positive entries, got -1.0 at index 1",
+    ):
         TargetImpedance(mass=[30, 40], damping=[1930, -1], stiffness=[6200, 5400])
     with pytest.raises(ConfigError, match=r"TargetImpedance.stiffness: expected 2 components"):
         TargetImpedance(mass=[30, 40], damping=[1, 1], stiffness=[6200])
-    with pytest.raises(ConfigError, match=r"TargetImpedance.mass: expected finite positive entries, got nan"):
+    with pytest.raises(
+        ConfigError, match=r"TargetImpedance.mass: expected finite positive entries, got nan"
+    ):
         TargetImpedance(mass=[np.nan], damping=[1], stiffness=[1])
     with pytest.raises(ConfigError, match="TargetImpedance.mass: expected a vector"):
         TargetImpedance(mass=np.eye(2), damping=[1, 1], stiffness=[1, 1])
@@ -411,6 +439,7 @@ def _vals_ders(X):
 
     def der(e, i):
         return e.derivatives()[i] if hasattr(e, "derivatives") and e.derivatives().size else 0.0
+
     d = np.stack([np.vectorize(lambda e, i=i: der(e, i), otypes=[float])(X) for i in range(k)], -1)
     return v, d
 
@@ -422,8 +451,13 @@ def _check_autodiff(f, p0, rtol=1e-6):
     ref = np.asarray(f(np.asarray(p0, dtype=float)), dtype=float)
     np.testing.assert_allclose(v, ref, rtol=1e-12, atol=1e-12 * max(1.0, np.max(np.abs(ref))))
     h = 1e-6
-    fd = np.stack([(np.asarray(f(p0 + h * e), float) - np.asarray(f(p0 - h * e), float)) / (2 * h)
-                   for e in np.eye(len(p0))], -1)
+    fd = np.stack(
+        [
+            (np.asarray(f(p0 + h * e), float) - np.asarray(f(p0 - h * e), float)) / (2 * h)
+            for e in np.eye(len(p0))
+        ],
+        -1,
+    )
     np.testing.assert_allclose(d, fd, rtol=rtol, atol=rtol * max(1.0, np.max(np.abs(fd))))
 
 
@@ -438,7 +472,9 @@ def test_grasp_map_and_desired_forces_autodiff():
         Rt = np.array([[c, -s], [s, c]])
         pts = np.array([Rt @ np.array([0.0, -r]), Rt @ np.array([0.0, r])])
         W = grasp_map(pts, contact_rotations=np.array([Rt, -Rt]), planar=True)
-        return desired_contact_forces(W, Lam, np.array([p[2], 0.0 * p[2], 1.0]), C, N, np.array([p[1]]))
+        return desired_contact_forces(
+            W, Lam, np.array([p[2], 0.0 * p[2], 1.0]), C, N, np.array([p[1]])
+        )
 
     _check_autodiff(forces, np.array([0.3, 12.0, 0.5]))
 
@@ -454,13 +490,20 @@ def test_reference_filter_and_impedance_law_autodiff():
 
     def filt(p):
         x, F = p[:2], p[2:]
-        return np.concatenate([reference_filter_step(x, F, B, K, 0.005), reference_filter_derivative(x, F, B, K),
-                               reference_filter_static(F, K)])
+        return np.concatenate(
+            [
+                reference_filter_step(x, F, B, K, 0.005),
+                reference_filter_derivative(x, F, B, K),
+                reference_filter_static(F, K),
+            ]
+        )
 
     _check_autodiff(filt, np.array([1e-3, -2e-3, 12.0, 3.0]))
 
     def filt_gains(p):
-        return reference_filter_step(np.array([1e-3, 2e-3]), np.array([12.0, 3.0]), p[:2], p[2:], 0.005)
+        return reference_filter_step(
+            np.array([1e-3, 2e-3]), np.array([12.0, 3.0]), p[:2], p[2:], 0.005
+        )
 
     _check_autodiff(filt_gains, np.concatenate([B, K]))
 
@@ -469,9 +512,22 @@ def test_reference_filter_and_impedance_law_autodiff():
 
     def law(p):  # p = (q-ish parameter scaling J, X, F)
         Jp = J * (1.0 + p[0])
-        Lam, mu = operational_space_terms(M_arm, Jp, np.array([0.1, 0.0 * p[0]]), np.array([1.0, 2.0, 3.0 + 0.0 * p[0]]))
-        return impedance_operational_force(Lam, mu, np.array([30.0, 40.0]), B, K, np.array([p[1], 0.0 * p[1]]),
-                                           np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2), np.array([p[2], 1.0]))
+        Lam, mu = operational_space_terms(
+            M_arm, Jp, np.array([0.1, 0.0 * p[0]]), np.array([1.0, 2.0, 3.0 + 0.0 * p[0]])
+        )
+        return impedance_operational_force(
+            Lam,
+            mu,
+            np.array([30.0, 40.0]),
+            B,
+            K,
+            np.array([p[1], 0.0 * p[1]]),
+            np.zeros(2),
+            np.zeros(2),
+            np.zeros(2),
+            np.zeros(2),
+            np.array([p[2], 1.0]),
+        )
 
     _check_autodiff(law, np.array([0.1, 0.01, 5.0]))
 

@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from autodiff_check import ad_eval, fd_jac
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from drake_coop.errors import ConfigError, RankDeficiencyError, ShapeError
 from drake_coop.math import estimation as es
 from drake_coop.math import grasp as gr
-from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_ID = 1e-9
@@ -19,17 +20,27 @@ unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
 vec3 = arrays(float, (3,), elements=unit)
 
 
-@given(st.integers(2, 4).flatmap(lambda n: arrays(float, (n, 9), elements=unit)), vec3,
-       st.floats(0.0, 5.0), arrays(float, (6,), elements=st.floats(-10, 10)))
+@given(
+    st.integers(2, 4).flatmap(lambda n: arrays(float, (n, 9), elements=unit)),
+    vec3,
+    st.floats(0.0, 5.0),
+    arrays(float, (6,), elements=st.floats(-10, 10)),
+)
 def test_static_balance_gives_the_external_wrench(data, r_G, mass, W):
     """Contact wrenches balancing gravity (+ a known external wrench W) are built with explicit
     cross products, independent of G; the estimate must return 0 (and W)."""
     r, f, t = data[:, :3], data[:, 3:6], data[:, 6:9]
     for external in (np.zeros(6), W):
         f, t = f.copy(), t.copy()
-        # The last contact balances: Σ f_i + m g + W_f = 0, Σ (r_i × f_i + t_i) + r_G × m g + W_τ = 0.
+        # The last contact balances: Σ f_i + m g + W_f = 0, Σ (r_i × f_i + t_i) + r_G × m g + W_τ =
+        # 0.
         f[-1] = -(f[:-1].sum(axis=0) + mass * GRAVITY + external[:3])
-        t[-1] = -(np.cross(r, f).sum(axis=0) + t[:-1].sum(axis=0) + np.cross(r_G, mass * GRAVITY) + external[3:])
+        t[-1] = -(
+            np.cross(r, f).sum(axis=0)
+            + t[:-1].sum(axis=0)
+            + np.cross(r_G, mass * GRAVITY)
+            + external[3:]
+        )
         stacked = np.hstack([f, t]).ravel()
         G = gr.grasp_matrix(r, "hand")
         F = es.external_wrench_estimate(G, stacked, mass=mass, gravity=GRAVITY, r_G=r_G)
@@ -41,14 +52,18 @@ def test_finger_grasp_holding_its_weight_and_internal_forces():
     G = gr.grasp_matrix(r, "finger")
     mass, r_G = 0.5, np.array([0.01, 0.0, -0.02])
     g_hat = es.gravity_wrench(GRAVITY, r_G)
-    np.testing.assert_allclose(g_hat, np.concatenate([GRAVITY, np.cross(r_G, GRAVITY)]), atol=ATOL_EXACT)
+    np.testing.assert_allclose(
+        g_hat, np.concatenate([GRAVITY, np.cross(r_G, GRAVITY)]), atol=ATOL_EXACT
+    )
     f = -np.linalg.pinv(G.T) @ (mass * g_hat)  # Gᵀ f + m ĝ = 0
     B = gr.internal_force_basis(G)
     for lam in (np.zeros(B.shape[1]), np.array([3.0, -2.0, 1.0])):  # squeeze changes nothing
         F = es.external_wrench_estimate(G, f + B @ lam, mass=mass, gravity=GRAVITY, r_G=r_G)
         np.testing.assert_allclose(F, 0.0, atol=ATOL_ID)
     # Neglecting the weight (mass 0) reports it as an external wrench.
-    np.testing.assert_allclose(es.external_wrench_estimate(G, f, mass=0.0, gravity=GRAVITY), mass * g_hat, atol=ATOL_ID)
+    np.testing.assert_allclose(
+        es.external_wrench_estimate(G, f, mass=0.0, gravity=GRAVITY), mass * g_hat, atol=ATOL_ID
+    )
 
 
 @given(st.sampled_from(["hand", "finger"]), st.integers(0, 6), st.data())

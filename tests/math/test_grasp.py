@@ -2,13 +2,20 @@
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from autodiff_check import ad_eval, fd_jac
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from scipy.spatial.transform import Rotation
 
-from drake_coop.errors import ConfigError, GeometryError, NonFiniteError, ShapeError, UnknownNameError
+from drake_coop.errors import (
+    ConfigError,
+    GeometryError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+)
 from drake_coop.math import grasp as gr
-from autodiff_check import ad_eval, fd_jac
 
 ATOL_EXACT = 1e-12
 ATOL_FD = 1e-7  # 4th-order central differences with FD_STEP on O(1) motions
@@ -48,12 +55,14 @@ def test_grasp_matrix_rows_are_the_paper_blocks(r):
         G = gr.grasp_matrix(r, grasp)
         assert G.shape == (k * len(r), 6)
         for i, ri in enumerate(r):
-            blk = G[k * i:k * i + k]
+            blk = G[k * i : k * i + k]
             x = np.array([0.3, -0.2, 0.7])
             np.testing.assert_allclose(blk[:3, :3], np.eye(3), atol=ATOL_EXACT)
             np.testing.assert_allclose(blk[:3, 3:] @ x, -np.cross(ri, x), atol=ATOL_EXACT)
             if k == 6:
-                np.testing.assert_allclose(blk[3:], np.hstack([np.zeros((3, 3)), np.eye(3)]), atol=ATOL_EXACT)
+                np.testing.assert_allclose(
+                    blk[3:], np.hstack([np.zeros((3, 3)), np.eye(3)]), atol=ATOL_EXACT
+                )
 
 
 @given(st.integers(1, 3).flatmap(points), vec3, vec3, vec3)
@@ -74,9 +83,18 @@ def test_grasp_matrix_matches_velocity_of_points_on_a_rotating_body(r, phi, v, o
 # --------------------------------------------------------------------------- h
 
 
-@given(st.integers(1, 3).flatmap(lambda n: st.tuples(points(n), points(n), points(n), points(n), points(n))),
-       vec3, vec3, vec3, vec3)
-def test_velocity_product_matches_second_derivative_of_contact_motion(rel, phi, omega, omega_dot, vdot):
+@given(
+    st.integers(1, 3).flatmap(
+        lambda n: st.tuples(points(n), points(n), points(n), points(n), points(n))
+    ),
+    vec3,
+    vec3,
+    vec3,
+    vec3,
+)
+def test_velocity_product_matches_second_derivative_of_contact_motion(
+    rel, phi, omega, omega_dot, vdot
+):
     r, vrelB, arelB, wrelB, alrelB = rel
     n = len(r)
     R0 = _expm(phi)
@@ -92,14 +110,18 @@ def test_velocity_product_matches_second_derivative_of_contact_motion(rel, phi, 
     # Contact frames R_i(t) = R(t) exp((w_rel t + α t²/2)×): α_rel (ground-frame derivative of
     # the relative angular velocity R w_rel) = ω × R0 w_rel + R0 α.
     alpha_rel = np.cross(omega, wrelB @ R0.T) + alrelB @ R0.T
-    lin = (gr.grasp_matrix(r, "finger") @ ydd + gr.velocity_product(omega, r, "finger", v_rel=v_rel, a_rel=a_rel))
+    lin = gr.grasp_matrix(r, "finger") @ ydd + gr.velocity_product(
+        omega, r, "finger", v_rel=v_rel, a_rel=a_rel
+    )
     np.testing.assert_allclose(lin, xdd_fd.ravel(), atol=ATOL_FD)
 
-    hand = (gr.grasp_matrix(r, "hand") @ ydd
-            + gr.velocity_product(omega, r, "hand", v_rel=v_rel, a_rel=a_rel, alpha_rel=alpha_rel)).reshape(n, 6)
+    hand = (
+        gr.grasp_matrix(r, "hand") @ ydd
+        + gr.velocity_product(omega, r, "hand", v_rel=v_rel, a_rel=a_rel, alpha_rel=alpha_rel)
+    ).reshape(n, 6)
     np.testing.assert_allclose(hand[:, :3], xdd_fd, atol=ATOL_FD)
     for i in range(n):
-        Ri = lambda t: R(t) @ _expm(wrelB[i] * t + alrelB[i] * t * t / 2)  # noqa: E731
+        Ri = lambda t, i=i: R(t) @ _expm(wrelB[i] * t + alrelB[i] * t * t / 2)  # noqa: E731
         Rd, Rdd = _d1(Ri), _d2(Ri)
         # ω× = Ṙ Rᵀ, so ω̇× = R̈ Rᵀ + Ṙ Ṙᵀ.
         omega_i_dot = _vee(Rdd @ Ri(0.0).T + Rd @ Rd.T)
@@ -110,7 +132,9 @@ def test_velocity_product_rigid_grasp_is_centripetal_only():
     r = np.array([[0.2, 0.0, 0.0], [-0.2, 0.0, 0.0]])
     omega = np.array([0.0, 0.0, 3.0])
     h = gr.velocity_product(omega, r, "hand").reshape(2, 6)
-    np.testing.assert_allclose(h[:, :3], [[-1.8, 0.0, 0.0], [1.8, 0.0, 0.0]], atol=ATOL_EXACT)  # −ω² r
+    np.testing.assert_allclose(
+        h[:, :3], [[-1.8, 0.0, 0.0], [1.8, 0.0, 0.0]], atol=ATOL_EXACT
+    )  # −ω² r
     np.testing.assert_allclose(h[:, 3:], 0.0, atol=ATOL_EXACT)
 
 
@@ -125,7 +149,9 @@ def test_squeeze_is_positive_symmetric_and_internal(p, s):
     f_i, f_j = s * u, -s * u  # both contacts push toward each other
     assert gr.interaction_force(f_i, f_j, p[0], p[1]) == pytest.approx(2 * s, abs=1e-10)
     assert gr.interaction_force(f_j, f_i, p[1], p[0]) == pytest.approx(2 * s, abs=1e-10)
-    assert gr.interaction_force(-f_i, -f_j, p[0], p[1]) == pytest.approx(-2 * s, abs=1e-10)  # pulling
+    assert gr.interaction_force(-f_i, -f_j, p[0], p[1]) == pytest.approx(
+        -2 * s, abs=1e-10
+    )  # pulling
     G = gr.grasp_matrix(p, "finger")
     np.testing.assert_allclose(G.T @ np.concatenate([f_i, f_j]), 0.0, atol=1e-10)
     # Forces orthogonal to the line do not count.
@@ -168,7 +194,9 @@ def test_internal_force_basis_dimension_for_two_hands():
 
 def test_errors_name_the_argument():
     r = np.zeros((2, 3))
-    with pytest.raises(UnknownNameError, match=r"grasp: expected one of 'hand', 'point', 'finger', got 'palm'"):
+    with pytest.raises(
+        UnknownNameError, match=r"grasp: expected one of 'hand', 'point', 'finger', got 'palm'"
+    ):
         gr.grasp_matrix(r, "palm")
     with pytest.raises(ShapeError, match=r"contact_points: expected shape \(n, 3\), got \(2, 2\)"):
         gr.grasp_matrix(np.zeros((2, 2)), "hand")
@@ -184,7 +212,9 @@ def test_errors_name_the_argument():
         gr.velocity_product(np.zeros(3), r, "finger", alpha_rel=np.zeros((2, 3)))
     with pytest.raises(GeometryError, match="p_i, p_j: expected distinct contact points"):
         gr.unit_vector([0.1, 0.2, 0.3], [0.1, 0.2, 0.3])
-    with pytest.raises(ShapeError, match=r"pairs: expected distinct contact indices in \[0, 2\), got \(0, 2\)"):
+    with pytest.raises(
+        ShapeError, match=r"pairs: expected distinct contact indices in \[0, 2\), got \(0, 2\)"
+    ):
         gr.interaction_forces(np.zeros(12), np.eye(2, 3), "hand", [(0, 2)])
     with pytest.raises(ValueError):  # the whole tree is ValueError-compatible
         gr.grasp_matrix(r, "Hand")
@@ -210,7 +240,9 @@ def test_velocity_product_autodiff_matches_float_and_finite_differences():
 
     def f(x):
         w, rest = x[:3], x[3:].reshape(4, n, 3)
-        return gr.velocity_product(w, rest[0], "hand", v_rel=rest[1], a_rel=rest[2], alpha_rel=rest[3])
+        return gr.velocity_product(
+            w, rest[0], "hand", v_rel=rest[1], a_rel=rest[2], alpha_rel=rest[3]
+        )
 
     val, grad = ad_eval(f, x0)
     np.testing.assert_allclose(val, f(x0), atol=ATOL_EXACT)
@@ -233,7 +265,9 @@ def test_contact_kind_is_one_enum_for_every_layer():
     assert gr.ContactKind.of_rows(3) is gr.ContactKind.POINT
     assert gr.ContactKind.common(["point", gr.ContactKind.POINT]) is gr.ContactKind.POINT
     r = np.array([[0.1, 0.0, 0.0], [-0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
-    np.testing.assert_array_equal(gr.grasp_matrix(r, "finger"), gr.grasp_matrix(r, gr.ContactKind.POINT))
+    np.testing.assert_array_equal(
+        gr.grasp_matrix(r, "finger"), gr.grasp_matrix(r, gr.ContactKind.POINT)
+    )
     with pytest.raises(ConfigError, match="expected all hand or all point contacts"):
         gr.ContactKind.common(["hand", "point"])
     with pytest.raises(ShapeError, match="expected 6 \\(hand\\) or 3 \\(point\\) rows"):

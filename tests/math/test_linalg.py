@@ -2,10 +2,16 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from drake_coop.errors import NonFiniteError, NotPositiveDefiniteError, RankDeficiencyError, ShapeError
+from drake_coop.errors import (
+    NonFiniteError,
+    NotPositiveDefiniteError,
+    RankDeficiencyError,
+    ShapeError,
+)
 from drake_coop.math import _linalg as la
 from drake_coop.math._validate import as_array, as_gain_matrix
 
@@ -27,7 +33,9 @@ def test_solve_spd_and_solve(A, B):
     np.testing.assert_allclose(S @ la.solve_spd(S, B), B, atol=ATOL * np.linalg.cond(S))
     cond = np.linalg.cond(A)
     if cond < 1e8:
-        np.testing.assert_allclose(A @ la.solve(A, B), B, atol=1e-12 * cond * max(1.0, np.abs(B).max()))
+        np.testing.assert_allclose(
+            A @ la.solve(A, B), B, atol=1e-12 * cond * max(1.0, np.abs(B).max())
+        )
 
 
 def test_generic_paths_match_float_paths_and_derivatives():

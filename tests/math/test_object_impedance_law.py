@@ -2,11 +2,17 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from drake_coop.errors import ConfigError, NonFiniteError, ShapeError, UnknownNameError
-from drake_coop.math.closed_chain import closed_chain_quantities, explicit_annihilator, annihilator, task_selection
+from drake_coop.math.closed_chain import (
+    annihilator,
+    closed_chain_quantities,
+    explicit_annihilator,
+    task_selection,
+)
 from drake_coop.math.control import (
     JointImpedanceGains,
     ObjectImpedanceGains,
@@ -30,11 +36,21 @@ N = 14
 G_VEC = np.array([0.0, 0.0, -9.81])
 
 
-def _law(task="position", projector="dynamic", annihilator_="explicit", rng=None, offsets=None, **kw):
+def _law(
+    task="position", projector="dynamic", annihilator_="explicit", rng=None, offsets=None, **kw
+):
     return ObjectImpedanceLaw(
-        num_joints=N, task=task, object_gains=ObjectImpedanceGains.table_ii(),
-        joint_gains=JointImpedanceGains.table_ii(N), projector=projector, annihilator=annihilator_, mass=2.0,
-        gravity=G_VEC, grasp_offsets=offsets or [(np.array([0.0, 0, 0]), np.eye(3))] * 2, **kw)
+        num_joints=N,
+        task=task,
+        object_gains=ObjectImpedanceGains.table_ii(),
+        joint_gains=JointImpedanceGains.table_ii(N),
+        projector=projector,
+        annihilator=annihilator_,
+        mass=2.0,
+        gravity=G_VEC,
+        grasp_offsets=offsets or [(np.array([0.0, 0, 0]), np.eye(3))] * 2,
+        **kw,
+    )
 
 
 def _problem(seed):
@@ -46,9 +62,20 @@ def _problem(seed):
     r_obj = np.array([[0.2, 0, 0], [-0.2, 0, 0]]) + 0.05 * rng.standard_normal((2, 3))
     p = p_O + r_obj @ R_O.T
     R = np.array([R_O, R_O])
-    return dict(rng=rng, M=M, c=rng.standard_normal(N), J=rng.standard_normal((12, N)),
-                Jdv=rng.standard_normal(12), v=rng.standard_normal(N), q=rng.standard_normal(N),
-                f=rng.standard_normal(12), p=p, R=R, p_O=p_O, R_O=R_O)
+    return dict(
+        rng=rng,
+        M=M,
+        c=rng.standard_normal(N),
+        J=rng.standard_normal((12, N)),
+        Jdv=rng.standard_normal(12),
+        v=rng.standard_normal(N),
+        q=rng.standard_normal(N),
+        f=rng.standard_normal(12),
+        p=p,
+        R=R,
+        p_O=p_O,
+        R_O=R_O,
+    )
 
 
 @settings(max_examples=25)
@@ -60,13 +87,21 @@ def test_estimate_equals_eqs_18_19(seed):
     np.testing.assert_allclose(p_O, P["p"].mean(axis=0), atol=1e-12)
     np.testing.assert_allclose(R_O, mean_rotation(P["R"]), atol=1e-12)
     G = grasp_matrix(P["p"] - p_O, "hand")
-    np.testing.assert_allclose(F, external_wrench_estimate(G, P["f"], mass=2.0, gravity=G_VEC), rtol=RTOL, atol=1e-12)
-    np.testing.assert_allclose(ydot, object_velocity_estimate(G, P["J"], P["v"]), rtol=RTOL, atol=1e-12)
+    np.testing.assert_allclose(
+        F, external_wrench_estimate(G, P["f"], mass=2.0, gravity=G_VEC), rtol=RTOL, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        ydot, object_velocity_estimate(G, P["J"], P["v"]), rtol=RTOL, atol=1e-12
+    )
 
 
 @settings(max_examples=25)
-@given(st.integers(0, 10_000), st.sampled_from(["pose", "position", "orientation"]),
-       st.sampled_from(["dynamic", "orthogonal"]), st.sampled_from(["explicit", "numeric"]))
+@given(
+    st.integers(0, 10_000),
+    st.sampled_from(["pose", "position", "orientation"]),
+    st.sampled_from(["dynamic", "orthogonal"]),
+    st.sampled_from(["explicit", "numeric"]),
+)
 def test_torque_equals_eqs_10_20_21_22(seed, task, projector, ann):
     P = _problem(seed)
     rng = P["rng"]
@@ -74,8 +109,23 @@ def test_torque_equals_eqs_10_20_21_22(seed, task, projector, ann):
     ydot, F, F_des = rng.standard_normal(6), rng.standard_normal(6), rng.standard_normal(6)
     x_des = np.r_[P["p_O"] + 0.01 * rng.standard_normal(3), rng.uniform(-0.5, 0.5, 3)]
     qdd_ns, a_rel = rng.standard_normal(N), rng.standard_normal((2, 6))
-    tau = law.torque(P["M"], P["c"], P["J"], P["Jdv"], P["v"], P["f"], P["p"], P["p_O"], P["R_O"], ydot, F, x_des,
-                     F_des, qdd_ns, a_rel)
+    tau = law.torque(
+        P["M"],
+        P["c"],
+        P["J"],
+        P["Jdv"],
+        P["v"],
+        P["f"],
+        P["p"],
+        P["p_O"],
+        P["R_O"],
+        ydot,
+        F,
+        x_des,
+        F_des,
+        qdd_ns,
+        a_rel,
+    )
     # the same law from the public functions
     r = P["p"] - P["p_O"]
     G = grasp_matrix(r, "hand")
@@ -85,7 +135,9 @@ def test_torque_equals_eqs_10_20_21_22(seed, task, projector, ann):
     cc = closed_chain_quantities(E, P["J"], P["Jdv"], G, S, h)
     dy = pose_error(P["p_O"], P["R_O"], x_des[:3], rpy_to_rotation(x_des[3:]))
     ydd = object_impedance_acceleration(F, F_des, ydot, dy, ObjectImpedanceGains.table_ii())
-    cmd = commanded_joint_acceleration(cc, P["v"], ydd, qdd_ns, weight=P["M"] if projector == "dynamic" else None)
+    cmd = commanded_joint_acceleration(
+        cc, P["v"], ydd, qdd_ns, weight=P["M"] if projector == "dynamic" else None
+    )
     ref = inverse_dynamics_torque(P["M"], cmd.qdd, P["c"], contact_joint_torques(P["J"], P["f"]))
     np.testing.assert_allclose(tau, ref, rtol=1e-8, atol=1e-8 * np.abs(ref).max())
 
@@ -97,8 +149,14 @@ def test_null_space_and_interaction_equal_eqs_15_22(seed, with_tau_f):
     law = _law(include_contact_torque=with_tau_f, k_i=0.3, integral_limit=2.0)
     q_ref = P["q"] + 0.1
     qdd = law.null_space_acceleration(P["M"], P["J"], P["v"], P["q"], q_ref, P["f"])
-    ref = joint_impedance_acceleration(contact_joint_torques(P["J"], P["f"]), P["v"], P["q"] - q_ref,
-                                       JointImpedanceGains.table_ii(N), P["M"], include_contact_torque=with_tau_f)
+    ref = joint_impedance_acceleration(
+        contact_joint_torques(P["J"], P["f"]),
+        P["v"],
+        P["q"] - q_ref,
+        JointImpedanceGains.table_ii(N),
+        P["M"],
+        include_contact_torque=with_tau_f,
+    )
     np.testing.assert_allclose(qdd, ref, rtol=RTOL, atol=1e-12)
     xi = np.array([2.5])  # beyond the clamp: exercises the anti-windup branch
     a_rel, fij, rate = law.interaction(P["p"], P["f"], [20.0], xi)
@@ -106,9 +164,12 @@ def test_null_space_and_interaction_equal_eqs_15_22(seed, with_tau_f):
     np.testing.assert_allclose(fij, f_ref, rtol=RTOL)
     pi = interaction_force_pi(f_ref, [20.0], xi, k_p=0.2, k_i=0.3, integral_limit=2.0)
     np.testing.assert_allclose(rate, pi.integral_rate, atol=1e-12)
-    np.testing.assert_allclose(a_rel[:, :3], relative_acceleration_command(P["p"], [(0, 1)], pi.acceleration),
-                               atol=1e-12)
-    np.testing.assert_allclose(a_rel[:, 3:], 0.0)  # Eq. (15) as printed: no relative rotation command
+    np.testing.assert_allclose(
+        a_rel[:, :3], relative_acceleration_command(P["p"], [(0, 1)], pi.acceleration), atol=1e-12
+    )
+    np.testing.assert_allclose(
+        a_rel[:, 3:], 0.0
+    )  # Eq. (15) as printed: no relative rotation command
 
 
 @settings(max_examples=25)
@@ -117,8 +178,18 @@ def test_interaction_on_all_components_equals_the_reference_law(seed, xi):
     P = _problem(seed)
     law = _law(internal_components="all", k_r=0.3, k_i=0.5, integral_limit=2.0)
     a_rel, fij, rate = law.interaction(P["p"], P["f"], [20.0], [xi])
-    ref = internal_wrench_command(P["p"][0], P["p"][1], P["f"][:6], P["f"][6:], 20.0, k_p=0.2, k_r=0.3, k_i=0.5,
-                                  integral=xi, integral_limit=2.0)
+    ref = internal_wrench_command(
+        P["p"][0],
+        P["p"][1],
+        P["f"][:6],
+        P["f"][6:],
+        20.0,
+        k_p=0.2,
+        k_r=0.3,
+        k_i=0.5,
+        integral=xi,
+        integral_limit=2.0,
+    )
     np.testing.assert_allclose(a_rel[:, :3], ref.a_rel, rtol=RTOL, atol=1e-12)
     np.testing.assert_allclose(a_rel[:, 3:], ref.alpha_rel, rtol=RTOL, atol=1e-12)
     np.testing.assert_allclose(fij, [ref.f_12], rtol=RTOL)
@@ -145,14 +216,30 @@ def test_internal_loop_on_all_components_keeps_eq_15_along_u_and_opposes_shear_a
 
 
 def test_torque_realizes_the_closed_chain_task():
-    """Independent check: the commanded q̈* satisfies Ĵq̈* + Ĵ̇q̇ = Ĝÿ* + ĥ (Eq. 11), read back from τ."""
+    """Independent check: the commanded q̈* satisfies Ĵq̈* + Ĵ̇q̇ = Ĝÿ* + ĥ (Eq. 11), read back
+    from τ."""
     P = _problem(7)
     law = _law("position")
     rng = P["rng"]
     ydot, F = rng.standard_normal(6), rng.standard_normal(6)
     x_des, qdd_ns, a_rel = np.r_[P["p_O"], 0.1, 0.2, 0.3], rng.standard_normal(N), np.zeros((2, 6))
-    tau = law.torque(P["M"], P["c"], P["J"], P["Jdv"], P["v"], P["f"], P["p"], P["p_O"], P["R_O"], ydot, F,
-                     x_des, np.zeros(6), qdd_ns, a_rel)
+    tau = law.torque(
+        P["M"],
+        P["c"],
+        P["J"],
+        P["Jdv"],
+        P["v"],
+        P["f"],
+        P["p"],
+        P["p_O"],
+        P["R_O"],
+        ydot,
+        F,
+        x_des,
+        np.zeros(6),
+        qdd_ns,
+        a_rel,
+    )
     qdd = np.linalg.solve(P["M"], tau - P["c"] - P["J"].T @ P["f"])
     r = P["p"] - P["p_O"]
     E = explicit_annihilator(r, "hand", "position")
@@ -168,13 +255,25 @@ def test_configuration_errors_are_clear():
     with pytest.raises(UnknownNameError, match="projector"):
         _law(projector="oblique")
     with pytest.raises(ShapeError, match="joint_gains: expected 7 joints, got 14"):
-        ObjectImpedanceLaw(num_joints=7, object_gains=ObjectImpedanceGains.table_ii(),
-                           joint_gains=JointImpedanceGains.table_ii(14), mass=1.0, gravity=G_VEC,
-                           grasp_offsets=[(np.zeros(3), np.eye(3))] * 2)
+        ObjectImpedanceLaw(
+            num_joints=7,
+            object_gains=ObjectImpedanceGains.table_ii(),
+            joint_gains=JointImpedanceGains.table_ii(14),
+            mass=1.0,
+            gravity=G_VEC,
+            grasp_offsets=[(np.zeros(3), np.eye(3))] * 2,
+        )
     with pytest.raises(ConfigError, match="no closed form"):
-        ObjectImpedanceLaw(num_joints=N, num_contacts=3, object_gains=ObjectImpedanceGains.table_ii(),
-                           joint_gains=JointImpedanceGains.table_ii(N), mass=1.0, gravity=G_VEC,
-                           grasp_offsets=[(np.zeros(3), np.eye(3))] * 3, pairs=[(0, 1)])
+        ObjectImpedanceLaw(
+            num_joints=N,
+            num_contacts=3,
+            object_gains=ObjectImpedanceGains.table_ii(),
+            joint_gains=JointImpedanceGains.table_ii(N),
+            mass=1.0,
+            gravity=G_VEC,
+            grasp_offsets=[(np.zeros(3), np.eye(3))] * 3,
+            pairs=[(0, 1)],
+        )
 
 
 def test_non_finite_results_are_errors_not_nan():
@@ -196,8 +295,23 @@ def test_autodiff_torque_matches_float_and_finite_differences():
     v0 = P["v"]
 
     def tau(v):
-        return law.torque(P["M"], P["c"], P["J"], P["Jdv"], v, P["f"], P["p"], P["p_O"], P["R_O"], ydot, F, x_des,
-                          np.zeros(6), v, a_rel)
+        return law.torque(
+            P["M"],
+            P["c"],
+            P["J"],
+            P["Jdv"],
+            v,
+            P["f"],
+            P["p"],
+            P["p_O"],
+            P["R_O"],
+            ydot,
+            F,
+            x_des,
+            np.zeros(6),
+            v,
+            a_rel,
+        )
 
     v_ad = ad.InitializeAutoDiff(v0).ravel()
     t_ad = tau(v_ad)

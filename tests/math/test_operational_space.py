@@ -7,7 +7,8 @@ evaluated here with explicit inverses, which the module under test never uses.
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 from drake_coop.errors import (
     ArgumentTypeError,
@@ -16,7 +17,6 @@ from drake_coop.errors import (
     RankDeficiencyError,
     ShapeError,
 )
-from drake_coop.math import operational_space as dut
 from drake_coop.math._linalg import solve_spd
 from drake_coop.math._validate import all_finite
 from drake_coop.math.operational_space import (
@@ -117,7 +117,9 @@ def test_lemma2_equals_projection_form_and_lemma6(problem):
     assert rel(eq24, eq10, scale) < RTOL_LEMMA
     np.testing.assert_allclose(P @ P, P, atol=1e-8 * np.max(np.abs(P)))  # P is a projector
     np.testing.assert_array_equal(eq10, eq10.T)
-    assert rel(eq24, eq24.T, scale) < RTOL_ROUNDING * np.linalg.cond(S)  # dgemm: symmetric to rounding
+    assert rel(eq24, eq24.T, scale) < RTOL_ROUNDING * np.linalg.cond(
+        S
+    )  # dgemm: symmetric to rounding
 
 
 @given(loop_problems(), st.integers(1, 3), seeds)
@@ -143,7 +145,7 @@ def test_lemma3_closure_makes_the_system_stiffer(problem):
     G = closed_chain_oscm(M, J_e, G_c)
     top = np.max(np.linalg.eigvalsh(G_e)) * np.linalg.cond(G_c @ np.linalg.solve(M, G_c.T))
     assert np.min(np.linalg.eigvalsh(G_e - G)) >= -RTOL_PSD * top  # Γ_e ⪰ Γ
-    assert np.min(np.linalg.eigvalsh(G)) >= -RTOL_PSD * top         # Γ ⪰ 0
+    assert np.min(np.linalg.eigvalsh(G)) >= -RTOL_PSD * top  # Γ ⪰ 0
 
 
 def test_no_closure_constraints_reduce_to_the_tree_oscm():
@@ -151,8 +153,12 @@ def test_no_closure_constraints_reduce_to_the_tree_oscm():
     M, J_e, J_b = spd(rng, 9), rng.standard_normal((6, 9)), rng.standard_normal((6, 9))
     G_e = tree_oscm(M, J_e)
     np.testing.assert_allclose(closed_chain_oscm(M, J_e, np.zeros((0, 9))), G_e, rtol=0, atol=0)
-    np.testing.assert_allclose(loop_closure_oscm(_gamma_f(M, J_e, J_b), 6, np.zeros((0, 6))),
-                               _gamma_f(M, J_e, J_b)[:6, :6], rtol=0, atol=0)
+    np.testing.assert_allclose(
+        loop_closure_oscm(_gamma_f(M, J_e, J_b), 6, np.zeros((0, 6))),
+        _gamma_f(M, J_e, J_b)[:6, :6],
+        rtol=0,
+        atol=0,
+    )
 
 
 def _two_hands_on_one_object(rng, N=14):
@@ -169,7 +175,7 @@ def test_two_hands_rigid_grasp_moves_as_one_body_and_squeezes_in_six_directions(
     G = loop_closure_oscm(G_f, 12, Q)
     scale = np.max(np.abs(G_f))
     assert rel(G, closed_chain_oscm(M, J_e, Q @ J_e), scale) < RTOL_LEMMA
-    assert rel(G[:6], G[6:], scale) < RTOL_LEMMA   # both hands accelerate alike
+    assert rel(G[:6], G[6:], scale) < RTOL_LEMMA  # both hands accelerate alike
     cond = oscm_rank_condition(J_e, Q @ J_e)
     assert (cond.rank, cond.expected, cond.ok, cond.squeeze_dimension) == (12, 18, False, 6)
     sq = squeeze_forces(J_e, Q @ J_e)
@@ -197,9 +203,9 @@ def rank_problems(draw):
     J_e = rng.standard_normal((m, N))
     G_c = rng.standard_normal((n_c, N))
     if mode == "row_from_constraints" and n_c > 0:
-        J_e[0] = rng.standard_normal(n_c) @ G_c        # a hand row the closure already fixes
+        J_e[0] = rng.standard_normal(n_c) @ G_c  # a hand row the closure already fixes
     elif mode == "dependent_rows" and m > 1:
-        J_e[-1] = J_e[0] - 2.0 * J_e[m // 2]            # a tree squeeze
+        J_e[-1] = J_e[0] - 2.0 * J_e[m // 2]  # a tree squeeze
     return M, J_e, G_c
 
 
@@ -228,7 +234,7 @@ def test_lemma4_positive_definiteness_iff_full_row_rank(problem):
     np.testing.assert_allclose(G @ X, 0.0, atol=1e-9 * max(1.0, np.max(np.abs(G))))
     for k in range(sq.dimension):
         qdd, lam = closed_chain_forward_dynamics(M, J_e, G_c, X[:, k], return_multipliers=True)
-        np.testing.assert_allclose(qdd, 0.0, atol=1e-9)     # a squeeze force does not move it
+        np.testing.assert_allclose(qdd, 0.0, atol=1e-9)  # a squeeze force does not move it
         np.testing.assert_allclose(lam, Y[:, k], atol=1e-8)  # λ of Eq. (7) = the y part
     scale = np.max(np.diag(G_e))
     if cond.ok:
@@ -278,8 +284,9 @@ def test_operational_space_terms_map_arm_dynamics_to_task_space(seed, N, m):
     xdd = J @ qdd + Jdqd
     lhs = Lam @ xdd + mu
     assert rel(lhs, F_cmd + F_ext, max(1.0, np.max(np.abs(lhs)))) < 1e-8
-    np.testing.assert_allclose(Lam, np.linalg.inv(J @ np.linalg.inv(M) @ J.T),
-                               rtol=1e-8, atol=1e-8 * np.max(np.abs(Lam)))
+    np.testing.assert_allclose(
+        Lam, np.linalg.inv(J @ np.linalg.inv(M) @ J.T), rtol=1e-8, atol=1e-8 * np.max(np.abs(Lam))
+    )
     np.testing.assert_array_equal(Lam, Lam.T)
 
 
@@ -309,20 +316,31 @@ def _param_problem(seed=11, N=8, m=6, n_b=6, n_c=4, k=3):
     Q = rng.standard_normal((n_c, n_b))
 
     def at(p):
-        return (M0 + sum(pi * Mi for pi, Mi in zip(p, Ms)), J0 + sum(pi * Ji for pi, Ji in zip(p, Js)),
-                B0 + sum(pi * Bi for pi, Bi in zip(p, Bs)))
+        return (
+            M0 + sum(pi * Mi for pi, Mi in zip(p, Ms)),
+            J0 + sum(pi * Ji for pi, Ji in zip(p, Js)),
+            B0 + sum(pi * Bi for pi, Bi in zip(p, Bs)),
+        )
+
     return at, Q, (M0, Ms, J0, Js)
 
 
 def _split(X):
     vals = np.vectorize(lambda e: e.value(), otypes=[float])(X)
-    der = np.stack([np.vectorize(lambda e, i=i: e.derivatives()[i], otypes=[float])(X)
-                    for i in range(X.flat[0].derivatives().size)], axis=-1)
+    der = np.stack(
+        [
+            np.vectorize(lambda e, i=i: e.derivatives()[i], otypes=[float])(X)
+            for i in range(X.flat[0].derivatives().size)
+        ],
+        axis=-1,
+    )
     return vals, der
 
 
 def _fd(f, k, h=1e-6):
-    return np.stack([(f(h * np.eye(k)[i]) - f(-h * np.eye(k)[i])) / (2 * h) for i in range(k)], axis=-1)
+    return np.stack(
+        [(f(h * np.eye(k)[i]) - f(-h * np.eye(k)[i])) / (2 * h) for i in range(k)], axis=-1
+    )
 
 
 def test_tree_oscm_autodiff_matches_float_and_analytic_derivative():
@@ -386,7 +404,9 @@ def test_errors_name_the_argument():
         closed_chain_oscm(M, J, np.ones((2, 5)))
     G_c = rng.standard_normal((3, 6))
     G_c[2] = 2.0 * G_c[0]
-    with pytest.raises(RankDeficiencyError, match=r"G_c: .*full rank 3, got numerical rank 2") as err:
+    with pytest.raises(
+        RankDeficiencyError, match=r"G_c: .*full rank 3, got numerical rank 2"
+    ) as err:
         closed_chain_oscm(M, J, G_c)
     assert (err.value.rank, err.value.expected) == (2, 3)
     with pytest.raises(RankDeficiencyError, match="G_c"):
@@ -405,13 +425,17 @@ def test_loop_closure_errors_name_q_and_n_e():
     G_f = _gamma_f(M, J_e, J_b)
     Q = rng.standard_normal((6, 12))
     Q_dup = np.vstack([Q[:5], Q[0]])
-    with pytest.raises(RankDeficiencyError, match=r"Q: expected full row rank 6 .*got rank 5") as err:
+    with pytest.raises(
+        RankDeficiencyError, match=r"Q: expected full row rank 6 .*got rank 5"
+    ) as err:
         loop_closure_oscm(G_f, 12, Q_dup)
     assert (err.value.rank, err.value.expected) == (5, 6)
     # Q of full rank but the closure nodes cannot move along one constrained direction
     J_b2 = J_b.copy()
     J_b2[:6] = J_b2[6:]  # both closure nodes are the same node: Q = [I, −I] constrains nothing real
-    with pytest.raises(RankDeficiencyError, match=r"Q: expected Q Γ_b Qᵀ .*full rank 6, got numerical rank 0"):
+    with pytest.raises(
+        RankDeficiencyError, match=r"Q: expected Q Γ_b Qᵀ .*full rank 6, got numerical rank 0"
+    ):
         loop_closure_oscm(_gamma_f(M, J_e, J_b2), 12, np.hstack([np.eye(6), -np.eye(6)]))
     with pytest.raises(ShapeError, match=r"Q: expected shape \(n, 12\), got \(6, 11\)"):
         loop_closure_oscm(G_f, 12, Q[:, :11])
@@ -433,7 +457,9 @@ def test_loop_closure_errors_name_q_and_n_e():
 
 
 def test_osim_errors():
-    with pytest.raises(RankDeficiencyError, match=r"Gamma: the OSIM .* rank 1, 2 needed \(1 squeeze direction;"):
+    with pytest.raises(
+        RankDeficiencyError, match=r"Gamma: the OSIM .* rank 1, 2 needed \(1 squeeze direction;"
+    ):
         osim(np.array([[1.0, 1.0], [1.0, 1.0]]))
     with pytest.raises(NotPositiveDefiniteError, match="smallest eigenvalue -1"):
         osim(np.diag([1.0, -1.0]))

@@ -2,11 +2,17 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from drake_coop.errors import ShapeError
-from drake_coop.math.pose import mean_rotation, quaternion_to_rotation, rotation_to_quaternion, rpy_to_rotation
+from drake_coop.math.pose import (
+    mean_rotation,
+    quaternion_to_rotation,
+    rotation_to_quaternion,
+    rpy_to_rotation,
+)
 
 ATOL = 1e-12
 angles = st.floats(-3.0, 3.0, allow_nan=False)
@@ -14,8 +20,9 @@ angles = st.floats(-3.0, 3.0, allow_nan=False)
 
 @given(angles, st.floats(-1.5, 1.5), angles)
 def test_rpy_matches_scipy_extrinsic_xyz(r, p, y):
-    np.testing.assert_allclose(rpy_to_rotation([r, p, y]), Rotation.from_euler("xyz", [r, p, y]).as_matrix(),
-                               atol=ATOL)
+    np.testing.assert_allclose(
+        rpy_to_rotation([r, p, y]), Rotation.from_euler("xyz", [r, p, y]).as_matrix(), atol=ATOL
+    )
 
 
 @given(st.lists(st.floats(-1, 1), min_size=4, max_size=4))
@@ -45,8 +52,12 @@ def test_autodiff_derivatives_of_rpy_and_mean():
     R = rpy_to_rotation(x)
     J = np.vstack([e.derivatives() for e in R.ravel()])
     eps = 1e-6
-    J_fd = np.column_stack([(rpy_to_rotation(x0 + eps * e) - rpy_to_rotation(x0 - eps * e)).ravel() / (2 * eps)
-                            for e in np.eye(3)])
+    J_fd = np.column_stack(
+        [
+            (rpy_to_rotation(x0 + eps * e) - rpy_to_rotation(x0 - eps * e)).ravel() / (2 * eps)
+            for e in np.eye(3)
+        ]
+    )
     np.testing.assert_allclose(J, J_fd, atol=1e-8)
     Rm = mean_rotation([R, R])
     np.testing.assert_allclose(np.vstack([e.derivatives() for e in Rm.ravel()]), J_fd, atol=1e-8)

@@ -8,7 +8,8 @@ implemented literally here.
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, strategies as st
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from drake_coop.errors import (
@@ -18,7 +19,11 @@ from drake_coop.errors import (
     NonFiniteError,
     RankDeficiencyError,
 )
-from drake_coop.math.distributed import grasp_map, grasp_map_null_space, planar_pair_internal_force_basis
+from drake_coop.math.distributed import (
+    grasp_map,
+    grasp_map_null_space,
+    planar_pair_internal_force_basis,
+)
 from drake_coop.math.stability import (
     StabilityResult,
     force_loop_conditions,
@@ -27,8 +32,8 @@ from drake_coop.math.stability import (
     spr_check,
 )
 
-R_HALF = 0.075           # transport object half-length [m]
-ETA_TRANSPORT = 12.0     # desired internal force [N] (Sec. 5.3)
+R_HALF = 0.075  # transport object half-length [m]
+ETA_TRANSPORT = 12.0  # desired internal force [N] (Sec. 5.3)
 K1X, K2X, K2Y = 18900.0, 5400.0, 6100.0  # Table I [N/m]
 #: Hessian of Q by central differences of Eq. (16) vs the analytic one, relative to ‖H‖.
 RTOL_FD_HESSIAN = 1e-6
@@ -73,8 +78,12 @@ def test_table2_force_loop_fy1_passes(m):
 def test_eq25_violation_and_eq24_violations_are_results_not_errors():
     res = force_loop_conditions(60.0, 10.0, 6200.0, 7e-3)
     assert not res.ok and -1.0 < res.margin < 0.0
-    for args, name in [((-1.0, 1930, 6200, 7e-3), "m"), ((30, 0.0, 6200, 7e-3), "b"),
-                       ((30, 1930, -5.0, 7e-3), "k"), ((30, 1930, 6200, 0.0), "k_f")]:
+    for args, name in [
+        ((-1.0, 1930, 6200, 7e-3), "m"),
+        ((30, 0.0, 6200, 7e-3), "b"),
+        ((30, 1930, -5.0, 7e-3), "k"),
+        ((30, 1930, 6200, 0.0), "k_f"),
+    ]:
         res = force_loop_conditions(*args)
         assert not res.ok and res.margin == -1.0 and res.details["violated"] == (name,)
     assert not spr_check(30, 1930, 6200, 0.0).ok  # pole at p = 0: not strictly positive real
@@ -134,8 +143,14 @@ def test_spr_check_re_h_matches_direct_evaluation():
 def transport(k1x=K1X, k2x=K2X, k2y=K2Y, eta=ETA_TRANSPORT, r=R_HALF, theta=0.0):
     pts = [rot2(theta) @ [0.0, -r], rot2(theta) @ [0.0, r]]
     R = [rot2(theta), -rot2(theta)]
-    return position_stiffness_condition(pts, R, [0, 2, 3], [k1x, k2x, k2y], eta=[eta],
-                                        internal_basis=planar_pair_internal_force_basis())
+    return position_stiffness_condition(
+        pts,
+        R,
+        [0, 2, 3],
+        [k1x, k2x, k2y],
+        eta=[eta],
+        internal_basis=planar_pair_internal_force_basis(),
+    )
 
 
 def test_transport_grasp_table1_passes_eq44_and_eq21():
@@ -161,15 +176,25 @@ def test_transport_hessian_is_the_closed_form_and_the_corrected_eq43():
     t = e / (2 * r)
     K_star = np.array([[K1X - t, -t, 0.0], [-t, K2X - t, 0.0], [0.0, 0.0, K2Y]])  # printed πK*
     np.testing.assert_allclose(res.details["hessian_pi"], K_star, rtol=1e-12, atol=1e-9)
-    np.testing.assert_allclose(planar_stiffness_condition(K1X, K2X, K2Y, e, r).details["hessian_pi"], K_star)
+    np.testing.assert_allclose(
+        planar_stiffness_condition(K1X, K2X, K2Y, e, r).details["hessian_pi"], K_star
+    )
     # printed (43) "πK > πK*": the difference is only semidefinite, never > 0
-    assert np.min(np.linalg.eigvalsh(np.diag([K1X, K2X, K2Y]) - K_star)) == pytest.approx(0.0, abs=1e-9)
+    assert np.min(np.linalg.eigvalsh(np.diag([K1X, K2X, K2Y]) - K_star)) == pytest.approx(
+        0.0, abs=1e-9
+    )
     np.testing.assert_allclose(res.details["equilibrium_residual"], 0.0, atol=1e-12)
     assert c * c + sn * sn == pytest.approx(1.0)
 
 
-@given(st.floats(100.0, 20000.0), st.floats(100.0, 20000.0), st.floats(1.0, 10000.0),
-       st.floats(0.02, 0.3), st.floats(-3.0, 3.0), st.booleans())
+@given(
+    st.floats(100.0, 20000.0),
+    st.floats(100.0, 20000.0),
+    st.floats(1.0, 10000.0),
+    st.floats(0.02, 0.3),
+    st.floats(-3.0, 3.0),
+    st.booleans(),
+)
 def test_numeric_eq21_and_closed_form_eq44_share_the_boundary(k1x, k2x, k2y, r, theta, above):
     eta_star = 2 * r * k1x * k2x / (k1x + k2x)  # (44) boundary
     eta = eta_star * (1.0 - BOUNDARY_OFFSET if above else 1.0 + BOUNDARY_OFFSET)
@@ -179,8 +204,13 @@ def test_numeric_eq21_and_closed_form_eq44_share_the_boundary(k1x, k2x, k2y, r, 
     assert np.sign(closed.margin) == np.sign(numeric.margin)
 
 
-@given(st.floats(-20000.0, 20000.0), st.floats(-20000.0, 20000.0), st.floats(-5000.0, 5000.0),
-       st.floats(-50.0, 50.0), st.floats(0.02, 0.3))
+@given(
+    st.floats(-20000.0, 20000.0),
+    st.floats(-20000.0, 20000.0),
+    st.floats(-5000.0, 5000.0),
+    st.floats(-50.0, 50.0),
+    st.floats(0.02, 0.3),
+)
 def test_numeric_eq21_and_closed_form_eq44_agree_everywhere(k1x, k2x, k2y, eta, r):
     assume(min(abs(k1x + k2x), abs(k2y)) > 1e-3)
     closed = planar_stiffness_condition(k1x, k2x, k2y, eta, r)
@@ -216,10 +246,11 @@ def literal_Q(pts, R, sel, k, F, mass, g, planar):
             Rq = rot2(phi[0])
         else:
             Rq = Rotation.from_rotvec(phi).as_matrix()
-        X = p + pts @ Rq.T                            # contact positions, base frame
+        X = p + pts @ Rq.T  # contact positions, base frame
         dX_local = np.einsum("nji,nj->ni", R, X - pts).ravel()  # Rⁱᵀ(Xⁱ − X̃ⁱ)
         spring = 0.5 * np.sum(k * dX_local[sel] ** 2)
         return spring - dX_local @ F - mass * p @ g
+
     return Q
 
 
@@ -228,7 +259,9 @@ def fd_hessian(f, n, h=1e-4):
     E = np.eye(n) * h
     for i in range(n):
         for j in range(n):
-            H[i, j] = (f(E[i] + E[j]) - f(E[i] - E[j]) - f(-E[i] + E[j]) + f(-E[i] - E[j])) / (4 * h * h)
+            H[i, j] = (f(E[i] + E[j]) - f(E[i] - E[j]) - f(-E[i] + E[j]) + f(-E[i] - E[j])) / (
+                4 * h * h
+            )
     return H
 
 
@@ -239,8 +272,12 @@ def random_grasps(draw):
     d, dof = (2, 3) if planar else (3, 6)
     n = draw(st.integers(2 if planar else 3, 4))
     pts = rng.uniform(-0.2, 0.2, (n, d))
-    R = np.stack([rot2(rng.uniform(-3, 3)) if planar else Rotation.random(random_state=rng).as_matrix()
-                  for _ in range(n)])
+    R = np.stack(
+        [
+            rot2(rng.uniform(-3, 3)) if planar else Rotation.random(random_state=rng).as_matrix()
+            for _ in range(n)
+        ]
+    )
     sel = sorted(rng.choice(d * n, dof, replace=False).tolist())
     W = grasp_map(pts, contact_rotations=R, planar=planar)
     assume(np.linalg.cond(W[:, sel]) < 1e3)
@@ -271,22 +308,35 @@ def test_hessian_matches_finite_differences_of_the_literal_potential(grasp):
 
 def test_position_condition_errors():
     pts, R = [[0.0, -R_HALF], [0.0, R_HALF]], [np.eye(2), -np.eye(2)]
-    with pytest.raises(ConfigError, match=r"selection: expected 3 distinct component indices in 0..3"):
+    with pytest.raises(
+        ConfigError, match=r"selection: expected 3 distinct component indices in 0..3"
+    ):
         position_stiffness_condition(pts, R, [0, 2], [1.0, 1.0])
     with pytest.raises(ConfigError, match="selection"):
         position_stiffness_condition(pts, R, [0, 0, 3], [1.0, 1.0, 1.0])
     with pytest.raises(ConfigError, match="selection"):
         position_stiffness_condition(pts, R, [True, 2, 3], [1.0, 1.0, 1.0])
-    with pytest.raises(RankDeficiencyError, match=r"selection: expected πW̃ of full rank 3 .* got rank 2"):
-        position_stiffness_condition(pts, R, [1, 3, 0], [1.0, 1.0, 1.0])  # both y: no x-rotation balance
+    with pytest.raises(
+        RankDeficiencyError, match=r"selection: expected πW̃ of full rank 3 .* got rank 2"
+    ):
+        position_stiffness_condition(
+            pts, R, [1, 3, 0], [1.0, 1.0, 1.0]
+        )  # both y: no x-rotation balance
     with pytest.raises(GeometryError, match="internal_basis"):
-        position_stiffness_condition(pts, R, [0, 2, 3], [1.0, 1.0, 1.0], eta=[1.0],
-                                     internal_basis=[[1.0], [0.0], [0.0], [0.0]])
+        position_stiffness_condition(
+            pts,
+            R,
+            [0, 2, 3],
+            [1.0, 1.0, 1.0],
+            eta=[1.0],
+            internal_basis=[[1.0], [0.0], [0.0], [0.0]],
+        )
     with pytest.raises(GeometryError, match="r: expected a positive object half-length"):
         planar_stiffness_condition(1.0, 1.0, 1.0, 1.0, 0.0)
     with pytest.raises(RankDeficiencyError, match="W: expected full row rank 6"):
-        position_stiffness_condition([[0.1, 0, 0], [-0.1, 0, 0]], [np.eye(3)] * 2, [0, 1, 2, 3, 4, 5],
-                                     np.ones(6))
+        position_stiffness_condition(
+            [[0.1, 0, 0], [-0.1, 0, 0]], [np.eye(3)] * 2, [0, 1, 2, 3, 4, 5], np.ones(6)
+        )
 
 
 def test_spatial_three_finger_grasp_with_orthonormal_basis():
@@ -302,13 +352,15 @@ def test_spatial_three_finger_grasp_with_orthonormal_basis():
     normals = np.zeros(9)
     normals[[2, 5, 8]] = 1.0
     eta = N.T @ normals * 5.0  # 5 N inward at each finger
-    sel = [0, 1, 3, 4, 6, 7]   # tangential components position-controlled
-    res = position_stiffness_condition(pts, R, sel, np.full(6, 3000.0), eta=eta, mass=0.2,
-                                       gravity=[0, 0, -9.81])
+    sel = [0, 1, 3, 4, 6, 7]  # tangential components position-controlled
+    res = position_stiffness_condition(
+        pts, R, sel, np.full(6, 3000.0), eta=eta, mass=0.2, gravity=[0, 0, -9.81]
+    )
     assert res.details["hessian_object"].shape == (6, 6)
     np.testing.assert_allclose(res.details["equilibrium_residual"], 0.0, atol=1e-9)
     assert res.ok
     # squeezing hard enough makes it fail, as in the planar case
-    bad = position_stiffness_condition(pts, R, sel, np.full(6, 3000.0), eta=eta * 200, mass=0.2,
-                                       gravity=[0, 0, -9.81])
+    bad = position_stiffness_condition(
+        pts, R, sel, np.full(6, 3000.0), eta=eta * 200, mass=0.2, gravity=[0, 0, -9.81]
+    )
     assert not bad.ok and bad.margin < 0.0

@@ -1,11 +1,18 @@
-"""Szewczyk Sec. 5.3 / 6 task profiles: rest-to-rest quintics, the square path, the contact profile."""
+"""Szewczyk Sec. 5.3 / 6 task profiles: rest-to-rest quintics, the square path, the contact
+profile."""
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from drake_coop.errors import ConfigError
-from drake_coop.math.trajectories import PiecewiseQuintic, contact_task_profile, quintic, square_path
+from drake_coop.math.trajectories import (
+    PiecewiseQuintic,
+    contact_task_profile,
+    quintic,
+    square_path,
+)
 
 
 @given(st.floats(0.0, 1.0))
@@ -38,11 +45,15 @@ def test_square_path_visits_the_corners_with_alternating_swings():
     assert any(np.allclose(corners[k], corners[k + 1]) for k in range(1, len(corners) - 2))
     # velocity is the derivative of position inside a segment
     t, h = 1.3, 1e-6
-    np.testing.assert_allclose(path.value(t)[1], (path.value(t + h)[0] - path.value(t - h)[0]) / (2 * h), atol=1e-6)
+    np.testing.assert_allclose(
+        path.value(t)[1], (path.value(t + h)[0] - path.value(t - h)[0]) / (2 * h), atol=1e-6
+    )
 
 
 def test_contact_profile_holds_each_force_level():
-    path, force, holds = contact_task_profile(start=(0.14, 0.0, 0.0), touch_x=0.15, wall_forces=[0.5, 7.5, 3.0])
+    path, force, holds = contact_task_profile(
+        start=(0.14, 0.0, 0.0), touch_x=0.15, wall_forces=[0.5, 7.5, 3.0]
+    )
     assert path.value(path.end_time)[0][0] == pytest.approx(0.15)
     assert [F for _, _, F in holds] == [0.5, 7.5, 3.0]
     for t0, t1, F in holds:

@@ -19,7 +19,9 @@ class SensedWorld:
 
     def forces(self) -> np.ndarray:
         """The sensor's grasp_forces output at the current context."""
-        return self.sensor.get_output_port_grasp_forces().Eval(self.sensor.GetMyContextFromRoot(self.context))
+        return self.sensor.get_output_port_grasp_forces().Eval(
+            self.sensor.GetMyContextFromRoot(self.context)
+        )
 
 
 @pytest.fixture

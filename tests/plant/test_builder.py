@@ -9,10 +9,15 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_coop.errors import ConfigError, UnknownNameError
-from drake_coop.plant import GraspConfig, add_abdallah_world, add_arm_state_selector, add_planar_cell
+from drake_coop.plant import (
+    GraspConfig,
+    add_abdallah_world,
+    add_arm_state_selector,
+    add_planar_cell,
+    make_arms_model_plant,
+)
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 from drake_coop.systems.joint_pd import JointPdController
-from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmModel
 
 G = 9.81
@@ -26,7 +31,9 @@ def _hold_diagram(grasp=None, object_joint="quaternion"):
     h = add_abdallah_world(builder, grasp=grasp, object_joint=object_joint)
     sensor = add_grasp_force_sensor(builder, h)
     selector = add_arm_state_selector(builder, h)
-    ctrl = builder.AddSystem(JointPdController(ArmModel.from_arms_plant(make_arms_model_plant("abdallah")), 400.0, 40.0))
+    ctrl = builder.AddSystem(
+        JointPdController(ArmModel.from_arms_plant(make_arms_model_plant("abdallah")), 400.0, 40.0)
+    )
     q0 = h.plant.GetPositions(h.plant.CreateDefaultContext())[h.arm_position_indices]
     src = builder.AddSystem(ConstantVectorSource(q0))
     builder.Connect(selector.get_output_port(), ctrl.get_input_port_arm_state())
@@ -57,11 +64,14 @@ def test_bushing_grasp_holds_the_object_and_forces_sum_to_weight(object_joint):
 
 
 def test_sensor_reports_world_frame_force_of_a_stretched_bushing(bushing_world):
-    """Independent check: stretch the right bushing by a known offset, compare f = −k·δ (on the object)."""
+    """Independent check: stretch the right bushing by a known offset, compare f = −k·δ (on the
+    object)."""
     h, pc = bushing_world.handles, bushing_world.plant_context
     X = h.plant.EvalBodyPoseInWorld(pc, h.object_body)
     delta = np.array([0.001, -0.002, 0.003])
-    h.plant.SetFreeBodyPose(pc, h.object_body, RigidTransform(X.rotation(), X.translation() + delta))
+    h.plant.SetFreeBodyPose(
+        pc, h.object_body, RigidTransform(X.rotation(), X.translation() + delta)
+    )
     f = bushing_world.forces().reshape(2, 6)
     k = h.grasp.translational_stiffness
     for i in range(2):
@@ -74,8 +84,11 @@ def test_sensor_converts_to_autodiff():
     ad = diagram.ToAutoDiffXd()
     ctx = ad.CreateDefaultContext()
     assert ad.GetSubsystemByName("grasp_force_sensor") is not None
-    out = ad.GetSubsystemByName("grasp_force_sensor").get_output_port(0).Eval(
-        ad.GetSubsystemByName("grasp_force_sensor").GetMyContextFromRoot(ctx))
+    out = (
+        ad.GetSubsystemByName("grasp_force_sensor")
+        .get_output_port(0)
+        .Eval(ad.GetSubsystemByName("grasp_force_sensor").GetMyContextFromRoot(ctx))
+    )
     assert isinstance(out[0], AutoDiffXd)
 
 
@@ -103,8 +116,11 @@ def test_planar_cell_contacts_touch_and_bad_names_are_rejected():
     h = add_planar_cell(builder, object="box", object_pose=(0.02, -0.01, 0.1))
     ctx = h.plant.CreateDefaultContext()
     for c in h.contacts:
-        np.testing.assert_allclose(c.robot_frame.CalcPoseInWorld(ctx).translation(),
-                                   c.object_frame.CalcPoseInWorld(ctx).translation(), atol=1e-12)
+        np.testing.assert_allclose(
+            c.robot_frame.CalcPoseInWorld(ctx).translation(),
+            c.object_frame.CalcPoseInWorld(ctx).translation(),
+            atol=1e-12,
+        )
     assert h.force_dim == 6 and h.num_arm_dofs == 4
     with pytest.raises(UnknownNameError, match="object.*box.*cylinder.*'sphere'"):
         add_planar_cell(DiagramBuilder(), object="sphere")

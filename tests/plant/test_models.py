@@ -70,20 +70,28 @@ def test_humanoid_link_lengths_and_shoulder(humanoid):
     plant, inst = humanoid
     ctx = plant.CreateDefaultContext()
     for side, sx in (("right", 1.0), ("left", -1.0)):
-        p = lambda name: plant.GetFrameByName(name, inst).CalcPoseInWorld(ctx).translation()  # noqa: E731
-        np.testing.assert_allclose(p(f"{side}_upper_arm"), [0.2 * sx, 0, 0], atol=ATOL_EXACT)  # shoulders 0.2 m
+
+        def p(name):
+            return plant.GetFrameByName(name, inst).CalcPoseInWorld(ctx).translation()
+
+        np.testing.assert_allclose(
+            p(f"{side}_upper_arm"), [0.2 * sx, 0, 0], atol=ATOL_EXACT
+        )  # shoulders 0.2 m
         np.testing.assert_allclose(p(f"{side}_lower_arm"), [0.2 * sx, 0, -0.4], atol=ATOL_EXACT)
         np.testing.assert_allclose(p(f"{side}_hand"), [0.2 * sx, 0, -0.8], atol=ATOL_EXACT)
         np.testing.assert_allclose(p(f"{side}_grasp"), [0.2 * sx, 0, -0.9], atol=ATOL_EXACT)
         # The shoulder link's inertia about the q1 axis (Table I: 200 g·m²).
         M = plant.GetBodyByName(f"{side}_shoulder", inst).CalcSpatialInertiaInBodyFrame(ctx)
-        I = M.CalcRotationalInertia().CopyToFullMatrix3()
-        assert I[0, 0] == pytest.approx(0.2, abs=ATOL_EXACT)  # q1 turns it about x
-        np.testing.assert_allclose(M.get_com(), 0.0, atol=ATOL_EXACT)  # on the axis: mass has no effect
+        I_rot = M.CalcRotationalInertia().CopyToFullMatrix3()
+        assert I_rot[0, 0] == pytest.approx(0.2, abs=ATOL_EXACT)  # q1 turns it about x
+        np.testing.assert_allclose(
+            M.get_com(), 0.0, atol=ATOL_EXACT
+        )  # on the axis: mass has no effect
 
 
 def test_initial_configuration_puts_object_where_the_paper_says(humanoid):
-    """Sec. VII-B: q4 = q11 = 90° → hands at the bar ends, object at (0, 0.5, −0.4), xyz-Euler (90, 0, 0)."""
+    """Sec. VII-B: q4 = q11 = 90° → hands at the bar ends, object at (0, 0.5, −0.4), xyz-Euler
+    (90, 0, 0)."""
     plant, inst = humanoid
     ctx = plant.CreateDefaultContext()
     q = np.zeros(14)
@@ -101,11 +109,16 @@ def test_joint_signs_documented_in_readme(humanoid):
     """q1 > 0 swings the right shoulder (arm) forward; q9 < 0 moves the left elbow out (−x)."""
     plant, inst = humanoid
     ctx = plant.CreateDefaultContext()
-    p = lambda name: plant.GetFrameByName(name, inst).CalcPoseInWorld(ctx).translation()  # noqa: E731
+
+    def p(name):
+        return plant.GetFrameByName(name, inst).CalcPoseInWorld(ctx).translation()
+
     q = np.zeros(14)
     q[0] = 0.3
     plant.SetPositions(ctx, q)
-    np.testing.assert_allclose(p("right_lower_arm"), [0.2, 0.4 * np.sin(0.3), -0.4 * np.cos(0.3)], atol=ATOL_EXACT)
+    np.testing.assert_allclose(
+        p("right_lower_arm"), [0.2, 0.4 * np.sin(0.3), -0.4 * np.cos(0.3)], atol=ATOL_EXACT
+    )
     q[:] = 0.0
     q[8] = np.deg2rad(-10)
     plant.SetPositions(ctx, q)
@@ -126,10 +139,12 @@ def test_bar_object_table_i():
     body = plant.GetBodyByName("bar", inst)
     M = body.CalcSpatialInertiaInBodyFrame(ctx)
     assert M.get_mass() == pytest.approx(2.0)
-    np.testing.assert_allclose(np.diag(M.CalcRotationalInertia().CopyToFullMatrix3()), 0.008, atol=ATOL_EXACT)
+    np.testing.assert_allclose(
+        np.diag(M.CalcRotationalInertia().CopyToFullMatrix3()), 0.008, atol=ATOL_EXACT
+    )
     r = plant.GetFrameByName("right_grasp", inst).GetFixedPoseInBodyFrame().translation()
-    l = plant.GetFrameByName("left_grasp", inst).GetFixedPoseInBodyFrame().translation()
-    assert np.linalg.norm(r - l) == pytest.approx(0.4)  # object length 0.4 m
+    left = plant.GetFrameByName("left_grasp", inst).GetFixedPoseInBodyFrame().translation()
+    assert np.linalg.norm(r - left) == pytest.approx(0.4)  # object length 0.4 m
 
 
 @pytest.mark.parametrize("name,mass,half", [("box", 0.5, 0.075), ("cylinder", 0.5, 0.05)])
@@ -144,11 +159,18 @@ def test_planar_objects(name, mass, half):
 
 def test_box_inertia_is_a_uniform_box():
     plant, inst = _load(PLANAR_OBJECT_URLS["box"])
-    I = plant.GetBodyByName("box", inst).CalcSpatialInertiaInBodyFrame(
-        plant.CreateDefaultContext()).CalcRotationalInertia().CopyToFullMatrix3()
+    I_rot = (
+        plant.GetBodyByName("box", inst)
+        .CalcSpatialInertiaInBodyFrame(plant.CreateDefaultContext())
+        .CalcRotationalInertia()
+        .CopyToFullMatrix3()
+    )
     a, b, c, m = 0.05, 0.15, 0.03, 0.5
-    np.testing.assert_allclose(np.diag(I), [m * (b * b + c * c) / 12, m * (a * a + c * c) / 12,
-                                            m * (a * a + b * b) / 12], rtol=1e-5)
+    np.testing.assert_allclose(
+        np.diag(I_rot),
+        [m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12],
+        rtol=1e-5,
+    )
 
 
 @pytest.mark.parametrize("arm", ["arm1", "arm2"])
@@ -156,7 +178,9 @@ def test_planar_arms_are_planar_and_separate(arm):
     plant, joints = make_arms_plant("planar_cell", arm=arm)
     assert plant.num_positions() == 2
     for j in joints:
-        np.testing.assert_allclose(j.revolute_axis(), [0, 0, 1])  # vertical axes: gravity does no work
+        np.testing.assert_allclose(
+            j.revolute_axis(), [0, 0, 1]
+        )  # vertical axes: gravity does no work
     ctx = plant.CreateDefaultContext()
     np.testing.assert_allclose(plant.CalcGravityGeneralizedForces(ctx), 0.0, atol=1e-12)
 
@@ -184,7 +208,9 @@ def test_generated_files_match_their_generators():
         assert (root / "planar_cell" / fname).read_text() == text, fname
 
 
-@pytest.mark.parametrize("url", [HUMANOID_URL, BAR_URL, *PLANAR_ARM_URLS.values(), *PLANAR_OBJECT_URLS.values()])
+@pytest.mark.parametrize(
+    "url", [HUMANOID_URL, BAR_URL, *PLANAR_ARM_URLS.values(), *PLANAR_OBJECT_URLS.values()]
+)
 def test_every_model_resolves_through_package_xml(url):
     plant = MultibodyPlant(0.0)
     assert make_parser(plant).AddModels(url=url)

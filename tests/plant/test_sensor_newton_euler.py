@@ -45,7 +45,9 @@ def _object_residuals(h, pc, f):
     r = R @ com_B
     c = X.translation() + r
     v_w = spatial_velocity_to_paper(plant.EvalBodySpatialVelocityInWorld(pc, body))
-    a_w = spatial_velocity_to_paper(plant.get_body_spatial_accelerations_output_port().Eval(pc)[int(body.index())])
+    a_w = spatial_velocity_to_paper(
+        plant.get_body_spatial_accelerations_output_port().Eval(pc)[int(body.index())]
+    )
     w, alpha = v_w[3:], a_w[3:]
     a_c = a_w[:3] + np.cross(alpha, r) + np.cross(w, np.cross(w, r))
     I_c = R @ M.Shift(com_B).CalcRotationalInertia().CopyToFullMatrix3() @ R.T
@@ -56,7 +58,12 @@ def _object_residuals(h, pc, f):
         f_sum += fi[:3]
         t_sum += fi[3:] + np.cross(O_i - c, fi[:3])
     lever = t_sum - sum(fi[3:] for fi in f.reshape(len(h.contacts), 6))
-    return f_sum + m * g - m * a_c, t_sum - (I_c @ alpha + np.cross(w, I_c @ w)), np.abs(f).max(), lever
+    return (
+        f_sum + m * g - m * a_c,
+        t_sum - (I_c @ alpha + np.cross(w, I_c @ w)),
+        np.abs(f).max(),
+        lever,
+    )
 
 
 def test_bushing_sensor_satisfies_object_newton_euler_at_a_moving_state(bushing_world):
@@ -65,8 +72,14 @@ def test_bushing_sensor_satisfies_object_newton_euler_at_a_moving_state(bushing_
     # and give it a twist so that the gyroscopic term is exercised.
     X = h.plant.EvalBodyPoseInWorld(pc, h.object_body)
     dR = RollPitchYaw(0.03, -0.02, 0.05).ToRotationMatrix()
-    h.plant.SetFreeBodyPose(pc, h.object_body, RigidTransform(dR @ X.rotation(), X.translation() + [0.004, -0.003, 0.002]))
-    h.plant.SetFreeBodySpatialVelocity(pc, h.object_body, SpatialVelocity(w=[0.4, -0.7, 0.9], v=[0.05, 0.02, -0.03]))
+    h.plant.SetFreeBodyPose(
+        pc,
+        h.object_body,
+        RigidTransform(dR @ X.rotation(), X.translation() + [0.004, -0.003, 0.002]),
+    )
+    h.plant.SetFreeBodySpatialVelocity(
+        pc, h.object_body, SpatialVelocity(w=[0.4, -0.7, 0.9], v=[0.05, 0.02, -0.03])
+    )
     f = bushing_world.forces()
     res_f, res_t, scale, lever = _object_residuals(h, pc, f)
     assert scale > 10.0  # the state really loads the grasps (not a trivial zero check)
@@ -93,17 +106,19 @@ def test_rigid_sensor_satisfies_object_newton_euler_while_the_arms_move():
     f = sensor.get_output_port_grasp_forces().Eval(sensor.GetMyContextFromRoot(ctx))
     res_f, res_t, scale, lever = _object_residuals(h, pc, f)
     assert np.linalg.norm(lever) > 100 * RIGID_RESIDUAL_RTOL * scale
-    accel = h.plant.get_body_spatial_accelerations_output_port().Eval(pc)[int(h.object_body.index())]
+    accel = h.plant.get_body_spatial_accelerations_output_port().Eval(pc)[
+        int(h.object_body.index())
+    ]
     assert np.linalg.norm(spatial_velocity_to_paper(accel)[3:]) > 0.1  # the object really rotates
     np.testing.assert_allclose(res_f, 0.0, atol=RIGID_RESIDUAL_RTOL * scale)
     np.testing.assert_allclose(res_t, 0.0, atol=RIGID_RESIDUAL_RTOL * scale)
 
 
 def test_rigid_sensor_rejects_sampled_ports():
+    from pydrake.multibody.plant import MultibodyPlant
+
     from drake_coop.errors import ConfigError
     from drake_coop.systems.grasp_sensor import RigidGraspForceSensor
-
-    from pydrake.multibody.plant import MultibodyPlant
 
     plant = MultibodyPlant(time_step=1e-3)  # Drake's default: sampled output ports
     plant.Finalize()

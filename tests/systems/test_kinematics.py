@@ -17,7 +17,9 @@ def model():
 
 def _qv(seed):
     rng = np.random.default_rng(seed)
-    return np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2) + 0.3 * rng.standard_normal(14), rng.standard_normal(14)
+    return np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2) + 0.3 * rng.standard_normal(
+        14
+    ), rng.standard_normal(14)
 
 
 def test_bias_matches_forward_dynamics_of_the_arms(model):
@@ -49,8 +51,8 @@ def test_jacobians_and_bias_accelerations_in_papers_order(model):
         dR = (sp.R[i] - sm.R[i]) / (2 * eps)
         W = dR @ s.R[i].T
         w_fd = np.array([W[2, 1], W[0, 2], W[1, 0]])
-        np.testing.assert_allclose(s.J[6 * i:6 * i + 3] @ v, v_fd, rtol=RTOL_FD, atol=1e-6)
-        np.testing.assert_allclose(s.J[6 * i + 3:6 * i + 6] @ v, w_fd, rtol=RTOL_FD, atol=1e-6)
+        np.testing.assert_allclose(s.J[6 * i : 6 * i + 3] @ v, v_fd, rtol=RTOL_FD, atol=1e-6)
+        np.testing.assert_allclose(s.J[6 * i + 3 : 6 * i + 6] @ v, w_fd, rtol=RTOL_FD, atol=1e-6)
     # J̇q̇: d/dt (J q̇) at constant q̇ along q̇
     Jdv_fd = (sp.J @ v - sm.J @ v) / (2 * eps)
     np.testing.assert_allclose(s.Jdot_qdot, Jdv_fd, rtol=1e-5, atol=1e-5)

@@ -8,11 +8,14 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import DiagramBuilder
 
-from drake_coop.math.control import JointImpedanceGains, joint_impedance_acceleration, contact_joint_torques
+from drake_coop.math.control import (
+    JointImpedanceGains,
+    contact_joint_torques,
+    joint_impedance_acceleration,
+)
 from drake_coop.math.grasp import interaction_forces
-from drake_coop.plant import add_abdallah_world, add_arm_state_selector
+from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_model_plant
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
-from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems.kinematics import ArmModel
 from drake_coop.systems.object_impedance import (
     InternalForcePI,
@@ -76,8 +79,12 @@ def test_estimator_recovers_the_true_pose_and_a_known_wrench(world, model, law):
     p, R = vector_to_pose(dut.get_output_port_estimated_object_pose().Eval(ctx))
     np.testing.assert_allclose(p, X_WO.translation(), atol=1e-12)
     np.testing.assert_allclose(R, X_WO.rotation().matrix(), atol=1e-12)
-    np.testing.assert_allclose(dut.get_output_port_estimated_external_wrench().Eval(ctx), F_ext, atol=1e-9)
-    np.testing.assert_allclose(dut.get_output_port_estimated_object_velocity().Eval(ctx), 0.0, atol=1e-12)
+    np.testing.assert_allclose(
+        dut.get_output_port_estimated_external_wrench().Eval(ctx), F_ext, atol=1e-9
+    )
+    np.testing.assert_allclose(
+        dut.get_output_port_estimated_object_velocity().Eval(ctx), 0.0, atol=1e-12
+    )
 
 
 def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
@@ -89,8 +96,12 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(est, ectx, "arm_kinematics", s)
     _fix(est, ectx, "grasp_forces", f)
     p_O, R_O, ydot, F = law.estimate(s.p, s.R, s.J, s.v, f)
-    np.testing.assert_allclose(est.get_output_port_estimated_object_velocity().Eval(ectx), ydot, atol=ATOL)
-    np.testing.assert_allclose(est.get_output_port_estimated_external_wrench().Eval(ectx), F, atol=ATOL)
+    np.testing.assert_allclose(
+        est.get_output_port_estimated_object_velocity().Eval(ectx), ydot, atol=ATOL
+    )
+    np.testing.assert_allclose(
+        est.get_output_port_estimated_external_wrench().Eval(ectx), F, atol=ATOL
+    )
 
     pi = InternalForcePI(law, 0.0)
     pctx = pi.CreateDefaultContext()
@@ -99,9 +110,14 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(pi, pctx, "desired_interaction_forces", [20.0])
     pctx.SetContinuousState([0.7])
     a_rel, fij, rate = law.interaction(s.p, f, [20.0], [0.7])
-    np.testing.assert_allclose(pi.get_output_port_interaction_forces().Eval(pctx),
-                               interaction_forces(f, s.p, "hand", [(0, 1)]), atol=ATOL)
-    np.testing.assert_allclose(pi.get_output_port_relative_accelerations().Eval(pctx), a_rel.ravel(), atol=ATOL)
+    np.testing.assert_allclose(
+        pi.get_output_port_interaction_forces().Eval(pctx),
+        interaction_forces(f, s.p, "hand", [(0, 1)]),
+        atol=ATOL,
+    )
+    np.testing.assert_allclose(
+        pi.get_output_port_relative_accelerations().Eval(pctx), a_rel.ravel(), atol=ATOL
+    )
     np.testing.assert_allclose(pi.EvalTimeDerivatives(pctx).CopyToVector(), rate, atol=ATOL)
 
     ji = JointImpedance(law)
@@ -111,20 +127,43 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(ji, jctx, "grasp_forces", f)
     _fix(ji, jctx, "joint_reference", q_ref)
     qdd_ns = ji.get_output_port_null_space_acceleration().Eval(jctx)
-    expected = joint_impedance_acceleration(contact_joint_torques(s.J, f), s.v, s.q - q_ref,
-                                            JointImpedanceGains.table_ii(N), s.M)
+    expected = joint_impedance_acceleration(
+        contact_joint_torques(s.J, f), s.v, s.q - q_ref, JointImpedanceGains.table_ii(N), s.M
+    )
     np.testing.assert_allclose(qdd_ns, expected, atol=ATOL)
 
     idc = ObjectImpedanceInverseDynamics(law)
     ictx = idc.CreateDefaultContext()
     x_des = np.r_[p_O + 0.01, 1.5, 0.1, -0.1]
-    for name, val in (("arm_kinematics", s), ("grasp_forces", f),
-                      ("estimated_object_pose", np.r_[p_O, R_O.ravel()]), ("estimated_object_velocity", ydot),
-                      ("estimated_external_wrench", F), ("desired_object_pose", x_des),
-                      ("desired_wrench", np.zeros(6)), ("null_space_acceleration", qdd_ns),
-                      ("relative_accelerations", a_rel.ravel())):
+    for name, val in (
+        ("arm_kinematics", s),
+        ("grasp_forces", f),
+        ("estimated_object_pose", np.r_[p_O, R_O.ravel()]),
+        ("estimated_object_velocity", ydot),
+        ("estimated_external_wrench", F),
+        ("desired_object_pose", x_des),
+        ("desired_wrench", np.zeros(6)),
+        ("null_space_acceleration", qdd_ns),
+        ("relative_accelerations", a_rel.ravel()),
+    ):
         _fix(idc, ictx, name, val)
-    tau = law.torque(s.M, s.c, s.J, s.Jdot_qdot, s.v, f, s.p, p_O, R_O, ydot, F, x_des, np.zeros(6), qdd_ns, a_rel)
+    tau = law.torque(
+        s.M,
+        s.c,
+        s.J,
+        s.Jdot_qdot,
+        s.v,
+        f,
+        s.p,
+        p_O,
+        R_O,
+        ydot,
+        F,
+        x_des,
+        np.zeros(6),
+        qdd_ns,
+        a_rel,
+    )
     np.testing.assert_allclose(idc.get_output_port_actuation().Eval(ictx), tau, atol=1e-9)
 
 
@@ -133,17 +172,25 @@ def _closed_loop(config, object_joint="rpy"):
     world = add_abdallah_world(builder, object_joint=object_joint)
     sensor = add_grasp_force_sensor(builder, world)
     selector = add_arm_state_selector(builder, world)
-    ctrl = add_object_impedance_controller(builder, world, arm_state_port=selector.get_output_port(),
-                                           grasp_forces_port=sensor.get_output_port_grasp_forces(), config=config)
+    ctrl = add_object_impedance_controller(
+        builder,
+        world,
+        arm_state_port=selector.get_output_port(),
+        grasp_forces_port=sensor.get_output_port_grasp_forces(),
+        config=config,
+    )
     from pydrake.systems.primitives import ConstantVectorSource
 
     ctx = world.plant.CreateDefaultContext()
     X = world.plant.EvalBodyPoseInWorld(ctx, world.object_body)
     q0 = world.plant.GetPositions(ctx)[world.arm_position_indices]
     names = [j.name() for j in world.arm_joints]
-    for port, value in ((ctrl.desired_object_pose, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()]),
-                        (ctrl.desired_wrench, np.zeros(6)), (ctrl.joint_reference, config.joint_reference(names, q0)),
-                        (ctrl.desired_interaction_forces, [20.0])):
+    for port, value in (
+        (ctrl.desired_object_pose, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()]),
+        (ctrl.desired_wrench, np.zeros(6)),
+        (ctrl.joint_reference, config.joint_reference(names, q0)),
+        (ctrl.desired_interaction_forces, [20.0]),
+    ):
         builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(), port)
     return builder.Build(), world, ctrl
 
@@ -151,23 +198,37 @@ def _closed_loop(config, object_joint="rpy"):
 def test_controller_reads_only_arm_state_and_grasp_forces():
     """The controller never reads the object's true state: trace every controller input port."""
     diagram, world, ctrl = _closed_loop(ObjectImpedanceConfig.abdallah_sec_vii_b())
-    systems = {s.get_name() for s in (ctrl.kinematics, ctrl.estimator, ctrl.internal_force, ctrl.joint_impedance,
-                                      ctrl.inverse_dynamics)}
+    systems = {
+        s.get_name()
+        for s in (
+            ctrl.kinematics,
+            ctrl.estimator,
+            ctrl.internal_force,
+            ctrl.joint_impedance,
+            ctrl.inverse_dynamics,
+        )
+    }
     allowed = systems | {"arm_state_selector", "grasp_force_sensor"}
     for dst, src in diagram.connection_map().items():
         dst_name = dst[0].get_name()
         if dst_name in systems:
             src_name = src[0].get_name()
-            assert src_name in allowed or src_name.startswith("drake/systems/ConstantVectorSource"), \
-                f"{dst_name}.{dst[0].get_input_port(dst[1]).get_name()} reads from {src_name}"
+            assert src_name in allowed or src_name.startswith(
+                "drake/systems/ConstantVectorSource"
+            ), f"{dst_name}.{dst[0].get_input_port(dst[1]).get_name()} reads from {src_name}"
     # the only plant-connected inputs are the arm state (through the selector) and the sensor
-    sel_inputs = [src[0].get_name() for dst, src in diagram.connection_map().items()
-                  if dst[0].get_name() == "arm_state_selector"]
+    sel_inputs = [
+        src[0].get_name()
+        for dst, src in diagram.connection_map().items()
+        if dst[0].get_name() == "arm_state_selector"
+    ]
     assert sel_inputs == [world.plant.get_name()]
 
 
 def test_closed_loop_converts_to_autodiff_and_derivatives_match_finite_differences():
-    diagram, world, _ = _closed_loop(ObjectImpedanceConfig.abdallah_sec_vii_b(internal_force_ki=0.5))
+    diagram, world, _ = _closed_loop(
+        ObjectImpedanceConfig.abdallah_sec_vii_b(internal_force_ki=0.5)
+    )
     ad = diagram.ToAutoDiffXd()
     ctx = diagram.CreateDefaultContext()
     x0 = ctx.get_continuous_state_vector().CopyToVector()

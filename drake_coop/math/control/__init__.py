@@ -1,7 +1,8 @@
 """Object/joint impedance control law, Abdallah Sec. II and VI (Eqs. 1, 2, 15, 17, 20–22).
 
 Submodules by concept: :mod:`.orientation` (pose error), :mod:`.impedance` (gains, Eq. 22 laws),
-:mod:`.projectors` (Eq. 21), :mod:`.inverse_dynamics` (Eqs. 17, 20), :mod:`.internal_force` (Eq. 15).
+:mod:`.projectors` (Eq. 21), :mod:`.inverse_dynamics` (Eqs. 17, 20), :mod:`.internal_force` (Eq.
+15).
 
 Per tick a controller evaluates
 

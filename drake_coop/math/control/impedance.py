@@ -6,8 +6,9 @@ per-tick laws only check shapes and finiteness.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Sequence, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -37,13 +38,20 @@ def _inverse(a: np.ndarray) -> np.ndarray:
     return inv
 
 
-def _check_keys(cls_name: str, data: Mapping[str, Any], required: tuple[str, ...], optional: tuple[str, ...]) -> None:
+def _check_keys(
+    cls_name: str, data: Mapping[str, Any], required: tuple[str, ...], optional: tuple[str, ...]
+) -> None:
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{cls_name}: expected a mapping with keys {', '.join(required)}, got {type(data).__name__}")
+        raise ConfigError(
+            f"{cls_name}: expected a mapping with keys {', '.join(required)}, got "
+            f"{type(data).__name__}"
+        )
     unknown = sorted(set(data) - set(required) - set(optional))
     if unknown:
-        raise ConfigError(f"{cls_name}: unknown key(s) {', '.join(map(repr, unknown))}; valid keys are "
-                          f"{', '.join(map(repr, required + optional))}")
+        raise ConfigError(
+            f"{cls_name}: unknown key(s) {', '.join(map(repr, unknown))}; valid keys are "
+            f"{', '.join(map(repr, required + optional))}"
+        )
     missing = [k for k in required if k not in data]
     if missing:
         raise ConfigError(f"{cls_name}: missing key(s) {', '.join(map(repr, missing))}")
@@ -74,13 +82,18 @@ class ObjectImpedanceGains:
         owner = type(self).__name__
         M = _gain(owner, "inertia", self.inertia, 6, definite=True)
         object.__setattr__(self, "inertia", M)
-        object.__setattr__(self, "damping", _gain(owner, "damping", self.damping, 6, definite=False))
-        object.__setattr__(self, "stiffness", _gain(owner, "stiffness", self.stiffness, 6, definite=False))
+        object.__setattr__(
+            self, "damping", _gain(owner, "damping", self.damping, 6, definite=False)
+        )
+        object.__setattr__(
+            self, "stiffness", _gain(owner, "stiffness", self.stiffness, 6, definite=False)
+        )
         object.__setattr__(self, "inertia_inv", _inverse(M))
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "ObjectImpedanceGains":
-        """From a mapping with keys inertia, damping, stiffness (e.g. parsed YAML of plain lists)."""
+    def from_dict(cls, data: Mapping[str, Any]) -> ObjectImpedanceGains:
+        """From a mapping with keys inertia, damping, stiffness (e.g. parsed YAML of plain
+        lists)."""
         _check_keys(cls.__name__, data, ("inertia", "damping", "stiffness"), ())
         return cls(data["inertia"], data["damping"], data["stiffness"])
 
@@ -89,7 +102,7 @@ class ObjectImpedanceGains:
         return {k: getattr(self, k).tolist() for k in ("inertia", "damping", "stiffness")}
 
     @classmethod
-    def table_ii(cls) -> "ObjectImpedanceGains":
+    def table_ii(cls) -> ObjectImpedanceGains:
         """Abdallah Table II: M_o = I₆, B_o = diag(30 I₃, 3 I₃), K_o = diag(200 I₃, 5 I₃)."""
         return cls(1.0, [30.0] * 3 + [3.0] * 3, [200.0] * 3 + [5.0] * 3)
 
@@ -122,9 +135,15 @@ class JointImpedanceGains:
     def __post_init__(self):
         owner = type(self).__name__
         if isinstance(self.inertia, str) and self.inertia != "M":
-            raise ConfigError(f"{owner}.inertia: expected 'M' (the plant's mass matrix) or a matrix, got {self.inertia!r}")
-        numeric = {k: getattr(self, k) for k in ("inertia", "damping", "stiffness")
-                   if not isinstance(getattr(self, k), str)}
+            raise ConfigError(
+                f"{owner}.inertia: expected 'M' (the plant's mass matrix) or a matrix, got "
+                f"{self.inertia!r}"
+            )
+        numeric = {
+            k: getattr(self, k)
+            for k in ("inertia", "damping", "stiffness")
+            if not isinstance(getattr(self, k), str)
+        }
         sizes = {}
         for k, v in numeric.items():
             try:
@@ -135,7 +154,9 @@ class JointImpedanceGains:
                 try:
                     sizes[k] = len(v)
                 except TypeError:
-                    raise ConfigError(f"{owner}.{k}: expected a number or a list, got {v!r}") from None
+                    raise ConfigError(
+                        f"{owner}.{k}: expected a number or a list, got {v!r}"
+                    ) from None
         n = self.num_joints
         if n is not None:
             if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
@@ -145,10 +166,15 @@ class JointImpedanceGains:
             if n is None:
                 n = size
             elif size != n:
-                raise ConfigError(f"{owner}.{k}: expected size {n} (from "
-                                  f"{'num_joints' if self.num_joints is not None else next(iter(sizes))}), got {size}")
+                raise ConfigError(
+                    f"{owner}.{k}: expected size {n} (from "
+                    f"{'num_joints' if self.num_joints is not None else next(iter(sizes))}), got "
+                    f"{size}"
+                )
         if n is None:
-            raise ConfigError(f"{owner}.num_joints: required when inertia, damping and stiffness are all scalars")
+            raise ConfigError(
+                f"{owner}.num_joints: required when inertia, damping and stiffness are all scalars"
+            )
         object.__setattr__(self, "num_joints", n)
         if isinstance(self.inertia, str):
             object.__setattr__(self, "inertia_inv", None)
@@ -156,8 +182,12 @@ class JointImpedanceGains:
             M = _gain(owner, "inertia", self.inertia, n, definite=True)
             object.__setattr__(self, "inertia", M)
             object.__setattr__(self, "inertia_inv", _inverse(M))
-        object.__setattr__(self, "damping", _gain(owner, "damping", self.damping, n, definite=False))
-        object.__setattr__(self, "stiffness", _gain(owner, "stiffness", self.stiffness, n, definite=False))
+        object.__setattr__(
+            self, "damping", _gain(owner, "damping", self.damping, n, definite=False)
+        )
+        object.__setattr__(
+            self, "stiffness", _gain(owner, "stiffness", self.stiffness, n, definite=False)
+        )
 
     @property
     def uses_mass_matrix(self) -> bool:
@@ -165,20 +195,26 @@ class JointImpedanceGains:
         return isinstance(self.inertia, str)
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "JointImpedanceGains":
+    def from_dict(cls, data: Mapping[str, Any]) -> JointImpedanceGains:
         """From a mapping with keys inertia, damping, stiffness and optionally num_joints."""
         _check_keys(cls.__name__, data, ("inertia", "damping", "stiffness"), ("num_joints",))
         return cls(data["inertia"], data["damping"], data["stiffness"], data.get("num_joints"))
 
     def to_dict(self) -> dict[str, Any]:
         """Plain Python values, the inverse of :meth:`from_dict`."""
-        return {"inertia": self.inertia if self.uses_mass_matrix else self.inertia.tolist(),
-                "damping": self.damping.tolist(), "stiffness": self.stiffness.tolist(),
-                "num_joints": self.num_joints}
+        # after __post_init__ the numeric fields are float arrays
+        arrays: dict[str, Any] = {k: getattr(self, k) for k in ("inertia", "damping", "stiffness")}
+        return {
+            "inertia": self.inertia if self.uses_mass_matrix else arrays["inertia"].tolist(),
+            "damping": arrays["damping"].tolist(),
+            "stiffness": arrays["stiffness"].tolist(),
+            "num_joints": self.num_joints,
+        }
 
     @classmethod
-    def table_ii(cls, num_joints: int = 14) -> "JointImpedanceGains":
-        """Abdallah Table II: M_j = M, B_j = 20 I (all joints, erratum), K_j zero except K_j11 = K_j99 = 600."""
+    def table_ii(cls, num_joints: int = 14) -> JointImpedanceGains:
+        """Abdallah Table II: M_j = M, B_j = 20 I (all joints, erratum), K_j zero except K_j11 =
+        K_j99 = 600."""
         stiffness = [0.0] * num_joints
         stiffness[0] = stiffness[8] = 600.0
         return cls("M", 20.0, stiffness, num_joints)
@@ -202,13 +238,18 @@ def object_impedance_acceleration(F, F_des, ydot, dy, gains: ObjectImpedanceGain
     """
     if not isinstance(gains, ObjectImpedanceGains):
         raise ArgumentTypeError(f"gains: expected ObjectImpedanceGains, got {type(gains).__name__}")
-    rhs = (as_array("F", F, (6,)) - as_array("F_des", F_des, (6,))
-           - gains.damping @ as_array("ydot", ydot, (6,)) - gains.stiffness @ as_array("dy", dy, (6,)))
+    rhs = (
+        as_array("F", F, (6,))
+        - as_array("F_des", F_des, (6,))
+        - gains.damping @ as_array("ydot", ydot, (6,))
+        - gains.stiffness @ as_array("dy", dy, (6,))
+    )
     return gains.inertia_inv @ rhs
 
 
-def joint_impedance_acceleration(tau_f, qdot, dq, gains: JointImpedanceGains, M=None, *,
-                                 include_contact_torque: bool = True) -> np.ndarray:
+def joint_impedance_acceleration(
+    tau_f, qdot, dq, gains: JointImpedanceGains, M=None, *, include_contact_torque: bool = True
+) -> np.ndarray:
     """Null-space joint acceleration q̈*ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), Abdallah Eq. (22).
 
     With ``gains.inertia == "M"`` the system is solved with the Cholesky factor of the plant's
@@ -238,11 +279,15 @@ def joint_impedance_acceleration(tau_f, qdot, dq, gains: JointImpedanceGains, M=
     if not isinstance(gains, JointImpedanceGains):
         raise ArgumentTypeError(f"gains: expected JointImpedanceGains, got {type(gains).__name__}")
     n = gains.num_joints
-    rhs = -(gains.damping @ as_array("qdot", qdot, (n,))) - gains.stiffness @ as_array("dq", dq, (n,))
+    rhs = -(gains.damping @ as_array("qdot", qdot, (n,))) - gains.stiffness @ as_array(
+        "dq", dq, (n,)
+    )
     if include_contact_torque:
         rhs = rhs + as_array("tau_f", tau_f, (n,))
     if gains.uses_mass_matrix:
         if M is None:
-            raise ConfigError("M: required because JointImpedanceGains.inertia is 'M' (M_j = M), got None")
+            raise ConfigError(
+                "M: required because JointImpedanceGains.inertia is 'M' (M_j = M), got None"
+            )
         return solve_spd(as_array("M", M, (n, n)), rhs, name="M")
     return gains.inertia_inv @ rhs

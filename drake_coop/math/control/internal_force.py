@@ -1,8 +1,10 @@
-"""The interaction-force loop of Abdallah Eq. (15) and its extension to the whole internal wrench."""
+"""The interaction-force loop of Abdallah Eq. (15) and its extension to the whole internal
+wrench."""
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple, Sequence
+from collections.abc import Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -34,9 +36,11 @@ class InteractionForcePI(NamedTuple):
     integral_rate: Any  #: d/dt of the integral state [N]
 
 
-def interaction_force_pi(f_ij, f_ref, integral, *, k_p: float, k_i: float,
-                         integral_limit: float | None = None) -> InteractionForcePI:
-    """PI law of the interaction-force loop, a = k_P (f*_ij − f_ij) + k_I ∫(f*_ij − f_ij) dt, Abdallah Eq. (15).
+def interaction_force_pi(
+    f_ij, f_ref, integral, *, k_p: float, k_i: float, integral_limit: float | None = None
+) -> InteractionForcePI:
+    """PI law of the interaction-force loop, a = k_P (f*_ij − f_ij) + k_I ∫(f*_ij − f_ij) dt,
+    Abdallah Eq. (15).
 
     The integral ξ = ∫(f* − f) dt is held by the caller (e.g. as continuous state of a Drake
     system); this function returns its derivative. A positive error (too little squeeze) gives
@@ -65,7 +69,9 @@ def interaction_force_pi(f_ij, f_ref, integral, *, k_p: float, k_i: float,
     xi = as_vector("integral", integral)
     for name, a in (("f_ref", fr), ("integral", xi)):
         if a.shape[0] != k:
-            raise ShapeError(f"{name}: expected the shape of f_ij {np.shape(f_ij)}, got {a.shape[0]} entries")
+            raise ShapeError(
+                f"{name}: expected the shape of f_ij {np.shape(f_ij)}, got {a.shape[0]} entries"
+            )
     kp = as_scalar("k_p", k_p, low=0.0)
     ki = as_scalar("k_i", k_i, low=0.0)
     L = None if integral_limit is None else as_scalar("integral_limit", integral_limit, low=0.0)
@@ -78,16 +84,25 @@ def interaction_force_pi(f_ij, f_ref, integral, *, k_p: float, k_i: float,
         rate = np.where(hold, 0.0, e)
     else:
         xv, ev = values(xi), values(e)
-        xi_eff = np.array([L if xv[i] > L else (-L if xv[i] < -L else xi[i]) for i in range(k)], dtype=object)
-        rate = np.array([0.0 if (xv[i] >= L and ev[i] > 0.0) or (xv[i] <= -L and ev[i] < 0.0) else e[i]
-                         for i in range(k)], dtype=object)
+        xi_eff = np.array(
+            [L if xv[i] > L else (-L if xv[i] < -L else xi[i]) for i in range(k)], dtype=object
+        )
+        rate = np.array(
+            [
+                0.0 if (xv[i] >= L and ev[i] > 0.0) or (xv[i] <= -L and ev[i] < 0.0) else e[i]
+                for i in range(k)
+            ],
+            dtype=object,
+        )
     a = kp * e + ki * xi_eff
     if scalar:
         return InteractionForcePI(a[0], rate[0])
     return InteractionForcePI(a, rate)
 
 
-def relative_acceleration_command(contact_points, pairs: Sequence[tuple[int, int]], accelerations) -> np.ndarray:
+def relative_acceleration_command(
+    contact_points, pairs: Sequence[tuple[int, int]], accelerations
+) -> np.ndarray:
     """Relative contact accelerations a_rel from the interaction-force loops, Abdallah Eq. (15).
 
     Convention: for pair (i, j) with loop output a, a_rel_i += a·u_ij and a_rel_j −= a·u_ij
@@ -112,7 +127,9 @@ def relative_acceleration_command(contact_points, pairs: Sequence[tuple[int, int
     pr = as_pairs(pairs, r.shape[0])
     acc = as_vector("accelerations", accelerations)
     if acc.shape[0] != len(pr):
-        raise ShapeError(f"accelerations: expected {len(pr)} entries (one per pair), got {acc.shape[0]}")
+        raise ShapeError(
+            f"accelerations: expected {len(pr)} entries (one per pair), got {acc.shape[0]}"
+        )
     out = zeros_like(r.shape, acc if acc.dtype == object else r)
     for (i, j), a in zip(pr, acc):
         du = a * unit_vector(r[i], r[j])
@@ -130,8 +147,19 @@ class InternalWrenchCommand(NamedTuple):
     integral_rate: Any  #: d/dt of the Eq. (15) integral state [N]
 
 
-def internal_wrench_command(p_1, p_2, f_1, f_2, f_ref, *, k_p: float, k_r: float, k_i: float = 0.0,
-                            integral=0.0, integral_limit: float | None = None) -> InternalWrenchCommand:
+def internal_wrench_command(
+    p_1,
+    p_2,
+    f_1,
+    f_2,
+    f_ref,
+    *,
+    k_p: float,
+    k_r: float,
+    k_i: float = 0.0,
+    integral=0.0,
+    integral_limit: float | None = None,
+) -> InternalWrenchCommand:
     """The internal-force loop on the whole internal wrench of a two-hand grasp (reference law).
 
     Abdallah Eq. (15) regulates only the interaction force along u₁₂. The inverse dynamics
@@ -167,7 +195,9 @@ def internal_wrench_command(p_1, p_2, f_1, f_2, f_ref, *, k_p: float, k_r: float
     u = unit_vector(pts[0], pts[1])
     df = w1[:3] - w2[:3]
     f_12 = df @ u
-    pi = interaction_force_pi(f_12, f_ref, integral, k_p=k_p, k_i=k_i, integral_limit=integral_limit)
+    pi = interaction_force_pi(
+        f_12, f_ref, integral, k_p=k_p, k_i=k_i, integral_limit=integral_limit
+    )
     a_rel = relative_acceleration_command(pts, [(0, 1)], [pi.acceleration])
     kp, kr = as_scalar("k_p", k_p, low=0.0), as_scalar("k_r", k_r, low=0.0)
     shear = df - f_12 * u

@@ -15,7 +15,8 @@ def inverse_dynamics_torque(M, qdd, c, tau_f) -> np.ndarray:
     Args:
         M: joint-space inertia matrix, shape (n, n) [kg·m²].
         qdd: commanded joint acceleration q̈*, shape (n,) [rad/s²].
-        c: Coriolis, centripetal and gravity generalized forces (M q̈ + c − τ_f = τ), shape (n,) [N·m].
+        c: Coriolis, centripetal and gravity generalized forces (M q̈ + c − τ_f = τ), shape (n,)
+            [N·m].
         tau_f: joint torques from contact forces, shape (n,) [N·m] (:func:`contact_joint_torques`).
 
     Returns:

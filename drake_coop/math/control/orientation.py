@@ -26,7 +26,9 @@ def _check_rotation(name: str, R: np.ndarray) -> None:
     d = (v @ v.T - _I3).ravel()
     err = float(np.sqrt(d @ d))
     if not err <= ROTATION_ATOL:
-        raise GeometryError(f"{name}: expected a rotation matrix (‖R Rᵀ − I‖_F <= {ROTATION_ATOL}), got {err:.3g}")
+        raise GeometryError(
+            f"{name}: expected a rotation matrix (‖R Rᵀ − I‖_F <= {ROTATION_ATOL}), got {err:.3g}"
+        )
     (a, b, c), (d_, e, f), (g, h, i) = v.tolist()
     det = a * (e * i - f * h) - b * (d_ * i - f * g) + c * (d_ * h - e * g)
     if det <= 0.0:
@@ -34,7 +36,8 @@ def _check_rotation(name: str, R: np.ndarray) -> None:
 
 
 def orientation_error(R, R_des) -> np.ndarray:
-    """Angle-axis orientation error of R·R_desᵀ in world components, Abdallah Eq. (1) (Δy, angular part).
+    """Angle-axis orientation error of R·R_desᵀ in world components, Abdallah Eq. (1) (Δy, angular
+    part).
 
     Convention Δy = y − y*: the result is θ·a for the rotation R_err = R R_desᵀ that takes the
     desired orientation to the actual one (about world axis a by θ ∈ [0, π]); zero at R = R_des
@@ -76,9 +79,11 @@ def rotation_log(rows, generic: bool) -> np.ndarray:
     s2v, cv = scalar_value(s2), scalar_value(c)
     if cv < 0.0:
         # θ > π/2: axis from the symmetric part (1 − c) a aᵀ, sign from s = sinθ·a.
-        B = [[r00 - c, 0.5 * (r01 + r10), 0.5 * (r02 + r20)],
-             [0.5 * (r01 + r10), r11 - c, 0.5 * (r12 + r21)],
-             [0.5 * (r02 + r20), 0.5 * (r12 + r21), r22 - c]]
+        B = [
+            [r00 - c, 0.5 * (r01 + r10), 0.5 * (r02 + r20)],
+            [0.5 * (r01 + r10), r11 - c, 0.5 * (r12 + r21)],
+            [0.5 * (r02 + r20), 0.5 * (r12 + r21), r22 - c],
+        ]
         k = max(range(3), key=lambda j: scalar_value(B[j][j]))
         scale = 1.0 / sqrt(B[k][k] * (1.0 - c))
         axis = [B[0][k] * scale, B[1][k] * scale, B[2][k] * scale]

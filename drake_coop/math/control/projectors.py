@@ -34,7 +34,8 @@ class Projector(NamedTuple):
 
 
 def null_space_projector(J_hat, *, weight=None, damping: float = 0.0) -> Projector:
-    """Inverse Ĵ⁺ and null-space projector N = I − Ĵ⁺Ĵ of the closed-chain Jacobian, Abdallah Eq. (21).
+    """Inverse Ĵ⁺ and null-space projector N = I − Ĵ⁺Ĵ of the closed-chain Jacobian, Abdallah Eq.
+    (21).
 
     ``weight=None`` is the paper's orthogonal projector with the Moore–Penrose inverse
     Ĵ⁺ = Ĵᵀ(ĴĴᵀ)⁻¹ (N symmetric). ``weight=M`` (joint inertia) gives the dynamically consistent
@@ -81,13 +82,18 @@ def solve_gram(gram: np.ndarray, B: np.ndarray, J: np.ndarray, *, check_rank: bo
     c, info = lapack.dpotrf(gv, lower=1, clean=0)
     if gv.shape[0]:
         d = c.diagonal()
-        rank_ok = info == 0 and (not check_rank or d.min() ** 2 > GRAM_PIVOT_RTOL * gv.diagonal().max())
+        rank_ok = info == 0 and (
+            not check_rank or d.min() ** 2 > GRAM_PIVOT_RTOL * gv.diagonal().max()
+        )
     else:
         rank_ok = info == 0
     if not rank_ok:
         rank = numerical_rank(values(J))
-        raise RankDeficiencyError(f"J_hat: expected full row rank {J.shape[0]}, got rank {rank}",
-                                  rank=rank, expected=J.shape[0])
+        raise RankDeficiencyError(
+            f"J_hat: expected full row rank {J.shape[0]}, got rank {rank}",
+            rank=rank,
+            expected=J.shape[0],
+        )
     if generic or B.dtype == object:
         return solve_spd(gram, B, name="J_hat")
     x, _ = lapack.dpotrs(c, B, lower=1)
@@ -104,8 +110,9 @@ class JointAccelerationCommand(NamedTuple):
     N: np.ndarray  #: shape (n, n)
 
 
-def commanded_joint_acceleration(closed_chain: ClosedChain, qdot, ydd_des, qdd_ns, *, weight=None,
-                                 damping: float = 0.0) -> JointAccelerationCommand:
+def commanded_joint_acceleration(
+    closed_chain: ClosedChain, qdot, ydd_des, qdd_ns, *, weight=None, damping: float = 0.0
+) -> JointAccelerationCommand:
     """Commanded joint acceleration q̈* = Ĵ⁺(Ĝÿ* + ĥ − Ĵ̇q̇) + N q̈*ns, Abdallah Eq. (21).
 
     With damping 0 and full-row-rank Ĵ the result satisfies Ĵq̈* + Ĵ̇q̇ = Ĝÿ* + ĥ exactly.
@@ -125,12 +132,18 @@ def commanded_joint_acceleration(closed_chain: ClosedChain, qdot, ydd_des, qdd_n
         :class:`JointAccelerationCommand`.
     """
     if not isinstance(closed_chain, ClosedChain):
-        raise ArgumentTypeError(f"closed_chain: expected ClosedChain, got {type(closed_chain).__name__}")
+        raise ArgumentTypeError(
+            f"closed_chain: expected ClosedChain, got {type(closed_chain).__name__}"
+        )
     n = closed_chain.J_hat.shape[1]
     if qdot is not None:
         as_array("qdot", qdot, (n,))
     Jp, N = null_space_projector(closed_chain.J_hat, weight=weight, damping=damping)
-    b = closed_chain.G_hat @ as_array("ydd_des", ydd_des, (6,)) + closed_chain.h_hat - closed_chain.Jdot_qdot_hat
+    b = (
+        closed_chain.G_hat @ as_array("ydd_des", ydd_des, (6,))
+        + closed_chain.h_hat
+        - closed_chain.Jdot_qdot_hat
+    )
     qdd_task = Jp @ b
     qdd_null = N @ as_array("qdd_ns", qdd_ns, (n,))
     return JointAccelerationCommand(qdd_task + qdd_null, qdd_task, qdd_null, Jp, N)
