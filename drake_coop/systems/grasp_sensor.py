@@ -114,7 +114,8 @@ class RigidGraspForceSensor(LeafSystem):
     The ports must be unsampled (``use_sampled_output_ports=False``, as
     :func:`drake_coop.plant.add_abdallah_world` builds rigid plants): sampled ports report the
     previous step's reactions and accelerations, inconsistent with the current state by O(h).
-    Float only (Drake's discrete SAP plant is not linearized here; see DRAKE_NOTES).
+    Float only (``ToAutoDiffXd()`` of a discrete plant drops plant-side PD gains, so discrete
+    plants are not linearized here).
 
     Args:
         plant: the world's discrete MultibodyPlant.
