@@ -24,16 +24,32 @@ from pydrake.systems.primitives import Demultiplexer, ZeroOrderHold
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
-from drake_coop.math.distributed import TargetImpedance
 from drake_coop.math.distributed_planner import (
-    FRAME_MODES,
     REFERENCE_SIZE,
-    ArmImpedanceLaw,
     DistributedReferencePlanner,
     check_force_selection,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems.distributed_impedance_config import (
+    ArmGainsConfig,
+    ComponentGains,
+    DistributedImpedanceConfig,
+)
 from drake_coop.systems.kinematics import ArmModel
+
+__all__ = [
+    "OBJECT_STATE_SIZE",
+    "ArmGainsConfig",
+    "ArmImpedanceController",
+    "ArmStep",
+    "ComponentGains",
+    "DistributedImpedanceConfig",
+    "DistributedImpedanceHandles",
+    "Plan",
+    "ReferencePlanner",
+    "add_distributed_impedance",
+    "make_planner",
+]
 
 #: Size of the desired object state: (x, y, θ), their rates and accelerations.
 OBJECT_STATE_SIZE = 9
@@ -340,116 +356,6 @@ def ReferencePlanner_(T):
 
 
 ReferencePlanner = ReferencePlanner_[None]
-
-
-# ------------------------------------------------------------------------------- configuration
-
-
-@dc.dataclass
-class ComponentGains:
-    """One row of Szewczyk Tables I–II: target impedance and force-loop gain of one component.
-
-    Attributes:
-        mass: mᵢ_β [kg] (the paper's N s²/m). stiffness: kᵢ_β [N/m]. damping: bᵢ_β [N·s/m].
-        force_gain: k_Fᵢ_β [m/(s·N)]; 0 = purely impedance controlled.
-    """
-
-    mass: float = 45.0
-    stiffness: float = 5000.0
-    damping: float = 500.0
-    force_gain: float = 0.0
-
-
-@dc.dataclass
-class ArmGainsConfig:
-    """Gains of one arm's contact-frame components x (tangential) and y (normal)."""
-
-    x: ComponentGains = dc.field(default_factory=ComponentGains)
-    y: ComponentGains = dc.field(default_factory=ComponentGains)
-
-    def impedance(self) -> TargetImpedance:
-        return TargetImpedance(
-            [self.x.mass, self.y.mass],
-            [self.x.damping, self.y.damping],
-            [self.x.stiffness, self.y.stiffness],
-        )
-
-    def law(self) -> ArmImpedanceLaw:
-        return ArmImpedanceLaw(
-            impedance=self.impedance(), force_gains=[self.x.force_gain, self.y.force_gain]
-        )
-
-
-@dc.dataclass
-class DistributedImpedanceConfig:
-    """Distributed impedance gains and options (YAML-loadable; defaults: Szewczyk Table I).
-
-    Attributes:
-        arm1, arm2: per-arm gains (Table I: F_x¹, F_y¹, F_x², F_y²; m = 45 in the 30–60 range).
-        frame_mode: "object" (frames turn with the object, transport) or "force" (y along F̃,
-            contact task).
-        internal_force: η̃ [N] (Sec. 5.3: 12 N).
-        compensate_contact_deflection: add F̃/k_c of the compliant grasps to the references.
-        free_object_directions: object directions left to the force loops in the πW rank check
-            (0 for transport; 1 for the contact task, see check_force_selection).
-        control_period: 0 = continuous; > 0 = sampled with zero-order holds [s] (paper: 5 ms).
-    """
-
-    arm1: ArmGainsConfig = dc.field(
-        default_factory=lambda: ArmGainsConfig(
-            x=ComponentGains(45.0, 18900.0, 1260.0, 0.0),
-            y=ComponentGains(45.0, 6200.0, 1930.0, 7e-3),
-        )
-    )
-    arm2: ArmGainsConfig = dc.field(
-        default_factory=lambda: ArmGainsConfig(
-            x=ComponentGains(50.0, 5400.0, 85.0, 0.0), y=ComponentGains(50.0, 6100.0, 170.0, 0.0)
-        )
-    )
-    frame_mode: str = "object"
-    internal_force: float = 12.0
-    compensate_contact_deflection: bool = True
-    free_object_directions: int = 0
-    control_period: float = 0.005
-
-    def validate(self, where="controller.distributed_impedance"):
-        if self.frame_mode not in FRAME_MODES:
-            raise ConfigError(
-                f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}"
-            )
-        if not self.control_period >= 0.0:
-            raise ConfigError(
-                f"{where}.control_period: expected >= 0 [s], got {self.control_period!r}"
-            )
-        if self.free_object_directions not in (0, 1, 2):
-            raise ConfigError(
-                f"{where}.free_object_directions: expected 0, 1 or 2, got "
-                f"{self.free_object_directions!r}"
-            )
-        for arm in ("arm1", "arm2"):
-            for comp in ("x", "y"):
-                g = getattr(getattr(self, arm), comp)
-                for name in ("mass", "stiffness", "damping"):
-                    if not getattr(g, name) > 0.0:
-                        raise ConfigError(
-                            f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(g, name)!r}"
-                        )
-                if not g.force_gain >= 0.0:
-                    raise ConfigError(
-                        f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {g.force_gain!r}"
-                    )
-
-    def gains(self, arm: str) -> ArmGainsConfig:
-        return getattr(self, arm)
-
-    def force_controlled(self) -> list[int]:
-        """Stacked contact-frame component indices (x¹, y¹, x², y²) with a force loop."""
-        out = []
-        for k, arm in enumerate(("arm1", "arm2")):
-            for j, comp in enumerate(("x", "y")):
-                if getattr(self.gains(arm), comp).force_gain > 0.0:
-                    out.append(2 * k + j)
-        return out
 
 
 @dc.dataclass
