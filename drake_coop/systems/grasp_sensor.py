@@ -56,6 +56,8 @@ def GraspForceSensor_(T):
             self._object_frames = [self._plant.get_frame(c.object_frame.index()) for c in contacts]
             self._dims = [c.dim for c in contacts]
             self._plant_context = self._plant.CreateDefaultContext()
+            # float plants: the compiled bushing sensor when it reproduces Drake's bushings
+            self._compiled = compiled_bushing_sensor(plant, contacts) if T is float else None
             self._state_port = self.DeclareVectorInputPort(
                 "plant_state", plant.num_multibody_states()
             )
@@ -75,8 +77,18 @@ def GraspForceSensor_(T):
         def get_output_port_grasp_forces(self):
             return self._force_port
 
+        @property
+        def compiled(self) -> bool:
+            """True when the forces come from the compiled bushing model (same numbers)."""
+            return self._compiled is not None
+
         def _calc(self, context, output):
             x = self._state_port.Eval(context)
+            if self._compiled is not None:
+                ok, f = self._compiled(x)
+                if ok:
+                    output.SetFromVector(f)
+                    return
             self._plant.SetPositionsAndVelocities(self._plant_context, x)
             out = []
             for bushing, frame_C, dim in zip(self._bushings, self._object_frames, self._dims):
@@ -91,6 +103,76 @@ def GraspForceSensor_(T):
 
 
 GraspForceSensor = GraspForceSensor_[None]
+
+#: Agreement with Drake's bushings required before the compiled sensor is used.
+COMPILED_SENSOR_RTOL = 1e-9
+
+
+def compiled_bushing_sensor(plant, contacts, *, check_states: int = 8, seed: int = 1):
+    """A callable x ↦ (ok, stacked forces) that computes the bushing grasp forces in one compiled
+    call, or None (numba unavailable, unsupported joints, or a mismatch with Drake's
+    ``CalcBushingSpatialForceOnFrameC`` at random states near the default one)."""
+    from drake_coop.math.fast import available
+
+    if not available():
+        return None
+    from drake_coop.math.fast.bushing import bushing_forces_from_state
+    from drake_coop.systems.kinematics import frame_tree
+
+    frames = []
+    for c in contacts:
+        b = c.bushing
+        if (
+            b.frameA().index() != c.robot_frame.index()
+            or b.frameC().index() != c.object_frame.index()
+        ):
+            return None
+        frames += [c.robot_frame, c.object_frame]
+    tree = frame_tree(plant, frames)
+    if tree is None:
+        return None
+    consts = np.array(
+        [
+            np.concatenate(
+                [
+                    c.bushing.torque_stiffness_constants(),
+                    c.bushing.torque_damping_constants(),
+                    c.bushing.force_stiffness_constants(),
+                    c.bushing.force_damping_constants(),
+                ]
+            )
+            for c in contacts
+        ]
+    )
+    rows = np.array([c.dim for c in contacts], dtype=np.int64)
+    nq = plant.num_positions()
+
+    def forces(x):
+        return bushing_forces_from_state(x, nq, tree[0], tree[1], consts, rows)
+
+    ctx = plant.CreateDefaultContext()
+    x0 = plant.GetPositionsAndVelocities(ctx)
+    rng = np.random.default_rng(seed)
+    for trial in range(check_states):
+        x = x0 + (0.0 if trial == 0 else 1e-3) * rng.standard_normal(x0.size)
+        plant.SetPositionsAndVelocities(ctx, x)
+        x = plant.GetPositionsAndVelocities(ctx)
+        ok, f = forces(x)
+        ref = np.concatenate(
+            [
+                spatial_force_to_paper(
+                    c.bushing.CalcBushingSpatialForceOnFrameC(ctx).Rotate(
+                        c.object_frame.CalcRotationMatrixInWorld(ctx)
+                    )
+                )[: c.dim]
+                for c in contacts
+            ]
+        )
+        if not ok or not np.allclose(
+            f, ref, rtol=0.0, atol=COMPILED_SENSOR_RTOL * max(1.0, np.abs(ref).max())
+        ):
+            return None
+    return forces
 
 
 class RigidGraspForceSensor(LeafSystem):

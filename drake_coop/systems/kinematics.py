@@ -162,6 +162,255 @@ class ArmModel:
         )
 
 
+class CompiledArmModel:
+    """The float fast path of :class:`ArmModel`: the same quantities from one compiled call
+    (:func:`drake_coop.math.fast.rigid_body.tree_dynamics`) instead of ten Drake calls.
+
+    The tree (joint frames, axes, inertias, contact frames) is read from the plant once.
+    :meth:`from_plant` checks the kernel against the plant at random states and returns None
+    when the plant has joints it does not model (anything but revolute and weld joints, joint
+    actuators with reflected inertia) or when the check fails, so callers keep the Drake path.
+
+    Args: see :meth:`from_plant`.
+    """
+
+    #: Agreement with Drake required at the check [relative to each quantity's largest entry].
+    CHECK_RTOL = 1e-10
+
+    def __init__(self, arrays: dict, frame_names, kinds, n: int, plant):
+        from drake_coop.math.fast.rigid_body import pack_tree
+
+        self._a = arrays
+        self._args = pack_tree(*(arrays[k] for k in _TREE_ARGS))
+        self.frame_names = list(frame_names)
+        self.kinds = [ContactKind.parse(k) for k in kinds]
+        self.dims = [k.rows for k in self.kinds]
+        self.n = n
+        self.plant = plant
+
+    @classmethod
+    def from_plant(cls, plant, frame_names, kinds, *, check_states: int = 5, seed: int = 0):
+        """The compiled model of a float arms plant, or None (see the class docstring)."""
+        from drake_coop.math.fast import available
+
+        if not available() or plant.num_positions() != plant.num_velocities():
+            return None
+        arrays = _tree_arrays(plant, frame_names, kinds)
+        if arrays is None:
+            return None
+        model = cls(arrays, frame_names, kinds, plant.num_velocities(), plant)
+        reference = ArmModel(plant, frame_names, kinds)
+        rng = np.random.default_rng(seed)
+        for _ in range(check_states):
+            q, v = rng.uniform(-np.pi, np.pi, model.n), rng.uniform(-3.0, 3.0, model.n)
+            a, b = model.evaluate(q, v), reference.evaluate(q, v)
+            for name in ("M", "c", "p", "R", "J", "Jdot_qdot"):
+                x, y = getattr(a, name), getattr(b, name)
+                if not np.allclose(x, y, rtol=0.0, atol=cls.CHECK_RTOL * max(1.0, np.abs(y).max())):
+                    return None
+        return model
+
+    def evaluate(self, q, v) -> ArmState:
+        """All quantities at (q, q̇), as :meth:`ArmModel.evaluate`."""
+        from drake_coop.math.fast.rigid_body import tree_dynamics
+
+        M, c, p, R, J, Jdv = tree_dynamics(q, v, *self._args)
+        return ArmState(q=q, v=v, M=M, c=c, p=p, R=R, J=J, Jdot_qdot=Jdv)
+
+
+_TREE_ARGS = (
+    "parent",
+    "R_PF",
+    "p_PF",
+    "R_MB",
+    "p_MB",
+    "revolute",
+    "axis",
+    "index",
+    "mass",
+    "com",
+    "I_cm",
+    "frame_body",
+    "R_BFr",
+    "p_BFr",
+    "frame_rows",
+    "gravity",
+)
+
+
+def _tree_arrays(plant, frame_names, kinds) -> dict | None:
+    """The arrays of :func:`~drake_coop.math.fast.rigid_body.tree_dynamics` for a float plant
+    of revolute and weld joints rooted at the world, or None for any other structure."""
+    from pydrake.multibody.tree import RevoluteJoint, WeldJoint
+
+    ctx = plant.CreateDefaultContext()
+    world = plant.world_body().index()
+    joints = {}
+    for j in plant.GetJointIndices():
+        joint = plant.get_joint(j)
+        if not isinstance(joint, (RevoluteJoint, WeldJoint)):
+            return None
+        if isinstance(joint, RevoluteJoint) and np.any(joint.default_damping_vector() != 0.0):
+            return None
+        joints[joint.child_body().index()] = joint
+    for a in plant.GetJointActuatorIndices():
+        act = plant.get_joint_actuator(a)
+        if act.default_rotor_inertia() != 0.0 or act.default_gear_ratio() != 1.0:
+            return None
+    # topological order from the world
+    order, seen = [], {world}
+    pending = dict(joints)
+    while pending:
+        ready = [b for b, jt in pending.items() if jt.parent_body().index() in seen]
+        if not ready:
+            return None
+        for b in sorted(ready):
+            order.append(b)
+            seen.add(b)
+            del pending[b]
+    pos = {b: i for i, b in enumerate(order)}
+    nb = len(order)
+    out: dict[str, list] = {
+        k: []
+        for k in (
+            "parent",
+            "R_PF",
+            "p_PF",
+            "R_MB",
+            "p_MB",
+            "revolute",
+            "axis",
+            "index",
+            "mass",
+            "com",
+            "I_cm",
+        )
+    }
+    for b in order:
+        jt = joints[b]
+        par = jt.parent_body().index()
+        out["parent"].append(-1 if par == world else pos[par])
+        X_PF = jt.frame_on_parent().GetFixedPoseInBodyFrame()
+        X_MB = jt.frame_on_child().GetFixedPoseInBodyFrame().inverse()
+        out["R_PF"].append(X_PF.rotation().matrix())
+        out["p_PF"].append(X_PF.translation())
+        out["R_MB"].append(X_MB.rotation().matrix())
+        out["p_MB"].append(X_MB.translation())
+        rev = isinstance(jt, RevoluteJoint)
+        out["revolute"].append(1 if rev else 0)
+        out["axis"].append(jt.revolute_axis() if rev else np.zeros(3))
+        out["index"].append(jt.velocity_start() if rev else -1)
+        body = plant.get_body(b)
+        M_BBo_B = body.CalcSpatialInertiaInBodyFrame(ctx)
+        com = M_BBo_B.get_com()
+        out["mass"].append(M_BBo_B.get_mass())
+        out["com"].append(com)
+        out["I_cm"].append(M_BBo_B.Shift(com).CalcRotationalInertia().CopyToFullMatrix3())
+    arrays = {
+        k: np.ascontiguousarray(
+            np.array(v, dtype=np.int64 if k in ("parent", "revolute", "index") else float)
+        )
+        for k, v in out.items()
+    }
+    fb, R_BFr, p_BFr = [], [], []
+    for name in frame_names:
+        frame = plant.GetFrameByName(name)
+        if frame.body().index() not in pos:
+            return None
+        fb.append(pos[frame.body().index()])
+        X = frame.GetFixedPoseInBodyFrame()
+        R_BFr.append(X.rotation().matrix())
+        p_BFr.append(X.translation())
+    arrays["frame_body"] = np.array(fb, dtype=np.int64)
+    arrays["R_BFr"] = np.ascontiguousarray(np.array(R_BFr, dtype=float))
+    arrays["p_BFr"] = np.ascontiguousarray(np.array(p_BFr, dtype=float))
+    arrays["frame_rows"] = np.array([ContactKind.parse(k).rows for k in kinds], dtype=np.int64)
+    arrays["gravity"] = np.array(plant.gravity_field().gravity_vector(), dtype=float)
+    if nb == 0:
+        return None
+    return arrays
+
+
+def frame_tree(plant, frames):
+    """(ints, floats) of :func:`drake_coop.math.fast.rigid_body.tree_frame_states` for the
+    frames of a float plant whose joints are welds, revolute, planar or floating joints; None for
+    any other joint type."""
+    from pydrake.multibody.tree import (
+        PlanarJoint,
+        QuaternionFloatingJoint,
+        RevoluteJoint,
+        RpyFloatingJoint,
+        WeldJoint,
+    )
+
+    from drake_coop.math.fast import rigid_body as rb
+
+    kinds = {
+        WeldJoint: rb.WELD,
+        RevoluteJoint: rb.REVOLUTE,
+        PlanarJoint: rb.PLANAR,
+        QuaternionFloatingJoint: rb.QUATERNION_FLOATING,
+        RpyFloatingJoint: rb.RPY_FLOATING,
+    }
+    world = plant.world_body().index()
+    joints = {}
+    for j in plant.GetJointIndices():
+        joint = plant.get_joint(j)
+        if type(joint) not in kinds:
+            return None
+        joints[joint.child_body().index()] = joint
+    order, seen, pending = [], {world}, dict(joints)
+    while pending:
+        ready = sorted(b for b, jt in pending.items() if jt.parent_body().index() in seen)
+        if not ready:
+            return None
+        for b in ready:
+            order.append(b)
+            seen.add(b)
+            del pending[b]
+    pos = {b: i for i, b in enumerate(order)}
+    cols: dict[str, list] = {
+        k: []
+        for k in ("parent", "kind", "qstart", "vstart", "R_PF", "p_PF", "R_MB", "p_MB", "axis")
+    }
+    for b in order:
+        jt = joints[b]
+        par = jt.parent_body().index()
+        cols["parent"].append(-1 if par == world else pos[par])
+        cols["kind"].append(kinds[type(jt)])
+        cols["qstart"].append(jt.position_start())
+        cols["vstart"].append(jt.velocity_start())
+        X_PF = jt.frame_on_parent().GetFixedPoseInBodyFrame()
+        X_MB = jt.frame_on_child().GetFixedPoseInBodyFrame().inverse()
+        cols["R_PF"].append(X_PF.rotation().matrix())
+        cols["p_PF"].append(X_PF.translation())
+        cols["R_MB"].append(X_MB.rotation().matrix())
+        cols["p_MB"].append(X_MB.translation())
+        cols["axis"].append(jt.revolute_axis() if isinstance(jt, RevoluteJoint) else np.zeros(3))
+    fb, R_BFr, p_BFr = [], [], []
+    for frame in frames:
+        if frame.body().index() not in pos:
+            return None
+        fb.append(pos[frame.body().index()])
+        X = frame.GetFixedPoseInBodyFrame()
+        R_BFr.append(X.rotation().matrix())
+        p_BFr.append(X.translation())
+    return rb.pack_frame_tree(
+        cols["parent"],
+        cols["kind"],
+        cols["qstart"],
+        cols["vstart"],
+        cols["R_PF"],
+        cols["p_PF"],
+        cols["R_MB"],
+        cols["p_MB"],
+        cols["axis"],
+        fb,
+        R_BFr,
+        p_BFr,
+    )
+
+
 @TemplateSystem.define("ArmKinematics_", T_list=[float, AutoDiffXd])
 def ArmKinematics_(T):
     class Impl(LeafSystem_[T]):

@@ -33,6 +33,7 @@ from pydrake.systems.primitives import ZeroOrderHold
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
+from drake_coop.math.fast._jit import available as fast_available
 from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant.arms_plant import make_arms_model_plant
@@ -509,11 +510,15 @@ class ObjectImpedanceController:
     The input ports are left for the caller to drive (or use :func:`connect_constant_references`).
 
     Attributes:
-        kinematics, estimator, internal_force, joint_impedance, inverse_dynamics: the systems.
-        zoh: the zero-order hold on the actuation (sampled mode) or None.
+        kinematics, estimator, internal_force, joint_impedance, inverse_dynamics: the composable
+            systems (None on the fast path).
+        zoh: the zero-order hold on the actuation (sampled composable mode) or None.
         desired_object_pose, desired_wrench, joint_reference, desired_interaction_forces:
             the input ports to drive.
         actuation: the joint-torque output port (after the zero-order hold when sampled).
+        tick: the fused :class:`~drake_coop.systems.object_impedance_tick.ObjectImpedanceTick`
+            (fast path) or None.
+        arm_model: the controller's model of the arms.
     """
 
     kinematics: Any
@@ -527,11 +532,18 @@ class ObjectImpedanceController:
     joint_reference: Any
     desired_interaction_forces: Any
     actuation: Any = None
+    tick: Any = None
+    arm_model: Any = None
 
     @property
     def law(self) -> ObjectImpedanceLaw:
         """The per-tick law shared by the controller's systems."""
-        return self.inverse_dynamics.law
+        return self.tick.law if self.tick is not None else self.inverse_dynamics.law
+
+    @property
+    def fast(self) -> bool:
+        """True when the controller is the one-system compiled tick."""
+        return self.tick is not None
 
 
 def add_object_impedance_controller(
@@ -543,8 +555,15 @@ def add_object_impedance_controller(
     config: ObjectImpedanceConfig | None = None,
     arm_model: ArmModel | None = None,
     actuation_port=None,
+    fast: bool | None = None,
 ):
     """Adds Abdallah's controller (estimator, PI loop, joint impedance, object impedance + ID).
+
+    A sampled controller (``config.control_period > 0``) is by default the float fast path: one
+    :class:`~drake_coop.systems.object_impedance_tick.ObjectImpedanceTick` that evaluates the
+    whole tick in one compiled call (same numbers as the composable systems). ``fast=False``
+    keeps the composable systems (AutoDiffXd-capable, inspectable ports); a continuous
+    controller always uses them.
 
     Args:
         builder: the DiagramBuilder holding ``world``.
@@ -554,6 +573,7 @@ def add_object_impedance_controller(
         config: gains and options (default: Sec. VII-B with Table II gains, position-only).
         arm_model: the controller's model of the arms (default: built from the model set).
         actuation_port: where the torques go (default: the plant's actuation input).
+        fast: None (default: the fast path when sampled and numba is available), True, False.
 
     Returns:
         :class:`ObjectImpedanceController` with the input ports to drive.
@@ -573,6 +593,34 @@ def add_object_impedance_controller(
         )
     period = config.control_period
     law = config.law(world)
+    target = (
+        actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
+    )
+    if fast is None:
+        fast = period > 0.0 and fast_available()
+    if fast:
+        from drake_coop.systems.object_impedance_tick import ObjectImpedanceTick
+
+        tick = builder.AddSystem(ObjectImpedanceTick(law, model, period))
+        tick.set_name("object_impedance_tick")
+        builder.Connect(arm_state_port, tick.get_input_port_arm_state())
+        builder.Connect(grasp_forces_port, tick.get_input_port_grasp_forces())
+        builder.Connect(tick.get_output_port_actuation(), target)
+        return ObjectImpedanceController(
+            None,
+            None,
+            None,
+            None,
+            None,
+            None,
+            tick.get_input_port_desired_object_pose(),
+            tick.get_input_port_desired_wrench(),
+            tick.get_input_port_joint_reference(),
+            tick.get_input_port_desired_interaction_forces(),
+            tick.get_output_port_actuation(),
+            tick,
+            model,
+        )
     kin = builder.AddSystem(ArmKinematics(model))
     kin.set_name("arm_kinematics")
     est = builder.AddSystem(ObjectStateEstimator(law))
@@ -606,9 +654,6 @@ def add_object_impedance_controller(
     builder.Connect(
         pi.get_output_port_relative_accelerations(), idc.get_input_port_relative_accelerations()
     )
-    target = (
-        actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
-    )
     zoh = None
     actuation = idc.get_output_port_actuation()
     if period > 0.0:
@@ -629,4 +674,5 @@ def add_object_impedance_controller(
         ji.get_input_port_joint_reference(),
         pi.get_input_port_desired_interaction_forces(),
         actuation,
+        arm_model=model,
     )

@@ -1,0 +1,201 @@
+"""Abdallah's controller as one sampled system: the float fast path of
+:func:`drake_coop.systems.object_impedance.add_object_impedance_controller`.
+
+One periodic event per tick evaluates everything — the arms' model (M, c, J, J̇q̇ of the hands),
+the estimator (Eqs. 18–19), the internal-force loop (Eq. 15), the joint impedance (Eq. 22) and
+the object impedance with closed-chain inverse dynamics (Eqs. 10–11, 20–22) — in one compiled
+call (:func:`drake_coop.math.fast.object_impedance.object_impedance_tick_from_state`), and holds
+the torque until the next tick (the zero-order hold of the composable systems). The composable
+systems of :mod:`drake_coop.systems.object_impedance` give the same numbers
+(``tests/systems/test_object_impedance_tick.py``) and stay the path for continuous controllers
+and linearization (this system is float only).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from drake_coop.errors import ConfigError
+from drake_coop.math.fast import _jit
+from drake_coop.math.fast.object_impedance import (
+    CompiledObjectImpedanceLaw,
+    object_impedance_tick_from_state,
+)
+from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
+
+__all__ = ["ObjectImpedanceTick"]
+
+
+class ObjectImpedanceTick(LeafSystem):
+    """Abdallah's whole controller, one evaluation per tick (float, sampled).
+
+    .. pydrake_system::
+
+        name: ObjectImpedanceTick
+        input_ports:
+        - arm_state
+        - grasp_forces
+        - desired_object_pose
+        - desired_wrench
+        - joint_reference
+        - desired_interaction_forces
+        output_ports:
+        - actuation
+
+    Ports:
+        arm_state: (q [rad], q̇ [rad/s]) of the arms, papers' joint order, size 2n.
+        grasp_forces: stacked contact forces f on the object [N, N·m].
+        desired_object_pose: (p* [m], roll-pitch-yaw* [rad]), size 6.
+        desired_wrench: F* [N, N·m], size 6.
+        joint_reference: q* [rad], size n.
+        desired_interaction_forces: f*_ij per pair [N].
+        actuation: joint torques τ [N·m] held over the period, size n.
+
+    State: discrete groups τ (n) and, when k_I > 0, the Eq. (15) integrals; updated every
+    ``period`` from t = 0.
+
+    Args:
+        law: the controller's :class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw`.
+        arm_model: the controller's :class:`~drake_coop.systems.kinematics.ArmModel` (float).
+        period: the sample period [s], > 0.
+    """
+
+    def __init__(self, law, arm_model: ArmModel, period: float):
+        super().__init__()
+        if not period > 0.0:
+            raise ConfigError(
+                f"period: ObjectImpedanceTick is a sampled system, expected > 0 [s], got {period}"
+            )
+        if not _jit.available():
+            raise ConfigError(
+                "ObjectImpedanceTick needs the compiled fast path (numba); use the composable "
+                "systems (add_object_impedance_controller(..., fast=False))"
+            )
+        self._law = law
+        self._period = float(period)
+        self._model = arm_model
+        self._compiled = CompiledObjectImpedanceLaw(law)
+        compiled_model = CompiledArmModel.from_plant(
+            arm_model.plant, arm_model.frame_names, arm_model.kinds
+        )
+        self._tree = compiled_model._args if compiled_model is not None else None
+        n, npairs = law.n, len(law.pairs)
+        self._n, self._npairs = n, npairs
+        self._with_integral = law.k_i > 0.0
+        self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
+        self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
+        self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
+        self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
+        self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
+        self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", npairs)
+        # τ is its own discrete group so that the output copies it in C++ (no Python call per step)
+        self._tau = self.DeclareDiscreteState(n)
+        self._xi = self.DeclareDiscreteState(npairs) if self._with_integral else None
+        self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        self._actuation = self.DeclareStateOutputPort("actuation", self._tau)
+        self._no_xi = np.zeros(npairs)
+        self.load_time_s = self._warm_up()
+
+    @property
+    def law(self):
+        """The numpy reference law this system compiles."""
+        return self._law
+
+    @property
+    def uses_compiled_model(self) -> bool:
+        """True when the arms' model is the compiled one (else Drake's calls, same numbers)."""
+        return self._tree is not None
+
+    def get_input_port_arm_state(self):
+        return self._state_port
+
+    def get_input_port_grasp_forces(self):
+        return self._forces
+
+    def get_input_port_desired_object_pose(self):
+        return self._pose_des
+
+    def get_input_port_desired_wrench(self):
+        return self._wrench_des
+
+    def get_input_port_joint_reference(self):
+        return self._q_ref
+
+    def get_input_port_desired_interaction_forces(self):
+        return self._f_ref
+
+    def get_output_port_actuation(self):
+        return self._actuation
+
+    def _warm_up(self) -> float:
+        """Compiles (first run) or loads the kernel; returns the seconds it took."""
+        n, law = self._n, self._law
+        x = np.zeros(2 * n)
+        f = np.zeros(law.rows * law.k)
+        zeros_p = np.zeros(self._npairs)
+        if self._tree is not None:
+            return _jit.warm_up(
+                "object_impedance_tick_from_state",
+                object_impedance_tick_from_state,
+                x,
+                f,
+                np.zeros(6),
+                np.zeros(6),
+                np.zeros(n),
+                zeros_p,
+                zeros_p,
+                *self._tree,
+                self._compiled._ints,
+                self._compiled._floats,
+            )
+        s = self._model.evaluate(x[:n], x[n:])
+        return _jit.warm_up(
+            "object_impedance_tick",
+            self._compiled.tick,
+            s,
+            f,
+            np.zeros(6),
+            np.zeros(6),
+            np.zeros(n),
+            zeros_p,
+            zeros_p,
+        )
+
+    def tick(self, x, f, x_des, F_des, q_ref, f_ref, xi):
+        """(τ, ξ̇) of one tick from the arm state x = (q, q̇) and the inputs."""
+        if self._tree is not None:
+            status, tau, rates, _, _ = object_impedance_tick_from_state(
+                x,
+                f,
+                x_des,
+                F_des,
+                q_ref,
+                f_ref,
+                xi,
+                *self._tree,
+                self._compiled._ints,
+                self._compiled._floats,
+            )
+            if status == 0:
+                return tau, rates
+        s = self._model.evaluate(x[: self._n], x[self._n :])
+        tau, rates, _, _ = self._compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
+        return tau, rates
+
+    def _update(self, context, discrete_state):
+        xi = (
+            context.get_discrete_state(self._xi).get_value() if self._with_integral else self._no_xi
+        )
+        tau, rates = self.tick(
+            self._state_port.Eval(context),
+            self._forces.Eval(context),
+            self._pose_des.Eval(context),
+            self._wrench_des.Eval(context),
+            self._q_ref.Eval(context),
+            self._f_ref.Eval(context),
+            xi,
+        )
+        discrete_state.set_value(self._tau, tau)
+        if self._with_integral:
+            discrete_state.set_value(self._xi, xi + self._period * rates)
