@@ -1,10 +1,14 @@
-"""Median time of one evaluation of Abdallah's whole controller stack, next to Drake's C++
-InverseDynamicsController on the same arm model, timed in the same run (ratio printed).
+"""Median time of one controller tick, next to Drake's C++ InverseDynamicsController on the same
+arm model, timed in the same run (the ratio is what to quote: this machine class is noisy).
 
-"Whole stack": grasp force sensor, arm kinematics (M, c, J, J̇q̇ of both hands), estimator,
-internal-force PI, joint impedance and object impedance + closed-chain inverse dynamics, i.e.
-everything a sampled controller tick evaluates. Each sample writes the plant state (which
-invalidates every cache) and evaluates the actuation output.
+* Abdallah: ``add_object_impedance_controller`` with ``ObjectImpedanceConfig.abdallah_sec_vii_b()``
+  sampled at 1 kHz, in a float diagram, as README.md shows — the compiled one-system tick
+  (arm model, estimator, internal-force loop, joint impedance, object impedance + closed-chain
+  inverse dynamics). Timed as its periodic update with fixed inputs (the IDC gets fixed inputs
+  too), and, in the closed-loop diagram, together with the grasp force sensor it reads.
+  The composable systems (the continuous/AutoDiffXd path) are timed for comparison.
+* Szewczyk: one arm's ArmImpedanceController tick (its own 2-joint arm model and law) against
+  the IDC on that one-arm plant.
 
 Run:  python benchmarks/bench_controller.py
 """
@@ -18,18 +22,25 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_plant
+from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_model_plant
+from drake_coop.systems.distributed_impedance import (
+    ArmImpedanceController,
+    DistributedImpedanceConfig,
+)
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
+from drake_coop.systems.kinematics import ArmModel
 from drake_coop.systems.object_impedance import (
     ObjectImpedanceConfig,
     add_object_impedance_controller,
 )
 
-REPEATS, CALLS = 7, 300
+REPEATS, CALLS = 9, 400
+#: The goals of the fast-path issue: median tick at most this many IDC ticks.
+RATIO_REQUIRED, RATIO_GOAL = 3.5, 2.5
 
 
 def _median_us(fn):
-    for _ in range(50):
+    for _ in range(100):
         fn()
     samples = []
     for _ in range(REPEATS):
@@ -40,12 +51,12 @@ def _median_us(fn):
     return statistics.median(samples)
 
 
-def ours():
+def _abdallah_diagram(period):
     builder = DiagramBuilder()
     world = add_abdallah_world(builder)
     sensor = add_grasp_force_sensor(builder, world)
     selector = add_arm_state_selector(builder, world)
-    config = ObjectImpedanceConfig.abdallah_sec_vii_b()
+    config = ObjectImpedanceConfig.abdallah_sec_vii_b(control_period=period)
     ctrl = add_object_impedance_controller(
         builder,
         world,
@@ -56,14 +67,60 @@ def ours():
     ctx0 = world.plant.CreateDefaultContext()
     X = world.plant.EvalBodyPoseInWorld(ctx0, world.object_body)
     q0 = world.plant.GetPositions(ctx0)[world.arm_position_indices]
-    for port, value in (
+    refs = (
         (ctrl.desired_object_pose, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()]),
         (ctrl.desired_wrench, np.zeros(6)),
         (ctrl.joint_reference, config.joint_reference([j.name() for j in world.arm_joints], q0)),
         (ctrl.desired_interaction_forces, [20.0]),
-    ):
+    )
+    for port, value in refs:
         builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(), port)
     diagram = builder.Build()
+    return diagram, world, ctrl, refs
+
+
+def abdallah_fast_tick_alone():
+    """The one-system tick's periodic update with its inputs fixed."""
+    _, world, ctrl, refs = _abdallah_diagram(0.001)
+    tick = ctrl.tick
+    ctx = tick.CreateDefaultContext()
+    plant_ctx = world.plant.CreateDefaultContext()
+    x = world.plant.GetPositionsAndVelocities(plant_ctx)
+    n = world.num_arm_dofs
+    nq = world.plant.num_positions()
+    arm = np.r_[x[world.arm_position_indices], x[nq + world.arm_velocity_indices]] + 1e-3
+    tick.get_input_port_arm_state().FixValue(ctx, arm)
+    tick.get_input_port_grasp_forces().FixValue(
+        ctx, np.r_[0.0, 10.0, 0, 0, 0, 0, 0, -10.0, 0, 0, 0, 0]
+    )
+    for port, value in refs:
+        port.FixValue(ctx, np.asarray(value, float))
+    xd = tick.AllocateDiscreteVariables()
+    assert n == 14
+    return lambda: tick._update(ctx, xd)
+
+
+def abdallah_fast_tick_in_loop():
+    """The same update in the closed-loop diagram: the arm state and the grasp force sensor are
+    evaluated from a new plant state each time (what one simulated tick costs in Python)."""
+    diagram, world, ctrl, _ = _abdallah_diagram(0.001)
+    ctx = diagram.CreateDefaultContext()
+    plant_ctx = world.plant.GetMyMutableContextFromRoot(ctx)
+    x = world.plant.GetPositionsAndVelocities(plant_ctx) + 1e-3
+    tick = ctrl.tick
+    sub = tick.GetMyContextFromRoot(ctx)
+    xd = tick.AllocateDiscreteVariables()
+
+    def step():
+        world.plant.SetPositionsAndVelocities(plant_ctx, x)
+        tick._update(sub, xd)
+
+    return step
+
+
+def abdallah_composable():
+    """The composable systems (continuous controller), actuation output evaluated."""
+    diagram, world, ctrl, _ = _abdallah_diagram(0.0)
     ctx = diagram.CreateDefaultContext()
     plant_ctx = world.plant.GetMyMutableContextFromRoot(ctx)
     x = world.plant.GetPositionsAndVelocities(plant_ctx) + 1e-3
@@ -77,8 +134,7 @@ def ours():
     return tick
 
 
-def drake_idc():
-    plant, _ = make_arms_plant("abdallah")
+def drake_idc(plant, x):
     n = plant.num_velocities()
     idc = InverseDynamicsController(
         plant,
@@ -88,7 +144,6 @@ def drake_idc():
         has_reference_acceleration=True,
     )
     ctx = idc.CreateDefaultContext()
-    x = np.r_[np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2), np.zeros(n)] + 1e-3
     idc.get_input_port_desired_state().FixValue(ctx, x)
     idc.get_input_port_desired_acceleration().FixValue(ctx, np.zeros(n))
     state_port, out = idc.get_input_port_estimated_state(), idc.get_output_port_control()
@@ -100,19 +155,45 @@ def drake_idc():
     return tick
 
 
+def szewczyk_arm_tick():
+    arms = make_arms_model_plant("planar_cell", arm="arm1")
+    law = DistributedImpedanceConfig().gains("arm1").law()
+    dut = ArmImpedanceController(ArmModel.from_arms_plant(arms), law, 0.005)
+    ctx = dut.CreateDefaultContext()
+    dut.get_input_port_arm_state().FixValue(ctx, [0.6, -1.2, 0.1, 0.2])
+    dut.get_input_port_contact_force().FixValue(ctx, [0.0, 12.0, 0.0])
+    dut.get_input_port_reference().FixValue(ctx, [0.0, -0.1, 0, 0, 0, 0, 0.0])
+    dut.get_input_port_desired_contact_force().FixValue(ctx, [0.0, 12.0])
+    xd = dut.AllocateDiscreteVariables()
+    return lambda: dut._update(ctx, xd), arms.plant
+
+
 def main():
-    t_ours = _median_us(ours())
-    t_drake = _median_us(drake_idc())
+    humanoid = make_arms_model_plant("abdallah").plant
+    x_h = np.r_[np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2), np.zeros(14)] + 1e-3
+    t_alone = _median_us(abdallah_fast_tick_alone())
+    t_loop = _median_us(abdallah_fast_tick_in_loop())
+    t_comp = _median_us(abdallah_composable())
+    t_idc = _median_us(drake_idc(humanoid, x_h))
+    arm_tick, arm_plant = szewczyk_arm_tick()
+    t_arm = _median_us(arm_tick)
+    t_idc_arm = _median_us(drake_idc(arm_plant, np.array([0.6, -1.2, 0.1, 0.2])))
+    ratio = t_alone / t_idc
     print(f"median over {REPEATS} x {CALLS} evaluations [µs]:")
-    print(f"  drake_coop object impedance stack (Python)   {t_ours:8.1f}")
-    print(f"  Drake InverseDynamicsController (C++)        {t_drake:8.1f}")
-    print(f"  ratio ours / Drake IDC                        {t_ours / t_drake:8.2f}")
-    goal = 60.0
+    print(f"  Abdallah one-system tick, inputs fixed (compiled)     {t_alone:8.1f}")
+    print(f"  Abdallah tick + grasp force sensor in the diagram     {t_loop:8.1f}")
+    print(f"  Abdallah composable systems (AutoDiffXd path)         {t_comp:8.1f}")
+    print(f"  Drake InverseDynamicsController, 14 joints (C++)      {t_idc:8.1f}")
     print(
-        f"goal (stack <= {goal:.0f} µs on this machine class): "
-        f"{'met' if t_ours <= goal else 'MISSED'}"
+        f"  ratio one-system tick / IDC                           {ratio:8.2f}"
+        f"   (required <= {RATIO_REQUIRED}, goal <= {RATIO_GOAL}: "
+        f"{'goal met' if ratio <= RATIO_GOAL else 'met' if ratio <= RATIO_REQUIRED else 'MISSED'})"
     )
-    return t_ours, t_drake
+    print(f"  ratio composable / one-system tick                    {t_comp / t_alone:8.2f}")
+    print(f"  Szewczyk arm tick (2 joints, compiled)                {t_arm:8.1f}")
+    print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_arm:8.1f}")
+    print(f"  ratio arm tick / IDC                                  {t_arm / t_idc_arm:8.2f}")
+    return t_alone, t_idc
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ import pathlib
 import sys
 import tempfile
 
-IGNORED = {"wall_time_s", "real_time_factor", "files", "controller_tick_time_us"}
+IGNORED = {"wall_time_s", "real_time_factor", "files", "controller_tick_time_us", "fast_path"}
 
 
 def snapshot(names=None, duration=None) -> dict:

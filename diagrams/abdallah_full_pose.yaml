@@ -7,11 +7,14 @@ world:
   model_set: abdallah
   object: bar
   grasp:
+    # The paper gives no grasp stiffness; a compliant palm grasp, soft enough for explicit 1 ms
+    # steps with the light hands (see diagrams/README.md, "Fast default"): static sag
+    # m g / (2 k) = 0.49 mm, a 20 N squeeze deflects each grasp 1 mm along the bar.
     model: bushing
-    translational_stiffness: 1.0e+5   # [N/m] static sag m g / (2 k) = 0.1 mm
-    translational_damping: 400.0      # [N*s/m] the internal-force loop's only damping
+    translational_stiffness: 2.0e+4   # [N/m]
+    translational_damping: 150.0      # [N*s/m] the internal-force loop's only damping
     rotational_stiffness: 500.0       # [N*m/rad]
-    rotational_damping: 5.0           # [N*m*s/rad]
+    rotational_damping: 0.8           # [N*m*s/rad] 1.5 diverges with 1 ms explicit steps
 controller:
   type: object_impedance
   object_impedance:
@@ -31,9 +34,13 @@ controller:
     internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
     internal_force_ki: 0.0
     interaction_force_reference: 20.0               # f*_12 [N]
-    control_period: 0.0
+    control_period: 0.001            # [s] 1 kHz, the compiled one-system tick
 simulation:
   duration: 3.0
-  integrator: radau3
-  accuracy: 1.0e-4
-  max_step: 0.01
+  # Fixed 1 ms symplectic-Euler steps of the plant (C++) between the 1 kHz controller ticks,
+  # one plant evaluation per step. Converged: against 0.1 ms steps the object position error
+  # max differs by 0.02 mm, the f12 peak by 0.3 N (1.2 %), settle time by 2 ms, the joint
+  # angles by 0.04 deg (diagrams/README.md).
+  integrator: semi_explicit_euler
+  accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
+  max_step: 0.001

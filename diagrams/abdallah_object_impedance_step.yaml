@@ -6,11 +6,11 @@ world:
   model_set: abdallah
   object: bar
   grasp:
-    model: bushing
-    translational_stiffness: 1.0e+5
-    translational_damping: 400.0
-    rotational_stiffness: 500.0
-    rotational_damping: 5.0
+    model: bushing                    # the fast default grasp of abdallah_position_only.yaml
+    translational_stiffness: 2.0e+4   # [N/m]
+    translational_damping: 150.0      # [N*s/m]
+    rotational_stiffness: 500.0       # [N*m/rad]
+    rotational_damping: 0.8           # [N*m*s/rad]
 controller:
   type: object_impedance
   object_impedance:
@@ -28,12 +28,14 @@ controller:
     internal_force_components: all   # Eq. (15) along u12, the same P law on shear and twist (README)
     internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
     interaction_force_reference: 20.0
+    control_period: 0.001            # [s] 1 kHz
 disturbance:
   enabled: true
   start_time: 0.5
   wrench: [5.0, 0.0, 0.0, 0.0, 0.0, 0.0]   # [N, N*m] in world axes at the object's origin
 simulation:
   duration: 3.0
-  integrator: radau3
-  accuracy: 1.0e-4
-  max_step: 0.01
+  # as abdallah_position_only.yaml: 1 ms symplectic Euler between the 1 kHz ticks
+  integrator: semi_explicit_euler
+  accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
+  max_step: 0.001

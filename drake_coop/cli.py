@@ -31,9 +31,27 @@ def _fmt(v):
 
 
 def cmd_list(args) -> int:
-    from drake_coop.scenario import list_scenarios
+    if args.check:
+        from drake_coop.scenario import list_scenarios
 
-    print(_table(list_scenarios()))
+        print(_table(list_scenarios()))
+        return 0
+    # names and descriptions only, without importing Drake (starts in ~0.1 s)
+    import yaml
+
+    from drake_coop.resources import diagrams_dir
+
+    rows = []
+    for path in sorted(diagrams_dir().glob("*.yaml")):
+        try:
+            data = yaml.safe_load(path.read_text()) or {}
+            description = (
+                str(data.get("description", "")) if isinstance(data, dict) else "(not a mapping)"
+            )
+        except yaml.YAMLError as err:
+            description = f"(not valid YAML: {str(err).splitlines()[0]})"
+        rows.append((path.stem, description))
+    print(_table(rows))
     return 0
 
 
@@ -45,7 +63,17 @@ def cmd_run(args) -> int:
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / scenario.name
     print(f"running {scenario.name}: {scenario.description}", flush=True)
     result = run(scenario, out, duration=args.duration, meshcat=not args.no_meshcat)
-    keys = [k for k in result if k not in ("files", "scenario", "contact_forces_final_N")]
+    fp = result.get("fast_path") or {}
+    if fp.get("compiled_kernels"):
+        print(
+            f"compiled {fp['compiled_kernels']} fast-path kernels in "
+            f"{fp['compile_or_load_s']:.1f} s "
+            f"(first run after install; cached in {fp['cache_path']})",
+            flush=True,
+        )
+    keys = [
+        k for k in result if k not in ("files", "scenario", "contact_forces_final_N", "fast_path")
+    ]
     print(_table([(k, _fmt(result[k])) for k in keys]))
     print(
         f"outputs in {out}/: "
@@ -199,6 +227,7 @@ def main(argv=None) -> int:
     )
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
+    p.add_argument("--check", action="store_true", help="also load and validate every scenario")
     p.set_defaults(func=cmd_list)
     p = sub.add_parser("run", help="run a scenario")
     p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")

@@ -77,3 +77,12 @@ def test_scenario_error_is_a_value_error_and_unknown_names_list_the_valid_ones()
 
 def test_defaults_are_valid():
     Scenario().validate()
+
+
+def test_rigid_grasp_with_object_impedance_is_refused_with_one_line_reason():
+    # measured: Abdallah's 1 kHz controller on the weld-constrained SAP plant diverges (t = 0.95 s)
+    text = (diagrams_dir() / "abdallah_position_only.yaml").read_text()
+    assert "model: bushing" in text
+    with pytest.raises(ScenarioError, match=r"r\.yaml: world\.grasp\.model: 'rigid' is not") as e:
+        load_scenario_text(text.replace("model: bushing", "model: rigid"), filename="r.yaml")
+    assert "\n" not in str(e.value)

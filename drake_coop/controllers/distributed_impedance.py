@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop import plots
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.math import stability
 from drake_coop.math.distributed_planner import measured_internal_force
@@ -189,6 +188,8 @@ class DistributedImpedanceSpec(ControllerSpec):
             return out
 
         def extra_plots(sig, out_dir, name):
+            from drake_coop import plots
+
             t = sig["t"]
             des = np.array([desired(ti) for ti in t])
             R = sig["object_rotation"]

@@ -12,6 +12,7 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.errors import ConfigError
 from drake_coop.math import null_space, numerical_rank
 from drake_coop.systems.object_impedance import (
     ObjectImpedanceConfig,
@@ -34,6 +35,13 @@ class ObjectImpedanceSpec(ControllerSpec):
 
     def check_scenario(self, config, scenario, where):
         super().check_scenario(config, scenario, where)
+        if scenario.world.grasp.model == "rigid":
+            # measured: on the 1 ms SAP plant the 1 kHz controller diverges (t = 0.95 s, NaN
+            # state): its grasp-force compensation, one sample late, acts on stiff constraints
+            raise ConfigError(
+                "world.grasp.model: 'rigid' is not supported with controller 'object_impedance' "
+                "(the sampled controller diverges on the weld-constrained SAP plant); use 'bushing'"
+            )
         # the gains are built (and so their definiteness checked) with the world's joint names
         config.validate(where, joint_names=[f"q{i}" for i in range(1, 15)])
 
@@ -110,15 +118,7 @@ class ObjectImpedanceSpec(ControllerSpec):
                 else (0.0 if not bad.size else None)
             )
             if f is not None:
-                e = np.abs(f - cfg.interaction_force_reference)
-                settled = np.nonzero(e <= FORCE_BAND_N)[0]
-                if settled.size:
-                    i0 = settled[0]
-                    out["interaction_force_settle_time_s"] = float(t[i0])
-                    out["interaction_force_error_max_after_settle_N"] = float(e[i0:].max())
-                else:
-                    out["interaction_force_settle_time_s"] = None
-                    out["interaction_force_error_max_after_settle_N"] = float(e.max())
+                out.update(settling_metrics(t, f, cfg.interaction_force_reference, FORCE_BAND_N))
             if dist.enabled:
                 i0 = max(0, int(np.searchsorted(t, dist.start_time)) - 1)
                 disp = sig["object_position"][-1] - sig["object_position"][i0]
@@ -146,6 +146,39 @@ class ObjectImpedanceSpec(ControllerSpec):
             extra_metrics=extra,
             structural_zeros=structural_zeros,
         )
+
+
+def settling_metrics(t, f, reference: float, band: float) -> dict:
+    """Settling of the interaction force f12 to its reference (Abdallah Sec. VII-B, Fig. 5).
+
+    ``interaction_force_settle_time_s`` is the last exit from the ±``band`` band (from then on
+    f12 stays inside; None if it never settles), ``..._error_max_after_settle_N`` the largest
+    error after it, ``..._peak_N`` the largest f12 and ``..._overshoot_N`` the peak over the
+    reference (0 when it never exceeds it)."""
+    if len(t) == 0:
+        return {
+            "interaction_force_settle_time_s": None,
+            "interaction_force_error_max_after_settle_N": None,
+            "interaction_force_peak_N": None,
+            "interaction_force_overshoot_N": None,
+        }
+    e = np.abs(f - reference)
+    outside = np.nonzero(e > band)[0]
+    if not outside.size:
+        i0 = 0
+    elif outside[-1] + 1 < len(t):
+        i0 = int(outside[-1] + 1)
+    else:
+        i0 = None
+    peak = float(np.max(f))
+    return {
+        "interaction_force_settle_time_s": None if i0 is None else float(t[i0]),
+        "interaction_force_error_max_after_settle_N": float(e.max())
+        if i0 is None
+        else float(e[i0:].max()),
+        "interaction_force_peak_N": peak,
+        "interaction_force_overshoot_N": max(0.0, peak - reference),
+    }
 
 
 def _expected_structural_zeros(ctrl, world, context) -> dict:

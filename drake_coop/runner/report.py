@@ -9,6 +9,7 @@ import pathlib
 import numpy as np
 
 from drake_coop import plots, viz
+from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
 from drake_coop.runner.simulate import simulate
 from drake_coop.scenario import Scenario
@@ -115,6 +116,8 @@ def run(
         )
     sig = simulate(built, duration=duration, progress=progress)
     result = metrics(built, sig)
+    # compiled kernels: how many were compiled (first run after install) or loaded, and the time
+    result["fast_path"] = cache_report()
     np.savez_compressed(
         out_dir / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
     )

@@ -30,3 +30,16 @@ def plant_for_scalar(plant, T):
         return converted
     except TypeError:  # plant not weak-referenceable: convert without caching
         return plant.ToAutoDiffXd()
+
+
+def scalar_template(name: str, module_name: str):
+    """``TemplateSystem.define(name, T_list=[float, AutoDiffXd])`` in module ``module_name``.
+
+    Passing the module (``scope``) spares pydrake's ``inspect.stack()`` walk, which costs
+    ~0.1 s per template at import (and so at every ``drake-coop`` start).
+    """
+    import sys
+
+    from pydrake.systems.scalar_conversion import TemplateSystem
+
+    return TemplateSystem.define(name, T_list=[float, AutoDiffXd], scope=sys.modules[module_name])

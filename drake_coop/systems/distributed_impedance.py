@@ -17,11 +17,9 @@ import dataclasses as dc
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
 from pydrake.systems.primitives import Demultiplexer, ZeroOrderHold
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.distributed_planner import (
@@ -30,12 +28,13 @@ from drake_coop.math.distributed_planner import (
     check_force_selection,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_config import (
     ArmGainsConfig,
     ComponentGains,
     DistributedImpedanceConfig,
 )
-from drake_coop.systems.kinematics import ArmModel
+from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
 
 __all__ = [
     "OBJECT_STATE_SIZE",
@@ -71,7 +70,7 @@ class Plan(NamedTuple):
     frame_angles: np.ndarray  #: per arm φ [rad], size n
 
 
-@TemplateSystem.define("ArmImpedanceController_", T_list=[float, AutoDiffXd])
+@scalar_template("ArmImpedanceController_", __name__)
 def ArmImpedanceController_(T):
     class Impl(LeafSystem_[T]):
         """One arm's force-based impedance controller with an external force loop, Szewczyk Eqs.
@@ -111,8 +110,15 @@ def ArmImpedanceController_(T):
             LeafSystem_[T].__init__(self, converter)
             self._law, self._period = law, float(period)
             self._source_model = arm_model
-            self._model = arm_model.to_scalar(T)
+            model = arm_model.to_scalar(T)
+            self._model = model.fast() if T is float else model
             n = self._model.n
+            # float 2-joint arms with a compiled model: model and law in one compiled call
+            self._fused = None
+            if T is float and n == 2 and isinstance(self._model, CompiledArmModel):
+                from drake_coop.math.fast.distributed import arm_law_params
+
+                self._fused = (*self._model._args, arm_law_params(law))
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
             self._force = self.DeclareVectorInputPort("contact_force", 3)
@@ -176,6 +182,20 @@ def ArmImpedanceController_(T):
 
         def _calc_step(self, context, value):
             x = self._state.Eval(context)
+            if self._fused is not None:
+                from drake_coop.math.fast.distributed import arm_tick_from_state
+
+                status, tau, dd = arm_tick_from_state(
+                    x,
+                    self._force.Eval(context)[:2],
+                    self._ref.Eval(context),
+                    self._fdes.Eval(context),
+                    self._delta_value(context),
+                    *self._fused,
+                )
+                if status == 0:
+                    value.set_value(ArmStep(tau, dd))
+                    return
             s = self._model.evaluate(x[: self._n], x[self._n :])
             X, Xd = s.p[0][:2], s.J[:2] @ s.v
             value.set_value(
@@ -217,7 +237,7 @@ def ArmImpedanceController_(T):
 ArmImpedanceController = ArmImpedanceController_[None]
 
 
-@TemplateSystem.define("ReferencePlanner_", T_list=[float, AutoDiffXd])
+@scalar_template("ReferencePlanner_", __name__)
 def ReferencePlanner_(T):
     class Impl(LeafSystem_[T]):
         """The shared reference computation of distributed impedance, Szewczyk Eqs. (11)–(14).

@@ -4,17 +4,16 @@ float-only wall-force reader of the contact task."""
 from __future__ import annotations
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
 from pydrake.systems.framework import LeafSystem, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import NonFiniteError, ShapeError
 from drake_coop.plant.adapter import paper_to_spatial_force
+from drake_coop.systems._scalar import scalar_template
 
 
-@TemplateSystem.define("ObjectWrenchDisturbance_", T_list=[float, AutoDiffXd])
+@scalar_template("ObjectWrenchDisturbance_", __name__)
 def ObjectWrenchDisturbance_(T):
     class Impl(LeafSystem_[T]):
         """Applies a wrench (papers' order: force [N], torque [N·m], world frame, at the body

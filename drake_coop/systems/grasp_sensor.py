@@ -9,18 +9,16 @@ point O_i (the object frame's origin), world components, papers' order: (f_i, t_
 from __future__ import annotations
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialAcceleration, SpatialForce
 from pydrake.systems.framework import LeafSystem, LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
 from drake_coop.plant.adapter import spatial_force_to_paper, spatial_velocity_to_paper
-from drake_coop.systems._scalar import plant_for_scalar
+from drake_coop.systems._scalar import plant_for_scalar, scalar_template
 
 
-@TemplateSystem.define("GraspForceSensor_", T_list=[float, AutoDiffXd])
+@scalar_template("GraspForceSensor_", __name__)
 def GraspForceSensor_(T):
     class Impl(LeafSystem_[T]):
         """Reads the bushing grasp forces from the plant state.
@@ -152,6 +150,9 @@ def compiled_bushing_sensor(plant, contacts, *, check_states: int = 8, seed: int
 
     ctx = plant.CreateDefaultContext()
     x0 = plant.GetPositionsAndVelocities(ctx)
+    from drake_coop.math.fast import _jit
+
+    _jit.warm_up("bushing_forces_from_state", forces, x0)
     rng = np.random.default_rng(seed)
     for trial in range(check_states):
         x = x0 + (0.0 if trial == 0 else 1e-3) * rng.standard_normal(x0.size)

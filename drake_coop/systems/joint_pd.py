@@ -7,14 +7,13 @@ compared with (one joint controller per arm, as robosuite/franka_ros do).
 
 from __future__ import annotations
 
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.math import as_gain_vector
+from drake_coop.systems._scalar import scalar_template
 
 
-@TemplateSystem.define("JointPdController_", T_list=[float, AutoDiffXd])
+@scalar_template("JointPdController_", __name__)
 def JointPdController_(T):
     class Impl(LeafSystem_[T]):
         """τ = −τ_g(q) + Jᵀf + K_p (q* − q) − K_d q̇.

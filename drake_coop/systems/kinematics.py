@@ -12,17 +12,15 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import UnknownNameError
 from drake_coop.math import SpdFactor
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
-from drake_coop.systems._scalar import plant_for_scalar
+from drake_coop.systems._scalar import plant_for_scalar, scalar_template
 
 
 @dc.dataclass
@@ -108,6 +106,14 @@ class ArmModel:
     def to_scalar(self, T):
         """The same model with scalar type T (float or AutoDiffXd)."""
         return ArmModel(plant_for_scalar(self.plant, T), self.frame_names, self.kinds)
+
+    def fast(self):
+        """The compiled model of this float model (same numbers, one call), or ``self`` when
+        it cannot be compiled (see :meth:`CompiledArmModel.from_plant`)."""
+        if isinstance(self, CompiledArmModel):
+            return self
+        compiled = CompiledArmModel.from_plant(self.plant, self.frame_names, self.kinds)
+        return compiled if compiled is not None else self
 
     @classmethod
     def from_arms_plant(cls, arms) -> ArmModel:
@@ -199,6 +205,9 @@ class CompiledArmModel:
         if arrays is None:
             return None
         model = cls(arrays, frame_names, kinds, plant.num_velocities(), plant)
+        from drake_coop.math.fast import _jit
+
+        _jit.warm_up("tree_dynamics", model.evaluate, np.zeros(model.n), np.zeros(model.n))
         reference = ArmModel(plant, frame_names, kinds)
         rng = np.random.default_rng(seed)
         for _ in range(check_states):
@@ -411,7 +420,7 @@ def frame_tree(plant, frames):
     )
 
 
-@TemplateSystem.define("ArmKinematics_", T_list=[float, AutoDiffXd])
+@scalar_template("ArmKinematics_", __name__)
 def ArmKinematics_(T):
     class Impl(LeafSystem_[T]):
         """Evaluates the controller's arm model once per tick and shares it (abstract port).
@@ -438,7 +447,9 @@ def ArmKinematics_(T):
         def _construct(self, arm_model, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._source_model = arm_model
-            self._model = arm_model.to_scalar(T)
+            model = arm_model.to_scalar(T)
+            # float: the compiled model (one call per evaluation instead of ten Drake calls)
+            self._model = model.fast() if T is float else model
             n = arm_model.n
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)

@@ -26,17 +26,16 @@ import dataclasses as dc
 from typing import Any, NamedTuple
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.primitives import ZeroOrderHold
-from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.fast._jit import available as fast_available
 from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel, ArmState
 from drake_coop.systems.object_impedance_config import (
     ObjectImpedanceConfig,
@@ -86,7 +85,7 @@ def _kinematics_value(law):
     return AbstractValue.Make(ArmState.placeholder(law.n, [law.rows] * law.k))
 
 
-@TemplateSystem.define("ObjectStateEstimator_", T_list=[float, AutoDiffXd])
+@scalar_template("ObjectStateEstimator_", __name__)
 def ObjectStateEstimator_(T):
     class Impl(LeafSystem_[T]):
         """Object pose, velocity (Abdallah Eq. 19) and external wrench (Eq. 18) from the arms.
@@ -192,7 +191,7 @@ def ObjectStateEstimator_(T):
 ObjectStateEstimator = ObjectStateEstimator_[None]
 
 
-@TemplateSystem.define("InternalForcePI_", T_list=[float, AutoDiffXd])
+@scalar_template("InternalForcePI_", __name__)
 def InternalForcePI_(T):
     class Impl(LeafSystem_[T]):
         """Interaction-force PI loop, Abdallah Eq. (15): a_rel from measured contact forces.
@@ -302,7 +301,7 @@ def InternalForcePI_(T):
 InternalForcePI = InternalForcePI_[None]
 
 
-@TemplateSystem.define("JointImpedance_", T_list=[float, AutoDiffXd])
+@scalar_template("JointImpedance_", __name__)
 def JointImpedance_(T):
     class Impl(LeafSystem_[T]):
         """Secondary task q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq), Abdallah Eq. (22) (M_j = M
@@ -376,7 +375,7 @@ def JointImpedance_(T):
 JointImpedance = JointImpedance_[None]
 
 
-@TemplateSystem.define("ObjectImpedanceInverseDynamics_", T_list=[float, AutoDiffXd])
+@scalar_template("ObjectImpedanceInverseDynamics_", __name__)
 def ObjectImpedanceInverseDynamics_(T):
     class Impl(LeafSystem_[T]):
         """Primary object impedance with closed-chain inverse dynamics, Abdallah Eqs. (10)–(11),
@@ -596,12 +595,29 @@ def add_object_impedance_controller(
     target = (
         actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
     )
+    tick = None
     if fast is None:
         fast = period > 0.0 and fast_available()
-    if fast:
+        if fast:
+            from drake_coop.math.fast.object_impedance import UnsupportedFastPath
+            from drake_coop.systems.object_impedance_tick import ObjectImpedanceTick
+
+            try:
+                tick = ObjectImpedanceTick(law, model, period)
+            except UnsupportedFastPath:
+                fast = False  # e.g. numeric annihilator with pinv_damping: the composable systems
+    elif fast:
+        from drake_coop.math.fast.object_impedance import UnsupportedFastPath
         from drake_coop.systems.object_impedance_tick import ObjectImpedanceTick
 
-        tick = builder.AddSystem(ObjectImpedanceTick(law, model, period))
+        try:
+            tick = ObjectImpedanceTick(law, model, period)
+        except UnsupportedFastPath as err:
+            raise ConfigError(
+                f"fast: the compiled tick does not cover this configuration ({err})"
+            ) from None
+    if fast:
+        tick = builder.AddSystem(tick)
         tick.set_name("object_impedance_tick")
         builder.Connect(arm_state_port, tick.get_input_port_arm_state())
         builder.Connect(grasp_forces_port, tick.get_input_port_grasp_forces())

@@ -165,7 +165,7 @@ class ObjectImpedanceTick(LeafSystem):
     def tick(self, x, f, x_des, F_des, q_ref, f_ref, xi):
         """(τ, ξ̇) of one tick from the arm state x = (q, q̇) and the inputs."""
         if self._tree is not None:
-            status, tau, rates, _, _ = object_impedance_tick_from_state(
+            status, tau, rates = object_impedance_tick_from_state(
                 x,
                 f,
                 x_des,

@@ -1,12 +1,12 @@
 """A Drake source for :class:`drake_coop.math.trajectories.PiecewiseQuintic` trajectories."""
 
 import numpy as np
-from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
-from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_coop.systems._scalar import scalar_template
 
 
-@TemplateSystem.define("QuinticTrajectorySource_", T_list=[float, AutoDiffXd])
+@scalar_template("QuinticTrajectorySource_", __name__)
 def QuinticTrajectorySource_(T):
     class Impl(LeafSystem_[T]):
         """Outputs (q, q̇, q̈) of a PiecewiseQuintic at the context time (or q only).

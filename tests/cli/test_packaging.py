@@ -97,3 +97,45 @@ def test_wheel_installs_and_runs_outside_the_source_tree(tmp_path):
     assert (
         lines[0].startswith(str(env_dir)) and lines[1].startswith(str(env_dir)) and lines[2] == "ok"
     )
+    # The compiled fast path from an installed wheel whose folder cannot hold numba's cache
+    # (read-only site-packages): numba's in-tree locator is skipped, as it is when the package
+    # folder is not writable, and the kernels are cached in the per-user folder instead. The
+    # first run compiles, the second loads (metrics.json reports which, and the time).
+    import json
+    import stat
+
+    pkg = pathlib.Path(lines[0]).parent
+    for p in [pkg, *pkg.rglob("*")]:
+        p.chmod(p.stat().st_mode & ~(stat.S_IWUSR | stat.S_IWGRP | stat.S_IWOTH))
+    cache = tmp_path / "user_cache"
+    run_env = dict(
+        env, NUMBA_CACHE_LOCATOR_CLASSES="UserWideCacheLocator", XDG_CACHE_HOME=str(cache)
+    )
+    reports = []
+    for k in range(2):
+        out_dir = work / f"run{k}"
+        subprocess.run(
+            [
+                str(env_dir / "bin" / "drake-coop"),
+                "run",
+                "abdallah_position_only",
+                "--duration",
+                "0.02",
+                "--no-meshcat",
+                "--out",
+                str(out_dir),
+            ],
+            cwd=work,
+            env=run_env,
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        reports.append(json.loads((out_dir / "metrics.json").read_text())["fast_path"])
+    assert reports[0]["enabled"] and reports[0]["compiled_kernels"] > 0
+    assert reports[0]["cache_path"].startswith(str(cache))
+    assert reports[1]["compiled_kernels"] == 0 and reports[1]["cached_kernels"] > 0
+    assert not list(pkg.rglob("*.nbi")), "nothing was written into the installed package"
+    for p in [pkg, *pkg.rglob("*")]:
+        p.chmod(p.stat().st_mode | stat.S_IWUSR)

@@ -64,7 +64,8 @@ def test_arm_kinematics_system_shares_one_evaluation_and_converts_to_autodiff(mo
     q, v = _qv(4)
     dut.get_input_port().FixValue(ctx, np.r_[q, v])
     s = dut.get_output_port().Eval(ctx)
-    np.testing.assert_allclose(s.M, model.evaluate(q, v).M)
+    M = model.evaluate(q, v).M  # Drake's; the float system uses the compiled model (same numbers)
+    np.testing.assert_allclose(s.M, M, rtol=0.0, atol=1e-10 * np.abs(M).max())
     assert s is dut.get_output_port().Eval(ctx)  # cached: computed once per context change
     ad = dut.ToAutoDiffXd()
     actx = ad.CreateDefaultContext()

@@ -11,6 +11,6 @@ Tests check every kernel against its reference (the numpy law, or Drake for the 
 kernel) to rtol 1e-10.
 """
 
-from drake_coop.math.fast._jit import LOAD_TIMES, available
+from drake_coop.math.fast._jit import LOAD_TIMES, available, cache_report
 
-__all__ = ["LOAD_TIMES", "available"]
+__all__ = ["LOAD_TIMES", "available", "cache_report"]

@@ -16,7 +16,7 @@ import importlib.util
 import os
 import time
 
-__all__ = ["available", "kernel", "warm_up"]
+__all__ = ["available", "cache_report", "kernel", "warm_up"]
 
 
 @functools.cache
@@ -30,13 +30,18 @@ def available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
+_DISPATCHERS: list = []
+
+
 def kernel(fn):
     """``numba.njit(cache=True)`` when the fast path is available, else the plain function."""
     if not available():
         return fn
     import numba
 
-    return numba.njit(cache=True, nogil=True)(fn)
+    dispatcher = numba.njit(cache=True, nogil=True)(fn)
+    _DISPATCHERS.append(dispatcher)
+    return dispatcher
 
 
 #: Seconds spent compiling or loading kernels in this process, by kernel name.
@@ -50,3 +55,18 @@ def warm_up(name: str, fn, *args) -> float:
     dt = time.perf_counter() - t0
     LOAD_TIMES[name] = LOAD_TIMES.get(name, 0.0) + dt
     return dt
+
+
+def cache_report() -> dict:
+    """Kernels compiled in this process (cache misses), loaded from the cache (hits), the seconds
+    spent on it (:data:`LOAD_TIMES`) and where the cache is."""
+    misses = sum(sum(d.stats.cache_misses.values()) for d in _DISPATCHERS)
+    hits = sum(sum(d.stats.cache_hits.values()) for d in _DISPATCHERS)
+    path = _DISPATCHERS[0].stats.cache_path if _DISPATCHERS else None
+    return {
+        "enabled": available(),
+        "compiled_kernels": int(misses),
+        "cached_kernels": int(hits),
+        "compile_or_load_s": float(sum(LOAD_TIMES.values())),
+        "cache_path": path,
+    }

@@ -355,6 +355,63 @@ def _finger_position_E(r, E):
     return True
 
 
+@kernel
+def _left_null_space(A, E):
+    """Rows of E: an orthonormal basis of the left null space of A (m×k, m > k), from a full
+    Householder QR (A = Q R: the last m − k columns of Q). The numpy law takes U of an SVD
+    instead: another basis of the same row space, and the control law depends only on E's row
+    space (with pinv_damping = 0, the compiled path's condition). False when A lacks full column
+    rank: a pivot |R_jj| below 10·RANK_RTOL·m·max|R_ii| (stricter than the reference's
+    singular-value test, which then decides)."""
+    m, k = A.shape
+    R = A.copy()
+    Q = np.eye(m)
+    w = np.empty(m)
+    for j in range(k):
+        norm = 0.0
+        for i in range(j, m):
+            norm += R[i, j] * R[i, j]
+        norm = np.sqrt(norm)
+        if norm == 0.0:
+            return False
+        alpha = -norm if R[j, j] >= 0.0 else norm
+        vnorm2 = 0.0
+        for i in range(m):
+            w[i] = 0.0
+        for i in range(j, m):
+            w[i] = R[i, j]
+        w[j] -= alpha
+        for i in range(j, m):
+            vnorm2 += w[i] * w[i]
+        if vnorm2 == 0.0:
+            continue
+        # R ← (I − 2wwᵀ/wᵀw) R, Q ← Q (I − 2wwᵀ/wᵀw)
+        for c in range(k):
+            d = 0.0
+            for i in range(j, m):
+                d += w[i] * R[i, c]
+            d *= 2.0 / vnorm2
+            for i in range(j, m):
+                R[i, c] -= d * w[i]
+        for r in range(m):
+            d = 0.0
+            for i in range(j, m):
+                d += Q[r, i] * w[i]
+            d *= 2.0 / vnorm2
+            for i in range(j, m):
+                Q[r, i] -= d * w[i]
+    rmax = 0.0
+    for j in range(k):
+        rmax = max(rmax, abs(R[j, j]))
+    for j in range(k):
+        if not abs(R[j, j]) > 10.0 * RANK_RTOL * m * rmax:
+            return False
+    for r in range(m - k):
+        for c in range(m):
+            E[r, c] = Q[c, k + r]
+    return True
+
+
 # ------------------------------------------------------------------------------- the tick
 
 
@@ -587,16 +644,9 @@ def object_impedance_tick(
     elif kperp == 0:
         E = np.eye(m_rows)
     else:
-        A = _mm(G, S_perp)
-        U, sv, _ = np.linalg.svd(A)
-        rank = 0
-        if sv[0] > 0.0:
-            for t in range(sv.shape[0]):
-                if sv[t] > RANK_RTOL * max(m_rows, kperp) * sv[0]:
-                    rank += 1
-        if rank < kperp:
+        E = np.empty((m_rows - kperp, m_rows))
+        if not _left_null_space(_mm(G, S_perp), E):
             return 6, tau, rates, fij, est
-        E = U[:, kperp:].T.copy()
     J_hat = _mm(E, J)
     b_dy = _mv(E, _mv(G, _mv(SpS, ydd)) + h - Jdv)
     nr = J_hat.shape[0]
@@ -636,6 +686,10 @@ def object_impedance_tick(
         if not (np.isfinite(rates[t]) and np.isfinite(fij[t])):
             return 5, tau, rates, fij, est
     return 0, tau, rates, fij, est
+
+
+class UnsupportedFastPath(Exception):
+    """The compiled tick does not cover this configuration (the composable systems do)."""
 
 
 class CompiledObjectImpedanceLaw:
@@ -705,11 +759,16 @@ def object_impedance_tick_from_state(
     x, f, x_des, F_des, q_ref, f_ref, xi, tree_ints, tree_floats, ints, floats
 ):
     """:func:`object_impedance_tick` with the arms' model evaluated in the same call
-    (:func:`~drake_coop.math.fast.rigid_body.tree_dynamics` at x = (q, q̇))."""
+    (:func:`~drake_coop.math.fast.rigid_body.tree_dynamics` at x = (q, q̇)).
+
+    Returns:
+        (status, τ, ξ̇): what a sampled tick needs (fewer arrays to return to Python).
+    """
     n = x.shape[0] // 2
     q = x[:n].copy()
     v = x[n:].copy()
     M, c, p, R, J, Jdv = tree_dynamics(q, v, tree_ints, tree_floats)
-    return object_impedance_tick(
+    status, tau, rates, _, _ = object_impedance_tick(
         M, c, J, Jdv, q, v, p, R, f, x_des, F_des, q_ref, f_ref, xi, ints, floats
     )
+    return status, tau, rates
