@@ -1,6 +1,7 @@
 """Median time to linearize Abdallah's position-only closed loop (autodiff, Drake systems converted
 once) next to central finite differences, and to compute the live plant's closed-chain OSCM from
-q (Jain Lemma 6, Schur route) next to the naive explicit-inverse route — timed in the same run.
+q (Jain Lemma 6, Schur route: the compiled route, and the Drake calls + numpy route) next to the
+naive explicit-inverse route — timed in the same run.
 
 Run:  python benchmarks/bench_analysis.py
 """
@@ -58,10 +59,11 @@ def oscm():
 
     ref = naive()
     diff = np.max(np.abs(live.closed_chain(q) - ref)) / np.max(np.abs(ref))
-    t_schur = _median(lambda: live.closed_chain(q), 7, 300) / 1e3
+    t_fast = _median(lambda: live.closed_chain(q), 7, 1000) / 1e3
+    t_schur = _median(lambda: live.closed_chain_drake(q), 7, 300) / 1e3
     t_naive = _median(naive, 7, 300) / 1e3
     t_calls = _median(lambda: live.jacobians(q), 7, 300) / 1e3
-    return t_schur, t_naive, t_calls, diff
+    return live.fast, t_fast, t_schur, t_naive, t_calls, diff
 
 
 def main():
@@ -74,16 +76,17 @@ def main():
         "relative)"
     )
     print(f"  goal autodiff <= 100 ms: {'met' if t_ad <= 100 else 'MISSED'}")
-    t_s, t_n, t_c, diff = oscm()
+    fast, t_f, t_s, t_n, t_c, diff = oscm()
     print("live-plant closed-chain OSCM from q (two hands + object, 20 DOF), median:")
-    print(f"  Lemma 6 Schur route (incl. Drake calls)  {t_s:8.1f} µs")
+    print(f"  LivePlantOscm.closed_chain ({'compiled' if fast else 'Drake'} route) {t_f:8.1f} µs")
+    print(f"  Lemma 6 Schur route, Drake calls + numpy {t_s:8.1f} µs")
     print(f"  naive explicit inverses (same calls)     {t_n:8.1f} µs")
     print(f"  of which Drake calls (M, 4 Jacobians)    {t_c:8.1f} µs")
     print(
-        f"  ratio naive / Schur                      {t_n / t_s:8.2f}   (agree to {diff:.2e} "
-        "relative)"
+        f"  ratio Drake route / closed_chain         {t_s / t_f:8.2f}   (agree with the naive "
+        f"route to {diff:.2e} relative)"
     )
-    print(f"  goal <= 40 µs: {'met' if t_s <= 40 else 'MISSED'}")
+    print(f"  goal closed_chain <= 40 µs: {'met' if t_f <= 40 else 'MISSED'}")
 
 
 if __name__ == "__main__":

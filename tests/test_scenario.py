@@ -86,3 +86,12 @@ def test_rigid_grasp_with_object_impedance_is_refused_with_one_line_reason():
     with pytest.raises(ScenarioError, match=r"r\.yaml: world\.grasp\.model: 'rigid' is not") as e:
         load_scenario_text(text.replace("model: bushing", "model: rigid"), filename="r.yaml")
     assert "\n" not in str(e.value)
+
+
+def test_rigid_grasp_with_a_continuous_controller_is_refused():
+    # measured: DiagramBuilder reports an algebraic loop through body_spatial_accelerations
+    text = (diagrams_dir() / "hold_posture.yaml").read_text()
+    assert "model: bushing" in text
+    text = text.replace("model: bushing", "model: rigid")
+    with pytest.raises(ScenarioError, match=r"'rigid' needs a sampled controller \(controller "):
+        load_scenario_text(text, filename="h.yaml")

@@ -48,14 +48,28 @@ def _rows(world, contact) -> list:
     return [0, 1] if world.model_set == "planar_cell" else [0, 1, 2]
 
 
+#: Agreement of the compiled route with the Drake route at construction [relative to max |Γ|].
+FAST_CHECK_RTOL = 1e-10
+
+
 class LivePlantOscm:
     """Precomputes the frames and Q of a world; :meth:`jacobians` / :meth:`compute` per q.
 
+    :meth:`closed_chain` has a compiled route
+    (:func:`~drake_coop.math.fast.operational_space.arms_object_closed_chain_oscm`: the arms
+    model of :class:`~drake_coop.systems.kinematics.CompiledArmModel` and the object's inertia,
+    no Drake call) for a world of arms holding one free object with every contact's rows
+    complete (Abdallah's hands). It is checked at construction against the Drake route
+    (:meth:`closed_chain_drake`) at the default and at perturbed configurations, to
+    ``FAST_CHECK_RTOL``; any other world, or a failed check, keeps the Drake route
+    (``self.fast`` is False).
+
     Args:
         world: WorldHandles (its plant holds the arms and the object as a free body).
+        fast: try the compiled route (float plants only).
     """
 
-    def __init__(self, world):
+    def __init__(self, world, *, fast: bool = True):
         self.world = world
         self.plant = world.plant
         self.context = self.plant.CreateDefaultContext()
@@ -66,6 +80,72 @@ class LivePlantOscm:
         self.Q = np.hstack([np.eye(k), -np.eye(k)])
         self._W = self.plant.world_frame()
         self._z = np.zeros(3)
+        self._fast = self._compiled_route() if fast else None
+
+    @property
+    def fast(self) -> bool:
+        """Whether :meth:`closed_chain` uses the compiled route."""
+        return self._fast is not None
+
+    def _compiled_route(self):
+        from pydrake.multibody.tree import QuaternionFloatingJoint
+
+        from drake_coop.math.fast import available
+
+        w = self.world
+        full = all(len(r) == c.kind.rows for c, r in zip(w.contacts, self.rows))
+        if not (available() and full and w.model_set == "abdallah"):
+            return None
+        if not isinstance(w.object_joint, QuaternionFloatingJoint):
+            return None
+        from drake_coop.math.fast import _jit
+        from drake_coop.math.fast.operational_space import arms_object_closed_chain_oscm
+        from drake_coop.plant import make_arms_model_plant
+        from drake_coop.systems.kinematics import CompiledArmModel
+
+        arms = make_arms_model_plant(w.model_set)
+        if [c.robot_frame.name() for c in w.contacts] != list(arms.frame_names):
+            return None
+        model = CompiledArmModel.from_plant(arms.plant, arms.frame_names, arms.kinds)
+        if model is None:
+            return None
+        M_BBo_B = w.object_body.CalcSpatialInertiaInBodyFrame(self.context)
+        com = M_BBo_B.get_com()
+        inertia = (
+            M_BBo_B.get_mass(),
+            np.ascontiguousarray(com, dtype=float),
+            np.ascontiguousarray(M_BBo_B.Shift(com).CalcRotationalInertia().CopyToFullMatrix3()),
+        )
+        i_arm = np.asarray(w.arm_position_indices)
+        j0 = w.object_joint.position_start()
+        args = model._args
+
+        def route(q):
+            q = np.asarray(q, dtype=float)
+            return arms_object_closed_chain_oscm(
+                np.ascontiguousarray(q[i_arm]),
+                np.ascontiguousarray(q[j0 : j0 + 7]),
+                *args,
+                *inertia,
+            )
+
+        q0 = self.plant.GetPositions(self.context).copy()
+        _jit.warm_up("arms_object_closed_chain_oscm", route, q0)
+        rng = np.random.default_rng(0)
+        for trial in range(4):
+            q = q0.copy()
+            if trial:
+                q[i_arm] += rng.uniform(-0.3, 0.3, i_arm.size)
+                q[j0 + 4 : j0 + 7] += rng.uniform(-0.05, 0.05, 3)
+                quat = q[j0 : j0 + 4] + rng.uniform(-0.2, 0.2, 4)
+                q[j0 : j0 + 4] = quat / np.linalg.norm(quat)
+            status, _, G = route(q)
+            ref = self.closed_chain_drake(q)
+            if status != 0 or not np.allclose(
+                G, ref, rtol=0.0, atol=FAST_CHECK_RTOL * np.abs(ref).max()
+            ):
+                return None
+        return route
 
     def _jac(self, frame, rows):
         J = spatial_to_paper(
@@ -113,7 +193,17 @@ class LivePlantOscm:
         )
 
     def closed_chain(self, q) -> np.ndarray:
-        """Γ by Lemma 6 (Eq. 24) from q: the benchmarked path (Drake calls + Schur complement)."""
+        """Γ by Lemma 6 (Eq. 24) from q, shape (n_e, n_e): the compiled route when
+        :attr:`fast`, else (or when the compiled route finds no closed chain, so that the
+        error names the cause) :meth:`closed_chain_drake`."""
+        if self._fast is not None:
+            status, _, G = self._fast(q)
+            if status == 0:
+                return G
+        return self.closed_chain_drake(q)
+
+    def closed_chain_drake(self, q) -> np.ndarray:
+        """Γ by Lemma 6 (Eq. 24) from q via Drake's M and Jacobians and the numpy Schur route."""
         M, J_e, J_b = self.jacobians(q)
         Gamma_f = tree_oscm(M, np.vstack([J_e, J_b]))
         return loop_closure_oscm(Gamma_f, self.n_e, self.Q)

@@ -126,6 +126,18 @@ class ControllerSpec(abc.ABC):
                 f"{where}: controller '{self.name}' drives {list(self.model_sets)}, "
                 f"got world.model_set '{scenario.world.model_set}'"
             )
+        if scenario.world.grasp.model == "rigid" and self.control_period(config) == 0.0:
+            # the rigid grasp's force sensor reads the discrete plant's accelerations, which
+            # depend on the actuation: a continuous controller closes an algebraic loop
+            need = (
+                f"{where}.control_period > 0"
+                if hasattr(config, "control_period")
+                else f"controller '{self.name}' is continuous"
+            )
+            raise ConfigError(
+                f"world.grasp.model: 'rigid' needs a sampled controller ({need}): its grasp-force "
+                "sensor reads the plant's accelerations, an algebraic loop with a continuous one"
+            )
 
     def control_period(self, config) -> float:
         """The controller's sample period [s] (0: continuous)."""

@@ -3,15 +3,19 @@ Pinocchio's constrained dynamics on the same URDF (optional dependency ``pin``).
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_coop.analysis.osim import LivePlantOscm, osim_for_scenario
-from drake_coop.plant import add_abdallah_world
+from drake_coop.math.fast import available as fast_available
+from drake_coop.plant import add_abdallah_world, add_planar_cell
 from drake_coop.resources import models_dir
 from drake_coop.scenario import load_scenario
 
 RTOL_LEMMA = 1e-10  # the issue: the live-plant OSCM agrees with the Lemma 2 route to 1e-10 relative
 RTOL_PIN = 1e-10
+RTOL_FAST = 1e-10  # the compiled route against the Drake route, relative to max |Γ|
 
 
 @pytest.fixture(scope="module")
@@ -33,6 +37,41 @@ def test_live_plant_lemma6_equals_lemma2_and_lemma3_holds(abdallah):
     assert r.gamma_rank == 6 and r.squeeze_basis.shape[1] == 6 and not r.osim_exists
     # squeeze forces produce no end-effector acceleration: Γ x = 0
     np.testing.assert_allclose(r.Gamma @ r.squeeze_basis, 0.0, atol=1e-10 * np.abs(r.Gamma).max())
+
+
+@pytest.mark.skipif(not fast_available(), reason="compiled fast path disabled")
+@settings(max_examples=30, deadline=None)
+@given(
+    dq=st.lists(st.floats(-1.0, 1.0), min_size=14, max_size=14),
+    dp=st.lists(st.floats(-0.1, 0.1), min_size=3, max_size=3),
+    quat=st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
+        lambda x: np.linalg.norm(x) > 0.1
+    ),
+)
+def test_compiled_closed_chain_oscm_equals_the_drake_route(abdallah, dq, dp, quat):
+    # any arm pose and any object pose (the compliant grasp lets the object leave the hands)
+    world, live, q0, _ = abdallah
+    assert live.fast
+    q = q0.copy()
+    q[world.arm_position_indices] += dq
+    j0 = world.object_joint.position_start()
+    q[j0 : j0 + 4] = np.asarray(quat) / np.linalg.norm(quat)
+    q[j0 + 4 : j0 + 7] += dp
+    ref = live.closed_chain_drake(q)
+    np.testing.assert_allclose(
+        live.closed_chain(q), ref, rtol=0.0, atol=RTOL_FAST * np.abs(ref).max()
+    )
+
+
+def test_compiled_route_only_where_it_applies():
+    # the planar cell's 2-row point contacts are not the kernel's rows: the Drake route stays
+    cell = add_planar_cell(DiagramBuilder())
+    assert not LivePlantOscm(cell).fast
+    world = add_abdallah_world(DiagramBuilder())
+    slow = LivePlantOscm(world, fast=False)
+    assert not slow.fast
+    q = world.plant.GetPositions(slow.context)
+    np.testing.assert_allclose(slow.closed_chain(q), slow.closed_chain_drake(q), rtol=0, atol=0)
 
 
 def test_osim_command_on_both_model_sets():
