@@ -279,6 +279,24 @@ def ReferencePlanner_(T):
         ):
             LeafSystem_[T].__init__(self, converter)
             self._planner, self._arms, self._period = planner, tuple(arms), float(period)
+            # float diagrams of two contacts: the compiled planner (same numbers, one call)
+            self._fast_params = None
+            from drake_coop.math.fast import available
+
+            if T is float and planner.n == 2 and available():
+                from drake_coop.math.fast import _jit
+                from drake_coop.math.fast.distributed import plan_two_contacts, planner_params
+
+                self._fast_params = planner_params(planner)
+                _jit.warm_up(
+                    "plan_two_contacts",
+                    plan_two_contacts,
+                    np.zeros(9),
+                    0.0,
+                    np.zeros(3),
+                    np.zeros(4),
+                    self._fast_params,
+                )
             x0 = (
                 np.zeros(2 * planner.n)
                 if initial_filter_state is None
@@ -348,6 +366,19 @@ def ReferencePlanner_(T):
             return context.get_continuous_state_vector().CopyToVector()
 
         def _calc_plan(self, context, value):
+            if self._fast_params is not None:
+                from drake_coop.math.fast.distributed import plan_two_contacts
+
+                status, *plan = plan_two_contacts(
+                    self._xdes.Eval(context),
+                    float(self._eta.Eval(context)[0]),
+                    self._fext.Eval(context),
+                    self._x_plus(context),
+                    self._fast_params,
+                )
+                if status == 0:
+                    value.set_value(Plan(*plan))
+                    return
             value.set_value(
                 Plan(
                     *self._planner.plan(

@@ -14,8 +14,10 @@ from drake_coop.math.distributed_planner import (
     measured_internal_force,
     rot2,
 )
+from drake_coop.math.fast.distributed import plan_two_contacts, planner_params
 
 RTOL = 1e-9
+RTOL_FAST = 1e-10  # compiled kernels against the numpy law (the fast-path issue)
 R_BOX = 0.075  # [m] Szewczyk Sec. 5: half-length of the box
 TABLE_I = [
     TargetImpedance([45.0, 45.0], [1260.0, 1930.0], [18900.0, 6200.0]),
@@ -197,6 +199,11 @@ def test_float_fast_path_equals_the_generic_plan(seed, mode, k_c):
     generic = planner._plan_generic(x_des, eta, F_ext, x_plus)
     for a, b in zip(fast, generic):
         np.testing.assert_allclose(a, b, rtol=RTOL, atol=1e-12)
+    # the compiled planner of the float diagrams (math/fast/distributed.py), the same numbers
+    status, *compiled = plan_two_contacts(x_des, eta, F_ext, x_plus, planner_params(planner))
+    assert status == 0
+    for a, b in zip(compiled, generic):
+        np.testing.assert_allclose(a, b, rtol=RTOL_FAST, atol=1e-12)
 
 
 def test_float_filter_step_equals_the_exact_zoh_step():

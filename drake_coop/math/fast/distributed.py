@@ -1,9 +1,12 @@
-"""Szewczyk's per-arm law per tick, compiled: the float fast path of
-:meth:`drake_coop.math.distributed_planner.ArmImpedanceLaw.step` for a 2-joint planar arm
-(Eqs. 8–10, Fig. 8), with the arm's model evaluated in the same call.
+"""Szewczyk's distributed impedance per tick, compiled (the float fast path):
+
+* the per-arm law, :meth:`drake_coop.math.distributed_planner.ArmImpedanceLaw.step` for a
+  2-joint planar arm (Eqs. 8–10, Fig. 8), with the arm's model evaluated in the same call;
+* the shared reference planner, :meth:`DistributedReferencePlanner.plan` for two planar
+  contacts (Eqs. 11–14), and its exact zero-order-hold filter step.
 
 Status codes (the caller then evaluates the numpy law, which raises the named error): 0 ok,
-1 M not positive definite, 2 singular fingertip Jacobian, 3 non-finite torque.
+1 M not positive definite, 2 singular fingertip Jacobian, 3 non-finite torque or reference.
 """
 
 from __future__ import annotations
@@ -13,7 +16,13 @@ import numpy as np
 from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.rigid_body import tree_dynamics
 
-__all__ = ["arm_law_params", "arm_step_2dof", "arm_tick_from_state"]
+__all__ = [
+    "arm_law_params",
+    "arm_step_2dof",
+    "arm_tick_from_state",
+    "plan_two_contacts",
+    "planner_params",
+]
 
 
 def arm_law_params(law) -> np.ndarray:
@@ -78,3 +87,91 @@ def arm_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params)
     Xdot[1] = J2[1, 0] * v[0] + J2[1, 1] * v[1]
     X = p[0, :2].copy()
     return arm_step_2dof(M, c, J2, Jdv[:2].copy(), X, Xdot, F, ref, F_des, delta, params)
+
+
+def planner_params(planner) -> np.ndarray:
+    """The float parameters of a two-contact DistributedReferencePlanner for
+    :func:`plan_two_contacts`: (m, I, k_c, object-frames flag, r¹_O, r²_O, then per contact
+    B_x, B_y, K_x, K_y, φ⁰), shape (18,)."""
+    if planner.n != 2:
+        raise ValueError(f"planner_params: expected two contacts, got {planner.n}")
+    head = [
+        planner.mass,
+        planner.inertia,
+        planner.contact_stiffness,
+        1.0 if planner.frame_mode == "object" else 0.0,
+        *planner.r_O.reshape(-1).tolist(),
+    ]
+    for c in planner._contact_floats:
+        head += list(c)
+    return np.ascontiguousarray(np.array(head, dtype=float))
+
+
+@kernel
+def plan_two_contacts(x_des, eta, F_ext, x_plus, params):
+    """(status, references (2, 7), F̃_c (2, 2) [N], Ẋ₊ (4,) [m/s], φ (2,) [rad]) — the float
+    path of DistributedReferencePlanner.plan (Eqs. 11–14) for two planar contacts.
+
+    Args:
+        x_des: desired object (x, y, θ, ẋ, ẏ, θ̇, ẍ, ÿ, θ̈), shape (9,).
+        eta: desired internal load η̃ [N]. F_ext: (F_x, F_y, M_z), shape (3,).
+        x_plus: filter states X̃₊, contact components, shape (4,) [m].
+        params: :func:`planner_params`.
+    """
+    x, y, th = x_des[0], x_des[1], x_des[2]
+    xd, yd, thd = x_des[3], x_des[4], x_des[5]
+    xdd, ydd, thdd = x_des[6], x_des[7], x_des[8]
+    mass, inertia, kc, object_frames = params[0], params[1], params[2], params[3] != 0.0
+    ct, st = np.cos(th), np.sin(th)
+    r = np.empty((2, 2))
+    for i in range(2):
+        a, b = params[4 + 2 * i], params[5 + 2 * i]
+        r[i, 0] = ct * a - st * b
+        r[i, 1] = st * a + ct * b
+    # W♯ b in closed form (see DistributedReferencePlanner._plan_float)
+    w0, w1, w2 = mass * xdd - F_ext[0], mass * ydd - F_ext[1], inertia * thdd - F_ext[2]
+    sx, sy = r[0, 0] + r[1, 0], r[0, 1] + r[1, 1]
+    dx, dy = r[1, 0] - r[0, 0], r[1, 1] - r[0, 1]
+    dd = dx * dx + dy * dy
+    y2 = (w2 + 0.5 * (sy * w0 - sx * w1)) / (0.5 * dd)
+    y0, y1 = 0.5 * (w0 + sy * y2), 0.5 * (w1 - sx * y2)
+    dn = np.sqrt(dd)
+    ux, uy = eta * dx / dn, eta * dy / dn
+    F_base = np.empty((2, 2))
+    F_base[0, 0] = y0 - r[0, 1] * y2 + ux
+    F_base[0, 1] = y1 + r[0, 0] * y2 + uy
+    F_base[1, 0] = y0 - r[1, 1] * y2 - ux
+    F_base[1, 1] = y1 + r[1, 0] * y2 - uy
+    refs = np.empty((2, 7))
+    F_c = np.empty((2, 2))
+    rates = np.empty(4)
+    phis = np.empty(2)
+    for i in range(2):
+        fx, fy = F_base[i, 0], F_base[i, 1]
+        o = 8 + 5 * i
+        bx, by, kx, ky, phi0 = params[o], params[o + 1], params[o + 2], params[o + 3], params[o + 4]
+        phi = th + phi0 if object_frames else np.arctan2(-fx, fy)
+        c, s_ = np.cos(phi), np.sin(phi)
+        fcx, fcy = c * fx + s_ * fy, -s_ * fx + c * fy
+        px, py = x_plus[2 * i], x_plus[2 * i + 1]
+        rx_, ry_ = (fcx - kx * px) / bx, (fcy - ky * py) / by
+        if kc != 0.0:
+            ox, oy = px + fcx / kc, py + fcy / kc
+        else:
+            ox, oy = px, py
+        rix, riy = r[i, 0], r[i, 1]
+        Rox, Roy = c * ox - s_ * oy, s_ * ox + c * oy
+        phi_dot = thd if object_frames else 0.0
+        refs[i, 0] = x + rix + Rox
+        refs[i, 1] = y + riy + Roy
+        refs[i, 2] = xd - thd * riy + (c * rx_ - s_ * ry_) - phi_dot * Roy
+        refs[i, 3] = yd + thd * rix + (s_ * rx_ + c * ry_) + phi_dot * Rox
+        refs[i, 4] = xdd - thdd * riy - thd * thd * rix
+        refs[i, 5] = ydd + thdd * rix - thd * thd * riy
+        refs[i, 6] = phi
+        F_c[i, 0], F_c[i, 1] = fcx, fcy
+        rates[2 * i], rates[2 * i + 1] = rx_, ry_
+        phis[i] = phi
+    if not np.all(np.isfinite(refs)):
+        return 3, refs, F_c, rates, phis
+    return 0, refs, F_c, rates, phis
