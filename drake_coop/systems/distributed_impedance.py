@@ -116,9 +116,21 @@ def ArmImpedanceController_(T):
             # float 2-joint arms with a compiled model: model and law in one compiled call
             self._fused = None
             if T is float and n == 2 and isinstance(self._model, CompiledArmModel):
-                from drake_coop.math.fast.distributed import arm_law_params
+                from drake_coop.math.fast import _jit
+                from drake_coop.math.fast.distributed import arm_law_params, arm_tick_from_state
 
                 self._fused = (*self._model._args, arm_law_params(law))
+                z = np.zeros(2)
+                _jit.warm_up(
+                    "arm_tick_from_state",
+                    arm_tick_from_state,
+                    np.zeros(4),
+                    z,
+                    np.zeros(REFERENCE_SIZE),
+                    z,
+                    z,
+                    *self._fused,
+                )
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
             self._force = self.DeclareVectorInputPort("contact_force", 3)
@@ -288,13 +300,17 @@ def ReferencePlanner_(T):
                 from drake_coop.math.fast.distributed import plan_two_contacts, planner_params
 
                 self._fast_params = planner_params(planner)
+                # the filter state as the tick passes it: read-only when discrete (numba
+                # compiles one specialization per array type)
+                x_plus = np.zeros(4)
+                x_plus.flags.writeable = self._period == 0.0
                 _jit.warm_up(
                     "plan_two_contacts",
                     plan_two_contacts,
                     np.zeros(9),
                     0.0,
                     np.zeros(3),
-                    np.zeros(4),
+                    x_plus,
                     self._fast_params,
                 )
             x0 = (
