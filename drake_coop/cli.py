@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import pathlib
 import sys
+import traceback
 
 import numpy as np
 
@@ -56,13 +57,51 @@ def cmd_list(args) -> int:
 
 
 def cmd_run(args) -> int:
+    from drake_coop.errors import SafetyStop, exit_code
     from drake_coop.runner import run
+    from drake_coop.runner.simulate import check_duration
     from drake_coop.scenario import load_scenario
 
+    if args.duration is not None:
+        check_duration(args.duration)
     scenario = load_scenario(args.scenario)
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / scenario.name
     print(f"running {scenario.name}: {scenario.description}", flush=True)
-    result = run(scenario, out, duration=args.duration, meshcat=not args.no_meshcat)
+    try:
+        result = run(
+            scenario,
+            out,
+            duration=args.duration,
+            meshcat=not args.no_meshcat,
+            force=args.force,
+            meshcat_port=args.meshcat_port,
+        )
+    except SafetyStop as err:
+        if err.result:
+            _print_result(err.result, out, meshcat=False)
+        print(f"drake-coop: {err.status.replace('_', ' ')}: {err}", file=sys.stderr)
+        print(f"metrics.json in {out}/ records the stop (status '{err.status}')", file=sys.stderr)
+        return exit_code(err)
+    _print_result(result, out, meshcat=not args.no_meshcat)
+    return 0
+
+
+_NOT_SHOWN = (
+    "files",
+    "scenario",
+    "contact_forces_final_N",
+    "fast_path",
+    "guard",
+    "faults_detected",
+    "stop",
+    "metrics_notes",
+    "effort_limits_Nm",
+    "torque_max_abs_Nm",
+    "torque_saturation_fraction",
+)
+
+
+def _print_result(result, out, *, meshcat: bool) -> None:
     fp = result.get("fast_path") or {}
     if fp.get("compiled_kernels"):
         print(
@@ -71,18 +110,17 @@ def cmd_run(args) -> int:
             f"(first run after install; cached in {fp['cache_path']})",
             flush=True,
         )
-    keys = [
-        k for k in result if k not in ("files", "scenario", "contact_forces_final_N", "fast_path")
-    ]
+    keys = [k for k in result if k not in _NOT_SHOWN]
     print(_table([(k, _fmt(result[k])) for k in keys]))
+    for f in result.get("faults_detected") or []:
+        print(f"  fault detected: {f['kind']} on {f['signal']} at t = {f['time_s']:.3f} s")
     print(
         f"outputs in {out}/: "
-        + ", ".join(pathlib.Path(f).name for f in result["files"])
+        + ", ".join(pathlib.Path(f).name for f in result.get("files", []))
         + ", metrics.json, signals.npz"
     )
-    if not args.no_meshcat:
+    if meshcat:
         print(f"replay: open {(out / 'replay.html').resolve()} in a browser")
-    return 0
 
 
 def cmd_analyze(args) -> int:
@@ -223,7 +261,13 @@ def cmd_map(args) -> int:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
-        prog="drake-coop", description="Cooperative manipulation control on Drake."
+        prog="drake-coop",
+        description="Cooperative manipulation control on Drake.",
+        epilog="Exit codes: 0 completed, 1 internal error, 2 bad input, 3 safety stop (run "
+        "guard or sensor fault), 4 diverged. See README.md, Failure behaviour.",
+    )
+    parser.add_argument(
+        "--debug", action="store_true", help="show the Python traceback of an error"
     )
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
@@ -234,6 +278,16 @@ def main(argv=None) -> int:
     p.add_argument("--out", help="output folder (default out/<scenario>)")
     p.add_argument("--duration", type=float, help="override the simulated time [s]")
     p.add_argument("--no-meshcat", action="store_true", help="skip the Meshcat replay")
+    p.add_argument(
+        "--meshcat-port",
+        type=int,
+        help="Meshcat's HTTP port (default: the first free one from 7000; 0: any free port)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace a non-empty --out folder that holds no drake-coop run",
+    )
     p.set_defaults(func=cmd_run)
     p = sub.add_parser(
         "analyze", help="linearize a scenario's closed loop at its equilibrium and report stability"
@@ -263,11 +317,33 @@ def main(argv=None) -> int:
     p.add_argument("--processes", type=int, help="worker processes (default: all cores)")
     p.set_defaults(func=cmd_map)
     args = parser.parse_args(argv)
+    from drake_coop.errors import exit_code
+
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        print("drake-coop: interrupted", file=sys.stderr)
+        return 130
     except DrakeCoopError as err:
-        print(f"drake-coop: error: {err}", file=sys.stderr)
-        return 2
+        if args.debug:
+            traceback.print_exc()
+        kind = "error" if exit_code(err) == 2 else "run failed"
+        print(f"drake-coop: {kind}: {_one_line(err)}", file=sys.stderr)
+        return exit_code(err)
+    except Exception as err:  # noqa: BLE001 - every error is one line (--debug shows the trace)
+        if args.debug:
+            traceback.print_exc()
+        print(
+            f"drake-coop: internal error: {type(err).__name__}: {_one_line(err)} "
+            "(run with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return 1
+
+
+def _one_line(err) -> str:
+    text = str(err).strip()
+    return text.splitlines()[0] if text else type(err).__name__
 
 
 if __name__ == "__main__":

@@ -20,6 +20,11 @@ __all__ = [
     "ScenarioError",
     "ArgumentTypeError",
     "SimulationError",
+    "SafetyStop",
+    "DivergenceError",
+    "SensorFault",
+    "EXIT_CODES",
+    "exit_code",
 ]
 
 
@@ -74,4 +79,83 @@ class ArgumentTypeError(DrakeCoopError, TypeError):
 
 
 class SimulationError(DrakeCoopError, RuntimeError):
-    """A simulation failed (Drake's C++ failures arrive as SystemExit and are re-raised as this)."""
+    """A simulation failed (Drake's C++ failures arrive as SystemExit and are re-raised as this).
+
+    Attributes:
+        signals: the signals logged up to the failure (set by the runner), or None.
+        result: the run's metrics dict (set by the runner once written), or None.
+    """
+
+    signals: dict | None = None
+    result: dict | None = None
+
+
+class SafetyStop(SimulationError):
+    """The run guard stopped a simulation: a monitored quantity left its bound.
+
+    Attributes:
+        quantity: what was violated (e.g. "internal_force_error_N", "contact_tension_N").
+        value: its value, bound: the bound it crossed (None for a non-finite value).
+        time_s: simulated time of the violation [s].
+        where: the contact, joint, port or system it concerns ("" when global).
+        status: the run's status word in metrics.json ("safety_stop").
+    """
+
+    status = "safety_stop"
+
+    def __init__(
+        self, message: str, *, quantity: str = "", value=None, bound=None, time_s=None, where=""
+    ):
+        super().__init__(message)
+        self.quantity, self.value, self.bound = quantity, value, bound
+        self.time_s, self.where = time_s, where
+
+    def record(self) -> dict:
+        """The stop as the ``stop`` entry of metrics.json."""
+        return {
+            "status": self.status,
+            "kind": type(self).__name__,
+            "quantity": self.quantity,
+            "value": self.value,
+            "bound": self.bound,
+            "time_s": self.time_s,
+            "where": self.where,
+            "message": str(self),
+        }
+
+
+class DivergenceError(SafetyStop):
+    """The simulation diverged: a non-finite state, input or output (or Drake's own finiteness
+    checks failed), at ``time_s``."""
+
+    status = "diverged"
+
+
+class SensorFault(SafetyStop):
+    """A controller input (a sensor signal) was non-finite, stale or inconsistent, and the
+    scenario's fault policy says stop (``safety.on_sensor_fault: stop``)."""
+
+    status = "safety_stop"
+
+
+#: ``drake-coop`` exit codes: 0 the run completed (or the command succeeded).
+EXIT_CODES = {
+    "completed": 0,
+    "internal_error": 1,
+    "bad_input": 2,
+    "safety_stop": 3,
+    "diverged": 4,
+}
+
+
+def exit_code(err: BaseException) -> int:
+    """The documented exit code for an error (see :data:`EXIT_CODES`)."""
+    if isinstance(err, DivergenceError):
+        return EXIT_CODES["diverged"]
+    if isinstance(err, SafetyStop):
+        return EXIT_CODES["safety_stop"]
+    if isinstance(err, SimulationError):
+        return EXIT_CODES["internal_error"]
+    if isinstance(err, DrakeCoopError):
+        return EXIT_CODES["bad_input"]
+    return EXIT_CODES["internal_error"]

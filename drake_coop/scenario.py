@@ -19,6 +19,8 @@ from drake_coop.plant.grasp_models import GraspConfig
 from drake_coop.plant.planar_cell import PLANAR_OBJECTS
 from drake_coop.plant.world import OBJECT_JOINTS
 from drake_coop.resources import diagrams_dir, scenario_path
+from drake_coop.systems.faults import FaultConfig
+from drake_coop.systems.run_guard import GuardLimits
 
 MODEL_SETS = ("abdallah", "planar_cell")
 INTEGRATORS = (
@@ -88,13 +90,14 @@ class InitialConfig:
             (Abdallah Sec. VII-B: q4 = q11 = 90°). Planar cell: computed from object_pose.
         object_pose: planar cell only: the object's (x [m], y [m], θ [rad]).
         contact_preload: planar cell only: internal force the grasp starts with [N] (0 = the
-            fingertips just touch).
+            fingertips just touch); null (the default) = the controller's internal-force
+            reference η, so that a changed η starts established.
         elbows: planar cell only: elbow branch (+1 / −1) of arm1 and arm2.
     """
 
     q_deg: list[float] = dc.field(default_factory=list)
     object_pose: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    contact_preload: float = 0.0
+    contact_preload: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
     elbows: list[float] = dc.field(default_factory=lambda: [1.0, -1.0])
 
     def validate(self, where="initial"):
@@ -102,7 +105,8 @@ class InitialConfig:
             raise ConfigError(
                 f"{where}.object_pose: expected (x, y, theta), got {len(self.object_pose)} values"
             )
-        _positive(where, "contact_preload", self.contact_preload, allow_zero=True)
+        if self.contact_preload is not None:
+            _positive(where, "contact_preload", self.contact_preload, allow_zero=True)
         if len(self.elbows) != 2 or any(e not in (1.0, -1.0) for e in self.elbows):
             raise ConfigError(
                 f"{where}.elbows: expected two values in {{+1, -1}}, got {self.elbows}"
@@ -292,13 +296,76 @@ class VisualizationConfig:
 
 
 @dc.dataclass
+class SafetyConfig:
+    """The run guard, the sensor-fault policy and the consistency monitor (README "Failure
+    behaviour").
+
+    Attributes:
+        guard: check the run after every step (:class:`~drake_coop.systems.run_guard.RunGuard`).
+        max_contact_force_N, max_contact_torque_Nm, max_tension_N, max_internal_force_error_N,
+            max_object_excursion_m: the guard's bounds
+            (:class:`~drake_coop.systems.run_guard.GuardLimits`; 0 internal-force bound =
+            automatic, max(20 N, 2 |reference|)).
+        on_sensor_fault: "stop" (a SensorFault ends the run) or "hold" (hold the last valid
+            sample for ``hold_ticks`` ticks, then brake: gravity compensation and joint damping
+            ``brake_damping``; consistency faults are reported and the run goes on).
+        stale_ticks: identical consecutive samples that count as a stale sensor.
+        consistency_monitor: check the grasp forces against the object's momentum.
+        consistency_threshold_N, consistency_window_s, consistency_period_s,
+            consistency_start_s: its residual bound [N], averaging window [s], sample period [s]
+            and start (after the grasp settles) [s].
+    """
+
+    guard: bool = True
+    max_contact_force_N: float = 500.0
+    max_contact_torque_Nm: float = 100.0
+    max_tension_N: float = 0.5
+    max_internal_force_error_N: float = 0.0
+    max_object_excursion_m: float = 0.1
+    on_sensor_fault: str = "stop"
+    hold_ticks: int = 50
+    stale_ticks: int = 20
+    brake_damping: float = 20.0
+    consistency_monitor: bool = True
+    consistency_threshold_N: float = 1.0
+    consistency_window_s: float = 0.2
+    consistency_period_s: float = 0.005
+    consistency_start_s: float = 0.2
+
+    def limits(self) -> GuardLimits:
+        return GuardLimits(**{f.name: getattr(self, f.name) for f in dc.fields(GuardLimits)})
+
+    def validate(self, where="safety"):
+        self.limits().validate(where)
+        _choice(where, "on_sensor_fault", self.on_sensor_fault, ("stop", "hold"))
+        for name in ("hold_ticks", "stale_ticks"):
+            v = getattr(self, name)
+            if v < 1:
+                raise ConfigError(f"{where}.{name}: expected an integer >= 1, got {v}")
+        _positive(where, "brake_damping", self.brake_damping, allow_zero=True)
+        _positive(where, "consistency_start_s", self.consistency_start_s, allow_zero=True)
+        for name in (
+            "consistency_threshold_N",
+            "consistency_window_s",
+            "consistency_period_s",
+        ):
+            _positive(where, name, getattr(self, name))
+        if self.consistency_window_s < 2 * self.consistency_period_s:
+            raise ConfigError(
+                f"{where}.consistency_window_s: expected at least two periods "
+                f"({2 * self.consistency_period_s:g} s), got {self.consistency_window_s:g}"
+            )
+
+
+@dc.dataclass
 class Scenario:
     """A whole scenario file.
 
     Attributes:
         description: one line, shown by ``drake-coop list``.
-        world, initial, controller, simulation, task, disturbance, visualization: see their classes
-            (``task`` is used by the planar-cell scenarios).
+        world, initial, controller, simulation, task, disturbance, visualization, safety: see
+            their classes (``task`` is used by the planar-cell scenarios).
+        faults: injected sensor faults (:class:`~drake_coop.systems.faults.FaultConfig`).
     """
 
     description: str = ""
@@ -309,7 +376,17 @@ class Scenario:
     task: PlanarTaskConfig = dc.field(default_factory=PlanarTaskConfig)
     disturbance: DisturbanceConfig = dc.field(default_factory=DisturbanceConfig)
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
+    safety: SafetyConfig = dc.field(default_factory=SafetyConfig)
+    faults: list[FaultConfig] = dc.field(default_factory=list)
     name: str = ""
+
+    @property
+    def contact_preload(self) -> float:
+        """The internal force the grasp starts with [N]: ``initial.contact_preload``, or the
+        controller's internal-force reference when the file leaves it null."""
+        if self.initial.contact_preload is not None:
+            return float(self.initial.contact_preload)
+        return float(self.controller.spec.contact_preload(self.controller.config))
 
     def validate(self):
         for f in (
@@ -320,8 +397,14 @@ class Scenario:
             "task",
             "disturbance",
             "visualization",
+            "safety",
         ):
             getattr(self, f).validate(f)
+        size = (
+            12 if self.world.model_set == "abdallah" else 6
+        )  # grasp_forces: 6 per hand, 3 per point
+        for i, fault in enumerate(self.faults):
+            fault.validate(f"faults[{i}]", size)
         if (
             self.initial.q_deg
             and self.world.model_set == "abdallah"

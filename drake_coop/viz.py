@@ -33,9 +33,17 @@ CAMERAS = {
 }
 
 
-def start_meshcat() -> Meshcat:
-    """A Meshcat server on localhost (an ephemeral port; works offline)."""
-    return Meshcat(MeshcatParams(host="localhost"))
+def start_meshcat(port: int | None = None) -> Meshcat:
+    """A Meshcat server on localhost (works offline).
+
+    Args:
+        port: the HTTP port; None (default) takes Drake's default, the first free port from
+            7000 up to 7999; 0 asks the OS for an ephemeral port.
+    """
+    params = MeshcatParams(host="localhost")
+    if port is not None:
+        params.port = int(port)
+    return Meshcat(params)
 
 
 def set_scene(meshcat: Meshcat, model_set: str) -> None:

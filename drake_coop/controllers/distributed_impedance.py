@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.errors import ConfigError
 from drake_coop.math import stability
 from drake_coop.math.distributed_planner import measured_internal_force
 from drake_coop.math.trajectories import PiecewiseQuintic, contact_task_profile, square_path
@@ -31,6 +32,18 @@ class DistributedImpedanceSpec(ControllerSpec):
     description = (
         "Szewczyk's distributed impedance: one controller per arm, shared reference planner"
     )
+
+    def check_scenario(self, config, scenario, where):
+        super().check_scenario(config, scenario, where)
+        if not config.internal_force > 0.0:
+            raise ConfigError(
+                f"{where}.internal_force: expected > 0 [N] (point contacts can only push: the "
+                f"squeeze keeps both fingertips pressed), got {config.internal_force:g}"
+            )
+
+    def contact_preload(self, config) -> float:
+        # an established grasp starts with the squeeze the controller regulates
+        return float(config.internal_force)
 
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
@@ -63,11 +76,13 @@ class DistributedImpedanceSpec(ControllerSpec):
         ctrl = add_distributed_impedance(
             b,
             world,
-            grasp_forces_port=request.sensor.get_output_port_grasp_forces(),
+            grasp_forces_port=request.grasp_forces(),
             config=cfg,
             wall_normal=wall,
-            initial_internal_force=scenario.initial.contact_preload,
+            initial_internal_force=scenario.contact_preload,
             initial_object_pose=(x0, y0, th0),
+            actuation_port=request.actuation_port,
+            effort_limits=request.effort_limits,
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
@@ -245,6 +260,11 @@ class DistributedImpedanceSpec(ControllerSpec):
             stability_conditions=conditions,
             hold_time=max(path.end_time, force_traj.end_time if force_traj is not None else 0.0),
             structural_zeros=structural_zeros,
+            internal_force_scale=0.5,  # η = (F¹ − F²)·u₁₂ / 2 (measured_internal_force)
+            internal_force_reference=cfg.internal_force,
+            saturation=[ctrl.torque_saturated[c.name] for c in world.contacts],
+            # the wall's push is not measured: its (frictionless, normal) direction is unobserved
+            unknown_force_directions=[(1.0, 0.0, 0.0)] if wall is not None else [],
         )
 
 

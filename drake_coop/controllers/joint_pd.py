@@ -56,7 +56,9 @@ class JointPdSpec(ControllerSpec):
 
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
-        model = ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+        model = ArmModel.from_arms_plant(
+            make_arms_model_plant(world.model_set, effort_limits=request.effort_limits)
+        )
         ctrl = b.AddSystem(JointPdController(model, cfg.kp, cfg.kd))
         ctrl.set_name("joint_pd")
         q0 = world.plant.GetPositions(world.plant.CreateDefaultContext())[
@@ -64,14 +66,17 @@ class JointPdSpec(ControllerSpec):
         ]
         q_ref = np.deg2rad(cfg.q_ref_deg) if cfg.q_ref_deg else q0
         b.Connect(request.arm_state_port, ctrl.get_input_port_arm_state())
-        b.Connect(request.sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())
+        b.Connect(request.grasp_forces(), ctrl.get_input_port_grasp_forces())
         b.Connect(
             constant_source(b, q_ref, "joint_reference"), ctrl.get_input_port_desired_positions()
         )
-        b.Connect(ctrl.get_output_port_actuation(), world.plant.get_actuation_input_port())
+        b.Connect(ctrl.get_output_port_actuation(), request.actuation())
         refs = {i: float(np.rad2deg(r)) for i, r in enumerate(q_ref)} if cfg.q_ref_deg else {}
         return ControllerSetup(
-            controller=ctrl, actuation=ctrl.get_output_port_actuation(), joint_references_deg=refs
+            controller=ctrl,
+            actuation=ctrl.get_output_port_actuation(),
+            joint_references_deg=refs,
+            saturation=[ctrl.get_output_port_torque_saturated()],
         )
 
 

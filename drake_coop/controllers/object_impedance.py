@@ -51,8 +51,10 @@ class ObjectImpedanceSpec(ControllerSpec):
             b,
             world,
             arm_state_port=request.arm_state_port,
-            grasp_forces_port=request.sensor.get_output_port_grasp_forces(),
+            grasp_forces_port=request.grasp_forces(),
             config=cfg,
+            actuation_port=request.actuation(),
+            effort_limits=request.effort_limits,
         )
         plant = world.plant
         ctx = plant.CreateDefaultContext()
@@ -145,6 +147,9 @@ class ObjectImpedanceSpec(ControllerSpec):
             desired_object_position=lambda t: p_des,
             extra_metrics=extra,
             structural_zeros=structural_zeros,
+            internal_force_scale=1.0 if len(world.contacts) == 2 else None,
+            internal_force_reference=cfg.interaction_force_reference,
+            saturation=[ctrl.torque_saturated],
         )
 
 

@@ -41,6 +41,9 @@ class ScenarioLike(Protocol):
     disturbance: Any
     simulation: Any
 
+    @property
+    def contact_preload(self) -> float: ...
+
 
 @dc.dataclass
 class AddRequest:
@@ -53,6 +56,12 @@ class AddRequest:
         arm_state_port: output port with (q, q̇) of all arms, papers' joint order.
         config: the controller's configuration (an instance of the spec's ``config_type``).
         scenario: the whole scenario (initial state, task, disturbance), read only.
+        grasp_forces_port: the grasp forces the controller reads (the sensor's output, or the
+            validated signal of the runner's safety layer); None = the sensor's output.
+        actuation_port: the input port the controller's torques go to, the plant's actuation
+            order (arm joints, papers' order); None = the plant's actuation input.
+        effort_limits: the controller saturates its torques at its arm model's effort limits
+            (False for linear analysis, whose world has none either).
     """
 
     builder: Any
@@ -61,6 +70,21 @@ class AddRequest:
     arm_state_port: Any
     config: Any
     scenario: ScenarioLike
+    grasp_forces_port: Any = None
+    actuation_port: Any = None
+    effort_limits: bool = True
+
+    def grasp_forces(self):
+        """The grasp-force port to connect to the controller."""
+        if self.grasp_forces_port is not None:
+            return self.grasp_forces_port
+        return self.sensor.get_output_port_grasp_forces()
+
+    def actuation(self):
+        """The input port the controller's torques drive."""
+        if self.actuation_port is not None:
+            return self.actuation_port
+        return self.world.plant.get_actuation_input_port()
 
 
 @dc.dataclass
@@ -80,6 +104,17 @@ class ControllerSetup:
         hold_time: time from which on every reference is constant [s] (linear analysis).
         structural_zeros: callable (root context) → None or {"count": int, "reason": str, ...}:
             the zero eigenvalues the linearized closed loop must have by structure.
+        internal_force_scale: the internal force the controller regulates is s (f₁ − f₂)·u₁₂
+            of its two contacts' forces on the object, u₁₂ from contact 1 to 2 (Abdallah's
+            f₁₂, Eq. 15: s = 1; Szewczyk's η, each contact's push: s = 1/2), for the run
+            guard; None when it regulates none.
+        internal_force_reference: its reference [N].
+        saturation: output ports of per-joint saturation flags (1: the torque was clipped to
+            the effort limit this tick), concatenated in the arm joints' order.
+        external_force: output port of the known external force on the object in the world
+            (size 3, [N]) for the consistency monitor, or None (no external force).
+        unknown_force_directions: unit vectors (world) along which an unmeasured external force
+            may act on the object (a frictionless wall's normal), for the consistency monitor.
     """
 
     controller: object
@@ -93,6 +128,11 @@ class ControllerSetup:
     stability_conditions: dict = dc.field(default_factory=dict)
     hold_time: float = 0.0
     structural_zeros: Callable | None = None
+    internal_force_scale: float | None = None
+    internal_force_reference: float | None = None
+    saturation: list = dc.field(default_factory=list)
+    external_force: object = None
+    unknown_force_directions: list = dc.field(default_factory=list)
 
 
 class ControllerSpec(abc.ABC):
@@ -138,6 +178,11 @@ class ControllerSpec(abc.ABC):
                 f"world.grasp.model: 'rigid' needs a sampled controller ({need}): its grasp-force "
                 "sensor reads the plant's accelerations, an algebraic loop with a continuous one"
             )
+
+    def contact_preload(self, config) -> float:
+        """The internal force an established grasp starts with under this controller [N]
+        (``initial.contact_preload: null``); 0 by default."""
+        return 0.0
 
     def control_period(self, config) -> float:
         """The controller's sample period [s] (0: continuous)."""

@@ -35,6 +35,7 @@ def add_abdallah_world(
     object_joint: str = "quaternion",
     q0=None,
     object_offset=(0.0, 0.0, 0.0),
+    effort_limits: bool = True,
 ) -> WorldHandles:
     """Abdallah's simulation world: the Table I two-arm humanoid holding the bar with two hands.
 
@@ -48,6 +49,8 @@ def add_abdallah_world(
         object_joint: "quaternion" (free body) or "rpy" (RpyFloatingJoint, for linearization).
         q0: initial arm angles q1..q14 [rad], shape (14,); default Sec. VII-B (q4 = q11 = 90°).
         object_offset: world offset of the object's initial position [m] (e.g. a pre-sag).
+        effort_limits: keep the model's actuator effort limits (False: unlimited, for linear
+            analysis).
 
     Returns:
         WorldHandles with contacts [right hand (1), left hand (2)]; the plant is finalized.
@@ -76,6 +79,8 @@ def add_abdallah_world(
             )
         )
     add_actuators(plant, [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)])
+    if not effort_limits:
+        plant.RemoveAllJointActuatorEffortLimits()
     plant.Finalize()
     arm_joints = [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)]
     pos, vel = arm_indices(plant, arm_joints)

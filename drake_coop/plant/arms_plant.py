@@ -15,12 +15,15 @@ from drake_coop.plant.world import add_actuators, check_choice, make_parser
 __all__ = ["ArmsPlant", "make_arms_plant", "make_arms_model_plant"]
 
 
-def make_arms_plant(model_set: str, *, arm: str | None = None) -> tuple[MultibodyPlant, list]:
+def make_arms_plant(
+    model_set: str, *, arm: str | None = None, effort_limits: bool = True
+) -> tuple[MultibodyPlant, list]:
     """A finalized, standalone MultibodyPlant of the robot only (no object, no grasps).
 
     Controllers hold this model, like Drake's InverseDynamicsController: M, c and Jacobians of
     the arms, with no object dynamics (Abdallah Sec. VI). For the planar cell, ``arm`` selects
     one arm ("arm1" or "arm2"): a distributed controller holds only its own arm's model.
+    ``effort_limits=False`` drops the models' actuator effort limits (linear analysis).
 
     Returns:
         (plant, joints) with the joints in the papers' order (plant q equals that order).
@@ -32,12 +35,16 @@ def make_arms_plant(model_set: str, *, arm: str | None = None) -> tuple[Multibod
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", humanoid))
         joints = [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)]
         add_actuators(plant, joints)
+        if not effort_limits:
+            plant.RemoveAllJointActuatorEffortLimits()
         plant.Finalize()
     elif model_set == "planar_cell":
         check_choice("arm", str(arm), PLANAR_ARMS)
         (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[str(arm)])
         joints = [plant.GetJointByName(n, inst) for n in ("shoulder", "elbow")]
         add_actuators(plant, joints)
+        if not effort_limits:
+            plant.RemoveAllJointActuatorEffortLimits()
         plant.Finalize()
     else:
         raise UnknownNameError(
@@ -68,10 +75,12 @@ class ArmsPlant:
     kinds: list
 
 
-def make_arms_model_plant(model_set: str, *, arm: str | None = None) -> ArmsPlant:
+def make_arms_model_plant(
+    model_set: str, *, arm: str | None = None, effort_limits: bool = True
+) -> ArmsPlant:
     """The arms plant of a model set with its contact frames: Abdallah's two hands (6-D
     contacts) or one planar-cell arm's fingertip (point contact)."""
-    plant, joints = make_arms_plant(model_set, arm=arm)
+    plant, joints = make_arms_plant(model_set, arm=arm, effort_limits=effort_limits)
     if model_set == "abdallah":
         return ArmsPlant(plant, joints, ["right_grasp", "left_grasp"], [ContactKind.HAND] * 2)
     return ArmsPlant(plant, joints, ["fingertip"], [ContactKind.POINT])

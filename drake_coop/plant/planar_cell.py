@@ -85,6 +85,7 @@ def add_planar_cell(
     wall_contact: bool = False,
     wall_stiffness: float = 1.0e6,
     wall_dissipation: float = 1.0,
+    effort_limits: bool = True,
 ) -> WorldHandles:
     """Szewczyk's cell: two planar 2-link arms (joints about the vertical) holding an object
     through point contacts, moving in the horizontal plane (gravity along the joint axes).
@@ -105,6 +106,8 @@ def add_planar_cell(
             centre, which meets the vertical wall at the cylinder's mid-height.
         wall_stiffness: point-contact stiffness [N/m]. wall_dissipation: Hunt–Crossley
             dissipation [s/m].
+        effort_limits: keep the models' actuator effort limits (False: unlimited, for linear
+            analysis).
     """
     grasp = grasp if grasp is not None else GraspConfig()
     grasp.validate()
@@ -139,6 +142,8 @@ def add_planar_cell(
         plant,
         [plant.GetJointByName(n, robots[a]) for a in PLANAR_ARMS for n in ("shoulder", "elbow")],
     )
+    if not effort_limits:
+        plant.RemoveAllJointActuatorEffortLimits()
     plant.Finalize()
     arm_joints = [
         plant.GetJointByName(n, robots[a]) for a in PLANAR_ARMS for n in ("shoulder", "elbow")

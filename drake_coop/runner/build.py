@@ -1,4 +1,5 @@
-"""Builds a scenario's diagram: world, grasp force sensor, controller (through its spec),
+"""Builds a scenario's diagram: world, grasp force sensor, the safety layer (fault injection,
+sensor validation, consistency monitor, run guard, brake), controller (through its spec),
 disturbance, signal loggers and the optional Meshcat visualizer."""
 
 from __future__ import annotations
@@ -25,6 +26,34 @@ __all__ = ["Built", "build"]
 
 
 @dc.dataclass
+class Safety:
+    """The safety layer's systems of a built scenario (None where not present)."""
+
+    guard: Any = None
+    validator: Any = None
+    monitor: Any = None
+    injector: Any = None
+    brake: Any = None
+
+    def stop(self):
+        """The first recorded stop (SafetyStop / SensorFault) or None."""
+        for s in (self.guard, self.validator, self.monitor):
+            if s is None:
+                continue
+            err = getattr(s, "violation", None) or getattr(s, "stop", None)
+            if err is not None:
+                return err
+        return None
+
+    def faults_detected(self) -> list:
+        out = []
+        for s in (self.validator, self.monitor):
+            if s is not None:
+                out.extend(s.faults)
+        return sorted(out, key=lambda f: f["time_s"])
+
+
+@dc.dataclass
 class Built:
     """A scenario's diagram and the handles a run needs."""
 
@@ -35,13 +64,17 @@ class Built:
     setup: ControllerSetup
     loggers: dict
     meshcat: Any = None
+    safety: Safety = dc.field(default_factory=Safety)
+    effort_limits: Any = None
 
 
 def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
-    """Builds the scenario's diagram (world, force sensor, controller, loggers, optional Meshcat).
+    """Builds the scenario's diagram (world, force sensor, safety layer, controller, loggers,
+    optional Meshcat).
 
-    ``loggers=False`` leaves out the signal loggers and measurement-only systems (linear
-    analysis: every system must then convert to AutoDiffXd).
+    ``loggers=False`` leaves out the signal loggers, the safety layer and the measurement-only
+    systems, and the actuator effort limits (linear analysis: every system must convert to
+    AutoDiffXd, and a saturated loop has no local linearization).
     """
     builder = DiagramBuilder()
     w = scenario.world
@@ -53,6 +86,7 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             object_joint=w.object_joint,
             q0=q0,
             object_offset=w.object_offset,
+            effort_limits=loggers,
         )
     else:
         contact = scenario.task.kind == "contact"
@@ -61,15 +95,23 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             object=w.object,
             grasp=w.grasp,
             object_pose=scenario.initial.object_pose,
-            initial_squeeze=scenario.initial.contact_preload,
+            initial_squeeze=scenario.contact_preload,
             wall_contact=contact,
             elbows=tuple(scenario.initial.elbows),
             wall_stiffness=scenario.task.wall_stiffness,
             wall_dissipation=scenario.task.wall_dissipation,
+            effort_limits=loggers,
         )
     sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
     ctrl = scenario.controller
+    safety = Safety()
+    limits = _arm_effort_limits(handles)
+    grasp_port, actuation_port = None, None
+    if loggers:
+        grasp_port, actuation_port = _add_sensor_safety(
+            builder, scenario, handles, sensor, selector, safety, limits
+        )
     setup = ctrl.spec.add(
         AddRequest(
             builder=builder,
@@ -78,8 +120,13 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             arm_state_port=selector.get_output_port(),
             config=ctrl.config,
             scenario=scenario,
+            grasp_forces_port=grasp_port,
+            actuation_port=actuation_port,
+            effort_limits=loggers,
         )
     )
+    if loggers:
+        _add_monitors(builder, scenario, handles, sensor, selector, setup, safety)
     if scenario.disturbance.enabled:
         from drake_coop.systems.disturbance import ObjectWrenchDisturbance
 
@@ -100,6 +147,13 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
         logs["grasp_forces"] = LogVectorOutput(
             sensor.get_output_port_grasp_forces(), builder, period
         )
+        # the torques the plant applies (after its effort limits), actuator order
+        logs["actuation"] = LogVectorOutput(
+            handles.plant.get_net_actuation_output_port(), builder, period
+        )
+        # per-joint saturation flags, one sample per controller tick
+        tick = ctrl.control_period if ctrl.is_sampled else period
+        logs["saturation"] = [LogVectorOutput(p, builder, tick) for p in setup.saturation]
     if loggers and w.model_set == "planar_cell" and scenario.task.kind == "contact":
         from drake_coop.systems.disturbance import ContactForceReader
 
@@ -116,4 +170,130 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
         viz.add_visualizer(builder, handles.scene_graph, meshcat, scenario.visualization.frame_rate)
     diagram = builder.Build()
     diagram.set_name(scenario.name or "scenario")
-    return Built(scenario, diagram, handles, sensor, setup, logs, meshcat)
+    return Built(scenario, diagram, handles, sensor, setup, logs, meshcat, safety, limits)
+
+
+def _arm_effort_limits(handles) -> np.ndarray:
+    """The plant's actuator effort limits in the arm joints' order [N·m]; checks that the
+    actuation input takes the arm joints in that order (what controllers and the brake write)."""
+    plant = handles.plant
+    by_joint = {}
+    for i in plant.GetJointActuatorIndices():
+        act = plant.get_joint_actuator(i)
+        by_joint[act.joint().index()] = act
+    out = []
+    for k, j in enumerate(handles.arm_joints):
+        act = by_joint.get(j.index())
+        if act is None or act.input_start() != k:
+            raise AssertionError(
+                f"plant: arm joint {j.name()} must be actuated at actuation input entry {k}"
+            )
+        out.append(act.effort_limit())
+    return np.array(out)
+
+
+def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, limits):
+    """Fault injection and validation of the grasp forces, and the brake; returns the grasp
+    force port and the actuation port the controller connects to."""
+    from drake_coop.systems.faults import FaultInjector, SafeBrake, SensorValidator
+
+    cfg = scenario.safety
+    port = sensor.get_output_port_grasp_forces()
+    size = port.size()
+    if scenario.faults:
+        inj = builder.AddSystem(
+            FaultInjector(size, scenario.faults, horizon_s=scenario.simulation.duration + 1.0)
+        )
+        inj.set_name("fault_injector")
+        builder.Connect(port, inj.get_input_port_clean())
+        port = inj.get_output_port_faulty()
+        safety.injector = inj
+    ctrl = scenario.controller
+    period = ctrl.control_period if ctrl.is_sampled else 0.0  # continuous: every step
+    val = builder.AddSystem(
+        SensorValidator(
+            size,
+            period,
+            signal="grasp_forces",
+            policy=cfg.on_sensor_fault,
+            hold_ticks=cfg.hold_ticks,
+            stale_ticks=cfg.stale_ticks,
+        )
+    )
+    val.set_name("grasp_force_validator")
+    builder.Connect(port, val.get_input_port_raw())
+    safety.validator = val
+    actuation = None
+    if cfg.on_sensor_fault == "hold":
+        brake = builder.AddSystem(SafeBrake(handles, cfg.brake_damping, limits))
+        brake.set_name("safe_brake")
+        builder.Connect(brake.get_output_port_actuation(), handles.plant.get_actuation_input_port())
+        builder.Connect(selector.get_output_port(), brake.get_input_port_arm_state())
+        builder.Connect(val.get_output_port_mode(), brake.get_input_port_mode())
+        actuation = brake.get_input_port_commanded()
+        safety.brake = brake
+    return val.get_output_port_validated(), actuation
+
+
+def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
+    """The run guard (true state and forces) and the force consistency monitor."""
+    from drake_coop.systems.faults import ForceConsistencyMonitor
+    from drake_coop.systems.run_guard import RunGuard
+
+    cfg = scenario.safety
+    if cfg.guard:
+        guard = builder.AddSystem(
+            RunGuard(
+                handles.plant,
+                handles.contacts,
+                handles.object_joint,
+                cfg.limits(),
+                internal_force_scale=setup.internal_force_scale,
+                internal_force_reference=setup.internal_force_reference,
+                desired_object_position=setup.desired_object_position,
+            )
+        )
+        guard.set_name("run_guard")
+        builder.Connect(handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
+        builder.Connect(sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
+        safety.guard = guard
+    if cfg.consistency_monitor:
+        mon = builder.AddSystem(
+            ForceConsistencyMonitor(
+                handles,
+                period=cfg.consistency_period_s,
+                window_s=cfg.consistency_window_s,
+                threshold_N=cfg.consistency_threshold_N,
+                planar=handles.model_set == "planar_cell",
+                policy="stop" if cfg.on_sensor_fault == "stop" else "report",
+                start_s=cfg.consistency_start_s,
+                unknown_directions=setup.unknown_force_directions,
+            )
+        )
+        mon.set_name("force_consistency_monitor")
+        builder.Connect(
+            safety.validator.get_output_port_validated(), mon.get_input_port_grasp_forces()
+        )
+        builder.Connect(selector.get_output_port(), mon.get_input_port_arm_state())
+        external = setup.external_force
+        if external is None and scenario.disturbance.enabled:
+            # the scenario's step push on the object is known to the simulation
+            external = _step_force_source(builder, scenario)
+        if external is not None:
+            builder.Connect(external, mon.get_input_port_external_force())
+        safety.monitor = mon
+
+
+def _step_force_source(builder, scenario):
+    """The disturbance's force in the world [N] as a C++ source (zero before its start)."""
+    from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    d = scenario.disturbance
+    f = np.asarray(d.wrench[:3], float).reshape(3, 1)
+    t0 = max(d.start_time, 1e-9)
+    end = max(scenario.simulation.duration, t0) + 1.0
+    traj = PiecewisePolynomial.ZeroOrderHold([0.0, t0, end], np.hstack([np.zeros((3, 1)), f, f]))
+    src = builder.AddSystem(TrajectorySource(traj))
+    src.set_name("known_disturbance_force")
+    return src.get_output_port()

@@ -4,17 +4,23 @@ signals.npz, PNG plots and the Meshcat replay."""
 from __future__ import annotations
 
 import json
+import math
+import os
 import pathlib
+import shutil
+import tempfile
+from typing import Any
 
 import numpy as np
 
 from drake_coop import plots, viz
+from drake_coop.errors import ConfigError, SafetyStop
 from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
-from drake_coop.runner.simulate import simulate
+from drake_coop.runner.simulate import check_duration, simulate
 from drake_coop.scenario import Scenario
 
-__all__ = ["metrics", "run", "write_plots"]
+__all__ = ["commit_output", "metrics", "prepare_output", "run", "write_plots"]
 
 
 def _rotation_angle_deg(R_a, R_b) -> float:
@@ -23,9 +29,23 @@ def _rotation_angle_deg(R_a, R_b) -> float:
 
 
 def metrics(built: Built, sig: dict) -> dict:
-    """The common metrics of every run plus the controller's own (``extra_metrics``)."""
+    """The common metrics of every run plus the controller's own (``extra_metrics``).
+
+    A metric without data (a run stopped before any sample) is None, with the reason under
+    ``metrics_notes``."""
     h, setup = built.handles, built.setup
     t = sig["t"]
+    notes: dict = {}
+    out: dict = {
+        "scenario": built.scenario.name,
+        "sim_time_s": sig["sim_time_s"],
+        "wall_time_s": sig["wall_time_s"],
+        "real_time_factor": sig["real_time_factor"],
+    }
+    if len(t) == 0:
+        notes["all"] = "no samples were logged before the run ended"
+        out["metrics_notes"] = notes
+        return out
     p = sig["object_position"]
     p_des = (
         np.array([setup.desired_object_position(ti) for ti in t])
@@ -33,27 +53,72 @@ def metrics(built: Built, sig: dict) -> dict:
         else np.broadcast_to(p[0], p.shape)
     )
     err = np.linalg.norm(p - p_des, axis=1)
-    out = {
-        "scenario": built.scenario.name,
-        "sim_time_s": sig["sim_time_s"],
-        "wall_time_s": sig["wall_time_s"],
-        "real_time_factor": sig["real_time_factor"],
-        "q_final_deg": np.rad2deg(sig["q_arms"][-1]).tolist(),
-        "object_position_final_m": p[-1].tolist(),
-        "object_position_error_max_m": float(err.max()),
-        "object_position_error_final_m": float(err[-1]),
-        "object_rotation_change_deg": _rotation_angle_deg(
-            sig["object_rotation"][0], sig["object_rotation"][-1]
-        ),
-        "contact_forces_final_N": {
-            c.name: sig["contact_forces"][-1, i].tolist() for i, c in enumerate(h.contacts)
-        },
-        "grasp_force_sum_final_N": sig["contact_forces"][-1].sum(axis=0).tolist(),
-    }
+    out.update(
+        {
+            "q_final_deg": np.rad2deg(sig["q_arms"][-1]).tolist(),
+            "object_position_final_m": p[-1].tolist(),
+            "object_position_error_max_m": float(err.max()),
+            "object_position_error_final_m": float(err[-1]),
+            "object_rotation_change_deg": _rotation_angle_deg(
+                sig["object_rotation"][0], sig["object_rotation"][-1]
+            ),
+            "contact_forces_final_N": {
+                c.name: sig["contact_forces"][-1, i].tolist() for i, c in enumerate(h.contacts)
+            },
+            "grasp_force_sum_final_N": sig["contact_forces"][-1].sum(axis=0).tolist(),
+        }
+    )
     if "interaction_force" in sig:
         out["interaction_force_final_N"] = float(sig["interaction_force"][-1])
+    out.update(_torque_metrics(built, sig, notes))
     if setup.extra_metrics is not None:
-        out.update(setup.extra_metrics(sig))
+        extra = setup.extra_metrics(sig)
+        notes.update(extra.pop("metrics_notes", {}))
+        out.update(extra)
+    if notes:
+        out["metrics_notes"] = notes
+    return out
+
+
+def _torque_metrics(built: Built, sig: dict, notes: dict) -> dict:
+    """Effort limits, the largest applied torques and the saturated fraction of ticks."""
+    names = [j.name() for j in built.handles.arm_joints]
+    out: dict = {"effort_limits_Nm": [float(x) for x in built.effort_limits]}
+    if "actuation" in sig and len(sig["actuation"]):
+        out["torque_max_abs_Nm"] = np.abs(sig["actuation"]).max(axis=0).tolist()
+    sat = sig.get("torque_saturated")
+    if sat is not None and len(sat):
+        frac = sat.mean(axis=0)
+        out["torque_saturation_fraction"] = {n: float(f) for n, f in zip(names, frac)}
+        out["torque_saturated_ticks_fraction"] = float(np.mean(sat.max(axis=1)))
+    else:
+        out["torque_saturation_fraction"] = None
+        notes["torque_saturation_fraction"] = "no controller tick was logged"
+    return out
+
+
+def _safety_metrics(built: Built) -> dict:
+    """The run guard's peaks and bounds and the faults the validators detected."""
+    out: dict = {}
+    s = built.safety
+    if s.guard is not None:
+        lim = built.scenario.safety.limits()
+        bounds = {
+            "contact_force_N": lim.max_contact_force_N,
+            "contact_torque_Nm": lim.max_contact_torque_Nm,
+            "contact_tension_N": lim.max_tension_N,
+            "object_excursion_m": lim.max_object_excursion_m,
+        }
+        if s.guard.internal_force_bound is not None:
+            bounds["internal_force_error_N"] = s.guard.internal_force_bound
+        out["guard"] = {
+            q: {"peak": s.guard.peaks.get(q), "bound": b}
+            for q, b in bounds.items()
+            if q in s.guard.peaks
+        }
+    out["faults_detected"] = s.faults_detected()
+    if s.monitor is not None:
+        out["grasp_force_residual_max_N"] = s.monitor.residual_max_N
     return out
 
 
@@ -92,6 +157,52 @@ def write_plots(built: Built, sig: dict, out_dir: pathlib.Path) -> list[pathlib.
     return paths
 
 
+def prepare_output(out_dir, *, force: bool = False) -> pathlib.Path:
+    """Checks that ``out_dir`` can receive a run's outputs before anything is simulated and
+    returns a fresh temporary folder next to it (renamed onto ``out_dir`` by
+    :func:`commit_output`).
+
+    ``out_dir`` may be absent, empty, or a previous run's folder (it holds a metrics.json): it
+    is replaced as a whole. Anything else needs ``force``.
+
+    Raises:
+        ConfigError: ``out_dir`` is a file, a non-empty foreign folder (without ``force``), or
+            its parent folder cannot be written.
+    """
+    out = pathlib.Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / "metrics.json").exists() and not force:
+        raise ConfigError(
+            f"--out {out}: the folder is not empty and holds no drake-coop run (no metrics.json);"
+            " choose another folder or pass --force to replace it"
+        )
+    parent = out.resolve().parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = pathlib.Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
+    except OSError as err:
+        raise ConfigError(f"--out {out}: cannot write into {parent}: {err.strerror}") from None
+    if out.exists() and not os.access(out, os.W_OK | os.X_OK):
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ConfigError(f"--out {out}: the folder is not writable")
+    return tmp
+
+
+def commit_output(tmp: pathlib.Path, out_dir) -> None:
+    """Replaces ``out_dir`` by the finished folder ``tmp`` (two renames; never a mix of an old
+    and a new run)."""
+    out = pathlib.Path(out_dir)
+    old = None
+    if out.exists():
+        old = pathlib.Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=tmp.parent))
+        os.rmdir(old)
+        os.rename(out, old)
+    os.rename(tmp, out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 def run(
     scenario: Scenario,
     out_dir,
@@ -99,29 +210,74 @@ def run(
     duration: float | None = None,
     meshcat: bool = True,
     progress: bool = True,
+    force: bool = False,
+    meshcat_port: int | None = None,
 ) -> dict:
     """Runs a scenario and writes metrics.json, signals.npz, PNG plots and replay.html into out_dir.
 
+    The outputs are written into a temporary folder next to ``out_dir`` and renamed onto it at
+    the end (see :func:`prepare_output`). metrics.json always says how the run ended:
+    ``"status"`` is "completed", "safety_stop" or "diverged" (with ``"stop"``: the quantity,
+    value, bound, time and place) or "failed" (``"error"``).
+
     Returns:
-        The metrics dict (also written to metrics.json).
+        The metrics dict (also written to metrics.json) of a completed run.
+
+    Raises:
+        SafetyStop (DivergenceError, SensorFault): the run stopped; its outputs up to the stop
+            are written, ``err.result`` is the metrics dict.
+        ConfigError: bad ``duration`` or ``out_dir`` (nothing is simulated or written).
+        SimulationError: any other failure (metrics.json records it).
     """
+    if duration is not None:
+        check_duration(duration)
+    tmp = prepare_output(out_dir, force=force)
+    try:
+        result = _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
+    except BaseException as err:
+        record = {"scenario": scenario.name, "status": "failed", "error": str(err)}
+        if isinstance(err, SafetyStop):
+            record = getattr(err, "result", None) or {
+                "scenario": scenario.name,
+                "status": err.status,
+                "stop": err.record(),
+            }
+        try:
+            (tmp / "metrics.json").write_text(json.dumps(_json_safe(record), indent=2))
+            commit_output(tmp, out_dir)
+        except OSError:
+            shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    commit_output(tmp, out_dir)
+    return result
+
+
+def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port) -> dict:
     out_dir = pathlib.Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    mc = viz.start_meshcat() if meshcat else None
+    mc = viz.start_meshcat(meshcat_port) if meshcat else None
     built = build(scenario, meshcat=mc)
     if mc is not None:
         mc.StartRecording(
             frames_per_second=scenario.visualization.frame_rate,
             set_visualizations_while_recording=False,
         )
-    sig = simulate(built, duration=duration, progress=progress)
-    result = metrics(built, sig)
+    stop = None
+    try:
+        sig = simulate(built, duration=duration, progress=progress)
+    except SafetyStop as err:
+        if err.signals is None:
+            raise
+        stop, sig = err, err.signals
+    result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
+    result.update(metrics(built, sig))
+    result.update(_safety_metrics(built))
+    result["stop"] = stop.record() if stop is not None else None
     # compiled kernels: how many were compiled (first run after install) or loaded, and the time
     result["fast_path"] = cache_report()
     np.savez_compressed(
-        out_dir / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
+        tmp / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
     )
-    files = write_plots(built, sig, out_dir)
+    files = write_plots(built, sig, tmp) if len(sig["t"]) > 1 else []
     if mc is not None:
         step = max(
             1,
@@ -137,8 +293,22 @@ def run(
         )
         mc.StopRecording()
         mc.PublishRecording()
-        (out_dir / "replay.html").write_text(mc.StaticHtml())
-        files.append(out_dir / "replay.html")
-    result["files"] = [str(f) for f in files]
-    (out_dir / "metrics.json").write_text(json.dumps(result, indent=2))
+        (tmp / "replay.html").write_text(mc.StaticHtml())
+        files.append(tmp / "replay.html")
+    result["files"] = [str(out_dir / f.name) for f in files]
+    (tmp / "metrics.json").write_text(json.dumps(_json_safe(result), indent=2))
+    if stop is not None:
+        stop.result = result
+        raise stop
     return result
+
+
+def _json_safe(value):
+    """``value`` with non-finite floats as None (metrics.json is strict JSON)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -10,12 +11,18 @@ from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import EventStatus
 
-from drake_coop.errors import SimulationError
+from drake_coop.errors import (
+    DivergenceError,
+    DrakeCoopError,
+    NonFiniteError,
+    SafetyStop,
+    SimulationError,
+)
 from drake_coop.math.grasp import interaction_force
 from drake_coop.runner.build import Built
 from drake_coop.scenario import FIXED_STEP_INTEGRATORS
 
-__all__ = ["configure_integrator", "make_simulator", "signals", "simulate"]
+__all__ = ["check_duration", "configure_integrator", "make_simulator", "signals", "simulate"]
 
 
 def configure_integrator(simulator, simulation, refine: int = 1) -> None:
@@ -36,13 +43,35 @@ def make_simulator(built: Built) -> Simulator:
     return simulator
 
 
+#: Fragments of Drake's (and our) messages that mean the state or a signal became non-finite.
+_NON_FINITE = ("isfinite", "allfinite", "nan", "not finite", "non-finite", "infinite", "inf ")
+
+
+def check_duration(duration) -> float:
+    """A simulated duration [s]: finite and > 0 (else ConfigError naming ``duration``)."""
+    from drake_coop.errors import ConfigError
+
+    try:
+        d = float(duration)
+    except (TypeError, ValueError):
+        raise ConfigError(f"duration: expected a number of seconds, got {duration!r}") from None
+    if not (math.isfinite(d) and d > 0.0):
+        raise ConfigError(f"duration: expected a finite value > 0 [s], got {duration!r}")
+    return d
+
+
 def simulate(built: Built, *, duration: float | None = None, progress: bool = True) -> dict:
     """Simulates and returns the logged signals (see :func:`signals`), with wall time and RTF.
 
     Raises:
-        SimulationError: the simulation failed (Drake's C++ failures arrive as SystemExit).
+        SafetyStop: the run guard, the sensor validator or the consistency monitor stopped the
+            run (a SensorFault for the sensors; DivergenceError for a non-finite state, also
+            when Drake's own finiteness checks fail mid-step). ``err.signals`` holds the
+            signals logged up to the stop.
+        SimulationError: any other failure of the simulation (an internal error).
+        ConfigError: a bad ``duration``.
     """
-    duration = built.scenario.simulation.duration if duration is None else float(duration)
+    duration = check_duration(built.scenario.simulation.duration if duration is None else duration)
     simulator = make_simulator(built)
     last = [time.perf_counter()]
     start = last[0]
@@ -61,18 +90,44 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
         return EventStatus.Succeeded()
 
     simulator.set_monitor(monitor)
+    name = built.scenario.name or "scenario"
+    failure: SafetyStop | SimulationError | None = None
     try:
         simulator.AdvanceTo(duration)
-    except (SystemExit, RuntimeError) as err:
+    except SafetyStop as err:
+        failure = err
+    except (DrakeCoopError, SystemExit, RuntimeError, ValueError, ArithmeticError) as err:
         t = simulator.get_context().get_time()
-        raise SimulationError(
-            f"simulation of '{built.scenario.name}' failed at t = {t:.4f} s: {err}"
-        ) from None
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        if isinstance(err, NonFiniteError) or any(k in msg.lower() for k in _NON_FINITE):
+            failure = DivergenceError(
+                f"simulation of '{name}' diverged at t = {t:.4f} s: {msg}",
+                quantity="non_finite",
+                time_s=t,
+                where=type(err).__name__,
+            )
+        else:
+            failure = SimulationError(f"simulation of '{name}' failed at t = {t:.4f} s: {msg}")
+    if failure is None:
+        stop = built.safety.stop()
+        if stop is not None:
+            failure = stop
+            stop.args = (f"simulation of '{name}' stopped: {stop}",)
     wall = time.perf_counter() - start
-    out = signals(built, simulator.get_context())
-    out["wall_time_s"] = wall
-    out["real_time_factor"] = duration / wall if wall > 0 else float("inf")
-    out["sim_time_s"] = duration
+    t_end = simulator.get_context().get_time()
+    try:
+        out = signals(built, simulator.get_context())
+    except Exception:  # noqa: BLE001 - a failed run may leave unreadable logs; report the failure
+        out = None
+    if out is not None:
+        out["wall_time_s"] = wall
+        out["real_time_factor"] = t_end / wall if wall > 0 else float("inf")
+        out["sim_time_s"] = t_end
+    if failure is not None:
+        failure.signals = out
+        raise failure
+    if out is None:
+        raise SimulationError(f"simulation of '{name}': the logged signals could not be read")
     return out
 
 
@@ -84,6 +139,11 @@ def signals(built: Built, root_context) -> dict:
     forces = built.loggers["grasp_forces"].FindLog(root_context)
     t = state.sample_times()
     x = state.data().T
+    # a diverged run: keep the samples before the first non-finite state
+    finite = np.all(np.isfinite(x), axis=1)
+    if not finite.all():
+        keep = int(np.argmin(finite))
+        t, x = t[:keep], x[:keep]
     nq = plant.num_positions()
     ctx = plant.CreateDefaultContext()
     p_obj, rpy_obj, R_obj, p_contacts = [], [], [], []
@@ -94,7 +154,7 @@ def signals(built: Built, root_context) -> dict:
         R_obj.append(X.rotation().matrix())
         rpy_obj.append(RollPitchYaw(X.rotation()).vector())
         p_contacts.append([c.object_frame.CalcPoseInWorld(ctx).translation() for c in h.contacts])
-    f = forces.data().T
+    f = forces.data().T[: len(t)]
     dims = [c.dim for c in h.contacts]
     offsets = np.cumsum([0] + dims)
     f_lin = np.stack([f[:, offsets[i] : offsets[i] + 3] for i in range(len(dims))], axis=1)
@@ -111,7 +171,15 @@ def signals(built: Built, root_context) -> dict:
         "grasp_forces": f,
     }
     if "wall_force" in built.loggers:
-        out["wall_force"] = built.loggers["wall_force"].FindLog(root_context).data().T
+        out["wall_force"] = built.loggers["wall_force"].FindLog(root_context).data().T[: len(t)]
+    if "actuation" in built.loggers:
+        # the applied torques, arm joints' order (build checks the actuation order)
+        out["actuation"] = built.loggers["actuation"].FindLog(root_context).data().T[: len(t)]
+    if built.loggers.get("saturation"):
+        logs = [lg.FindLog(root_context) for lg in built.loggers["saturation"]]
+        n = min(lg.num_samples() for lg in logs)
+        out["saturation_t"] = logs[0].sample_times()[:n]
+        out["torque_saturated"] = np.hstack([lg.data()[:, :n].T for lg in logs])
     if len(h.contacts) == 2:
         out["interaction_force"] = np.array(
             [interaction_force(fl[0], fl[1], pc[0], pc[1]) for fl, pc in zip(f_lin, p_contacts)]

@@ -19,9 +19,10 @@ from typing import NamedTuple
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
-from pydrake.systems.primitives import Demultiplexer, ZeroOrderHold
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, ZeroOrderHold
 
 from drake_coop.errors import ConfigError
+from drake_coop.math.control.saturation import saturate
 from drake_coop.math.distributed_planner import (
     REFERENCE_SIZE,
     DistributedReferencePlanner,
@@ -57,8 +58,9 @@ OBJECT_STATE_SIZE = 9
 class ArmStep(NamedTuple):
     """One evaluation of an arm's law (:meth:`ArmImpedanceLaw.step`): the cache entry."""
 
-    tau: np.ndarray  #: joint torques [N·m], size n
-    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ, size 2
+    tau: np.ndarray  #: joint torques [N·m] (clipped to the effort limits), size n
+    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ (0 on a saturated tick), size 2
+    saturated: np.ndarray  #: per joint 1.0 where τ was clipped, size n
 
 
 class Plan(NamedTuple):
@@ -91,13 +93,16 @@ def ArmImpedanceController_(T):
             - desired_contact_force
             output_ports:
             - actuation
+            - torque_saturated
 
         Ports:
             arm_state: (q [rad], q̇ [rad/s]) of this arm, size 4.
             contact_force: this fingertip's force on the object, world (x, y, z) [N], size 3.
             reference: (X̃ [m], X̃̇ [m/s], X̃̈ [m/s²], φ [rad]), size 7 (from the planner).
             desired_contact_force: F̃ in the contact frame (x, y) [N], size 2.
-            actuation: joint torques [N·m], size 2.
+            actuation: joint torques [N·m] clipped to the arm model's effort limits, size 2.
+            torque_saturated: per joint 1 where τ was clipped, else 0, size 2. While a joint is
+                clipped, δ holds (anti-windup of the force loop).
 
         Args:
             arm_model: the model of this arm only (:class:`~drake_coop.systems.kinematics.ArmModel`
@@ -146,7 +151,8 @@ def ArmImpedanceController_(T):
                 else:
                     self._delta = self.DeclareContinuousState(len(self._fc))
             # One evaluation of the law per context change, shared by the output and the update.
-            placeholder = ArmStep(np.zeros(n), np.zeros(2))
+            placeholder = ArmStep(np.zeros(n), np.zeros(2), np.zeros(n))
+            self._limits = np.asarray(arm_model.effort_limits, float)
             self._cache = self.DeclareCacheEntry(
                 "law",
                 ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
@@ -154,6 +160,12 @@ def ArmImpedanceController_(T):
             )
             self._actuation = self.DeclareVectorOutputPort(
                 "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
+            )
+            self._saturated = self.DeclareVectorOutputPort(
+                "torque_saturated",
+                n,
+                lambda c, o: o.SetFromVector(self._step(c).saturated),
+                prerequisites_of_calc={self._cache.ticket()},
             )
 
         def _construct_copy(self, other, converter=None):
@@ -175,6 +187,15 @@ def ArmImpedanceController_(T):
 
         def get_output_port_actuation(self):
             return self._actuation
+
+        def get_output_port_torque_saturated(self):
+            return self._saturated
+
+        def _saturated_step(self, tau, delta_rate):
+            tau, flags = saturate(tau, self._limits)
+            if flags.any():
+                delta_rate = delta_rate * 0.0
+            return ArmStep(tau, delta_rate, flags)
 
         @property
         def model(self) -> ArmModel:
@@ -206,12 +227,12 @@ def ArmImpedanceController_(T):
                     *self._fused,
                 )
                 if status == 0:
-                    value.set_value(ArmStep(tau, dd))
+                    value.set_value(self._saturated_step(tau, dd))
                     return
             s = self._model.evaluate(x[: self._n], x[self._n :])
             X, Xd = s.p[0][:2], s.J[:2] @ s.v
             value.set_value(
-                ArmStep(
+                self._saturated_step(
                     *self._law.step(
                         s.M,
                         s.c,
@@ -434,6 +455,7 @@ class DistributedImpedanceHandles:
         planner_math: the DistributedReferencePlanner it runs.
         desired_object_state, desired_internal_force, desired_external_force: planner inputs.
         actuation: {arm: its joint-torque output port (after its zero-order hold when sampled)}.
+        torque_saturated: {arm: its per-joint saturation flags port}.
     """
 
     planner: object
@@ -443,6 +465,7 @@ class DistributedImpedanceHandles:
     desired_internal_force: object
     desired_external_force: object
     actuation: dict = dc.field(default_factory=dict)
+    torque_saturated: dict = dc.field(default_factory=dict)
 
 
 def make_planner(world, config: DistributedImpedanceConfig) -> DistributedReferencePlanner:
@@ -482,6 +505,8 @@ def add_distributed_impedance(
     wall_normal=None,
     initial_internal_force: float = 0.0,
     initial_object_pose=None,
+    actuation_port=None,
+    effort_limits: bool = True,
 ):
     """Adds one ArmImpedanceController per arm and the shared ReferencePlanner to a planar cell.
 
@@ -501,6 +526,10 @@ def add_distributed_impedance(
             builder's ``initial_squeeze``); the planner's filters start at the matching static
             value. 0: filters start at zero.
         initial_object_pose: (x, y, θ) at t = 0 (default: the plant's default pose).
+        actuation_port: an input port taking all arms' torques, the plant's actuation order
+            (arm1's joints, then arm2's); default: each arm drives its own instance's actuation
+            input.
+        effort_limits: the arm controllers saturate at their models' effort limits.
 
     Raises:
         RankDeficiencyError: the force-controlled selection leaves πW rank deficient.
@@ -544,8 +573,16 @@ def add_distributed_impedance(
     builder.Connect(grasp_forces_port, demux.get_input_port())
     controllers = {}
     actuation = {}
+    saturated = {}
+    mux = None
+    if actuation_port is not None:
+        mux = builder.AddSystem(Multiplexer([2] * len(world.contacts)))
+        mux.set_name("actuation_mux")
+        builder.Connect(mux.get_output_port(0), actuation_port)
     for k, c in enumerate(world.contacts):
-        model = ArmModel.from_arms_plant(make_arms_model_plant(world.model_set, arm=c.name))
+        model = ArmModel.from_arms_plant(
+            make_arms_model_plant(world.model_set, arm=c.name, effort_limits=effort_limits)
+        )
         ctrl = builder.AddSystem(ArmImpedanceController(model, config.gains(c.name).law(), period))
         ctrl.set_name(f"{c.name}.impedance_controller")
         inst = world.robot_instances[c.name]
@@ -562,9 +599,13 @@ def add_distributed_impedance(
             zoh.set_name(f"{c.name}.actuation_zoh")
             builder.Connect(out, zoh.get_input_port())
             out = zoh.get_output_port()
-        builder.Connect(out, world.plant.get_actuation_input_port(inst))
+        if mux is not None:
+            builder.Connect(out, mux.get_input_port(k))
+        else:
+            builder.Connect(out, world.plant.get_actuation_input_port(inst))
         controllers[c.name] = ctrl
         actuation[c.name] = out
+        saturated[c.name] = ctrl.get_output_port_torque_saturated()
     return DistributedImpedanceHandles(
         planner,
         controllers,
@@ -573,4 +614,5 @@ def add_distributed_impedance(
         planner.get_input_port_desired_internal_force(),
         planner.get_input_port_desired_external_force(),
         actuation,
+        saturated,
     )

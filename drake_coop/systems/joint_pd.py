@@ -7,9 +7,11 @@ compared with (one joint controller per arm, as robosuite/franka_ros do).
 
 from __future__ import annotations
 
+import numpy as np
 from pydrake.systems.framework import LeafSystem_
 
 from drake_coop.math import as_gain_vector
+from drake_coop.math.control.saturation import saturate
 from drake_coop.systems._scalar import scalar_template
 
 
@@ -30,12 +32,14 @@ def JointPdController_(T):
             - desired_positions
             output_ports:
             - actuation
+            - torque_saturated
 
         Ports:
             arm_state: (q [rad], q̇ [rad/s]) of the arms, papers' joint order, size 2n.
             grasp_forces: stacked f from the grasp force sensor [N, N·m].
             desired_positions: q* [rad], size n.
-            actuation: joint torques τ [N·m], size n.
+            actuation: joint torques τ [N·m] clipped to the arm model's effort limits, size n.
+            torque_saturated: per joint 1 where τ was clipped, else 0, size n.
 
         Args:
             arm_model: the controller's ArmModel (arms only).
@@ -55,7 +59,13 @@ def JointPdController_(T):
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
             self._forces = self.DeclareVectorInputPort("grasp_forces", sum(arm_model.dims))
             self._desired = self.DeclareVectorInputPort("desired_positions", n)
-            self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc)
+            self._limits = np.asarray(arm_model.effort_limits, float)
+            self._actuation = self.DeclareVectorOutputPort(
+                "actuation", n, lambda c, o: o.SetFromVector(self._torque(c)[0])
+            )
+            self._saturated = self.DeclareVectorOutputPort(
+                "torque_saturated", n, lambda c, o: o.SetFromVector(self._torque(c)[1])
+            )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
@@ -74,14 +84,17 @@ def JointPdController_(T):
         def get_output_port_actuation(self):
             return self._actuation
 
-        def _calc(self, context, output):
+        def get_output_port_torque_saturated(self):
+            return self._saturated
+
+        def _torque(self, context):
             x = self._state.Eval(context)
             q, v = x[: self._n], x[self._n :]
             s = self._model.evaluate(q, v)
             f = self._forces.Eval(context)
             tau_g = self._model.plant.CalcGravityGeneralizedForces(self._model.context)
             tau = -tau_g + s.J.T @ f + self._kp * (self._desired.Eval(context) - q) - self._kd * v
-            output.SetFromVector(tau)
+            return saturate(tau, self._limits)
 
     return Impl
 

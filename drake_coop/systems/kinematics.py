@@ -74,6 +74,16 @@ class ArmState:
         return self._M_factor
 
 
+def effort_limits(plant) -> np.ndarray:
+    """The actuators' effort limits per generalized velocity [N·m], shape (nv,) (inf where a
+    velocity has no actuator or its actuator no limit)."""
+    out = np.full(plant.num_velocities(), np.inf)
+    for i in plant.GetJointActuatorIndices():
+        act = plant.get_joint_actuator(i)
+        out[act.joint().velocity_start()] = act.effort_limit()
+    return out
+
+
 class ArmModel:
     """A controller's model of the arms: Drake calls for M, c, J, J̇q̇ of named frames.
 
@@ -99,6 +109,8 @@ class ArmModel:
         self.dims = [k.rows for k in self.kinds]
         self.context = plant.CreateDefaultContext()
         self.n = plant.num_velocities()
+        #: actuator effort limits per joint [N·m] (inf: unlimited), the model's actuators
+        self.effort_limits = effort_limits(plant)
 
         self._world = plant.world_frame()
         self._zero = np.zeros(3)
@@ -193,6 +205,7 @@ class CompiledArmModel:
         self.dims = [k.rows for k in self.kinds]
         self.n = n
         self.plant = plant
+        self.effort_limits = effort_limits(plant)
 
     @classmethod
     def from_plant(cls, plant, frame_names, kinds, *, check_states: int = 5, seed: int = 0):

@@ -31,6 +31,7 @@ from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.primitives import ZeroOrderHold
 
 from drake_coop.errors import ConfigError
+from drake_coop.math.control.saturation import saturate
 from drake_coop.math.fast._jit import available as fast_available
 from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
@@ -403,6 +404,7 @@ def ObjectImpedanceInverseDynamics_(T):
             - relative_accelerations
             output_ports:
             - actuation
+            - torque_saturated
 
         Ports:
             arm_kinematics: ArmState (abstract).
@@ -414,15 +416,22 @@ def ObjectImpedanceInverseDynamics_(T):
             desired_wrench: F* [N, N·m], size 6.
             null_space_acceleration: q̈*_ns [rad/s²], size n.
             relative_accelerations: (a_rel_i, α_rel_i) per hand [m/s², rad/s²], size rows·k.
-            actuation: joint torques τ [N·m], size n.
+            actuation: joint torques τ [N·m] clipped to ``effort_limits``, size n.
+            torque_saturated: per joint 1 where τ was clipped, else 0 (float), size n.
 
         Args:
             law: the controller's ObjectImpedanceLaw (task, gains, projector, annihilator).
+            effort_limits: per-joint torque limits [N·m], shape (n,) (None: unlimited).
         """
 
-        def _construct(self, law, converter=None):
+        def _construct(self, law, effort_limits=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._law = law
+            self._limits = (
+                np.full(law.n, np.inf)
+                if effort_limits is None
+                else np.asarray(effort_limits, float)
+            )
             n, k = law.n, law.k
             self._kin = self.DeclareAbstractInputPort("arm_kinematics", _kinematics_value(law))
             self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * k)
@@ -433,10 +442,28 @@ def ObjectImpedanceInverseDynamics_(T):
             self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
             self._qdd_ns = self.DeclareVectorInputPort("null_space_acceleration", n)
             self._a_rel = self.DeclareVectorInputPort("relative_accelerations", law.rows * k)
-            self._actuation = self.DeclareVectorOutputPort("actuation", n, self._calc)
+            self._torque = self.DeclareCacheEntry(
+                "saturated_torque",
+                ValueProducer(
+                    lambda: AbstractValue.Make((np.zeros(n), np.zeros(n))), self._calc_torque
+                ),
+                prerequisites_of_calc={self.all_input_ports_ticket()},
+            )
+            self._actuation = self.DeclareVectorOutputPort(
+                "actuation",
+                n,
+                lambda c, o: o.SetFromVector(self._torque.Eval(c)[0]),
+                prerequisites_of_calc={self._torque.ticket()},
+            )
+            self._saturated = self.DeclareVectorOutputPort(
+                "torque_saturated",
+                n,
+                lambda c, o: o.SetFromVector(self._torque.Eval(c)[1]),
+                prerequisites_of_calc={self._torque.ticket()},
+            )
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._law, converter=converter)
+            Impl._construct(self, other._law, other._limits, converter=converter)
 
         @property
         def law(self) -> ObjectImpedanceLaw:
@@ -473,7 +500,10 @@ def ObjectImpedanceInverseDynamics_(T):
         def get_output_port_actuation(self):
             return self._actuation
 
-        def _calc(self, context, output):
+        def get_output_port_torque_saturated(self):
+            return self._saturated
+
+        def _calc_torque(self, context, value):
             s = self._kin.Eval(context)
             p_O, R_O = vector_to_pose(self._pose.Eval(context))
             tau = self._law.torque(
@@ -494,7 +524,7 @@ def ObjectImpedanceInverseDynamics_(T):
                 self._a_rel.Eval(context).reshape(self._law.k, self._law.rows),
                 s.M_factor,
             )
-            output.SetFromVector(tau)
+            value.set_value(saturate(tau, self._limits))
 
     return Impl
 
@@ -515,6 +545,7 @@ class ObjectImpedanceController:
         desired_object_pose, desired_wrench, joint_reference, desired_interaction_forces:
             the input ports to drive.
         actuation: the joint-torque output port (after the zero-order hold when sampled).
+        torque_saturated: per-joint saturation flags (1: clipped to the effort limit).
         tick: the fused :class:`~drake_coop.systems.object_impedance_tick.ObjectImpedanceTick`
             (fast path) or None.
         arm_model: the controller's model of the arms.
@@ -533,6 +564,7 @@ class ObjectImpedanceController:
     actuation: Any = None
     tick: Any = None
     arm_model: Any = None
+    torque_saturated: Any = None
 
     @property
     def law(self) -> ObjectImpedanceLaw:
@@ -555,6 +587,7 @@ def add_object_impedance_controller(
     arm_model: ArmModel | None = None,
     actuation_port=None,
     fast: bool | None = None,
+    effort_limits: bool = True,
 ):
     """Adds Abdallah's controller (estimator, PI loop, joint impedance, object impedance + ID).
 
@@ -573,6 +606,8 @@ def add_object_impedance_controller(
         arm_model: the controller's model of the arms (default: built from the model set).
         actuation_port: where the torques go (default: the plant's actuation input).
         fast: None (default: the fast path when sampled and numba is available), True, False.
+        effort_limits: saturate the torques at the arm model's effort limits (the default
+            model's are the robot's; False: the default model without limits).
 
     Returns:
         :class:`ObjectImpedanceController` with the input ports to drive.
@@ -583,7 +618,9 @@ def add_object_impedance_controller(
     model = (
         arm_model
         if arm_model is not None
-        else ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+        else ArmModel.from_arms_plant(
+            make_arms_model_plant(world.model_set, effort_limits=effort_limits)
+        )
     )
     if ContactKind.common(c.kind for c in world.contacts) is not ContactKind.HAND:
         raise ConfigError(
@@ -636,6 +673,7 @@ def add_object_impedance_controller(
             tick.get_output_port_actuation(),
             tick,
             model,
+            tick.get_output_port_torque_saturated(),
         )
     kin = builder.AddSystem(ArmKinematics(model))
     kin.set_name("arm_kinematics")
@@ -645,7 +683,7 @@ def add_object_impedance_controller(
     pi.set_name("internal_force_pi")
     ji = builder.AddSystem(JointImpedance(law))
     ji.set_name("joint_impedance")
-    idc = builder.AddSystem(ObjectImpedanceInverseDynamics(law))
+    idc = builder.AddSystem(ObjectImpedanceInverseDynamics(law, model.effort_limits))
     idc.set_name("object_impedance_inverse_dynamics")
     builder.Connect(arm_state_port, kin.get_input_port_arm_state())
     for system in (est, pi, ji, idc):
@@ -691,4 +729,5 @@ def add_object_impedance_controller(
         pi.get_input_port_desired_interaction_forces(),
         actuation,
         arm_model=model,
+        torque_saturated=idc.get_output_port_torque_saturated(),
     )

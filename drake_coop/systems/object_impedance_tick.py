@@ -17,6 +17,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_coop.errors import ConfigError
+from drake_coop.math.control.saturation import saturate
 from drake_coop.math.fast import _jit
 from drake_coop.math.fast.object_impedance import (
     CompiledObjectImpedanceLaw,
@@ -42,6 +43,7 @@ class ObjectImpedanceTick(LeafSystem):
         - desired_interaction_forces
         output_ports:
         - actuation
+        - torque_saturated
 
     Ports:
         arm_state: (q [rad], q̇ [rad/s]) of the arms, papers' joint order, size 2n.
@@ -50,10 +52,12 @@ class ObjectImpedanceTick(LeafSystem):
         desired_wrench: F* [N, N·m], size 6.
         joint_reference: q* [rad], size n.
         desired_interaction_forces: f*_ij per pair [N].
-        actuation: joint torques τ [N·m] held over the period, size n.
+        actuation: joint torques τ [N·m] held over the period, clipped to the arm model's effort
+            limits, size n.
+        torque_saturated: per joint 1 where this tick's τ was clipped, else 0, size n.
 
-    State: discrete groups τ (n) and, when k_I > 0, the Eq. (15) integrals; updated every
-    ``period`` from t = 0.
+    State: discrete groups τ (n), the saturation flags (n) and, when k_I > 0, the Eq. (15)
+    integrals (held on a saturated tick: anti-windup); updated every ``period`` from t = 0.
 
     Args:
         law: the controller's :class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw`.
@@ -94,6 +98,9 @@ class ObjectImpedanceTick(LeafSystem):
         self._xi = self.DeclareDiscreteState(npairs) if self._with_integral else None
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
         self._actuation = self.DeclareStateOutputPort("actuation", self._tau)
+        self._sat = self.DeclareDiscreteState(n)
+        self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
+        self._limits = np.asarray(arm_model.effort_limits, float)
         self._no_xi = np.zeros(npairs)
         self.load_time_s = self._warm_up()
 
@@ -127,6 +134,9 @@ class ObjectImpedanceTick(LeafSystem):
 
     def get_output_port_actuation(self):
         return self._actuation
+
+    def get_output_port_torque_saturated(self):
+        return self._saturated
 
     def _warm_up(self) -> float:
         """Compiles (first run) or loads the kernel; returns the seconds it took."""
@@ -196,6 +206,9 @@ class ObjectImpedanceTick(LeafSystem):
             self._f_ref.Eval(context),
             xi,
         )
+        tau, flags = saturate(tau, self._limits)
         discrete_state.set_value(self._tau, tau)
-        if self._with_integral:
+        if flags.any() or context.get_discrete_state(self._sat).get_value().any():
+            discrete_state.set_value(self._sat, flags)
+        if self._with_integral and not flags.any():
             discrete_state.set_value(self._xi, xi + self._period * rates)

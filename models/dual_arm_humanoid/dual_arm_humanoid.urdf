@@ -26,7 +26,7 @@
     <child link="right_shoulder"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="320" velocity="100"/>
   </joint>
   <link name="right_shoulder_abduction"/>
   <joint name="q2" type="revolute">
@@ -34,7 +34,7 @@
     <child link="right_shoulder_abduction"/>
     <origin xyz="0.2 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="320" velocity="100"/>
   </joint>
   <link name="right_upper_arm">
     <inertial>
@@ -53,7 +53,7 @@
     <child link="right_upper_arm"/>
     <origin xyz="0 0 -0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="176" velocity="100"/>
   </joint>
   <link name="right_lower_arm">
     <inertial>
@@ -72,7 +72,7 @@
     <child link="right_lower_arm"/>
     <origin xyz="0 0 -0.4" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="176" velocity="100"/>
   </joint>
   <link name="right_forearm_rotation"/>
   <joint name="q5" type="revolute">
@@ -80,7 +80,7 @@
     <child link="right_forearm_rotation"/>
     <origin xyz="0 0 -0.4" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="110" velocity="100"/>
   </joint>
   <link name="right_wrist_flexion"/>
   <joint name="q6" type="revolute">
@@ -88,7 +88,7 @@
     <child link="right_wrist_flexion"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="40" velocity="100"/>
   </joint>
   <link name="right_hand">
     <inertial>
@@ -107,7 +107,7 @@
     <child link="right_hand"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="40" velocity="100"/>
   </joint>
   <link name="right_grasp"/>
   <joint name="right_grasp_fixed" type="fixed">
@@ -133,7 +133,7 @@
     <child link="left_shoulder"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="320" velocity="100"/>
   </joint>
   <link name="left_shoulder_abduction"/>
   <joint name="q9" type="revolute">
@@ -141,7 +141,7 @@
     <child link="left_shoulder_abduction"/>
     <origin xyz="-0.2 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="320" velocity="100"/>
   </joint>
   <link name="left_upper_arm">
     <inertial>
@@ -160,7 +160,7 @@
     <child link="left_upper_arm"/>
     <origin xyz="0 0 -0" rpy="0 0 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="176" velocity="100"/>
   </joint>
   <link name="left_lower_arm">
     <inertial>
@@ -179,7 +179,7 @@
     <child link="left_lower_arm"/>
     <origin xyz="0 0 -0.4" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="176" velocity="100"/>
   </joint>
   <link name="left_forearm_rotation"/>
   <joint name="q12" type="revolute">
@@ -187,7 +187,7 @@
     <child link="left_forearm_rotation"/>
     <origin xyz="0 0 -0.4" rpy="0 0 0"/>
     <axis xyz="0 0 -1"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="110" velocity="100"/>
   </joint>
   <link name="left_wrist_flexion"/>
   <joint name="q13" type="revolute">
@@ -195,7 +195,7 @@
     <child link="left_wrist_flexion"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="40" velocity="100"/>
   </joint>
   <link name="left_hand">
     <inertial>
@@ -214,7 +214,7 @@
     <child link="left_hand"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-6.2831853" upper="6.2831853" effort="1000" velocity="100"/>
+    <limit lower="-6.2831853" upper="6.2831853" effort="40" velocity="100"/>
   </joint>
   <link name="left_grasp"/>
   <joint name="left_grasp_fixed" type="fixed">
@@ -222,4 +222,102 @@
     <child link="left_grasp"/>
     <origin xyz="0 0 -0.1" rpy="0 0 0"/>
   </joint>
+  <transmission name="q1_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q1">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q1_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q2_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q2">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q2_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q3_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q3">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q3_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q4_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q4">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q4_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q5_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q5">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q5_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q6_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q6">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q6_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q7_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q7">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q7_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q8_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q8">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q8_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q9_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q9">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q9_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q10_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q10">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q10_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q11_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q11">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q11_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q12_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q12">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q12_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q13_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q13">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q13_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
+  <transmission name="q14_transmission">
+    <type>transmission_interface/SimpleTransmission</type>
+    <joint name="q14">
+      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>
+    </joint>
+    <actuator name="q14_actuator"><mechanicalReduction>1</mechanicalReduction></actuator>
+  </transmission>
 </robot>

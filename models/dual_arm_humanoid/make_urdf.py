@@ -17,6 +17,11 @@ UPPER_ARM = dict(length=0.4, mass=7.0, inertia=(0.100, 0.100, 0.001))
 LOWER_ARM = dict(length=0.4, mass=7.0, inertia=(0.100, 0.100, 0.001))
 HAND = dict(length=0.1, mass=2.0, inertia=(0.008, 0.008, 0.008))
 LIMIT = 6.2831853  # [rad] wide limits: never reached in the scenarios
+# Actuator effort limits [N·m] per arm joint (q1..q7; the left arm q8..q14 the same). Table I
+# gives none. These are a 7-DOF torque-controlled arm of this size and mass (0.4 m + 0.4 m links
+# of 7 kg, reach 0.9 m): the KUKA LBR iiwa 14 R820 joint limits (320, 320, 176, 176, 110, 40,
+# 40 N·m). The shipped scenarios' peaks stay below them (README.md).
+EFFORT_LIMITS = (320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0)
 
 # Joint axes of the RIGHT arm in the parent frame at the zero configuration (arms hanging
 # straight down, all frames aligned with the world: x right, y forward, z up). The left arm is
@@ -68,12 +73,26 @@ def _cylinder_visual(length, radius, rgba, side):
     )
 
 
-def _joint(name, parent, child, xyz, axis):
+def _joint(name, parent, child, xyz, axis, effort):
     return (
         f'  <joint name="{name}" type="revolute">\n    <parent link="{parent}"/>\n'
         f'    <child link="{child}"/>\n    <origin xyz="{_fmt(xyz)}" rpy="0 0 0"/>\n'
         f'    <axis xyz="{_fmt(axis)}"/>\n'
-        f'    <limit lower="{-LIMIT}" upper="{LIMIT}" effort="1000" velocity="100"/>\n  </joint>\n'
+        f'    <limit lower="{-LIMIT}" upper="{LIMIT}" effort="{effort:g}" velocity="100"/>\n'
+        "  </joint>\n"
+    )
+
+
+def _transmission(joint):
+    # Drake's URDF parser adds a JointActuator per transmission, its effort limit the joint's
+    return (
+        f'  <transmission name="{joint}_transmission">\n'
+        "    <type>transmission_interface/SimpleTransmission</type>\n"
+        f'    <joint name="{joint}">\n'
+        "      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>\n"
+        "    </joint>\n"
+        f'    <actuator name="{joint}_actuator"><mechanicalReduction>1</mechanicalReduction>'
+        "</actuator>\n  </transmission>\n"
     )
 
 
@@ -94,7 +113,7 @@ def arm(side: str, first_index: int) -> str:
         f'      <geometry><cylinder length="{SHOULDER_OFFSET:g}" radius="0.03"/></geometry>\n'
         f'      <material name="{side}_arm"><color rgba="{color}"/></material>\n    </visual>\n  </link>\n'
     )
-    out.append(_joint(q[1], "torso", f"{p}_shoulder", (0, 0, 0), axes[1]))
+    out.append(_joint(q[1], "torso", f"{p}_shoulder", (0, 0, 0), axes[1], EFFORT_LIMITS[0]))
     out.append(f'  <link name="{p}_shoulder_abduction"/>\n')
     out.append(
         _joint(
@@ -103,6 +122,7 @@ def arm(side: str, first_index: int) -> str:
             f"{p}_shoulder_abduction",
             (sign * SHOULDER_OFFSET, 0, 0),
             axes[2],
+            EFFORT_LIMITS[1],
         )
     )
     for link, spec, parent, joint_index, offset in (
@@ -116,23 +136,46 @@ def arm(side: str, first_index: int) -> str:
             + "  </link>\n"
         )
         out.append(
-            _joint(q[joint_index], parent, f"{p}_{link}", (0, 0, -offset), axes[joint_index])
+            _joint(
+                q[joint_index],
+                parent,
+                f"{p}_{link}",
+                (0, 0, -offset),
+                axes[joint_index],
+                EFFORT_LIMITS[joint_index - 1],
+            )
         )
     out.append(f'  <link name="{p}_forearm_rotation"/>\n')
     out.append(
         _joint(
-            q[5], f"{p}_lower_arm", f"{p}_forearm_rotation", (0, 0, -LOWER_ARM["length"]), axes[5]
+            q[5],
+            f"{p}_lower_arm",
+            f"{p}_forearm_rotation",
+            (0, 0, -LOWER_ARM["length"]),
+            axes[5],
+            EFFORT_LIMITS[4],
         )
     )
     out.append(f'  <link name="{p}_wrist_flexion"/>\n')
-    out.append(_joint(q[6], f"{p}_forearm_rotation", f"{p}_wrist_flexion", (0, 0, 0), axes[6]))
+    out.append(
+        _joint(
+            q[6],
+            f"{p}_forearm_rotation",
+            f"{p}_wrist_flexion",
+            (0, 0, 0),
+            axes[6],
+            EFFORT_LIMITS[5],
+        )
+    )
     out.append(
         f'  <link name="{p}_hand">\n'
         + _inertial(HAND["mass"], (0, 0, -HAND["length"] / 2), HAND["inertia"])
         + _cylinder_visual(HAND["length"], 0.03, color, side)
         + "  </link>\n"
     )
-    out.append(_joint(q[7], f"{p}_wrist_flexion", f"{p}_hand", (0, 0, 0), axes[7]))
+    out.append(
+        _joint(q[7], f"{p}_wrist_flexion", f"{p}_hand", (0, 0, 0), axes[7], EFFORT_LIMITS[6])
+    )
     # The grasp frame: the hand tip, with the hand's orientation.
     out.append(f'  <link name="{p}_grasp"/>\n')
     out.append(
@@ -152,6 +195,7 @@ def urdf() -> str:
         '      <material name="torso"><color rgba="0.6 0.6 0.62 1"/></material>\n    </visual>\n  </link>\n'
         + arm("right", 1)
         + arm("left", 8)
+        + "".join(_transmission(f"q{i}") for i in range(1, 15))
         + "</robot>\n"
     )
 

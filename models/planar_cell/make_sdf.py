@@ -20,6 +20,10 @@ ARMS = {
         base=(0.0, 0.45), yaw=-1.5707963267948966, lengths=(0.30, 0.25), masses=(4.0, 2.0)
     ),
 }
+# Actuator effort limits [N·m] (shoulder, elbow): the paper gives none. A small planar
+# direct-drive arm of these links (4 kg / 2 kg, no gravity in the plane); the shipped scenarios
+# peak at 3.2 / 2.7 N·m (README.md).
+EFFORT_LIMITS = {"shoulder": 20.0, "elbow": 10.0}
 COLORS = {"arm1": "0.85 0.35 0.2 1", "arm2": "0.2 0.45 0.85 1"}
 LINK_RADIUS = 0.02
 # Frictionless vertical wall for the contact task: its face is the plane x = WALL_X.
@@ -51,7 +55,7 @@ def _joint(name, parent, child, pose_relative_to, xyz, yaw=0.0):
       <pose relative_to="{pose_relative_to}">{xyz[0]:g} {xyz[1]:g} 0 0 0 {yaw:.16g}</pose>
       <parent>{parent}</parent>
       <child>{child}</child>
-      <axis><xyz>0 0 1</xyz><limit><lower>-6.2831853</lower><upper>6.2831853</upper></limit></axis>
+      <axis><xyz>0 0 1</xyz><limit><lower>-6.2831853</lower><upper>6.2831853</upper><effort>{EFFORT_LIMITS[name]:g}</effort></limit></axis>
     </joint>
 """
 

@@ -43,8 +43,8 @@ def _contact(m, zeta):
 
 
 def _regulated(s, tmp_path):
-    metrics = run(s, tmp_path, meshcat=False, progress=False)
-    sig = np.load(tmp_path / "signals.npz")
+    metrics = run(s, tmp_path / "run", meshcat=False, progress=False)
+    sig = np.load(tmp_path / "run" / "signals.npz")
     eta = np.array(
         [
             measured_internal_force(F[:, :2], P[:, :2])

@@ -74,9 +74,11 @@ def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path
         r["sampled"]["integrator_verdicts_agree"]
         and r["sampled"]["scenario_integrator"]["spectral_radius"] > 1
     )
-    # simulation: the internal-force error grows at about the predicted (sampled) rate
-    run(s, tmp_path, meshcat=False, progress=False)
-    sig = np.load(tmp_path / "signals.npz")
+    # simulation (the run guard off: it would stop the run at the first pull, ~1.1 s): the
+    # internal-force error grows at about the predicted (sampled) rate
+    s.safety.guard = False
+    run(s, tmp_path / "run", meshcat=False, progress=False)
+    sig = np.load(tmp_path / "run" / "signals.npz")
     t = sig["t"]
     eta = np.array(
         [

@@ -50,8 +50,10 @@ from drake_coop.math.control.projectors import (
     null_space_projector,
     solve_gram,
 )
+from drake_coop.math.control.saturation import saturate
 
 __all__ = [
+    "saturate",
     "ROTATION_ATOL",
     "SMALL_ANGLE_SIN2",
     "GRAM_PIVOT_RTOL",

@@ -1,0 +1,281 @@
+"""The run guard: named quantities checked against bounds after every simulator step.
+
+A :class:`RunGuard` watches a closed loop from the outside (the true plant state and the true
+grasp forces, not what the controller is told) and stops the simulation at the first step
+where
+
+* the plant state is not finite (``plant_state``; status "diverged"),
+* a contact force magnitude exceeds ``max_contact_force_N`` (``contact_force_N``), or a hand's
+  contact torque ``max_contact_torque_Nm`` (``contact_torque_Nm``),
+* a unilateral (point) contact pulls: its push along the inward normal falls below
+  −``max_tension_N`` (``contact_tension_N``),
+* the internal (squeeze) force leaves its reference by more than
+  ``max_internal_force_error_N`` (``internal_force_error_N``),
+* the object leaves its desired position by more than ``max_object_excursion_m``
+  (``object_excursion_m``).
+
+A violation ends :meth:`Simulator.AdvanceTo` early (the event returns ReachedTermination) and
+is kept in :attr:`RunGuard.violation` as a :class:`~drake_coop.errors.SafetyStop` (or
+:class:`~drake_coop.errors.DivergenceError`) naming the quantity, its value, the bound, the time
+and the contact; :func:`drake_coop.runner.simulate` raises it. :attr:`RunGuard.peaks` holds the
+largest value of every quantity seen, for the run's metrics.
+
+The inward normal of a point contact points from the contact toward the object's origin (the
+shipped objects are convex, their contacts facing the origin). The grasp forces are those
+applied BY the robot ON the object (:class:`~drake_coop.systems.grasp_sensor.GraspForceSensor`).
+"""
+
+import dataclasses as dc
+import math
+from collections.abc import Callable
+
+import numpy as np
+from pydrake.systems.framework import EventStatus, LeafSystem
+
+from drake_coop.errors import ConfigError, DivergenceError, SafetyStop
+from drake_coop.math.grasp import ContactKind
+
+__all__ = ["GuardLimits", "RunGuard"]
+
+
+@dc.dataclass
+class GuardLimits:
+    """Bounds of the run guard (the scenario's ``safety`` block; see the module docstring).
+
+    Attributes:
+        max_contact_force_N: largest contact force magnitude per contact [N].
+        max_contact_torque_Nm: largest contact torque magnitude per hand contact [N·m].
+        max_tension_N: largest pull of a point contact along its inward normal [N].
+        max_internal_force_error_N: largest |internal force − reference| [N]; 0 = automatic,
+            max(20 N, 2 |reference|).
+        max_object_excursion_m: largest distance of the object from its desired position [m].
+    """
+
+    max_contact_force_N: float = 500.0
+    max_contact_torque_Nm: float = 100.0
+    max_tension_N: float = 0.5
+    max_internal_force_error_N: float = 0.0
+    max_object_excursion_m: float = 0.1
+
+    def validate(self, where: str = "safety") -> None:
+        for f in dc.fields(self):
+            v = getattr(self, f.name)
+            zero_ok = f.name in ("max_internal_force_error_N", "max_tension_N")
+            if not (isinstance(v, float) and math.isfinite(v) and (v >= 0 if zero_ok else v > 0)):
+                raise ConfigError(
+                    f"{where}.{f.name}: expected a finite value {'>=' if zero_ok else '>'} 0, "
+                    f"got {v!r}"
+                )
+
+    def internal_force_bound(self, reference: float) -> float:
+        """The internal-force error bound for a reference [N] (automatic when 0)."""
+        if self.max_internal_force_error_N > 0.0:
+            return self.max_internal_force_error_N
+        return max(20.0, 2.0 * abs(reference))
+
+
+class RunGuard(LeafSystem):
+    """Checks the closed loop after every step (see the module docstring); float only.
+
+    .. pydrake_system::
+
+        name: RunGuard
+        input_ports:
+        - plant_state
+        - grasp_forces
+
+    Ports:
+        plant_state: the plant's state (q, v), size num_multibody_states.
+        grasp_forces: the true grasp forces on the object, stacked per contact (f, t) for
+            hands, f for points [N, N·m].
+
+    The check is one compiled call (:func:`drake_coop.math.fast.guard.guard_check`; the same
+    function in Python when the fast path is off). The desired object position is sampled
+    every ``desired_period_s`` (it moves by far less than the excursion bound in that time).
+
+    Args:
+        plant: the world's MultibodyPlant. contacts: its contacts (``WorldHandles.contacts``).
+        object_joint: the object's joint (quaternion or RPY floating, or planar, from the world
+            to the object's body frame).
+        limits: :class:`GuardLimits`.
+        internal_force_scale: s of the internal force s (f₁ − f₂)·u₁₂ the controller
+            regulates (two contacts), or None (no internal-force check).
+        internal_force_reference: its reference [N].
+        desired_object_position: callable t → desired object position (3,) [m], or None
+            (the excursion is then measured from the initial position).
+        desired_period_s: how often the desired position is sampled [s].
+    """
+
+    def __init__(
+        self,
+        plant,
+        contacts,
+        object_joint,
+        limits: GuardLimits,
+        *,
+        internal_force_scale: float | None = None,
+        internal_force_reference: float | None = None,
+        desired_object_position: Callable | None = None,
+        desired_period_s: float = 0.005,
+    ):
+        super().__init__()
+        from pydrake.multibody.tree import PlanarJoint, QuaternionFloatingJoint, RpyFloatingJoint
+
+        from drake_coop.math.fast import guard as fg
+
+        kinds = {
+            QuaternionFloatingJoint: fg.QUATERNION,
+            RpyFloatingJoint: fg.RPY,
+            PlanarJoint: fg.PLANAR,
+        }
+        kind = kinds.get(type(object_joint))
+        identity = (
+            object_joint.frame_on_parent().GetFixedPoseInBodyFrame().IsExactlyIdentity()
+            and object_joint.frame_on_child().GetFixedPoseInBodyFrame().IsExactlyIdentity()
+            and object_joint.frame_on_parent().body().index() == plant.world_body().index()
+        )
+        if kind is None or not identity:
+            raise ConfigError(
+                "object_joint: RunGuard reads the object pose from a quaternion/RPY floating or "
+                "planar joint between the world and the body frame, got "
+                f"{type(object_joint).__name__}"
+            )
+        self._contacts = list(contacts)
+        self._limits = limits
+        with_internal = (
+            internal_force_scale is not None
+            and internal_force_reference is not None
+            and len(self._contacts) == 2
+        )
+        self._f_bound = (
+            limits.internal_force_bound(float(internal_force_reference or 0.0))
+            if with_internal
+            else None
+        )
+        ints = [kind, object_joint.position_start(), len(self._contacts), int(with_internal)]
+        floats = [
+            limits.max_contact_force_N,
+            limits.max_contact_torque_Nm,
+            limits.max_tension_N,
+            self._f_bound or 0.0,
+            float(internal_force_reference or 0.0),
+            float(internal_force_scale or 0.0),
+            limits.max_object_excursion_m,
+        ]
+        for c in self._contacts:
+            ints += [c.dim, int(c.kind is ContactKind.POINT)]
+            p_OC = c.object_frame.GetFixedPoseInBodyFrame().translation()
+            n = float(np.linalg.norm(p_OC))
+            floats += [*p_OC.tolist(), *((-p_OC / n).tolist() if n > 0 else [0.0, 0.0, 0.0])]
+        self._ints = np.array(ints, dtype=np.int64)
+        self._floats = np.array(floats, dtype=float)
+        self._check_fn = fg.guard_check
+        self._desired = desired_object_position
+        self._desired_period = float(desired_period_s)
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
+        self._forces = self.DeclareVectorInputPort(
+            "grasp_forces", int(sum(c.dim for c in self._contacts))
+        )
+        self.DeclareInitializationPublishEvent(self._reset)
+        self.DeclarePerStepPublishEvent(self._check)
+        self.violation: SafetyStop | None = None
+        self._peaks = np.zeros(8)
+        self._p_des = None
+        self._t_des = -np.inf
+        from drake_coop.math.fast import _jit
+
+        x0 = np.zeros(plant.num_multibody_states())
+        x0[object_joint.position_start()] = 1.0  # a unit quaternion (qw) for the warm-up call
+        _jit.warm_up(
+            "guard_check",
+            self._check_fn,
+            x0,
+            np.zeros(int(sum(c.dim for c in self._contacts))),
+            np.zeros(3),
+            self._ints,
+            self._floats,
+            np.zeros(8),
+        )
+
+    def get_input_port_plant_state(self):
+        return self._state
+
+    def get_input_port_grasp_forces(self):
+        return self._forces
+
+    @property
+    def internal_force_bound(self) -> float | None:
+        """The internal-force error bound in use [N] (None when not checked)."""
+        return self._f_bound
+
+    @property
+    def peaks(self) -> dict:
+        """The largest value of every checked quantity so far, by name."""
+        from drake_coop.math.fast.guard import QUANTITIES
+
+        out = {}
+        for code in range(3, 8):
+            if code == 4 and not any(c.dim == 6 for c in self._contacts):
+                continue
+            if code == 5 and not any(c.kind is ContactKind.POINT for c in self._contacts):
+                continue
+            if code == 6 and self._f_bound is None:
+                continue
+            out[QUANTITIES[code]] = float(self._peaks[code])
+        return out
+
+    def _reset(self, context):
+        self.violation = None
+        self._peaks[:] = 0.0
+        self._p_des, self._t_des = None, -np.inf
+        return self._check(context)
+
+    def _check(self, context):
+        x = self._state.Eval(context)
+        t = context.get_time()
+        if self._p_des is None or (
+            self._desired is not None and t - self._t_des >= self._desired_period
+        ):
+            if self._desired is not None:
+                self._p_des = np.asarray(self._desired(t), dtype=float)
+            else:
+                self._p_des = self._initial_position(x)
+            self._t_des = t
+        code, value, bound, index = self._check_fn(
+            x, self._forces.Eval(context), self._p_des, self._ints, self._floats, self._peaks
+        )
+        if code == 0:
+            return EventStatus.Succeeded()
+        return self._stop(context, int(code), value, bound, int(index))
+
+    def _initial_position(self, x):
+        from drake_coop.math.fast import guard as fg
+
+        R, p = np.empty((3, 3)), np.empty(3)
+        fg._object_pose(x, int(self._ints[0]), int(self._ints[1]), R, p)
+        return p
+
+    def _stop(self, context, code, value, bound, index):
+        from drake_coop.math.fast.guard import QUANTITIES
+
+        t = context.get_time()
+        quantity = QUANTITIES[code]
+        if code in (1, 2):
+            where = f"entry {index}"
+            what = f"{quantity} is not finite"
+            cls = DivergenceError
+            value = bound = None
+        else:
+            where = f"contact {self._contacts[index].name}" if index >= 0 else ""
+            what = f"{quantity} {value:.4g} exceeds its bound {bound:.4g}"
+            cls = SafetyStop
+        place = f" at {where}" if where else ""
+        self.violation = cls(
+            f"run guard: {what}{place} at t = {t:.4f} s",
+            quantity=quantity,
+            value=None if value is None else float(value),
+            bound=None if bound is None else float(bound),
+            time_s=t,
+            where=where,
+        )
+        return EventStatus.ReachedTermination(self, str(self.violation))
