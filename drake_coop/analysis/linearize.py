@@ -307,8 +307,9 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
     """Copies a (sampled) run's state into the continuous analysis variant of the same scenario.
 
     Subsystems are matched by name; a destination subsystem's continuous state is taken from the
-    source's continuous state or, for a sampled controller, its single discrete state group of
-    the same size (the force-loop offsets and filter states keep their meaning).
+    source's continuous state or, for a sampled controller, its first discrete state group of
+    the same size (the force-loop offsets and filter states keep their meaning; later groups,
+    such as the held saturation flags, have no continuous counterpart).
 
     Raises:
         ConfigError: a destination state has no counterpart of the same size.
@@ -327,7 +328,7 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
         sctx = other.GetMyContextFromRoot(src_context)
         if sctx.num_continuous_states() == n:
             value = sctx.get_continuous_state_vector().CopyToVector()
-        elif sctx.num_discrete_state_groups() == 1 and sctx.get_discrete_state(0).size() == n:
+        elif sctx.num_discrete_state_groups() >= 1 and sctx.get_discrete_state(0).size() == n:
             value = sctx.get_discrete_state(0).get_value().copy()
         else:
             raise ConfigError(

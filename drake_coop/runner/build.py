@@ -251,6 +251,7 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
                 internal_force_scale=setup.internal_force_scale,
                 internal_force_reference=setup.internal_force_reference,
                 desired_object_position=setup.desired_object_position,
+                per_step_event=False,  # run by simulate()'s monitor after every step
             )
         )
         guard.set_name("run_guard")
@@ -268,6 +269,7 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
                 policy="stop" if cfg.on_sensor_fault == "stop" else "report",
                 start_s=cfg.consistency_start_s,
                 unknown_directions=setup.unknown_force_directions,
+                periodic_event=False,  # sampled by simulate()'s monitor
             )
         )
         mon.set_name("force_consistency_monitor")

@@ -76,7 +76,22 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     last = [time.perf_counter()]
     start = last[0]
 
+    safety = built.safety
+
     def monitor(root_context):
+        # the safety layer, after every step: the run guard, the consistency monitor (every
+        # period), and the stops the sensor validator recorded during the step
+        if safety.guard is not None:
+            status = safety.guard.check(root_context)
+            if safety.guard.violation is not None:
+                return status
+        if safety.monitor is not None:
+            safety.monitor.check(root_context)
+        for s in (safety.validator, safety.monitor):
+            if s is not None and s.stop is not None:
+                return EventStatus.ReachedTermination(s, str(s.stop))
+        if not progress:
+            return EventStatus.Succeeded()
         now = time.perf_counter()
         if progress and now - last[0] > 2.0:
             t = root_context.get_time()

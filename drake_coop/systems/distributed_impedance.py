@@ -161,12 +161,20 @@ def ArmImpedanceController_(T):
             self._actuation = self.DeclareVectorOutputPort(
                 "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
             )
-            self._saturated = self.DeclareVectorOutputPort(
-                "torque_saturated",
-                n,
-                lambda c, o: o.SetFromVector(self._step(c).saturated),
-                prerequisites_of_calc={self._cache.ticket()},
-            )
+            if self._period > 0.0:
+                # sampled: the flags of the tick, held with its torque (read in C++)
+                self._sat = self.DeclareDiscreteState(n)
+                if self._delta is None:
+                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+                self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
+            else:
+                self._sat = None
+                self._saturated = self.DeclareVectorOutputPort(
+                    "torque_saturated",
+                    n,
+                    lambda c, o: o.SetFromVector(self._step(c).saturated),
+                    prerequisites_of_calc={self._cache.ticket()},
+                )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
@@ -261,8 +269,12 @@ def ArmImpedanceController_(T):
                 )
 
         def _update(self, context, discrete_state):
-            d = self._delta_value(context) + self._period * self._step(context).delta_rate
-            discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
+            step = self._step(context)
+            if self._delta is not None:
+                d = self._delta_value(context) + self._period * step.delta_rate
+                discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
+            if step.saturated.any() or context.get_discrete_state(self._sat).get_value().any():
+                discrete_state.get_mutable_vector(self._sat).SetFromVector(step.saturated)
 
     return Impl
 

@@ -201,6 +201,16 @@ class SensorValidator(LeafSystem):
         validated: ``raw`` while it is valid; the last valid sample otherwise (never NaN).
         mode: 0 ok, 1 holding, 2 brake latched, 3 stopped (size 1).
 
+    The validator is a monitor: its memory (the last valid sample, the counters, the mode) is
+    kept on the system, not in the Context, so that it adds no state and no event to the
+    closed loop (the unguarded loop integrates exactly the same; one Simulator per validator).
+    A sampled controller's tick (``period > 0``) runs the check when it reads ``validated``
+    at a new tick time, so this tick's sample reaches the controller with no added delay; a
+    continuous controller's is checked after every step (a per-step publish event). A stop
+    (policy "stop") is recorded in :attr:`stop` and ends the run at the end of the step:
+    :func:`drake_coop.runner.simulate` checks it after every step (or call
+    :meth:`check_stop` from your own Simulator monitor).
+
     Args:
         size: n. period: the tick [s] (a sampled controller's period), or 0 for a continuous
             controller (checked after every simulator step). signal: the signal's name.
@@ -226,41 +236,22 @@ class SensorValidator(LeafSystem):
         self._n, self._period, self._signal = int(size), float(period), signal
         self._policy, self._hold, self._stale_ticks = policy, int(hold_ticks), int(stale_ticks)
         self._raw = self.DeclareVectorInputPort("raw", size)
-        x0 = np.zeros(size) if initial is None else np.asarray(initial, float)
         n = self._n
-        # one discrete group: last valid (n), previous sample (n), bad ticks, identical ticks,
-        # mode, fault episode open
+        x0 = np.zeros(n) if initial is None else np.asarray(initial, float)
+        # memory: last valid (n), previous sample (n), bad ticks, identical ticks, mode, open
         self._mode_index = 2 * n + 2
-        s0 = np.concatenate([x0, np.full(n, np.nan), np.zeros(4)])
-        if self._period > 0.0:
-            self._s = self.DeclareDiscreteState(s0)
-            # the validated sample is its own group, copied to the output in C++ (no Python call
-            # per read); it is written by an UNRESTRICTED update, which the Simulator applies
-            # before the discrete updates of the same tick: the controller's tick reads this
-            # tick's sample
-            self._validated = self.DeclareDiscreteState(x0)
-            self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
-            self._out = self.DeclareStateOutputPort("validated", self._validated)
-            self._mode_out = self.DeclareVectorOutputPort(
-                "mode",
-                1,
-                lambda c, o: o.SetFromVector(
-                    [c.get_discrete_state(self._s).get_value()[self._mode_index]]
-                ),
-                prerequisites_of_calc={self.discrete_state_ticket(self._s)},
-            )
-            self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
-        else:
-            # continuous controllers: checked after every step by a publish event (no state
-            # in the context, so the integration is exactly that of the unguarded diagram);
-            # the output passes valid samples through and holds the last checked valid one
-            self._mem = s0.copy()
-            self._out = self.DeclareVectorOutputPort("validated", size, self._calc_continuous)
-            self._mode_out = self.DeclareVectorOutputPort(
-                "mode", 1, lambda c, o: o.SetFromVector([self._mem[self._mode_index]])
-            )
-            self.DeclareInitializationPublishEvent(self._initialize_continuous)
-            self.DeclarePerStepPublishEvent(self._check_continuous)
+        self._s0 = np.concatenate([x0, np.full(n, np.nan), np.zeros(4)])
+        self._mem = self._s0.copy()
+        self._t_last = -np.inf
+        self._out = self.DeclareVectorOutputPort(
+            "validated", size, self._calc_sampled if self._period > 0.0 else self._calc
+        )
+        self._mode_out = self.DeclareVectorOutputPort(
+            "mode", 1, lambda c, o: o.SetFromVector([self._mem[self._mode_index]])
+        )
+        self.DeclareInitializationPublishEvent(self._initialize)
+        if self._period == 0.0:
+            self.DeclarePerStepPublishEvent(self._check_step)
         #: the faults seen, in order: dicts (kind, signal, index, time_s[, cleared_s, brake_s]).
         self.faults: list = []
         #: the SensorFault that stopped the run (policy "stop"), or None.
@@ -269,7 +260,7 @@ class SensorValidator(LeafSystem):
         from drake_coop.math.fast.guard import validator_step
 
         self._step = validator_step
-        _jit.warm_up("validator_step", validator_step, np.zeros(n), np.zeros(2 * n + 4), 20.0, 50.0)
+        _jit.warm_up("validator_step", validator_step, np.zeros(n), self._s0.copy(), 20.0, 50.0)
 
     def get_input_port_raw(self):
         return self._raw
@@ -280,52 +271,56 @@ class SensorValidator(LeafSystem):
     def get_output_port_mode(self):
         return self._mode_out
 
-    def _initialize(self, context, state):
-        self.faults, self.stop = [], None
-        return self._update(context, state)
+    @property
+    def mode(self) -> float:
+        """0 ok, 1 holding, 2 brake latched, 3 stopped."""
+        return float(self._mem[self._mode_index])
 
-    def _initialize_continuous(self, context):
+    def _initialize(self, context):
         self.faults, self.stop = [], None
-        self._mem[: self._n] = self._raw.Eval(context) if self._raw.HasValue(context) else 0.0
-        self._mem[self._n :] = np.concatenate([np.full(self._n, np.nan), np.zeros(4)])
-        return self._check_continuous(context)
+        self._mem[:] = self._s0
+        self._t_last = -np.inf
+        if self._period == 0.0:
+            return self._check_step(context)
+        return EventStatus.Succeeded()
 
-    def _calc_continuous(self, context, output):
+    def _calc_sampled(self, context, output):
+        # the first read at a new tick time runs the tick's check
         u = self._raw.Eval(context)
+        t = context.get_time()
+        if t > self._t_last:
+            self._t_last = t
+            self._tick(t, u)
+        self._out_value(u, output)
+
+    def _calc(self, context, output):
+        self._out_value(self._raw.Eval(context), output)
+
+    def _out_value(self, u, output):
         total = u.sum()
         if self._mem[self._mode_index] == MODE_OK and total - total == 0.0:  # NaN/inf: NaN
             output.SetFromVector(u)
         else:
             output.SetFromVector(self._mem[: self._n])
 
-    def _check_continuous(self, context):
-        u = self._raw.Eval(context)
+    def _check_step(self, context):
+        self._tick(context.get_time(), self._raw.Eval(context))
+        if self.stop is not None:
+            return EventStatus.ReachedTermination(self, str(self.stop))
+        return EventStatus.Succeeded()
+
+    def _tick(self, t, u):
+        from drake_coop.math.fast import guard as fg
+
+        if self.stop is not None:
+            return
         event, kind, index = self._step(u, self._mem, float(self._stale_ticks), float(self._hold))
-        return self._handle(context, event, kind, index, self._mem)
-
-    def _update(self, context, state):
-        from drake_coop.math.fast import guard as fg
-
-        u = self._raw.Eval(context)
-        ds = state.get_mutable_discrete_state()
-        s = ds.get_mutable_vector(self._s).get_mutable_value()
-        event, kind, index = self._step(u, s, float(self._stale_ticks), float(self._hold))
-        # the output: this tick's sample when valid and no fault is being handled, else the last
-        # valid one (never a non-finite value)
-        ds.get_mutable_vector(self._validated).SetFromVector(
-            u if event == fg.V_OK or event == fg.V_CLEARED else s[: self._n]
-        )
-        return self._handle(context, event, kind, index, s)
-
-    def _handle(self, context, event, kind, index, s):
-        from drake_coop.math.fast import guard as fg
-
         if event == fg.V_OK:
-            return EventStatus.Succeeded()
-        t = float(context.get_time())
+            return
+        t = float(t)
         if event == fg.V_CLEARED:
             self.faults[-1]["cleared_s"] = t
-            return EventStatus.Succeeded()
+            return
         name = "non_finite" if kind == fg.K_NON_FINITE else "stale"
         if event == fg.V_FAULT_START:
             self.faults.append(
@@ -346,9 +341,7 @@ class SensorValidator(LeafSystem):
                 time_s=t,
                 where=f"port {self._signal}" + (f"[{index}]" if index >= 0 else ""),
             )
-            s[self._mode_index] = MODE_STOPPED
-            return EventStatus.ReachedTermination(self, str(self.stop))
-        return EventStatus.Succeeded()
+            self._mem[self._mode_index] = MODE_STOPPED
 
 
 class ForceConsistencyMonitor(LeafSystem):
@@ -391,6 +384,9 @@ class ForceConsistencyMonitor(LeafSystem):
         unknown_directions: unit vectors (world) along which an unmeasured external force may
             act (e.g. a frictionless wall's normal); the residual's components along them are
             removed (a bias along them is then not detectable).
+        periodic_event: declare the periodic publish event that samples every ``period``
+            (default). False: the caller runs :meth:`check` from the Simulator's monitor after
+            every step (it samples when a period has passed; the runner does this).
     """
 
     def __init__(
@@ -404,13 +400,15 @@ class ForceConsistencyMonitor(LeafSystem):
         policy: str = "stop",
         start_s: float = 0.2,
         unknown_directions=(),
+        periodic_event: bool = True,
     ):
         super().__init__()
         plant = world.plant
         self._plant, self._ctx = plant, plant.CreateDefaultContext()
         self._contacts = list(world.contacts)
         self._dims = [c.dim for c in self._contacts]
-        self._rows = np.concatenate([np.arange(o, o + 3) for o in np.cumsum([0] + self._dims)[:-1]])
+        self._first_rows = np.cumsum([0] + self._dims)[:-1].astype(np.int64)
+        self._no_ext = np.zeros(3)
         self._iq, self._iv = world.arm_position_indices, world.arm_velocity_indices
         self._n = len(self._iq)
         ctx = plant.CreateDefaultContext()
@@ -439,12 +437,34 @@ class ForceConsistencyMonitor(LeafSystem):
         self._f_in = self.DeclareVectorInputPort("grasp_forces", int(sum(self._dims)))
         self._x_in = self.DeclareVectorInputPort("arm_state", 2 * self._n)
         self._ext_in = self.DeclareVectorInputPort("external_force", 3)
-        self.DeclarePeriodicPublishEvent(self._period, 0.0, self._tick)
+        if periodic_event:
+            self.DeclarePeriodicPublishEvent(self._period, 0.0, self._tick)
         self.DeclareInitializationPublishEvent(self._reset)
+        self._root_contexts: dict = {}
+        self._next = 0.0
         self.faults: list = []
         self.stop: SensorFault | None = None
         self.residual_max_N = 0.0
         self._reset(None)
+        from drake_coop.math.fast import _jit
+        from drake_coop.math.fast.guard import consistency_tick
+
+        _jit.warm_up(
+            "consistency_tick",
+            consistency_tick,
+            np.zeros(int(sum(self._dims))),
+            self._first_rows,
+            np.zeros((len(self._contacts), 3)),
+            1.0,
+            self._g,
+            self._no_ext,
+            self._P,
+            np.zeros((self._m + 1, 3)),
+            np.zeros((self._m + 1, 3)),
+            0,
+            self._period,
+            self._m,
+        )
 
     def get_input_port_grasp_forces(self):
         return self._f_in
@@ -455,7 +475,19 @@ class ForceConsistencyMonitor(LeafSystem):
     def get_input_port_external_force(self):
         return self._ext_in
 
+    def check(self, root_context):
+        """Samples when a period has passed since the last sample (for ``set_monitor``)."""
+        key = id(root_context)
+        ctx = self._root_contexts.get(key)
+        if ctx is None:
+            ctx = self._root_contexts[key] = self.GetMyContextFromRoot(root_context)
+        if ctx.get_time() + 1e-12 < self._next:
+            return EventStatus.Succeeded()
+        self._next = ctx.get_time() + self._period
+        return self._tick(ctx)
+
     def _reset(self, context):
+        self._next = 0.0
         self.faults, self.stop, self.residual_max_N = [], None, 0.0
         self.history: list = []  # (t, |r|) per tick once the window is full
         m = self._m
@@ -464,42 +496,43 @@ class ForceConsistencyMonitor(LeafSystem):
         self._count = 0
         return EventStatus.Succeeded()
 
-    def _velocity(self, x):
+    def _frame_velocities(self, x):
         self._q[self._iq] = x[: self._n]
         self._v[self._iv] = x[self._n :]
         if self._tree is not None:
             from drake_coop.math.fast.rigid_body import tree_frame_states
 
-            _, _, vf, _ = tree_frame_states(self._q, self._v, *self._tree)
-            return vf.mean(axis=0)
+            return tree_frame_states(self._q, self._v, *self._tree)[2]
         plant, ctx = self._plant, self._ctx
         plant.SetPositions(ctx, self._q)
         plant.SetVelocities(ctx, self._v)
         w = plant.world_frame()
-        vs = [c.robot_frame.CalcSpatialVelocity(ctx, w, w).translational() for c in self._contacts]
-        return np.mean(vs, axis=0)
+        return np.array(
+            [c.robot_frame.CalcSpatialVelocity(ctx, w, w).translational() for c in self._contacts]
+        )
 
     def _tick(self, context):
+        from drake_coop.math.fast.guard import consistency_tick
+
         f = self._f_in.Eval(context)
         x = self._x_in.Eval(context)
-        total = f[self._rows].reshape(-1, 3).sum(axis=0) + self._mass * self._g
-        if self._ext_in.HasValue(context):
-            total += self._ext_in.Eval(context)
-        k = self._count % (self._m + 1)
-        self._impulse[k] = total * self._period
-        self._vel[k] = self._velocity(x)
-        self._count += 1
-        if self._count <= self._m:
-            return EventStatus.Succeeded()
-        oldest = self._count % (self._m + 1)  # the slot written m ticks ago
-        # the impulse over the window (the last m ticks) against the momentum change
-        J = self._impulse.sum(axis=0) - self._impulse[oldest]
-        r = (
-            self._P
-            @ (J - self._mass * (self._vel[k] - self._vel[oldest]))
-            / (self._m * self._period)
+        ext = self._ext_in.Eval(context) if self._ext_in.HasValue(context) else self._no_ext
+        r = consistency_tick(
+            f,
+            self._first_rows,
+            self._frame_velocities(x),
+            self._mass,
+            self._g,
+            ext,
+            self._P,
+            self._impulse,
+            self._vel,
+            self._count,
+            self._period,
+            self._m,
         )
-        if context.get_time() < self._start:
+        self._count += 1
+        if self._count <= self._m or context.get_time() < self._start:
             return EventStatus.Succeeded()
         mag = float(np.max(np.abs(r)))
         self.history.append((context.get_time(), mag))

@@ -80,6 +80,12 @@ def GraspForceSensor_(T):
             """True when the forces come from the compiled bushing model (same numbers)."""
             return self._compiled is not None
 
+        @property
+        def forces_from_state(self):
+            """The compiled model as a callable x ↦ (ok, forces) (float sensors whose compiled
+            model matched Drake's bushings), or None."""
+            return self._compiled
+
         def _calc(self, context, output):
             x = self._state_port.Eval(context)
             if self._compiled is not None:

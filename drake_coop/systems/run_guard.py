@@ -104,6 +104,14 @@ class RunGuard(LeafSystem):
         desired_object_position: callable t → desired object position (3,) [m], or None
             (the excursion is then measured from the initial position).
         desired_period_s: how often the desired position is sampled [s].
+        forces_from_state: optional callable x ↦ (ok, stacked grasp forces), the sensor's
+            compiled model (:func:`~drake_coop.systems.grasp_sensor.compiled_bushing_sensor`):
+            the guard then computes the forces from the state itself, without evaluating the
+            ``grasp_forces`` port at every step (the port stays the fallback).
+        per_step_event: declare the per-step publish event that runs the check (the default).
+            False: the caller runs :meth:`check` from the Simulator's monitor, which Drake
+            calls after every step too (one Python call per step instead of two; the runner
+            does this).
     """
 
     def __init__(
@@ -117,6 +125,8 @@ class RunGuard(LeafSystem):
         internal_force_reference: float | None = None,
         desired_object_position: Callable | None = None,
         desired_period_s: float = 0.005,
+        forces_from_state: Callable | None = None,
+        per_step_event: bool = True,
     ):
         super().__init__()
         from pydrake.multibody.tree import PlanarJoint, QuaternionFloatingJoint, RpyFloatingJoint
@@ -172,12 +182,15 @@ class RunGuard(LeafSystem):
         self._check_fn = fg.guard_check
         self._desired = desired_object_position
         self._desired_period = float(desired_period_s)
+        self._forces_from_state = forces_from_state
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._forces = self.DeclareVectorInputPort(
             "grasp_forces", int(sum(c.dim for c in self._contacts))
         )
         self.DeclareInitializationPublishEvent(self._reset)
-        self.DeclarePerStepPublishEvent(self._check)
+        if per_step_event:
+            self.DeclarePerStepPublishEvent(self._check)
+        self._root_contexts: dict = {}
         self.violation: SafetyStop | None = None
         self._peaks = np.zeros(8)
         self._p_des = None
@@ -224,6 +237,14 @@ class RunGuard(LeafSystem):
             out[QUANTITIES[code]] = float(self._peaks[code])
         return out
 
+    def check(self, root_context):
+        """Runs the check on a simulator's root context (for ``set_monitor``): EventStatus."""
+        key = id(root_context)
+        ctx = self._root_contexts.get(key)
+        if ctx is None:
+            ctx = self._root_contexts[key] = self.GetMyContextFromRoot(root_context)
+        return self._check(ctx)
+
     def _reset(self, context):
         self.violation = None
         self._peaks[:] = 0.0
@@ -241,8 +262,15 @@ class RunGuard(LeafSystem):
             else:
                 self._p_des = self._initial_position(x)
             self._t_des = t
+        f = None
+        if self._forces_from_state is not None:
+            ok, f = self._forces_from_state(x)
+            if not ok:
+                f = None
+        if f is None:
+            f = self._forces.Eval(context)
         code, value, bound, index = self._check_fn(
-            x, self._forces.Eval(context), self._p_des, self._ints, self._floats, self._peaks
+            x, f, self._p_des, self._ints, self._floats, self._peaks
         )
         if code == 0:
             return EventStatus.Succeeded()

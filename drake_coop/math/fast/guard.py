@@ -206,3 +206,48 @@ def validator_step(u, s, stale_ticks, hold_ticks):
         else:
             s[2 * n + 2] = 1.0
     return event, kind, index
+
+
+# ---------------------------------------------------------------------- consistency monitor
+
+
+@kernel
+def consistency_tick(f, rows, v_frames, mass, g, ext, P, impulse, vel, count, period, m):
+    """One sample of :class:`drake_coop.systems.faults.ForceConsistencyMonitor`.
+
+    Writes this sample into the rings ``impulse`` and ``vel`` (shape (m + 1, 3)) at
+    ``count % (m + 1)`` and, once m samples precede it, returns the residual r of the module
+    docstring of that class (its observable part P r) over the last m samples; else zeros.
+
+    Args:
+        f: stacked grasp forces; rows: the first row of each contact's force (k,).
+        v_frames: the contact frames' velocities (k, 3) [m/s].
+        mass [kg], g (3,) [m/s²], ext (3,) [N]: the object's mass, gravity, known external force.
+        P: (3, 3) projector onto the observable components.
+        count: samples taken before this one. period: the sample period [s].
+    """
+    k = rows.shape[0]
+    slot = count % (m + 1)
+    for a in range(3):
+        total = mass * g[a] + ext[a]
+        for i in range(k):
+            total += f[rows[i] + a]
+        impulse[slot, a] = total * period
+        s = 0.0
+        for i in range(k):
+            s += v_frames[i, a]
+        vel[slot, a] = s / k
+    r = np.zeros(3)
+    if count < m:
+        return r
+    oldest = (count + 1) % (m + 1)
+    d = np.zeros(3)
+    for a in range(3):
+        J = 0.0
+        for j in range(m + 1):
+            if j != oldest:
+                J += impulse[j, a]
+        d[a] = (J - mass * (vel[slot, a] - vel[oldest, a])) / (m * period)
+    for a in range(3):
+        r[a] = P[a, 0] * d[0] + P[a, 1] * d[1] + P[a, 2] * d[2]
+    return r
