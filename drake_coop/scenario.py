@@ -307,8 +307,11 @@ class SafetyConfig:
             (:class:`~drake_coop.systems.run_guard.GuardLimits`; 0 internal-force bound =
             automatic, max(20 N, 2 |reference|)).
         on_sensor_fault: "stop" (a SensorFault ends the run) or "hold" (hold the last valid
-            sample for ``hold_ticks`` ticks, then brake: gravity compensation and joint damping
-            ``brake_damping``; consistency faults are reported and the run goes on).
+            sample for ``hold_ticks`` ticks, then brake: gravity and held grasp-force
+            compensation with a joint PD hold of bandwidth ``brake_bandwidth`` [rad/s] and
+            damping ratio ``brake_damping_ratio``, scaled by each joint's inertia
+            (:class:`~drake_coop.systems.faults.SafeBrake`); consistency faults are reported and
+            the run goes on).
         stale_ticks: identical consecutive samples that count as a stale sensor.
         consistency_monitor: check the grasp forces against the object's momentum.
         consistency_threshold_N, consistency_window_s, consistency_period_s,
@@ -325,7 +328,8 @@ class SafetyConfig:
     on_sensor_fault: str = "stop"
     hold_ticks: int = 50
     stale_ticks: int = 20
-    brake_damping: float = 20.0
+    brake_bandwidth: float = 20.0
+    brake_damping_ratio: float = 1.0
     consistency_monitor: bool = True
     consistency_threshold_N: float = 1.0
     consistency_window_s: float = 0.2
@@ -342,7 +346,8 @@ class SafetyConfig:
             v = getattr(self, name)
             if v < 1:
                 raise ConfigError(f"{where}.{name}: expected an integer >= 1, got {v}")
-        _positive(where, "brake_damping", self.brake_damping, allow_zero=True)
+        _positive(where, "brake_bandwidth", self.brake_bandwidth, allow_zero=True)
+        _positive(where, "brake_damping_ratio", self.brake_damping_ratio, allow_zero=True)
         _positive(where, "consistency_start_s", self.consistency_start_s, allow_zero=True)
         for name in (
             "consistency_threshold_N",

@@ -225,11 +225,19 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
     safety.validator = val
     actuation = None
     if cfg.on_sensor_fault == "hold":
-        brake = builder.AddSystem(SafeBrake(handles, cfg.brake_damping, limits))
+        brake = builder.AddSystem(
+            SafeBrake(
+                handles,
+                limits,
+                bandwidth=cfg.brake_bandwidth,
+                damping_ratio=cfg.brake_damping_ratio,
+            )
+        )
         brake.set_name("safe_brake")
         builder.Connect(brake.get_output_port_actuation(), handles.plant.get_actuation_input_port())
         builder.Connect(selector.get_output_port(), brake.get_input_port_arm_state())
         builder.Connect(val.get_output_port_mode(), brake.get_input_port_mode())
+        builder.Connect(val.get_output_port_validated(), brake.get_input_port_held_grasp_forces())
         actuation = brake.get_input_port_commanded()
         safety.brake = brake
     return val.get_output_port_validated(), actuation
