@@ -173,10 +173,18 @@ class DistributedImpedanceSpec(ControllerSpec):
                         "object_position_error_max_m": float(pos_err.max()),
                         "object_position_error_final_m": float(pos_err[-1]),
                         "object_orientation_error_max_rad": float(th_err.max()),
-                        "internal_force_error_max_N": float(eta_err[mask].max()),
+                        "internal_force_error_max_N": float(eta_err[mask].max())
+                        if mask.any()
+                        else None,
                         "internal_force_error_max_including_transients_N": float(eta_err.max()),
                     }
                 )
+                if not mask.any():
+                    out["metrics_notes"] = {
+                        "internal_force_error_max_N": "no sample outside the start/stop "
+                        f"transients: the run ended before t = {knots[1] + task.transient_window:g}"
+                        " s (the first motion plus the transient window)"
+                    }
             else:
                 # the wall's push on the object (measured from the plant's contact results), and as
                 # a
@@ -185,20 +193,35 @@ class DistributedImpedanceSpec(ControllerSpec):
                 F_fingers = sig["contact_forces"][:, :, 0].sum(axis=1)
                 cf, ifs, qs = [], [], []
                 for _ts, te, F in holds:
+                    if te > t[-1]:
+                        continue  # a hold the run did not reach the end of
                     i = min(int(np.searchsorted(t, te)) - 1, len(t) - 1)
                     cf.append(abs(F_wall[i] - F))
                     qs.append(abs(F_fingers[i] - F_wall[i]))
                     ifs.append(float(eta_err[i]))
                 out.update(
                     {
-                        "contact_force_error_final_N": float(max(cf)),
-                        "internal_force_error_final_N": float(max(ifs)),
+                        "contact_force_error_final_N": float(max(cf)) if cf else None,
+                        "internal_force_error_final_N": float(max(ifs)) if ifs else None,
                         "contact_force_errors_per_hold_N": [float(x) for x in cf],
                         "internal_force_errors_per_hold_N": ifs,
                         "wall_force_final_N": float(F_wall[-1]),
-                        "quasi_static_balance_error_max_N": float(max(qs)),
+                        "quasi_static_balance_error_max_N": float(max(qs)) if qs else None,
                     }
                 )
+                if not cf:
+                    reason = (
+                        f"the run ended (t = {t[-1]:g} s) before the first force hold ended "
+                        f"(t = {holds[0][1]:g} s)"
+                    )
+                    out["metrics_notes"] = {
+                        k: reason
+                        for k in (
+                            "contact_force_error_final_N",
+                            "internal_force_error_final_N",
+                            "quasi_static_balance_error_max_N",
+                        )
+                    }
             sig["internal_force"] = eta
             return out
 

@@ -74,7 +74,8 @@ class ObjectImpedanceSpec(ControllerSpec):
             constant_source(b, np.r_[p_des, rpy_des], "desired_object_pose"),
             ctrl.desired_object_pose,
         )
-        b.Connect(constant_source(b, np.zeros(6), "desired_wrench"), ctrl.desired_wrench)
+        F_des = np.array(cfg.desired_wrench, float) if cfg.desired_wrench else np.zeros(6)
+        b.Connect(constant_source(b, F_des, "desired_wrench"), ctrl.desired_wrench)
         b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.joint_reference)
         n_pairs = ctrl.desired_interaction_forces.size()
         b.Connect(
@@ -121,6 +122,23 @@ class ObjectImpedanceSpec(ControllerSpec):
             )
             if f is not None:
                 out.update(settling_metrics(t, f, cfg.interaction_force_reference, FORCE_BAND_N))
+            # orientation error against the desired orientation (controlled by pose and
+            # orientation tasks only)
+            if cfg.task in ("pose", "orientation"):
+                R_des = RollPitchYaw(rpy_des).ToRotationMatrix().matrix()
+                ang = np.array([_angle_deg(R_des, R) for R in sig["object_rotation"]])
+                out["object_orientation_error_max_deg"] = float(ang.max())
+                out["object_orientation_error_final_deg"] = float(ang[-1])
+            else:
+                out["object_orientation_error_max_deg"] = None
+                out["object_orientation_error_final_deg"] = None
+                out["metrics_notes"] = {
+                    k: f"the orientation is not controlled (task: {cfg.task})"
+                    for k in (
+                        "object_orientation_error_max_deg",
+                        "object_orientation_error_final_deg",
+                    )
+                }
             if dist.enabled:
                 i0 = max(0, int(np.searchsorted(t, dist.start_time)) - 1)
                 disp = sig["object_position"][-1] - sig["object_position"][i0]
@@ -151,6 +169,12 @@ class ObjectImpedanceSpec(ControllerSpec):
             internal_force_reference=cfg.interaction_force_reference,
             saturation=[ctrl.torque_saturated],
         )
+
+
+def _angle_deg(R_a, R_b) -> float:
+    """The rotation angle between two rotation matrices [deg]."""
+    c = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
+    return float(np.rad2deg(np.arccos(np.clip(c, -1.0, 1.0))))
 
 
 def settling_metrics(t, f, reference: float, band: float) -> dict:

@@ -154,11 +154,14 @@ def signals(built: Built, root_context) -> dict:
     forces = built.loggers["grasp_forces"].FindLog(root_context)
     t = state.sample_times()
     x = state.data().T
-    # a diverged run: keep the samples before the first non-finite state
-    finite = np.all(np.isfinite(x), axis=1)
+    f_all = forces.data().T
+    n = min(len(t), len(f_all))
+    t, x, f_all = t[:n], x[:n], f_all[:n]
+    # a diverged run: keep the samples before the first non-finite state or force
+    finite = np.all(np.isfinite(x), axis=1) & np.all(np.isfinite(f_all), axis=1)
     if not finite.all():
         keep = int(np.argmin(finite))
-        t, x = t[:keep], x[:keep]
+        t, x, f_all = t[:keep], x[:keep], f_all[:keep]
     nq = plant.num_positions()
     ctx = plant.CreateDefaultContext()
     p_obj, rpy_obj, R_obj, p_contacts = [], [], [], []
@@ -169,7 +172,7 @@ def signals(built: Built, root_context) -> dict:
         R_obj.append(X.rotation().matrix())
         rpy_obj.append(RollPitchYaw(X.rotation()).vector())
         p_contacts.append([c.object_frame.CalcPoseInWorld(ctx).translation() for c in h.contacts])
-    f = forces.data().T[: len(t)]
+    f = f_all
     dims = [c.dim for c in h.contacts]
     offsets = np.cumsum([0] + dims)
     f_lin = np.stack([f[:, offsets[i] : offsets[i] + 3] for i in range(len(dims))], axis=1)

@@ -47,6 +47,7 @@ class ObjectImpedanceConfig:
         interaction_force_reference: f*_12 [N] (Sec. VII-B: 20 N).
         desired_position: object position reference [m]; empty = initial estimate.
         desired_rpy_deg: object xyz-Euler reference [deg]; empty = initial estimate.
+        desired_wrench: the desired wrench F* of Eq. (22) (f [N], τ [N·m]); empty = zero.
         control_period: 0 = continuous controller; > 0: sampled with a zero-order hold [s].
     """
 
@@ -73,6 +74,7 @@ class ObjectImpedanceConfig:
     interaction_force_reference: float = 20.0
     desired_position: list[float] = dc.field(default_factory=list)
     desired_rpy_deg: list[float] = dc.field(default_factory=list)
+    desired_wrench: list[float] = dc.field(default_factory=list)
     control_period: float = 0.0
 
     @classmethod
@@ -121,6 +123,11 @@ class ObjectImpedanceConfig:
         if self.desired_position and len(self.desired_position) != 3:
             raise ConfigError(
                 f"{where}.desired_position: expected 3 values [m], got {len(self.desired_position)}"
+            )
+        if self.desired_wrench and len(self.desired_wrench) != 6:
+            raise ConfigError(
+                f"{where}.desired_wrench: expected 6 values (force [N], torque [N·m]), got "
+                f"{len(self.desired_wrench)}"
             )
         if self.desired_rpy_deg and len(self.desired_rpy_deg) != 3:
             raise ConfigError(
