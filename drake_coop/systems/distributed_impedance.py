@@ -29,6 +29,7 @@ from drake_coop.math.distributed_planner import (
     check_force_selection,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_config import (
     ArmGainsConfig,
@@ -221,6 +222,7 @@ def ArmImpedanceController_(T):
             full[self._fc] = d
             return full
 
+        @names_bad_inputs
         def _calc_step(self, context, value):
             x = self._state.Eval(context)
             if self._fused is not None:
@@ -414,6 +416,7 @@ def ReferencePlanner_(T):
                 return context.get_discrete_state(self._filt).get_value()
             return context.get_continuous_state_vector().CopyToVector()
 
+        @names_bad_inputs
         def _calc_plan(self, context, value):
             if self._fast_params is not None:
                 from drake_coop.math.fast.distributed import plan_two_contacts

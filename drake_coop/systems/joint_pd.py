@@ -12,6 +12,7 @@ from pydrake.systems.framework import LeafSystem_
 
 from drake_coop.math import as_gain_vector
 from drake_coop.math.control.saturation import saturate
+from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 
 
@@ -87,6 +88,7 @@ def JointPdController_(T):
         def get_output_port_torque_saturated(self):
             return self._saturated
 
+        @names_bad_inputs
         def _torque(self, context):
             x = self._state.Eval(context)
             q, v = x[: self._n], x[self._n :]

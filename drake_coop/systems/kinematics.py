@@ -20,6 +20,7 @@ from drake_coop.errors import UnknownNameError
 from drake_coop.math import SpdFactor
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
+from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems._scalar import plant_for_scalar, scalar_template
 
 
@@ -489,6 +490,7 @@ def ArmKinematics_(T):
         def model(self):
             return self._model
 
+        @names_bad_inputs
         def _calc(self, context, output):
             x = self._state.Eval(context)
             output.set_value(self._model.evaluate(x[: self._n], x[self._n :]))

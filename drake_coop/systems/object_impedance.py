@@ -36,6 +36,7 @@ from drake_coop.math.fast._jit import available as fast_available
 from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel, ArmState
 from drake_coop.systems.object_impedance_config import (
@@ -172,6 +173,7 @@ def ObjectStateEstimator_(T):
         def get_output_port_estimated_external_wrench(self):
             return self._wrench
 
+        @names_bad_inputs
         def _calc_estimate(self, context, value):
             s = self._kin.Eval(context)
             p_O, R_O, ydot, F = self._law.estimate(s.p, s.R, s.J, s.v, self._forces.Eval(context))
@@ -281,9 +283,11 @@ def InternalForcePI_(T):
                 s.p, self._forces.Eval(context), self._ref.Eval(context), self._xi(context)
             )
 
+        @names_bad_inputs
         def _calc_arel(self, context, output):
             output.SetFromVector(self._pi(context)[0].reshape(-1))
 
+        @names_bad_inputs
         def _calc_fij(self, context, output):
             output.SetFromVector(self._pi(context)[1])
 
@@ -356,6 +360,7 @@ def JointImpedance_(T):
         def get_output_port_null_space_acceleration(self):
             return self._qdd_ns
 
+        @names_bad_inputs
         def _calc(self, context, output):
             s = self._kin.Eval(context)
             output.SetFromVector(
@@ -503,6 +508,7 @@ def ObjectImpedanceInverseDynamics_(T):
         def get_output_port_torque_saturated(self):
             return self._saturated
 
+        @names_bad_inputs
         def _calc_torque(self, context, value):
             s = self._kin.Eval(context)
             p_O, R_O = vector_to_pose(self._pose.Eval(context))

@@ -23,6 +23,7 @@ from drake_coop.math.fast.object_impedance import (
     CompiledObjectImpedanceLaw,
     object_impedance_tick_from_state,
 )
+from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
 
 __all__ = ["ObjectImpedanceTick"]
@@ -193,6 +194,7 @@ class ObjectImpedanceTick(LeafSystem):
         tau, rates, _, _ = self._compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
         return tau, rates
 
+    @names_bad_inputs
     def _update(self, context, discrete_state):
         xi = (
             context.get_discrete_state(self._xi).get_value() if self._with_integral else self._no_xi
