@@ -331,7 +331,7 @@ class SafetyConfig:
     brake_bandwidth: float = 20.0
     brake_damping_ratio: float = 1.0
     consistency_monitor: bool = True
-    consistency_threshold_N: float = 1.0
+    consistency_threshold_N: float = 1.5
     consistency_window_s: float = 0.2
     consistency_period_s: float = 0.005
     consistency_start_s: float = 0.2
@@ -545,6 +545,11 @@ def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
         ScenarioError: empty file, unknown key, wrong type or out-of-range value; the message
             starts with the file name and names the dotted key.
     """
+    if not text.strip():
+        raise ScenarioError(
+            f"{filename}: empty scenario file; expected a mapping with at least 'world' and "
+            f"'controller' (see diagrams/README.md)"
+        )
     try:
         raw = yaml_load(data=text)
     except Exception as err:  # PyYAML's errors (Drake's YAML parser)

@@ -128,6 +128,8 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
         if stop is not None:
             failure = stop
             stop.args = (f"simulation of '{name}' stopped: {stop}",)
+    if failure is not None and not isinstance(failure, DivergenceError):
+        failure = _as_divergence(built, simulator.get_context(), failure, name)
     wall = time.perf_counter() - start
     t_end = simulator.get_context().get_time()
     try:
@@ -144,6 +146,37 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     if out is None:
         raise SimulationError(f"simulation of '{name}': the logged signals could not be read")
     return out
+
+
+def _as_divergence(built: Built, root_context, failure, name: str):
+    """``failure`` as a DivergenceError when the plant state, or the true (un-faulted) grasp
+    forces, are not finite: a diverging plant also makes the sensors read NaN, and whichever
+    monitor noticed it first, the run diverged. Else ``failure`` itself."""
+    plant = built.handles.plant
+    x = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(root_context))
+    what = None
+    if not np.all(np.isfinite(x)):
+        what = ("plant_state", f"entry {int(np.nonzero(~np.isfinite(x))[0][0])}")
+    else:
+        try:
+            sensor = built.sensor
+            f = sensor.get_output_port_grasp_forces().Eval(
+                sensor.GetMyContextFromRoot(root_context)
+            )
+            if not np.all(np.isfinite(f)):
+                what = ("grasp_forces", f"entry {int(np.nonzero(~np.isfinite(f))[0][0])}")
+        except Exception:  # noqa: BLE001 - a sensor that cannot evaluate: keep the failure
+            what = None
+    if what is None:
+        return failure
+    t = root_context.get_time()
+    return DivergenceError(
+        f"simulation of '{name}' diverged at t = {t:.4f} s: the true {what[0].replace('_', ' ')} "
+        f"is not finite ({what[1]}; first noticed as: {str(failure).splitlines()[0]})",
+        quantity=what[0],
+        time_s=t,
+        where=what[1],
+    )
 
 
 def signals(built: Built, root_context) -> dict:

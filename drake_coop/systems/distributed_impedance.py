@@ -29,7 +29,7 @@ from drake_coop.math.distributed_planner import (
     check_force_selection,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
-from drake_coop.systems._ports import names_bad_inputs
+from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_config import (
     ArmGainsConfig,
@@ -239,6 +239,7 @@ def ArmImpedanceController_(T):
                 if status == 0:
                     value.set_value(self._saturated_step(tau, dd))
                     return
+                raise_for_bad_inputs(self, context)  # a bad input is named, not computed with
             s = self._model.evaluate(x[: self._n], x[self._n :])
             X, Xd = s.p[0][:2], s.J[:2] @ s.v
             value.set_value(

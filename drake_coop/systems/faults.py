@@ -252,6 +252,10 @@ class SensorValidator(LeafSystem):
         self.DeclareInitializationPublishEvent(self._initialize)
         if self._period == 0.0:
             self.DeclarePerStepPublishEvent(self._check_step)
+        else:
+            # a tick is checked when the controller reads it; this event checks it when nobody
+            # does (and ends the run on a stop)
+            self.DeclarePeriodicPublishEvent(self._period, 0.0, self._publish_tick)
         #: the faults seen, in order: dicts (kind, signal, index, time_s[, cleared_s, brake_s]).
         self.faults: list = []
         #: the SensorFault that stopped the run (policy "stop"), or None.
@@ -285,13 +289,20 @@ class SensorValidator(LeafSystem):
         return EventStatus.Succeeded()
 
     def _calc_sampled(self, context, output):
-        # the first read at a new tick time runs the tick's check
+        # the first read at (or after) the next tick time runs that tick's check; reads in
+        # between only pass the sample through
         u = self._raw.Eval(context)
         t = context.get_time()
-        if t > self._t_last:
+        if t >= self._t_last + self._period * (1.0 - 1e-6) or self._t_last == -np.inf:
             self._t_last = t
             self._tick(t, u)
         self._out_value(u, output)
+
+    def _publish_tick(self, context):
+        self._out.Eval(context)
+        if self.stop is not None:
+            return EventStatus.ReachedTermination(self, str(self.stop))
+        return EventStatus.Succeeded()
 
     def _calc(self, context, output):
         self._out_value(self._raw.Eval(context), output)
@@ -354,10 +365,17 @@ class ForceConsistencyMonitor(LeafSystem):
 
         r = (1/T) ∫ (Σᵢ fᵢ + m g + F_ext) dt − m (v̂(t) − v̂(t − T)) / T
 
-    is zero for consistent sensors up to the grasps' deflection rates and the integration
-    error, and equals a bias's sum over the contacts when one is present. Noise averages out
-    (σ/√(T/period) per component). A residual above ``threshold_N`` (once the window is full)
-    is a fault: kind "inconsistent", with the largest component.
+    (:func:`~drake_coop.math.fast.guard.consistency_tick`) is zero for consistent sensors up
+    to the grasps' deflection rates and the quadrature error, and tends to a bias's sum over
+    the contacts when one is present. A residual above ``threshold_N`` (once the window is
+    full, after ``start_s``) is a fault: kind "inconsistent", with the largest component.
+
+    Measured (README "Failure behaviour"): a fault-free run stays below 0.01 N after the
+    grasp settles; σ = 1 N noise on one force component gives 0.4–0.55 N; on all twelve
+    components of the two hands 1.5–1.7 N, above the default 1.5 N (the controller's response
+    to the noisy torques shakes the hands about the object, which v̂ cannot see) — a false
+    alarm; raise ``consistency_threshold_N`` for such sensors. (A Hann-weighted window,
+    integrated by parts, measured worse: 1.9 N.)
 
     .. pydrake_system::
 
@@ -395,7 +413,7 @@ class ForceConsistencyMonitor(LeafSystem):
         *,
         period: float = 0.005,
         window_s: float = 0.2,
-        threshold_N: float = 1.0,
+        threshold_N: float = 1.5,
         planar: bool = False,
         policy: str = "stop",
         start_s: float = 0.2,

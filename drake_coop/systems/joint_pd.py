@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem_
 
+from drake_coop.errors import NonFiniteError
 from drake_coop.math import as_gain_vector
 from drake_coop.math.control.saturation import saturate
 from drake_coop.systems._ports import names_bad_inputs
@@ -96,6 +97,8 @@ def JointPdController_(T):
             f = self._forces.Eval(context)
             tau_g = self._model.plant.CalcGravityGeneralizedForces(self._model.context)
             tau = -tau_g + s.J.T @ f + self._kp * (self._desired.Eval(context) - q) - self._kd * v
+            if T is float and not np.all(np.isfinite(tau)):
+                raise NonFiniteError(f"tau: the joint PD law produced non-finite values {tau}")
             return saturate(tau, self._limits)
 
     return Impl

@@ -104,11 +104,27 @@ class ObjectImpedanceConfig:
                 raise ConfigError(
                     f"{where}.{name}: expected one of {list(choices)}, got {getattr(self, name)!r}"
                 )
-        for name in ("object_inertia", "object_damping", "object_stiffness"):
-            if len(getattr(self, name)) != 6:
-                raise ConfigError(
-                    f"{where}.{name}: expected 6 diagonal entries, got {len(getattr(self, name))}"
-                )
+        for name, strict in (
+            ("object_inertia", True),
+            ("object_damping", False),
+            ("object_stiffness", False),
+        ):
+            values = getattr(self, name)
+            if len(values) != 6:
+                raise ConfigError(f"{where}.{name}: expected 6 diagonal entries, got {len(values)}")
+            for i, v in enumerate(values):
+                if not (v > 0.0 if strict else v >= 0.0):
+                    raise ConfigError(
+                        f"{where}.{name}[{i}]: expected {'> 0' if strict else '>= 0'} (a diagonal "
+                        f"gain of Eq. 22 must be positive {'' if strict else 'semi'}definite), "
+                        f"got {v!r}"
+                    )
+        for joint, v in self.joint_stiffness.items():
+            if not v >= 0.0:
+                raise ConfigError(f"{where}.joint_stiffness.{joint}: expected >= 0, got {v!r}")
+        for i, v in enumerate(self.joint_inertia_diagonal):
+            if not v > 0.0:
+                raise ConfigError(f"{where}.joint_inertia_diagonal[{i}]: expected > 0, got {v!r}")
         for name in (
             "pinv_damping",
             "joint_damping",

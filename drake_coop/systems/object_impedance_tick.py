@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, NonFiniteError
 from drake_coop.math.control.saturation import saturate
 from drake_coop.math.fast import _jit
 from drake_coop.math.fast.object_impedance import (
@@ -139,6 +139,12 @@ class ObjectImpedanceTick(LeafSystem):
     def get_output_port_torque_saturated(self):
         return self._saturated
 
+    def internal_force_integral(self, context) -> np.ndarray:
+        """The Eq. (15) integrals ξ in ``context`` (zeros when k_I = 0)."""
+        if self._xi is None:
+            return self._no_xi.copy()
+        return context.get_discrete_state(self._xi).get_value().copy()
+
     def _warm_up(self) -> float:
         """Compiles (first run) or loads the kernel; returns the seconds it took."""
         n, law = self._n, self._law
@@ -190,6 +196,9 @@ class ObjectImpedanceTick(LeafSystem):
             )
             if status == 0:
                 return tau, rates
+        if not all(np.all(np.isfinite(a)) for a in (x, f, x_des, F_des, q_ref, f_ref, xi)):
+            # named by names_bad_inputs (system, port, entry, time) before any law runs on it
+            raise NonFiniteError("an input of the tick is not finite")
         s = self._model.evaluate(x[: self._n], x[self._n :])
         tau, rates, _, _ = self._compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
         return tau, rates

@@ -83,7 +83,8 @@ def test_gain_definiteness_is_checked_at_load_with_the_file_name():
     )
     assert "-1.0, 1.0, 1.0, 1.0]" in text
     with pytest.raises(
-        ScenarioError, match=r"g\.yaml: .*inertia: expected a positive definite matrix"
+        ScenarioError,
+        match=r"g\.yaml: controller\.object_impedance\.object_inertia\[2\]: expected > 0",
     ):
         load_scenario_text(text, filename="g.yaml")
 
