@@ -124,7 +124,7 @@ class RunGuard(LeafSystem):
         internal_force_scale: float | None = None,
         internal_force_reference: float | None = None,
         desired_object_position: Callable | None = None,
-        desired_period_s: float = 0.005,
+        desired_period_s: float = 0.02,
         forces_from_state: Callable | None = None,
         per_step_event: bool = True,
     ):
