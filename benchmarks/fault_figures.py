@@ -44,7 +44,8 @@ def _effect(name, r):
 def _figures(name, r):
     pos = r["object_position_error_max_m"] * 1e3
     if name.startswith("abdallah"):
-        return f"object drift max {pos:.2f} mm, f12 final {r['interaction_force_final_N']:.2f} N (ref 20)"
+        f12 = r["interaction_force_final_N"]
+        return f"object drift max {pos:.2f} mm, f12 final {f12:.2f} N (ref 20)"
     return (
         f"object drift max {pos:.2f} mm, internal-force error max "
         f"{r['internal_force_error_max_including_transients_N']:.2f} N (ref 12), η final "
