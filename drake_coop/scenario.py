@@ -61,6 +61,11 @@ class WorldConfig:
         object_joint: "quaternion" or "rpy" (abdallah only; rpy for linearization).
         object_offset: offset of the object's initial position from the grasp [m], e.g. a pre-sag.
         grasp: the grasp model (bushing or rigid) and its stiffness/damping.
+        object_mass: the object's mass [kg]; null = the model file's (bar 2 kg, box and
+            cylinder 0.5 kg). The controllers' model of it is their own ``object_mass`` (null:
+            the plant's), so a robustness study can make them differ.
+        object_inertia: its principal inertia (Ixx, Iyy, Izz) about the centre of mass [kg·m²];
+            empty = the model file's, scaled with ``object_mass``.
     """
 
     model_set: str = "abdallah"
@@ -68,6 +73,8 @@ class WorldConfig:
     object_joint: str = "quaternion"
     object_offset: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
     grasp: GraspConfig = dc.field(default_factory=GraspConfig)
+    object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+    object_inertia: list[float] = dc.field(default_factory=list)
 
     def validate(self, where="world"):
         _choice(where, "model_set", self.model_set, MODEL_SETS)
@@ -79,6 +86,16 @@ class WorldConfig:
                 f"{where}.object_offset: expected 3 values [m], got {len(self.object_offset)}"
             )
         self.grasp.validate(f"{where}.grasp")
+        if self.object_mass is not None:
+            _positive(where, "object_mass", self.object_mass)
+        if self.object_inertia and len(self.object_inertia) != 3:
+            raise ConfigError(
+                f"{where}.object_inertia: expected (Ixx, Iyy, Izz) [kg·m²], got "
+                f"{len(self.object_inertia)} values"
+            )
+        for i, v in enumerate(self.object_inertia):
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{where}.object_inertia[{i}]: expected > 0 [kg·m²], got {v!r}")
 
 
 @dc.dataclass

@@ -2,6 +2,7 @@
 
 import dataclasses as dc
 
+import numpy as np
 import pytest
 
 from drake_coop.errors import ScenarioError, UnknownNameError
@@ -95,3 +96,38 @@ def test_rigid_grasp_with_a_continuous_controller_is_refused():
     text = text.replace("model: bushing", "model: rigid")
     with pytest.raises(ScenarioError, match=r"'rigid' needs a sampled controller \(controller "):
         load_scenario_text(text, filename="h.yaml")
+
+
+def test_object_mass_of_the_plant_and_of_the_controllers_model_are_separate():
+    from drake_coop.runner import build
+
+    text = (diagrams_dir() / "abdallah_position_only.yaml").read_text()
+    s = load_scenario_text(text + "\n", filename="m.yaml")
+    s.world.object_mass = 2.4
+    s.controller.config.object_mass = 2.0
+    s.controller.config.grasp_offset_errors = [0.005, 0, 0, 0, 0, 0]
+    s.validate()
+    built = build(s, loggers=False)
+    body = built.handles.object_body
+    assert body.default_mass() == 2.4
+    # inertia scaled with the mass (same shape): Table I's 0.008 kg·m² × 1.2
+    assert body.default_rotational_inertia().CopyToFullMatrix3()[0, 0] == pytest.approx(0.0096)
+    law = built.setup.controller.law
+    assert law.mass == 2.0
+    from drake_coop.systems.object_impedance_config import grasp_offsets_from_world
+
+    exact = grasp_offsets_from_world(built.handles)
+    np.testing.assert_allclose(law.grasp_offsets[0][0] - exact[0][0], [0.005, 0, 0], atol=1e-12)
+    np.testing.assert_allclose(law.grasp_offsets[1][0], exact[1][0], atol=1e-12)
+
+
+def test_object_inertia_must_be_physical():
+    text = (diagrams_dir() / "szewczyk_transport.yaml").read_text()
+    text = text.replace(
+        "  object: box\n", "  object: box\n  object_inertia: [1.0e-4, 1.0e-4, 5.0e-4]\n"
+    )
+    from drake_coop.runner import build
+
+    s = load_scenario_text(text, filename="i.yaml")
+    with pytest.raises(Exception, match=r"world\.object_inertia: the principal moments"):
+        build(s, loggers=False)

@@ -11,6 +11,7 @@ from drake_coop.plant.world import (
     WorldHandles,
     add_actuators,
     add_object_joint,
+    add_object_model,
     arm_indices,
     check_choice,
     joint_of_body,
@@ -36,6 +37,8 @@ def add_abdallah_world(
     q0=None,
     object_offset=(0.0, 0.0, 0.0),
     effort_limits: bool = True,
+    object_mass: float | None = None,
+    object_inertia=None,
 ) -> WorldHandles:
     """Abdallah's simulation world: the Table I two-arm humanoid holding the bar with two hands.
 
@@ -51,6 +54,8 @@ def add_abdallah_world(
         object_offset: world offset of the object's initial position [m] (e.g. a pre-sag).
         effort_limits: keep the model's actuator effort limits (False: unlimited, for linear
             analysis).
+        object_mass, object_inertia: the bar's mass [kg] and principal inertia (Ixx, Iyy, Izz)
+            [kg·m²] instead of Table I's (see :func:`~drake_coop.plant.world.add_object_model`).
 
     Returns:
         WorldHandles with contacts [right hand (1), left hand (2)]; the plant is finalized.
@@ -62,7 +67,7 @@ def add_abdallah_world(
     parser = make_parser(plant)
     (humanoid,) = parser.AddModels(url=HUMANOID_URL)
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", humanoid))
-    (bar,) = parser.AddModels(url=BAR_URL)
+    bar = add_object_model(parser, BAR_URL, mass=object_mass, inertia=object_inertia)
     bar_body = plant.GetBodyByName("bar", bar)
     joint = add_object_joint(plant, bar_body, object_joint, "object_floating")
     contacts = []

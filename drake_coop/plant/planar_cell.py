@@ -15,6 +15,7 @@ from drake_coop.plant.grasp_models import GraspConfig, attach_contact, new_plant
 from drake_coop.plant.world import (
     WorldHandles,
     add_actuators,
+    add_object_model,
     arm_indices,
     check_choice,
     make_parser,
@@ -86,6 +87,8 @@ def add_planar_cell(
     wall_stiffness: float = 1.0e6,
     wall_dissipation: float = 1.0,
     effort_limits: bool = True,
+    object_mass: float | None = None,
+    object_inertia=None,
 ) -> WorldHandles:
     """Szewczyk's cell: two planar 2-link arms (joints about the vertical) holding an object
     through point contacts, moving in the horizontal plane (gravity along the joint axes).
@@ -108,6 +111,9 @@ def add_planar_cell(
             dissipation [s/m].
         effort_limits: keep the models' actuator effort limits (False: unlimited, for linear
             analysis).
+        object_mass, object_inertia: the object's mass [kg] and principal inertia (Ixx, Iyy,
+            Izz) [kg·m²] instead of the model file's (see
+            :func:`~drake_coop.plant.world.add_object_model`).
     """
     grasp = grasp if grasp is not None else GraspConfig()
     grasp.validate()
@@ -116,7 +122,9 @@ def add_planar_cell(
     parser = make_parser(plant)
     robots = {arm: parser.AddModels(url=PLANAR_ARM_URLS[arm])[0] for arm in PLANAR_ARMS}
     (wall,) = parser.AddModels(url=PLANAR_WALL_URL)
-    (obj,) = parser.AddModels(url=PLANAR_OBJECT_URLS[object])
+    obj = add_object_model(
+        parser, PLANAR_OBJECT_URLS[object], mass=object_mass, inertia=object_inertia
+    )
     body = plant.GetBodyByName(object, obj)
     joint = plant.AddJoint(
         PlanarJoint("object_planar", plant.world_frame(), body.body_frame(), damping=[0, 0, 0])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses as dc
+import pathlib
 from collections.abc import Sequence
 
 import numpy as np
@@ -74,6 +75,56 @@ def make_parser(plant: MultibodyPlant) -> Parser:
     parser = Parser(plant)
     parser.package_map().AddPackageXml(str(package_xml()))
     return parser
+
+
+def add_object_model(parser: Parser, url: str, *, mass=None, inertia=None):
+    """Adds an object model (an SDFormat file with one link) and returns its model instance,
+    with its mass [kg] and principal rotational inertia about the centre of mass (Ixx, Iyy, Izz)
+    [kg·m²] replaced when given. A mass alone scales the model's inertia with it (the same shape
+    and uniform density). The model files stay the papers' nominal values; robustness studies
+    set these (``world.object_mass``, ``world.object_inertia``).
+
+    Raises:
+        ConfigError: a mass ≤ 0 or an inertia that is not three positive values satisfying
+            the triangle inequality (named ``world.object_mass`` / ``world.object_inertia``).
+    """
+    import math
+    import re
+
+    from drake_coop.errors import ConfigError
+
+    if mass is None and not inertia:
+        (inst,) = parser.AddModels(url=url)
+        return inst
+    text = pathlib.Path(parser.package_map().ResolveUrl(url)).read_text()
+
+    def value(tag: str) -> float:
+        found = re.search(rf"<{tag}>\s*([^<]+)</{tag}>", text)
+        if found is None:
+            raise ConfigError(f"{url}: no <{tag}> to replace (an object model has one link)")
+        return float(found.group(1))
+
+    m0 = value("mass")
+    diag0 = [value(k) for k in ("ixx", "iyy", "izz")]
+    m = m0 if mass is None else float(mass)
+    if not (math.isfinite(m) and m > 0.0):
+        raise ConfigError(f"world.object_mass: expected a finite mass > 0 [kg], got {mass!r}")
+    diag = list(inertia) if inertia else [d * m / m0 for d in diag0]
+    if len(diag) != 3 or not all(math.isfinite(d) and d > 0.0 for d in diag):
+        raise ConfigError(
+            f"world.object_inertia: expected (Ixx, Iyy, Izz) > 0 [kg·m²], got {list(inertia)}"
+        )
+    a, b, c = diag
+    if a + b < c or b + c < a or a + c < b:
+        raise ConfigError(
+            f"world.object_inertia: the principal moments {diag} violate the triangle inequality "
+            "(no rigid body has them)"
+        )
+    text = re.sub(r"<mass>[^<]+</mass>", f"<mass>{m!r}</mass>", text, count=1)
+    for k, v in zip(("ixx", "iyy", "izz"), diag):
+        text = re.sub(rf"<{k}>[^<]+</{k}>", f"<{k}>{v!r}</{k}>", text, count=1)
+    (inst,) = parser.AddModelsFromString(text, "sdf")
+    return inst
 
 
 def check_choice(name: str, value: str, choices: Sequence[str]) -> None:

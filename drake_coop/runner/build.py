@@ -87,6 +87,8 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             q0=q0,
             object_offset=w.object_offset,
             effort_limits=loggers,
+            object_mass=w.object_mass,
+            object_inertia=w.object_inertia or None,
         )
     else:
         contact = scenario.task.kind == "contact"
@@ -101,6 +103,8 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             wall_stiffness=scenario.task.wall_stiffness,
             wall_dissipation=scenario.task.wall_dissipation,
             effort_limits=loggers,
+            object_mass=w.object_mass,
+            object_inertia=w.object_inertia or None,
         )
     sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)

@@ -503,7 +503,7 @@ def make_planner(world, config: DistributedImpedanceConfig) -> DistributedRefere
     )
     return DistributedReferencePlanner(
         contact_points=r_O,
-        object_mass=M.get_mass(),
+        object_mass=config.object_mass if config.object_mass is not None else M.get_mass(),
         object_inertia=I_zz,
         impedances=[config.gains(c.name).impedance() for c in world.contacts],
         frame_mode=config.frame_mode,

@@ -7,6 +7,7 @@ sampling. Re-exported by :mod:`drake_coop.systems.distributed_impedance`.
 # No ``from __future__ import annotations``: Drake's yaml_load_typed reads the field types.
 
 import dataclasses as dc
+import typing
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.distributed import TargetImpedance
@@ -63,6 +64,8 @@ class DistributedImpedanceConfig:
         free_object_directions: object directions left to the force loops in the πW rank check
             (0 for transport; 1 for the contact task, see check_force_selection).
         control_period: 0 = continuous; > 0 = sampled with zero-order holds [s] (paper: 5 ms).
+        object_mass: the planner's model of the object's mass m° of Eq. (13) [kg]; null = the
+            plant's (a robustness study sets ``world.object_mass`` apart from it).
     """
 
     arm1: ArmGainsConfig = dc.field(
@@ -81,12 +84,15 @@ class DistributedImpedanceConfig:
     compensate_contact_deflection: bool = True
     free_object_directions: int = 0
     control_period: float = 0.005
+    object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
 
     def validate(self, where="controller.distributed_impedance"):
         if self.frame_mode not in FRAME_MODES:
             raise ConfigError(
                 f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}"
             )
+        if self.object_mass is not None and not self.object_mass > 0.0:
+            raise ConfigError(f"{where}.object_mass: expected > 0 [kg], got {self.object_mass!r}")
         if not self.control_period >= 0.0:
             raise ConfigError(
                 f"{where}.control_period: expected >= 0 [s], got {self.control_period!r}"

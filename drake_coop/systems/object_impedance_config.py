@@ -8,6 +8,7 @@ Re-exported by :mod:`drake_coop.systems.object_impedance`.
 # No ``from __future__ import annotations``: Drake's yaml_load_typed reads the field types.
 
 import dataclasses as dc
+import typing
 from typing import Any
 
 import numpy as np
@@ -48,6 +49,11 @@ class ObjectImpedanceConfig:
         desired_position: object position reference [m]; empty = initial estimate.
         desired_rpy_deg: object xyz-Euler reference [deg]; empty = initial estimate.
         desired_wrench: the desired wrench F* of Eq. (22) (f [N], τ [N·m]); empty = zero.
+        object_mass: the controller's model of the object's mass m in Eq. (18) [kg]; null = the
+            plant's (a robustness study sets the plant's ``world.object_mass`` apart from it).
+        grasp_offset_errors: errors of the controller's model of the grasp points on the
+            object, per contact (x, y, z) in the hand frame [m], flattened (6 for two hands);
+            empty = exact.
         control_period: 0 = continuous controller; > 0: sampled with a zero-order hold [s].
     """
 
@@ -75,6 +81,8 @@ class ObjectImpedanceConfig:
     desired_position: list[float] = dc.field(default_factory=list)
     desired_rpy_deg: list[float] = dc.field(default_factory=list)
     desired_wrench: list[float] = dc.field(default_factory=list)
+    object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+    grasp_offset_errors: list[float] = dc.field(default_factory=list)
     control_period: float = 0.0
 
     @classmethod
@@ -140,6 +148,13 @@ class ObjectImpedanceConfig:
             raise ConfigError(
                 f"{where}.desired_position: expected 3 values [m], got {len(self.desired_position)}"
             )
+        if self.object_mass is not None and not self.object_mass > 0.0:
+            raise ConfigError(f"{where}.object_mass: expected > 0 [kg], got {self.object_mass!r}")
+        if self.grasp_offset_errors and len(self.grasp_offset_errors) % 3:
+            raise ConfigError(
+                f"{where}.grasp_offset_errors: expected 3 values per contact [m], got "
+                f"{len(self.grasp_offset_errors)}"
+            )
         if self.desired_wrench and len(self.desired_wrench) != 6:
             raise ConfigError(
                 f"{where}.desired_wrench: expected 6 values (force [N], torque [N·m]), got "
@@ -193,9 +208,11 @@ class ObjectImpedanceConfig:
             annihilator=self.annihilator,
             pinv_damping=self.pinv_damping,
             include_contact_torque=self.include_contact_torque,
-            mass=world.object_body.default_mass(),
+            mass=self.object_mass
+            if self.object_mass is not None
+            else world.object_body.default_mass(),
             gravity=world.plant.gravity_field().gravity_vector(),
-            grasp_offsets=grasp_offsets_from_world(world),
+            grasp_offsets=self._model_grasp_offsets(world),
             pairs=pairs,
             k_p=self.internal_force_kp,
             k_i=self.internal_force_ki,
@@ -203,6 +220,20 @@ class ObjectImpedanceConfig:
             internal_components=self.internal_force_components,
             k_r=self.internal_torque_kp,
         )
+
+    def _model_grasp_offsets(self, world):
+        """The controller's X_HO per contact: the world's, its translations off by
+        ``grasp_offset_errors``."""
+        offsets = grasp_offsets_from_world(world)
+        err = np.asarray(self.grasp_offset_errors, float).reshape(-1, 3)
+        if not err.size:
+            return offsets
+        if err.shape[0] != len(offsets):
+            raise ConfigError(
+                f"controller.object_impedance.grasp_offset_errors: expected 3 values for each of "
+                f"the {len(offsets)} contacts, got {err.size}"
+            )
+        return [(p + e, R) for (p, R), e in zip(offsets, err)]
 
     def joint_reference(self, joint_names, q0) -> np.ndarray:
         """q* [rad]: the named references, the initial angles elsewhere."""
