@@ -239,23 +239,53 @@ def cmd_osim(args) -> int:
     return 0
 
 
-def cmd_map(args) -> int:
-    from drake_coop.analysis.maps import plot_map, stability_map
+def cmd_sweep(args) -> int:
+    from drake_coop.sweep import load_sweep, run_sweep
+    from drake_coop.sweep.report import write_report
 
-    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / "maps"
-    out.mkdir(parents=True, exist_ok=True)
+    spec = load_sweep(args.spec)  # a bad spec is refused here, before any worker starts
+    out = (
+        pathlib.Path(args.out)
+        if args.out
+        else pathlib.Path("out") / "sweeps" / pathlib.Path(spec.path).stem
+    )
+    where = (
+        f"the cluster at {args.scheduler}"
+        if args.scheduler
+        else (f"a local cluster of {args.workers or 'all'} worker processes")
+    )
+    print(f"sweep {spec.path}: {len(spec.points())} points of {spec.scenario.name} on {where}")
+    df = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler)
+    files = write_report(spec, df, out)
+    counts = df["status"].value_counts().to_dict()
     print(
-        f"stability map {args.name}: one equilibrium, then a linearization per grid point",
+        "points: "
+        + ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+        + f"; results {out / 'results.parquet'}, "
+        + ", ".join(str(f.name) for f in files)
+    )
+    return 0
+
+
+def cmd_map(args) -> int:
+    from drake_coop.sweep import load_sweep, regrid, run_sweep
+    from drake_coop.sweep.report import map_result, write_report
+
+    spec = load_sweep(args.name)
+    if args.grid:
+        spec = regrid(spec, args.grid)
+    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / "maps" / args.name
+    print(
+        f"stability map {args.name} (sweep diagrams/sweeps/{args.name}.yaml): "
+        f"{len(spec.points())} points",
         flush=True,
     )
-    result = stability_map(args.name, processes=args.processes, grid=args.grid)
-    plot_map(result, out / f"{args.name}.png")
+    df = run_sweep(spec, out, workers=args.processes)
+    write_report(spec, df, out)
+    result = map_result(spec, df)
     result.to_csv(out / f"{args.name}.csv")
     n, k = result.stable.size, int(result.stable.sum())
-    print(
-        f"{k} of {n} points stable; figure {out / (args.name + '.png')}, table "
-        f"{out / (args.name + '.csv')}"
-    )
+    print(f"{k} of {n} points stable; figure {out / 'map.png'}, table {out / (args.name + '.csv')}")
     return 0
 
 
@@ -308,12 +338,23 @@ def main(argv=None) -> int:
     p.add_argument("scenario", help="scenario name or path")
     p.add_argument("--json", help="also write the result to this JSON file")
     p.set_defaults(func=cmd_osim)
-    from drake_coop.analysis.maps import MAPS
-
-    p = sub.add_parser("map", help="stability map over two gains (parallel, CSV + PNG)")
-    p.add_argument("name", choices=sorted(MAPS))
-    p.add_argument("--grid", type=int, help="values per axis (default: the preset's)")
-    p.add_argument("--out", help="output folder (default out/maps)")
+    p = sub.add_parser(
+        "sweep", help="parameter grid or Monte Carlo over a scenario, on Dask (results.parquet)"
+    )
+    p.add_argument("spec", help="sweep spec (a YAML path, or a name in diagrams/sweeps/)")
+    p.add_argument("--out", help="results folder (default out/sweeps/<spec>); rerun to resume")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument(
+        "--workers", type=int, help="local worker processes (default: the core count)"
+    )
+    group.add_argument(
+        "--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786"
+    )
+    p.set_defaults(func=cmd_sweep)
+    p = sub.add_parser("map", help="a shipped stability map (a sweep of diagrams/sweeps/)")
+    p.add_argument("name", help="transport_force_loop, contact_mass_damping or object_impedance")
+    p.add_argument("--grid", type=int, help="values per axis (default: the spec's)")
+    p.add_argument("--out", help="output folder (default out/maps/<name>)")
     p.add_argument("--processes", type=int, help="worker processes (default: all cores)")
     p.set_defaults(func=cmd_map)
     args = parser.parse_args(argv)

@@ -595,7 +595,7 @@ def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
 
 def dump_scenario(scenario: Scenario) -> str:
     """The scenario as YAML text that :func:`load_scenario_text` reads back to an equal scenario."""
-    data = {}
+    data: dict[str, typing.Any] = {}
     for f in dc.fields(Scenario):
         value = getattr(scenario, f.name)
         if f.name == "controller":
@@ -603,6 +603,8 @@ def dump_scenario(scenario: Scenario) -> str:
             data["controller"] = {"type": c.type, c.type: yaml_load(data=yaml_dump_typed(c.config))}
         elif dc.is_dataclass(value):
             data[f.name] = yaml_load(data=yaml_dump_typed(value))
+        elif isinstance(value, list) and value and dc.is_dataclass(value[0]):
+            data[f.name] = [yaml_load(data=yaml_dump_typed(v)) for v in value]
         else:
             data[f.name] = value
     return yaml_dump(data)

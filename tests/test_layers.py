@@ -11,7 +11,8 @@ relative imports. Layers, bottom up (a module may import its own layer and the o
 5. ``scenario``
 6. ``runner``
 7. ``analysis``
-8. ``cli``
+8. ``sweep``
+9. ``cli``
 """
 
 import ast
@@ -34,7 +35,8 @@ LAYERS = {
     "scenario": 5,
     "runner": 6,
     "analysis": 7,
-    "cli": 8,
+    "sweep": 8,
+    "cli": 9,
 }
 
 

@@ -27,6 +27,14 @@ def test_every_shipped_scenario_loads_and_round_trips(name):
     assert dc.asdict(again) == dc.asdict(s)
 
 
+def test_faults_round_trip():
+    text = (diagrams_dir() / "hold_posture.yaml").read_text()
+    text += "\nfaults: [{kind: noise, index: 2, sigma: 0.5, seed: 4, start_s: 0.1, end_s: 0.3}]\n"
+    s = load_scenario_text(text, filename="f.yaml")
+    again = load_scenario_text(dump_scenario(s), filename="dump")
+    assert again.faults == s.faults and again.faults[0].end_s == 0.3
+
+
 def test_list_has_descriptions():
     names = dict(list_scenarios())
     assert "hold_posture" in names and "invalid" not in names["hold_posture"]

@@ -1,9 +1,11 @@
-"""Stability maps: sweep two gains on a grid, linearize at every point, plot and tabulate.
+"""Stability maps: the per-point linearization of a grid over two gains, and its plot and table.
 
-One equilibrium is found for the scenario's nominal gains (the swept gains — damping, force-loop
-gains, target masses — do not move the static equilibrium, and each point is Newton-refined
-anyway); every grid point then rebuilds the analysis diagram with its gains, refines the
-equilibrium and linearizes by autodiff. Points run in parallel over the machine's cores.
+The grids are sweep specs (``diagrams/sweeps/*.yaml``, run by :mod:`drake_coop.sweep` on Dask;
+``drake-coop map NAME`` runs one). One equilibrium is found for the scenario's nominal gains
+(:func:`equilibrium_state`, or :func:`sampled_steady_state` for period maps: the swept gains —
+damping, force-loop gains, target masses — do not move the static equilibrium, and each point
+is Newton-refined anyway); every point then rebuilds the analysis diagram with its gains,
+refines the equilibrium and linearizes by autodiff (:func:`point_stability`).
 
 A point is stable when every mode decays apart from the structural zeros and the neutral
 directions the scenario's structure predicts (``expected_zeros``, e.g. the contact task's free
@@ -13,12 +15,12 @@ Sampled maps (period maps) integrate the plant with the scenario's step refined
 scenario's own step: points stable only with the refined step are circled — there the
 scenario's integrator is not converged and its growth is numerical.
 
-Presets (:data:`MAPS`):
+Shipped maps (``diagrams/sweeps/``):
 
 * ``transport_force_loop`` — b and k_F of Szewczyk's F_y¹ loop in the transport task, with the
   sufficient boundary of Eq. (25), b(b + 1/k_F) = m k.
 * ``contact_mass_damping`` — the target mass m of arm 2 (the F_y² loop, which violates Eq. 25 as
-  printed) against the contact damping ratio ζ_c = c / (2√(k_c m_object)) of the point contacts.
+  printed) against the contact damping c = 2 ζ_c √(k_c m_object) of the point contacts.
 * ``object_impedance`` — Abdallah's translational object damping B_o against stiffness K_o.
 """
 
@@ -26,17 +28,12 @@ from __future__ import annotations
 
 import csv
 import dataclasses as dc
-import multiprocessing
-import os
 import pathlib
-import sys
-import time
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 
-from drake_coop.errors import SimulationError, UnknownNameError
+from drake_coop.errors import SimulationError
 
 
 @dc.dataclass
@@ -62,156 +59,75 @@ class MapSpec:
     sampled: bool = False  # analyze the sampled loop (period map) instead of the continuous variant
 
 
-def _scalar(path):
-    return lambda v: {path: float(v)}
+# ------------------------------------------------------------------------- one grid point
 
 
-def _mass(arm):
-    return lambda v: {
-        f"controller.distributed_impedance.{arm}.x.mass": float(v),
-        f"controller.distributed_impedance.{arm}.y.mass": float(v),
-    }
+def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: bool = False):
+    """The linearized verdict of one scenario from a shared seed state (a sweep point).
 
+    Continuous (default): ``seed_state`` = (x_eq, t) of :func:`equilibrium_state`; the analysis
+    variant of ``scenario`` starts there, Newton-refines its equilibrium and linearizes by
+    autodiff. Sampled: ``seed_state`` = (t, continuous state, discrete groups) of
+    :func:`sampled_steady_state`; the period map by finite differences with the plant
+    integrated ``ANALYSIS_REFINEMENT`` times finer, and again with the scenario's own step.
 
-def _contact_damping(k_c=1.0e5, m_obj=0.5):
-    return lambda z: {"world.grasp.translational_damping": float(2.0 * z * np.sqrt(k_c * m_obj))}
-
-
-def _object_gain(field, angular):
-    return lambda v: {f"controller.object_impedance.{field}": [float(v)] * 3 + list(angular)}
-
-
-def _eq25(m, k):
-    def margin(b, kf):
-        lhs = b * (b + 1.0 / kf)
-        return (lhs - m * k) / (lhs + m * k)
-
-    return margin
-
-
-MAPS = {
-    "transport_force_loop": MapSpec(
-        "transport_force_loop",
-        "szewczyk_transport",
-        Axis(
-            "b of F_y¹ [N·s/m]",
-            np.geomspace(5.0, 3000.0, 10),
-            _scalar("controller.distributed_impedance.arm1.y.damping"),
-        ),
-        Axis(
-            "k_F of F_y¹ [m/(s·N)]",
-            np.geomspace(1e-3, 1.0, 10),
-            _scalar("controller.distributed_impedance.arm1.y.force_gain"),
-        ),
-        analytic=_eq25(45.0, 6200.0),
-        analytic_label="Eq. (25): b(b + 1/k_F) = m k",
-    ),
-    "contact_mass_damping": MapSpec(
-        "contact_mass_damping",
-        "szewczyk_contact",
-        Axis("target mass m of arm 2 [kg]", np.linspace(20.0, 80.0, 9), _mass("arm2")),
-        Axis("contact damping ratio ζ_c", np.geomspace(0.01, 0.4, 9), _contact_damping()),
-        expected_zeros=1,
-        sampled=True,
-        analytic=lambda m, z: _eq25(m, 5400.0)(85.0, 6e-3),
-        analytic_label="Eq. (25) for F_y² (fails everywhere)",
-    ),
-    "object_impedance": MapSpec(
-        "object_impedance",
-        "abdallah_object_impedance_step",
-        Axis(
-            "B_o translational [N·s/m]",
-            np.geomspace(1.0, 300.0, 8),
-            _object_gain("object_damping", [3.0] * 3),
-        ),
-        Axis(
-            "K_o translational [N/m]",
-            np.geomspace(10.0, 3000.0, 8),
-            _object_gain("object_stiffness", [5.0] * 3),
-        ),
-        expected_zeros=3,
-        disable_disturbance=True,
-    ),
-}
-
-
-# ------------------------------------------------------------------------------- the workers
-
-_WORK: dict[str, Any] = {}
-
-
-def _init_worker(scenario, x_eq, hold, expected_zeros, sampled):
-    _WORK.update(
-        scenario=scenario, x_eq=x_eq, hold=hold, expected_zeros=expected_zeros, sampled=sampled
-    )
-
-
-def _evaluate_sampled(i, j, overrides):
-    import copy
-
+    Returns:
+        {"stable", "max_real_part", "residual", "stable_with_scenario_integrator"} (the last
+        None for continuous maps, or when the scenario's step fails over one period).
+    """
     from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, integrator_setup
-    from drake_coop.analysis.linearize import sampled_linearization, set_by_path
+    from drake_coop.analysis.linearize import (
+        Linearizer,
+        analysis_scenario,
+        find_equilibrium,
+        sampled_linearization,
+    )
     from drake_coop.analysis.report import stability_report
     from drake_coop.runner import build
 
-    s = copy.deepcopy(_WORK["scenario"])
-    for path, value in overrides.items():
-        set_by_path(s, path, value)
-    s.validate()
+    if sampled:
+        built = build(scenario, loggers=False)
+        ctx = built.diagram.CreateDefaultContext()
+        t, xc, xd = seed_state
+        ctx.SetTime(t)
+        ctx.SetContinuousState(xc)
+        for g, v in enumerate(xd):
+            ctx.SetDiscreteState(g, v)
+        period = scenario.controller.control_period
+        model = sampled_linearization(
+            built.diagram, ctx, period, configure=integrator_setup(scenario, ANALYSIS_REFINEMENT)
+        )
+        rep = stability_report(model, expected_zeros=expected_zeros)
+        try:  # the same period map with the scenario's own integration step (what `run` does)
+            own = stability_report(
+                sampled_linearization(
+                    built.diagram, ctx, period, configure=integrator_setup(scenario)
+                ),
+                expected_zeros=expected_zeros,
+            ).stable_excluding_neutral
+        except SimulationError:
+            own = None  # the scenario's integrator fails over one period: not a verdict
+        return {
+            "stable": bool(rep.stable_excluding_neutral),
+            "max_real_part": float(rep.max_real_part),
+            "residual": float(model.equilibrium_residual),
+            "stable_with_scenario_integrator": own,
+        }
+    s = analysis_scenario(scenario)
     built = build(s, loggers=False)
     ctx = built.diagram.CreateDefaultContext()
-    t, xc, xd = _WORK["x_eq"]
-    ctx.SetTime(t)
-    ctx.SetContinuousState(xc)
-    for g, v in enumerate(xd):
-        ctx.SetDiscreteState(g, v)
-    period = s.controller.control_period
-    model = sampled_linearization(
-        built.diagram, ctx, period, configure=integrator_setup(s, ANALYSIS_REFINEMENT)
-    )
-    rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
-    try:  # the same period map with the scenario's own integration step (what `run` does)
-        own = stability_report(
-            sampled_linearization(built.diagram, ctx, period, configure=integrator_setup(s)),
-            expected_zeros=_WORK["expected_zeros"],
-        ).stable_excluding_neutral
-    except SimulationError:
-        own = (
-            None  # the scenario's integrator fails over one period: shown as such, not as a verdict
-        )
-    return i, j, rep.max_real_part, rep.stable_excluding_neutral, model.equilibrium_residual, own
-
-
-def _evaluate(task):
-    """One grid point: (i, j, overrides) -> (i, j, max real part, stable, residual, stable with the
-    scenario's integrator (sampled maps; None otherwise))."""
-    from drake_coop.analysis.linearize import Linearizer, analysis_scenario, find_equilibrium
-    from drake_coop.analysis.report import stability_report
-    from drake_coop.runner import build
-
-    i, j, overrides = task
-    try:
-        if _WORK["sampled"]:
-            return _evaluate_sampled(i, j, overrides)
-        s = analysis_scenario(_WORK["scenario"], **overrides)
-        built = build(s, loggers=False)
-        ctx = built.diagram.CreateDefaultContext()
-        ctx.SetTime(_WORK["hold"])
-        ctx.SetContinuousState(_WORK["x_eq"])
-        ctx, residual = find_equilibrium(built.diagram, ctx, settle_time=0.0)
-        model = Linearizer(built.diagram).linearize(ctx, cross_check=False)
-        rep = stability_report(model, expected_zeros=_WORK["expected_zeros"])
-        return i, j, rep.max_real_part, rep.stable_excluding_neutral, residual, None
-    except Exception as err:  # a failing point is reported (as "failed"), not fatal
-        return i, j, float("nan"), None, repr(err), None
-
-
-def _progress(done, total, start):
-    width = 30
-    k = int(width * done / total)
-    rate = done / max(time.time() - start, 1e-9)
-    sys.stderr.write(f"\r  [{'#' * k}{'.' * (width - k)}] {done}/{total} points, {rate:.1f}/s")
-    sys.stderr.flush()
+    x_eq, hold = seed_state
+    ctx.SetTime(hold)
+    ctx.SetContinuousState(x_eq)
+    ctx, residual = find_equilibrium(built.diagram, ctx, settle_time=0.0)
+    model = Linearizer(built.diagram).linearize(ctx, cross_check=False)
+    rep = stability_report(model, expected_zeros=expected_zeros)
+    return {
+        "stable": bool(rep.stable_excluding_neutral),
+        "max_real_part": float(rep.max_real_part),
+        "residual": float(residual),
+        "stable_with_scenario_integrator": None,
+    }
 
 
 @dc.dataclass
@@ -297,65 +213,6 @@ def equilibrium_state(scenario):
     else:
         ctx, _ = find_equilibrium(built.diagram, settle_time=scenario.simulation.duration)
     return ctx.get_continuous_state_vector().CopyToVector(), ctx.get_time()
-
-
-def stability_map(
-    name: str, *, processes: int | None = None, grid: int | None = None, progress: bool = True
-):
-    """Computes a preset map (see :data:`MAPS`); ``grid`` overrides the number of values per
-    axis."""
-    from drake_coop.scenario import load_scenario
-
-    if name not in MAPS:
-        raise UnknownNameError(f"map: expected one of {sorted(MAPS)}, got {name!r}")
-    spec = MAPS[name]
-    if grid:
-        spec = dc.replace(
-            spec,
-            x=dc.replace(spec.x, values=_regrid(spec.x.values, grid)),
-            y=dc.replace(spec.y, values=_regrid(spec.y.values, grid)),
-        )
-    scenario = load_scenario(spec.scenario)
-    if spec.disable_disturbance:
-        scenario.disturbance.enabled = False
-    if spec.sampled:
-        x_eq, hold = sampled_steady_state(scenario), 0.0
-    else:
-        x_eq, hold = equilibrium_state(scenario)
-    tasks = [
-        (i, j, {**spec.x.overrides(xv), **spec.y.overrides(yv)})
-        for j, yv in enumerate(spec.y.values)
-        for i, xv in enumerate(spec.x.values)
-    ]
-    shape = (len(spec.y.values), len(spec.x.values))
-    re, st, res = np.full(shape, np.nan), np.zeros(shape, bool), np.full(shape, np.nan)
-    failed = np.zeros(shape, bool)
-    own = np.full(shape, np.nan) if spec.sampled else None  # 1 stable, 0 unstable, NaN failed
-    processes = processes or os.cpu_count() or 1
-    ctx = multiprocessing.get_context("fork")
-    start = time.time()
-    with ctx.Pool(
-        processes,
-        initializer=_init_worker,
-        initargs=(scenario, x_eq, hold, spec.expected_zeros, spec.sampled),
-    ) as pool:
-        for k, (i, j, r, s, q, o) in enumerate(pool.imap_unordered(_evaluate, tasks), start=1):
-            re[j, i], st[j, i], failed[j, i] = r, bool(s), s is None
-            if own is not None and o is not None:
-                own[j, i] = float(bool(o))
-            res[j, i] = q if isinstance(q, float) else np.nan
-            if progress:
-                _progress(k, len(tasks), start)
-    if progress:
-        sys.stderr.write("\n")
-    return MapResult(spec, re, st, res, failed, own)
-
-
-def _regrid(values, n):
-    v = np.asarray(values, float)
-    if np.all(v > 0) and v[-1] / v[0] > 20:
-        return np.geomspace(v[0], v[-1], n)
-    return np.linspace(v[0], v[-1], n)
 
 
 def plot_map(result: MapResult, path: pathlib.Path):

@@ -20,7 +20,7 @@ from drake_coop.runner.build import Built, build
 from drake_coop.runner.simulate import check_duration, simulate
 from drake_coop.scenario import Scenario
 
-__all__ = ["commit_output", "metrics", "prepare_output", "run", "write_plots"]
+__all__ = ["commit_output", "evaluate", "metrics", "prepare_output", "run", "write_plots"]
 
 
 def _rotation_angle_deg(R_a, R_b) -> float:
@@ -155,6 +155,28 @@ def write_plots(built: Built, sig: dict, out_dir: pathlib.Path) -> list[pathlib.
     if setup.extra_plots is not None:
         paths.extend(setup.extra_plots(sig, out_dir, built.scenario.name))
     return paths
+
+
+def evaluate(scenario: Scenario, *, duration: float | None = None) -> dict:
+    """Runs a scenario and returns its metrics dict, with ``status`` and ``stop`` as in
+    metrics.json, writing nothing (a sweep point). A safety stop is a result, not an error.
+
+    Raises:
+        SimulationError, ConfigError: an internal failure or a bad scenario.
+    """
+    built = build(scenario)
+    stop = None
+    try:
+        sig = simulate(built, duration=duration, progress=False)
+    except SafetyStop as err:
+        if err.signals is None:
+            return {"scenario": scenario.name, "status": err.status, "stop": err.record()}
+        stop, sig = err, err.signals
+    result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
+    result.update(metrics(built, sig))
+    result.update(_safety_metrics(built))
+    result["stop"] = stop.record() if stop is not None else None
+    return result
 
 
 def prepare_output(out_dir, *, force: bool = False) -> pathlib.Path:

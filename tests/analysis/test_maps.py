@@ -5,17 +5,18 @@ import pytest
 
 from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, RHO_AGREEMENT_TOL, analyze_sampled
 from drake_coop.analysis.linearize import set_by_path
-from drake_coop.analysis.maps import MAPS, plot_map, stability_map
+from drake_coop.analysis.maps import plot_map
 from drake_coop.errors import SimulationError
 from drake_coop.math.distributed_planner import measured_internal_force
 from drake_coop.runner import run
 from drake_coop.scenario import load_scenario
+from drake_coop.sweep import stability_map
 
 pytestmark = pytest.mark.slow
 
 
 def test_transport_force_loop_map_eq_25_is_sufficient_and_conservative(tmp_path):
-    result = stability_map("transport_force_loop", grid=5, processes=2, progress=False)
+    result = stability_map("transport_force_loop", grid=5, workers=2, progress=False)
     spec = result.spec
     margins = np.array([[spec.analytic(x, y) for x in spec.x.values] for y in spec.y.values])
     assert not np.isnan(result.max_real_part).any()
@@ -32,9 +33,11 @@ def test_transport_force_loop_map_eq_25_is_sufficient_and_conservative(tmp_path)
 
 def _contact(m, zeta):
     s = load_scenario("szewczyk_contact")
+    # the contact_mass_damping sweep's keys: arm 2's target mass, c = 2 ζ_c √(k_c m_object)
     overrides = {
-        **MAPS["contact_mass_damping"].x.overrides(m),
-        **MAPS["contact_mass_damping"].y.overrides(zeta),
+        "controller.distributed_impedance.arm2.x.mass": m,
+        "controller.distributed_impedance.arm2.y.mass": m,
+        "world.grasp.translational_damping": 2.0 * zeta * np.sqrt(1.0e5 * 0.5),
     }
     for path, value in overrides.items():
         set_by_path(s, path, value)
