@@ -19,6 +19,7 @@ refused. A progress line shows done / total and an ETA.
 from __future__ import annotations
 
 import json
+import logging
 import math
 import os
 import pathlib
@@ -138,7 +139,9 @@ def _client(workers: int | None, scheduler: str | None):
         processes=True,
         host="127.0.0.1",
         dashboard_address=None,
-        silence_logs=40,
+        # CRITICAL: a point's failure reaches its row; at shutdown a worker's heartbeat racing
+        # the closing scheduler logs a CommClosedError traceback at ERROR, which is noise.
+        silence_logs=logging.CRITICAL,
     )
     return Client(cluster), cluster
 

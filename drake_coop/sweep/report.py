@@ -50,6 +50,10 @@ KEY_METRICS = (
     "max_real_part",
 )
 
+#: A metric whose range over the points is below this fraction of its size is left out of
+#: ecdf.png (it stays in quantiles.csv).
+SPREAD_RTOL = 1e-6
+
 
 def write_report(spec, df, out_dir) -> list[pathlib.Path]:
     """Writes the figures and tables that apply to the spec (see the module docstring)."""
@@ -91,6 +95,15 @@ def _quantiles(df, spec, path):
     return path
 
 
+def _spread(series) -> bool:
+    """Whether a metric varies over the points by more than SPREAD_RTOL of its size (a metric
+    the controller holds exactly, like a regulated force, has no distribution to plot)."""
+    v = series.dropna().to_numpy(float)
+    if not v.size:
+        return False
+    return bool(np.ptp(v) > SPREAD_RTOL * max(1.0, float(np.max(np.abs(v)))))
+
+
 def _ecdf(df, spec, path):
     import matplotlib
 
@@ -100,7 +113,7 @@ def _ecdf(df, spec, path):
     from drake_coop.plots import save_figure
 
     ok = df[df["status"] == "completed"]
-    cols = [c for c in _numeric(ok, spec) if c in KEY_METRICS and ok[c].notna().any()][:6]
+    cols = [c for c in _numeric(ok, spec) if c in KEY_METRICS and _spread(ok[c])][:6]
     n = max(1, len(cols))
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.0), squeeze=False)
     for ax, c in zip(axes[0], cols):
@@ -110,6 +123,7 @@ def _ecdf(df, spec, path):
         ax.set_ylabel("fraction of points ≤", fontsize=7)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=7)
+        ax.ticklabel_format(axis="x", useOffset=False)
     failed = int((df["status"] != "completed").sum())
     fig.suptitle(
         f"{spec.scenario.name}: {len(ok)} of {len(df)} points completed"
