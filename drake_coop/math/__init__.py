@@ -19,6 +19,8 @@ Modules:
     object_impedance_law: Abdallah's whole controller per tick, validated once.
     trajectories: rest-to-rest quintic task profiles (Szewczyk Secs. 5.3, 6).
     pose: rotation helpers (roll-pitch-yaw, quaternions, mean rotation).
+    finger_contact: point-contact grasps with friction: rigid fit of contact points, friction-cone
+        margins, the smallest squeeze inside the cones (Abdallah Secs. III-B, V).
 """
 
 # Kernels the other layers use (systems, analysis).

@@ -10,7 +10,8 @@ Modules: :mod:`~drake_coop.plant.grasp_models` (bushing / rigid grasps),
     :mod:`~drake_coop.plant.world`
 (handles, shared helpers), :mod:`~drake_coop.plant.abdallah_world`,
 :mod:`~drake_coop.plant.planar_cell`,
-:mod:`~drake_coop.plant.arms_plant`.
+:mod:`~drake_coop.plant.arms_plant`, :mod:`~drake_coop.plant.fingers_world` (three fingers
+holding a sphere or box by frictional point contact).
 """
 
 from drake_coop.plant.abdallah_world import add_abdallah_world

@@ -9,6 +9,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from drake_coop.errors import UnknownNameError
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.abdallah_world import HUMANOID_URL
+from drake_coop.plant.fingers_world import make_hand_plant
 from drake_coop.plant.planar_cell import PLANAR_ARM_URLS, PLANAR_ARMS
 from drake_coop.plant.world import add_actuators, check_choice, make_parser
 
@@ -46,9 +47,11 @@ def make_arms_plant(
         if not effort_limits:
             plant.RemoveAllJointActuatorEffortLimits()
         plant.Finalize()
+    elif model_set == "fingers":
+        plant, joints = make_hand_plant(effort_limits=effort_limits)
     else:
         raise UnknownNameError(
-            f"model_set: expected one of ['abdallah', 'planar_cell'], got '{model_set}'"
+            f"model_set: expected one of ['abdallah', 'planar_cell', 'fingers'], got '{model_set}'"
         )
     for k, j in enumerate(joints):
         if j.position_start() != k:
@@ -83,4 +86,8 @@ def make_arms_model_plant(
     plant, joints = make_arms_plant(model_set, arm=arm, effort_limits=effort_limits)
     if model_set == "abdallah":
         return ArmsPlant(plant, joints, ["right_grasp", "left_grasp"], [ContactKind.HAND] * 2)
+    if model_set == "fingers":
+        # the fingertip sphere centres; a finger controller evaluates its Jacobians at the
+        # sensed contact points on the distal links (drake_coop.systems.finger_impedance)
+        return ArmsPlant(plant, joints, ["tip1", "tip2", "tip3"], [ContactKind.POINT] * 3)
     return ArmsPlant(plant, joints, ["fingertip"], [ContactKind.POINT])

@@ -33,7 +33,7 @@ class WorldHandles:
     """What :func:`add_abdallah_world` and :func:`add_planar_cell` return.
 
     Attributes:
-        model_set: "abdallah" or "planar_cell".
+        model_set: "abdallah", "planar_cell" or "fingers".
         plant, scene_graph: the MultibodyPlant and SceneGraph in the builder.
         robot_instances: model instance per robot name.
         object_instance, object_body, object_joint: the manipulated object and its joint.
@@ -43,6 +43,8 @@ class WorldHandles:
         grasp: the grasp configuration used.
         arms: arm names and, per arm, the slice of ``arm_joints`` it owns.
         wall_instance: the contact task's wall (planar cell only).
+        finger_grasp: the finger world's grasp points, normals and contact configuration
+            (:class:`~drake_coop.plant.fingers_world.FingerGrasp`; finger world only).
     """
 
     model_set: str
@@ -59,6 +61,7 @@ class WorldHandles:
     grasp: GraspConfig
     arms: dict
     wall_instance: object = None
+    finger_grasp: object = None
 
     @property
     def num_arm_dofs(self) -> int:

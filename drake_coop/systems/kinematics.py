@@ -180,6 +180,34 @@ class ArmModel:
             Jdot_qdot=np.concatenate(As),
         )
 
+    def evaluate_at_points(self, q, v, points) -> ArmState:
+        """:meth:`evaluate`, with each POINT contact's position, Jacobian and J̇q̇ taken at the
+        given world point on its frame's body instead of at the frame's origin (a rolling
+        fingertip contact, sensed each tick).
+
+        Args:
+            points: world contact points [m], shape (k, 3); used for POINT contacts only.
+        """
+        s = self.evaluate(q, v)
+        plant, ctx, world = self.plant, self.context, self._world
+        p = np.array(s.p, copy=True)
+        J = np.array(s.J, copy=True)
+        a = np.array(s.Jdot_qdot, copy=True)
+        row = 0
+        for i, (frame, dim) in enumerate(zip(self.frames, self.dims)):
+            if dim == ContactKind.POINT.rows:
+                body = frame.body().body_frame()
+                offset = body.CalcPoseInWorld(ctx).inverse() @ np.asarray(points[i], float)
+                p[i] = points[i]
+                J[row : row + 3] = plant.CalcJacobianTranslationalVelocity(
+                    ctx, JacobianWrtVariable.kV, body, offset, world, world
+                )
+                a[row : row + 3] = plant.CalcBiasTranslationalAcceleration(
+                    ctx, JacobianWrtVariable.kV, body, offset, world, world
+                ).reshape(3)
+            row += dim
+        return dc.replace(s, p=p, J=J, Jdot_qdot=a, _M_factor=None)
+
 
 class CompiledArmModel:
     """The float fast path of :class:`ArmModel`: the same quantities from one compiled call

@@ -206,6 +206,9 @@ def test_generated_files_match_their_generators():
     gen = _run_generator(root / "planar_cell" / "make_sdf.py")
     for fname, text in gen.files().items():
         assert (root / "planar_cell" / fname).read_text() == text, fname
+    gen = _run_generator(root / "three_finger_hand" / "make_sdf.py")
+    for fname, make in gen.FILES.items():
+        assert (root / "three_finger_hand" / fname).read_text() == make(), fname
 
 
 @pytest.mark.parametrize(

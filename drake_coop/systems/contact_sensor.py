@@ -1,0 +1,160 @@
+"""Fingertip contact sensing from the plant's contact results (finger grasps).
+
+The finger world holds the object by Drake point contact with friction; this system plays the
+fingertip force/tactile sensors. Per finger, in the order of ``WorldHandles.contacts``:
+
+* ``grasp_forces`` (3 per finger): the force applied BY the fingertip ON the object [N], world
+  components — the same convention as the hands' grasp-force port (Abdallah Eq. 14's f).
+* ``contact_points`` (3 per finger): where the contact is, world [m]. While a finger has no
+  contact the last point is held (initially the grasp-time point).
+* ``contact_state`` (7 per finger): normal force f_n = −f·n [N], tangential force |f_t| [N],
+  slip speed [m/s] (Drake's tangential speed of the fingertip relative to the object), in
+  contact (1/0), and the object's outward normal n (3).
+
+Several point pairs on one finger (not expected with sphere fingertips) are summed; the point is
+their force-weighted mean.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem
+
+from drake_coop.errors import ConfigError
+
+__all__ = ["CONTACT_STATE_FIELDS", "FingerContactSensor", "add_finger_contact_sensor"]
+
+#: Entries of ``contact_state`` per finger.
+CONTACT_STATE_FIELDS = ("normal_force_N", "tangential_force_N", "slip_speed_mps", "in_contact")
+_STATE = 7
+
+
+class FingerContactSensor(LeafSystem):
+    """Per-finger contact forces, points, normal/tangential split and slip from ContactResults.
+
+    .. pydrake_system::
+
+        name: FingerContactSensor
+        input_ports:
+        - contact_results
+        output_ports:
+        - grasp_forces
+        - contact_points
+        - contact_state
+
+    Args:
+        world: finger-world handles (``add_fingers_world``): the plant, its object body and
+            the contacts, whose robot frames are on the fingertips' bodies.
+    """
+
+    def __init__(self, world):
+        super().__init__()
+        plant = world.plant
+        if world.finger_grasp is None:
+            raise ConfigError("world: FingerContactSensor needs the finger world")
+        self._plant = plant
+        self._finger_of = {}
+        for i, c in enumerate(world.contacts):
+            body = c.robot_frame.body()
+            for gid in plant.GetCollisionGeometriesForBody(body):
+                self._finger_of[gid] = i
+        self._object_geoms = set(plant.GetCollisionGeometriesForBody(world.object_body))
+        if not self._finger_of or not self._object_geoms:
+            raise ConfigError("world: the fingertips and the object need collision geometry")
+        self._k = len(world.contacts)
+        ctx = plant.CreateDefaultContext()
+        self._p0 = np.concatenate(
+            [c.object_frame.CalcPoseInWorld(ctx).translation() for c in world.contacts]
+        )
+        self._results = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults())
+        )
+        self._held = self.DeclareDiscreteState(self._p0.copy())  # last contact points
+        self._forces = self.DeclareVectorOutputPort(
+            "grasp_forces", 3 * self._k, lambda c, o: o.SetFromVector(self._eval(c)[0])
+        )
+        self._points = self.DeclareVectorOutputPort(
+            "contact_points", 3 * self._k, self._calc_points
+        )
+        self._state = self.DeclareVectorOutputPort(
+            "contact_state", _STATE * self._k, lambda c, o: o.SetFromVector(self._eval(c)[2])
+        )
+        self.DeclarePerStepDiscreteUpdateEvent(self._hold_points)
+
+    def get_input_port_contact_results(self):
+        return self._results
+
+    def get_output_port_grasp_forces(self):
+        return self._forces
+
+    def get_output_port_contact_points(self):
+        return self._points
+
+    def get_output_port_contact_state(self):
+        return self._state
+
+    @property
+    def num_contacts(self) -> int:
+        return self._k
+
+    def _eval(self, context):
+        return self._read(context)
+
+    def _read(self, context):
+        results = self._results.Eval(context)
+        k = self._k
+        f = np.zeros((k, 3))
+        pw = np.zeros((k, 3))
+        wsum = np.zeros(k)
+        state = np.zeros((k, _STATE))
+        for n in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(n)
+            pair = info.point_pair()
+            a, b = pair.id_A, pair.id_B
+            # contact_force() acts on B; nhat_BA_W points from B into A
+            if a in self._finger_of and b in self._object_geoms:
+                i, on_object, n_out = self._finger_of[a], info.contact_force(), pair.nhat_BA_W
+            elif b in self._finger_of and a in self._object_geoms:
+                i, on_object, n_out = self._finger_of[b], -info.contact_force(), -pair.nhat_BA_W
+            else:
+                continue
+            mag = float(np.linalg.norm(on_object))
+            f[i] += on_object
+            pw[i] += mag * np.asarray(info.contact_point())
+            wsum[i] += mag
+            state[i, 2] = max(state[i, 2], info.slip_speed())
+            state[i, 3] = 1.0
+            state[i, 4:7] = n_out
+        points = np.zeros((k, 3))
+        for i in range(k):
+            if state[i, 3]:
+                n_out = state[i, 4:7]
+                fn = -float(f[i] @ n_out)
+                state[i, 0] = fn
+                state[i, 1] = float(np.linalg.norm(f[i] + fn * n_out))
+                points[i] = pw[i] / wsum[i] if wsum[i] > 0 else np.nan
+        return f.reshape(-1), points.reshape(-1), state.reshape(-1)
+
+    def _calc_points(self, context, output):
+        _, points, state = self._eval(context)
+        held = context.get_discrete_state(self._held).get_value()
+        out = held.copy()
+        for i in range(self._k):
+            if state[_STATE * i + 3] and np.all(np.isfinite(points[3 * i : 3 * i + 3])):
+                out[3 * i : 3 * i + 3] = points[3 * i : 3 * i + 3]
+        output.SetFromVector(out)
+
+    def _hold_points(self, context, discrete_state):
+        discrete_state.get_mutable_vector(self._held).SetFromVector(self._points.Eval(context))
+
+
+def add_finger_contact_sensor(builder, world) -> FingerContactSensor:
+    """Adds a :class:`FingerContactSensor` reading ``world.plant``'s contact results."""
+    sensor = builder.AddSystem(FingerContactSensor(world))
+    sensor.set_name("finger_contact_sensor")
+    builder.Connect(
+        world.plant.get_contact_results_output_port(), sensor.get_input_port_contact_results()
+    )
+    return sensor

@@ -1,0 +1,248 @@
+"""Abdallah's object impedance for finger grasps: three frictional point contacts (Sec. III-B,
+cases C and D of Sec. IV, pairwise interaction forces of Sec. V).
+
+One sampled system evaluates, every ``control_period``, the same per-tick law as the hands'
+controller (:class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw` with
+``grasp="point"``, k = 3, the explicit annihilators of cases C, D or the full pose), with what a
+point-contact grasp changes:
+
+* The object pose comes from the contact points: a rigid-body fit
+  (:func:`~drake_coop.math.finger_contact.rigid_fit`) of the sensed contact points to the
+  same points in the object frame recorded at grasp time. The law's estimate is fed the fitted
+  rotation for every contact with grasp offsets (−c_i, I), which makes its Eq. (19)-side pose
+  the least-squares fit exactly: p_O = mean(p_i − R c_i).
+* The velocity is ẏ = G⁺ J q̇ (Eq. 19) and the external wrench F = −Gᵀf − m ĝ (Eq. 18) with
+  the point-contact G.
+* The contact Jacobians are taken at the sensed contact points on the distal links
+  (:meth:`~drake_coop.systems.kinematics.ArmModel.evaluate_at_points`), not at a fixed
+  fingertip point. Measured: with the Jacobian at the fingertip sphere's centre, the friction
+  force's moment about it (1 cm × 0.33 N) is left uncompensated on the 4e-5 kg·m² distal links
+  and the hand lets the sphere sink 31 mm; at the grasp-time contact point it holds, until
+  rolling moves the contact (a 10° joint-task rotation then diverges); at the sensed point it
+  holds within 0.1 mm while rotating the object 16°.
+* The internal forces are the three pairwise f_ij (pairs (1,2), (2,3), (1,3)), PI per Eq. (15).
+
+Ports (papers' order, SI):
+    arm_state (18): q1..q9 [rad], q̇ [rad/s].
+    grasp_forces (9), contact_points (9): from
+        :class:`~drake_coop.systems.contact_sensor.FingerContactSensor`.
+    desired_object_pose (6): p* [m], roll-pitch-yaw* [rad]. desired_wrench (6): F* [N, N·m].
+    joint_reference (9) [rad]. desired_interaction_forces (3): f*_12, f*_23, f*_13 [N].
+    actuation (9) [N·m] (held between ticks); interaction_forces (3) [N];
+    estimated_object_pose (12): p_O [m] and R_WO row-major; torque_saturated (9).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from drake_coop.errors import ConfigError
+from drake_coop.math.finger_contact import rigid_fit
+from drake_coop.math.grasp import ContactKind
+from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
+from drake_coop.plant import make_arms_model_plant
+from drake_coop.systems._ports import names_bad_inputs
+from drake_coop.systems.kinematics import ArmModel
+
+__all__ = ["FINGER_PAIRS", "FingerObjectImpedance", "add_finger_impedance_controller", "finger_law"]
+
+#: The interaction-force pairs (zero-based contact indices), Sec. V.
+FINGER_PAIRS = ((0, 1), (1, 2), (0, 2))
+
+
+def finger_law(config, world) -> ObjectImpedanceLaw:
+    """The per-tick law of ``config`` (an
+    :class:`~drake_coop.systems.object_impedance_config.ObjectImpedanceConfig`) for the finger
+    world: point contacts, grasp offsets (−c_i, I) with c_i the grasp points in the object frame.
+    """
+    grasp = world.finger_grasp
+    if grasp is None:
+        raise ConfigError("world: the finger controller needs the finger world")
+    names = [j.name() for j in world.arm_joints]
+    config.validate(joint_names=names)
+    c = np.asarray(grasp.points, float)
+    return ObjectImpedanceLaw(
+        num_joints=len(names),
+        grasp=ContactKind.POINT,
+        num_contacts=3,
+        task=config.task,
+        object_gains=config.object_gains(),
+        joint_gains=config.joint_gains(names),
+        projector=config.projector,
+        annihilator=config.annihilator,
+        pinv_damping=config.pinv_damping,
+        include_contact_torque=config.include_contact_torque,
+        mass=config.object_mass
+        if config.object_mass is not None
+        else world.object_body.default_mass(),
+        gravity=world.plant.gravity_field().gravity_vector(),
+        grasp_offsets=[(-ci, np.eye(3)) for ci in c],
+        pairs=FINGER_PAIRS,
+        k_p=config.internal_force_kp,
+        k_i=config.internal_force_ki,
+        integral_limit=config.internal_force_integral_limit,
+        internal_components="squeeze",
+    )
+
+
+class FingerObjectImpedance(LeafSystem):
+    """The sampled finger-grasp controller (see the module docstring for the law and ports).
+
+    Args:
+        world: finger-world handles.
+        config: ObjectImpedanceConfig (task, gains, k_P, k_I, control_period > 0).
+        effort_limits: saturate at the model's actuator limits (with anti-windup of the PI
+            integrals while saturated).
+    """
+
+    def __init__(self, world, config, *, effort_limits: bool = True):
+        super().__init__()
+        period = float(config.control_period)
+        if not period > 0.0:
+            raise ConfigError(
+                "controller.object_impedance.control_period: the finger controller is sampled, "
+                f"expected > 0 [s], got {period!r}"
+            )
+        self.law = finger_law(config, world)
+        self.model = ArmModel.from_arms_plant(
+            make_arms_model_plant("fingers", effort_limits=effort_limits)
+        )
+        self.period = period
+        self._points_object = np.asarray(world.finger_grasp.points, float)
+        self._limits = self.model.effort_limits
+        n = self.model.n
+        self._arm_state = self.DeclareVectorInputPort("arm_state", 2 * n)
+        self._forces = self.DeclareVectorInputPort("grasp_forces", 9)
+        self._points = self.DeclareVectorInputPort("contact_points", 9)
+        self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
+        self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
+        self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
+        self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", 3)
+        # discrete state: τ (n), ξ (3), f_ij (3), estimate p_O + R (12), saturated flags (n)
+        self._size = (n, 3, 3, 12, n)
+        self._x = self.DeclareDiscreteState(BasicVector(np.zeros(sum(self._size))))
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        sl = np.cumsum((0,) + self._size)
+        self._slices = [slice(a, b) for a, b in zip(sl[:-1], sl[1:])]
+        self._actuation = self.DeclareVectorOutputPort(
+            "actuation", n, lambda c, o: o.SetFromVector(self._part(c, 0)), {self.xd_ticket()}
+        )
+        self._fij = self.DeclareVectorOutputPort(
+            "interaction_forces",
+            3,
+            lambda c, o: o.SetFromVector(self._part(c, 2)),
+            {self.xd_ticket()},
+        )
+        self._estimate = self.DeclareVectorOutputPort(
+            "estimated_object_pose",
+            12,
+            lambda c, o: o.SetFromVector(self._part(c, 3)),
+            {self.xd_ticket()},
+        )
+        self._saturated = self.DeclareVectorOutputPort(
+            "torque_saturated",
+            n,
+            lambda c, o: o.SetFromVector(self._part(c, 4)),
+            {self.xd_ticket()},
+        )
+
+    # ports
+    def get_input_port_arm_state(self):
+        return self._arm_state
+
+    def get_input_port_grasp_forces(self):
+        return self._forces
+
+    def get_input_port_contact_points(self):
+        return self._points
+
+    def get_input_port_desired_object_pose(self):
+        return self._pose_des
+
+    def get_input_port_desired_wrench(self):
+        return self._wrench_des
+
+    def get_input_port_joint_reference(self):
+        return self._q_ref
+
+    def get_input_port_desired_interaction_forces(self):
+        return self._f_ref
+
+    def get_output_port_actuation(self):
+        return self._actuation
+
+    def get_output_port_interaction_forces(self):
+        return self._fij
+
+    def get_output_port_estimated_object_pose(self):
+        return self._estimate
+
+    def get_output_port_torque_saturated(self):
+        return self._saturated
+
+    def _part(self, context, i):
+        return context.get_discrete_state(self._x).get_value()[self._slices[i]]
+
+    @names_bad_inputs
+    def _update(self, context, discrete_state):
+        law, n = self.law, self.model.n
+        x = self._arm_state.Eval(context)
+        q, v = x[:n], x[n:]
+        f = np.asarray(self._forces.Eval(context), float)
+        P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
+        s = self.model.evaluate_at_points(q, v, P)
+        _, R = rigid_fit(self._points_object, P)
+        Rs = np.broadcast_to(R, (3, 3, 3))
+        old = context.get_discrete_state(self._x).get_value()
+        xi = old[self._slices[1]]
+        p_O, R_O, ydot, F = law.estimate(s.p, Rs, s.J, v, f)
+        a_rel, fij, rates = law.interaction(s.p, f, self._f_ref.Eval(context), xi)
+        qdd_ns = law.null_space_acceleration(
+            s.M, s.J, v, q, self._q_ref.Eval(context), f, M_factor=s.M_factor
+        )
+        tau = law.torque(
+            s.M,
+            s.c,
+            s.J,
+            s.Jdot_qdot,
+            v,
+            f,
+            s.p,
+            p_O,
+            R_O,
+            ydot,
+            F,
+            self._pose_des.Eval(context),
+            self._wrench_des.Eval(context),
+            qdd_ns,
+            a_rel,
+            M_factor=s.M_factor,
+        )
+        sat = np.abs(tau) > self._limits
+        tau = np.clip(tau, -self._limits, self._limits)
+        if context.get_time() > 0.0 and not sat.any():  # anti-windup: hold ξ while saturated
+            xi = xi + self.period * rates
+        discrete_state.get_mutable_vector(self._x).SetFromVector(
+            np.concatenate([tau, xi, fij, p_O, R_O.reshape(9), sat.astype(float)])
+        )
+
+
+def add_finger_impedance_controller(
+    builder, world, *, arm_state_port, sensor, config, actuation_port=None, effort_limits=True
+) -> FingerObjectImpedance:
+    """Adds a :class:`FingerObjectImpedance` reading ``arm_state_port`` and the contact
+    ``sensor`` (:class:`~drake_coop.systems.contact_sensor.FingerContactSensor`), driving
+    ``actuation_port`` (default: the plant's actuation input). Its reference input ports are
+    left for the caller to drive."""
+    ctrl = builder.AddSystem(FingerObjectImpedance(world, config, effort_limits=effort_limits))
+    ctrl.set_name("finger_object_impedance")
+    builder.Connect(arm_state_port, ctrl.get_input_port_arm_state())
+    builder.Connect(sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())
+    builder.Connect(sensor.get_output_port_contact_points(), ctrl.get_input_port_contact_points())
+    target = (
+        actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
+    )
+    builder.Connect(ctrl.get_output_port_actuation(), target)
+    return ctrl

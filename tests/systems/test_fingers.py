@@ -1,0 +1,108 @@
+"""The finger grasp (issue: finger grasps live): the world places the fingertips at the grasp
+points with the preload of the requested squeeze; the finger controller's estimate equals the
+math layer's public functions (rigid fit, Eq. 19 ẏ = G⁺Jq̇, Eq. 18 F = −Gᵀf − m ĝ with the
+point-contact G); cases C and D of E are the explicit ones it uses; and the closed loop on the
+frictional plant holds the sphere's position while the joint task rotates it, inside every
+friction cone, without slip, with the pairwise interaction forces at their reference."""
+
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_coop.math import estimation as es
+from drake_coop.math import grasp as gr
+from drake_coop.math.closed_chain import explicit_annihilator
+from drake_coop.math.finger_contact import rigid_fit
+from drake_coop.plant.fingers_world import TIP_RADIUS, add_fingers_world
+from drake_coop.systems.finger_impedance import finger_law
+from drake_coop.systems.object_impedance_config import ObjectImpedanceConfig
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "examples"))
+import fingers_position_only as example  # noqa: E402
+
+ATOL_GEOM = 1e-9  # [m]
+ATOL_LAW = 1e-9
+#: the closed-loop figures (examples/fingers_position_only.py, 2 s, measured in README)
+FINAL_ERROR_MAX_M = 1e-3
+JOINT_ERROR_MAX_DEG = 0.5
+FORCE_ERROR_MAX_N = 0.1
+ROTATION_MIN_DEG = 10.0
+
+
+@pytest.fixture(scope="module")
+def world():
+    return add_fingers_world(DiagramBuilder(), object="sphere", squeeze=10.0)
+
+
+def test_fingertips_start_at_the_grasp_with_the_preload(world):
+    plant, grasp = world.plant, world.finger_grasp
+    ctx = plant.CreateDefaultContext()
+    delta = 10.0 / np.sqrt(3.0) / grasp.contact.stiffness
+    for i, c in enumerate(world.contacts):
+        tip = plant.GetFrameByName(f"tip{i + 1}").CalcPoseInWorld(ctx).translation()
+        want = grasp.points[i] + (TIP_RADIUS - delta) * grasp.normals[i]
+        np.testing.assert_allclose(tip, want, atol=ATOL_GEOM)
+        np.testing.assert_allclose(
+            c.robot_frame.CalcPoseInWorld(ctx).translation(), grasp.points[i], atol=ATOL_GEOM
+        )
+
+
+def _config(task):
+    return ObjectImpedanceConfig(**{**example.CONFIG, "task": task})
+
+
+@pytest.mark.parametrize("task", ["position", "orientation"])
+def test_cases_c_and_d_are_the_explicit_annihilators(world, task):
+    law = finger_law(_config(task), world)
+    r = np.asarray(world.finger_grasp.points)
+    E = law.annihilator(r, law.grasp_matrix(r))
+    np.testing.assert_allclose(E, explicit_annihilator(r, "point", task), atol=ATOL_LAW)
+    # E annihilates G's free directions: rotations (case D) or translations (case C)
+    free = slice(3, 6) if task == "position" else slice(0, 3)
+    np.testing.assert_allclose(E @ gr.grasp_matrix(r, "point")[:, free], 0.0, atol=ATOL_LAW)
+
+
+unit = st.floats(-1.0, 1.0, allow_nan=False, allow_infinity=False)
+
+
+@given(
+    arrays(float, (3,), elements=st.floats(-np.pi, np.pi)),
+    arrays(float, (3,), elements=st.floats(-0.01, 0.01)),
+    arrays(float, (9, 9), elements=unit),
+    arrays(float, (9,), elements=unit),
+    arrays(float, (9,), elements=st.floats(-5.0, 5.0)),
+)
+@settings(deadline=None, max_examples=25)
+def test_estimate_equals_the_math_layer(world, rpy, p, J, qdot, f):
+    from drake_coop.math.pose import rpy_rows
+
+    law = finger_law(_config("position"), world)
+    R = np.array(rpy_rows(list(rpy), False), float)
+    C = np.asarray(world.finger_grasp.points)
+    P = p + C @ R.T
+    p_fit, R_fit = rigid_fit(C, P)
+    p_O, R_O, ydot, F = law.estimate(P, np.broadcast_to(R_fit, (3, 3, 3)), J, qdot, f)
+    np.testing.assert_allclose(p_O, p, atol=ATOL_LAW)
+    np.testing.assert_allclose(R_O, R, atol=1e-6)
+    G = gr.grasp_matrix(P - p_O, "point")
+    np.testing.assert_allclose(ydot, es.object_velocity_estimate(G, J, qdot), atol=1e-7)
+    F_ref = es.external_wrench_estimate(
+        G, f, mass=law.mass, gravity=world.plant.gravity_field().gravity_vector()
+    )
+    np.testing.assert_allclose(F, F_ref, atol=ATOL_LAW)
+
+
+def test_closed_loop_holds_the_sphere_while_the_joint_task_rotates_it():
+    r = example.build_and_run(2.0)
+    assert r["object_position_error_final_m"] < FINAL_ERROR_MAX_M
+    assert abs(r["commanded_joint_error_final_deg"]) < JOINT_ERROR_MAX_DEG
+    assert r["object_rotation_deg"] > ROTATION_MIN_DEG
+    np.testing.assert_allclose(r["interaction_forces_final_N"], 10.0, atol=FORCE_ERROR_MAX_N)
+    assert r["friction_margin_min_N"] > 0.0
+    assert not r["contact_lost"]
