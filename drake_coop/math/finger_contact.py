@@ -160,8 +160,10 @@ def friction_squeeze(points, normals, wrench, mu: float, *, margin: float = 0.0,
     cone by ``margin`` while the contacts apply ``wrench`` (see :func:`pairwise_contact_forces`).
 
     The contact forces are affine in s, so each margin μ f_n,i(s) − |f_t,i(s)| is concave in s
-    and the feasible s form one interval; its lower end is found by bracketing and bisection
-    (to 1e-9 relative).
+    and the feasible s form one interval; its lower end is found by bracketing (s = 1, 2, 4, …)
+    and bisection (to 1e-9 relative). A feasible interval bounded above and narrower than the
+    bracketing step can be missed (then ConfigError); with squeeze directions that press
+    every contact harder, as in the shipped grasps, the interval is open upwards.
 
     Args:
         points: r_i relative to O, shape (3, 3) [m].

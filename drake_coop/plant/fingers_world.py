@@ -25,6 +25,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable
 
 from drake_coop.errors import ConfigError, GeometryError
+from drake_coop.math.finger_contact import pairwise_contact_forces
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.grasp_models import Contact, GraspConfig
 from drake_coop.plant.world import (
@@ -185,8 +186,11 @@ def add_fingers_world(
 
     The palm is welded with its centre ``PALM_HEIGHT`` above the object's (world origin, z up,
     gravity −z). The fingertips start at the grasp points of :func:`finger_grasp_points`,
-    pressed in by δ = f_n / k with f_n the normal force of an equal pairwise squeeze f_ij =
-    ``squeeze`` (f_n = s/√3 at the sphere's 120° contacts, s/2 for the box's opposed faces).
+    pressed in by δ_i = f_n,i / k, f_n,i the normal forces of the contact forces that balance
+    zero wrench with every pairwise f_ij = ``squeeze`` (:func:`~drake_coop.math.finger_contact.
+    pairwise_contact_forces`; the sphere: s/√3 each; the box at s = 10 N: 5.8 N on finger 1,
+    2.9 N on fingers 2 and 3). Their tangential parts (the box's f_23 along y) cannot be
+    preloaded by penetration; the squeeze loop builds them.
 
     Returns:
         WorldHandles (model_set "fingers") with three POINT contacts whose robot frames
@@ -199,9 +203,9 @@ def add_fingers_world(
     if not (math.isfinite(squeeze) and squeeze >= 0.0):
         raise ConfigError(f"squeeze: expected a finite value >= 0 [N], got {squeeze!r}")
     points, normals = finger_grasp_points(object)
-    fn = squeeze / math.sqrt(3.0) if object == "sphere" else squeeze / 2.0
-    delta = fn / contact.stiffness
-    tips = points + (TIP_RADIUS - delta) * normals
+    f0 = pairwise_contact_forces(points, np.zeros(6), squeeze)
+    fn = np.maximum(-np.einsum("ij,ij->i", f0, normals), 0.0)
+    tips = points + (TIP_RADIUS - (fn / contact.stiffness)[:, None]) * normals
     arms, _ = make_hand_plant(effort_limits=effort_limits)
     q0 = solve_finger_ik(arms, tips)
     actx = arms.CreateDefaultContext()

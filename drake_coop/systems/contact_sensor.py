@@ -27,8 +27,16 @@ from drake_coop.errors import ConfigError
 __all__ = ["CONTACT_STATE_FIELDS", "FingerContactSensor", "add_finger_contact_sensor"]
 
 #: Entries of ``contact_state`` per finger.
-CONTACT_STATE_FIELDS = ("normal_force_N", "tangential_force_N", "slip_speed_mps", "in_contact")
-_STATE = 7
+CONTACT_STATE_FIELDS = (
+    "normal_force_N",
+    "tangential_force_N",
+    "slip_speed_mps",
+    "in_contact",
+    "normal_x",
+    "normal_y",
+    "normal_z",
+)
+_STATE = len(CONTACT_STATE_FIELDS)
 
 
 class FingerContactSensor(LeafSystem):

@@ -19,7 +19,8 @@ point-contact grasp changes:
   force's moment about it (1 cm × 0.33 N) is left uncompensated on the 4e-5 kg·m² distal links
   and the hand lets the sphere sink 31 mm; at the grasp-time contact point it holds, until
   rolling moves the contact (a 10° joint-task rotation then diverges); at the sensed point it
-  holds within 0.1 mm while rotating the object 16°.
+  holds (examples/fingers_position_only.py: 0.24 mm final while rotating the
+  sphere 29°).
 * The internal forces are the three pairwise f_ij (pairs (1,2), (2,3), (1,3)), PI per Eq. (15).
 
 Ports (papers' order, SI):

@@ -106,3 +106,17 @@ def test_closed_loop_holds_the_sphere_while_the_joint_task_rotates_it():
     np.testing.assert_allclose(r["interaction_forces_final_N"], 10.0, atol=FORCE_ERROR_MAX_N)
     assert r["friction_margin_min_N"] > 0.0
     assert not r["contact_lost"]
+
+
+def test_box_preload_balances_along_the_faces():
+    """The box's opposed faces: finger 1's preload normal force equals the sum of fingers 2 and
+    3's (zero net force along x at t = 0), each δ_i = f_n,i / k."""
+    w = add_fingers_world(DiagramBuilder(), object="box", squeeze=10.0)
+    g, ctx = w.finger_grasp, w.plant.CreateDefaultContext()
+    depth = []
+    for i in range(3):
+        tip = w.plant.GetFrameByName(f"tip{i + 1}").CalcPoseInWorld(ctx).translation()
+        depth.append(TIP_RADIUS - float((tip - g.points[i]) @ g.normals[i]))
+    fn = np.array(depth) * g.contact.stiffness
+    assert fn[0] == pytest.approx(fn[1] + fn[2], rel=1e-6)
+    assert fn.min() > 0.0
