@@ -37,7 +37,7 @@ __all__ = [
 COLLINEAR_RTOL = 1e-6
 
 
-def rigid_fit(points_object, points_world):
+def rigid_fit(points_object, points_world, *, check: bool = True):
     """Object pose from three or more contact points: the rigid transform that maps the contact
     points recorded in the object frame at grasp time onto their current world positions, in
     the least-squares sense (Kabsch: the SVD of the points' cross-covariance).
@@ -50,6 +50,8 @@ def rigid_fit(points_object, points_world):
     Args:
         points_object: c_i, the contact points in the object frame O, shape (k, 3) [m], k ≥ 3.
         points_world: p_i, the same contacts now, world frame, shape (k, 3) [m].
+        check: validate the arguments and the object points' geometry (a per-tick caller that
+            checked ``points_object`` once passes False).
 
     Returns:
         (p_WO (3,) [m], R_WO (3, 3)) with p_i ≈ p_WO + R_WO c_i.
@@ -57,6 +59,13 @@ def rigid_fit(points_object, points_world):
     Raises:
         GeometryError: fewer than 3 points, or collinear points (rotation undetermined).
     """
+    if not check:
+        C, P = points_object, points_world
+        cc, pc = C.mean(axis=0), P.mean(axis=0)
+        U, _, Vt = np.linalg.svd((C - cc).T @ (P - pc))
+        d = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
+        R = Vt.T @ np.diag([1.0, 1.0, d]) @ U.T
+        return pc - R @ cc, R
     C = as_points("points_object", points_object).astype(float)
     P = as_array("points_world", points_world, C.shape).astype(float)
     if C.shape[0] < 3:

@@ -265,20 +265,24 @@ def add_fingers_world(
         grasp=GraspConfig(),
         arms={f"finger{i}": slice(3 * (i - 1), 3 * i) for i in (1, 2, 3)},
     )
-    handles.finger_grasp = FingerGrasp(object, points, normals, contact, squeeze)
+    handles.finger_grasp = FingerGrasp(
+        object, points, normals, contact, squeeze, -fn[:, None] * normals
+    )
     return handles
 
 
 @dc.dataclass(frozen=True)
 class FingerGrasp:
     """The finger world's grasp: the object, grasp-time contact points and outward normals in
-    the object frame (shape (3, 3)), the contact configuration and the initial squeeze [N]."""
+    the object frame (shape (3, 3)), the contact configuration, the initial squeeze [N] and the
+    preload's contact forces on the object (normal only, shape (3, 3) [N])."""
 
     object: str
     points: np.ndarray
     normals: np.ndarray
     contact: FingerContactConfig
     squeeze: float
+    preload_forces: np.ndarray
 
 
 def _set_contact_properties(plant, scene_graph, contact: FingerContactConfig) -> None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_coop.errors import ConfigError
 
@@ -80,6 +80,13 @@ class FingerContactSensor(LeafSystem):
             "contact_results", AbstractValue.Make(ContactResults())
         )
         self._held = self.DeclareDiscreteState(self._p0.copy())  # last contact points
+        # one reading of the contact results per context change, shared by the three outputs
+        empty = (np.zeros(3 * self._k), np.zeros(3 * self._k), np.zeros(_STATE * self._k))
+        self._cache = self.DeclareCacheEntry(
+            "reading",
+            ValueProducer(lambda: AbstractValue.Make(empty), self._calc_reading),
+            prerequisites_of_calc={self.input_port_ticket(self._results.get_index())},
+        )
         self._forces = self.DeclareVectorOutputPort(
             "grasp_forces", 3 * self._k, lambda c, o: o.SetFromVector(self._eval(c)[0])
         )
@@ -108,7 +115,10 @@ class FingerContactSensor(LeafSystem):
         return self._k
 
     def _eval(self, context):
-        return self._read(context)
+        return self._cache.Eval(context)
+
+    def _calc_reading(self, context, value):
+        value.set_value(self._read(context))
 
     def _read(self, context):
         results = self._results.Eval(context)

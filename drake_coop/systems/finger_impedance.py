@@ -95,9 +95,12 @@ class FingerObjectImpedance(LeafSystem):
         config: ObjectImpedanceConfig (task, gains, k_P, k_I, control_period > 0).
         effort_limits: saturate at the model's actuator limits (with anti-windup of the PI
             integrals while saturated).
+        fast: None (default: the compiled law when numba is available), True, False (the
+            numpy law). Both give the same numbers (the compiled kernel is the hands'
+            controller's, tested against the numpy law).
     """
 
-    def __init__(self, world, config, *, effort_limits: bool = True):
+    def __init__(self, world, config, *, effort_limits: bool = True, fast: bool | None = None):
         super().__init__()
         period = float(config.control_period)
         if not period > 0.0:
@@ -111,6 +114,24 @@ class FingerObjectImpedance(LeafSystem):
         )
         self.period = period
         self._points_object = np.asarray(world.finger_grasp.points, float)
+        rigid_fit(self._points_object, self._points_object)  # refuses collinear grasp points
+        self.compiled = None
+        if fast is None or fast:
+            from drake_coop.math.fast._jit import available
+            from drake_coop.math.fast.object_impedance import (
+                CompiledObjectImpedanceLaw,
+                UnsupportedFastPath,
+            )
+
+            if available():
+                try:
+                    self.compiled = CompiledObjectImpedanceLaw(self.law)
+                except UnsupportedFastPath:
+                    if fast:
+                        raise
+            elif fast:
+                raise ConfigError("fast: the compiled law needs numba, which is not available")
+        self._preload = np.asarray(world.finger_grasp.preload_forces, float).reshape(-1)
         self._limits = self.model.effort_limits
         n = self.model.n
         self._arm_state = self.DeclareVectorInputPort("arm_state", 2 * n)
@@ -192,35 +213,45 @@ class FingerObjectImpedance(LeafSystem):
         x = self._arm_state.Eval(context)
         q, v = x[:n], x[n:]
         f = np.asarray(self._forces.Eval(context), float)
+        if context.get_time() == 0.0 and not f.any():
+            # initialization: the plant has not solved a contact step yet (no contact results);
+            # the grasp is established with the world's preload forces
+            f = self._preload
         P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
         s = self.model.evaluate_at_points(q, v, P)
-        _, R = rigid_fit(self._points_object, P)
-        Rs = np.broadcast_to(R, (3, 3, 3))
+        _, R = rigid_fit(self._points_object, P, check=False)
+        s.R = np.ascontiguousarray(np.broadcast_to(R, (3, 3, 3)))
         old = context.get_discrete_state(self._x).get_value()
         xi = old[self._slices[1]]
-        p_O, R_O, ydot, F = law.estimate(s.p, Rs, s.J, v, f)
-        a_rel, fij, rates = law.interaction(s.p, f, self._f_ref.Eval(context), xi)
-        qdd_ns = law.null_space_acceleration(
-            s.M, s.J, v, q, self._q_ref.Eval(context), f, M_factor=s.M_factor
-        )
-        tau = law.torque(
-            s.M,
-            s.c,
-            s.J,
-            s.Jdot_qdot,
-            v,
-            f,
-            s.p,
-            p_O,
-            R_O,
-            ydot,
-            F,
-            self._pose_des.Eval(context),
-            self._wrench_des.Eval(context),
-            qdd_ns,
-            a_rel,
-            M_factor=s.M_factor,
-        )
+        x_des = self._pose_des.Eval(context)
+        F_des = self._wrench_des.Eval(context)
+        q_ref = self._q_ref.Eval(context)
+        f_ref = self._f_ref.Eval(context)
+        if self.compiled is not None:
+            tau, rates, fij, est = self.compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
+            p_O, R_O = est[:3], est[3:12].reshape(3, 3)
+        else:
+            p_O, R_O, ydot, F = law.estimate(s.p, s.R, s.J, v, f)
+            a_rel, fij, rates = law.interaction(s.p, f, f_ref, xi)
+            qdd_ns = law.null_space_acceleration(s.M, s.J, v, q, q_ref, f, M_factor=s.M_factor)
+            tau = law.torque(
+                s.M,
+                s.c,
+                s.J,
+                s.Jdot_qdot,
+                v,
+                f,
+                s.p,
+                p_O,
+                R_O,
+                ydot,
+                F,
+                x_des,
+                F_des,
+                qdd_ns,
+                a_rel,
+                M_factor=s.M_factor,
+            )
         sat = np.abs(tau) > self._limits
         tau = np.clip(tau, -self._limits, self._limits)
         if context.get_time() > 0.0 and not sat.any():  # anti-windup: hold ξ while saturated

@@ -181,32 +181,52 @@ class ArmModel:
         )
 
     def evaluate_at_points(self, q, v, points) -> ArmState:
-        """:meth:`evaluate`, with each POINT contact's position, Jacobian and J̇q̇ taken at the
-        given world point on its frame's body instead of at the frame's origin (a rolling
-        fingertip contact, sensed each tick).
+        """:meth:`evaluate` for point contacts taken at the given world points on their frames'
+        bodies instead of at the frames' origins (a rolling fingertip contact, sensed each
+        tick); R is each body's orientation.
 
         Args:
-            points: world contact points [m], shape (k, 3); used for POINT contacts only.
+            points: world contact points [m], shape (k, 3).
+
+        Raises:
+            UnknownNameError: a contact is not a point contact.
         """
-        s = self.evaluate(q, v)
         plant, ctx, world = self.plant, self.context, self._world
-        p = np.array(s.p, copy=True)
-        J = np.array(s.J, copy=True)
-        a = np.array(s.Jdot_qdot, copy=True)
-        row = 0
+        plant.SetPositionsAndVelocities(ctx, np.concatenate([q, v]))
+        M = plant.CalcMassMatrix(ctx)
+        c = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        ps, Rs, Js, As = [], [], [], []
         for i, (frame, dim) in enumerate(zip(self.frames, self.dims)):
-            if dim == ContactKind.POINT.rows:
-                body = frame.body().body_frame()
-                offset = body.CalcPoseInWorld(ctx).inverse() @ np.asarray(points[i], float)
-                p[i] = points[i]
-                J[row : row + 3] = plant.CalcJacobianTranslationalVelocity(
+            if dim != ContactKind.POINT.rows:
+                raise UnknownNameError(
+                    f"frame_names: evaluate_at_points takes point contacts only, got the "
+                    f"{self.kinds[i].value} contact {self.frame_names[i]!r}"
+                )
+            body = frame.body().body_frame()
+            X = body.CalcPoseInWorld(ctx)
+            offset = X.inverse() @ np.asarray(points[i], float)
+            ps.append(points[i])
+            Rs.append(X.rotation().matrix())
+            Js.append(
+                plant.CalcJacobianTranslationalVelocity(
                     ctx, JacobianWrtVariable.kV, body, offset, world, world
                 )
-                a[row : row + 3] = plant.CalcBiasTranslationalAcceleration(
+            )
+            As.append(
+                plant.CalcBiasTranslationalAcceleration(
                     ctx, JacobianWrtVariable.kV, body, offset, world, world
                 ).reshape(3)
-            row += dim
-        return dc.replace(s, p=p, J=J, Jdot_qdot=a, _M_factor=None)
+            )
+        return ArmState(
+            q=q,
+            v=v,
+            M=M,
+            c=c,
+            p=np.array(ps, float),
+            R=np.array(Rs),
+            J=np.vstack(Js),
+            Jdot_qdot=np.concatenate(As),
+        )
 
 
 class CompiledArmModel:

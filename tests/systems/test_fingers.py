@@ -120,3 +120,32 @@ def test_box_preload_balances_along_the_faces():
     fn = np.array(depth) * g.contact.stiffness
     assert fn[0] == pytest.approx(fn[1] + fn[2], rel=1e-6)
     assert fn.min() > 0.0
+
+
+def test_compiled_and_numpy_ticks_agree(world):
+    """FixValue the same inputs on both controllers: the torques, f_ij and estimate agree."""
+    from drake_coop.systems.finger_impedance import FingerObjectImpedance
+
+    from drake_coop.math.fast._jit import available
+
+    if not available():
+        pytest.skip("numba not available: only the numpy law runs")
+    cfg = _config("position")
+    out = []
+    for fast in (True, False):
+        c = FingerObjectImpedance(world, cfg, fast=fast)
+        ctx = c.CreateDefaultContext()
+        q0 = world.plant.GetPositions(world.plant.CreateDefaultContext())[:9]
+        rng = np.random.default_rng(4)  # the same draws for both
+        c.get_input_port_arm_state().FixValue(ctx, np.r_[q0, 0.1 * rng.standard_normal(9)])
+        f = world.finger_grasp.preload_forces.reshape(-1) + 0.2 * rng.standard_normal(9)
+        c.get_input_port_grasp_forces().FixValue(ctx, f)
+        P = world.finger_grasp.points + 1e-3 * rng.standard_normal((3, 3))
+        c.get_input_port_contact_points().FixValue(ctx, P.reshape(-1))
+        c.get_input_port_desired_object_pose().FixValue(ctx, np.r_[1e-3, 0, 0, 0, 0, 0.05])
+        c.get_input_port_desired_wrench().FixValue(ctx, np.zeros(6))
+        c.get_input_port_joint_reference().FixValue(ctx, q0 + 0.1)
+        c.get_input_port_desired_interaction_forces().FixValue(ctx, [10.0, 9.0, 11.0])
+        ctx.SetTime(0.01)
+        out.append(c.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().CopyToVector())
+    np.testing.assert_allclose(out[0], out[1], rtol=1e-10, atol=1e-12)
