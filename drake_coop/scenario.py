@@ -15,14 +15,15 @@ from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load
 
 from drake_coop.controllers import registry
 from drake_coop.errors import ConfigError, DrakeCoopError, ScenarioError
-from drake_coop.plant.grasp_models import GraspConfig
+from drake_coop.plant.grasp_models import FingerContactConfig, GraspConfig
 from drake_coop.plant.planar_cell import PLANAR_OBJECTS
 from drake_coop.plant.world import OBJECT_JOINTS
 from drake_coop.resources import diagrams_dir, scenario_path
 from drake_coop.systems.faults import FaultConfig
 from drake_coop.systems.run_guard import GuardLimits
 
-MODEL_SETS = ("abdallah", "planar_cell")
+MODEL_SETS = ("abdallah", "planar_cell", "fingers")
+FINGER_OBJECT_NAMES = ("sphere", "box")
 INTEGRATORS = (
     "radau3",
     "radau1",
@@ -56,8 +57,10 @@ class WorldConfig:
     """The simulated world.
 
     Attributes:
-        model_set: "abdallah" (Table I humanoid + bar) or "planar_cell" (Szewczyk's cell).
-        object: "bar" for abdallah; "box" or "cylinder" for planar_cell.
+        model_set: "abdallah" (Table I humanoid + bar), "planar_cell" (Szewczyk's cell) or
+            "fingers" (three 3-DOF fingers, frictional point contact).
+        object: "bar" for abdallah; "box" or "cylinder" for planar_cell; "sphere" or "box"
+            for fingers.
         object_joint: "quaternion" or "rpy" (abdallah only; rpy for linearization).
         object_offset: offset of the object's initial position from the grasp [m], e.g. a pre-sag.
         grasp: the grasp model (bushing or rigid) and its stiffness/damping.
@@ -66,6 +69,8 @@ class WorldConfig:
             the plant's), so a robustness study can make them differ.
         object_inertia: its principal inertia (Ixx, Iyy, Izz) about the centre of mass [kg·m²];
             empty = the model file's, scaled with ``object_mass``.
+        contact: fingers only: the fingertip–object contact (Coulomb μ, stiffness, SAP
+            relaxation time, the discrete plant's step), ``FingerContactConfig``.
     """
 
     model_set: str = "abdallah"
@@ -75,10 +80,13 @@ class WorldConfig:
     grasp: GraspConfig = dc.field(default_factory=GraspConfig)
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
     object_inertia: list[float] = dc.field(default_factory=list)
+    contact: FingerContactConfig = dc.field(default_factory=FingerContactConfig)
 
     def validate(self, where="world"):
         _choice(where, "model_set", self.model_set, MODEL_SETS)
-        objects = ("bar",) if self.model_set == "abdallah" else PLANAR_OBJECTS
+        objects = {"abdallah": ("bar",), "fingers": FINGER_OBJECT_NAMES}.get(
+            self.model_set, PLANAR_OBJECTS
+        )
         _choice(where, "object", self.object, objects)
         _choice(where, "object_joint", self.object_joint, OBJECT_JOINTS)
         if len(self.object_offset) != 3:
@@ -86,6 +94,7 @@ class WorldConfig:
                 f"{where}.object_offset: expected 3 values [m], got {len(self.object_offset)}"
             )
         self.grasp.validate(f"{where}.grasp")
+        self.contact.validate(f"{where}.contact")
         if self.object_mass is not None:
             _positive(where, "object_mass", self.object_mass)
         if self.object_inertia and len(self.object_inertia) != 3:
@@ -106,9 +115,10 @@ class InitialConfig:
         q_deg: arm joint angles in the papers' order [deg]; empty = the model's default
             (Abdallah Sec. VII-B: q4 = q11 = 90°). Planar cell: computed from object_pose.
         object_pose: planar cell only: the object's (x [m], y [m], θ [rad]).
-        contact_preload: planar cell only: internal force the grasp starts with [N] (0 = the
-            fingertips just touch); null (the default) = the controller's internal-force
-            reference η, so that a changed η starts established.
+        contact_preload: planar cell and fingers: internal force the grasp starts with [N]
+            (0 = the fingertips just touch; fingers: the pairwise squeeze f_ij); null (the
+            default) = the controller's internal-force reference, so that a changed reference
+            starts established.
         elbows: planar cell only: elbow branch (+1 / −1) of arm1 and arm2.
     """
 
@@ -422,9 +432,8 @@ class Scenario:
             "safety",
         ):
             getattr(self, f).validate(f)
-        size = (
-            12 if self.world.model_set == "abdallah" else 6
-        )  # grasp_forces: 6 per hand, 3 per point
+        # grasp_forces: 6 per hand, 3 per point
+        size = {"abdallah": 12, "fingers": 9}.get(self.world.model_set, 6)
         for i, fault in enumerate(self.faults):
             fault.validate(f"faults[{i}]", size)
         if (

@@ -10,16 +10,17 @@ import argparse
 import time
 
 import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RotationMatrix
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, VectorLogSink
 
+from drake_coop.controllers.finger_impedance import FingerImpedanceConfig
 from drake_coop.plant import add_arm_state_selector
 from drake_coop.plant.fingers_world import FingerContactConfig, add_fingers_world
 from drake_coop.systems.contact_sensor import add_finger_contact_sensor
 from drake_coop.systems.finger_impedance import add_finger_impedance_controller
-from drake_coop.systems.object_impedance_config import ObjectImpedanceConfig
 
 #: The finger scenario's gains (README, finger grasps): Table II's object impedance on the
 #: position, joint impedance with M_j = I (the fingers' M is ~1e-4 kg·m²), K_j on q1 only.
@@ -36,6 +37,10 @@ CONFIG = dict(
 )
 
 
+def _angle_deg(R) -> float:
+    return float(np.rad2deg(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+
+
 def build_and_run(duration=2.0, config=CONFIG, mu=0.8, squeeze=10.0):
     builder = DiagramBuilder()
     world = add_fingers_world(
@@ -43,7 +48,7 @@ def build_and_run(duration=2.0, config=CONFIG, mu=0.8, squeeze=10.0):
     )
     sensor = add_finger_contact_sensor(builder, world)
     arm_state = add_arm_state_selector(builder, world)
-    cfg = ObjectImpedanceConfig(**config)
+    cfg = FingerImpedanceConfig(**config)
     ctrl = add_finger_impedance_controller(
         builder, world, arm_state_port=arm_state.get_output_port(), sensor=sensor, config=cfg
     )
@@ -66,6 +71,7 @@ def build_and_run(duration=2.0, config=CONFIG, mu=0.8, squeeze=10.0):
         ("state", sensor.get_output_port_contact_state()),
         ("fij", ctrl.get_output_port_interaction_forces()),
         ("x", plant.get_state_output_port()),
+        ("estimate", ctrl.get_output_port_estimated_object_pose()),
     ):
         sink = builder.AddSystem(VectorLogSink(port.size(), publish_period=1e-3))
         builder.Connect(port, sink.get_input_port())
@@ -85,6 +91,12 @@ def build_and_run(duration=2.0, config=CONFIG, mu=0.8, squeeze=10.0):
     state = out["state"].data().reshape(3, 7, -1)[:, :, 1:]  # the first sample precedes the
     # first contact solve (no forces reported at initialization)
     margin = mu * state[:, 0] - state[:, 1]
+    est = out["estimate"].data()
+    quats = xs[q_start : q_start + 4].T
+    est_err = max(
+        _angle_deg(RotationMatrix(Quaternion(qq / np.linalg.norm(qq))).matrix().T @ e.reshape(3, 3))
+        for qq, e in zip(quats, est[3:12].T)
+    )
     return {
         "real_time_factor": duration / wall,
         "object_position_error_max_m": float(np.linalg.norm(pos, axis=1).max()),
@@ -99,6 +111,7 @@ def build_and_run(duration=2.0, config=CONFIG, mu=0.8, squeeze=10.0):
         "friction_margin_min_N": float(margin.min()),
         "slip_speed_max_mps": float(state[:, 2].max()),
         "contact_lost": bool((state[:, 3] < 0.5).any()),
+        "orientation_estimate_error_max_deg": float(est_err),
         "commanded_joint_error_final_deg": float(
             np.rad2deg(xs[0, -1]) - config["joint_reference_deg"]["q1"]
         ),

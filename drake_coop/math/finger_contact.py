@@ -195,9 +195,14 @@ def friction_squeeze(points, normals, wrench, mu: float, *, margin: float = 0.0,
         raise ConfigError(f"mu: expected > 0 for a friction grasp, got {mu!r}")
     N = _unit_normals(normals, 3)
     hi = 1e4 if s_max is None else float(s_max)
+    # f(s) = f_0 + s f_1: the balance of the wrench, and the unit equal squeeze
+    f0 = pairwise_contact_forces(points, wrench, 0.0)
+    f1 = pairwise_contact_forces(points, np.zeros(6), 1.0)
+    fn0, fn1 = -np.einsum("ij,ij->i", f0, N), -np.einsum("ij,ij->i", f1, N)
+    ft0, ft1 = f0 + fn0[:, None] * N, f1 + fn1[:, None] * N
 
     def worst(s):
-        return float(np.min(friction_margins(pairwise_contact_forces(points, wrench, s), N, mu_v)))
+        return float(np.min(mu_v * (fn0 + s * fn1) - np.linalg.norm(ft0 + s * ft1, axis=1)))
 
     def ok(s):
         return worst(s) >= m_req

@@ -27,12 +27,13 @@ from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable
 from drake_coop.errors import ConfigError, GeometryError
 from drake_coop.math.finger_contact import pairwise_contact_forces
 from drake_coop.math.grasp import ContactKind
-from drake_coop.plant.grasp_models import Contact, GraspConfig
+from drake_coop.plant.grasp_models import Contact, FingerContactConfig, GraspConfig
 from drake_coop.plant.world import (
     WorldHandles,
     add_object_model,
     arm_indices,
     check_choice,
+    joint_of_body,
     make_parser,
 )
 
@@ -59,40 +60,6 @@ BOX_SIZE = (0.05, 0.10, 0.05)  # [m]
 #: Inverse kinematics: Newton steps and the residual it must reach [m].
 IK_ITERATIONS = 60
 IK_TOL = 1e-10
-
-
-@dc.dataclass
-class FingerContactConfig:
-    """The fingertip–object contact (Drake compliant point contact on a SAP plant).
-
-    Attributes:
-        friction: Coulomb μ (static = dynamic) of the fingertip–object pair.
-        stiffness: the pair's point-contact stiffness [N/m] (each geometry gets twice it: Drake
-            combines the two in series).
-        relaxation_time: SAP's linear dissipation time scale τ_d [s] (damping k τ_d).
-        time_step: the discrete plant's period [s].
-    """
-
-    friction: float = 0.8
-    stiffness: float = 1.0e4
-    relaxation_time: float = 0.005
-    time_step: float = 1.0e-3
-
-    def validate(self, where: str = "world.contact") -> None:
-        for name, low, strict in (
-            ("friction", 0.0, False),
-            ("stiffness", 0.0, True),
-            ("relaxation_time", 0.0, False),
-            ("time_step", 0.0, True),
-        ):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)) or (
-                v <= low if strict else v < low
-            ):
-                raise ConfigError(
-                    f"{where}.{name}: expected a finite value {'>' if strict else '>='} {low:g}, "
-                    f"got {v!r}"
-                )
 
 
 def finger_grasp_points(obj: str):
@@ -248,6 +215,7 @@ def add_fingers_world(
     plant.Finalize()
     joints = [plant.GetJointByName(f"q{k}", hand) for k in range(1, 10)]
     pos, vel = arm_indices(plant, joints)
+    object_joint = joint_of_body(plant, body)  # the quaternion free joint Finalize() added
     plant.SetDefaultPositions(hand, q0)
     plant.SetDefaultFloatingBaseBodyPose(body, RigidTransform())
     handles = WorldHandles(
@@ -257,7 +225,7 @@ def add_fingers_world(
         robot_instances={"hand": hand},
         object_instance=inst,
         object_body=body,
-        object_joint=None,
+        object_joint=object_joint,
         contacts=contacts,
         arm_joints=joints,
         arm_position_indices=pos,

@@ -27,7 +27,14 @@ from pydrake.multibody.tree import LinearBushingRollPitchYaw
 from drake_coop.errors import ConfigError, UnknownNameError
 from drake_coop.math.grasp import ContactKind
 
-__all__ = ["GRASP_MODELS", "Contact", "GraspConfig", "attach_contact", "new_plant"]
+__all__ = [
+    "GRASP_MODELS",
+    "Contact",
+    "FingerContactConfig",
+    "GraspConfig",
+    "attach_contact",
+    "new_plant",
+]
 
 GRASP_MODELS = ("bushing", "rigid")
 
@@ -158,3 +165,37 @@ def attach_contact(
             robot_frame.body(), X_A.translation(), object_frame.body(), X_B.translation()
         )
     return Contact(name, kind, robot_frame, object_frame, constraint_body=constraint_body)
+
+
+@dc.dataclass
+class FingerContactConfig:
+    """The fingertip–object contact (Drake compliant point contact on a SAP plant).
+
+    Attributes:
+        friction: Coulomb μ (static = dynamic) of the fingertip–object pair.
+        stiffness: the pair's point-contact stiffness [N/m] (each geometry gets twice it: Drake
+            combines the two in series).
+        relaxation_time: SAP's linear dissipation time scale τ_d [s] (damping k τ_d).
+        time_step: the discrete plant's period [s].
+    """
+
+    friction: float = 0.8
+    stiffness: float = 1.0e4
+    relaxation_time: float = 0.005
+    time_step: float = 1.0e-3
+
+    def validate(self, where: str = "world.contact") -> None:
+        for name, low, strict in (
+            ("friction", 0.0, False),
+            ("stiffness", 0.0, True),
+            ("relaxation_time", 0.0, False),
+            ("time_step", 0.0, True),
+        ):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v)) or (
+                v <= low if strict else v < low
+            ):
+                raise ConfigError(
+                    f"{where}.{name}: expected a finite value {'>' if strict else '>='} {low:g}, "
+                    f"got {v!r}"
+                )

@@ -90,6 +90,18 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             object_mass=w.object_mass,
             object_inertia=w.object_inertia or None,
         )
+    elif w.model_set == "fingers":
+        from drake_coop.plant.fingers_world import add_fingers_world
+
+        handles = add_fingers_world(
+            builder,
+            object=w.object,
+            contact=w.contact,
+            squeeze=scenario.contact_preload,
+            effort_limits=loggers,
+            object_mass=w.object_mass,
+            object_inertia=w.object_inertia or None,
+        )
     else:
         contact = scenario.task.kind == "contact"
         handles = add_planar_cell(
@@ -106,7 +118,12 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             object_mass=w.object_mass,
             object_inertia=w.object_inertia or None,
         )
-    sensor = add_grasp_force_sensor(builder, handles)
+    if w.model_set == "fingers":
+        from drake_coop.systems.contact_sensor import add_finger_contact_sensor
+
+        sensor = add_finger_contact_sensor(builder, handles)
+    else:
+        sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
     ctrl = scenario.controller
     safety = Safety()
@@ -155,6 +172,11 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
         logs["actuation"] = LogVectorOutput(
             handles.plant.get_net_actuation_output_port(), builder, period
         )
+        if w.model_set == "fingers":
+            # per finger: f_n, |f_t|, slip speed, in contact, normal (FingerContactSensor)
+            logs["contact_state"] = LogVectorOutput(
+                sensor.get_output_port_contact_state(), builder, period
+            )
         # per-joint saturation flags, one sample per controller tick
         tick = ctrl.control_period if ctrl.is_sampled else period
         logs["saturation"] = [LogVectorOutput(p, builder, tick) for p in setup.saturation]
@@ -253,6 +275,7 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
     from drake_coop.systems.run_guard import RunGuard
 
     cfg = scenario.safety
+    fingers = handles.model_set == "fingers"
     if cfg.guard:
         guard = builder.AddSystem(
             RunGuard(
@@ -264,9 +287,16 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
                 internal_force_reference=setup.internal_force_reference,
                 desired_object_position=setup.desired_object_position,
                 per_step_event=False,  # run by simulate()'s monitor after every step
+                contact_state_size=(
+                    sensor.get_output_port_contact_state().size() if fingers else None
+                ),
             )
         )
         guard.set_name("run_guard")
+        if fingers:
+            builder.Connect(
+                sensor.get_output_port_contact_state(), guard.get_input_port_contact_state()
+            )
         builder.Connect(handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
         builder.Connect(sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
         safety.guard = guard

@@ -221,6 +221,9 @@ def signals(built: Built, root_context) -> dict:
         "contact_forces": f_lin,
         "grasp_forces": f,
     }
+    if "contact_state" in built.loggers:
+        cs = built.loggers["contact_state"].FindLog(root_context).data().T[: len(t)]
+        out["contact_state"] = cs.reshape(len(cs), len(h.contacts), -1)
     if "wall_force" in built.loggers:
         out["wall_force"] = built.loggers["wall_force"].FindLog(root_context).data().T[: len(t)]
     if "actuation" in built.loggers:

@@ -46,7 +46,18 @@ from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems.kinematics import ArmModel
 
-__all__ = ["FINGER_PAIRS", "FingerObjectImpedance", "add_finger_impedance_controller", "finger_law"]
+__all__ = [
+    "FINGER_PAIRS",
+    "FingerObjectImpedance",
+    "FrictionSqueezePlanner",
+    "add_finger_impedance_controller",
+    "finger_law",
+]
+
+#: How the object's orientation is estimated: "integrated" (from the rigid fit at the grasp,
+#: then integrating Eq. 19's ω, which is right while the contacts roll) or "fit" (the rigid
+#: fit of the contact points every tick, right only without rolling).
+ORIENTATION_ESTIMATES = ("integrated", "fit")
 
 #: The interaction-force pairs (zero-based contact indices), Sec. V.
 FINGER_PAIRS = ((0, 1), (1, 2), (0, 2))
@@ -141,8 +152,15 @@ class FingerObjectImpedance(LeafSystem):
         self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
         self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
         self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", 3)
-        # discrete state: τ (n), ξ (3), f_ij (3), estimate p_O + R (12), saturated flags (n)
-        self._size = (n, 3, 3, 12, n)
+        # discrete state: τ (n), ξ (3), f_ij (3), estimate p_O + R (12), saturated flags (n),
+        # the orientation estimate for the next tick (9, integrated mode)
+        self._size = (n, 3, 3, 12, n, 9)
+        self.orientation_estimate = getattr(config, "orientation_estimate", "integrated")
+        if self.orientation_estimate not in ORIENTATION_ESTIMATES:
+            raise ConfigError(
+                f"orientation_estimate: expected one of {list(ORIENTATION_ESTIMATES)}, got "
+                f"{self.orientation_estimate!r}"
+            )
         self._x = self.DeclareDiscreteState(BasicVector(np.zeros(sum(self._size))))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
@@ -219,9 +237,13 @@ class FingerObjectImpedance(LeafSystem):
             f = self._preload
         P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
         s = self.model.evaluate_at_points(q, v, P)
-        _, R = rigid_fit(self._points_object, P, check=False)
-        s.R = np.ascontiguousarray(np.broadcast_to(R, (3, 3, 3)))
         old = context.get_discrete_state(self._x).get_value()
+        R_next = old[self._slices[5]]
+        if self.orientation_estimate == "fit" or not R_next.any():
+            _, R = rigid_fit(self._points_object, P, check=False)
+        else:
+            R = R_next.reshape(3, 3)
+        s.R = np.ascontiguousarray(np.broadcast_to(R, (3, 3, 3)))
         xi = old[self._slices[1]]
         x_des = self._pose_des.Eval(context)
         F_des = self._wrench_des.Eval(context)
@@ -229,7 +251,7 @@ class FingerObjectImpedance(LeafSystem):
         f_ref = self._f_ref.Eval(context)
         if self.compiled is not None:
             tau, rates, fij, est = self.compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
-            p_O, R_O = est[:3], est[3:12].reshape(3, 3)
+            p_O, R_O, ydot = est[:3], est[3:12].reshape(3, 3), est[12:18]
         else:
             p_O, R_O, ydot, F = law.estimate(s.p, s.R, s.J, v, f)
             a_rel, fij, rates = law.interaction(s.p, f, f_ref, xi)
@@ -256,25 +278,114 @@ class FingerObjectImpedance(LeafSystem):
         tau = np.clip(tau, -self._limits, self._limits)
         if context.get_time() > 0.0 and not sat.any():  # anti-windup: hold ξ while saturated
             xi = xi + self.period * rates
+        R_next = _exp_so3(np.asarray(ydot[3:], float) * self.period) @ R_O
         discrete_state.get_mutable_vector(self._x).SetFromVector(
-            np.concatenate([tau, xi, fij, p_O, R_O.reshape(9), sat.astype(float)])
+            np.concatenate(
+                [tau, xi, fij, p_O, R_O.reshape(9), sat.astype(float), R_next.reshape(9)]
+            )
         )
 
 
+def _exp_so3(w) -> np.ndarray:
+    """The rotation exp([w]×) of a rotation vector w [rad] (Rodrigues)."""
+    a = float(np.linalg.norm(w))
+    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if a < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + np.sin(a) / a * K + (1.0 - np.cos(a)) / (a * a) * (K @ K)
+
+
 def add_finger_impedance_controller(
-    builder, world, *, arm_state_port, sensor, config, actuation_port=None, effort_limits=True
+    builder,
+    world,
+    *,
+    arm_state_port,
+    sensor,
+    config,
+    actuation_port=None,
+    effort_limits=True,
+    grasp_forces_port=None,
 ) -> FingerObjectImpedance:
     """Adds a :class:`FingerObjectImpedance` reading ``arm_state_port`` and the contact
-    ``sensor`` (:class:`~drake_coop.systems.contact_sensor.FingerContactSensor`), driving
+    ``sensor`` (:class:`~drake_coop.systems.contact_sensor.FingerContactSensor`; its forces, or
+    ``grasp_forces_port``, e.g. the safety layer's validated signal), driving
     ``actuation_port`` (default: the plant's actuation input). Its reference input ports are
     left for the caller to drive."""
     ctrl = builder.AddSystem(FingerObjectImpedance(world, config, effort_limits=effort_limits))
     ctrl.set_name("finger_object_impedance")
     builder.Connect(arm_state_port, ctrl.get_input_port_arm_state())
-    builder.Connect(sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())
+    forces = (
+        grasp_forces_port
+        if grasp_forces_port is not None
+        else sensor.get_output_port_grasp_forces()
+    )
+    builder.Connect(forces, ctrl.get_input_port_grasp_forces())
     builder.Connect(sensor.get_output_port_contact_points(), ctrl.get_input_port_contact_points())
     target = (
         actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
     )
     builder.Connect(ctrl.get_output_port_actuation(), target)
     return ctrl
+
+
+class FrictionSqueezePlanner(LeafSystem):
+    """The interaction-force references derived from the friction cones: every
+    ``period``, the smallest equal pairwise squeeze f*_ij = s that keeps every contact inside
+    its friction cone by ``margin`` for the net wrench the contacts apply now
+    (:func:`~drake_coop.math.finger_contact.friction_squeeze`).
+
+    The wrench is Gᵀ f of the sensed forces about the fitted object origin (the object's
+    weight, its inertial force and any external wrench: what the contacts must supply; the
+    internal forces do not enter it), the normals are the grasp-time normals rotated by the
+    fitted orientation.
+
+    Ports: contact_points (9) [m], grasp_forces (9) [N] in; desired_interaction_forces (3) [N]
+    out (held between updates; the initial value is ``initial``).
+
+    Args:
+        world: finger-world handles. mu: the controller's friction coefficient. margin [N].
+        period [s]. initial: the references before the first update [N].
+        s_min, s_max: clamp of the reference [N].
+    """
+
+    def __init__(self, world, *, mu, margin, period, initial, s_min=0.0, s_max=100.0):
+        super().__init__()
+        grasp = world.finger_grasp
+        self._C = np.asarray(grasp.points, float)
+        self._N = np.asarray(grasp.normals, float)
+        rigid_fit(self._C, self._C)
+        self.mu, self.margin = float(mu), float(margin)
+        self.s_min, self.s_max = float(s_min), float(s_max)
+        self._points = self.DeclareVectorInputPort("contact_points", 9)
+        self._forces = self.DeclareVectorInputPort("grasp_forces", 9)
+        self._s = self.DeclareDiscreteState(np.full(3, float(initial)))
+        self.DeclarePeriodicDiscreteUpdateEvent(float(period), 0.0, self._update)
+        self._out = self.DeclareStateOutputPort("desired_interaction_forces", self._s)
+
+    def get_input_port_contact_points(self):
+        return self._points
+
+    def get_input_port_grasp_forces(self):
+        return self._forces
+
+    def get_output_port_desired_interaction_forces(self):
+        return self._out
+
+    def squeeze(self, P, f) -> float:
+        """The reference for sensed contact points P (3, 3) and forces f (9,) [N]."""
+        from drake_coop.math.finger_contact import friction_squeeze
+        from drake_coop.math.grasp import grasp_matrix
+
+        p_O, R = rigid_fit(self._C, P, check=False)
+        r = P - p_O
+        W = grasp_matrix(r, "point").T @ f
+        try:
+            s = friction_squeeze(r, self._N @ R.T, W, self.mu, margin=self.margin, s_max=self.s_max)
+        except ConfigError:
+            s = self.s_max  # the wrench cannot be held with the margin: squeeze as hard as allowed
+        return float(min(max(s, self.s_min), self.s_max))
+
+    def _update(self, context, discrete_state):
+        P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
+        f = np.asarray(self._forces.Eval(context), float)
+        discrete_state.get_mutable_vector(self._s).SetFromVector(np.full(3, self.squeeze(P, f)))

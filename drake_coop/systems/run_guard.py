@@ -127,6 +127,8 @@ class RunGuard(LeafSystem):
         desired_period_s: float = 0.02,
         forces_from_state: Callable | None = None,
         per_step_event: bool = True,
+        contact_state_size: int | None = None,
+        contact_loss_checks: int = 5,
     ):
         super().__init__()
         from pydrake.multibody.tree import PlanarJoint, QuaternionFloatingJoint, RpyFloatingJoint
@@ -187,6 +189,14 @@ class RunGuard(LeafSystem):
         self._forces = self.DeclareVectorInputPort(
             "grasp_forces", int(sum(c.dim for c in self._contacts))
         )
+        # finger grasps: the contact sensor's per-contact state (in-contact flag at entry 3 of
+        # each block of contact_state_size / k); a contact absent for contact_loss_checks
+        # consecutive checks stops the run
+        self._contact_state = None
+        if contact_state_size is not None:
+            self._contact_state = self.DeclareVectorInputPort("contact_state", contact_state_size)
+            self._loss_checks = int(contact_loss_checks)
+            self._absent = np.zeros(len(self._contacts), dtype=int)
         self.DeclareInitializationPublishEvent(self._reset)
         if per_step_event:
             self.DeclarePerStepPublishEvent(self._check)
@@ -215,6 +225,10 @@ class RunGuard(LeafSystem):
 
     def get_input_port_grasp_forces(self):
         return self._forces
+
+    def get_input_port_contact_state(self):
+        """The finger contact sensor's contact_state (present with ``contact_state_size``)."""
+        return self._contact_state
 
     @property
     def internal_force_bound(self) -> float | None:
@@ -247,6 +261,8 @@ class RunGuard(LeafSystem):
 
     def _reset(self, context):
         self.violation = None
+        if self._contact_state is not None:
+            self._absent[:] = 0
         self._peaks[:] = 0.0
         self._p_des, self._t_des = None, -np.inf
         return self._check(context)
@@ -273,8 +289,27 @@ class RunGuard(LeafSystem):
             x, f, self._p_des, self._ints, self._floats, self._peaks
         )
         if code == 0:
+            if self._contact_state is not None and t > 0.0:
+                return self._check_contacts(context, t)
             return EventStatus.Succeeded()
         return self._stop(context, int(code), value, bound, int(index))
+
+    def _check_contacts(self, context, t):
+        state = np.asarray(self._contact_state.Eval(context)).reshape(len(self._contacts), -1)
+        touching = state[:, 3] > 0.5
+        self._absent = np.where(touching, 0, self._absent + 1)
+        if self._absent.max() < self._loss_checks:
+            return EventStatus.Succeeded()
+        i = int(np.argmax(self._absent))
+        where = f"contact {self._contacts[i].name}"
+        self.violation = SafetyStop(
+            f"run guard: contact lost at {where} (no contact for {self._loss_checks} "
+            f"consecutive checks) at t = {t:.4f} s",
+            quantity="contact_lost",
+            time_s=t,
+            where=where,
+        )
+        return EventStatus.ReachedTermination(self, str(self.violation))
 
     def _initial_position(self, x):
         from drake_coop.math.fast import guard as fg

@@ -15,13 +15,13 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from pydrake.systems.framework import DiagramBuilder
 
+from drake_coop.controllers.finger_impedance import FingerImpedanceConfig
 from drake_coop.math import estimation as es
 from drake_coop.math import grasp as gr
 from drake_coop.math.closed_chain import explicit_annihilator
 from drake_coop.math.finger_contact import rigid_fit
 from drake_coop.plant.fingers_world import TIP_RADIUS, add_fingers_world
 from drake_coop.systems.finger_impedance import finger_law
-from drake_coop.systems.object_impedance_config import ObjectImpedanceConfig
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "examples"))
 import fingers_position_only as example  # noqa: E402
@@ -54,7 +54,7 @@ def test_fingertips_start_at_the_grasp_with_the_preload(world):
 
 
 def _config(task):
-    return ObjectImpedanceConfig(**{**example.CONFIG, "task": task})
+    return FingerImpedanceConfig(**{**example.CONFIG, "task": task})
 
 
 @pytest.mark.parametrize("task", ["position", "orientation"])
@@ -98,6 +98,20 @@ def test_estimate_equals_the_math_layer(world, rpy, p, J, qdot, f):
     np.testing.assert_allclose(F, F_ref, atol=ATOL_LAW)
 
 
+ORIENTATION_ESTIMATE_MAX_DEG = 0.5  # integrated (measured 0.05 deg at a 29 deg rotation)
+ROLLING_BIAS_MIN_DEG = 3.0  # the rigid fit's bias under rolling (measured 6.9 deg)
+
+
+def test_orientation_estimate_follows_the_rolling_sphere_the_fit_does_not():
+    """The fingertips roll on the sphere while it turns 29°: the contact points move on the
+    object, so the rigid fit of the grasp-time points lags the true rotation; Eq. 19's ω
+    integrated from the fit at the grasp follows it."""
+    fit = example.build_and_run(2.0, config={**example.CONFIG, "orientation_estimate": "fit"})
+    assert fit["orientation_estimate_error_max_deg"] > ROLLING_BIAS_MIN_DEG
+    r = example.build_and_run(2.0)
+    assert r["orientation_estimate_error_max_deg"] < ORIENTATION_ESTIMATE_MAX_DEG
+
+
 def test_closed_loop_holds_the_sphere_while_the_joint_task_rotates_it():
     r = example.build_and_run(2.0)
     assert r["object_position_error_final_m"] < FINAL_ERROR_MAX_M
@@ -124,9 +138,8 @@ def test_box_preload_balances_along_the_faces():
 
 def test_compiled_and_numpy_ticks_agree(world):
     """FixValue the same inputs on both controllers: the torques, f_ij and estimate agree."""
-    from drake_coop.systems.finger_impedance import FingerObjectImpedance
-
     from drake_coop.math.fast._jit import available
+    from drake_coop.systems.finger_impedance import FingerObjectImpedance
 
     if not available():
         pytest.skip("numba not available: only the numpy law runs")

@@ -1,0 +1,34 @@
+# The squeeze is set below what friction needs: a 0.1 kg sphere with mu = 0.3 needs f_ij >=
+# sqrt(3) (m g / 3) / mu = 1.89 N at three equatorial contacts; the reference is 1 N. The grasp
+# starts at 3 N, the loop lowers it, the contacts reach their cones and the sphere slips out.
+# The slip is detected (slip_detected, slip_onset_s) and the run guard stops the run when the
+# sphere leaves (object excursion). fingers_low_squeeze_friction is the same with the
+# friction-derived squeeze.
+description: "Fingers: squeeze below the friction cones' need, the sphere slips (detected)"
+world:
+  model_set: fingers
+  object: sphere
+  contact:
+    friction: 0.3            # Coulomb mu: a slippery object
+    stiffness: 1.0e+4        # [N/m] the pair's point-contact stiffness
+    relaxation_time: 0.005   # [s] SAP dissipation, damping k*tau = 50 N*s/m
+    time_step: 0.001         # [s] the discrete SAP plant
+initial:
+  contact_preload: 3.0   # [N] the grasp starts holding; the reference then lowers the squeeze
+controller:
+  type: finger_impedance
+  finger_impedance:
+    task: position
+    object_inertia: [1, 1, 1, 1, 1, 1]
+    object_damping: [30, 30, 30, 3, 3, 3]
+    object_stiffness: [200, 200, 200, 5, 5, 5]
+    joint_inertia: diagonal          # M_j = I: the fingers' M is ~1e-4 kg*m^2 (README)
+    joint_inertia_diagonal: [1, 1, 1, 1, 1, 1, 1, 1, 1]
+    joint_damping: 20.0
+    internal_force_kp: 1.0           # k_P [m/(s^2 N)]: the contacts are 1e4 N/m, not 1e5
+    interaction_force_reference: 1.0   # below the 1.89 N that mu = 0.3 needs for the weight
+    control_period: 0.001
+simulation:
+  duration: 2.0
+  integrator: semi_explicit_euler    # (unused: the plant is discrete)
+  max_step: 0.001
