@@ -20,6 +20,7 @@ ORIENTATION_MAX_DEG = 0.1  # measured 0.009 deg
 FORCE_TOL_N = 0.1
 SLIP_AGREEMENT_S = 0.05
 SQUEEZE_RTOL = 0.02
+FULL_POSE_ANGLE_DEG = 1.0  # the issue: within 2 mm and 1 deg (measured 0.73 mm, 0.58 deg)
 
 
 def _run(name, tmp_path):
@@ -68,3 +69,12 @@ def test_friction_derived_squeeze_never_slips(tmp_path):
     cfg, mu = s.controller.config, s.world.contact.friction
     want = math.sqrt(3.0) * (0.1 * 9.81 / 3.0 + cfg.friction_margin) / mu
     assert m["interaction_forces_final_N"] == pytest.approx([want] * 3, rel=SQUEEZE_RTOL)
+
+
+def test_full_pose_tracks_the_lift_and_turn(tmp_path):
+    m, stop = _run("fingers_full_pose", tmp_path)
+    assert stop is None
+    assert m["object_position_error_max_m"] <= POSITION_MAX_M  # against the moving reference
+    assert m["object_orientation_error_max_deg"] <= FULL_POSE_ANGLE_DEG
+    assert m["object_rotation_change_deg"] == pytest.approx(10.0, abs=FULL_POSE_ANGLE_DEG)
+    assert m["friction_margin_min_N"] > 0.0 and not m["slip_detected"] and not m["contact_lost"]

@@ -54,9 +54,10 @@ __all__ = [
     "finger_law",
 ]
 
-#: How the object's orientation is estimated: "integrated" (from the rigid fit at the grasp,
-#: then integrating Eq. 19's ω, which is right while the contacts roll) or "fit" (the rigid
-#: fit of the contact points every tick, right only without rolling).
+#: How the object's pose is estimated: "integrated" (the rigid fit at the grasp, then Eq. 19's
+#: twist integrated; the contacts' object-frame points are tracked as they roll) or "fit" (the
+#: rigid fit of the contact points to the grasp-time points every tick; right only without
+#: rolling).
 ORIENTATION_ESTIMATES = ("integrated", "fit")
 
 #: The interaction-force pairs (zero-based contact indices), Sec. V.
@@ -153,8 +154,8 @@ class FingerObjectImpedance(LeafSystem):
         self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
         self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", 3)
         # discrete state: τ (n), ξ (3), f_ij (3), estimate p_O + R (12), saturated flags (n),
-        # the orientation estimate for the next tick (9, integrated mode)
-        self._size = (n, 3, 3, 12, n, 9)
+        # the pose estimate for the next tick (p 3 + R 9, integrated mode)
+        self._size = (n, 3, 3, 12, n, 12)
         self.orientation_estimate = getattr(config, "orientation_estimate", "integrated")
         if self.orientation_estimate not in ORIENTATION_ESTIMATES:
             raise ConfigError(
@@ -238,11 +239,19 @@ class FingerObjectImpedance(LeafSystem):
         P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
         s = self.model.evaluate_at_points(q, v, P)
         old = context.get_discrete_state(self._x).get_value()
-        R_next = old[self._slices[5]]
-        if self.orientation_estimate == "fit" or not R_next.any():
-            _, R = rigid_fit(self._points_object, P, check=False)
+        pose_next = old[self._slices[5]]
+        if self.orientation_estimate == "fit" or not pose_next.any():
+            p_int, R = rigid_fit(self._points_object, P, check=False)
         else:
-            R = R_next.reshape(3, 3)
+            p_int, R = pose_next[:3], pose_next[3:].reshape(3, 3)
+        if self.orientation_estimate == "integrated":
+            # where the contacts are on the object now (they roll): the law's estimate then
+            # returns exactly the integrated pose, p_O = mean(p_i + R (R^T (p_int - p_i)))
+            offsets = (p_int - P) @ R
+            if self.compiled is not None:
+                self.compiled.set_grasp_offset_positions(offsets)
+            else:
+                law.grasp_offsets = [(o, np.eye(3)) for o in offsets]
         s.R = np.ascontiguousarray(np.broadcast_to(R, (3, 3, 3)))
         xi = old[self._slices[1]]
         x_des = self._pose_des.Eval(context)
@@ -278,10 +287,12 @@ class FingerObjectImpedance(LeafSystem):
         tau = np.clip(tau, -self._limits, self._limits)
         if context.get_time() > 0.0 and not sat.any():  # anti-windup: hold ξ while saturated
             xi = xi + self.period * rates
-        R_next = _exp_so3(np.asarray(ydot[3:], float) * self.period) @ R_O
+        yd = np.asarray(ydot, float)
+        p_next = np.asarray(p_O, float) + yd[:3] * self.period
+        R_next = _exp_so3(yd[3:] * self.period) @ R_O
         discrete_state.get_mutable_vector(self._x).SetFromVector(
             np.concatenate(
-                [tau, xi, fij, p_O, R_O.reshape(9), sat.astype(float), R_next.reshape(9)]
+                [tau, xi, fij, p_O, R_O.reshape(9), sat.astype(float), p_next, R_next.reshape(9)]
             )
         )
 

@@ -95,6 +95,7 @@ def pack_law(law, E_mode: int, E_const=None, S_perp=None):
         S_perp,
         E_const,
     ]
+    # (where the offsets' positions start: grasp_offsets_start)
     floats += [
         np.array([p for p, _ in law.grasp_offsets]),
         np.array([R for _, R in law.grasp_offsets]),
@@ -106,6 +107,14 @@ def pack_law(law, E_mode: int, E_const=None, S_perp=None):
     ]
     flat = np.concatenate([np.asarray(a, dtype=float).reshape(-1) for a in floats])
     return np.array(ints, dtype=np.int64), np.ascontiguousarray(flat)
+
+
+def grasp_offsets_start(law, E_const=None, S_perp=None) -> int:
+    """Where the grasp offsets' positions p_HO (k × 3) start in :func:`pack_law`'s floats."""
+    n = law.n
+    E_size = 0 if E_const is None else np.asarray(E_const).size
+    S_size = 0 if S_perp is None else np.asarray(S_perp).size
+    return 3 * 36 + 3 * n * n + 36 + S_size + E_size
 
 
 @kernel
@@ -717,6 +726,15 @@ class CompiledObjectImpedanceLaw:
             mode, E_const = E_NUMERIC, None
         self.E_mode = mode
         self._ints, self._floats = pack_law(law, mode, E_const, law.selection.S_perp)
+        self._offsets_at = grasp_offsets_start(law, E_const, law.selection.S_perp)
+
+    def set_grasp_offset_positions(self, p_HO) -> None:
+        """Replaces the grasp offsets' positions p_HO (k × 3) [m] in the compiled law and in the
+        numpy law it falls back to (orientations unchanged): a finger grasp whose contacts roll
+        on the object tracks where they are in the object frame."""
+        p = np.asarray(p_HO, float).reshape(self.law.k, 3)
+        self._floats[self._offsets_at : self._offsets_at + p.size] = p.reshape(-1)
+        self.law.grasp_offsets = [(pi.copy(), R) for pi, (_, R) in zip(p, self.law.grasp_offsets)]
 
     def tick(self, s, f, x_des, F_des, q_ref, f_ref, xi):
         """(τ, ξ̇, f_ij, estimate) for ArmState ``s`` (see :func:`object_impedance_tick`)."""
