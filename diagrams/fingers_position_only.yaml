@@ -30,3 +30,5 @@ simulation:
   duration: 2.0
   integrator: semi_explicit_euler    # (unused: the plant is discrete)
   max_step: 0.001
+visualization:
+  force_arrow_scale: 0.003   # [m/N] (fingertip forces of 2-6 N)

@@ -30,7 +30,7 @@ HEAD_LENGTH = 0.03  # [m]
 CAMERAS = {
     "abdallah": ((0.95, 1.45, 0.15), (0.0, 0.25, -0.4)),
     "planar_cell": ((0.1, -0.45, 0.75), (0.07, 0.0, 0.0)),
-    "fingers": ((0.22, -0.28, 0.16), (0.0, 0.0, 0.0)),
+    "fingers": ((0.13, -0.17, 0.09), (0.0, 0.0, 0.01)),
 }
 
 
@@ -104,3 +104,36 @@ def add_force_arrows(meshcat: Meshcat, times, contact_points, forces, names, sca
                 RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, L + HEAD_LENGTH]),
                 float(t),
             )
+
+
+CONE_RGBA = Rgba(0.2, 0.8, 0.3, 0.35)
+
+
+def add_friction_cones(
+    meshcat: Meshcat, times, contact_points, normals, in_contact, mu: float, height: float
+) -> None:
+    """Records each contact's friction cone into the active recording: apex at the contact,
+    axis along the inward normal −n (where the force on the object must point), half-angle
+    atan μ. A grasp force arrow inside its cone is a contact that does not slip. A cone is
+    hidden while its contact is lost.
+
+    Args:
+        times: sample times [s], shape (N,).
+        contact_points: contact positions [m], shape (N, k, 3).
+        normals: the object's outward normals, shape (N, k, 3) (zero rows while lost).
+        in_contact: shape (N, k), 1 while in contact.
+        mu: the friction coefficient. height: the cones' height [m].
+    """
+    k = np.shape(contact_points)[1]
+    for i in range(k):
+        meshcat.SetObject(
+            f"/friction_cones/{i}", MeshcatCone(height, mu * height, mu * height), CONE_RGBA
+        )
+    for t, P, N, C in zip(times, contact_points, normals, in_contact):
+        for i in range(k):
+            path = f"/friction_cones/{i}"
+            visible = bool(C[i] > 0.5) and float(np.linalg.norm(N[i])) > 0.5
+            meshcat.SetProperty(path, "visible", visible, float(t))
+            if visible:
+                R = RotationMatrix.MakeFromOneVector(-np.asarray(N[i], float), 2)
+                meshcat.SetTransform(path, RigidTransform(R, P[i]), float(t))

@@ -28,6 +28,10 @@ def _rotation_angle_deg(R_a, R_b) -> float:
     return float(np.rad2deg(np.arccos(np.clip(c, -1.0, 1.0))))
 
 
+#: Height of the friction cones drawn in a finger grasp's replay [m].
+FRICTION_CONE_HEIGHT_M = 0.03
+
+
 def metrics(built: Built, sig: dict) -> dict:
     """The common metrics of every run plus the controller's own (``extra_metrics``).
 
@@ -313,6 +317,17 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
             [c.name for c in built.handles.contacts],
             scenario.visualization.force_arrow_scale,
         )
+        if "contact_state" in sig and built.handles.finger_grasp is not None:
+            cs = sig["contact_state"][::step]
+            viz.add_friction_cones(
+                mc,
+                sig["t"][::step],
+                sig["contact_points"][::step],
+                cs[:, :, 4:7],
+                cs[:, :, 3],
+                built.handles.finger_grasp.contact.friction,
+                FRICTION_CONE_HEIGHT_M,
+            )
         mc.StopRecording()
         mc.PublishRecording()
         (tmp / "replay.html").write_text(mc.StaticHtml())

@@ -35,6 +35,9 @@ JOINT_DAMPING = 0.0  # [N·m·s/rad] none: the controllers' model has none eithe
 JOINT_LIMIT = 2.6  # [rad] symmetric range of every joint
 COLORS = ("0.85 0.35 0.2 1", "0.2 0.45 0.85 1", "0.3 0.7 0.35 1")
 
+#: translucent, so that the replay's grasp-force arrows and friction cones (inside the object)
+#: show through
+OBJECT_RGBA = "0.9 0.8 0.2 0.45"
 SPHERE_RADIUS = 0.035  # [m]
 SPHERE_MASS = 0.1  # [kg]
 BOX_SIZE = (0.05, 0.10, 0.05)  # [m]
@@ -194,7 +197,7 @@ def sphere_sdf() -> str:
         f"<sphere><radius>{SPHERE_RADIUS:g}</radius></sphere>",
         SPHERE_MASS,
         (i, i, i),
-        "0.9 0.8 0.2 1",
+        OBJECT_RGBA,
     )
 
 
@@ -202,9 +205,7 @@ def box_sdf() -> str:
     a, b, c = BOX_SIZE
     m = BOX_MASS
     inertia = (m * (b * b + c * c) / 12.0, m * (a * a + c * c) / 12.0, m * (a * a + b * b) / 12.0)
-    return _object_sdf(
-        "box", f"<box><size>{a:g} {b:g} {c:g}</size></box>", m, inertia, "0.9 0.8 0.2 1"
-    )
+    return _object_sdf("box", f"<box><size>{a:g} {b:g} {c:g}</size></box>", m, inertia, OBJECT_RGBA)
 
 
 FILES = {"three_finger_hand.sdf": hand_sdf, "sphere.sdf": sphere_sdf, "box.sdf": box_sdf}

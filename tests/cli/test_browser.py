@@ -38,10 +38,7 @@ def _classify(img):
     }
 
 
-def test_replay_shows_arms_object_and_force_arrows(tmp_path):
-    exe = _chromium()
-    scenario = load_scenario("hold_posture")
-    run(scenario, tmp_path, duration=0.2, progress=False)
+def _screenshot(exe, tmp_path):
     html = tmp_path / "replay.html"
     assert html.stat().st_size > 100_000
     shot = tmp_path / "shot.png"
@@ -65,7 +62,34 @@ def test_replay_shows_arms_object_and_force_arrows(tmp_path):
     subprocess.run(cmd, check=True, timeout=120, capture_output=True)
     import matplotlib.image as mpimg
 
-    img = mpimg.imread(shot)[..., :3]
+    return mpimg.imread(shot)[..., :3]
+
+
+def test_replay_shows_arms_object_and_force_arrows(tmp_path):
+    exe = _chromium()
+    scenario = load_scenario("hold_posture")
+    run(scenario, tmp_path, duration=0.2, progress=False)
+    img = _screenshot(exe, tmp_path)
     counts = {k: int(np.count_nonzero(m)) for k, m in _classify(img).items()}
     for k, n in MIN_PIXELS.items():
         assert counts[k] >= n, f"{k}: {counts[k]} pixels (expected >= {n}); all counts {counts}"
+
+
+#: The finger replay's camera (drake_coop.viz.CAMERAS["fingers"]) puts the sphere's centre near
+#: this pixel of a 1280 x 800 shot; the friction cones (drake_coop.viz.CONE_RGBA, green,
+#: translucent) show through the translucent yellow sphere there.
+SPHERE_PIXEL, SPHERE_RADIUS_PX = (640, 378), 70
+MIN_CONE_PIXELS = 500  # measured 3694 (of 15361 in the disc); the sphere alone is yellow
+
+
+def test_finger_replay_shows_friction_cones(tmp_path):
+    exe = _chromium()
+    run(load_scenario("fingers_position_only"), tmp_path, duration=0.2, progress=False)
+    img = _screenshot(exe, tmp_path)
+    h, w, _ = img.shape
+    yy, xx = np.mgrid[:h, :w]
+    disc = (xx - SPHERE_PIXEL[0]) ** 2 + (yy - SPHERE_PIXEL[1]) ** 2 < SPHERE_RADIUS_PX**2
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    green = (g - r > 0.08) & (g - b > 0.2)
+    n = int(np.count_nonzero(disc & green))
+    assert n >= MIN_CONE_PIXELS, f"friction cones: {n} green pixels in the sphere's disc"
