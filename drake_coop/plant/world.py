@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses as dc
 import pathlib
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw
@@ -61,7 +62,7 @@ class WorldHandles:
     grasp: GraspConfig
     arms: dict
     wall_instance: object = None
-    finger_grasp: object = None
+    finger_grasp: Any = None
 
     @property
     def num_arm_dofs(self) -> int:

@@ -317,7 +317,8 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
             [c.name for c in built.handles.contacts],
             scenario.visualization.force_arrow_scale,
         )
-        if "contact_state" in sig and built.handles.finger_grasp is not None:
+        grasp = built.handles.finger_grasp
+        if "contact_state" in sig and grasp is not None:
             cs = sig["contact_state"][::step]
             viz.add_friction_cones(
                 mc,
@@ -325,7 +326,7 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
                 sig["contact_points"][::step],
                 cs[:, :, 4:7],
                 cs[:, :, 3],
-                built.handles.finger_grasp.contact.friction,
+                grasp.contact.friction,
                 FRICTION_CONE_HEIGHT_M,
             )
         mc.StopRecording()
