@@ -78,3 +78,15 @@ def test_full_pose_tracks_the_lift_and_turn(tmp_path):
     assert m["object_orientation_error_max_deg"] <= FULL_POSE_ANGLE_DEG
     assert m["object_rotation_change_deg"] == pytest.approx(10.0, abs=FULL_POSE_ANGLE_DEG)
     assert m["friction_margin_min_N"] > 0.0 and not m["slip_detected"] and not m["contact_lost"]
+
+
+def test_box_position_only_holds_the_box_while_it_turns(tmp_path):
+    m, stop = _run("fingers_box_position_only", tmp_path)
+    assert stop is None
+    assert m["object_position_error_max_m"] <= POSITION_MAX_M
+    assert m["object_position_error_final_m"] <= POSITION_FINAL_M
+    assert m["object_rotation_change_deg"] >= ROTATION_MIN_DEG
+    assert m["friction_margin_min_N"] > 0.0 and not m["slip_detected"] and not m["contact_lost"]
+    f12, f23, f13 = m["interaction_forces_final_N"]
+    assert abs(f12 - 10.0) <= FORCE_TOL_N and abs(f13 - 10.0) <= FORCE_TOL_N
+    assert abs(f23) <= FORCE_TOL_N

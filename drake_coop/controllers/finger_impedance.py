@@ -23,6 +23,7 @@ from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerS
 from drake_coop.errors import ConfigError
 from drake_coop.math.grasp import interaction_forces
 from drake_coop.math.trajectories import PiecewiseQuintic
+from drake_coop.plant.fingers_world import squeeze_pattern
 from drake_coop.systems.finger_impedance import (
     FINGER_PAIRS,
     FrictionSqueezePlanner,
@@ -60,6 +61,9 @@ class FingerImpedanceConfig(ObjectImpedanceConfig):
             "friction" (the smallest squeeze inside every friction cone by
             ``friction_margin``,
             :class:`~drake_coop.systems.finger_impedance.FrictionSqueezePlanner`).
+        interaction_force_references: f*_12, f*_23, f*_13 [N]; empty =
+            ``interaction_force_reference`` times the object's squeeze pattern (sphere
+            (1, 1, 1), box (1, 0, 1): its fingers 2 and 3 share a face).
         friction_margin: the margin of the friction-derived squeeze [N].
         friction_coefficient: the controller's μ; null = the world's.
         orientation_estimate: "integrated" (the rigid fit at the grasp, then Eq. 19's ω
@@ -78,6 +82,7 @@ class FingerImpedanceConfig(ObjectImpedanceConfig):
     interaction_force_reference: float = 10.0
     control_period: float = 0.001
     squeeze_source: str = "reference"
+    interaction_force_references: list[float] = dc.field(default_factory=list)
     orientation_estimate: str = "integrated"
     friction_margin: float = 0.3
     friction_coefficient: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
@@ -104,6 +109,11 @@ class FingerImpedanceConfig(ObjectImpedanceConfig):
         if self.friction_coefficient is not None and not self.friction_coefficient > 0.0:
             raise ConfigError(
                 f"{where}.friction_coefficient: expected > 0, got {self.friction_coefficient!r}"
+            )
+        if self.interaction_force_references and len(self.interaction_force_references) != 3:
+            raise ConfigError(
+                f"{where}.interaction_force_references: expected f*_12, f*_23, f*_13 [N], got "
+                f"{len(self.interaction_force_references)} values"
             )
         if self.pose_trajectory and len(self.pose_trajectory) != 6:
             raise ConfigError(
@@ -195,6 +205,7 @@ class FingerImpedanceSpec(ControllerSpec):
             ctrl.get_input_port_joint_reference(),
         )
         mu_world = float(world.finger_grasp.contact.friction)
+        pattern = squeeze_pattern(world.finger_grasp.object)
         mu = cfg.friction_coefficient if cfg.friction_coefficient is not None else mu_world
         if cfg.squeeze_source == "friction":
             planner = b.AddSystem(
@@ -204,6 +215,7 @@ class FingerImpedanceSpec(ControllerSpec):
                     margin=cfg.friction_margin,
                     period=max(cfg.control_period, FRICTION_UPDATE_PERIOD_S),
                     initial=cfg.interaction_force_reference,
+                    pattern=pattern,
                 )
             )
             planner.set_name("friction_squeeze_planner")
@@ -218,13 +230,16 @@ class FingerImpedanceSpec(ControllerSpec):
             )
             f_ref = None
         else:
+            refs_ij = (
+                np.asarray(cfg.interaction_force_references, float)
+                if cfg.interaction_force_references
+                else cfg.interaction_force_reference * pattern
+            )
             b.Connect(
-                constant_source(
-                    b, [cfg.interaction_force_reference] * 3, "desired_interaction_forces"
-                ),
+                constant_source(b, refs_ij, "desired_interaction_forces"),
                 ctrl.get_input_port_desired_interaction_forces(),
             )
-            f_ref = float(cfg.interaction_force_reference)
+            f_ref = refs_ij
         refs = {names.index(n): float(v) for n, v in cfg.joint_reference_deg.items()}
 
         def extra(sig):
@@ -237,7 +252,7 @@ class FingerImpedanceSpec(ControllerSpec):
             controller=ctrl,
             actuation=ctrl.get_output_port_actuation(),
             joint_references_deg=refs,
-            interaction_force_reference=f_ref,
+            interaction_force_reference=None if f_ref is None else float(np.max(f_ref)),
             desired_object_position=lambda t: np.asarray(x_des(t))[:3],
             extra_metrics=extra,
             extra_plots=plots_,
@@ -296,9 +311,9 @@ def _finger_metrics(sig, cfg, names, mu, f_ref, x_des) -> dict:
         out["contact_lost"] = bool(lost.any())
         out["contact_lost_s"] = float(ts[np.argmax(lost)]) if lost.any() else None
         out["slip_speed_max_mps"] = float(slip.max())
-    # the pairwise interaction forces from the sensed forces at the grasp points
+    # the pairwise interaction forces from the sensed forces and contact points (Eq. 15)
     f = sig["contact_forces"]
-    p = sig["contact_points"]
+    p = sig.get("sensed_contact_points", sig["contact_points"])
     fij = np.array(
         [interaction_forces(fk.reshape(9), pk, "point", FINGER_PAIRS) for fk, pk in zip(f, p)]
     )

@@ -164,7 +164,9 @@ def pairwise_contact_forces(points, wrench, squeeze, pairs=None):
     return np.linalg.solve(A, np.concatenate([w, s])).reshape(3, 3)
 
 
-def friction_squeeze(points, normals, wrench, mu: float, *, margin: float = 0.0, s_max=None):
+def friction_squeeze(
+    points, normals, wrench, mu: float, *, margin: float = 0.0, s_max=None, pattern=None
+):
     """The smallest equal pairwise squeeze f_ij = s that keeps every contact inside its friction
     cone by ``margin`` while the contacts apply ``wrench`` (see :func:`pairwise_contact_forces`).
 
@@ -181,6 +183,8 @@ def friction_squeeze(points, normals, wrench, mu: float, *, margin: float = 0.0,
         mu: friction coefficient > 0.
         margin: required margin [N], ≥ 0.
         s_max: upper bound of the search [N] (default 1e4).
+        pattern: the pairs' f_ij per unit squeeze, shape (3,) (default (1, 1, 1): all equal;
+            the reference is then s × pattern).
 
     Returns:
         s [N].
@@ -197,7 +201,8 @@ def friction_squeeze(points, normals, wrench, mu: float, *, margin: float = 0.0,
     hi = 1e4 if s_max is None else float(s_max)
     # f(s) = f_0 + s f_1: the balance of the wrench, and the unit equal squeeze
     f0 = pairwise_contact_forces(points, wrench, 0.0)
-    f1 = pairwise_contact_forces(points, np.zeros(6), 1.0)
+    unit = np.ones(3) if pattern is None else as_array("pattern", pattern, (3,)).astype(float)
+    f1 = pairwise_contact_forces(points, np.zeros(6), unit)
     fn0, fn1 = -np.einsum("ij,ij->i", f0, N), -np.einsum("ij,ij->i", f1, N)
     ft0, ft1 = f0 + fn0[:, None] * N, f1 + fn1[:, None] * N
 

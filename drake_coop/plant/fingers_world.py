@@ -43,6 +43,7 @@ __all__ = [
     "FingerContactConfig",
     "add_fingers_world",
     "finger_grasp_points",
+    "squeeze_pattern",
     "make_hand_plant",
     "solve_finger_ik",
 ]
@@ -60,6 +61,14 @@ BOX_SIZE = (0.05, 0.10, 0.05)  # [m]
 #: Inverse kinematics: Newton steps and the residual it must reach [m].
 IK_ITERATIONS = 60
 IK_TOL = 1e-10
+
+
+def squeeze_pattern(obj: str) -> np.ndarray:
+    """The pairwise interaction forces f_ij of a unit squeeze, pairs (1,2), (2,3), (1,3): the
+    sphere's three contacts press equally (1, 1, 1); the box's fingers 2 and 3 share a face, so
+    their f_23 would be a shear (0: finger 1 presses against the two, (1, 0, 1))."""
+    check_choice("object", obj, tuple(FINGER_OBJECTS))
+    return np.array([1.0, 1.0, 1.0]) if obj == "sphere" else np.array([1.0, 0.0, 1.0])
 
 
 def finger_grasp_points(obj: str):
@@ -154,10 +163,9 @@ def add_fingers_world(
     The palm is welded with its centre ``PALM_HEIGHT`` above the object's (world origin, z up,
     gravity −z). The fingertips start at the grasp points of :func:`finger_grasp_points`,
     pressed in by δ_i = f_n,i / k, f_n,i the normal forces of the contact forces that balance
-    zero wrench with every pairwise f_ij = ``squeeze`` (:func:`~drake_coop.math.finger_contact.
-    pairwise_contact_forces`; the sphere: s/√3 each; the box at s = 10 N: 5.8 N on finger 1,
-    2.9 N on fingers 2 and 3). Their tangential parts (the box's f_23 along y) cannot be
-    preloaded by penetration; the squeeze loop builds them.
+    zero wrench with the pairwise f_ij = ``squeeze`` × :func:`squeeze_pattern`
+    (:func:`~drake_coop.math.finger_contact.pairwise_contact_forces`; the sphere: s/√3 each;
+    the box: finger 1 presses against fingers 2 and 3, f_23 = 0).
 
     Returns:
         WorldHandles (model_set "fingers") with three POINT contacts whose robot frames
@@ -170,7 +178,7 @@ def add_fingers_world(
     if not (math.isfinite(squeeze) and squeeze >= 0.0):
         raise ConfigError(f"squeeze: expected a finite value >= 0 [N], got {squeeze!r}")
     points, normals = finger_grasp_points(object)
-    f0 = pairwise_contact_forces(points, np.zeros(6), squeeze)
+    f0 = pairwise_contact_forces(points, np.zeros(6), squeeze * squeeze_pattern(object))
     fn = np.maximum(-np.einsum("ij,ij->i", f0, normals), 0.0)
     tips = points + (TIP_RADIUS - (fn / contact.stiffness)[:, None]) * normals
     arms, _ = make_hand_plant(effort_limits=effort_limits)

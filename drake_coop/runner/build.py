@@ -177,6 +177,10 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             logs["contact_state"] = LogVectorOutput(
                 sensor.get_output_port_contact_state(), builder, period
             )
+            # where the contacts are (they roll), world [m]
+            logs["sensed_contact_points"] = LogVectorOutput(
+                sensor.get_output_port_contact_points(), builder, period
+            )
         # per-joint saturation flags, one sample per controller tick
         tick = ctrl.control_period if ctrl.is_sampled else period
         logs["saturation"] = [LogVectorOutput(p, builder, tick) for p in setup.saturation]

@@ -312,7 +312,7 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
         viz.add_force_arrows(
             mc,
             sig["t"][::step],
-            sig["contact_points"][::step],
+            sig.get("sensed_contact_points", sig["contact_points"])[::step],
             sig["contact_forces"][::step],
             [c.name for c in built.handles.contacts],
             scenario.visualization.force_arrow_scale,
@@ -323,7 +323,7 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
             viz.add_friction_cones(
                 mc,
                 sig["t"][::step],
-                sig["contact_points"][::step],
+                sig["sensed_contact_points"][::step],
                 cs[:, :, 4:7],
                 cs[:, :, 3],
                 grasp.contact.friction,

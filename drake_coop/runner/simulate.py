@@ -224,6 +224,8 @@ def signals(built: Built, root_context) -> dict:
     if "contact_state" in built.loggers:
         cs = built.loggers["contact_state"].FindLog(root_context).data().T[: len(t)]
         out["contact_state"] = cs.reshape(len(cs), len(h.contacts), -1)
+        sp = built.loggers["sensed_contact_points"].FindLog(root_context).data().T[: len(t)]
+        out["sensed_contact_points"] = sp.reshape(len(sp), len(h.contacts), 3)
     if "wall_force" in built.loggers:
         out["wall_force"] = built.loggers["wall_force"].FindLog(root_context).data().T[: len(t)]
     if "actuation" in built.loggers:

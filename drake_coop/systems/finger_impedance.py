@@ -341,7 +341,7 @@ def add_finger_impedance_controller(
 
 class FrictionSqueezePlanner(LeafSystem):
     """The interaction-force references derived from the friction cones: every
-    ``period``, the smallest equal pairwise squeeze f*_ij = s that keeps every contact inside
+    ``period``, the smallest squeeze f*_ij = s × pattern_ij that keeps every contact inside
     its friction cone by ``margin`` for the net wrench the contacts apply now
     (:func:`~drake_coop.math.finger_contact.friction_squeeze`).
 
@@ -357,11 +357,14 @@ class FrictionSqueezePlanner(LeafSystem):
         world: finger-world handles. mu: the controller's friction coefficient. margin [N].
         period [s]. initial: the references before the first update [N].
         s_min, s_max: clamp of the reference [N].
+        pattern: f_ij per unit squeeze (default (1, 1, 1); the box: (1, 0, 1),
+            :func:`~drake_coop.plant.fingers_world.squeeze_pattern`).
     """
 
-    def __init__(self, world, *, mu, margin, period, initial, s_min=0.0, s_max=100.0):
+    def __init__(self, world, *, mu, margin, period, initial, s_min=0.0, s_max=100.0, pattern=None):
         super().__init__()
         grasp = world.finger_grasp
+        self.pattern = np.ones(3) if pattern is None else np.asarray(pattern, float)
         self._C = np.asarray(grasp.points, float)
         self._N = np.asarray(grasp.normals, float)
         rigid_fit(self._C, self._C)
@@ -369,7 +372,7 @@ class FrictionSqueezePlanner(LeafSystem):
         self.s_min, self.s_max = float(s_min), float(s_max)
         self._points = self.DeclareVectorInputPort("contact_points", 9)
         self._forces = self.DeclareVectorInputPort("grasp_forces", 9)
-        self._s = self.DeclareDiscreteState(np.full(3, float(initial)))
+        self._s = self.DeclareDiscreteState(float(initial) * self.pattern)
         self.DeclarePeriodicDiscreteUpdateEvent(float(period), 0.0, self._update)
         self._out = self.DeclareStateOutputPort("desired_interaction_forces", self._s)
 
@@ -391,7 +394,15 @@ class FrictionSqueezePlanner(LeafSystem):
         r = P - p_O
         W = grasp_matrix(r, "point").T @ f
         try:
-            s = friction_squeeze(r, self._N @ R.T, W, self.mu, margin=self.margin, s_max=self.s_max)
+            s = friction_squeeze(
+                r,
+                self._N @ R.T,
+                W,
+                self.mu,
+                margin=self.margin,
+                s_max=self.s_max,
+                pattern=self.pattern,
+            )
         except ConfigError:
             s = self.s_max  # the wrench cannot be held with the margin: squeeze as hard as allowed
         return float(min(max(s, self.s_min), self.s_max))
@@ -399,4 +410,4 @@ class FrictionSqueezePlanner(LeafSystem):
     def _update(self, context, discrete_state):
         P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
         f = np.asarray(self._forces.Eval(context), float)
-        discrete_state.get_mutable_vector(self._s).SetFromVector(np.full(3, self.squeeze(P, f)))
+        discrete_state.get_mutable_vector(self._s).SetFromVector(self.squeeze(P, f) * self.pattern)
