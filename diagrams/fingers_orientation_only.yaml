@@ -15,8 +15,12 @@ controller:
   finger_impedance:
     task: orientation
     object_inertia: [1, 1, 1, 1, 1, 1]
-    object_damping: [30, 30, 30, 3, 3, 3]
-    object_stiffness: [200, 200, 200, 5, 5, 5]
+    # orientation gains stiffer than Table II's 5 / 3: with those, drake-coop analyze finds a
+    # growing mode of the object's roll and pitch, lambda = +9.4 1/s, and a simulation confirms
+    # it (a perturbation along it grew x20.7 in 0.32 s; predicted x20.1). With 400 / 40
+    # (zeta = 1 with M_o = I) every non-neutral mode decays.
+    object_damping: [30, 30, 30, 40, 40, 40]
+    object_stiffness: [200, 200, 200, 400, 400, 400]
     joint_inertia: diagonal          # M_j = I: the fingers' M is ~1e-4 kg*m^2 (README)
     joint_inertia_diagonal: [1, 1, 1, 1, 1, 1, 1, 1, 1]
     joint_damping: 20.0

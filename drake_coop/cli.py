@@ -232,6 +232,17 @@ def cmd_osim(args) -> int:
         ("squeeze forces", f"{d['squeeze_dimension']} directions"),
         ("OSIM Γ⁻¹", "exists" if r.osim_exists else f"does not exist: {r.osim_reason}"),
     ]
+    if scenario.world.model_set == "fingers":
+        from drake_coop.analysis.osim import pairwise_squeeze_residual
+
+        res = pairwise_squeeze_residual(scenario, r)
+        rows.append(
+            (
+                "finger squeeze directions",
+                "the pairwise squeezes along u_12, u_23, u_13 (Abdallah Sec. V) lie in them: "
+                f"residual {res:.2g}",
+            )
+        )
     print(f"operational-space compliance of {scenario.name} at its initial configuration (Jain)")
     print(_table(rows))
     if args.json:

@@ -45,6 +45,8 @@ def analyze(
     expected count and reason), ``slowest_mode``, ``fastest_mode``, ``offending_modes``,
     ``verdict``, and ``szewczyk_conditions`` / ``sampled`` where they apply.
     """
+    if scenario.world.model_set == "fingers":
+        return _analyze_discrete(scenario, settle_time, out_dir)
     analysis = analysis_scenario(scenario)
     built = build(analysis, loggers=False)
     hold = built.setup.hold_time
@@ -96,6 +98,150 @@ def analyze(
         out_dir = pathlib.Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         pole_plot(out_dir / "poles.png", report, title=f"{scenario.name}: closed-loop poles")
+        (out_dir / "analysis.json").write_text(json.dumps(out, indent=2, default=float))
+    return out
+
+
+#: The finger controller's integrated pose estimate (p 3 + R 9 entries) integrates the measured
+#: twist without a correction: its perturbations persist, neutral modes of the period map.
+FINGER_ESTIMATOR_NEUTRAL_MODES = 12
+#: Finger grasps: modes of the period map with |Re λ| below this [1/s] (e-folding > 50 s) are
+#: neutral (dead-reckoning estimate, unstiffened object directions, stiction creep): reported
+#: apart, not in the verdict.
+FINGER_NEUTRAL_TOL = 0.02
+
+
+#: The simulation check of a growing mode: the perturbation's size [relative to the largest state
+#: entry] and the time it runs [s] (at most; 3 e-foldings of the mode when shorter).
+MODE_CHECK_EPS = 1e-5
+MODE_CHECK_MAX_S = 0.5
+
+
+def _check_mode_by_simulation(built, ctx, direction, growth_rate) -> dict:
+    """Runs the loop from the linearization state and from it perturbed along ``direction``
+    (a mode of the period map, real part) and compares how the difference grows with
+    e^(Re λ T): ``confirmed`` when the simulated growth reaches at least the square root of the
+    predicted one (half its log)."""
+    groups = ctx.num_discrete_state_groups()
+    sizes = [ctx.get_discrete_state(g).size() for g in range(groups)]
+
+    def get(c):
+        return np.concatenate([c.get_discrete_state(g).get_value() for g in range(groups)])
+
+    def put(c, x):
+        i = 0
+        for g, n in enumerate(sizes):
+            c.SetDiscreteState(g, x[i : i + n])
+            i += n
+
+    x0 = get(ctx)
+    d = np.asarray(direction, float)
+    d = d / np.abs(d).max()
+    eps = MODE_CHECK_EPS * max(1.0, float(np.abs(x0).max()))
+    T = min(MODE_CHECK_MAX_S, 3.0 / growth_rate) if growth_rate > 0 else MODE_CHECK_MAX_S
+    ends = []
+    for scale in (0.0, eps):
+        c = ctx.Clone()
+        put(c, x0 + scale * d)
+        sim = Simulator(built.diagram, c)
+        try:
+            sim.AdvanceTo(ctx.get_time() + T)
+        except (SystemExit, RuntimeError, DrakeCoopError):
+            return {
+                "confirmed": True,
+                "growth": float("inf"),
+                "predicted_growth": float(np.exp(growth_rate * T)),
+                "time_s": T,
+                "note": "the perturbed run failed",
+            }
+        ends.append(get(sim.get_context()))
+    growth = float(np.abs(ends[1] - ends[0]).max() / eps)
+    predicted = float(np.exp(growth_rate * T))
+    return {
+        "confirmed": bool(growth >= np.sqrt(predicted)),
+        "growth": growth,
+        "predicted_growth": predicted,
+        "time_s": T,
+    }
+
+
+def _analyze_discrete(scenario, settle_time, out_dir) -> dict:
+    """The finger grasps: a discrete SAP plant and a float-only sampled controller (no
+    AutoDiffXd: the contact solve and the controller are float), so the loop is analyzed only
+    through its one-period map Φ by central finite differences (:func:`sampled_linearization`)
+    at the state the scenario's run reaches after ``settle_time`` (default its duration)."""
+    built = build(scenario, loggers=False)
+    settle = scenario.simulation.duration if settle_time is None else float(settle_time)
+    period = scenario.controller.control_period
+    ctx, diverged = settle_sampled(scenario, built, settle)
+    model = sampled_linearization(built.diagram, ctx, period)
+    integrated = getattr(scenario.controller.config, "orientation_estimate", "") == "integrated"
+    reason = (
+        "modes with |Re λ| < {tol:g} 1/s: the integrated pose estimate (p, R) dead-reckons the "
+        "measured twist, the object directions no task stiffens, and SAP's regularized "
+        "stiction, which creeps (~2e-5 m/s)"
+        if integrated
+        else "modes with |Re λ| < {tol:g} 1/s: the object directions no task stiffens and SAP's "
+        "regularized stiction, which creeps (~2e-5 m/s)"
+    ).format(tol=FINGER_NEUTRAL_TOL)
+    mu, vectors = np.linalg.eig(model.A)
+    mu = mu.astype(complex)
+    lam = np.log(np.where(np.abs(mu) > 0.0, mu, 1e-300)) / period  # equivalent continuous
+    neutral = np.abs(lam.real) < FINGER_NEUTRAL_TOL
+    rest = lam[~neutral]
+    worst = float(rest.real.max()) if rest.size else -np.inf
+    slowest = rest[np.argmax(rest.real)] if rest.size else None
+    stable = worst < 0.0
+    report = stability_report(model, expected_zeros=int(neutral.sum()))
+    out = {
+        "scenario": scenario.name,
+        "analysis_variant": "the sampled loop on the discrete SAP plant: its one-period map by "
+        "central finite differences (no AutoDiffXd: contact solve and controller are float)",
+        "settle_time_s": settle,
+        "equilibrium_time_s": float(ctx.get_time()),
+        "method": model.method,
+        "autodiff_vs_fd_max_rel_diff": None,
+        "equilibrium_residual": model.equilibrium_residual,
+        "num_states": int(model.A.shape[0]),
+        "period_s": period,
+    }
+    out.update(report.as_dict())
+    out["stable_excluding_neutral"] = bool(stable)
+    out["max_real_part"] = worst
+    out["neutral_modes"] = {
+        "count": int(neutral.sum()),
+        "max_real_part": float(lam[neutral].real.max()) if neutral.any() else None,
+        "reason": reason,
+    }
+    out["verdict"] = (
+        f"{'STABLE' if stable else 'UNSTABLE'} excluding {int(neutral.sum())} neutral modes "
+        f"(|Re λ| < {FINGER_NEUTRAL_TOL:g} 1/s, Re λ up to "
+        f"{out['neutral_modes']['max_real_part'] or 0.0:.2g}): max Re(λ) of the others = "
+        f"{worst:.4g} 1/s"
+        + (f", slowest λ = {slowest.real:.4g}{slowest.imag:+.4g}j" if slowest is not None else "")
+    )
+    out["structural_zeros_expected"] = {"count": int(neutral.sum()), "reason": reason}
+    if not stable and rest.size:
+        # the frictional contact solve is not smooth everywhere: check the worst mode against
+        # the nonlinear loop before calling it unstable
+        V = vectors[:, ~neutral]
+        k = int(np.argmax(rest.real))
+        check = _check_mode_by_simulation(built, ctx, np.real(V[:, k]), float(rest[k].real))
+        out["worst_mode_simulation_check"] = check
+        if not check["confirmed"]:
+            out["verdict"] += (
+                "; NOT confirmed by simulation: a perturbation along it grew "
+                f"x{check['growth']:.3g} in {check['time_s']:.3g} s where the linearization "
+                "predicts "
+                f"x{check['predicted_growth']:.3g} (the frictional contact solve's period map "
+                "is not smooth there)"
+            )
+    if diverged:
+        out["simulation"] = diverged
+    if out_dir is not None:
+        out_dir = pathlib.Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        pole_plot(out_dir / "poles.png", report, title=f"{scenario.name}: period-map modes")
         (out_dir / "analysis.json").write_text(json.dumps(out, indent=2, default=float))
     return out
 

@@ -305,6 +305,17 @@ def osim_for_scenario(scenario) -> OscmReport:
     if w.model_set == "abdallah":
         q0 = np.deg2rad(scenario.initial.q_deg) if scenario.initial.q_deg else None
         world = add_abdallah_world(DiagramBuilder(), grasp=w.grasp, q0=q0)
+    elif w.model_set == "fingers":
+        from drake_coop.plant.fingers_world import add_fingers_world
+
+        world = add_fingers_world(
+            DiagramBuilder(),
+            object=w.object,
+            contact=w.contact,
+            squeeze=scenario.contact_preload,
+            object_mass=w.object_mass,
+            object_inertia=w.object_inertia or None,
+        )
     else:
         world = add_planar_cell(
             DiagramBuilder(),
@@ -315,3 +326,23 @@ def osim_for_scenario(scenario) -> OscmReport:
         )
     live = LivePlantOscm(world)
     return live.compute(world.plant.GetPositions(live.context))
+
+
+def pairwise_squeeze_residual(scenario, report: OscmReport) -> float:
+    """For a finger grasp: how far the pairwise squeezes of Abdallah Sec. V (contacts i and j
+    pushing toward each other along u_ij, for the pairs (1,2), (2,3), (1,3)) are from the span
+    of Jain's squeeze forces (Lemma 4's basis, stacked per contact): the largest norm of their
+    component outside it (0: the pairwise interaction forces are exactly the squeeze space)."""
+    from drake_coop.math.grasp import unit_vector
+    from drake_coop.plant.fingers_world import finger_grasp_points
+
+    points, _ = finger_grasp_points(scenario.world.object)
+    S = np.linalg.qr(report.squeeze_basis)[0]
+    worst = 0.0
+    for i, j in ((0, 1), (1, 2), (0, 2)):
+        u = unit_vector(points[i], points[j])
+        v = np.zeros(3 * len(points))
+        v[3 * i : 3 * i + 3], v[3 * j : 3 * j + 3] = u, -u
+        v /= np.linalg.norm(v)
+        worst = max(worst, float(np.linalg.norm(v - S @ (S.T @ v))))
+    return worst

@@ -195,6 +195,10 @@ def add_fingers_world(
             time_step=contact.time_step,
             discrete_contact_approximation="sap",
             contact_model="point",
+            # unsampled output ports: the contact results are those of the step taken FROM the
+            # current state (no abstract state holding the previous step's), so the plant's
+            # state is (q, v) alone and the period map by finite differences is complete
+            use_sampled_output_ports=False,
         ),
         builder,
     )

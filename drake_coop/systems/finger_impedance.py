@@ -164,7 +164,7 @@ class FingerObjectImpedance(LeafSystem):
             )
         self._x = self.DeclareDiscreteState(BasicVector(np.zeros(sum(self._size))))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareInitializationDiscreteUpdateEvent(self._update)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         sl = np.cumsum((0,) + self._size)
         self._slices = [slice(a, b) for a, b in zip(sl[:-1], sl[1:])]
         self._actuation = self.DeclareVectorOutputPort(
@@ -226,15 +226,27 @@ class FingerObjectImpedance(LeafSystem):
     def _part(self, context, i):
         return context.get_discrete_state(self._x).get_value()[self._slices[i]]
 
+    def _initialize(self, context, discrete_state):
+        # the first tick before the plant's first step (else the first step runs with zero
+        # torque); a simulation started later from a given state (linearization, resume)
+        # keeps that state
+        if context.get_time() == 0.0:
+            self._update(context, discrete_state)
+        else:
+            discrete_state.get_mutable_vector(self._x).SetFromVector(
+                context.get_discrete_state(self._x).get_value()
+            )
+
     @names_bad_inputs
     def _update(self, context, discrete_state):
         law, n = self.law, self.model.n
         x = self._arm_state.Eval(context)
         q, v = x[:n], x[n:]
         f = np.asarray(self._forces.Eval(context), float)
-        if context.get_time() == 0.0 and not f.any():
-            # initialization: the plant has not solved a contact step yet (no contact results);
-            # the grasp is established with the world's preload forces
+        if context.get_time() == 0.0:
+            # the first tick: the grasp is established with the world's preload forces (the
+            # plant's contact step from the initial state would be solved with the zero torque
+            # this tick replaces)
             f = self._preload
         P = np.asarray(self._points.Eval(context), float).reshape(3, 3)
         s = self.model.evaluate_at_points(q, v, P)

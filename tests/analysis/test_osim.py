@@ -152,3 +152,24 @@ def test_closed_chain_oscm_matches_pinocchio_constrained_dynamics(abdallah):
         Gamma[:, k] = J_e @ ddq
     np.testing.assert_allclose(Gamma, r.Gamma, rtol=0, atol=RTOL_PIN * np.abs(Gamma).max())
     assert r.closure_gap_m > 0.1  # the arms were moved away from the object's grasp frames
+
+
+@pytest.mark.parametrize("name", ["fingers_position_only", "fingers_box_position_only"])
+def test_finger_grasp_squeeze_space_is_the_internal_forces(name):
+    """Jain's squeeze forces of the three-finger grasp are the internal forces null(Gᵀ) of the
+    point-contact grasp matrix (Abdallah Sec. V), and the three pairwise squeezes lie in them."""
+    from drake_coop.analysis.osim import osim_for_scenario, pairwise_squeeze_residual
+    from drake_coop.math.grasp import grasp_matrix, internal_force_basis
+    from drake_coop.plant.fingers_world import finger_grasp_points
+    from drake_coop.scenario import load_scenario
+
+    s = load_scenario(name)
+    r = osim_for_scenario(s)
+    assert r.squeeze_basis.shape == (9, 3) and not r.osim_exists
+    points, _ = finger_grasp_points(s.world.object)
+    B = internal_force_basis(grasp_matrix(points, "point"))
+    cosines = np.linalg.svd(
+        np.linalg.qr(r.squeeze_basis)[0].T @ np.linalg.qr(B)[0], compute_uv=False
+    )
+    np.testing.assert_allclose(cosines, 1.0, atol=1e-9)
+    assert pairwise_squeeze_residual(s, r) < 1e-9
