@@ -162,3 +162,26 @@ def test_compiled_and_numpy_ticks_agree(world):
         ctx.SetTime(0.01)
         out.append(c.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().CopyToVector())
     np.testing.assert_allclose(out[0], out[1], rtol=1e-10, atol=1e-12)
+
+
+@given(
+    arrays(float, (6,), elements=st.floats(-1.0, 1.0)),
+    st.floats(2.0, 20.0),
+)
+@settings(deadline=None, max_examples=25)
+def test_estimate_recovers_a_known_external_wrench_from_contact_forces(world, W, squeeze):
+    """Contact forces built independently (balance of the weight and a known external wrench W
+    with equal pairwise squeezes, math.finger_contact.pairwise_contact_forces): Eq. (18) on them
+    returns W."""
+    from drake_coop.math.finger_contact import pairwise_contact_forces
+
+    law = finger_law(_config("position"), world)
+    P = np.asarray(world.finger_grasp.points)
+    W = W * np.array([1, 1, 1, 0.03, 0.03, 0.03])
+    g = world.plant.gravity_field().gravity_vector()
+    weight = np.r_[law.mass * g, 0.0, 0.0, 0.0]
+    f = pairwise_contact_forces(P, -(weight + W), squeeze)  # the contacts balance both
+    _, _, _, F = law.estimate(
+        P, np.broadcast_to(np.eye(3), (3, 3, 3)), np.eye(9), np.zeros(9), f.reshape(9)
+    )
+    np.testing.assert_allclose(F, W, atol=ATOL_LAW)
