@@ -131,11 +131,12 @@ def cmd_analyze(args) -> int:
 
     scenario = load_scenario(args.scenario)
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_analysis"
-    print(
-        f"analyzing {scenario.name}: settle, refine the equilibrium, linearize (autodiff + finite "
-        "differences)",
-        flush=True,
+    how = (
+        "settle, linearize the sampled loop's period map (finite differences)"
+        if scenario.world.model_set == "fingers"
+        else "settle, refine the equilibrium, linearize (autodiff + finite differences)"
     )
+    print(f"analyzing {scenario.name}: {how}", flush=True)
     result = analyze(scenario, settle_time=args.settle, out_dir=out)
     rows = [
         ("verdict", result["verdict"]),

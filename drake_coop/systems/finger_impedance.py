@@ -6,11 +6,15 @@ controller (:class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw` wi
 ``grasp="point"``, k = 3, the explicit annihilators of cases C, D or the full pose), with what a
 point-contact grasp changes:
 
-* The object pose comes from the contact points: a rigid-body fit
+* The object pose comes from the contact points. At the grasp it is a rigid-body fit
   (:func:`~drake_coop.math.finger_contact.rigid_fit`) of the sensed contact points to the
-  same points in the object frame recorded at grasp time. The law's estimate is fed the fitted
-  rotation for every contact with grasp offsets (−c_i, I), which makes its Eq. (19)-side pose
-  the least-squares fit exactly: p_O = mean(p_i − R c_i).
+  grasp-time points in the object frame. Then, by default (``orientation_estimate:
+  integrated``), the pose is integrated from Eq. (19)'s twist, because the fit is biased once
+  the fingertips roll (measured: 6.9° behind at 29°; integrated, 0.05°).
+  - Every tick, the contacts' object-frame points are re-expressed from that pose,
+    c_i = Rᵀ(p_i − p). The law's estimate, fed R for every contact with grasp offsets (−c_i, I),
+    then returns exactly that pose: p_O = mean(p_i − R c_i).
+  - ``orientation_estimate: fit`` keeps the fit every tick, with the grasp-time points.
 * The velocity is ẏ = G⁺ J q̇ (Eq. 19) and the external wrench F = −Gᵀf − m ĝ (Eq. 18) with
   the point-contact G.
 * The contact Jacobians are taken at the sensed contact points on the distal links
