@@ -279,6 +279,27 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from drake_coop.compare import compare
+
+    if args.duration is not None:
+        from drake_coop.runner.simulate import check_duration
+
+        check_duration(args.duration)
+    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / "compare"
+    print(f"comparing {', '.join(args.scenarios)} into {out}/", flush=True)
+    result = compare(
+        args.scenarios,
+        out,
+        duration=args.duration,
+        analyze=args.analyze,
+        robustness=args.robustness,
+    )
+    print((out / "comparison.md").read_text())
+    print("outputs: " + ", ".join(pathlib.Path(f).name for f in result["files"]))
+    return 0
+
+
 def cmd_map(args) -> int:
     from drake_coop.sweep import load_sweep, regrid, run_sweep
     from drake_coop.sweep.report import map_result, write_report
@@ -369,6 +390,21 @@ def main(argv=None) -> int:
     p.add_argument("--out", help="output folder (default out/maps/<name>)")
     p.add_argument("--processes", type=int, help="worker processes (default: all cores)")
     p.set_defaults(func=cmd_map)
+    p = sub.add_parser(
+        "compare", help="run scenarios and write a side-by-side table (comparison.md) and plots"
+    )
+    p.add_argument("scenarios", nargs="+", help="two or more scenario names or paths")
+    p.add_argument("--out", help="output folder (default out/compare)")
+    p.add_argument("--duration", type=float, help="override every scenario's simulated time [s]")
+    p.add_argument(
+        "--analyze", action="store_true", help="add the stability margin (drake-coop analyze)"
+    )
+    p.add_argument(
+        "--robustness",
+        action="store_true",
+        help="rerun each under mass +-20 %%, a 2 N bias, 1 N noise and 5 ms sampling",
+    )
+    p.set_defaults(func=cmd_compare)
     args = parser.parse_args(argv)
     from drake_coop.errors import exit_code
 

@@ -36,6 +36,7 @@ LAYERS = {
     "runner": 6,
     "analysis": 7,
     "sweep": 8,
+    "compare": 8,
     "cli": 9,
 }
 

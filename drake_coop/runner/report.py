@@ -63,6 +63,7 @@ def metrics(built: Built, sig: dict) -> dict:
             "object_position_final_m": p[-1].tolist(),
             "object_position_error_max_m": float(err.max()),
             "object_position_error_final_m": float(err[-1]),
+            "object_position_error_rms_m": float(np.sqrt(np.mean(err**2))),
             "object_rotation_change_deg": _rotation_angle_deg(
                 sig["object_rotation"][0], sig["object_rotation"][-1]
             ),
@@ -90,6 +91,9 @@ def _torque_metrics(built: Built, sig: dict, notes: dict) -> dict:
     out: dict = {"effort_limits_Nm": [float(x) for x in built.effort_limits]}
     if "actuation" in sig and len(sig["actuation"]):
         out["torque_max_abs_Nm"] = np.abs(sig["actuation"]).max(axis=0).tolist()
+        # over every joint and sample: the largest |τ| and the RMS of the joint torques
+        out["torque_peak_Nm"] = float(np.abs(sig["actuation"]).max())
+        out["torque_rms_Nm"] = float(np.sqrt(np.mean(sig["actuation"] ** 2)))
     sat = sig.get("torque_saturated")
     if sat is not None and len(sat):
         frac = sat.mean(axis=0)

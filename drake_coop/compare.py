@@ -1,0 +1,287 @@
+"""``drake-coop compare A B [...]``: the same metrics of several scenarios side by side.
+
+Each scenario is run (:func:`drake_coop.runner.run`, into ``DIR/<name>/``). Then
+``DIR/comparison.md`` gets two tables, and ``object_position.png`` / ``joint_torque.png`` overlay
+the scenarios' signals.
+
+* The metrics table has one column per scenario: tracking error (position max and RMS,
+  orientation max), internal-force error, peak and RMS joint torque, the real-time factor, the
+  run's status and, with ``analyze``, the stability margin (max Re λ of ``drake-coop
+  analyze``).
+* With ``robustness``, each scenario is rerun under the same perturbations:
+  * the object's mass −20 % and +20 %, unknown to the controller (its model keeps the nominal
+    mass);
+  * a 2 N bias on the first grasp-force component from 0.2 s;
+  * 1 N σ noise on it;
+  * the controller sampled at 5 ms, or at 1 ms if it already runs at 5 ms (the issue's
+    "5 ms vs 1 ms").
+
+  The table gives the position error max, the internal-force error and the status.
+
+The columns are read from each run's metrics.json under the names the controllers use. An
+internal-force error is ``interaction_force_error_max_after_settle_N`` (Abdallah's f12, the
+finger f_ij) or ``internal_force_error_max_N`` (Szewczyk's η). Orientation errors in degrees
+are converted to radians. A metric a scenario does not have is "—".
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import pathlib
+from typing import Any
+
+import numpy as np
+
+from drake_coop.errors import ConfigError, SafetyStop
+
+__all__ = ["PERTURBATIONS", "compare", "write_comparison"]
+
+#: The robustness perturbations: (label, what it changes).
+PERTURBATIONS = (
+    ("mass -20 %", "world.object_mass x 0.8, the controller's model nominal"),
+    ("mass +20 %", "world.object_mass x 1.2, the controller's model nominal"),
+    ("bias 2 N", "grasp_forces[0] + 2 N from 0.2 s"),
+    ("noise 1 N", "grasp_forces[0] + N(0, 1 N)"),
+    ("other sampling", "control_period 5 ms, or 1 ms for a controller already at 5 ms"),
+)
+BIAS_N = 2.0
+NOISE_SIGMA_N = 1.0
+FAULT_START_S = 0.2
+SLOW_PERIOD_S = 0.005
+FAST_PERIOD_S = 0.001
+
+
+def _get(m, *keys):
+    for k in keys:
+        v = m.get(k)
+        if v is not None:
+            return v
+    return None
+
+
+def _orientation_rad(m):
+    v = m.get("object_orientation_error_max_rad")
+    if v is not None:
+        return float(v)
+    v = m.get("object_orientation_error_max_deg")
+    return None if v is None else math.radians(float(v))
+
+
+def _internal_force_error(m):
+    return _get(m, "interaction_force_error_max_after_settle_N", "internal_force_error_max_N")
+
+
+#: The metrics table's rows: (label, function of metrics.json, format).
+ROWS = (
+    ("status", lambda m: m.get("status"), "{}"),
+    ("position error max [mm]", lambda m: _scale(m.get("object_position_error_max_m")), "{:.3f}"),
+    ("position error RMS [mm]", lambda m: _scale(m.get("object_position_error_rms_m")), "{:.3f}"),
+    ("orientation error max [rad]", _orientation_rad, "{:.4f}"),
+    ("internal-force error max [N]", _internal_force_error, "{:.3f}"),
+    ("joint torque peak [N·m]", lambda m: m.get("torque_peak_Nm"), "{:.2f}"),
+    ("joint torque RMS [N·m]", lambda m: m.get("torque_rms_Nm"), "{:.2f}"),
+    ("real-time factor", lambda m: m.get("real_time_factor"), "{:.2f}"),
+    ("stability margin max Re λ [1/s]", lambda m: m.get("analysis_max_real_part"), "{:.4g}"),
+)
+
+
+def _scale(v, k=1e3):
+    return None if v is None else float(v) * k
+
+
+def _fmt(v, fmt):
+    if v is None:
+        return "—"
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    try:
+        return fmt.format(v)
+    except (TypeError, ValueError):
+        return str(v)
+
+
+def _run(scenario, out_dir, duration):
+    from drake_coop.runner import run
+
+    try:
+        return run(scenario, out_dir, duration=duration, meshcat=False, progress=False, force=True)
+    except SafetyStop as err:
+        return err.result if getattr(err, "result", None) else {"status": err.status}
+
+
+def _nominal_mass(scenario) -> float:
+    from drake_coop.runner import build
+
+    body: Any = build(scenario, loggers=False).handles.object_body
+    return float(body.default_mass())
+
+
+def perturbed(scenario, label: str):
+    """A copy of ``scenario`` under the robustness perturbation ``label``.
+
+    Raises:
+        ConfigError: the perturbation does not apply (e.g. no sampled controller).
+    """
+    from drake_coop.systems.faults import FaultConfig
+
+    s = copy.deepcopy(scenario)
+    cfg = s.controller.config
+    if label.startswith("mass"):
+        m = _nominal_mass(scenario)
+        if hasattr(cfg, "object_mass"):
+            cfg.object_mass = m  # the controller's model keeps the nominal mass
+        s.world.object_mass = m * (0.8 if "-" in label else 1.2)
+    elif label.startswith("bias"):
+        s.faults = [
+            *s.faults,
+            FaultConfig(kind="bias", index=0, value=BIAS_N, start_s=FAULT_START_S),
+        ]
+        s.safety.consistency_monitor = False  # the effect on the loop, not the detection
+    elif label.startswith("noise"):
+        s.faults = [*s.faults, FaultConfig(kind="noise", index=0, sigma=NOISE_SIGMA_N, seed=1)]
+        s.safety.consistency_monitor = False
+    elif label.startswith("other sampling"):
+        period = getattr(cfg, "control_period", 0.0)
+        if not period > 0.0:
+            raise ConfigError(f"{label}: controller '{s.controller.type}' is not sampled")
+        cfg.control_period = FAST_PERIOD_S if period == SLOW_PERIOD_S else SLOW_PERIOD_S
+    else:
+        raise ConfigError(f"perturbation: unknown {label!r}")
+    s.validate()
+    return s
+
+
+def compare(
+    names,
+    out_dir,
+    *,
+    duration: float | None = None,
+    analyze: bool = False,
+    robustness: bool = False,
+    progress: bool = True,
+) -> dict:
+    """Runs the scenarios (names or paths) and writes ``comparison.md`` and the plots into
+    ``out_dir`` (see the module docstring); returns {"metrics": {name: metrics}, "robustness":
+    {name: {label: metrics}}, "files": [...]}.
+
+    Raises:
+        ConfigError / ScenarioError: a scenario that does not load, fewer than two scenarios.
+    """
+    from drake_coop.scenario import load_scenario
+
+    if len(names) < 2:
+        raise ConfigError(f"compare: expected at least two scenarios, got {len(names)}")
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    scenarios = [load_scenario(n) for n in names]
+    labels = [s.name for s in scenarios]
+    if len(set(labels)) != len(labels):
+        raise ConfigError(f"compare: the scenarios' names repeat: {labels}")
+    metrics: dict[str, dict] = {}
+    robust: dict[str, dict] = {}
+    for s in scenarios:
+        if progress:
+            print(f"  running {s.name}", flush=True)
+        m = _run(s, out / s.name, duration)
+        if analyze:
+            from drake_coop.analysis.analyze import analyze as run_analysis
+
+            try:
+                a = run_analysis(s)
+                m["analysis_max_real_part"] = a.get("max_real_part")
+            except Exception as err:  # noqa: BLE001 - reported in the table, the compare goes on
+                m["analysis_error"] = str(err).splitlines()[0]
+        metrics[s.name] = m
+        if robustness:
+            robust[s.name] = {}
+            for label, _ in PERTURBATIONS:
+                if progress:
+                    print(f"  running {s.name}: {label}", flush=True)
+                try:
+                    p = perturbed(s, label)
+                except ConfigError as err:
+                    robust[s.name][label] = {"status": f"n/a ({err})"}
+                    continue
+                robust[s.name][label] = _run(p, out / s.name / _slug(label), duration)
+    files = write_comparison(out, metrics, robust)
+    files += _plots(out, labels)
+    return {"metrics": metrics, "robustness": robust, "files": [str(f) for f in files]}
+
+
+def _slug(label: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in label).strip("_")
+
+
+def write_comparison(out, metrics: dict, robust: dict) -> list[pathlib.Path]:
+    """Writes ``comparison.md`` (the metrics table, and the robustness table when given)."""
+    names = list(metrics)
+    lines = ["# Comparison", "", "| metric | " + " | ".join(f"`{n}`" for n in names) + " |"]
+    lines.append("|---|" + "---|" * len(names))
+    for label, fn, fmt in ROWS:
+        lines.append(f"| {label} | " + " | ".join(_fmt(fn(metrics[n]), fmt) for n in names) + " |")
+    if robust:
+        lines += [
+            "",
+            "## Robustness: the same perturbations for every scenario",
+            "",
+            "Each cell: position error max [mm] / internal-force error max [N] / status.",
+            "",
+            "| perturbation | " + " | ".join(f"`{n}`" for n in names) + " |",
+            "|---|" + "---|" * len(names),
+        ]
+        for label, what in PERTURBATIONS:
+            cells = []
+            for n in names:
+                m = robust.get(n, {}).get(label, {})
+                cells.append(
+                    f"{_fmt(_scale(m.get('object_position_error_max_m')), '{:.3f}')} / "
+                    f"{_fmt(_internal_force_error(m), '{:.3f}')} / {m.get('status', '—')}"
+                )
+            lines.append(f"| {label} ({what}) | " + " | ".join(cells) + " |")
+    path = pathlib.Path(out) / "comparison.md"
+    path.write_text("\n".join(lines) + "\n")
+    return [path]
+
+
+def _plots(out, names) -> list[pathlib.Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from drake_coop.plots import save_figure
+
+    sigs = {}
+    for n in names:
+        f = pathlib.Path(out) / n / "signals.npz"
+        if f.exists():
+            sigs[n] = np.load(f)
+    files: list[pathlib.Path] = []
+    if not sigs:
+        return files
+    fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
+    for n, s in sigs.items():
+        p = s["object_position"]
+        for i, ax in enumerate(axes):
+            ax.plot(s["t"], 1e3 * (p[:, i] - p[0, i]), label=n)
+    for ax, c in zip(axes, "xyz"):
+        ax.set_ylabel(f"Δ{c} [mm]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[0].set_title("object position from its start")
+    axes[-1].set_xlabel("t [s]")
+    files.append(pathlib.Path(out) / "object_position.png")
+    save_figure(fig, files[-1])
+    fig, ax = plt.subplots(figsize=(7, 3))
+    for n, s in sigs.items():
+        if "actuation" in s:
+            ax.plot(s["t"][: len(s["actuation"])], np.linalg.norm(s["actuation"], axis=1), label=n)
+    ax.set_ylabel("‖τ‖ [N·m]")
+    ax.set_xlabel("t [s]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("joint torque norm")
+    files.append(pathlib.Path(out) / "joint_torque.png")
+    save_figure(fig, files[-1])
+    return files
