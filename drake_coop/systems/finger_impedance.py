@@ -125,9 +125,11 @@ class FingerObjectImpedance(LeafSystem):
                 f"expected > 0 [s], got {period!r}"
             )
         self.law = finger_law(config, world)
-        self.model = ArmModel.from_arms_plant(
+        model = ArmModel.from_arms_plant(
             make_arms_model_plant("fingers", effort_limits=effort_limits)
         )
+        # the compiled tree model when it reproduces Drake's (checked at construction)
+        self.model = model.fast() if fast is None or fast else model
         self.period = period
         self._points_object = np.asarray(world.finger_grasp.points, float)
         rigid_fit(self._points_object, self._points_object)  # refuses collinear grasp points

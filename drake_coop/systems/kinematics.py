@@ -249,6 +249,10 @@ class CompiledArmModel:
 
         self._a = arrays
         self._args = pack_tree(*(arrays[k] for k in _TREE_ARGS))
+        # where the contact frames' offsets p_BFr start in the packed floats (the layout of
+        # rigid_body.tree_dynamics: 40 floats per body, then R_BFr, 9 per frame)
+        nb = len(arrays["parent"])
+        self._p_BF_start = 40 * nb + 9 * len(frame_names)
         self.frame_names = list(frame_names)
         self.kinds = [ContactKind.parse(k) for k in kinds]
         self.dims = [k.rows for k in self.kinds]
@@ -287,6 +291,36 @@ class CompiledArmModel:
 
         M, c, p, R, J, Jdv = tree_dynamics(q, v, *self._args)
         return ArmState(q=q, v=v, M=M, c=c, p=p, R=R, J=J, Jdot_qdot=Jdv)
+
+    def evaluate_at_points(self, q, v, points) -> ArmState:
+        """As :meth:`ArmModel.evaluate_at_points`: two compiled calls. The first gives the
+        bodies' poses, which turn the world points into body offsets; the second is evaluated
+        with the contact frames moved to those offsets. Only the translational rows are used
+        (point contacts); R is each body's orientation.
+
+        Raises:
+            UnknownNameError: a contact is not a point contact.
+        """
+        from drake_coop.math.fast.rigid_body import tree_dynamics
+
+        if any(d != ContactKind.POINT.rows for d in self.dims):
+            raise UnknownNameError(
+                "frame_names: evaluate_at_points takes point contacts only, got "
+                f"{[k.value for k in self.kinds]}"
+            )
+        ints, floats = self._args
+        k = len(self.frame_names)
+        R_BF = np.asarray(self._a["R_BFr"], float).reshape(k, 3, 3)
+        p_BF = np.asarray(self._a["p_BFr"], float).reshape(k, 3)
+        _, _, p, R, _, _ = tree_dynamics(q, v, ints, floats)
+        R_WB = R @ np.transpose(R_BF, (0, 2, 1))
+        p_WB = p - np.einsum("kij,kj->ki", R_WB, p_BF)
+        offsets = np.einsum("kji,kj->ki", R_WB, np.asarray(points, float) - p_WB)
+        moved = floats.copy()
+        start = self._p_BF_start
+        moved[start : start + 3 * k] = offsets.reshape(-1)
+        M, c, p2, R2, J, Jdv = tree_dynamics(q, v, ints, moved)
+        return ArmState(q=q, v=v, M=M, c=c, p=p2, R=R_WB, J=J, Jdot_qdot=Jdv)
 
 
 _TREE_ARGS = (
@@ -362,6 +396,10 @@ def _tree_arrays(plant, frame_names, kinds) -> dict | None:
         par = jt.parent_body().index()
         out["parent"].append(-1 if par == world else pos[par])
         X_PF = jt.frame_on_parent().GetFixedPoseInBodyFrame()
+        if isinstance(jt, WeldJoint):
+            # a weld's own pose X_FM (e.g. WeldFrames(world, palm, X) puts X here, not in the
+            # frames): fold it into the parent side
+            X_PF = X_PF @ jt.X_FM()
         X_MB = jt.frame_on_child().GetFixedPoseInBodyFrame().inverse()
         out["R_PF"].append(X_PF.rotation().matrix())
         out["p_PF"].append(X_PF.translation())
@@ -452,6 +490,10 @@ def frame_tree(plant, frames):
         cols["qstart"].append(jt.position_start())
         cols["vstart"].append(jt.velocity_start())
         X_PF = jt.frame_on_parent().GetFixedPoseInBodyFrame()
+        if isinstance(jt, WeldJoint):
+            # a weld's own pose X_FM (e.g. WeldFrames(world, palm, X) puts X here, not in the
+            # frames): fold it into the parent side
+            X_PF = X_PF @ jt.X_FM()
         X_MB = jt.frame_on_child().GetFixedPoseInBodyFrame().inverse()
         cols["R_PF"].append(X_PF.rotation().matrix())
         cols["p_PF"].append(X_PF.translation())

@@ -185,3 +185,25 @@ def test_estimate_recovers_a_known_external_wrench_from_contact_forces(world, W,
         P, np.broadcast_to(np.eye(3), (3, 3, 3)), np.eye(9), np.zeros(9), f.reshape(9)
     )
     np.testing.assert_allclose(F, W, atol=ATOL_LAW)
+
+
+def test_compiled_finger_model_equals_drake_at_sensed_points():
+    """The compiled tree model of the hand (its palm welded with an offset: the weld's own pose
+    X_FM counts) and its evaluation at given contact points equal the Drake model's."""
+    from drake_coop.math.fast._jit import available
+    from drake_coop.plant import make_arms_model_plant
+    from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
+
+    if not available():
+        pytest.skip("numba not available")
+    ref = ArmModel.from_arms_plant(make_arms_model_plant("fingers"))
+    fast = ref.fast()
+    assert isinstance(fast, CompiledArmModel)
+    rng = np.random.default_rng(2)
+    for _ in range(5):
+        q, v = rng.uniform(-1.0, 1.0, 9), rng.uniform(-2.0, 2.0, 9)
+        P = ref.evaluate(q, v).p + 0.01 * rng.standard_normal((3, 3))
+        a, b = ref.evaluate_at_points(q, v, P), fast.evaluate_at_points(q, v, P)
+        for name in ("M", "c", "p", "R", "J", "Jdot_qdot"):
+            x, y = getattr(a, name), getattr(b, name)
+            np.testing.assert_allclose(y, x, atol=1e-10 * max(1.0, np.abs(x).max()), err_msg=name)
