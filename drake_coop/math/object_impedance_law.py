@@ -211,6 +211,25 @@ class ObjectImpedanceLaw:
         )
         self._B_j, self._K_j = joint_gains.damping, joint_gains.stiffness
 
+    def set_grasp_offset_positions(self, p_HO) -> None:
+        """Replaces the grasp offsets' positions p_HO (k × 3) [m], orientations unchanged: a
+        finger grasp whose contacts roll on the object tracks where they are in the object
+        frame."""
+        p = as_array("p_HO", p_HO, (self.k, 3)).astype(float)
+        self.grasp_offsets = [(pi.copy(), R) for pi, (_, R) in zip(p, self.grasp_offsets)]
+
+    def tick(self, s, f, x_des, F_des, q_ref, f_ref, xi):
+        """The whole tick: (τ, ξ̇, f_ij, estimate) with estimate = (p_O, R_O row-major, ẏ, F)
+        (24,), for an arm state ``s`` with M, c, J, Jdot_qdot, q, v, p, R (see the per-tick
+        methods below); what the compiled tick computes in one call."""
+        p_O, R_O, ydot, F = self.estimate(s.p, s.R, s.J, s.v, f)
+        a_rel, fij, rates = self.interaction(s.p, f, f_ref, xi)
+        qdd_ns = self.null_space_acceleration(s.M, s.J, s.v, s.q, q_ref, f)
+        tau = self.torque(
+            s.M, s.c, s.J, s.Jdot_qdot, s.v, f, s.p, p_O, R_O, ydot, F, x_des, F_des, qdd_ns, a_rel
+        )
+        return tau, rates, fij, np.concatenate([p_O, R_O.reshape(9), ydot, F])
+
     # ------------------------------------------------------------------------------- helpers
 
     def grasp_matrix(self, r) -> np.ndarray:

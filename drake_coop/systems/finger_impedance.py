@@ -44,7 +44,6 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.finger_contact import rigid_fit
-from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems._ports import names_bad_inputs
@@ -79,28 +78,7 @@ def finger_law(config, world) -> ObjectImpedanceLaw:
     names = [j.name() for j in world.arm_joints]
     config.validate(joint_names=names)
     c = np.asarray(grasp.points, float)
-    return ObjectImpedanceLaw(
-        num_joints=len(names),
-        grasp=ContactKind.POINT,
-        num_contacts=3,
-        task=config.task,
-        object_gains=config.object_gains(),
-        joint_gains=config.joint_gains(names),
-        projector=config.projector,
-        annihilator=config.annihilator,
-        pinv_damping=config.pinv_damping,
-        include_contact_torque=config.include_contact_torque,
-        mass=config.object_mass
-        if config.object_mass is not None
-        else world.object_body.default_mass(),
-        gravity=world.plant.gravity_field().gravity_vector(),
-        grasp_offsets=[(-ci, np.eye(3)) for ci in c],
-        pairs=FINGER_PAIRS,
-        k_p=config.internal_force_kp,
-        k_i=config.internal_force_ki,
-        integral_limit=config.internal_force_integral_limit,
-        internal_components="squeeze",
-    )
+    return config.law(world, grasp_offsets=[(-ci, np.eye(3)) for ci in c], pairs=FINGER_PAIRS)
 
 
 class FingerObjectImpedance(LeafSystem):
@@ -265,42 +243,15 @@ class FingerObjectImpedance(LeafSystem):
         if self.orientation_estimate == "integrated":
             # where the contacts are on the object now (they roll): the law's estimate then
             # returns exactly the integrated pose, p_O = mean(p_i + R (R^T (p_int - p_i)))
-            offsets = (p_int - P) @ R
-            if self.compiled is not None:
-                self.compiled.set_grasp_offset_positions(offsets)
-            else:
-                law.grasp_offsets = [(o, np.eye(3)) for o in offsets]
+            (self.compiled or law).set_grasp_offset_positions((p_int - P) @ R)
         s.R = np.ascontiguousarray(np.broadcast_to(R, (3, 3, 3)))
         xi = old[self._slices[1]]
         x_des = self._pose_des.Eval(context)
         F_des = self._wrench_des.Eval(context)
         q_ref = self._q_ref.Eval(context)
         f_ref = self._f_ref.Eval(context)
-        if self.compiled is not None:
-            tau, rates, fij, est = self.compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
-            p_O, R_O, ydot = est[:3], est[3:12].reshape(3, 3), est[12:18]
-        else:
-            p_O, R_O, ydot, F = law.estimate(s.p, s.R, s.J, v, f)
-            a_rel, fij, rates = law.interaction(s.p, f, f_ref, xi)
-            qdd_ns = law.null_space_acceleration(s.M, s.J, v, q, q_ref, f, M_factor=s.M_factor)
-            tau = law.torque(
-                s.M,
-                s.c,
-                s.J,
-                s.Jdot_qdot,
-                v,
-                f,
-                s.p,
-                p_O,
-                R_O,
-                ydot,
-                F,
-                x_des,
-                F_des,
-                qdd_ns,
-                a_rel,
-                M_factor=s.M_factor,
-            )
+        tau, rates, fij, est = (self.compiled or law).tick(s, f, x_des, F_des, q_ref, f_ref, xi)
+        p_O, R_O, ydot = est[:3], est[3:12].reshape(3, 3), est[12:18]
         sat = np.abs(tau) > self._limits
         tau = np.clip(tau, -self._limits, self._limits)
         if context.get_time() > 0.0 and not sat.any():  # anti-windup: hold ξ while saturated

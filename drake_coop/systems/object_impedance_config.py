@@ -192,11 +192,15 @@ class ObjectImpedanceConfig:
         except ConfigError as err:
             raise ConfigError(f"controller.object_impedance: {err}") from None
 
-    def law(self, world) -> ObjectImpedanceLaw:
-        """The per-tick law for a world from :func:`drake_coop.plant.add_abdallah_world`."""
+    def law(self, world, *, grasp_offsets=None, pairs=None) -> ObjectImpedanceLaw:
+        """The per-tick law for a world from :func:`drake_coop.plant.add_abdallah_world` (or
+        the finger world, whose controller passes its own ``grasp_offsets`` and ``pairs``)."""
         names = [j.name() for j in world.arm_joints]
         k = len(world.contacts)
-        pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)]
+        if pairs is None:
+            pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)]
+        if grasp_offsets is None:
+            grasp_offsets = self._model_grasp_offsets(world)
         return ObjectImpedanceLaw(
             num_joints=len(names),
             grasp=ContactKind.common(c.kind for c in world.contacts),
@@ -212,7 +216,7 @@ class ObjectImpedanceConfig:
             if self.object_mass is not None
             else world.object_body.default_mass(),
             gravity=world.plant.gravity_field().gravity_vector(),
-            grasp_offsets=self._model_grasp_offsets(world),
+            grasp_offsets=grasp_offsets,
             pairs=pairs,
             k_p=self.internal_force_kp,
             k_i=self.internal_force_ki,

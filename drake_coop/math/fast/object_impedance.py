@@ -734,7 +734,7 @@ class CompiledObjectImpedanceLaw:
         on the object tracks where they are in the object frame."""
         p = np.asarray(p_HO, float).reshape(self.law.k, 3)
         self._floats[self._offsets_at : self._offsets_at + p.size] = p.reshape(-1)
-        self.law.grasp_offsets = [(pi.copy(), R) for pi, (_, R) in zip(p, self.law.grasp_offsets)]
+        self.law.set_grasp_offset_positions(p)
 
     def tick(self, s, f, x_des, F_des, q_ref, f_ref, xi):
         """(τ, ξ̇, f_ij, estimate) for ArmState ``s`` (see :func:`object_impedance_tick`)."""
@@ -762,14 +762,7 @@ class CompiledObjectImpedanceLaw:
 
     def reference_tick(self, s, f, x_des, F_des, q_ref, f_ref, xi):
         """The same tick by the numpy law (raises its named errors)."""
-        law = self.law
-        p_O, R_O, ydot, F = law.estimate(s.p, s.R, s.J, s.v, f)
-        a_rel, fij, rates = law.interaction(s.p, f, f_ref, xi)
-        qdd_ns = law.null_space_acceleration(s.M, s.J, s.v, s.q, q_ref, f)
-        tau = law.torque(
-            s.M, s.c, s.J, s.Jdot_qdot, s.v, f, s.p, p_O, R_O, ydot, F, x_des, F_des, qdd_ns, a_rel
-        )
-        return tau, rates, fij, np.concatenate([p_O, R_O.reshape(9), ydot, F])
+        return self.law.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
 
 
 @kernel
