@@ -115,10 +115,11 @@ class InitialConfig:
         q_deg: arm joint angles in the papers' order [deg]; empty = the model's default
             (Abdallah Sec. VII-B: q4 = q11 = 90°). Planar cell: computed from object_pose.
         object_pose: planar cell only: the object's (x [m], y [m], θ [rad]).
-        contact_preload: planar cell and fingers: internal force the grasp starts with [N]
-            (0 = the fingertips just touch; fingers: the pairwise squeeze f_ij); null (the
+        contact_preload: internal force the grasp starts with [N] (0 = the fingertips just
+            touch, or the humanoid's grasps start unstretched; fingers: the pairwise squeeze
+            f_ij; humanoid: f12, and the grasps also start carrying the bar's weight); null (the
             default) = the controller's internal-force reference, so that a changed reference
-            starts established.
+            starts established (Abdallah's object impedance: 0, Sec. VII-B's start).
         elbows: planar cell only: elbow branch (+1 / −1) of arm1 and arm2.
     """
 

@@ -314,6 +314,8 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
     Raises:
         ConfigError: a destination state has no counterpart of the same size.
     """
+    from pydrake.multibody.plant import MultibodyPlant
+
     src = {s.get_name(): s for s in src_diagram.GetSystems()}
     for system in dst_diagram.GetSystems():
         dctx = system.GetMyMutableContextFromRoot(dst_context)
@@ -326,6 +328,13 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
                 f"transfer_state: no subsystem named {system.get_name()!r} in the source diagram"
             )
         sctx = other.GetMyContextFromRoot(src_context)
+        if (
+            isinstance(system, MultibodyPlant)
+            and isinstance(other, MultibodyPlant)
+            and sctx.num_continuous_states() != n
+        ):
+            _transfer_plant_state(other, sctx, system, dctx)
+            continue
         if sctx.num_continuous_states() == n:
             value = sctx.get_continuous_state_vector().CopyToVector()
         elif sctx.num_discrete_state_groups() >= 1 and sctx.get_discrete_state(0).size() == n:
@@ -337,6 +346,51 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
             )
         dctx.SetContinuousState(value)
     dst_context.SetTime(src_context.get_time())
+
+
+def _transfer_plant_state(src, sctx, dst, dctx) -> None:
+    """Plant state across object-joint types (the run's quaternion free body, the analysis
+    variant's RpyFloatingJoint): joints are matched by name; a floating body's pose and spatial
+    velocity in the world carry over, revolute joints' angles and rates are copied.
+
+    Raises:
+        ConfigError: a destination joint with states has no counterpart in the source plant.
+    """
+    from pydrake.multibody.tree import RpyFloatingJoint
+
+    for index in dst.GetJointIndices():
+        joint = dst.get_joint(index)
+        if joint.num_positions() == 0:
+            continue
+        if isinstance(joint, RpyFloatingJoint):
+            body = src.GetBodyByName(joint.child_body().name())
+            X = src.EvalBodyPoseInWorld(sctx, body)
+            V = src.EvalBodySpatialVelocityInWorld(sctx, body)
+            if joint.frame_on_parent().body().index() != dst.world_body().index():
+                raise ConfigError(
+                    f"transfer_state: floating joint {joint.name()!r} is not attached to the world"
+                )
+            joint.SetPose(dctx, X)
+            joint.set_angular_velocity(dctx, V.rotational())
+            joint.set_translational_velocity(dctx, V.translational())
+            continue
+        if not src.HasJointNamed(joint.name()):
+            raise ConfigError(
+                f"transfer_state: joint {joint.name()!r} of the analysis plant has no "
+                "counterpart in the source plant"
+            )
+        other = src.GetJointByName(joint.name())
+        q = src.GetPositions(sctx)[
+            other.position_start() : other.position_start() + other.num_positions()
+        ]
+        v = src.GetVelocities(sctx)[
+            other.velocity_start() : other.velocity_start() + other.num_velocities()
+        ]
+        qd, vd = dst.GetPositions(dctx), dst.GetVelocities(dctx)
+        qd[joint.position_start() : joint.position_start() + joint.num_positions()] = q
+        vd[joint.velocity_start() : joint.velocity_start() + joint.num_velocities()] = v
+        dst.SetPositions(dctx, qd)
+        dst.SetVelocities(dctx, vd)
 
 
 def sampled_linearization(

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RollPitchYaw
 
+from drake_coop.controllers._transport import humanoid_transport_path, transport_metrics
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.errors import ConfigError
 from drake_coop.math import null_space, numerical_rank
@@ -18,6 +19,7 @@ from drake_coop.systems.object_impedance import (
     ObjectImpedanceConfig,
     add_object_impedance_controller,
 )
+from drake_coop.systems.trajectory_source import ObjectTrajectoryReference
 
 __all__ = ["SPEC"]
 
@@ -41,6 +43,11 @@ class ObjectImpedanceSpec(ControllerSpec):
             raise ConfigError(
                 "world.grasp.model: 'rigid' is not supported with controller 'object_impedance' "
                 "(the sampled controller diverges on the weld-constrained SAP plant); use 'bushing'"
+            )
+        if config.follow_task and scenario.task.kind != "transport":
+            raise ConfigError(
+                f"{where}.follow_task: the desired pose follows the transport task; expected "
+                f"task.kind 'transport', got {scenario.task.kind!r}"
             )
         # the gains are built (and so their definiteness checked) with the world's joint names
         config.validate(where, joint_names=[f"q{i}" for i in range(1, 15)])
@@ -70,12 +77,29 @@ class ObjectImpedanceSpec(ControllerSpec):
         names = [j.name() for j in world.arm_joints]
         q0 = plant.GetPositions(ctx)[world.arm_position_indices]
         q_ref = cfg.joint_reference(names, q0)
-        b.Connect(
-            constant_source(b, np.r_[p_des, rpy_des], "desired_object_pose"),
-            ctrl.desired_object_pose,
-        )
         F_des = np.array(cfg.desired_wrench, float) if cfg.desired_wrench else np.zeros(6)
-        b.Connect(constant_source(b, F_des, "desired_wrench"), ctrl.desired_wrench)
+        task = request.scenario.task
+        path = humanoid_transport_path(world, task) if cfg.follow_task else None
+        if path is not None:
+            G = world.object_body.CalcSpatialInertiaInBodyFrame(ctx)
+            ref = b.AddSystem(
+                ObjectTrajectoryReference(
+                    path,
+                    cfg.object_gains() if cfg.trajectory_feedforward else None,
+                    F_des,
+                    mass=cfg.object_mass if cfg.object_mass is not None else G.get_mass(),
+                    inertia=G.CalcRotationalInertia().CopyToFullMatrix3(),
+                )
+            )
+            ref.set_name("desired_object_trajectory")
+            b.Connect(ref.get_output_port_desired_object_pose(), ctrl.desired_object_pose)
+            b.Connect(ref.get_output_port_desired_wrench(), ctrl.desired_wrench)
+        else:
+            b.Connect(
+                constant_source(b, np.r_[p_des, rpy_des], "desired_object_pose"),
+                ctrl.desired_object_pose,
+            )
+            b.Connect(constant_source(b, F_des, "desired_wrench"), ctrl.desired_wrench)
         b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.joint_reference)
         n_pairs = ctrl.desired_interaction_forces.size()
         b.Connect(
@@ -122,9 +146,13 @@ class ObjectImpedanceSpec(ControllerSpec):
             )
             if f is not None:
                 out.update(settling_metrics(t, f, cfg.interaction_force_reference, FORCE_BAND_N))
+            if path is not None:
+                # the moving reference: the transport metrics shared with the distributed
+                # controller (orientation in rad, f12 outside start and stop)
+                out.update(transport_metrics(sig, path, task, cfg.interaction_force_reference))
             # orientation error against the desired orientation (controlled by pose and
             # orientation tasks only)
-            if cfg.task in ("pose", "orientation"):
+            elif cfg.task in ("pose", "orientation"):
                 R_des = RollPitchYaw(rpy_des).ToRotationMatrix().matrix()
                 ang = np.array([_angle_deg(R_des, R) for R in sig["object_rotation"]])
                 out["object_orientation_error_max_deg"] = float(ang.max())
@@ -162,12 +190,15 @@ class ObjectImpedanceSpec(ControllerSpec):
             actuation=ctrl.actuation,
             joint_references_deg=refs,
             interaction_force_reference=cfg.interaction_force_reference,
-            desired_object_position=lambda t: p_des,
+            desired_object_position=(lambda t: path.value(t)[0][:3])
+            if path is not None
+            else (lambda t: p_des),
             extra_metrics=extra,
             structural_zeros=structural_zeros,
             internal_force_scale=1.0 if len(world.contacts) == 2 else None,
             internal_force_reference=cfg.interaction_force_reference,
             saturation=[ctrl.torque_saturated],
+            hold_time=path.end_time if path is not None else 0.0,
         )
 
 

@@ -12,13 +12,15 @@ import math
 import numpy as np
 
 from drake_coop.errors import GeometryError, ShapeError
-from drake_coop.math._validate import as_array, values
+from drake_coop.math._validate import as_array, scalar_value, values
 
 __all__ = [
     "mean_rotation",
     "mean_rotation_unchecked",
     "quaternion_to_rotation",
     "rotation_to_quaternion",
+    "rotation_exp",
+    "rpy_rates_to_angular",
     "rpy_rows",
     "rpy_to_rotation",
 ]
@@ -42,6 +44,62 @@ def rpy_rows(rpy, generic: bool) -> list:
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
         [-sp, cp * sr, cp * cr],
     ]
+
+
+def rpy_rates_to_angular(rpy, rpy_dot, rpy_ddot):
+    """Angular velocity ω and acceleration α (world components) of R = Rz(y) Ry(p) Rx(r) from
+    the roll-pitch-yaw angles and their first two time derivatives.
+
+    ω = E ṙ with E = [Rz Ry x̂, Rz ŷ, ẑ] = [(c_y c_p, s_y c_p, −s_p), (−s_y, c_y, 0), (0, 0, 1)];
+    α = E r̈ + Ė ṙ. Scalar-generic (float or AutoDiffXd object arrays).
+
+    Args:
+        rpy, rpy_dot, rpy_ddot: (r, p, y) [rad] and rates [rad/s, rad/s²], shape (3,) each.
+
+    Returns:
+        (ω, α), shape (3,) each [rad/s, rad/s²].
+    """
+    a = as_array("rpy", rpy, (3,))
+    d = as_array("rpy_dot", rpy_dot, (3,))
+    dd = as_array("rpy_ddot", rpy_ddot, (3,))
+    generic = any(x.dtype == object for x in (a, d, dd))
+    sin, cos = (np.sin, np.cos) if generic else (math.sin, math.cos)
+    _, p, y = a.tolist()
+    rd, pd, yd = d.tolist()
+    cp, sp, cy, sy = cos(p), sin(p), cos(y), sin(y)
+    E = [[cy * cp, -sy, 0.0], [sy * cp, cy, 0.0], [-sp, 0.0, 1.0]]
+    Ed = [
+        [-sy * cp * yd - cy * sp * pd, -cy * yd, 0.0],
+        [cy * cp * yd - sy * sp * pd, -sy * yd, 0.0],
+        [-cp * pd, 0.0, 0.0],
+    ]
+    dt = object if generic else float
+    E_, Ed_ = np.array(E, dtype=dt), np.array(Ed, dtype=dt)
+    return E_ @ d, E_ @ dd + Ed_ @ d
+
+
+def rotation_exp(phi) -> np.ndarray:
+    """Rotation matrix exp(S(φ)) of a rotation vector φ (Rodrigues' formula), shape (3,) →
+    (3, 3); the inverse of :func:`~drake_coop.math.control.rotation_log` for |φ| < π.
+
+    Scalar-generic; the small-angle branch (|φ|² < 1e-12) uses the second-order series.
+    """
+    a = as_array("phi", phi, (3,))
+    generic = a.dtype == object
+    x, y, z = a.tolist()
+    t2 = x * x + y * y + z * z
+    if scalar_value(t2) < 1e-12:
+        s, c = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
+    else:
+        sqrt, sin, cos = (np.sqrt, np.sin, np.cos) if generic else (math.sqrt, math.sin, math.cos)
+        t = sqrt(t2)
+        s, c = sin(t) / t, (1.0 - cos(t)) / t2
+    rows = [
+        [1.0 - c * (y * y + z * z), c * x * y - s * z, c * x * z + s * y],
+        [c * x * y + s * z, 1.0 - c * (x * x + z * z), c * y * z - s * x],
+        [c * x * z - s * y, c * y * z + s * x, 1.0 - c * (x * x + y * y)],
+    ]
+    return np.array(rows, dtype=object if generic else float)
 
 
 def rotation_to_quaternion(R) -> np.ndarray:

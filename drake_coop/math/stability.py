@@ -48,10 +48,12 @@ from drake_coop.math.distributed import (
     grasp_map_null_space,
     right_inverse,
 )
+from drake_coop.math.distributed_spatial import hand_grasp_map
 
 __all__ = [
     "StabilityResult",
     "force_loop_conditions",
+    "hand_stiffness_condition",
     "planar_stiffness_condition",
     "position_stiffness_condition",
     "spr_check",
@@ -370,3 +372,85 @@ def position_stiffness_condition(
         "equilibrium_residual": W @ F - C,
     }
     return StabilityResult("Szewczyk Eq. (21)", bool(lam[0] > 0.0), float(lam[0]) / scale, details)
+
+
+def hand_stiffness_condition(
+    contact_points, contact_rotations, selection: Sequence[int], stiffness, *, wrenches=None
+) -> StabilityResult:
+    """Position-stiffness condition for hand grasps in 3-D: Hessian of Q (Eq. 16) ≻ 0, Szewczyk
+    Eq. (21) with contacts that transmit a force and a moment.
+
+    The model of :func:`position_stiffness_condition` with six impedance components per
+    contact (hand frame x, y, z, rx, ry, rz): contact i's grasp-map block is
+    [Rⁱ 0; S(rⁱ)Rⁱ Rⁱ] (:func:`~drake_coop.math.distributed_spatial.hand_grasp_map` in hand-frame
+    components), and with the selected components' springs πK
+
+        H_q = πW̃ πK πW̃ᵀ + blockdiag(0, Σᵢ [(fⁱ·rⁱ) I − ½(fⁱ rⁱᵀ + rⁱ fⁱᵀ)]),
+
+    fⁱ the feedforward force of hand i in base components (the squeeze makes fⁱ·rⁱ < 0: it
+    softens the rotation). The feedforward moments add no second-order term in this model (the
+    hand frames are held at their desired orientation). Any number n_π ≥ 6 of selected
+    components is allowed (hands leave one or two components to force loops, not six).
+
+    Margin: λ_min of D^{-½} H_q D^{-½}, D = diag(πW̃ πK πW̃ᵀ) (dimensionless, invariant to the
+    units of position and rotation).
+
+    Args:
+        contact_points: rⁱ from O° (base components), shape (n, 3) [m].
+        contact_rotations: hand frames Rⁱ at the desired pose, shape (n, 3, 3).
+        selection: indices of the purely impedance-controlled components in the stacked
+            hand-frame vector (x¹, y¹, z¹, rx¹, ry¹, rz¹, x², ...).
+        stiffness: their stiffnesses πK, shape (n_π,) [N/m, N·m/rad].
+        wrenches: feedforward wrenches F̃ⁱ (force, moment) in base components, shape (n, 6).
+
+    Returns:
+        StabilityResult(condition "Szewczyk Eq. (21), hand grasps", details: hessian_object,
+        eigenvalues (of the normalized Hessian)).
+
+    Raises:
+        ConfigError: bad selection. RankDeficiencyError: the π components do not fix the object.
+    """
+    pts = as_array("contact_points", contact_points, (None, 3))
+    n = pts.shape[0]
+    R = as_array("contact_rotations", contact_rotations, (n, 3, 3))
+    sel = [int(i) for i in selection]
+    if len(set(sel)) != len(sel) or not all(0 <= i < 6 * n for i in sel):
+        raise ConfigError(
+            f"selection: expected distinct component indices in 0..{6 * n - 1}, got {sel}"
+        )
+    k = as_array("stiffness", stiffness, (len(sel),))
+    W = hand_grasp_map(pts) @ _block_diag_rotations(R)
+    W_pi = W[:, sel]
+    rank = numerical_rank(W_pi) if W_pi.size else 0
+    if rank < 6:
+        raise RankDeficiencyError(
+            f"selection: expected πW̃ of rank 6 (the π components must fix the object), got "
+            f"rank {rank}",
+            rank=rank,
+            expected=6,
+        )
+    H0 = W_pi @ (k[:, None] * W_pi.T)
+    H = H0.copy()
+    if wrenches is not None:
+        F = as_array("wrenches", wrenches, (n, 6))
+        for ri, fi in zip(pts, F[:, :3]):
+            H[3:, 3:] += float(fi @ ri) * np.eye(3) - 0.5 * (np.outer(fi, ri) + np.outer(ri, fi))
+    d = np.sqrt(np.clip(np.diag(H0), 1e-300, None))
+    Hn = H / np.outer(d, d)
+    lam = np.linalg.eigvalsh(0.5 * (Hn + Hn.T))
+    return StabilityResult(
+        "Szewczyk Eq. (21), hand grasps",
+        bool(lam[0] > 0.0),
+        float(lam[0]),
+        {"hessian_object": H, "eigenvalues": lam},
+    )
+
+
+def _block_diag_rotations(R: np.ndarray) -> np.ndarray:
+    """blockdiag(R¹, R¹, R², R², ...): hand-frame wrench components to base components."""
+    n = R.shape[0]
+    out = np.zeros((6 * n, 6 * n))
+    for i in range(n):
+        out[6 * i : 6 * i + 3, 6 * i : 6 * i + 3] = R[i]
+        out[6 * i + 3 : 6 * i + 6, 6 * i + 3 : 6 * i + 6] = R[i]
+    return out

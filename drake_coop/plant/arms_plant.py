@@ -13,7 +13,10 @@ from drake_coop.plant.fingers_world import make_hand_plant
 from drake_coop.plant.planar_cell import PLANAR_ARM_URLS, PLANAR_ARMS
 from drake_coop.plant.world import add_actuators, check_choice, make_parser
 
-__all__ = ["ArmsPlant", "make_arms_plant", "make_arms_model_plant"]
+__all__ = ["HUMANOID_ARMS", "ArmsPlant", "make_arms_plant", "make_arms_model_plant"]
+
+#: The humanoid's arms for a per-arm model: side -> the papers' joint numbers.
+HUMANOID_ARMS = {"right": range(1, 8), "left": range(8, 15)}
 
 
 def make_arms_plant(
@@ -24,7 +27,10 @@ def make_arms_plant(
     Controllers hold this model, like Drake's InverseDynamicsController: M, c and Jacobians of
     the arms, with no object dynamics (Abdallah Sec. VI). For the planar cell, ``arm`` selects
     one arm ("arm1" or "arm2"): a distributed controller holds only its own arm's model.
-    ``effort_limits=False`` drops the models' actuator effort limits (linear analysis).
+    For the humanoid, ``arm`` = "right" or "left" gives that arm alone: the other arm's joints
+    are replaced by welds at their zero angle (its bodies become part of the fixed torso and
+    do not enter the dynamics), so a distributed controller's model has the 7 joints of its
+    own arm. ``effort_limits=False`` drops the models' actuator effort limits (linear analysis).
 
     Returns:
         (plant, joints) with the joints in the papers' order (plant q equals that order).
@@ -34,7 +40,21 @@ def make_arms_plant(
     if model_set == "abdallah":
         (humanoid,) = parser.AddModels(url=HUMANOID_URL)
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("torso", humanoid))
-        joints = [plant.GetJointByName(f"q{i}", humanoid) for i in range(1, 15)]
+        numbers = list(range(1, 15))
+        if arm is not None:
+            check_choice("arm", str(arm), tuple(HUMANOID_ARMS))
+            numbers = list(HUMANOID_ARMS[str(arm)])
+            for i in range(1, 15):
+                if i in numbers:
+                    continue
+                j = plant.GetJointByName(f"q{i}", humanoid)
+                for a in list(plant.GetJointActuatorIndices()):
+                    if plant.get_joint_actuator(a).joint().index() == j.index():
+                        plant.RemoveJointActuator(plant.get_joint_actuator(a))
+                parent, child = j.frame_on_parent(), j.frame_on_child()
+                plant.RemoveJoint(j)
+                plant.WeldFrames(parent, child)
+        joints = [plant.GetJointByName(f"q{i}", humanoid) for i in numbers]
         add_actuators(plant, joints)
         if not effort_limits:
             plant.RemoveAllJointActuatorEffortLimits()
@@ -82,9 +102,12 @@ def make_arms_model_plant(
     model_set: str, *, arm: str | None = None, effort_limits: bool = True
 ) -> ArmsPlant:
     """The arms plant of a model set with its contact frames: Abdallah's two hands (6-D
-    contacts) or one planar-cell arm's fingertip (point contact)."""
+    contacts; one hand with ``arm``), the three fingertips, or one planar-cell arm's fingertip
+    (point contact)."""
     plant, joints = make_arms_plant(model_set, arm=arm, effort_limits=effort_limits)
     if model_set == "abdallah":
+        if arm is not None:
+            return ArmsPlant(plant, joints, [f"{arm}_grasp"], [ContactKind.HAND])
         return ArmsPlant(plant, joints, ["right_grasp", "left_grasp"], [ContactKind.HAND] * 2)
     if model_set == "fingers":
         # the fingertip sphere centres; a finger controller evaluates its Jacobians at the

@@ -89,6 +89,7 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             effort_limits=loggers,
             object_mass=w.object_mass,
             object_inertia=w.object_inertia or None,
+            grasp_preload=scenario.contact_preload,
         )
     elif w.model_set == "fingers":
         from drake_coop.plant.fingers_world import add_fingers_world

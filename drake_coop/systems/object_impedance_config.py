@@ -55,6 +55,13 @@ class ObjectImpedanceConfig:
             object, per contact (x, y, z) in the hand frame [m], flattened (6 for two hands);
             empty = exact.
         control_period: 0 = continuous controller; > 0: sampled with a zero-order hold [s].
+        follow_task: the desired pose follows the scenario's transport task (the square path
+            in the bar's horizontal plane, :mod:`drake_coop.controllers._transport`) instead of
+            the constant desired_position / desired_rpy_deg.
+        trajectory_feedforward: with follow_task, add F*_ff = −(M_o ÿ_d + B_o ẏ_d) to F* so
+            that Eq. (1) is an impedance about the moving reference (an extension of the
+            paper, :func:`~drake_coop.math.control.trajectory_feedforward_wrench`); false =
+            Eq. (1) as printed (it lags the path by about B_o ẏ_d / K_o).
     """
 
     task: str = "position"
@@ -84,6 +91,8 @@ class ObjectImpedanceConfig:
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
     grasp_offset_errors: list[float] = dc.field(default_factory=list)
     control_period: float = 0.0
+    follow_task: bool = False
+    trajectory_feedforward: bool = True
 
     @classmethod
     def abdallah_sec_vii_b(cls, **overrides) -> "ObjectImpedanceConfig":

@@ -1,8 +1,11 @@
-"""A Drake source for :class:`drake_coop.math.trajectories.PiecewiseQuintic` trajectories."""
+"""Drake sources for :class:`drake_coop.math.trajectories.PiecewiseQuintic` trajectories."""
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem_
 
+from drake_coop.errors import ConfigError
+from drake_coop.math.control import trajectory_feedforward_wrench
+from drake_coop.math.pose import rpy_rates_to_angular, rpy_to_rotation
 from drake_coop.systems._scalar import scalar_template
 
 
@@ -51,3 +54,108 @@ def QuinticTrajectorySource_(T):
 
 
 QuinticTrajectorySource = QuinticTrajectorySource_[None]
+
+
+@scalar_template("ObjectTrajectoryReference_", __name__)
+def ObjectTrajectoryReference_(T):
+    class Impl(LeafSystem_[T]):
+        """A moving object reference for Abdallah's object impedance: the desired pose of a
+        PiecewiseQuintic of (x, y, z, roll, pitch, yaw) and the desired wrench F* that turns
+        Eq. (1) into an impedance about it
+        (:func:`~drake_coop.math.control.trajectory_feedforward_wrench`).
+
+        .. pydrake_system::
+
+            name: ObjectTrajectoryReference
+            output_ports:
+            - desired_object_pose
+            - desired_wrench
+
+        Ports:
+            desired_object_pose: (p* [m], roll-pitch-yaw* [rad]) at the context time, size 6.
+            desired_wrench: F* = F*_user + F*_ff [N, N·m], size 6 (F*_user alone without
+                gains).
+
+        Args:
+            trajectory: PiecewiseQuintic of dimension 6.
+            gains: :class:`~drake_coop.math.control.ObjectImpedanceGains` for the feedforward,
+                or None (no feedforward).
+            user_wrench: F*_user, shape (6,) (default zero).
+            mass: the controller's object mass [kg]; inertia: the object's inertia about its
+                mass centre in the object frame (3, 3) [kg·m²] (turned to world axes with the
+                desired orientation).
+        """
+
+        def _construct(
+            self,
+            trajectory,
+            gains=None,
+            user_wrench=None,
+            mass=0.0,
+            inertia=None,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter)
+            if trajectory.dim != 6:
+                raise ConfigError(
+                    f"trajectory: expected (x, y, z, roll, pitch, yaw), got dimension "
+                    f"{trajectory.dim}"
+                )
+            self._traj, self._gains = trajectory, gains
+            self._mass = float(mass)
+            self._inertia = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, float)
+            self._user = np.zeros(6) if user_wrench is None else np.asarray(user_wrench, float)
+            self._pose = self.DeclareVectorOutputPort(
+                "desired_object_pose",
+                6,
+                lambda c, o: o.SetFromVector(self._value(c)[0]),
+                prerequisites_of_calc={self.time_ticket()},
+            )
+            self._wrench = self.DeclareVectorOutputPort(
+                "desired_wrench",
+                6,
+                self._calc_wrench,
+                prerequisites_of_calc={self.time_ticket()},
+            )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(
+                self,
+                other._traj,
+                other._gains,
+                other._user,
+                other._mass,
+                other._inertia,
+                converter=converter,
+            )
+
+        def get_output_port_desired_object_pose(self):
+            return self._pose
+
+        def get_output_port_desired_wrench(self):
+            return self._wrench
+
+        def _value(self, context):
+            t = context.get_time()
+            return self._traj.value(t.value() if hasattr(t, "value") else t)
+
+        def _calc_wrench(self, context, output):
+            if self._gains is None:
+                output.SetFromVector(self._user)
+                return
+            q, qd, qdd = self._value(context)
+            w, alpha = rpy_rates_to_angular(q[3:], qd[3:], qdd[3:])
+            R = rpy_to_rotation(q[3:])
+            ff = trajectory_feedforward_wrench(
+                np.concatenate([qd[:3], w]),
+                np.concatenate([qdd[:3], alpha]),
+                self._gains,
+                mass=self._mass,
+                inertia=R @ self._inertia @ R.T,
+            )
+            output.SetFromVector(self._user + ff)
+
+    return Impl
+
+
+ObjectTrajectoryReference = ObjectTrajectoryReference_[None]

@@ -13,7 +13,13 @@ from drake_coop.controllers.spec import ControllerSpec
 from drake_coop.errors import ScenarioError, UnknownNameError
 from drake_coop.scenario import dump_scenario, load_scenario, load_scenario_text
 
-SHIPPED = ["distributed_impedance", "finger_impedance", "joint_pd", "object_impedance"]
+SHIPPED = [
+    "distributed_impedance",
+    "distributed_impedance_3d",
+    "finger_impedance",
+    "joint_pd",
+    "object_impedance",
+]
 
 
 def test_registry_lists_and_loads_the_shipped_controllers():
@@ -26,7 +32,8 @@ def test_registry_lists_and_loads_the_shipped_controllers():
     with pytest.raises(
         UnknownNameError,
         match=r"controller\.type: expected one of \['distributed_impedance', "
-        r"'finger_impedance', 'joint_pd', 'object_impedance'\], got 'pid'",
+        r"'distributed_impedance_3d', 'finger_impedance', 'joint_pd', 'object_impedance'\], "
+        r"got 'pid'",
     ):
         registry.get("pid")
 

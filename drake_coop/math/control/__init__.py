@@ -26,6 +26,7 @@ from drake_coop.math.control.impedance import (
     ObjectImpedanceGains,
     joint_impedance_acceleration,
     object_impedance_acceleration,
+    trajectory_feedforward_wrench,
 )
 from drake_coop.math.control.internal_force import (
     InteractionForcePI,
@@ -64,6 +65,7 @@ __all__ = [
     "ObjectImpedanceGains",
     "JointImpedanceGains",
     "object_impedance_acceleration",
+    "trajectory_feedforward_wrench",
     "joint_impedance_acceleration",
     "Projector",
     "null_space_projector",

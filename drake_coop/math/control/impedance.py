@@ -14,12 +14,13 @@ import numpy as np
 
 from drake_coop.errors import ArgumentTypeError, ConfigError
 from drake_coop.math._linalg import solve_spd
-from drake_coop.math._validate import as_array, as_gain
+from drake_coop.math._validate import as_array, as_gain, as_scalar
 
 __all__ = [
     "GainValue",
     "ObjectImpedanceGains",
     "JointImpedanceGains",
+    "trajectory_feedforward_wrench",
     "object_impedance_acceleration",
     "joint_impedance_acceleration",
 ]
@@ -245,6 +246,51 @@ def object_impedance_acceleration(F, F_des, ydot, dy, gains: ObjectImpedanceGain
         - gains.stiffness @ as_array("dy", dy, (6,))
     )
     return gains.inertia_inv @ rhs
+
+
+def trajectory_feedforward_wrench(
+    ydot_des, yddot_des, gains: ObjectImpedanceGains, *, mass: float, inertia
+) -> np.ndarray:
+    """The desired wrench that makes Abdallah's Eq. (1) an impedance about a moving reference:
+    F*_ff = −((M_o + Λ°) ÿ_d + B_o ẏ_d + (0; ω_d × I° ω_d)), Λ° = diag(m I₃, I°).
+
+    Eq. (1), M_o ÿ + B_o ẏ + K_o Δy = F − F*, is an impedance about a fixed pose. Two things
+    make it lag a moving reference y_d(t):
+
+    - the damping acts on ẏ, not on ẏ − ẏ_d: a lag of about K_o⁻¹ B_o ẏ_d (B_o/K_o = 0.15 s
+      with Table II's gains: 19 mm at 0.125 m/s);
+    - the estimate of Eq. (18), F = −Gᵀf − m g, contains the object's own inertial wrench:
+      with the hands' wrenches Gᵀf = m(ÿ − g) − F_ext (and I°α + ω × I°ω for the moment),
+      F = F_ext − Λ°ÿ − (0; ω × I°ω). The closed loop is therefore
+      (M_o + Λ°) ÿ + B_o ẏ + K_o Δy = F_ext − F*: the object's inertia adds to the target
+      inertia (m = 2 kg to M_o = 1 kg on the bar), a lag of K_o⁻¹ m ÿ_d (2.6 mm at 0.26 m/s²).
+
+    With F* = F*_user + F*_ff the loop becomes
+    (M_o + Λ°)(ÿ − ÿ_d) + B_o(ẏ − ẏ_d) + K_o Δy = F_ext − F*_user, the standard target
+    impedance about the trajectory (with the apparent inertia M_o + Λ°). This is an extension
+    of the paper (its Sec. VII references are steps), applied through the existing F* input:
+    the controller itself is unchanged.
+
+    Args:
+        ydot_des: desired object twist ẏ_d = (v, ω), world, shape (6,) [m/s, rad/s].
+        yddot_des: desired object acceleration (a, α), world, shape (6,) [m/s², rad/s²].
+        gains: validated :class:`ObjectImpedanceGains`.
+        mass: the controller's object mass m (the one of Eq. 18) [kg].
+        inertia: the object's rotational inertia I° about its mass centre, world, (3, 3)
+            [kg·m²].
+
+    Returns:
+        F*_ff, shape (6,) [N, N·m].
+    """
+    if not isinstance(gains, ObjectImpedanceGains):
+        raise ArgumentTypeError(f"gains: expected ObjectImpedanceGains, got {type(gains).__name__}")
+    yd = as_array("ydot_des", ydot_des, (6,))
+    ydd = as_array("yddot_des", yddot_des, (6,))
+    m = as_scalar("mass", mass, low=0.0)
+    I_o = as_array("inertia", inertia, (3, 3))
+    w = yd[3:]
+    obj = np.concatenate((m * ydd[:3], I_o @ ydd[3:] + np.cross(w, I_o @ w)))
+    return -(gains.inertia @ ydd + gains.damping @ yd + obj)
 
 
 def joint_impedance_acceleration(

@@ -1,0 +1,552 @@
+"""Szewczyk's distributed impedance in 3-D as Drake systems, on the two-arm humanoid.
+
+* :class:`HandImpedanceController` — one 7-DOF arm's 6-D force-based impedance controller with
+  force loops and a damped self-motion (Eqs. 8–10, Fig. 8 in 3-D,
+  :class:`~drake_coop.math.distributed_spatial.SpatialArmImpedanceLaw`). It holds a model of
+  **its own arm only** (:func:`~drake_coop.plant.arms_plant.make_arms_model_plant` with
+  ``arm``); its ports carry only that arm's state, its own hand's wrench sensor and its planner
+  outputs.
+* :class:`SpatialReferencePlannerSystem` — the only shared computation: per-hand references on
+  SE(3) from the desired object motion, squeeze and external wrench (Eqs. 11–14,
+  :class:`~drake_coop.math.distributed_spatial.SpatialReferencePlanner`).
+* :func:`add_distributed_impedance_3d` — wires both arms and the planner to Abdallah's world.
+  Each arm's state comes through its own selector (a MatrixGain that picks the arm's 7 angles
+  and 7 rates out of the humanoid's state) and its wrench through its own output of the sensor
+  demultiplexer.
+
+Sampled mode (``period > 0``): the planner's filters and the force loops are discrete states
+updated every period and each arm's torque passes a zero-order hold.
+"""
+
+import dataclasses as dc
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
+from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer, ZeroOrderHold
+
+from drake_coop.errors import ConfigError
+from drake_coop.math.control.saturation import saturate
+from drake_coop.math.distributed_spatial import (
+    OBJECT_STATE_SIZE,
+    REFERENCE_SIZE,
+    SpatialReferencePlanner,
+)
+from drake_coop.plant.arms_plant import HUMANOID_ARMS, make_arms_model_plant
+from drake_coop.systems._ports import names_bad_inputs
+from drake_coop.systems._scalar import scalar_template
+from drake_coop.systems.distributed_impedance_3d_config import (
+    COMPONENTS,
+    DistributedImpedance3dConfig,
+    HandGainsConfig,
+)
+from drake_coop.systems.kinematics import ArmModel
+
+__all__ = [
+    "COMPONENTS",
+    "DistributedImpedance3dConfig",
+    "DistributedImpedance3dHandles",
+    "HandGainsConfig",
+    "HandImpedanceController",
+    "HandStep",
+    "SpatialPlan",
+    "SpatialReferencePlannerSystem",
+    "add_distributed_impedance_3d",
+    "make_spatial_planner",
+]
+
+
+class HandStep(NamedTuple):
+    """One evaluation of a hand's law: the cache entry."""
+
+    tau: np.ndarray  #: joint torques [N·m] (clipped to the effort limits), size n
+    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ (0 on a saturated tick), size 6
+    saturated: np.ndarray  #: per joint 1.0 where τ was clipped, size n
+
+
+class SpatialPlan(NamedTuple):
+    """One evaluation of the 3-D planner: the cache entry."""
+
+    references: np.ndarray  #: per hand (p̃, R̃, Ṽ, Ṽ̇), shape (2, 24)
+    contact_wrenches: np.ndarray  #: per hand F̃_c in its accompanying frame, shape (2, 6)
+    filter_rates: np.ndarray  #: d/dt of the Eq. (14) filter states, size 12
+
+
+@scalar_template("HandImpedanceController_", __name__)
+def HandImpedanceController_(T):
+    class Impl(LeafSystem_[T]):
+        """One arm's 6-D force-based impedance with force loops, Szewczyk Eqs. (8)–(10) in 3-D.
+
+        .. pydrake_system::
+
+            name: HandImpedanceController
+            input_ports:
+            - arm_state
+            - hand_wrench
+            - reference
+            - desired_contact_wrench
+            output_ports:
+            - actuation
+            - torque_saturated
+
+        Ports:
+            arm_state: (q [rad], q̇ [rad/s]) of this arm only, size 2n (14).
+            hand_wrench: this hand's wrench on the object (f [N], t [N·m]), world, size 6.
+            reference: (p̃, R̃ row-major, Ṽ, Ṽ̇) of this hand, size 24 (from the planner).
+            desired_contact_wrench: F̃_c in the reference hand frame [N, N·m], size 6.
+            actuation: joint torques [N·m] clipped to the model's effort limits, size n.
+            torque_saturated: per joint 1 where τ was clipped, else 0, size n. While a joint is
+                clipped, the force-loop offsets δ hold (anti-windup).
+
+        Args:
+            arm_model: the model of this arm only (:class:`~drake_coop.systems.kinematics.
+                ArmModel` with one hand frame).
+            law: :class:`~drake_coop.math.distributed_spatial.SpatialArmImpedanceLaw`.
+            period: 0 (continuous force loops) or the sample period [s].
+        """
+
+        def _construct(self, arm_model, law, period=0.0, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            if len(arm_model.frame_names) != 1 or arm_model.dims != [6]:
+                raise ConfigError(
+                    f"arm_model: expected one hand frame (6-D contact), got {arm_model.frame_names}"
+                )
+            self._law, self._period = law, float(period)
+            self._source_model = arm_model
+            model = arm_model.to_scalar(T)
+            self._model = model.fast() if T is float else model
+            n = self._n = self._model.n
+            self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
+            self._wrench = self.DeclareVectorInputPort("hand_wrench", 6)
+            self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
+            self._fdes = self.DeclareVectorInputPort("desired_contact_wrench", 6)
+            self._fc = list(law.force_controlled)
+            self._delta = None
+            if self._fc:
+                if self._period > 0.0:
+                    self._delta = self.DeclareDiscreteState(len(self._fc))
+                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+                else:
+                    self._delta = self.DeclareContinuousState(len(self._fc))
+            placeholder = HandStep(np.zeros(n), np.zeros(6), np.zeros(n))
+            self._limits = np.asarray(arm_model.effort_limits, float)
+            self._cache = self.DeclareCacheEntry(
+                "law",
+                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+            )
+            self._actuation = self.DeclareVectorOutputPort(
+                "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
+            )
+            if self._period > 0.0:
+                self._sat = self.DeclareDiscreteState(n)
+                if self._delta is None:
+                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+                self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
+            else:
+                self._sat = None
+                self._saturated = self.DeclareVectorOutputPort(
+                    "torque_saturated",
+                    n,
+                    lambda c, o: o.SetFromVector(self._step(c).saturated),
+                    prerequisites_of_calc={self._cache.ticket()},
+                )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(
+                self, other._source_model, other._law, other._period, converter=converter
+            )
+
+        def get_input_port_arm_state(self):
+            return self._state
+
+        def get_input_port_hand_wrench(self):
+            return self._wrench
+
+        def get_input_port_reference(self):
+            return self._ref
+
+        def get_input_port_desired_contact_wrench(self):
+            return self._fdes
+
+        def get_output_port_actuation(self):
+            return self._actuation
+
+        def get_output_port_torque_saturated(self):
+            return self._saturated
+
+        @property
+        def model(self) -> ArmModel:
+            """The arm model this controller holds (its own arm only)."""
+            return self._model
+
+        @property
+        def law(self):
+            return self._law
+
+        def _delta_value(self, context):
+            if self._delta is None:
+                return np.zeros(6)
+            if self._period > 0.0:
+                d = context.get_discrete_state(self._delta).get_value()
+            else:
+                d = context.get_continuous_state_vector().CopyToVector()
+            full = np.zeros(6, dtype=d.dtype)
+            full[self._fc] = d
+            return full
+
+        @names_bad_inputs
+        def _calc_step(self, context, value):
+            x = self._state.Eval(context)
+            n = self._n
+            s = self._model.evaluate(x[:n], x[n:])
+            tau, delta_rate = self._law.step(
+                s.M,
+                s.c,
+                s.J,
+                s.Jdot_qdot,
+                s.q,
+                s.v,
+                s.p[0],
+                s.R[0],
+                self._wrench.Eval(context),
+                self._ref.Eval(context),
+                self._fdes.Eval(context),
+                self._delta_value(context),
+            )
+            tau, flags = saturate(tau, self._limits)
+            if flags.any():
+                delta_rate = delta_rate * 0.0
+            value.set_value(HandStep(tau, delta_rate, flags))
+
+        def _step(self, context):
+            return self._cache.Eval(context)
+
+        def _calc_tau(self, context, output):
+            output.SetFromVector(self._step(context).tau)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._delta is not None and self._period == 0.0:
+                derivatives.get_mutable_vector().SetFromVector(
+                    self._step(context).delta_rate[self._fc]
+                )
+
+        def _update(self, context, discrete_state):
+            step = self._step(context)
+            if self._delta is not None:
+                d = self._delta_value(context) + self._period * step.delta_rate
+                discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
+            if step.saturated.any() or context.get_discrete_state(self._sat).get_value().any():
+                discrete_state.get_mutable_vector(self._sat).SetFromVector(step.saturated)
+
+    return Impl
+
+
+HandImpedanceController = HandImpedanceController_[None]
+
+
+@scalar_template("SpatialReferencePlannerSystem_", __name__)
+def SpatialReferencePlannerSystem_(T):
+    class Impl(LeafSystem_[T]):
+        """The shared reference computation of 3-D distributed impedance, Szewczyk Eqs. (11)–(14).
+
+        .. pydrake_system::
+
+            name: SpatialReferencePlannerSystem
+            input_ports:
+            - desired_object_state
+            - desired_internal_force
+            - desired_external_force
+            output_ports:
+            - <arm>.reference
+            - <arm>.desired_contact_wrench
+
+        Ports:
+            desired_object_state: (p° [m], roll-pitch-yaw [rad], their first and second time
+                derivatives), size 18.
+            desired_internal_force: η̃ [N], each hand's push toward the other, size 1.
+            desired_external_force: wrench of the environment on the object at O°, world
+                (force, moment) [N, N·m], size 6.
+            <arm>.reference: (p̃, R̃, Ṽ, Ṽ̇) for that hand, size 24.
+            <arm>.desired_contact_wrench: F̃_c in that hand's accompanying frame, size 6.
+
+        Args:
+            planner: :class:`~drake_coop.math.distributed_spatial.SpatialReferencePlanner`.
+            arms: arm names in contact order.
+            period: 0 (continuous Eq. 14 filters) or the sample period [s] (exact ZOH filters).
+            initial_filter_state: X̃₊ at t = 0, size 12 (default zeros).
+        """
+
+        def _construct(
+            self,
+            planner,
+            arms=("right", "left"),
+            period=0.0,
+            initial_filter_state=None,
+            converter=None,
+        ):
+            LeafSystem_[T].__init__(self, converter)
+            self._planner, self._arms, self._period = planner, tuple(arms), float(period)
+            x0 = (
+                np.zeros(12)
+                if initial_filter_state is None
+                else np.asarray(initial_filter_state, float)
+            )
+            if x0.shape != (12,):
+                raise ConfigError(f"initial_filter_state: expected shape (12,), got {x0.shape}")
+            self._x0 = x0
+            self._xdes = self.DeclareVectorInputPort("desired_object_state", OBJECT_STATE_SIZE)
+            self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
+            self._fext = self.DeclareVectorInputPort("desired_external_force", 6)
+            if self._period > 0.0:
+                self._filt = self.DeclareDiscreteState(x0)
+                self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+            else:
+                self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
+            placeholder = SpatialPlan(np.zeros((2, REFERENCE_SIZE)), np.zeros((2, 6)), np.zeros(12))
+            self._cache = self.DeclareCacheEntry(
+                "plan",
+                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
+                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+            )
+            self._references, self._wrenches = {}, {}
+            for i, arm in enumerate(self._arms):
+                self._references[arm] = self.DeclareVectorOutputPort(
+                    f"{arm}.reference",
+                    REFERENCE_SIZE,
+                    lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
+                    prerequisites_of_calc={self._cache.ticket()},
+                )
+                self._wrenches[arm] = self.DeclareVectorOutputPort(
+                    f"{arm}.desired_contact_wrench",
+                    6,
+                    lambda c, o, i=i: o.SetFromVector(self._plan(c).contact_wrenches[i]),
+                    prerequisites_of_calc={self._cache.ticket()},
+                )
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(
+                self, other._planner, other._arms, other._period, other._x0, converter=converter
+            )
+
+        def get_input_port_desired_object_state(self):
+            return self._xdes
+
+        def get_input_port_desired_internal_force(self):
+            return self._eta
+
+        def get_input_port_desired_external_force(self):
+            return self._fext
+
+        def get_output_port_reference(self, arm: str):
+            """``<arm>.reference`` (p̃, R̃, Ṽ, Ṽ̇), size 24."""
+            return self._references[arm]
+
+        def get_output_port_desired_contact_wrench(self, arm: str):
+            """``<arm>.desired_contact_wrench`` F̃_c in the hand's accompanying frame, size 6."""
+            return self._wrenches[arm]
+
+        def _x_plus(self, context):
+            if self._period > 0.0:
+                return context.get_discrete_state(self._filt).get_value()
+            return context.get_continuous_state_vector().CopyToVector()
+
+        @names_bad_inputs
+        def _calc_plan(self, context, value):
+            value.set_value(
+                SpatialPlan(
+                    *self._planner.plan(
+                        self._xdes.Eval(context),
+                        self._eta.Eval(context)[0],
+                        self._fext.Eval(context),
+                        self._x_plus(context),
+                    )
+                )
+            )
+
+        def _plan(self, context):
+            return self._cache.Eval(context)
+
+        def DoCalcTimeDerivatives(self, context, derivatives):
+            if self._period == 0.0:
+                derivatives.get_mutable_vector().SetFromVector(self._plan(context).filter_rates)
+
+        def _update(self, context, discrete_state):
+            F_c = self._plan(context).contact_wrenches
+            discrete_state.get_mutable_vector(self._filt).SetFromVector(
+                self._planner.filter_step(self._x_plus(context), F_c, self._period)
+            )
+
+    return Impl
+
+
+SpatialReferencePlannerSystem = SpatialReferencePlannerSystem_[None]
+
+
+@dc.dataclass
+class DistributedImpedance3dHandles:
+    """What :func:`add_distributed_impedance_3d` returns.
+
+    Attributes:
+        planner: the SpatialReferencePlannerSystem; planner_math: the planner it runs.
+        controllers: {arm: HandImpedanceController}; selectors: {arm: its state selector}.
+        desired_object_state, desired_internal_force, desired_external_force: planner inputs.
+        actuation: {arm: its joint-torque output (after its zero-order hold when sampled)}.
+        torque_saturated: {arm: its per-joint saturation flags port}.
+    """
+
+    planner: object
+    planner_math: SpatialReferencePlanner
+    controllers: dict
+    selectors: dict
+    desired_object_state: object
+    desired_internal_force: object
+    desired_external_force: object
+    actuation: dict = dc.field(default_factory=dict)
+    torque_saturated: dict = dc.field(default_factory=dict)
+
+
+def make_spatial_planner(world, config: DistributedImpedance3dConfig) -> SpatialReferencePlanner:
+    """The 3-D planner for Abdallah's world: grasp frames, object inertia and grasp stiffness
+    from the plant; the object mass from ``config.object_mass`` when given."""
+    plant = world.plant
+    ctx = plant.CreateDefaultContext()
+    body = world.object_body
+    G = body.CalcSpatialInertiaInBodyFrame(ctx)
+    if np.linalg.norm(G.get_com()) > 1e-12:
+        raise ConfigError(
+            f"world.object: the 3-D planner takes the object frame at the mass centre, got the "
+            f"centre at {G.get_com().tolist()} m in the body frame"
+        )
+    offsets = []
+    for c in world.contacts:
+        X = c.object_frame.GetFixedPoseInBodyFrame()
+        offsets.append((X.translation(), X.rotation().matrix()))
+    grasp = world.grasp
+    k = (
+        (grasp.translational_stiffness, grasp.rotational_stiffness)
+        if (config.compensate_contact_deflection and grasp.model == "bushing")
+        else (0.0, 0.0)
+    )
+    return SpatialReferencePlanner(
+        grasp_offsets=offsets,
+        object_mass=config.object_mass if config.object_mass is not None else G.get_mass(),
+        object_inertia=G.CalcRotationalInertia().CopyToFullMatrix3(),
+        impedances=[config.gains(c.name).impedance() for c in world.contacts],
+        gravity=plant.gravity_field().gravity_vector(),
+        contact_stiffness=k,
+    )
+
+
+def _selector(plant, instance, indices) -> np.ndarray:
+    """The rows of the instance's state (q, v) that are the given arm joints' q and v."""
+    nq, nv = plant.num_positions(instance), plant.num_velocities(instance)
+    q_all = plant.GetPositionsFromArray(instance, np.arange(plant.num_positions(), dtype=float))
+    v_all = plant.GetVelocitiesFromArray(instance, np.arange(plant.num_velocities(), dtype=float))
+    D = np.zeros((2 * len(indices), nq + nv))
+    for row, (qi, vi) in enumerate(indices):
+        D[row, int(np.nonzero(q_all == qi)[0][0])] = 1.0
+        D[len(indices) + row, nq + int(np.nonzero(v_all == vi)[0][0])] = 1.0
+    return D
+
+
+def add_distributed_impedance_3d(
+    builder,
+    world,
+    *,
+    grasp_forces_port,
+    config: DistributedImpedance3dConfig | None = None,
+    initial_object_state=None,
+    actuation_port=None,
+    effort_limits: bool = True,
+) -> DistributedImpedance3dHandles:
+    """Adds one HandImpedanceController per arm and the shared planner to Abdallah's world.
+
+    Args:
+        builder: the DiagramBuilder holding ``world`` (from
+            :func:`drake_coop.plant.add_abdallah_world`).
+        world: the humanoid's WorldHandles (contacts right, left).
+        grasp_forces_port: the grasp sensor's output, (f, t) per hand, size 12.
+        config: gains and options (default :class:`DistributedImpedance3dConfig`).
+        initial_object_state: the desired object state at t = 0 (18,): the filters start at
+            their static value for it (a grasp that starts loaded starts in equilibrium).
+        actuation_port: an input port taking both arms' torques in the plant's actuation order
+            (q1..q14); default: the humanoid's actuation input.
+        effort_limits: the arm controllers saturate at their models' effort limits.
+    """
+    config = config if config is not None else DistributedImpedance3dConfig()
+    config.validate()
+    if world.model_set != "abdallah" or [c.name for c in world.contacts] != ["right", "left"]:
+        raise ConfigError(
+            f"world: the 3-D distributed impedance drives the humanoid's two hands, got model set "
+            f"{world.model_set!r} with contacts {[c.name for c in world.contacts]}"
+        )
+    planner_math = make_spatial_planner(world, config)
+    period = config.control_period
+    x0 = None
+    if initial_object_state is not None:
+        x0 = planner_math.static_filter_state(initial_object_state, config.internal_force)
+    arms = tuple(c.name for c in world.contacts)
+    planner = builder.AddSystem(SpatialReferencePlannerSystem(planner_math, arms, period, x0))
+    planner.set_name("reference_planner")
+    demux = builder.AddSystem(Demultiplexer([6, 6]))
+    demux.set_name("hand_wrench_demux")
+    builder.Connect(grasp_forces_port, demux.get_input_port())
+    plant = world.plant
+    humanoid = world.robot_instances["humanoid"]
+    mux = builder.AddSystem(Multiplexer([7, 7]))
+    mux.set_name("actuation_mux")
+    builder.Connect(
+        mux.get_output_port(0),
+        actuation_port if actuation_port is not None else plant.get_actuation_input_port(humanoid),
+    )
+    ctx = plant.CreateDefaultContext()
+    q_default = plant.GetPositions(ctx)
+    controllers, selectors, actuation, saturated = {}, {}, {}, {}
+    for k, arm in enumerate(arms):
+        joints = [world.arm_joints[i - 1] for i in HUMANOID_ARMS[arm]]
+        sel = builder.AddSystem(
+            MatrixGain(
+                _selector(
+                    plant, humanoid, [(j.position_start(), j.velocity_start()) for j in joints]
+                )
+            )
+        )
+        sel.set_name(f"{arm}.arm_state_selector")
+        builder.Connect(plant.get_state_output_port(humanoid), sel.get_input_port())
+        model = ArmModel.from_arms_plant(
+            make_arms_model_plant("abdallah", arm=arm, effort_limits=effort_limits)
+        )
+        posture = np.array([q_default[j.position_start()] for j in joints])
+        ctrl = builder.AddSystem(
+            HandImpedanceController(model, config.gains(arm).law(posture), period)
+        )
+        ctrl.set_name(f"{arm}.impedance_controller")
+        builder.Connect(sel.get_output_port(), ctrl.get_input_port_arm_state())
+        builder.Connect(demux.get_output_port(k), ctrl.get_input_port_hand_wrench())
+        builder.Connect(planner.get_output_port_reference(arm), ctrl.get_input_port_reference())
+        builder.Connect(
+            planner.get_output_port_desired_contact_wrench(arm),
+            ctrl.get_input_port_desired_contact_wrench(),
+        )
+        out = ctrl.get_output_port_actuation()
+        if period > 0.0:
+            zoh = builder.AddSystem(ZeroOrderHold(period, out.size()))
+            zoh.set_name(f"{arm}.actuation_zoh")
+            builder.Connect(out, zoh.get_input_port())
+            out = zoh.get_output_port()
+        builder.Connect(out, mux.get_input_port(k))
+        controllers[arm], selectors[arm], actuation[arm] = ctrl, sel, out
+        saturated[arm] = ctrl.get_output_port_torque_saturated()
+    return DistributedImpedance3dHandles(
+        planner,
+        planner_math,
+        controllers,
+        selectors,
+        planner.get_input_port_desired_object_state(),
+        planner.get_input_port_desired_internal_force(),
+        planner.get_input_port_desired_external_force(),
+        actuation,
+        saturated,
+    )

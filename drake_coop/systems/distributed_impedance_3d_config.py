@@ -1,0 +1,134 @@
+"""Configuration of Szewczyk's 3-D distributed impedance (``controller.distributed_impedance_3d``).
+
+Per hand: six target-impedance components in its hand frame (x, y, z translational; rx, ry, rz
+rotational) with optional force loops, and the damping/stiffness of the arm's self-motion.
+Re-exported by :mod:`drake_coop.systems.distributed_impedance_3d`.
+"""
+
+# No ``from __future__ import annotations``: Drake's yaml_load_typed reads the field types.
+
+import dataclasses as dc
+import typing
+
+from drake_coop.errors import ConfigError
+from drake_coop.math.distributed import TargetImpedance
+from drake_coop.math.distributed_spatial import SpatialArmImpedanceLaw
+from drake_coop.systems.distributed_impedance_config import ComponentGains
+
+__all__ = ["COMPONENTS", "DistributedImpedance3dConfig", "HandGainsConfig"]
+
+#: The six components of a hand's impedance, hand-frame order (linear, angular).
+COMPONENTS = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def _translational():
+    return ComponentGains(mass=10.0, stiffness=4000.0, damping=400.0, force_gain=0.0)
+
+
+def _rotational():
+    return ComponentGains(mass=0.1, stiffness=50.0, damping=5.0, force_gain=0.0)
+
+
+@dc.dataclass
+class HandGainsConfig:
+    """One hand's target impedance and force loops (Szewczyk Eq. 8 and Fig. 8 in 3-D).
+
+    Attributes:
+        x, y, z: translational components along the hand frame's axes: mass [kg], stiffness
+            [N/m], damping [N·s/m], force_gain k_F [m/(s·N)].
+        rx, ry, rz: rotational components about the hand frame's axes: inertia [kg·m²],
+            stiffness [N·m/rad], damping [N·m·s/rad], force_gain [rad/(s·N·m)].
+        null_damping: damping of the 7-DOF arm's self-motion [N·m·s/rad].
+        null_stiffness: stiffness of the self-motion toward the initial posture [N·m/rad].
+    """
+
+    x: ComponentGains = dc.field(default_factory=_translational)
+    y: ComponentGains = dc.field(default_factory=_translational)
+    z: ComponentGains = dc.field(default_factory=_translational)
+    rx: ComponentGains = dc.field(default_factory=_rotational)
+    ry: ComponentGains = dc.field(default_factory=_rotational)
+    rz: ComponentGains = dc.field(default_factory=_rotational)
+    null_damping: float = 5.0
+    null_stiffness: float = 20.0
+
+    def components(self) -> list:
+        return [getattr(self, c) for c in COMPONENTS]
+
+    def impedance(self) -> TargetImpedance:
+        g = self.components()
+        return TargetImpedance(
+            [c.mass for c in g], [c.damping for c in g], [c.stiffness for c in g]
+        )
+
+    def law(self, posture) -> SpatialArmImpedanceLaw:
+        return SpatialArmImpedanceLaw(
+            impedance=self.impedance(),
+            force_gains=[c.force_gain for c in self.components()],
+            null_damping=self.null_damping,
+            null_stiffness=self.null_stiffness,
+            posture=posture,
+        )
+
+
+@dc.dataclass
+class DistributedImpedance3dConfig:
+    """3-D distributed impedance of the two-arm humanoid (YAML-loadable).
+
+    Attributes:
+        right, left: per-hand gains (:class:`HandGainsConfig`), named like the world's contacts.
+        internal_force: η̃, each hand's push toward the other [N].
+        compensate_contact_deflection: add the grasps' static deflection F̃/k_c to the
+            references (bushing grasps).
+        control_period: 0 = continuous; > 0 = sampled with zero-order holds [s].
+        object_mass: the planner's model of m° in Eq. (13) [kg]; null = the plant's (a
+            robustness study sets ``world.object_mass`` apart from it).
+    """
+
+    right: HandGainsConfig = dc.field(default_factory=HandGainsConfig)
+    left: HandGainsConfig = dc.field(default_factory=HandGainsConfig)
+    internal_force: float = 20.0
+    compensate_contact_deflection: bool = True
+    control_period: float = 0.001
+    object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+
+    def validate(self, where="controller.distributed_impedance_3d"):
+        if self.object_mass is not None and not self.object_mass > 0.0:
+            raise ConfigError(f"{where}.object_mass: expected > 0 [kg], got {self.object_mass!r}")
+        if not self.control_period >= 0.0:
+            raise ConfigError(
+                f"{where}.control_period: expected >= 0 [s], got {self.control_period!r}"
+            )
+        if not self.internal_force >= 0.0:
+            raise ConfigError(
+                f"{where}.internal_force: expected >= 0 [N], got {self.internal_force!r}"
+            )
+        for arm in ("right", "left"):
+            g = self.gains(arm)
+            for comp in COMPONENTS:
+                c = getattr(g, comp)
+                for name in ("mass", "stiffness", "damping"):
+                    if not getattr(c, name) > 0.0:
+                        raise ConfigError(
+                            f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(c, name)!r}"
+                        )
+                if not c.force_gain >= 0.0:
+                    raise ConfigError(
+                        f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {c.force_gain!r}"
+                    )
+            for name in ("null_damping", "null_stiffness"):
+                if not getattr(g, name) >= 0.0:
+                    raise ConfigError(
+                        f"{where}.{arm}.{name}: expected >= 0, got {getattr(g, name)!r}"
+                    )
+
+    def gains(self, arm: str) -> HandGainsConfig:
+        return getattr(self, arm)
+
+    def force_controlled(self) -> list[str]:
+        """The force-controlled components as "<arm>.<component>" names."""
+        return [
+            f"{arm}.{comp}"
+            for arm in ("right", "left")
+            for comp in COMPONENTS
+            if getattr(self.gains(arm), comp).force_gain > 0.0
+        ]
