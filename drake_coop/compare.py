@@ -1,14 +1,19 @@
 """``drake-coop compare A B [...]``: the same metrics of several scenarios side by side.
 
 Each scenario is run (:func:`drake_coop.runner.run`, into ``DIR/<name>/``). Then
-``DIR/comparison.md`` gets two tables, and ``object_position.png`` / ``joint_torque.png`` overlay
-the scenarios' signals.
+``DIR/comparison.md`` gets two tables, and ``object_position.png``, ``joint_torque.png``,
+``tracking_error.png`` and ``internal_force.png`` overlay the scenarios' signals.
 
-* The metrics table has one column per scenario: tracking error (position max and RMS,
-  orientation max), internal-force error, peak and RMS joint torque, the real-time factor, the
-  run's status and, with ``analyze``, the stability margin (max Re λ of ``drake-coop
-  analyze``).
-* With ``robustness``, each scenario is rerun under the same perturbations:
+* The metrics table has one column per scenario: tracking error (position and orientation, max
+  and RMS), internal-force error, peak and RMS joint torque, the controller's tick time
+  (:func:`tick_time`: median, and its ratio to the plant's derivatives timed in the same loop),
+  the real-time factor, the run's status and, with ``analyze``, the stability margin (max Re λ
+  of ``drake-coop analyze``).
+* With ``robustness``, each scenario is rerun under the same perturbations, every rerun with the
+  plant integrated at half the scenario's step (:data:`ROBUSTNESS_STEP_FACTOR`: with 1 ms
+  explicit steps a 20 % lighter bar diverges numerically within 0.12 s under either humanoid
+  controller; the half-step nominal run is the table's first row, so the perturbations' effect
+  is read against it):
   * the object's mass −20 % and +20 %, unknown to the controller (its model keeps the nominal
     mass);
   * a 2 N bias on the first grasp-force component from 0.2 s;
@@ -16,12 +21,15 @@ the scenarios' signals.
   * the controller sampled at 5 ms, or at 1 ms if it already runs at 5 ms (the issue's
     "5 ms vs 1 ms").
 
-  The table gives the position error max, the internal-force error and the status.
+  The table gives the position and orientation error max, the internal-force error and the
+  status.
 
 The columns are read from each run's metrics.json under the names the controllers use. An
-internal-force error is ``interaction_force_error_max_after_settle_N`` (Abdallah's f12, the
-finger f_ij) or ``internal_force_error_max_N`` (Szewczyk's η). Orientation errors in degrees
-are converted to radians. A metric a scenario does not have is "—".
+internal-force error is ``internal_force_error_max_N`` (outside the path's starts and stops:
+Szewczyk's η on the planar cell, f12 on the humanoid transport for both controllers) or else
+``interaction_force_error_max_after_settle_N`` (Abdallah's f12 on a step, the finger f_ij).
+Orientation errors in degrees are converted to radians. A metric a scenario does not have is
+"—".
 """
 
 from __future__ import annotations
@@ -45,6 +53,10 @@ PERTURBATIONS = (
     ("noise 1 N", "grasp_forces[0] + N(0, 1 N)"),
     ("other sampling", "control_period 5 ms, or 1 ms for a controller already at 5 ms"),
 )
+#: The robustness reruns integrate the plant at this fraction of the scenario's max_step.
+ROBUSTNESS_STEP_FACTOR = 0.5
+#: The first row of the robustness table: the scenario itself at the robustness step.
+NOMINAL = "nominal"
 BIAS_N = 2.0
 NOISE_SIGMA_N = 1.0
 FAULT_START_S = 0.2
@@ -69,7 +81,12 @@ def _orientation_rad(m):
 
 
 def _internal_force_error(m):
-    return _get(m, "interaction_force_error_max_after_settle_N", "internal_force_error_max_N")
+    return _get(m, "internal_force_error_max_N", "interaction_force_error_max_after_settle_N")
+
+
+def _orientation_rms_rad(m):
+    v = m.get("object_orientation_error_rms_rad")
+    return None if v is None else float(v)
 
 
 #: The metrics table's rows: (label, function of metrics.json, format).
@@ -78,9 +95,16 @@ ROWS = (
     ("position error max [mm]", lambda m: _scale(m.get("object_position_error_max_m")), "{:.3f}"),
     ("position error RMS [mm]", lambda m: _scale(m.get("object_position_error_rms_m")), "{:.3f}"),
     ("orientation error max [rad]", _orientation_rad, "{:.4f}"),
+    ("orientation error RMS [rad]", _orientation_rms_rad, "{:.4f}"),
     ("internal-force error max [N]", _internal_force_error, "{:.3f}"),
     ("joint torque peak [N·m]", lambda m: m.get("torque_peak_Nm"), "{:.2f}"),
     ("joint torque RMS [N·m]", lambda m: m.get("torque_rms_Nm"), "{:.2f}"),
+    ("controller tick, median [µs]", lambda m: m.get("controller_tick_us"), "{:.1f}"),
+    (
+        "tick / plant derivatives (same run)",
+        lambda m: m.get("controller_tick_ratio_to_plant_derivatives"),
+        "{:.2f}",
+    ),
     ("real-time factor", lambda m: m.get("real_time_factor"), "{:.2f}"),
     ("stability margin max Re λ [1/s]", lambda m: m.get("analysis_max_real_part"), "{:.4g}"),
 )
@@ -101,6 +125,65 @@ def _fmt(v, fmt):
         return str(v)
 
 
+#: Repetitions of the tick timing (the median is reported; the VM is noisy).
+TICK_REPEATS = 301
+#: The plant state and the time are nudged by this much between repetitions so that nothing is
+#: cached [m, rad, s].
+TICK_NUDGE = 1e-12
+
+
+def tick_time(scenario) -> dict:
+    """The median time of one control tick of a sampled controller: its systems' periodic
+    updates (:attr:`~drake_coop.controllers.spec.ControllerSetup.tick_systems`), with the sensor
+    and reference evaluations they pull, at the scenario's initial state; and as a reference
+    timed in the same loop, the plant's time derivatives (the cost the plant adds per step).
+
+    Returns:
+        {"controller_tick_us", "plant_derivatives_us", "controller_tick_ratio_to_plant_derivatives"}
+        (None values for a continuous controller).
+    """
+    import time
+
+    from drake_coop.runner import build
+
+    built = build(scenario, loggers=False)
+    systems = built.setup.tick_systems
+    if not systems:
+        return {
+            "controller_tick_us": None,
+            "plant_derivatives_us": None,
+            "controller_tick_ratio_to_plant_derivatives": None,
+        }
+    plant = built.handles.plant
+    ctx = built.diagram.CreateDefaultContext()
+    pctx = plant.GetMyMutableContextFromRoot(ctx)
+    subs = [s.GetMyContextFromRoot(ctx) for s in systems]
+    x0 = plant.GetPositionsAndVelocities(pctx)
+    t0_ = ctx.get_time()
+    tick, deriv = [], []
+    for i in range(TICK_REPEATS):
+        # a new state and time: nothing of the tick (sensor, references, planner) is cached
+        plant.SetPositionsAndVelocities(pctx, x0 + (i % 2) * TICK_NUDGE)
+        ctx.SetTime(t0_ + (i % 2) * TICK_NUDGE)
+        t0 = time.perf_counter()
+        for system, sub in zip(systems, subs):
+            system.EvalUniquePeriodicDiscreteUpdate(sub)
+        t1 = time.perf_counter()
+        if plant.time_step() > 0.0:
+            plant.EvalUniquePeriodicDiscreteUpdate(pctx)
+        else:
+            plant.EvalTimeDerivatives(pctx)
+        t2 = time.perf_counter()
+        tick.append(t1 - t0)
+        deriv.append(t2 - t1)
+    tick_us, deriv_us = 1e6 * float(np.median(tick)), 1e6 * float(np.median(deriv))
+    return {
+        "controller_tick_us": tick_us,
+        "plant_derivatives_us": deriv_us,
+        "controller_tick_ratio_to_plant_derivatives": tick_us / deriv_us,
+    }
+
+
 def _run(scenario, out_dir, duration):
     from drake_coop.runner import run
 
@@ -118,7 +201,8 @@ def _nominal_mass(scenario) -> float:
 
 
 def perturbed(scenario, label: str):
-    """A copy of ``scenario`` under the robustness perturbation ``label``.
+    """A copy of ``scenario`` under the robustness perturbation ``label`` (or :data:`NOMINAL`:
+    none), its plant step scaled by :data:`ROBUSTNESS_STEP_FACTOR`.
 
     Raises:
         ConfigError: the perturbation does not apply (e.g. no sampled controller).
@@ -126,8 +210,11 @@ def perturbed(scenario, label: str):
     from drake_coop.systems.faults import FaultConfig
 
     s = copy.deepcopy(scenario)
+    s.simulation.max_step = scenario.simulation.max_step * ROBUSTNESS_STEP_FACTOR
     cfg = s.controller.config
-    if label.startswith("mass"):
+    if label == NOMINAL:
+        pass
+    elif label.startswith("mass"):
         m = _nominal_mass(scenario)
         if hasattr(cfg, "object_mass"):
             cfg.object_mass = m  # the controller's model keeps the nominal mass
@@ -184,6 +271,7 @@ def compare(
         if progress:
             print(f"  running {s.name}", flush=True)
         m = _run(s, out / s.name, duration)
+        m.update(tick_time(s))
         if analyze:
             from drake_coop.analysis.analyze import analyze as run_analysis
 
@@ -195,7 +283,7 @@ def compare(
         metrics[s.name] = m
         if robustness:
             robust[s.name] = {}
-            for label, _ in PERTURBATIONS:
+            for label, _ in ((NOMINAL, ""), *PERTURBATIONS):
                 if progress:
                     print(f"  running {s.name}: {label}", flush=True)
                 try:
@@ -210,7 +298,10 @@ def compare(
 
 
 def _slug(label: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in label).strip("_")
+    """A folder name for a perturbation label, the signs kept ("mass -20 %" →
+    "mass_minus20__pct")."""
+    words = {"-": "minus", "+": "plus", "%": "_pct"}
+    return "".join(words.get(c, c if c.isalnum() else "_") for c in label).strip("_")
 
 
 def write_comparison(out, metrics: dict, robust: dict) -> list[pathlib.Path]:
@@ -225,17 +316,23 @@ def write_comparison(out, metrics: dict, robust: dict) -> list[pathlib.Path]:
             "",
             "## Robustness: the same perturbations for every scenario",
             "",
-            "Each cell: position error max [mm] / internal-force error max [N] / status.",
+            f"Every run of this table integrates the plant at {ROBUSTNESS_STEP_FACTOR:g} × the "
+            "scenario's step.",
+            "",
+            "Each cell: position error max [mm] / orientation error max [rad] / internal-force "
+            "error max [N] / status.",
             "",
             "| perturbation | " + " | ".join(f"`{n}`" for n in names) + " |",
             "|---|" + "---|" * len(names),
         ]
-        for label, what in PERTURBATIONS:
+        nominal = (NOMINAL, f"the scenario, plant step × {ROBUSTNESS_STEP_FACTOR:g}")
+        for label, what in (nominal, *PERTURBATIONS):
             cells = []
             for n in names:
                 m = robust.get(n, {}).get(label, {})
                 cells.append(
                     f"{_fmt(_scale(m.get('object_position_error_max_m')), '{:.3f}')} / "
+                    f"{_fmt(_orientation_rad(m), '{:.4f}')} / "
                     f"{_fmt(_internal_force_error(m), '{:.3f}')} / {m.get('status', '—')}"
                 )
             lines.append(f"| {label} ({what}) | " + " | ".join(cells) + " |")
@@ -284,4 +381,33 @@ def _plots(out, names) -> list[pathlib.Path]:
     ax.set_title("joint torque norm")
     files.append(pathlib.Path(out) / "joint_torque.png")
     save_figure(fig, files[-1])
+    tracked = {n: s for n, s in sigs.items() if "object_position_desired" in s}
+    if tracked:
+        fig, ax = plt.subplots(figsize=(7, 3))
+        for n, s in tracked.items():
+            err = np.linalg.norm(s["object_position"] - s["object_position_desired"], axis=1)
+            ax.semilogy(s["t"], np.maximum(1e3 * err, 1e-6), label=n)
+        ax.set_ylabel("‖p − p_des‖ [mm]")
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+        ax.set_title("object position tracking error")
+        files.append(pathlib.Path(out) / "tracking_error.png")
+        save_figure(fig, files[-1])
+    forced = {
+        n: s["internal_force"] if "internal_force" in s else s["interaction_force"]
+        for n, s in sigs.items()
+        if "internal_force" in s or "interaction_force" in s
+    }
+    if forced:
+        fig, ax = plt.subplots(figsize=(7, 3))
+        for n, f in forced.items():
+            ax.plot(sigs[n]["t"][: len(f)], f, label=n)
+        ax.set_ylabel("internal force [N]")
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+        ax.set_title("internal force (each controller's own definition, see its metrics)")
+        files.append(pathlib.Path(out) / "internal_force.png")
+        save_figure(fig, files[-1])
     return files

@@ -22,6 +22,8 @@ Shipped maps (``diagrams/sweeps/``):
 * ``contact_mass_damping`` — the target mass m of arm 2 (the F_y² loop, which violates Eq. 25 as
   printed) against the contact damping c = 2 ζ_c √(k_c m_object) of the point contacts.
 * ``object_impedance`` — Abdallah's translational object damping B_o against stiffness K_o.
+* ``humanoid_force_loop`` — b and k_F of the right hand's squeeze loop of the 3-D distributed
+  impedance on the humanoid, with the boundary of Eq. (25) (m = 10 kg, k = 4000 N/m).
 """
 
 from __future__ import annotations

@@ -288,6 +288,7 @@ class DistributedImpedanceSpec(ControllerSpec):
             saturation=[ctrl.torque_saturated[c.name] for c in world.contacts],
             # the wall's push is not measured: its (frictionless, normal) direction is unobserved
             unknown_force_directions=[(1.0, 0.0, 0.0)] if wall is not None else [],
+            tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],
         )
 
 

@@ -164,6 +164,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             internal_force_scale=1.0,
             internal_force_reference=f12_ref,
             saturation=[ctrl.torque_saturated[a] for a in ("right", "left")],
+            tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],
         )
 
 

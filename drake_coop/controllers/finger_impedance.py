@@ -260,6 +260,7 @@ class FingerImpedanceSpec(ControllerSpec):
             internal_force_scale=None,
             internal_force_reference=None,
             saturation=[ctrl.get_output_port_torque_saturated()],
+            tick_systems=[ctrl],
         )
 
 

@@ -199,6 +199,7 @@ class ObjectImpedanceSpec(ControllerSpec):
             internal_force_reference=cfg.interaction_force_reference,
             saturation=[ctrl.torque_saturated],
             hold_time=path.end_time if path is not None else 0.0,
+            tick_systems=[ctrl.tick] if ctrl.tick is not None else [],
         )
 
 

@@ -115,6 +115,8 @@ class ControllerSetup:
             (size 3, [N]) for the consistency monitor, or None (no external force).
         unknown_force_directions: unit vectors (world) along which an unmeasured external force
             may act on the object (a frictionless wall's normal), for the consistency monitor.
+        tick_systems: the sampled controller's systems whose periodic updates make one control
+            tick (``drake-coop compare`` times them); empty for continuous controllers.
     """
 
     controller: object
@@ -133,6 +135,7 @@ class ControllerSetup:
     saturation: list = dc.field(default_factory=list)
     external_force: object = None
     unknown_force_directions: list = dc.field(default_factory=list)
+    tick_systems: list = dc.field(default_factory=list)
 
 
 class ControllerSpec(abc.ABC):

@@ -57,6 +57,7 @@ def metrics(built: Built, sig: dict) -> dict:
         else np.broadcast_to(p[0], p.shape)
     )
     err = np.linalg.norm(p - p_des, axis=1)
+    sig["object_position_desired"] = np.asarray(p_des, float)
     out.update(
         {
             "q_final_deg": np.rad2deg(sig["q_arms"][-1]).tolist(),

@@ -32,6 +32,7 @@ def _eq25(m, k):
 #: Named analytic boundaries over (x, y) of a 2-D map: (margin function, legend label).
 BOUNDARIES = {
     "eq25_transport_F_y1": (_eq25(45.0, 6200.0), "Eq. (25): b(b + 1/k_F) = m k"),
+    "eq25_humanoid_right_x": (_eq25(10.0, 4000.0), "Eq. (25): b(b + 1/k_F) = m k"),
     "eq25_contact_F_y2": (
         lambda m, z: _eq25(m, 5400.0)(85.0, 6e-3),
         "Eq. (25) for F_y² (fails everywhere)",

@@ -34,14 +34,14 @@ from drake_coop.math.distributed_spatial import (
     SpatialReferencePlanner,
 )
 from drake_coop.plant.arms_plant import HUMANOID_ARMS, make_arms_model_plant
-from drake_coop.systems._ports import names_bad_inputs
+from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_3d_config import (
     COMPONENTS,
     DistributedImpedance3dConfig,
     HandGainsConfig,
 )
-from drake_coop.systems.kinematics import ArmModel
+from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
 
 __all__ = [
     "COMPONENTS",
@@ -117,6 +117,28 @@ def HandImpedanceController_(T):
             model = arm_model.to_scalar(T)
             self._model = model.fast() if T is float else model
             n = self._n = self._model.n
+            # float arms with a compiled model: model and law in one compiled call (the numpy
+            # law stays the reference, and names the error when the kernel reports one)
+            self._fused = None
+            if T is float and isinstance(self._model, CompiledArmModel):
+                from drake_coop.math.fast import _jit
+                from drake_coop.math.fast.distributed_spatial import (
+                    hand_law_params,
+                    hand_tick_from_state,
+                )
+
+                self._fused = (*self._model._args, hand_law_params(law))
+                z6 = np.zeros(6)
+                _jit.warm_up(
+                    "hand_tick_from_state",
+                    hand_tick_from_state,
+                    np.zeros(2 * n),
+                    z6,
+                    np.r_[np.zeros(3), np.eye(3).reshape(9), np.zeros(12)],
+                    z6,
+                    z6,
+                    *self._fused,
+                )
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
             self._wrench = self.DeclareVectorInputPort("hand_wrench", 6)
             self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
@@ -200,6 +222,21 @@ def HandImpedanceController_(T):
         def _calc_step(self, context, value):
             x = self._state.Eval(context)
             n = self._n
+            if self._fused is not None:
+                from drake_coop.math.fast.distributed_spatial import hand_tick_from_state
+
+                status, tau, delta_rate = hand_tick_from_state(
+                    x,
+                    self._wrench.Eval(context),
+                    self._ref.Eval(context),
+                    self._fdes.Eval(context),
+                    self._delta_value(context),
+                    *self._fused,
+                )
+                if status == 0:
+                    value.set_value(self._saturated_step(tau, delta_rate))
+                    return
+                raise_for_bad_inputs(self, context)  # a bad input is named, not computed with
             s = self._model.evaluate(x[:n], x[n:])
             tau, delta_rate = self._law.step(
                 s.M,
@@ -215,10 +252,13 @@ def HandImpedanceController_(T):
                 self._fdes.Eval(context),
                 self._delta_value(context),
             )
+            value.set_value(self._saturated_step(tau, delta_rate))
+
+        def _saturated_step(self, tau, delta_rate):
             tau, flags = saturate(tau, self._limits)
             if flags.any():
                 delta_rate = delta_rate * 0.0
-            value.set_value(HandStep(tau, delta_rate, flags))
+            return HandStep(tau, delta_rate, flags)
 
         def _step(self, context):
             return self._cache.Eval(context)
@@ -296,6 +336,29 @@ def SpatialReferencePlannerSystem_(T):
             if x0.shape != (12,):
                 raise ConfigError(f"initial_filter_state: expected shape (12,), got {x0.shape}")
             self._x0 = x0
+            # float diagrams: the compiled planner (same numbers, one call)
+            self._fast_params = None
+            from drake_coop.math.fast import available
+
+            if T is float and available():
+                from drake_coop.math.fast import _jit
+                from drake_coop.math.fast.distributed_spatial import plan_two_hands, planner_params
+
+                self._fast_params = planner_params(planner)
+                # the filter state as the tick passes it: read-only when discrete (numba
+                # compiles one specialization per array type)
+                x_plus = np.zeros(12)
+                x_plus.flags.writeable = self._period == 0.0
+                x_des = np.zeros(OBJECT_STATE_SIZE)
+                _jit.warm_up(
+                    "plan_two_hands",
+                    plan_two_hands,
+                    x_des,
+                    0.0,
+                    np.zeros(6),
+                    x_plus,
+                    self._fast_params,
+                )
             self._xdes = self.DeclareVectorInputPort("desired_object_state", OBJECT_STATE_SIZE)
             self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
             self._fext = self.DeclareVectorInputPort("desired_external_force", 6)
@@ -354,6 +417,19 @@ def SpatialReferencePlannerSystem_(T):
 
         @names_bad_inputs
         def _calc_plan(self, context, value):
+            if self._fast_params is not None:
+                from drake_coop.math.fast.distributed_spatial import plan_two_hands
+
+                status, *plan = plan_two_hands(
+                    self._xdes.Eval(context),
+                    float(self._eta.Eval(context)[0]),
+                    self._fext.Eval(context),
+                    self._x_plus(context),
+                    self._fast_params,
+                )
+                if status == 0:
+                    value.set_value(SpatialPlan(*plan))
+                    return
             value.set_value(
                 SpatialPlan(
                     *self._planner.plan(

@@ -1,7 +1,8 @@
 """Drake sources for :class:`drake_coop.math.trajectories.PiecewiseQuintic` trajectories."""
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem_
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem_, ValueProducer
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.control import trajectory_feedforward_wrench
@@ -105,17 +106,25 @@ def ObjectTrajectoryReference_(T):
             self._mass = float(mass)
             self._inertia = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, float)
             self._user = np.zeros(6) if user_wrench is None else np.asarray(user_wrench, float)
+            # pose and wrench of one time, computed once (the controller reads both per tick)
+            self._cache = self.DeclareCacheEntry(
+                "reference",
+                ValueProducer(
+                    lambda: AbstractValue.Make((np.zeros(6), np.zeros(6))), self._calc_reference
+                ),
+                prerequisites_of_calc={self.time_ticket()},
+            )
             self._pose = self.DeclareVectorOutputPort(
                 "desired_object_pose",
                 6,
-                lambda c, o: o.SetFromVector(self._value(c)[0]),
-                prerequisites_of_calc={self.time_ticket()},
+                lambda c, o: o.SetFromVector(self._cache.Eval(c)[0]),
+                prerequisites_of_calc={self._cache.ticket()},
             )
             self._wrench = self.DeclareVectorOutputPort(
                 "desired_wrench",
                 6,
-                self._calc_wrench,
-                prerequisites_of_calc={self.time_ticket()},
+                lambda c, o: o.SetFromVector(self._cache.Eval(c)[1]),
+                prerequisites_of_calc={self._cache.ticket()},
             )
 
         def _construct_copy(self, other, converter=None):
@@ -135,15 +144,12 @@ def ObjectTrajectoryReference_(T):
         def get_output_port_desired_wrench(self):
             return self._wrench
 
-        def _value(self, context):
+        def _calc_reference(self, context, value):
             t = context.get_time()
-            return self._traj.value(t.value() if hasattr(t, "value") else t)
-
-        def _calc_wrench(self, context, output):
+            q, qd, qdd = self._traj.value(t.value() if hasattr(t, "value") else t)
             if self._gains is None:
-                output.SetFromVector(self._user)
+                value.set_value((q, self._user))
                 return
-            q, qd, qdd = self._value(context)
             w, alpha = rpy_rates_to_angular(q[3:], qd[3:], qdd[3:])
             R = rpy_to_rotation(q[3:])
             ff = trajectory_feedforward_wrench(
@@ -153,7 +159,7 @@ def ObjectTrajectoryReference_(T):
                 mass=self._mass,
                 inertia=R @ self._inertia @ R.T,
             )
-            output.SetFromVector(self._user + ff)
+            value.set_value((q, self._user + ff))
 
     return Impl
 

@@ -4,7 +4,7 @@ the robustness perturbations change what they say they change and nothing else."
 import pytest
 
 from drake_coop.cli import main
-from drake_coop.compare import PERTURBATIONS, perturbed
+from drake_coop.compare import NOMINAL, PERTURBATIONS, ROBUSTNESS_STEP_FACTOR, perturbed
 from drake_coop.errors import ConfigError
 from drake_coop.scenario import load_scenario
 
@@ -40,6 +40,22 @@ def test_compare_writes_the_table_and_plots(tmp_path, capsys):
     assert "comparison.md" in capsys.readouterr().out
 
 
+def test_compare_the_humanoid_transport_pair(tmp_path):
+    """The issue's command on short runs: distributed against centralized on one plant."""
+    out = tmp_path / "cmp"
+    names = ["szewczyk_humanoid_transport", "abdallah_humanoid_transport"]
+    code = main(["compare", *names, "--duration", "0.6", "--out", str(out)])
+    assert code == 0
+    text = (out / "comparison.md").read_text()
+    assert "| status | completed | completed |" in text
+    rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("| ")}
+    for row in ("orientation error RMS [rad]", "controller tick, median [µs]"):
+        cells = [c.strip() for c in rows[row].split("|")[2:-1]]
+        assert len(cells) == 2 and all(c != "—" and float(c) >= 0.0 for c in cells)
+    for png in ("object_position", "joint_torque", "tracking_error", "internal_force"):
+        assert (out / f"{png}.png").stat().st_size > 0
+
+
 def test_compare_needs_two_scenarios(capsys):
     assert main(["compare", "hold_posture"]) == 2
     assert "at least two scenarios" in capsys.readouterr().err
@@ -61,3 +77,8 @@ def test_perturbations_change_what_they_say():
     with pytest.raises(ConfigError, match="not sampled"):
         perturbed(load_scenario("hold_posture"), "other sampling")
     assert len(PERTURBATIONS) == 5
+    # every robustness run, the nominal one included, integrates at the robustness step
+    for label in (NOMINAL, *(p for p, _ in PERTURBATIONS[:4])):
+        step = perturbed(s, label).simulation.max_step
+        assert step == pytest.approx(ROBUSTNESS_STEP_FACTOR * s.simulation.max_step)
+    assert perturbed(s, NOMINAL).world == s.world

@@ -13,7 +13,7 @@ from typing import Any, Union
 import numpy as np
 
 from drake_coop.errors import ArgumentTypeError, ConfigError
-from drake_coop.math._linalg import solve_spd
+from drake_coop.math._linalg import cross3, solve_spd
 from drake_coop.math._validate import as_array, as_gain, as_scalar
 
 __all__ = [
@@ -289,7 +289,8 @@ def trajectory_feedforward_wrench(
     m = as_scalar("mass", mass, low=0.0)
     I_o = as_array("inertia", inertia, (3, 3))
     w = yd[3:]
-    obj = np.concatenate((m * ydd[:3], I_o @ ydd[3:] + np.cross(w, I_o @ w)))
+    Iw = I_o @ w
+    obj = np.concatenate((m * ydd[:3], I_o @ ydd[3:] + np.array(cross3(w, Iw), dtype=Iw.dtype)))
     return -(gains.inertia @ ydd + gains.damping @ yd + obj)
 
 
