@@ -8,7 +8,9 @@ arm model, timed in the same run (the ratio is what to quote: this machine class
   too), and, in the closed-loop diagram, together with the grasp force sensor it reads.
   The composable systems (the continuous/AutoDiffXd path) are timed for comparison.
 * Szewczyk: one arm's ArmImpedanceController tick (its own 2-joint arm model and law) against
-  the IDC on that one-arm plant.
+  the IDC on that one-arm plant; and in 3-D, one humanoid arm's HandImpedanceController tick
+  (its own 7-joint arm model, the 6-D law with a force loop and the null-space posture,
+  compiled) against the IDC on that arm's plant, its state refreshed every call (no cache).
 
 Run:  python benchmarks/bench_controller.py
 """
@@ -168,6 +170,32 @@ def szewczyk_arm_tick():
     return lambda: dut._update(ctx, xd), arms.plant
 
 
+def szewczyk_hand_tick():
+    from drake_coop.systems.distributed_impedance_3d import (
+        DistributedImpedance3dConfig,
+        HandImpedanceController,
+    )
+
+    arms = make_arms_model_plant("abdallah", arm="right")
+    q0 = np.deg2rad([0, 0, 0, 90, 0, 0, 0])
+    cfg = DistributedImpedance3dConfig()
+    cfg.right.x.force_gain = 2e-3
+    dut = HandImpedanceController(ArmModel.from_arms_plant(arms), cfg.right.law(q0), 0.001)
+    ctx = dut.CreateDefaultContext()
+    x = np.r_[q0, np.zeros(7)] + 1e-3
+    ref = np.r_[0.2, 0.5, -0.4, np.eye(3).reshape(9), np.zeros(12)]
+    dut.get_input_port_hand_wrench().FixValue(ctx, [-10.0, 0.0, 9.81, 0.0, 0.0, 0.0])
+    dut.get_input_port_reference().FixValue(ctx, ref)
+    dut.get_input_port_desired_contact_wrench().FixValue(ctx, [-10.0, 0, 9.81, 0, 0, 0])
+    port = dut.get_input_port_arm_state()
+
+    def tick():
+        port.FixValue(ctx, x)  # a new input value: the law is evaluated, not read from the cache
+        return dut.EvalUniquePeriodicDiscreteUpdate(ctx)
+
+    return tick, arms.plant, x
+
+
 def main():
     humanoid = make_arms_model_plant("abdallah").plant
     x_h = np.r_[np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2), np.zeros(14)] + 1e-3
@@ -178,6 +206,9 @@ def main():
     arm_tick, arm_plant = szewczyk_arm_tick()
     t_arm = _median_us(arm_tick)
     t_idc_arm = _median_us(drake_idc(arm_plant, np.array([0.6, -1.2, 0.1, 0.2])))
+    hand_tick, hand_plant, x_hand = szewczyk_hand_tick()
+    t_hand = _median_us(hand_tick)
+    t_idc_hand = _median_us(drake_idc(hand_plant, x_hand))
     ratio = t_alone / t_idc
     print(f"median over {REPEATS} x {CALLS} evaluations [µs]:")
     print(f"  Abdallah one-system tick, inputs fixed (compiled)     {t_alone:8.1f}")
@@ -193,6 +224,9 @@ def main():
     print(f"  Szewczyk arm tick (2 joints, compiled)                {t_arm:8.1f}")
     print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_arm:8.1f}")
     print(f"  ratio arm tick / IDC                                  {t_arm / t_idc_arm:8.2f}")
+    print(f"  Szewczyk 3-D hand tick (7 joints, compiled)           {t_hand:8.1f}")
+    print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_hand:8.1f}")
+    print(f"  ratio hand tick / IDC                                 {t_hand / t_idc_hand:8.2f}")
     return t_alone, t_idc
 
 

@@ -1,12 +1,16 @@
 # Abdallah's full-pose object impedance on the humanoid transport task of
 # szewczyk_humanoid_transport: the same world, grasp model, integrator, 1 kHz sampling, initial
 # state (grasps preloaded with f12 = 20 N and the bar's weight) and desired object trajectory
-# (Szewczyk Sec. 5.3's square path with +-20 deg swings in the bar's horizontal plane). Table II
-# gains. Eq. (1) is an impedance about a fixed pose; here the desired wrench carries the
-# feedforward F*_ff = -(M_o yddot_d + B_o ydot_d), which makes it an impedance about the moving
-# reference (an extension, README "Centralized or distributed?"; without it the bar lags the
-# path by B_o/K_o * v = 19 mm). See README "Centralized or distributed?".
-description: "Abdallah full-pose object impedance on the humanoid transport: square path, +-20 deg, f12 = 20 N"
+# (Szewczyk Sec. 5.3's square path with +-20 deg swings in the bar's horizontal plane).
+# Object stiffness matched to the distributed controller's object-level stiffness (two hands of
+# 4000 N/m in series with the 2e4 N/m grasps: 6.7e3 N/m; about the axes across the bar
+# 2 * 3.3e3 * 0.2^2 + 2 * 45 = 360 N*m/rad, about the bar's axis 2 * 45 = 90 N*m/rad), damping
+# near critical for the apparent inertia M_o + m (3 kg, 1 kg*m^2); M_o as Table II. Table II's
+# own gains (40x softer) are abdallah_humanoid_transport_table2. Eq. (1) is an impedance about a
+# fixed pose; the desired wrench carries F*_ff = -((M_o + Lambda_o) yddot_d + B_o ydot_d), which
+# makes it an impedance about the moving reference (an extension; without it the bar lags the
+# path by about B_o/K_o * v). See README "Centralized or distributed?".
+description: "Abdallah full-pose object impedance on the humanoid transport (stiffness matched to the distributed one)"
 world:
   model_set: abdallah
   object: bar
@@ -26,8 +30,8 @@ controller:
     include_contact_torque: true
     annihilator: explicit
     object_inertia: [1, 1, 1, 1, 1, 1]              # M_o = I6 (Table II)
-    object_damping: [30, 30, 30, 3, 3, 3]           # B_o (Table II)
-    object_stiffness: [200, 200, 200, 5, 5, 5]      # K_o (Table II)
+    object_damping: [270, 270, 270, 35, 35, 20]     # B_o ~ 2 sqrt(K_o (M_o + Lambda_o))
+    object_stiffness: [6000, 6000, 6000, 300, 300, 100]  # K_o: x, y, z; rx (bar axis), ry, rz
     joint_inertia: M
     joint_damping: 20.0                             # B_j = 20 I
     joint_stiffness: {}                             # no joint references: the self-motion is damped

@@ -24,6 +24,10 @@ GOAL_POSITION_M, GOAL_ANGLE_RAD, GOAL_FORCE_N = 0.3e-3, 0.005, 0.1
 #: (the rest: the grasp compliance and the 1 ms sampling the model leaves out).
 LAG_MODEL_RTOL = 0.01
 SCENARIOS = ("szewczyk_humanoid_transport", "abdallah_humanoid_transport")
+#: Abdallah with Table II's (soft) object gains: the paper's bounds, not the goals.
+TABLE2 = "abdallah_humanoid_transport_table2"
+#: The convergence check integrates the plant at this fraction of the scenarios' 1 ms step.
+FINE_STEP_FACTOR = 0.25
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +52,26 @@ def test_both_controllers_meet_the_papers_bounds_and_the_goals(results, name):
     assert m["torque_saturated_ticks_fraction"] == 0.0
 
 
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_goals_hold_with_a_quarter_of_the_plant_step(name, tmp_path):
+    """The 1 ms explicit step is converged for the pair: the goals hold at 0.25 ms too (Table
+    II's soft rotation is where it is not, see abdallah_humanoid_transport_table2)."""
+    s = load_scenario(name)
+    s.simulation.max_step *= FINE_STEP_FACTOR
+    m = run(s, tmp_path, duration=4.0, meshcat=False, progress=False)
+    assert m["object_position_error_max_m"] <= GOAL_POSITION_M
+    assert m["object_orientation_error_max_rad"] <= GOAL_ANGLE_RAD
+    assert m["internal_force_error_max_N"] <= GOAL_FORCE_N
+
+
+def test_table_ii_gains_meet_the_papers_bounds(tmp_path):
+    m = run(load_scenario(TABLE2), tmp_path, meshcat=False, progress=False)
+    assert m["status"] == "completed"
+    assert m["object_position_error_max_m"] <= PAPER_POSITION_M
+    assert m["object_orientation_error_max_rad"] <= PAPER_ANGLE_RAD
+    assert m["internal_force_error_max_N"] <= PAPER_FORCE_N
+
+
 def test_distributed_gains_satisfy_the_3d_stability_conditions(results):
     conditions = results["szewczyk_humanoid_transport"]["stability_conditions"]
     assert set(conditions) == {"right.x Eqs. (24)-(25)", "Eq. (21)"}
@@ -58,7 +82,7 @@ def test_abdallah_without_feedforward_lags_as_its_closed_loop_predicts(tmp_path)
     """Eq. (1) with Eq. (18)'s estimate closes (M_o + m) ÿ + B_o ẏ + K_o (y − y_d) = 0: the bar
     lags the moving reference by ~20 mm at 0.125 m/s, as the 1-D model says (and not the model
     with M_o alone); the feedforward of the scenario removes it."""
-    s = load_scenario("abdallah_humanoid_transport")
+    s = load_scenario(TABLE2)
     cfg = s.controller.config
     cfg.trajectory_feedforward = False
     m = run(s, tmp_path, duration=2.5, meshcat=False, progress=False)
