@@ -1,5 +1,5 @@
 # abdallah_humanoid_transport with Table II's object gains (K_o = diag(200 I3, 5 I3), B_o =
-# diag(30 I3, 3 I3)): 30-70x softer than the distributed controller's object-level stiffness.
+# diag(30 I3, 3 I3)): 20-60x softer than the matched K_o of abdallah_humanoid_transport.
 # Integrated at 0.25 ms: with Table II's soft rotation the 1 ms explicit step is not converged
 # (orientation error 0.0002 rad at 1 ms, 0.005 at 0.5 ms, 0.0074 at 0.25 ms, 0.0097 rad with
 # runge_kutta2 at 0.1 ms; diagrams/README.md "Humanoid transport"). Without the trajectory

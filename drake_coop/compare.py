@@ -81,7 +81,11 @@ def _orientation_rad(m):
 
 
 def _internal_force_error(m):
-    return _get(m, "internal_force_error_max_N", "interaction_force_error_max_after_settle_N")
+    # a controller that reports the outside-transients error keeps it, even when a short run
+    # has no sample for it ("—"): no other quantity stands in for it
+    if "internal_force_error_max_N" in m:
+        return m["internal_force_error_max_N"]
+    return m.get("interaction_force_error_max_after_settle_N")
 
 
 def _orientation_rms_rad(m):

@@ -54,8 +54,9 @@ def test_both_controllers_meet_the_papers_bounds_and_the_goals(results, name):
 
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_the_goals_hold_with_a_quarter_of_the_plant_step(name, tmp_path):
-    """The 1 ms explicit step is converged for the pair: the goals hold at 0.25 ms too (Table
-    II's soft rotation is where it is not, see abdallah_humanoid_transport_table2)."""
+    """The pair's results are not an artefact of the 1 ms explicit step: the goals hold at 0.25 ms
+    too (diagrams/README.md gives the convergence down to 0.1 ms; with Table II's soft rotation
+    they do not, see abdallah_humanoid_transport_table2)."""
     s = load_scenario(name)
     s.simulation.max_step *= FINE_STEP_FACTOR
     m = run(s, tmp_path, duration=4.0, meshcat=False, progress=False)
@@ -81,7 +82,8 @@ def test_distributed_gains_satisfy_the_3d_stability_conditions(results):
 def test_abdallah_without_feedforward_lags_as_its_closed_loop_predicts(tmp_path):
     """Eq. (1) with Eq. (18)'s estimate closes (M_o + m) ÿ + B_o ẏ + K_o (y − y_d) = 0: the bar
     lags the moving reference by ~20 mm at 0.125 m/s, as the 1-D model says (and not the model
-    with M_o alone); the feedforward of the scenario removes it."""
+    with M_o alone). With the feedforward the same scenario meets the bounds
+    (test_table_ii_gains_meet_the_papers_bounds)."""
     s = load_scenario(TABLE2)
     cfg = s.controller.config
     cfg.trajectory_feedforward = False

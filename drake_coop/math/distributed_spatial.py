@@ -44,7 +44,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.errors import ConfigError, GeometryError, NonFiniteError, ShapeError
-from drake_coop.math._linalg import SpdFactor, right_pinv, solve_spd
+from drake_coop.math._linalg import SpdFactor, cross, right_pinv, skew, solve_spd
 from drake_coop.math._validate import as_array, as_scalar, values
 from drake_coop.math.control.orientation import rotation_log
 from drake_coop.math.distributed import TargetImpedance
@@ -77,21 +77,6 @@ def _finite(name, x):
     return x
 
 
-def _cross(a, b):
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
-        dtype=object if (a.dtype == object or b.dtype == object) else float,
-    )
-
-
-def _skew(r):
-    z = 0.0 * r[0]
-    return np.array(
-        [[z, -r[2], r[1]], [r[2], z, -r[0]], [-r[1], r[0], z]],
-        dtype=object if r.dtype == object else float,
-    )
-
-
 def _block_rotate(R, x):
     """blockdiag(R, R) x for x of size 6."""
     return np.concatenate((R @ x[:3], R @ x[3:]))
@@ -117,7 +102,7 @@ def hand_grasp_map(contact_points) -> np.ndarray:
         B = np.zeros((6, 6), dtype=dt)
         for k in range(6):
             B[k, k] = 1.0
-        B[3:, :3] = _skew(ri)
+        B[3:, :3] = skew(ri)
         blocks.append(B)
     return np.hstack(blocks)
 
@@ -176,12 +161,12 @@ def accompanying_hand_trajectory(p_o, R_o, v_o, w_o, a_o, alpha_o, r_O, R_OG):
         (p̃ₐ (3,), R̃ₐ (3, 3), Ṽₐ = (v, ω) (6,), Ṽ̇ₐ = (a, α) (6,)), world components.
     """
     r = R_o @ r_O
-    wr = _cross(w_o, r)
+    wr = cross(w_o, r)
     return (
         p_o + r,
         R_o @ R_OG,
         np.concatenate((v_o + wr, w_o)),
-        np.concatenate((a_o + _cross(alpha_o, r) + _cross(w_o, wr), alpha_o)),
+        np.concatenate((a_o + cross(alpha_o, r) + cross(w_o, wr), alpha_o)),
     )
 
 
@@ -213,6 +198,13 @@ class SpatialArmImpedanceLaw:
 
     Then the arm M q̈ + c = τ − Jᵀ F gives J q̈ + J̇q̇ = V̇*, i.e. Eq. (8) in contact-frame
     components, M R̃₆ᵀ(V̇ − Ṽ̇) + B ė + K e = −F_c, whatever the null-space torque.
+
+    The gains act in the reference frame R̃, which includes Eq. (14)'s rotational offset o_R;
+    the planner's filters X̃₊ and F̃_c are in the accompanying frame R̃ₐ = R̃ exp(−S(o_R)). Gains
+    isotropic within the translational and within the rotational block (the shipped
+    scenarios') do not see the difference, and a resting bushing grasp is then an exact
+    equilibrium (tested); anisotropic gains see a first-order error |o_R| ΔK |X̃₊| (o_R ≈
+    t̃/k_r: 1e-4 rad with the scenarios' hand moments).
 
     Args:
         impedance: 6-component TargetImpedance (x, y, z [kg, N·s/m, N/m]; rx, ry, rz
@@ -255,6 +247,9 @@ class SpatialArmImpedanceLaw:
             p, R: hand (grasp frame) position [m] (3,) and rotation (3, 3).
             V: hand twist (v, ω), world (6,). F: wrench of the hand on the object, world (6,).
             reference: packed (p̃, R̃, Ṽ, Ṽ̇), size 24. F_des: F̃_c in the reference frame (6,).
+            The planner gives F̃_c in the accompanying frame R̃ₐ = R̃ exp(−S(o_R)): the two
+            differ by the rotational offset o_R of Eq. (14), a relative error |o_R| on the
+            force-looped component (1e-3 with the scenarios' grasps and gains).
             delta: force-loop offsets δ (6,) (zero where there is no force loop).
         """
         p_r, R_r, V_r, A_r = split_reference(reference)
@@ -369,7 +364,7 @@ class SpatialReferencePlanner:
         r = self.r_O @ R_o.T
         I_w = R_o @ self.inertia @ R_o.T
         wrench = np.concatenate(
-            (self.mass * (a_o - self.gravity), I_w @ alpha_o + _cross(w_o, I_w @ w_o))
+            (self.mass * (a_o - self.gravity), I_w @ alpha_o + cross(w_o, I_w @ w_o))
         )
         W = hand_grasp_map(r)
         F = right_pinv(W, name="W") @ (wrench - F_ext) + squeeze_basis(r) * eta
@@ -403,7 +398,7 @@ class SpatialReferencePlanner:
             p_r = p_a + off_p
             R_r = R_a @ rotation_exp(o[3:])
             V_r = np.concatenate(
-                (V_a[:3] + R_a @ rate[:3] + _cross(V_a[3:], off_p), V_a[3:] + R_a @ rate[3:])
+                (V_a[:3] + R_a @ rate[:3] + cross(V_a[3:], off_p), V_a[3:] + R_a @ rate[3:])
             )
             refs.append(np.concatenate((p_r, R_r.reshape(9), V_r, A_a)))
             F_cs.append(F_c)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from drake_coop.errors import ConfigError, GeometryError
@@ -155,8 +157,14 @@ def preload_grasps(handles: WorldHandles, f12: float) -> np.ndarray:
         )
     plant = handles.plant
     ctx = plant.CreateDefaultContext()
-    body = handles.object_body
+    body: Any = handles.object_body
     X_WO = plant.EvalBodyPoseInWorld(ctx, body)
+    com = body.CalcSpatialInertiaInBodyFrame(ctx).get_com()
+    if np.linalg.norm(com) > 1e-12:
+        raise ConfigError(
+            f"initial.contact_preload: the preload splits the weight about the object frame's "
+            f"origin; expected the mass centre there, got {com.tolist()} m in the body frame"
+        )
     m = plant.CalcTotalMass(ctx, [handles.object_instance])
     g = plant.gravity_field().gravity_vector()
     targets = [c.object_frame.CalcPoseInWorld(ctx) for c in handles.contacts]

@@ -17,18 +17,16 @@ import dataclasses as dc
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
+from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, ZeroOrderHold
 
-from drake_coop.errors import ConfigError
-from drake_coop.math.control.saturation import saturate
 from drake_coop.math.distributed_planner import (
     REFERENCE_SIZE,
     DistributedReferencePlanner,
     check_force_selection,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems._distributed_common import ArmControllerMixin, ArmStep, FilterPlannerMixin
 from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_config import (
@@ -56,14 +54,6 @@ __all__ = [
 OBJECT_STATE_SIZE = 9
 
 
-class ArmStep(NamedTuple):
-    """One evaluation of an arm's law (:meth:`ArmImpedanceLaw.step`): the cache entry."""
-
-    tau: np.ndarray  #: joint torques [N·m] (clipped to the effort limits), size n
-    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ (0 on a saturated tick), size 2
-    saturated: np.ndarray  #: per joint 1.0 where τ was clipped, size n
-
-
 class Plan(NamedTuple):
     """One evaluation of the planner (:meth:`DistributedReferencePlanner.plan`): the cache entry."""
 
@@ -72,10 +62,15 @@ class Plan(NamedTuple):
     filter_rates: np.ndarray  #: d/dt of the Eq. (14) filter states, size 2n
     frame_angles: np.ndarray  #: per arm φ [rad], size n
 
+    @property
+    def filter_input(self) -> np.ndarray:
+        """What the Eq. (14) filters take: F̃ in the contact frames."""
+        return self.contact_forces
+
 
 @scalar_template("ArmImpedanceController_", __name__)
 def ArmImpedanceController_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(ArmControllerMixin, LeafSystem_[T]):
         """One arm's force-based impedance controller with an external force loop, Szewczyk Eqs.
         (8)–(10).
 
@@ -114,14 +109,19 @@ def ArmImpedanceController_(T):
 
         def _construct(self, arm_model, law, period=0.0, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._law, self._period = law, float(period)
-            self._source_model = arm_model
-            model = arm_model.to_scalar(T)
-            self._model = model.fast() if T is float else model
-            n = self._model.n
+            self._declare_arm_controller(
+                T,
+                arm_model,
+                law,
+                period,
+                force_port=("contact_force", 3),
+                reference_size=REFERENCE_SIZE,
+                desired_port=("desired_contact_force", 2),
+                components=2,
+            )
             # float 2-joint arms with a compiled model: model and law in one compiled call
             self._fused = None
-            if T is float and n == 2 and isinstance(self._model, CompiledArmModel):
+            if T is float and self._n == 2 and isinstance(self._model, CompiledArmModel):
                 from drake_coop.math.fast import _jit
                 from drake_coop.math.fast.distributed import arm_law_params, arm_tick_from_state
 
@@ -137,90 +137,17 @@ def ArmImpedanceController_(T):
                     z,
                     *self._fused,
                 )
-            self._n = n
-            self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
-            self._force = self.DeclareVectorInputPort("contact_force", 3)
-            self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
-            self._fdes = self.DeclareVectorInputPort("desired_contact_force", 2)
-            # δ is a state only along the force-controlled components (no structural zeros)
-            self._fc = list(law.force_controlled)
-            self._delta = None
-            if self._fc:
-                if self._period > 0.0:
-                    self._delta = self.DeclareDiscreteState(len(self._fc))
-                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-                else:
-                    self._delta = self.DeclareContinuousState(len(self._fc))
-            # One evaluation of the law per context change, shared by the output and the update.
-            placeholder = ArmStep(np.zeros(n), np.zeros(2), np.zeros(n))
-            self._limits = np.asarray(arm_model.effort_limits, float)
-            self._cache = self.DeclareCacheEntry(
-                "law",
-                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
-            )
-            self._actuation = self.DeclareVectorOutputPort(
-                "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
-            )
-            if self._period > 0.0:
-                # sampled: the flags of the tick, held with its torque (read in C++)
-                self._sat = self.DeclareDiscreteState(n)
-                if self._delta is None:
-                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-                self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
-            else:
-                self._sat = None
-                self._saturated = self.DeclareVectorOutputPort(
-                    "torque_saturated",
-                    n,
-                    lambda c, o: o.SetFromVector(self._step(c).saturated),
-                    prerequisites_of_calc={self._cache.ticket()},
-                )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
                 self, other._source_model, other._law, other._period, converter=converter
             )
 
-        def get_input_port_arm_state(self):
-            return self._state
-
         def get_input_port_contact_force(self):
             return self._force
 
-        def get_input_port_reference(self):
-            return self._ref
-
         def get_input_port_desired_contact_force(self):
             return self._fdes
-
-        def get_output_port_actuation(self):
-            return self._actuation
-
-        def get_output_port_torque_saturated(self):
-            return self._saturated
-
-        def _saturated_step(self, tau, delta_rate):
-            tau, flags = saturate(tau, self._limits)
-            if flags.any():
-                delta_rate = delta_rate * 0.0
-            return ArmStep(tau, delta_rate, flags)
-
-        @property
-        def model(self) -> ArmModel:
-            """The arm model this controller holds (its own arm only)."""
-            return self._model
-
-        def _delta_value(self, context):
-            if self._delta is None:
-                return np.zeros(2)
-            if self._period > 0.0:
-                d = context.get_discrete_state(self._delta).get_value()
-            else:
-                d = context.get_continuous_state_vector().CopyToVector()
-            full = np.zeros(2, dtype=d.dtype)
-            full[self._fc] = d
-            return full
 
         @names_bad_inputs
         def _calc_step(self, context, value):
@@ -259,26 +186,6 @@ def ArmImpedanceController_(T):
                 )
             )
 
-        def _step(self, context):
-            return self._cache.Eval(context)
-
-        def _calc_tau(self, context, output):
-            output.SetFromVector(self._step(context).tau)
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            if self._delta is not None and self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(
-                    self._step(context).delta_rate[self._fc]
-                )
-
-        def _update(self, context, discrete_state):
-            step = self._step(context)
-            if self._delta is not None:
-                d = self._delta_value(context) + self._period * step.delta_rate
-                discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
-            if step.saturated.any() or context.get_discrete_state(self._sat).get_value().any():
-                discrete_state.get_mutable_vector(self._sat).SetFromVector(step.saturated)
-
     return Impl
 
 
@@ -287,7 +194,7 @@ ArmImpedanceController = ArmImpedanceController_[None]
 
 @scalar_template("ReferencePlanner_", __name__)
 def ReferencePlanner_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(FilterPlannerMixin, LeafSystem_[T]):
         """The shared reference computation of distributed impedance, Szewczyk Eqs. (11)–(14).
 
         .. pydrake_system::
@@ -326,7 +233,6 @@ def ReferencePlanner_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
-            self._planner, self._arms, self._period = planner, tuple(arms), float(period)
             # float diagrams of two contacts: the compiled planner (same numbers, one call)
             self._fast_params = None
             from drake_coop.math.fast import available
@@ -339,7 +245,7 @@ def ReferencePlanner_(T):
                 # the filter state as the tick passes it: read-only when discrete (numba
                 # compiles one specialization per array type)
                 x_plus = np.zeros(4)
-                x_plus.flags.writeable = self._period == 0.0
+                x_plus.flags.writeable = float(period) == 0.0
                 _jit.warm_up(
                     "plan_two_contacts",
                     plan_two_contacts,
@@ -349,73 +255,28 @@ def ReferencePlanner_(T):
                     x_plus,
                     self._fast_params,
                 )
-            x0 = (
-                np.zeros(2 * planner.n)
-                if initial_filter_state is None
-                else np.asarray(initial_filter_state, float)
-            )
-            self._x0 = x0
-            self._xdes = self.DeclareVectorInputPort("desired_object_state", OBJECT_STATE_SIZE)
-            self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
-            self._fext = self.DeclareVectorInputPort("desired_external_force", 3)
-            size = 2 * planner.n
-            if x0.shape != (size,):
-                raise ConfigError(f"initial_filter_state: expected shape ({size},), got {x0.shape}")
-            if self._period > 0.0:
-                self._filt = self.DeclareDiscreteState(x0)
-                self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-            else:
-                self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
             m = planner.n
-            placeholder = Plan(
-                np.zeros((m, REFERENCE_SIZE)), np.zeros((m, 2)), np.zeros(2 * m), np.zeros(m)
+            self._declare_planner(
+                T,
+                planner,
+                arms,
+                period,
+                initial_filter_state,
+                sizes=(OBJECT_STATE_SIZE, 3, 2 * m, REFERENCE_SIZE),
+                desired_port=("desired_contact_force", 2, "contact_forces"),
+                placeholder=Plan(
+                    np.zeros((m, REFERENCE_SIZE)), np.zeros((m, 2)), np.zeros(2 * m), np.zeros(m)
+                ),
             )
-            self._cache = self.DeclareCacheEntry(
-                "plan",
-                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
-            )
-            self._references, self._forces = {}, {}
-            for i, arm in enumerate(self._arms):
-                self._references[arm] = self.DeclareVectorOutputPort(
-                    f"{arm}.reference",
-                    REFERENCE_SIZE,
-                    lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
-                    prerequisites_of_calc={self._cache.ticket()},
-                )
-                self._forces[arm] = self.DeclareVectorOutputPort(
-                    f"{arm}.desired_contact_force",
-                    2,
-                    lambda c, o, i=i: o.SetFromVector(self._plan(c).contact_forces[i]),
-                    prerequisites_of_calc={self._cache.ticket()},
-                )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
                 self, other._planner, other._arms, other._period, other._x0, converter=converter
             )
 
-        def get_input_port_desired_object_state(self):
-            return self._xdes
-
-        def get_input_port_desired_internal_force(self):
-            return self._eta
-
-        def get_input_port_desired_external_force(self):
-            return self._fext
-
-        def get_output_port_reference(self, arm: str):
-            """``<arm>.reference`` (X̃, X̃̇, X̃̈, φ), size 7."""
-            return self._references[arm]
-
         def get_output_port_desired_contact_force(self, arm: str):
             """``<arm>.desired_contact_force`` F̃ in the arm's contact frame, size 2."""
-            return self._forces[arm]
-
-        def _x_plus(self, context):
-            if self._period > 0.0:
-                return context.get_discrete_state(self._filt).get_value()
-            return context.get_continuous_state_vector().CopyToVector()
+            return self._desired[arm]
 
         @names_bad_inputs
         def _calc_plan(self, context, value):
@@ -441,19 +302,6 @@ def ReferencePlanner_(T):
                         self._x_plus(context),
                     )
                 )
-            )
-
-        def _plan(self, context):
-            return self._cache.Eval(context)
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            if self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._plan(context).filter_rates)
-
-        def _update(self, context, discrete_state):
-            F_c = self._plan(context).contact_forces
-            discrete_state.get_mutable_vector(self._filt).SetFromVector(
-                self._planner.filter_step(self._x_plus(context), F_c, self._period)
             )
 
     return Impl

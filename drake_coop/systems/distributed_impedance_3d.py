@@ -22,18 +22,17 @@ import dataclasses as dc
 from typing import NamedTuple
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector_, LeafSystem_, ValueProducer
+from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import Demultiplexer, MatrixGain, Multiplexer, ZeroOrderHold
 
 from drake_coop.errors import ConfigError
-from drake_coop.math.control.saturation import saturate
 from drake_coop.math.distributed_spatial import (
     OBJECT_STATE_SIZE,
     REFERENCE_SIZE,
     SpatialReferencePlanner,
 )
 from drake_coop.plant.arms_plant import HUMANOID_ARMS, make_arms_model_plant
+from drake_coop.systems._distributed_common import ArmControllerMixin, FilterPlannerMixin
 from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_3d_config import (
@@ -49,20 +48,11 @@ __all__ = [
     "DistributedImpedance3dHandles",
     "HandGainsConfig",
     "HandImpedanceController",
-    "HandStep",
     "SpatialPlan",
     "SpatialReferencePlannerSystem",
     "add_distributed_impedance_3d",
     "make_spatial_planner",
 ]
-
-
-class HandStep(NamedTuple):
-    """One evaluation of a hand's law: the cache entry."""
-
-    tau: np.ndarray  #: joint torques [N·m] (clipped to the effort limits), size n
-    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ (0 on a saturated tick), size 6
-    saturated: np.ndarray  #: per joint 1.0 where τ was clipped, size n
 
 
 class SpatialPlan(NamedTuple):
@@ -72,10 +62,15 @@ class SpatialPlan(NamedTuple):
     contact_wrenches: np.ndarray  #: per hand F̃_c in its accompanying frame, shape (2, 6)
     filter_rates: np.ndarray  #: d/dt of the Eq. (14) filter states, size 12
 
+    @property
+    def filter_input(self) -> np.ndarray:
+        """What the Eq. (14) filters take: F̃_c in the accompanying hand frames."""
+        return self.contact_wrenches
+
 
 @scalar_template("HandImpedanceController_", __name__)
 def HandImpedanceController_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(ArmControllerMixin, LeafSystem_[T]):
         """One arm's 6-D force-based impedance with force loops, Szewczyk Eqs. (8)–(10) in 3-D.
 
         .. pydrake_system::
@@ -112,11 +107,22 @@ def HandImpedanceController_(T):
                 raise ConfigError(
                     f"arm_model: expected one hand frame (6-D contact), got {arm_model.frame_names}"
                 )
-            self._law, self._period = law, float(period)
-            self._source_model = arm_model
-            model = arm_model.to_scalar(T)
-            self._model = model.fast() if T is float else model
-            n = self._n = self._model.n
+            posture = getattr(law, "posture", None)
+            if posture is not None and posture.shape != (arm_model.n,):
+                raise ConfigError(
+                    f"law.posture: expected the {arm_model.n} joint angles of "
+                    f"{arm_model.frame_names[0]}'s arm [rad], got {posture.shape[0]}"
+                )
+            self._declare_arm_controller(
+                T,
+                arm_model,
+                law,
+                period,
+                force_port=("hand_wrench", 6),
+                reference_size=REFERENCE_SIZE,
+                desired_port=("desired_contact_wrench", 6),
+                components=6,
+            )
             # float arms with a compiled model: model and law in one compiled call (the numpy
             # law stays the reference, and names the error when the kernel reports one)
             self._fused = None
@@ -132,47 +138,12 @@ def HandImpedanceController_(T):
                 _jit.warm_up(
                     "hand_tick_from_state",
                     hand_tick_from_state,
-                    np.zeros(2 * n),
+                    np.zeros(2 * self._n),
                     z6,
                     np.r_[np.zeros(3), np.eye(3).reshape(9), np.zeros(12)],
                     z6,
                     z6,
                     *self._fused,
-                )
-            self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
-            self._wrench = self.DeclareVectorInputPort("hand_wrench", 6)
-            self._ref = self.DeclareVectorInputPort("reference", REFERENCE_SIZE)
-            self._fdes = self.DeclareVectorInputPort("desired_contact_wrench", 6)
-            self._fc = list(law.force_controlled)
-            self._delta = None
-            if self._fc:
-                if self._period > 0.0:
-                    self._delta = self.DeclareDiscreteState(len(self._fc))
-                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-                else:
-                    self._delta = self.DeclareContinuousState(len(self._fc))
-            placeholder = HandStep(np.zeros(n), np.zeros(6), np.zeros(n))
-            self._limits = np.asarray(arm_model.effort_limits, float)
-            self._cache = self.DeclareCacheEntry(
-                "law",
-                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
-            )
-            self._actuation = self.DeclareVectorOutputPort(
-                "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
-            )
-            if self._period > 0.0:
-                self._sat = self.DeclareDiscreteState(n)
-                if self._delta is None:
-                    self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-                self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
-            else:
-                self._sat = None
-                self._saturated = self.DeclareVectorOutputPort(
-                    "torque_saturated",
-                    n,
-                    lambda c, o: o.SetFromVector(self._step(c).saturated),
-                    prerequisites_of_calc={self._cache.ticket()},
                 )
 
         def _construct_copy(self, other, converter=None):
@@ -180,43 +151,11 @@ def HandImpedanceController_(T):
                 self, other._source_model, other._law, other._period, converter=converter
             )
 
-        def get_input_port_arm_state(self):
-            return self._state
-
         def get_input_port_hand_wrench(self):
-            return self._wrench
-
-        def get_input_port_reference(self):
-            return self._ref
+            return self._force
 
         def get_input_port_desired_contact_wrench(self):
             return self._fdes
-
-        def get_output_port_actuation(self):
-            return self._actuation
-
-        def get_output_port_torque_saturated(self):
-            return self._saturated
-
-        @property
-        def model(self) -> ArmModel:
-            """The arm model this controller holds (its own arm only)."""
-            return self._model
-
-        @property
-        def law(self):
-            return self._law
-
-        def _delta_value(self, context):
-            if self._delta is None:
-                return np.zeros(6)
-            if self._period > 0.0:
-                d = context.get_discrete_state(self._delta).get_value()
-            else:
-                d = context.get_continuous_state_vector().CopyToVector()
-            full = np.zeros(6, dtype=d.dtype)
-            full[self._fc] = d
-            return full
 
         @names_bad_inputs
         def _calc_step(self, context, value):
@@ -227,7 +166,7 @@ def HandImpedanceController_(T):
 
                 status, tau, delta_rate = hand_tick_from_state(
                     x,
-                    self._wrench.Eval(context),
+                    self._force.Eval(context),
                     self._ref.Eval(context),
                     self._fdes.Eval(context),
                     self._delta_value(context),
@@ -247,38 +186,12 @@ def HandImpedanceController_(T):
                 s.v,
                 s.p[0],
                 s.R[0],
-                self._wrench.Eval(context),
+                self._force.Eval(context),
                 self._ref.Eval(context),
                 self._fdes.Eval(context),
                 self._delta_value(context),
             )
             value.set_value(self._saturated_step(tau, delta_rate))
-
-        def _saturated_step(self, tau, delta_rate):
-            tau, flags = saturate(tau, self._limits)
-            if flags.any():
-                delta_rate = delta_rate * 0.0
-            return HandStep(tau, delta_rate, flags)
-
-        def _step(self, context):
-            return self._cache.Eval(context)
-
-        def _calc_tau(self, context, output):
-            output.SetFromVector(self._step(context).tau)
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            if self._delta is not None and self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(
-                    self._step(context).delta_rate[self._fc]
-                )
-
-        def _update(self, context, discrete_state):
-            step = self._step(context)
-            if self._delta is not None:
-                d = self._delta_value(context) + self._period * step.delta_rate
-                discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
-            if step.saturated.any() or context.get_discrete_state(self._sat).get_value().any():
-                discrete_state.get_mutable_vector(self._sat).SetFromVector(step.saturated)
 
     return Impl
 
@@ -288,7 +201,7 @@ HandImpedanceController = HandImpedanceController_[None]
 
 @scalar_template("SpatialReferencePlannerSystem_", __name__)
 def SpatialReferencePlannerSystem_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(FilterPlannerMixin, LeafSystem_[T]):
         """The shared reference computation of 3-D distributed impedance, Szewczyk Eqs. (11)–(14).
 
         .. pydrake_system::
@@ -327,15 +240,6 @@ def SpatialReferencePlannerSystem_(T):
             converter=None,
         ):
             LeafSystem_[T].__init__(self, converter)
-            self._planner, self._arms, self._period = planner, tuple(arms), float(period)
-            x0 = (
-                np.zeros(12)
-                if initial_filter_state is None
-                else np.asarray(initial_filter_state, float)
-            )
-            if x0.shape != (12,):
-                raise ConfigError(f"initial_filter_state: expected shape (12,), got {x0.shape}")
-            self._x0 = x0
             # float diagrams: the compiled planner (same numbers, one call)
             self._fast_params = None
             from drake_coop.math.fast import available
@@ -348,72 +252,37 @@ def SpatialReferencePlannerSystem_(T):
                 # the filter state as the tick passes it: read-only when discrete (numba
                 # compiles one specialization per array type)
                 x_plus = np.zeros(12)
-                x_plus.flags.writeable = self._period == 0.0
-                x_des = np.zeros(OBJECT_STATE_SIZE)
+                x_plus.flags.writeable = float(period) == 0.0
                 _jit.warm_up(
                     "plan_two_hands",
                     plan_two_hands,
-                    x_des,
+                    np.zeros(OBJECT_STATE_SIZE),
                     0.0,
                     np.zeros(6),
                     x_plus,
                     self._fast_params,
                 )
-            self._xdes = self.DeclareVectorInputPort("desired_object_state", OBJECT_STATE_SIZE)
-            self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
-            self._fext = self.DeclareVectorInputPort("desired_external_force", 6)
-            if self._period > 0.0:
-                self._filt = self.DeclareDiscreteState(x0)
-                self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
-            else:
-                self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
-            placeholder = SpatialPlan(np.zeros((2, REFERENCE_SIZE)), np.zeros((2, 6)), np.zeros(12))
-            self._cache = self.DeclareCacheEntry(
-                "plan",
-                ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
-                prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+            self._declare_planner(
+                T,
+                planner,
+                arms,
+                period,
+                initial_filter_state,
+                sizes=(OBJECT_STATE_SIZE, 6, 12, REFERENCE_SIZE),
+                desired_port=("desired_contact_wrench", 6, "contact_wrenches"),
+                placeholder=SpatialPlan(
+                    np.zeros((2, REFERENCE_SIZE)), np.zeros((2, 6)), np.zeros(12)
+                ),
             )
-            self._references, self._wrenches = {}, {}
-            for i, arm in enumerate(self._arms):
-                self._references[arm] = self.DeclareVectorOutputPort(
-                    f"{arm}.reference",
-                    REFERENCE_SIZE,
-                    lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
-                    prerequisites_of_calc={self._cache.ticket()},
-                )
-                self._wrenches[arm] = self.DeclareVectorOutputPort(
-                    f"{arm}.desired_contact_wrench",
-                    6,
-                    lambda c, o, i=i: o.SetFromVector(self._plan(c).contact_wrenches[i]),
-                    prerequisites_of_calc={self._cache.ticket()},
-                )
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(
                 self, other._planner, other._arms, other._period, other._x0, converter=converter
             )
 
-        def get_input_port_desired_object_state(self):
-            return self._xdes
-
-        def get_input_port_desired_internal_force(self):
-            return self._eta
-
-        def get_input_port_desired_external_force(self):
-            return self._fext
-
-        def get_output_port_reference(self, arm: str):
-            """``<arm>.reference`` (p̃, R̃, Ṽ, Ṽ̇), size 24."""
-            return self._references[arm]
-
         def get_output_port_desired_contact_wrench(self, arm: str):
             """``<arm>.desired_contact_wrench`` F̃_c in the hand's accompanying frame, size 6."""
-            return self._wrenches[arm]
-
-        def _x_plus(self, context):
-            if self._period > 0.0:
-                return context.get_discrete_state(self._filt).get_value()
-            return context.get_continuous_state_vector().CopyToVector()
+            return self._desired[arm]
 
         @names_bad_inputs
         def _calc_plan(self, context, value):
@@ -439,19 +308,6 @@ def SpatialReferencePlannerSystem_(T):
                         self._x_plus(context),
                     )
                 )
-            )
-
-        def _plan(self, context):
-            return self._cache.Eval(context)
-
-        def DoCalcTimeDerivatives(self, context, derivatives):
-            if self._period == 0.0:
-                derivatives.get_mutable_vector().SetFromVector(self._plan(context).filter_rates)
-
-        def _update(self, context, discrete_state):
-            F_c = self._plan(context).contact_wrenches
-            discrete_state.get_mutable_vector(self._filt).SetFromVector(
-                self._planner.filter_step(self._x_plus(context), F_c, self._period)
             )
 
     return Impl

@@ -58,10 +58,11 @@ class ObjectImpedanceConfig:
         follow_task: the desired pose follows the scenario's transport task (the square path
             in the bar's horizontal plane, :mod:`drake_coop.controllers._transport`) instead of
             the constant desired_position / desired_rpy_deg.
-        trajectory_feedforward: with follow_task, add F*_ff = −(M_o ÿ_d + B_o ẏ_d) to F* so
-            that Eq. (1) is an impedance about the moving reference (an extension of the
-            paper, :func:`~drake_coop.math.control.trajectory_feedforward_wrench`); false =
-            Eq. (1) as printed (it lags the path by about B_o ẏ_d / K_o).
+        trajectory_feedforward: with follow_task, add F*_ff = −((M_o + Λ°) ÿ_d + B_o ẏ_d +
+            (0; ω_d × I° ω_d)) to F* so that Eq. (1) is an impedance about the moving reference
+            (an extension of the paper, Λ° = diag(m I, I°) the object's inertia that Eq. (18)'s
+            estimate adds to M_o, :func:`~drake_coop.math.control.trajectory_feedforward_wrench`);
+            false = Eq. (1) as printed (it lags the path by about K_o⁻¹(B_o ẏ_d + m ÿ_d)).
     """
 
     task: str = "position"

@@ -13,9 +13,11 @@ import copy
 
 import numpy as np
 import pytest
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.math import SpatialVelocity
 from scipy.spatial.transform import Rotation
 
-from drake_coop.analysis.linearize import analysis_scenario, find_equilibrium
+from drake_coop.analysis.linearize import analysis_scenario, find_equilibrium, transfer_state
 from drake_coop.analysis.maps import point_stability
 from drake_coop.math.stability import force_loop_conditions, hand_stiffness_condition
 from drake_coop.runner import build
@@ -106,3 +108,45 @@ def test_a_strong_squeeze_on_soft_hands_violates_eq21():
         lam = 2 * 10.0 * 0.04 + 2 * 0.5 - 2 * eta * 0.2
         eigs = np.linalg.eigvalsh(res.details["hessian_object"][3:, 3:])
         assert np.sum(np.isclose(eigs, lam, rtol=0.0, atol=1e-9)) == 2
+
+
+def test_transfer_state_carries_the_bar_across_object_joint_types():
+    """A sampled run's state (quaternion free body) into the analysis variant (RpyFloatingJoint):
+    the bar's pose and spatial velocity and the arm joints carry over, the filters and force
+    loops come from the discrete groups."""
+    s = load_scenario("szewczyk_humanoid_transport")
+    run_built = build(s, loggers=False)
+    dst_built = build(analysis_scenario(s), loggers=False)
+    src = run_built.diagram.CreateDefaultContext()
+    plant = run_built.handles.plant
+    pctx = plant.GetMyMutableContextFromRoot(src)
+    rng = np.random.default_rng(2)
+    body = run_built.handles.object_body
+    X = RigidTransform(RollPitchYaw(rng.uniform(-1, 1, 3)), rng.uniform(-0.5, 0.5, 3))
+    plant.SetFreeBodyPose(pctx, body, X)
+    V = SpatialVelocity(rng.standard_normal(3), rng.standard_normal(3))
+    plant.SetFreeBodySpatialVelocity(pctx, body, V)
+    arms = run_built.handles.arm_position_indices
+    q = plant.GetPositions(pctx)
+    q[arms] = rng.uniform(-1, 1, arms.size)
+    plant.SetPositions(pctx, q)
+    planner = run_built.setup.controller.planner
+    planner.GetMyMutableContextFromRoot(src).SetDiscreteState(0, rng.standard_normal(12) * 1e-3)
+    dst = dst_built.diagram.CreateDefaultContext()
+    transfer_state(run_built.diagram, src, dst_built.diagram, dst)
+    dplant = dst_built.handles.plant
+    dctx = dplant.GetMyContextFromRoot(dst)
+    dbody = dst_built.handles.object_body
+    X2 = dplant.EvalBodyPoseInWorld(dctx, dbody)
+    V2 = dplant.EvalBodySpatialVelocityInWorld(dctx, dbody)
+    np.testing.assert_allclose(X2.GetAsMatrix4(), X.GetAsMatrix4(), atol=1e-12)
+    np.testing.assert_allclose(V2.get_coeffs(), V.get_coeffs(), atol=1e-12)
+    np.testing.assert_allclose(
+        dplant.GetPositions(dctx)[dst_built.handles.arm_position_indices], q[arms], atol=0
+    )
+    dplanner = dst_built.setup.controller.planner
+    np.testing.assert_allclose(
+        dplanner.GetMyContextFromRoot(dst).get_continuous_state_vector().CopyToVector(),
+        planner.GetMyContextFromRoot(src).get_discrete_state(0).CopyToVector(),
+        atol=0,
+    )

@@ -260,26 +260,52 @@ def test_planner_wrenches_satisfy_newton_euler_and_the_squeeze(seed):
     np.testing.assert_allclose(hand_grasp_map(r) @ squeeze_basis(r), 0.0, atol=1e-12)
 
 
-def test_planner_reference_at_rest_puts_the_object_contact_on_the_accompanying_point():
-    rng = np.random.default_rng(3)
-    pl = _planner(rng)
-    x = np.zeros(18)
-    x[3] = np.pi / 2
-    x_plus = pl.static_filter_state(x, 20.0)
-    refs, F_c, rates = pl.plan(x, 20.0, np.zeros(6), x_plus)
-    np.testing.assert_allclose(rates, 0.0, atol=1e-12)  # the static state is the filters' rest
-    for i in range(2):
-        p_r, R_r, _, _ = split_reference(refs[i])
-        p_a = rpy_to_rotation(x[3:6]) @ pl.r_O[i]
-        # at rest with F = F̃ the hand sits at p̃ − R x₊ = p̃ₐ + deflection F̃/k_c (Eq. 14)
-        R_a = rpy_to_rotation(x[3:6]) @ pl.R_OG[i]
-        np.testing.assert_allclose(
-            p_r - R_a @ x_plus[6 * i : 6 * i + 3], p_a + R_a @ F_c[i, :3] / 2e4, atol=1e-12
+@pytest.mark.parametrize("seed", range(4))
+def test_a_resting_bushing_grasp_is_an_equilibrium_of_planner_and_law(seed):
+    """Eq. (14) at rest, independently of the planner's own formulas: put each hand where a
+    linear bushing (k_t, k_r) carries the planner's F̃ (frame displaced by F̃/k_t, rotated by
+    exp(S(t̃/k_r))), with an external wrench that loads the hands' moments too; then with the
+    measured wrench F = F̃, zero velocities and the filters at rest, the law commands no
+    acceleration. Exact for gains isotropic within the translational and within the rotational
+    block (the scenarios'): the law's gain frame R̃ and the filters' frame R̃ₐ differ by the
+    rotational offset o_R, which only isotropic blocks do not see (SpatialArmImpedanceLaw)."""
+    rng = np.random.default_rng(seed)
+    k_t, k_r = 2e4, 500.0
+    offsets = [(np.array([0.2, 0.0, 0.0]), np.eye(3)), (np.array([-0.2, 0.0, 0.0]), np.eye(3))]
+    imps = [
+        TargetImpedance(
+            np.repeat(rng.uniform(1.0, 20.0, 2), 3),
+            np.repeat(rng.uniform(10.0, 400.0, 2), 3),
+            np.repeat(rng.uniform(100.0, 5000.0, 2), 3),
         )
-    # the squeeze: each hand pushes 20 N toward the other, along the bar's x axis
-    assert F_c[0, 0] == pytest.approx(-20.0, abs=1e-9) and F_c[1, 0] == pytest.approx(
-        20.0, abs=1e-9
+        for _ in range(2)
+    ]
+    pl = SpatialReferencePlanner(
+        grasp_offsets=offsets,
+        object_mass=2.0,
+        object_inertia=np.diag([0.008, 0.02, 0.03]),
+        impedances=imps,
+        contact_stiffness=(k_t, k_r),
     )
+    x = np.zeros(18)
+    x[:6] = np.r_[rng.uniform(-0.2, 0.2, 3), rng.uniform(-0.5, 0.5, 3)]
+    F_ext = np.r_[rng.standard_normal(3), 0.3 * rng.standard_normal(3)]
+    x_plus = pl.static_filter_state(x, 15.0, F_ext)
+    refs, F_c, rates = pl.plan(x, 15.0, F_ext, x_plus)
+    np.testing.assert_allclose(rates, 0.0, atol=1e-12)  # the filters are at rest
+    p_o, R_o = x[:3], rpy_to_rotation(x[3:6])
+    F_world, _ = pl.desired_wrenches(R_o, np.zeros(3), np.zeros(3), np.zeros(3), 15.0, F_ext)
+    assert np.abs(F_world[:, 3:]).max() > 0.05  # the moments are loaded
+    for i in range(2):
+        law = SpatialArmImpedanceLaw(impedance=pl.impedances[i])
+        G = p_o + R_o @ pl.r_O[i], R_o @ pl.R_OG[i]  # the bar's grasp frame
+        f, t = F_world[i, :3], F_world[i, 3:]
+        p_hand = G[0] + f / k_t
+        R_hand = rotation_exp(t / k_r) @ G[1]
+        A, _ = law.hand_acceleration(
+            p_hand, R_hand, np.zeros(6), F_world[i], refs[i], F_c[i], np.zeros(6)
+        )
+        np.testing.assert_allclose(A, 0.0, atol=1e-10)
 
 
 def test_filter_step_is_the_exact_first_order_response():

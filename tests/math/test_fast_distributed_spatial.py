@@ -8,6 +8,8 @@ from hypothesis import strategies as st
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_coop.errors import NonFiniteError
+from drake_coop.math.distributed import TargetImpedance
+from drake_coop.math.distributed_spatial import SpatialArmImpedanceLaw
 from drake_coop.plant import add_abdallah_world, make_arms_model_plant
 from drake_coop.systems.distributed_impedance_3d import (
     DistributedImpedance3dConfig,
@@ -66,10 +68,32 @@ def test_compiled_planner_equals_the_numpy_planner(setup, seed):
         np.testing.assert_allclose(b, a, rtol=0, atol=RTOL_COMPILED * np.abs(a).max())
 
 
-@settings(max_examples=40, deadline=None)
-@given(seeds)
-def test_compiled_hand_tick_equals_the_numpy_law(setup, seed):
-    planner, model, law = setup
+#: The law's branches: (null damping, null stiffness, force gains on x, y, z, rx, ry, rz).
+LAW_VARIANTS = (
+    (5.0, 20.0, (1e-3, 0, 0, 0, 0, 2e-3)),  # the fixture's: posture spring and two loops
+    (0.0, 0.0, (0,) * 6),  # no null-space torque, no force loop
+    (5.0, 0.0, (0,) * 6),  # damping only
+    (0.0, 20.0, (1e-3,) * 6),  # spring only, every component force-looped
+)
+
+
+@pytest.mark.parametrize("variant", LAW_VARIANTS)
+@settings(max_examples=15, deadline=None)
+@given(seed=seeds)
+def test_compiled_hand_tick_equals_the_numpy_law(setup, variant, seed):
+    planner, model, _ = setup
+    d, k, kf = variant
+    law = SpatialArmImpedanceLaw(
+        impedance=TargetImpedance(
+            np.r_[10.0, 12.0, 8.0, 0.1, 0.12, 0.08],
+            np.r_[400.0, 300.0, 500.0, 5.0, 4.0, 6.0],
+            np.r_[4000.0, 3000.0, 5000.0, 50.0, 40.0, 60.0],
+        ),
+        force_gains=kf,
+        null_damping=d,
+        null_stiffness=k,
+        posture=np.linspace(-0.5, 0.5, 7),
+    )
     rng = np.random.default_rng(seed)
     x = np.r_[rng.uniform(-1.5, 1.5, 7), rng.uniform(-2.0, 2.0, 7)]
     refs, _, _ = planner.plan(*_planner_inputs(rng))

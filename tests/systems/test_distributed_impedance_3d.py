@@ -111,6 +111,7 @@ def test_per_arm_model_equals_the_two_arm_model():
         np.testing.assert_allclose(a.J, s.J[6 * k : 6 * k + 6, sl], atol=ATOL)
         np.testing.assert_allclose(a.Jdot_qdot, s.Jdot_qdot[6 * k : 6 * k + 6], atol=ATOL)
         np.testing.assert_allclose(a.p[0], s.p[k], atol=ATOL)
+        np.testing.assert_allclose(a.R[0], s.R[k], atol=ATOL)
 
 
 def test_controller_and_planner_outputs_equal_the_math_layer(built):
@@ -168,3 +169,85 @@ def test_the_controller_needs_a_one_hand_model():
     model = ArmModel.from_arms_plant(make_arms_model_plant("abdallah"))
     with pytest.raises(ConfigError, match="one hand frame"):
         HandImpedanceController(model, DistributedImpedance3dConfig().right.law(np.zeros(14)))
+
+
+def _sampled_controller(period, force_gain=1e-3, effort_limits=False):
+    cfg = DistributedImpedance3dConfig()
+    cfg.right.y.force_gain = force_gain
+    model = ArmModel.from_arms_plant(
+        make_arms_model_plant("abdallah", arm="right", effort_limits=effort_limits)
+    )
+    law = cfg.right.law(np.deg2rad([0, 0, 0, 90, 0, 0, 0]))
+    dut = HandImpedanceController(model, law, period)
+    ctx = dut.CreateDefaultContext()
+    q = np.deg2rad([0, 0, 0, 90, 0, 0, 0])
+    dut.get_input_port_arm_state().FixValue(ctx, np.r_[q, np.zeros(7)])
+    dut.get_input_port_reference().FixValue(
+        ctx, np.r_[0.2, 0.5, -0.4, np.eye(3).reshape(9), np.zeros(12)]
+    )
+    dut.get_input_port_desired_contact_wrench().FixValue(ctx, [0.0, 3.0, 0, 0, 0, 0])
+    return dut, ctx, law
+
+
+def test_sampled_update_steps_the_force_loop_and_holds_it_while_saturated():
+    """The discrete update: δ⁺ = δ + h δ̇ on the force-controlled component (Fig. 8, forward
+    Euler at the sample period), the saturation flags held; with a clipped joint δ holds."""
+    h = 0.001
+    dut, ctx, law = _sampled_controller(h)
+    dut.get_input_port_hand_wrench().FixValue(ctx, [0.0, 1.0, 0, 0, 0, 0])
+    ctx.SetDiscreteState(0, [2e-4])
+    new = dut.EvalUniquePeriodicDiscreteUpdate(ctx)
+    # δ̇ = k_F (F̃_c − F_c) with the reference frame at R̃ = I: 1e-3 · (3 − 1)
+    np.testing.assert_allclose(new.get_vector(0).CopyToVector(), [2e-4 + h * 1e-3 * 2.0])
+    np.testing.assert_allclose(new.get_vector(1).CopyToVector(), np.zeros(7))
+    # a huge measured wrench saturates the shoulder: δ holds, the flags are set
+    dut, ctx, _ = _sampled_controller(h, effort_limits=True)
+    dut.get_input_port_hand_wrench().FixValue(ctx, [0.0, 5e4, 0, 0, 0, 0])
+    ctx.SetDiscreteState(0, [2e-4])
+    new = dut.EvalUniquePeriodicDiscreteUpdate(ctx)
+    assert new.get_vector(1).CopyToVector().any()
+    np.testing.assert_allclose(new.get_vector(0).CopyToVector(), [2e-4])
+
+
+def test_sampled_planner_takes_exact_filter_steps(built):
+    world = built.handles
+    planner = make_spatial_planner(world, DistributedImpedance3dConfig())
+    h = 0.001
+    sysp = SpatialReferencePlannerSystem(planner, ("right", "left"), h)
+    ctx = sysp.CreateDefaultContext()
+    x_des = np.r_[0.0, 0.5, -0.4, np.pi / 2, 0, 0.1, np.zeros(12)]
+    sysp.get_input_port_desired_object_state().FixValue(ctx, x_des)
+    sysp.get_input_port_desired_internal_force().FixValue(ctx, [10.0])
+    sysp.get_input_port_desired_external_force().FixValue(ctx, np.zeros(6))
+    x_plus = np.linspace(-1e-3, 1e-3, 12)
+    ctx.SetDiscreteState(x_plus)
+    _, F_c, _ = planner.plan(x_des, 10.0, np.zeros(6), x_plus)
+    new = sysp.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector(0).CopyToVector()
+    K = np.concatenate([z.stiffness for z in planner.impedances])
+    B = np.concatenate([z.damping for z in planner.impedances])
+    expected = x_plus + (1 - np.exp(-K * h / B)) * (F_c.reshape(-1) / K - x_plus)
+    np.testing.assert_allclose(new, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_sampled_systems_convert_to_autodiff():
+    from pydrake.autodiffutils import AutoDiffXd
+
+    dut, _, _ = _sampled_controller(0.001)
+    ad = dut.ToAutoDiffXd()
+    ctx = ad.CreateDefaultContext()
+    q = np.deg2rad([0, 0, 0, 90, 0, 0, 0])
+    ad.get_input_port_arm_state().FixValue(ctx, [AutoDiffXd(v) for v in np.r_[q, np.zeros(7)]])
+    ad.get_input_port_hand_wrench().FixValue(ctx, [AutoDiffXd(v) for v in [0, 1.0, 0, 0, 0, 0]])
+    ad.get_input_port_reference().FixValue(
+        ctx, [AutoDiffXd(v) for v in np.r_[0.2, 0.5, -0.4, np.eye(3).reshape(9), np.zeros(12)]]
+    )
+    ad.get_input_port_desired_contact_wrench().FixValue(ctx, [AutoDiffXd(0.0)] * 6)
+    tau = ad.get_output_port_actuation().Eval(ctx)
+    assert len(tau) == 7 and all(np.isfinite(t.value()) for t in tau)
+    ad.EvalUniquePeriodicDiscreteUpdate(ctx)  # the discrete δ and flags are read as copies
+
+
+def test_a_posture_of_the_wrong_size_is_refused():
+    model = ArmModel.from_arms_plant(make_arms_model_plant("abdallah", arm="right"))
+    with pytest.raises(ConfigError, match=r"law.posture: expected the 7 joint angles .* got 3"):
+        HandImpedanceController(model, DistributedImpedance3dConfig().right.law(np.zeros(3)))

@@ -5,10 +5,11 @@
 * the shared SE(3) planner, :meth:`~drake_coop.math.distributed_spatial.SpatialReferencePlanner
   .plan` for two hands (:func:`plan_two_hands`).
 
-The numpy classes stay the reference (and the AutoDiffXd path); tests check these kernels
-against them to rtol 1e-10. Status codes (the caller then evaluates the numpy law, which raises
-the named error): 0 ok, 1 M not positive definite, 2 J M⁻¹ Jᵀ not positive definite (a
-singular hand Jacobian), 3 non-finite result.
+The numpy classes stay the reference (and the AutoDiffXd path); tests check the planner against
+them to rtol 1e-10 and the per-arm tick to 1e-13 × cond(J M⁻¹ Jᵀ) (both routes lose digits in
+proportion to that condition number: 1e-12 at cond 2.5e6). Status codes (the caller then
+evaluates the numpy law, which raises the named error): 0 ok, 1 M not positive definite, 2
+J M⁻¹ Jᵀ not positive definite (a singular hand Jacobian), 3 non-finite result.
 """
 
 from __future__ import annotations

@@ -1,0 +1,241 @@
+"""What the planar and the 3-D distributed impedance systems share (Szewczyk Secs. 2–3): one
+arm's controller with its force-loop offsets δ and torque saturation, and the planner with its
+Eq. (14) filter states — continuous, or discrete every sample period.
+
+The systems (:mod:`~drake_coop.systems.distributed_impedance`,
+:mod:`~drake_coop.systems.distributed_impedance_3d`) subclass these mixins next to
+``LeafSystem_[T]`` and add what differs: their ports' names and sizes, the law or planner they
+call, and their compiled fast path.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector_, ValueProducer
+
+from drake_coop.errors import ConfigError
+from drake_coop.math.control.saturation import saturate
+
+__all__ = ["ArmControllerMixin", "ArmStep", "FilterPlannerMixin"]
+
+
+def _discrete_value(context, index, is_float: bool) -> np.ndarray:
+    """A discrete state group's value: the read-only view for float (what the compiled kernels
+    were specialized for), a copy for AutoDiffXd (Drake gives no view of object arrays)."""
+    group = context.get_discrete_state(index)
+    return group.get_value() if is_float else group.CopyToVector()
+
+
+class ArmStep(NamedTuple):
+    """One evaluation of an arm's law: the controller's cache entry."""
+
+    tau: np.ndarray  #: joint torques [N·m] (clipped to the effort limits), size n
+    delta_rate: np.ndarray  #: d/dt of the force-loop offsets δ (0 on a saturated tick)
+    saturated: np.ndarray  #: per joint 1.0 where τ was clipped, size n
+
+
+class ArmControllerMixin:
+    """One arm's controller: ports, δ along the force-controlled components, the law's cache,
+    the clipped actuation and the held saturation flags (anti-windup: δ holds while a joint is
+    clipped). The subclass calls :meth:`_declare_arm_controller` and defines ``_calc_step``."""
+
+    def _declare_arm_controller(
+        self, T, arm_model, law, period, *, force_port, reference_size, desired_port, components
+    ):
+        """Declares everything but the law: ``force_port`` / ``desired_port`` are (name, size),
+        ``components`` the size of the full δ vector (the law's contact-frame components)."""
+        self._law, self._period = law, float(period)
+        self._float = T is float
+        self._source_model = arm_model
+        model = arm_model.to_scalar(T)
+        self._model = model.fast() if T is float else model
+        n = self._n = self._model.n
+        self._components = int(components)
+        self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
+        self._force = self.DeclareVectorInputPort(*force_port)
+        self._ref = self.DeclareVectorInputPort("reference", reference_size)
+        self._fdes = self.DeclareVectorInputPort(*desired_port)
+        # δ is a state only along the force-controlled components (no structural zeros)
+        self._fc = list(law.force_controlled)
+        self._delta = None
+        if self._fc:
+            if self._period > 0.0:
+                self._delta = self.DeclareDiscreteState(len(self._fc))
+                self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+            else:
+                self._delta = self.DeclareContinuousState(len(self._fc))
+        # One evaluation of the law per context change, shared by the output and the update.
+        placeholder = ArmStep(np.zeros(n), np.zeros(self._components), np.zeros(n))
+        self._limits = np.asarray(arm_model.effort_limits, float)
+        self._cache = self.DeclareCacheEntry(
+            "law",
+            ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_step),
+            prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+        )
+        self._actuation = self.DeclareVectorOutputPort(
+            "actuation", n, self._calc_tau, prerequisites_of_calc={self._cache.ticket()}
+        )
+        if self._period > 0.0:
+            # sampled: the flags of the tick, held with its torque (read in C++)
+            self._sat = self.DeclareDiscreteState(n)
+            if self._delta is None:
+                self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+            self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
+        else:
+            self._sat = None
+            self._saturated = self.DeclareVectorOutputPort(
+                "torque_saturated",
+                n,
+                lambda c, o: o.SetFromVector(self._step(c).saturated),
+                prerequisites_of_calc={self._cache.ticket()},
+            )
+
+    def get_input_port_arm_state(self):
+        return self._state
+
+    def get_input_port_reference(self):
+        return self._ref
+
+    def get_output_port_actuation(self):
+        return self._actuation
+
+    def get_output_port_torque_saturated(self):
+        return self._saturated
+
+    @property
+    def model(self):
+        """The arm model this controller holds (its own arm only)."""
+        return self._model
+
+    @property
+    def law(self):
+        """The per-arm law it evaluates."""
+        return self._law
+
+    def _saturated_step(self, tau, delta_rate):
+        tau, flags = saturate(tau, self._limits)
+        if flags.any():
+            delta_rate = delta_rate * 0.0
+        return ArmStep(tau, delta_rate, flags)
+
+    def _delta_value(self, context):
+        if self._delta is None:
+            return np.zeros(self._components)
+        if self._period > 0.0:
+            d = _discrete_value(context, self._delta, self._float)
+        else:
+            d = context.get_continuous_state_vector().CopyToVector()
+        full = np.zeros(self._components, dtype=d.dtype)
+        full[self._fc] = d
+        return full
+
+    def _step(self, context):
+        return self._cache.Eval(context)
+
+    def _calc_tau(self, context, output):
+        output.SetFromVector(self._step(context).tau)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        if self._delta is not None and self._period == 0.0:
+            derivatives.get_mutable_vector().SetFromVector(self._step(context).delta_rate[self._fc])
+
+    def _update(self, context, discrete_state):
+        step = self._step(context)
+        if self._delta is not None:
+            d = self._delta_value(context) + self._period * step.delta_rate
+            discrete_state.get_mutable_vector(self._delta).SetFromVector(d[self._fc])
+        if step.saturated.any() or _discrete_value(context, self._sat, self._float).any():
+            discrete_state.get_mutable_vector(self._sat).SetFromVector(step.saturated)
+
+
+class FilterPlannerMixin:
+    """The shared planner: task inputs, the Eq. (14) filter states (continuous, or exact
+    zero-order-hold steps every period), the plan's cache and per-arm outputs. The subclass
+    calls :meth:`_declare_planner` and defines ``_calc_plan``; its plan NamedTuple has
+    ``references``, ``filter_rates`` and a ``filter_input`` (the forces the filters take)."""
+
+    def _declare_planner(
+        self,
+        T,
+        planner,
+        arms,
+        period,
+        initial_filter_state,
+        *,
+        sizes,
+        desired_port,
+        placeholder,
+    ):
+        """``sizes`` = (object state, external wrench, filter state, reference) sizes;
+        ``desired_port`` = (the per-arm output's name suffix, its size, the plan's field)."""
+        self._planner, self._arms, self._period = planner, tuple(arms), float(period)
+        self._float = T is float
+        n_x, n_ext, n_filter, n_ref = sizes
+        x0 = (
+            np.zeros(n_filter)
+            if initial_filter_state is None
+            else np.asarray(initial_filter_state, float)
+        )
+        if x0.shape != (n_filter,):
+            raise ConfigError(f"initial_filter_state: expected shape ({n_filter},), got {x0.shape}")
+        self._x0 = x0
+        self._xdes = self.DeclareVectorInputPort("desired_object_state", n_x)
+        self._eta = self.DeclareVectorInputPort("desired_internal_force", 1)
+        self._fext = self.DeclareVectorInputPort("desired_external_force", n_ext)
+        if self._period > 0.0:
+            self._filt = self.DeclareDiscreteState(x0)
+            self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        else:
+            self._filt = self.DeclareContinuousState(BasicVector_[T](x0.tolist()))
+        self._cache = self.DeclareCacheEntry(
+            "plan",
+            ValueProducer(lambda: AbstractValue.Make(placeholder), self._calc_plan),
+            prerequisites_of_calc={self.all_input_ports_ticket(), self.all_state_ticket()},
+        )
+        suffix, size, field = desired_port
+        self._references, self._desired = {}, {}
+        for i, arm in enumerate(self._arms):
+            self._references[arm] = self.DeclareVectorOutputPort(
+                f"{arm}.reference",
+                n_ref,
+                lambda c, o, i=i: o.SetFromVector(self._plan(c).references[i]),
+                prerequisites_of_calc={self._cache.ticket()},
+            )
+            self._desired[arm] = self.DeclareVectorOutputPort(
+                f"{arm}.{suffix}",
+                size,
+                lambda c, o, i=i: o.SetFromVector(getattr(self._plan(c), field)[i]),
+                prerequisites_of_calc={self._cache.ticket()},
+            )
+
+    def get_input_port_desired_object_state(self):
+        return self._xdes
+
+    def get_input_port_desired_internal_force(self):
+        return self._eta
+
+    def get_input_port_desired_external_force(self):
+        return self._fext
+
+    def get_output_port_reference(self, arm: str):
+        """``<arm>.reference``, that arm's reference from the planner."""
+        return self._references[arm]
+
+    def _x_plus(self, context):
+        if self._period > 0.0:
+            return _discrete_value(context, self._filt, self._float)
+        return context.get_continuous_state_vector().CopyToVector()
+
+    def _plan(self, context):
+        return self._cache.Eval(context)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        if self._period == 0.0:
+            derivatives.get_mutable_vector().SetFromVector(self._plan(context).filter_rates)
+
+    def _update(self, context, discrete_state):
+        F_c = self._plan(context).filter_input
+        discrete_state.get_mutable_vector(self._filt).SetFromVector(
+            self._planner.filter_step(self._x_plus(context), F_c, self._period)
+        )
