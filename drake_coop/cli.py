@@ -294,6 +294,8 @@ def cmd_compare(args) -> int:
         duration=args.duration,
         analyze=args.analyze,
         robustness=args.robustness,
+        workers=args.workers,
+        scheduler=args.scheduler,
     )
     print((out / "comparison.md").read_text())
     print("outputs: " + ", ".join(pathlib.Path(f).name for f in result["files"]))
@@ -403,6 +405,12 @@ def main(argv=None) -> int:
         "--robustness",
         action="store_true",
         help="rerun each under mass +-20 %%, a 2 N bias, 1 N noise and 5 ms sampling",
+    )
+    p.add_argument(
+        "--workers", type=int, help="robustness runs: local worker processes (default: all cores)"
+    )
+    p.add_argument(
+        "--scheduler", help="robustness runs: an existing Dask scheduler (tcp://host:port)"
     )
     p.set_defaults(func=cmd_compare)
     args = parser.parse_args(argv)

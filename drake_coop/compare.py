@@ -21,8 +21,10 @@ Each scenario is run (:func:`drake_coop.runner.run`, into ``DIR/<name>/``). Then
   * the controller sampled at 5 ms, or at 1 ms if it already runs at 5 ms (the issue's
     "5 ms vs 1 ms").
 
-  The table gives the position and orientation error max, the internal-force error and the
-  status.
+  The reruns are one job on the sweep engine (Dask: a LocalCluster of ``workers`` processes or
+  an existing ``scheduler``; :func:`drake_coop.sweep.engine.evaluate_scenarios`) and the fault
+  injection of ``faults:``; they write no folders. The table gives the position and orientation
+  error max, the internal-force error and the status.
 
 The columns are read from each run's metrics.json under the names the controllers use. An
 internal-force error is ``internal_force_error_max_N`` (outside the path's starts and stops:
@@ -251,10 +253,17 @@ def compare(
     analyze: bool = False,
     robustness: bool = False,
     progress: bool = True,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    client=None,
 ) -> dict:
     """Runs the scenarios (names or paths) and writes ``comparison.md`` and the plots into
     ``out_dir`` (see the module docstring); returns {"metrics": {name: metrics}, "robustness":
     {name: {label: metrics}}, "files": [...]}.
+
+    The robustness reruns are one job on the sweep engine
+    (:func:`drake_coop.sweep.engine.evaluate_scenarios`): a LocalCluster of ``workers``
+    processes (default: the core count), an existing scheduler, or ``client``.
 
     Raises:
         ConfigError / ScenarioError: a scenario that does not load, fewer than two scenarios.
@@ -285,27 +294,31 @@ def compare(
             except Exception as err:  # noqa: BLE001 - reported in the table, the compare goes on
                 m["analysis_error"] = str(err).splitlines()[0]
         metrics[s.name] = m
-        if robustness:
+    if robustness:
+        from drake_coop.sweep.engine import evaluate_scenarios
+
+        runs = {}
+        for s in scenarios:
             robust[s.name] = {}
             for label, _ in ((NOMINAL, ""), *PERTURBATIONS):
-                if progress:
-                    print(f"  running {s.name}: {label}", flush=True)
                 try:
                     p = perturbed(s, label)
                 except ConfigError as err:
                     robust[s.name][label] = {"status": f"n/a ({err})"}
                     continue
-                robust[s.name][label] = _run(p, out / s.name / _slug(label), duration)
+                if duration is not None:
+                    p.simulation.duration = float(duration)
+                runs[(s.name, label)] = p
+        if progress:
+            print(f"  robustness: {len(runs)} runs on the sweep engine", flush=True)
+        rows = evaluate_scenarios(
+            runs, workers=workers, scheduler=scheduler, progress=progress, client=client
+        )
+        for (name, label), row in rows.items():
+            robust[name][label] = row
     files = write_comparison(out, metrics, robust)
     files += _plots(out, labels)
     return {"metrics": metrics, "robustness": robust, "files": [str(f) for f in files]}
-
-
-def _slug(label: str) -> str:
-    """A folder name for a perturbation label, the signs kept ("mass -20 %" →
-    "mass_minus20__pct")."""
-    words = {"-": "minus", "+": "plus", "%": "_pct"}
-    return "".join(words.get(c, c if c.isalnum() else "_") for c in label).strip("_")
 
 
 def write_comparison(out, metrics: dict, robust: dict) -> list[pathlib.Path]:

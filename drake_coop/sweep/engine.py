@@ -29,7 +29,7 @@ import time
 from drake_coop.errors import ConfigError
 from drake_coop.sweep.spec import SweepSpec
 
-__all__ = ["read_journal", "results_frame", "run_sweep"]
+__all__ = ["evaluate_scenarios", "read_journal", "results_frame", "run_sweep"]
 
 JOURNAL = "rows.jsonl"
 RESULTS = "results.parquet"
@@ -209,6 +209,74 @@ def run_sweep(
     df.to_parquet(tmp, index=False)
     os.replace(tmp, out / RESULTS)
     return df
+
+
+def evaluate_scenarios(
+    scenarios: dict,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    client=None,
+) -> dict:
+    """Runs a set of resolved scenarios as one Dask job, one task each (the points of a sweep
+    whose variations are not a grid: ``drake-coop compare --robustness``); returns {key: row}
+    with the rows of :func:`~drake_coop.sweep.evaluate.evaluate_point` (``status``, ``error``
+    and every scalar metric; a failed run is a row, never an exception).
+
+    Args:
+        scenarios: {key: Scenario}; the keys are any hashable labels.
+        workers, scheduler, client: as :func:`run_sweep`.
+    """
+    from distributed import as_completed
+
+    from drake_coop.scenario import dump_scenario
+    from drake_coop.sweep.evaluate import evaluate_point
+
+    keys = list(scenarios)
+    tasks = [
+        {
+            "point_id": i,
+            "seed": 0,
+            "values": {},
+            "scenario_yaml": dump_scenario(scenarios[k]),
+            "name": scenarios[k].name,
+            "compute": ("metrics",),
+            "stability": {},
+            "seed_state": None,
+        }
+        for i, k in enumerate(keys)
+    ]
+    bar = _Progress(len(tasks), 0, progress)
+    own_cluster = None
+    own_client = client is None
+    if own_client:
+        client, own_cluster = _client(workers, scheduler)
+    rows: dict = {}
+    try:
+        futures = [
+            client.submit(evaluate_point, t, key=f"run-{t['point_id']}", pure=False) for t in tasks
+        ]
+        for fut in as_completed(futures):
+            pid = int(str(fut.key).split("-")[-1])
+            try:
+                row = fut.result()
+            except Exception as err:  # noqa: BLE001 - a worker lost mid-task: a failed row
+                text = str(err).strip()
+                row = {
+                    "point_id": pid,
+                    "status": "failed",
+                    "error": f"{type(err).__name__}: {text.splitlines()[0] if text else ''}",
+                }
+            rows[keys[pid]] = row
+            bar.step()
+    finally:
+        bar.close()
+        if own_client:
+            client.close()
+        if own_cluster is not None:
+            own_cluster.close()
+    return rows
 
 
 def _evaluate_all(client, tasks, out, done, bar, fn):

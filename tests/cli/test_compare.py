@@ -44,10 +44,18 @@ def test_compare_the_humanoid_transport_pair(tmp_path):
     """The issue's command on short runs: distributed against centralized on one plant."""
     out = tmp_path / "cmp"
     names = ["szewczyk_humanoid_transport", "abdallah_humanoid_transport"]
-    code = main(["compare", *names, "--duration", "0.6", "--out", str(out)])
+    code = main(
+        ["compare", *names, "--duration", "0.6", "--out", str(out), "--robustness"]
+        + ["--workers", "2"]
+    )
     assert code == 0
     text = (out / "comparison.md").read_text()
     assert "| status | completed | completed |" in text
+    # the robustness reruns (on the sweep engine): a row per perturbation, each run completed
+    # (0.6 s is before the sampling perturbation's instability grows past the guard)
+    for label in (NOMINAL, *(p for p, _ in PERTURBATIONS)):
+        row = next(line for line in text.splitlines() if line.startswith(f"| {label} ("))
+        assert row.count("completed") == 2, row
     rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("| ")}
     for row in ("orientation error RMS [rad]", "controller tick, median [µs]"):
         cells = [c.strip() for c in rows[row].split("|")[2:-1]]
