@@ -6,6 +6,9 @@ trajectory feedforward against an independent model of its closed loop.
 Marked slow; CI runs them.
 """
 
+import importlib.util
+import pathlib
+
 import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
@@ -114,3 +117,15 @@ def test_abdallah_without_feedforward_lags_as_its_closed_loop_predicts(tmp_path)
     mass = 2.0  # the bar (Table I)
     assert np.abs(lag - lag_of(M_o + mass)).max() <= LAG_MODEL_RTOL * peak
     assert np.abs(lag - lag_of(M_o)).max() > 5 * LAG_MODEL_RTOL * peak
+
+
+def test_the_python_example_composes_the_distributed_controller_by_hand(tmp_path):
+    path = pathlib.Path(__file__).parents[1] / "examples" / "distributed_humanoid_lift.py"
+    spec = importlib.util.spec_from_file_location("example_distributed", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    final = mod.main(["--duration", "3.0", "--out", str(tmp_path)])
+    assert final["position_error_max_m"] <= GOAL_POSITION_M
+    assert abs(np.radians(final["yaw_error_final_deg"])) <= GOAL_ANGLE_RAD
+    assert final["f12_N"] == pytest.approx(2 * mod.ETA, abs=GOAL_FORCE_N)
+    assert (tmp_path / "object_pose.png").stat().st_size > 5000
