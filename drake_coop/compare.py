@@ -387,44 +387,52 @@ def _plots(out, names) -> list[pathlib.Path]:
     axes[-1].set_xlabel("t [s]")
     files.append(pathlib.Path(out) / "object_position.png")
     save_figure(fig, files[-1])
-    fig, ax = plt.subplots(figsize=(7, 3))
+
+    def line_plot(name, curves, ylabel, title, log=False):
+        fig, ax = plt.subplots(figsize=(7, 3))
+        for label, (t, y) in curves.items():
+            (ax.semilogy if log else ax.plot)(t, y, label=label)
+        ax.set_ylabel(ylabel)
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3, which="both" if log else "major")
+        ax.legend(fontsize=8)
+        ax.set_title(title)
+        files.append(pathlib.Path(out) / name)
+        save_figure(fig, files[-1])
+
+    line_plot(
+        "joint_torque.png",
+        {
+            n: (s["t"][: len(s["actuation"])], np.linalg.norm(s["actuation"], axis=1))
+            for n, s in sigs.items()
+            if "actuation" in s
+        },
+        "‖τ‖ [N·m]",
+        "joint torque norm",
+    )
+    tracked = {}
     for n, s in sigs.items():
-        if "actuation" in s:
-            ax.plot(s["t"][: len(s["actuation"])], np.linalg.norm(s["actuation"], axis=1), label=n)
-    ax.set_ylabel("‖τ‖ [N·m]")
-    ax.set_xlabel("t [s]")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title("joint torque norm")
-    files.append(pathlib.Path(out) / "joint_torque.png")
-    save_figure(fig, files[-1])
-    tracked = {n: s for n, s in sigs.items() if "object_position_desired" in s}
-    if tracked:
-        fig, ax = plt.subplots(figsize=(7, 3))
-        for n, s in tracked.items():
+        if "object_position_desired" in s:
             err = np.linalg.norm(s["object_position"] - s["object_position_desired"], axis=1)
-            ax.semilogy(s["t"], np.maximum(1e3 * err, 1e-6), label=n)
-        ax.set_ylabel("‖p − p_des‖ [mm]")
-        ax.set_xlabel("t [s]")
-        ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=8)
-        ax.set_title("object position tracking error")
-        files.append(pathlib.Path(out) / "tracking_error.png")
-        save_figure(fig, files[-1])
-    forced = {
-        n: s["internal_force"] if "internal_force" in s else s["interaction_force"]
-        for n, s in sigs.items()
-        if "internal_force" in s or "interaction_force" in s
-    }
+            tracked[n] = (s["t"], np.maximum(1e3 * err, 1e-6))
+    if tracked:
+        line_plot(
+            "tracking_error.png",
+            tracked,
+            "‖p − p_des‖ [mm]",
+            "object position tracking error",
+            log=True,
+        )
+    forced = {}
+    for n, s in sigs.items():
+        f = s["internal_force"] if "internal_force" in s else s.get("interaction_force")
+        if f is not None:
+            forced[n] = (s["t"][: len(f)], f)
     if forced:
-        fig, ax = plt.subplots(figsize=(7, 3))
-        for n, f in forced.items():
-            ax.plot(sigs[n]["t"][: len(f)], f, label=n)
-        ax.set_ylabel("internal force [N]")
-        ax.set_xlabel("t [s]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-        ax.set_title("internal force (each controller's own definition, see its metrics)")
-        files.append(pathlib.Path(out) / "internal_force.png")
-        save_figure(fig, files[-1])
+        line_plot(
+            "internal_force.png",
+            forced,
+            "internal force [N]",
+            "internal force (each controller's own definition, see its metrics)",
+        )
     return files

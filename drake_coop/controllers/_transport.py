@@ -17,7 +17,7 @@ from pydrake.math import RollPitchYaw
 from drake_coop.math.pose import rpy_to_rotation
 from drake_coop.math.trajectories import PiecewiseQuintic, square_path
 
-__all__ = ["humanoid_transport_path", "interaction_force", "transport_metrics"]
+__all__ = ["humanoid_transport_path", "transport_metrics"]
 
 
 def humanoid_transport_path(world, task) -> PiecewiseQuintic:
@@ -48,14 +48,6 @@ def humanoid_transport_path(world, task) -> PiecewiseQuintic:
     return PiecewiseQuintic(planar.t, q)
 
 
-def interaction_force(sig) -> np.ndarray:
-    """f₁₂ = (f₁ − f₂)·u₁₂ of the two hands' measured forces, per sample [N]."""
-    F, P = sig["contact_forces"], sig["contact_points"]
-    d = P[:, 1] - P[:, 0]
-    u = d / np.linalg.norm(d, axis=1, keepdims=True)
-    return np.einsum("ij,ij->i", F[:, 0, :3] - F[:, 1, :3], u)
-
-
 def transport_metrics(sig, path: PiecewiseQuintic, task, reference: float) -> dict:
     """Tracking and internal-force metrics of the humanoid transport.
 
@@ -75,7 +67,7 @@ def transport_metrics(sig, path: PiecewiseQuintic, task, reference: float) -> di
     for k in range(len(t)):
         c = (np.trace(rpy_to_rotation(des[k, 3:]).T @ R[k]) - 1.0) / 2.0
         ang[k] = np.arccos(np.clip(c, -1.0, 1.0))
-    f12 = interaction_force(sig)
+    f12 = sig["interaction_force"]  # the runner's f12 of the two grasps (Abdallah Eq. 15)
     err = np.abs(f12 - reference)
     mask = np.ones(len(t), bool)
     for tk in path.t:
@@ -95,5 +87,4 @@ def transport_metrics(sig, path: PiecewiseQuintic, task, reference: float) -> di
             "internal_force_error_max_N": "no sample outside the start/stop transients: the run "
             f"ended before t = {path.t[1] + task.transient_window:g} s"
         }
-    sig["internal_force"] = f12
     return out

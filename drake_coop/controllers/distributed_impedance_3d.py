@@ -11,11 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.controllers._transport import (
-    humanoid_transport_path,
-    interaction_force,
-    transport_metrics,
-)
+from drake_coop.controllers._transport import humanoid_transport_path, transport_metrics
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.errors import ConfigError
 from drake_coop.math import stability
@@ -144,7 +140,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             plots.force_tracking(
                 p,
                 sig["t"],
-                interaction_force(sig),
+                sig["interaction_force"],
                 f12_ref,
                 ylabel="interaction force f12 [N]",
                 title=f"{name}: internal force (f12 = 2 eta)",

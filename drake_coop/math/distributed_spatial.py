@@ -57,7 +57,6 @@ __all__ = [
     "SpatialReferencePlanner",
     "accompanying_hand_trajectory",
     "hand_grasp_map",
-    "measured_squeeze",
     "split_reference",
     "squeeze_basis",
 ]
@@ -128,23 +127,6 @@ def squeeze_basis(contact_points) -> np.ndarray:
     u = d / np.sqrt(d @ d) if d.dtype == object else d / n
     z = 0.0 * u
     return np.concatenate((u, z, -u, z))
-
-
-def measured_squeeze(F, contact_points) -> float:
-    """Internal load η of two hands from their measured wrenches: η = (f¹ − f²)·u₁₂ / 2 (the
-    component along :func:`squeeze_basis`, scaled so that a pure squeeze of η per hand gives η).
-
-    Args:
-        F: wrenches of the hands on the object, (f, t) per hand, shape (2, 6) or forces (2, 3).
-        contact_points: contact positions (any common origin), shape (2, 3) [m].
-    """
-    F = values(as_array("F", F, (2, None)))
-    p = values(as_array("contact_points", contact_points, (2, 3)))
-    d = p[1] - p[0]
-    n = float(np.linalg.norm(d))
-    if not n > 1e-9:
-        raise GeometryError(f"contact_points: the two hands coincide (distance {n:.3g} m)")
-    return float((F[0, :3] - F[1, :3]) @ (d / n) / 2.0)
 
 
 def accompanying_hand_trajectory(p_o, R_o, v_o, w_o, a_o, alpha_o, r_O, R_OG):

@@ -16,6 +16,7 @@ from pydrake.systems.framework import BasicVector_, ValueProducer
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.control.saturation import saturate
+from drake_coop.systems._ports import names_bad_inputs
 
 __all__ = ["ArmControllerMixin", "ArmStep", "FilterPlannerMixin"]
 
@@ -41,17 +42,18 @@ class ArmControllerMixin:
     clipped). The subclass calls :meth:`_declare_arm_controller` and defines ``_calc_step``."""
 
     def _declare_arm_controller(
-        self, T, arm_model, law, period, *, force_port, reference_size, desired_port, components
+        self, T, arm_model, law, period, *, force_port, reference_size, desired_port
     ):
-        """Declares everything but the law: ``force_port`` / ``desired_port`` are (name, size),
-        ``components`` the size of the full δ vector (the law's contact-frame components)."""
+        """Declares everything but the law: ``force_port`` / ``desired_port`` are (name, size).
+        The full δ vector has one entry per contact-frame component of the law (its
+        ``force_gains``)."""
         self._law, self._period = law, float(period)
         self._float = T is float
         self._source_model = arm_model
         model = arm_model.to_scalar(T)
         self._model = model.fast() if T is float else model
         n = self._n = self._model.n
-        self._components = int(components)
+        self._components = len(law.force_gains)
         self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
         self._force = self.DeclareVectorInputPort(*force_port)
         self._ref = self.DeclareVectorInputPort("reference", reference_size)
@@ -151,9 +153,10 @@ class ArmControllerMixin:
 
 class FilterPlannerMixin:
     """The shared planner: task inputs, the Eq. (14) filter states (continuous, or exact
-    zero-order-hold steps every period), the plan's cache and per-arm outputs. The subclass
-    calls :meth:`_declare_planner` and defines ``_calc_plan``; its plan NamedTuple has
-    ``references``, ``filter_rates`` and a ``filter_input`` (the forces the filters take)."""
+    zero-order-hold steps every period), the plan (the numpy planner, or its compiled float
+    kernel when given), its cache and per-arm outputs. The subclass calls
+    :meth:`_declare_planner`; its plan NamedTuple has ``references``, ``filter_rates`` and a
+    ``filter_input`` (the forces the filters take)."""
 
     def _declare_planner(
         self,
@@ -166,10 +169,15 @@ class FilterPlannerMixin:
         sizes,
         desired_port,
         placeholder,
+        fast=None,
     ):
         """``sizes`` = (object state, external wrench, filter state, reference) sizes;
-        ``desired_port`` = (the per-arm output's name suffix, its size, the plan's field)."""
+        ``desired_port`` = (the per-arm output's name suffix, its size, the plan's field);
+        ``placeholder`` a plan of the right shapes (its type is the plan's); ``fast`` =
+        (kernel, params) of the compiled plan, whose status 0 means its plan stands (else the
+        numpy planner computes it and names any error)."""
         self._planner, self._arms, self._period = planner, tuple(arms), float(period)
+        self._plan_type, self._fast = type(placeholder), fast
         self._float = T is float
         n_x, n_ext, n_filter, n_ref = sizes
         x0 = (
@@ -226,6 +234,22 @@ class FilterPlannerMixin:
         if self._period > 0.0:
             return _discrete_value(context, self._filt, self._float)
         return context.get_continuous_state_vector().CopyToVector()
+
+    @names_bad_inputs
+    def _calc_plan(self, context, value):
+        x_des, F_ext, x_plus = (
+            self._xdes.Eval(context),
+            self._fext.Eval(context),
+            self._x_plus(context),
+        )
+        if self._fast is not None:
+            kernel, params = self._fast
+            status, *plan = kernel(x_des, float(self._eta.Eval(context)[0]), F_ext, x_plus, params)
+            if status == 0:
+                value.set_value(self._plan_type(*plan))
+                return
+        plan = self._planner.plan(x_des, self._eta.Eval(context)[0], F_ext, x_plus)
+        value.set_value(self._plan_type(*plan))
 
     def _plan(self, context):
         return self._cache.Eval(context)

@@ -117,7 +117,6 @@ def ArmImpedanceController_(T):
                 force_port=("contact_force", 3),
                 reference_size=REFERENCE_SIZE,
                 desired_port=("desired_contact_force", 2),
-                components=2,
             )
             # float 2-joint arms with a compiled model: model and law in one compiled call
             self._fused = None
@@ -234,14 +233,14 @@ def ReferencePlanner_(T):
         ):
             LeafSystem_[T].__init__(self, converter)
             # float diagrams of two contacts: the compiled planner (same numbers, one call)
-            self._fast_params = None
+            fast = None
             from drake_coop.math.fast import available
 
             if T is float and planner.n == 2 and available():
                 from drake_coop.math.fast import _jit
                 from drake_coop.math.fast.distributed import plan_two_contacts, planner_params
 
-                self._fast_params = planner_params(planner)
+                fast = (plan_two_contacts, planner_params(planner))
                 # the filter state as the tick passes it: read-only when discrete (numba
                 # compiles one specialization per array type)
                 x_plus = np.zeros(4)
@@ -253,7 +252,7 @@ def ReferencePlanner_(T):
                     0.0,
                     np.zeros(3),
                     x_plus,
-                    self._fast_params,
+                    fast[1],
                 )
             m = planner.n
             self._declare_planner(
@@ -267,6 +266,7 @@ def ReferencePlanner_(T):
                 placeholder=Plan(
                     np.zeros((m, REFERENCE_SIZE)), np.zeros((m, 2)), np.zeros(2 * m), np.zeros(m)
                 ),
+                fast=fast,
             )
 
         def _construct_copy(self, other, converter=None):
@@ -277,32 +277,6 @@ def ReferencePlanner_(T):
         def get_output_port_desired_contact_force(self, arm: str):
             """``<arm>.desired_contact_force`` F̃ in the arm's contact frame, size 2."""
             return self._desired[arm]
-
-        @names_bad_inputs
-        def _calc_plan(self, context, value):
-            if self._fast_params is not None:
-                from drake_coop.math.fast.distributed import plan_two_contacts
-
-                status, *plan = plan_two_contacts(
-                    self._xdes.Eval(context),
-                    float(self._eta.Eval(context)[0]),
-                    self._fext.Eval(context),
-                    self._x_plus(context),
-                    self._fast_params,
-                )
-                if status == 0:
-                    value.set_value(Plan(*plan))
-                    return
-            value.set_value(
-                Plan(
-                    *self._planner.plan(
-                        self._xdes.Eval(context),
-                        self._eta.Eval(context)[0],
-                        self._fext.Eval(context),
-                        self._x_plus(context),
-                    )
-                )
-            )
 
     return Impl
 

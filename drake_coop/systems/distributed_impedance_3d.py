@@ -121,7 +121,6 @@ def HandImpedanceController_(T):
                 force_port=("hand_wrench", 6),
                 reference_size=REFERENCE_SIZE,
                 desired_port=("desired_contact_wrench", 6),
-                components=6,
             )
             # float arms with a compiled model: model and law in one compiled call (the numpy
             # law stays the reference, and names the error when the kernel reports one)
@@ -241,14 +240,14 @@ def SpatialReferencePlannerSystem_(T):
         ):
             LeafSystem_[T].__init__(self, converter)
             # float diagrams: the compiled planner (same numbers, one call)
-            self._fast_params = None
+            fast = None
             from drake_coop.math.fast import available
 
             if T is float and available():
                 from drake_coop.math.fast import _jit
                 from drake_coop.math.fast.distributed_spatial import plan_two_hands, planner_params
 
-                self._fast_params = planner_params(planner)
+                fast = (plan_two_hands, planner_params(planner))
                 # the filter state as the tick passes it: read-only when discrete (numba
                 # compiles one specialization per array type)
                 x_plus = np.zeros(12)
@@ -260,7 +259,7 @@ def SpatialReferencePlannerSystem_(T):
                     0.0,
                     np.zeros(6),
                     x_plus,
-                    self._fast_params,
+                    fast[1],
                 )
             self._declare_planner(
                 T,
@@ -273,6 +272,7 @@ def SpatialReferencePlannerSystem_(T):
                 placeholder=SpatialPlan(
                     np.zeros((2, REFERENCE_SIZE)), np.zeros((2, 6)), np.zeros(12)
                 ),
+                fast=fast,
             )
 
         def _construct_copy(self, other, converter=None):
@@ -283,32 +283,6 @@ def SpatialReferencePlannerSystem_(T):
         def get_output_port_desired_contact_wrench(self, arm: str):
             """``<arm>.desired_contact_wrench`` F̃_c in the hand's accompanying frame, size 6."""
             return self._desired[arm]
-
-        @names_bad_inputs
-        def _calc_plan(self, context, value):
-            if self._fast_params is not None:
-                from drake_coop.math.fast.distributed_spatial import plan_two_hands
-
-                status, *plan = plan_two_hands(
-                    self._xdes.Eval(context),
-                    float(self._eta.Eval(context)[0]),
-                    self._fext.Eval(context),
-                    self._x_plus(context),
-                    self._fast_params,
-                )
-                if status == 0:
-                    value.set_value(SpatialPlan(*plan))
-                    return
-            value.set_value(
-                SpatialPlan(
-                    *self._planner.plan(
-                        self._xdes.Eval(context),
-                        self._eta.Eval(context)[0],
-                        self._fext.Eval(context),
-                        self._x_plus(context),
-                    )
-                )
-            )
 
     return Impl
 

@@ -105,16 +105,7 @@ class DistributedImpedance3dConfig:
         for arm in ("right", "left"):
             g = self.gains(arm)
             for comp in COMPONENTS:
-                c = getattr(g, comp)
-                for name in ("mass", "stiffness", "damping"):
-                    if not getattr(c, name) > 0.0:
-                        raise ConfigError(
-                            f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(c, name)!r}"
-                        )
-                if not c.force_gain >= 0.0:
-                    raise ConfigError(
-                        f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {c.force_gain!r}"
-                    )
+                getattr(g, comp).validate(f"{where}.{arm}.{comp}")
             for name in ("null_damping", "null_stiffness"):
                 if not getattr(g, name) >= 0.0:
                     raise ConfigError(

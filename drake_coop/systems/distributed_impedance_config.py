@@ -30,6 +30,14 @@ class ComponentGains:
     damping: float = 500.0
     force_gain: float = 0.0
 
+    def validate(self, where: str) -> None:
+        """mass, stiffness, damping > 0 and force_gain ≥ 0; ``where`` is the block's dotted key."""
+        for name in ("mass", "stiffness", "damping"):
+            if not getattr(self, name) > 0.0:
+                raise ConfigError(f"{where}.{name}: expected > 0, got {getattr(self, name)!r}")
+        if not self.force_gain >= 0.0:
+            raise ConfigError(f"{where}.force_gain: expected >= 0, got {self.force_gain!r}")
+
 
 @dc.dataclass
 class ArmGainsConfig:
@@ -104,16 +112,7 @@ class DistributedImpedanceConfig:
             )
         for arm in ("arm1", "arm2"):
             for comp in ("x", "y"):
-                g = getattr(getattr(self, arm), comp)
-                for name in ("mass", "stiffness", "damping"):
-                    if not getattr(g, name) > 0.0:
-                        raise ConfigError(
-                            f"{where}.{arm}.{comp}.{name}: expected > 0, got {getattr(g, name)!r}"
-                        )
-                if not g.force_gain >= 0.0:
-                    raise ConfigError(
-                        f"{where}.{arm}.{comp}.force_gain: expected >= 0, got {g.force_gain!r}"
-                    )
+                getattr(getattr(self, arm), comp).validate(f"{where}.{arm}.{comp}")
 
     def gains(self, arm: str) -> ArmGainsConfig:
         return getattr(self, arm)

@@ -15,12 +15,12 @@ from scipy.spatial.transform import Rotation
 from drake_coop.errors import ConfigError, GeometryError, NonFiniteError
 from drake_coop.math.control import rotation_log
 from drake_coop.math.distributed import TargetImpedance
+from drake_coop.math.distributed_planner import measured_internal_force
 from drake_coop.math.distributed_spatial import (
     SpatialArmImpedanceLaw,
     SpatialReferencePlanner,
     accompanying_hand_trajectory,
     hand_grasp_map,
-    measured_squeeze,
     split_reference,
     squeeze_basis,
 )
@@ -256,7 +256,8 @@ def test_planner_wrenches_satisfy_newton_euler_and_the_squeeze(seed):
     np.testing.assert_allclose(mom, I_w @ al + np.cross(w, I_w @ w), atol=1e-9)
     # η̃ adds a pure squeeze of η̃ per hand: the measured squeeze grows by exactly η̃
     F0, _ = pl.desired_wrenches(R, w, a, al, 0.0, F_ext)
-    assert measured_squeeze(F, r) - measured_squeeze(F0, r) == pytest.approx(eta, abs=1e-9)
+    squeeze = measured_internal_force(F[:, :3], r) - measured_internal_force(F0[:, :3], r)
+    assert squeeze == pytest.approx(eta, abs=1e-9)
     np.testing.assert_allclose(hand_grasp_map(r) @ squeeze_basis(r), 0.0, atol=1e-12)
 
 
@@ -321,7 +322,7 @@ def test_geometry_errors():
     with pytest.raises(GeometryError):
         squeeze_basis(np.zeros((2, 3)))
     with pytest.raises(GeometryError):
-        measured_squeeze(np.zeros((2, 6)), np.zeros((2, 3)))
+        measured_internal_force(np.zeros((2, 3)), np.zeros((2, 3)))
     rng = np.random.default_rng(0)
     with pytest.raises(ConfigError, match="two hands"):
         SpatialReferencePlanner(

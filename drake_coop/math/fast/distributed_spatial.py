@@ -21,6 +21,7 @@ from drake_coop.math.fast.object_impedance import (
     _chol_solve,
     _cholesky,
     _mm,
+    _mtm,
     _mtv,
     _mv,
     _rotation_log,
@@ -66,24 +67,13 @@ def _cross(a, b, out):
 
 
 @kernel
-def _rot6_t(R, x, out):
-    """blockdiag(R, R)ᵀ x."""
+def _rot6(R, x, out, transpose):
+    """blockdiag(R, R) x, or its transpose's product when ``transpose``."""
     for b in range(2):
         for i in range(3):
             acc = 0.0
             for j in range(3):
-                acc += R[j, i] * x[3 * b + j]
-            out[3 * b + i] = acc
-
-
-@kernel
-def _rot6(R, x, out):
-    """blockdiag(R, R) x."""
-    for b in range(2):
-        for i in range(3):
-            acc = 0.0
-            for j in range(3):
-                acc += R[i, j] * x[3 * b + j]
+                acc += (R[j, i] if transpose else R[i, j]) * x[3 * b + j]
             out[3 * b + i] = acc
 
 
@@ -126,25 +116,15 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
             R_r[i, j] = ref[3 + 3 * i + j]
     V = _mv(J, v)
     F_c = np.empty(6)
-    _rot6_t(R_r, F, F_c)
+    _rot6(R_r, F, F_c, True)
     for i in range(6):
         dd[i] = kf[i] * (F_des[i] - F_c[i])
     e = np.empty(6)
     dp = np.empty(3)
     for i in range(3):
         dp[i] = p[0, i] - ref[i]
-    for i in range(3):
-        acc = 0.0
-        for j in range(3):
-            acc += R_r[j, i] * dp[j]
-        e[i] = acc
-    R_e = np.zeros((3, 3))  # R̃ᵀ R
-    for i in range(3):
-        for j in range(3):
-            acc = 0.0
-            for t in range(3):
-                acc += R_r[t, i] * R[0, t, j]
-            R_e[i, j] = acc
+    e[:3] = _mtv(R_r, dp)
+    R_e = _mtm(R_r, R[0].copy())  # R̃ᵀ R
     log = np.empty(3)
     _rotation_log(R_e, log)
     for i in range(3):
@@ -153,12 +133,12 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
     for i in range(6):
         dV[i] = V[i] - ref[12 + i]
     ed = np.empty(6)
-    _rot6_t(R_r, dV, ed)
+    _rot6(R_r, dV, ed, True)
     u = np.empty(6)
     for i in range(6):
         u[i] = (b_[i] * (ed[i] - dd[i]) + k_[i] * (e[i] - delta[i]) + F_c[i]) / m_[i]
     Ru = np.empty(6)
-    _rot6(R_r, u, Ru)
+    _rot6(R_r, u, Ru, False)
     L = np.zeros((n, n))
     if not _cholesky(M, L):
         return 1, tau, dd
@@ -259,11 +239,7 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     # desired wrenches (Eq. 13): F = W♯(Λ° V̇° + C° − F_ext) + Ñ η̃
     r = np.empty((2, 3))
     for i in range(2):
-        for a in range(3):
-            acc = 0.0
-            for b in range(3):
-                acc += R_o[a, b] * r_O[i, b]
-            r[i, a] = acc
+        r[i] = _mv(R_o, r_O[i].copy())
     I_w = _mm(_mm(R_o, I_b), R_o.T.copy())
     Iw_w = _mv(I_w, w)
     wxIw = np.empty(3)
@@ -313,30 +289,19 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     wxr = np.empty(3)
     wxwr = np.empty(3)
     axr = np.empty(3)
-    R_a = np.empty((3, 3))
     R_x = np.empty((3, 3))
     F_c = np.empty(6)
     o = np.empty(6)
-    off = np.empty(3)
     wxoff = np.empty(3)
     for i in range(2):
-        for a in range(3):
-            for b in range(3):
-                acc = 0.0
-                for t in range(3):
-                    acc += R_o[a, t] * R_OG[i, t, b]
-                R_a[a, b] = acc
-        _rot6_t(R_a, F[i], F_c)
+        R_a = _mm(R_o, R_OG[i].copy())
+        _rot6(R_a, F[i], F_c, True)
         for k in range(6):
             xk = x_plus[6 * i + k]
             rates[6 * i + k] = (F_c[k] - K[6 * i + k] * xk) / B[6 * i + k]
             o[k] = xk + F_c[k] * compliance[k]
             F_cs[i, k] = F_c[k]
-        for a in range(3):
-            acc = 0.0
-            for b in range(3):
-                acc += R_a[a, b] * o[b]
-            off[a] = acc
+        off = _mv(R_a, o[:3].copy())
         _exp(o[3:], R_x)
         R_r = _mm(R_a, R_x)
         ri = r[i].copy()
