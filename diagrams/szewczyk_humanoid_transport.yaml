@@ -21,24 +21,25 @@ initial:
 controller:
   type: distributed_impedance_3d
   distributed_impedance_3d:
-    right:
-      x: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 2.0e-3}  # squeeze axis
-      y: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
-      z: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
-      rx: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
-      ry: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
-      rz: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
-      null_damping: 5.0
-      null_stiffness: 20.0
-    left:
-      x: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
-      y: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
-      z: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
-      rx: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
-      ry: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
-      rz: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
-      null_damping: 5.0
-      null_stiffness: 20.0
+    hands:
+      right:
+        x: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 2.0e-3}  # squeeze axis
+        y: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
+        z: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
+        rx: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
+        ry: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
+        rz: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
+        null_damping: 5.0
+        null_stiffness: 20.0
+      left:
+        x: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
+        y: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
+        z: {mass: 10.0, stiffness: 4000.0, damping: 400.0, force_gain: 0.0}
+        rx: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
+        ry: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
+        rz: {mass: 0.1, stiffness: 50.0, damping: 5.0, force_gain: 0.0}
+        null_damping: 5.0
+        null_stiffness: 20.0
     internal_force: 10.0              # [N] eta per hand: f12 = 20 N
     compensate_contact_deflection: true
     control_period: 0.001             # [s] 1 kHz

@@ -66,7 +66,12 @@ def cmd_run(args) -> int:
         check_duration(args.duration)
     scenario = load_scenario(args.scenario)
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / scenario.name
+    from drake_coop.runner.build import preflight
+
+    world = preflight(scenario)
     print(f"running {scenario.name}: {scenario.description}", flush=True)
+    for note in world.notes:
+        print(f"  world: {note}", flush=True)
     try:
         result = run(
             scenario,
@@ -131,9 +136,11 @@ def cmd_analyze(args) -> int:
 
     scenario = load_scenario(args.scenario)
     out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_analysis"
+    from drake_coop.analysis.analyze import is_discrete_world
+
     how = (
         "settle, linearize the sampled loop's period map (finite differences)"
-        if scenario.world.model_set == "fingers"
+        if is_discrete_world(scenario)
         else "settle, refine the equilibrium, linearize (autodiff + finite differences)"
     )
     print(f"analyzing {scenario.name}: {how}", flush=True)
@@ -233,7 +240,11 @@ def cmd_osim(args) -> int:
         ("squeeze forces", f"{d['squeeze_dimension']} directions"),
         ("OSIM Γ⁻¹", "exists" if r.osim_exists else f"does not exist: {r.osim_reason}"),
     ]
-    if scenario.world.model_set == "fingers":
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_coop.plant.shorthands import add_world
+
+    if add_world(DiagramBuilder(), scenario).frictional_contacts:
         from drake_coop.analysis.osim import pairwise_squeeze_residual
 
         res = pairwise_squeeze_residual(scenario, r)

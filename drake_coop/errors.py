@@ -74,6 +74,11 @@ class ScenarioError(ConfigError):
     """A scenario file is malformed: names the file, the key and the reason."""
 
 
+class WorldError(ConfigError):
+    """A world (directives, arms, object, contacts) is malformed or cannot be built: names the
+    file or key, what was expected and what arrived (an unknown frame lists the valid ones)."""
+
+
 class ArgumentTypeError(DrakeCoopError, TypeError):
     """An argument has the wrong type."""
 

@@ -12,17 +12,25 @@ import math
 import typing
 
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load_typed
+from pydrake.multibody.parsing import ModelDirective
 
+from drake_coop._schema import normalize_schema
 from drake_coop.controllers import registry
 from drake_coop.errors import ConfigError, DrakeCoopError, ScenarioError
 from drake_coop.plant.grasp_models import FingerContactConfig, GraspConfig
-from drake_coop.plant.planar_cell import PLANAR_OBJECTS
 from drake_coop.plant.world import OBJECT_JOINTS
+from drake_coop.plant.world_description import (
+    ArmConfig,
+    ContactConfig,
+    ObjectConfig,
+    WorldDescription,
+    load_world_file,
+    parse_directives,
+)
 from drake_coop.resources import diagrams_dir, scenario_path
 from drake_coop.systems.faults import FaultConfig
 from drake_coop.systems.run_guard import GuardLimits
 
-MODEL_SETS = ("abdallah", "planar_cell", "fingers")
 FINGER_OBJECT_NAMES = ("sphere", "box")
 INTEGRATORS = (
     "radau3",
@@ -54,14 +62,27 @@ def _choice(where, name, v, choices):
 
 @dc.dataclass
 class WorldConfig:
-    """The simulated world.
+    """The simulated world: a world file, inline model directives, or a shipped shorthand.
+
+    A world is Drake model directives plus the arms, the object and the contacts
+    (:mod:`drake_coop.plant.world_description`), given inline (``directives``, ``arms``,
+    ``object``, ``contacts``) or in a world ``file``; ``model_set`` is a shorthand for a shipped
+    world (:data:`drake_coop.plant.shorthands.WORLD_SHORTHANDS`: "abdallah", the Table I humanoid
+    and bar, a world file; "planar_cell", Szewczyk's cell; "fingers", three 3-DOF fingers with
+    frictional point contact). Nothing else names a world.
 
     Attributes:
-        model_set: "abdallah" (Table I humanoid + bar), "planar_cell" (Szewczyk's cell) or
-            "fingers" (three 3-DOF fingers, frictional point contact).
-        object: "bar" for abdallah; "box" or "cylinder" for planar_cell; "sphere" or "box"
-            for fingers.
-        object_joint: "quaternion" or "rpy" (abdallah only; rpy for linearization).
+        model_set: a shipped world's shorthand; "" (default) = ``file``/``directives``, or
+            "abdallah" when neither is given.
+        file: a world file (``package://`` URL or a path relative to the scenario file).
+        directives: Drake model directives of the robots and the scene (Drake's schema).
+        arms: the arms (:class:`~drake_coop.plant.world_description.ArmConfig`).
+        object: the object: a model file or a primitive
+            (:class:`~drake_coop.plant.world_description.ObjectConfig`); for a shorthand world,
+            its name ("bar"; "box" or "cylinder" for planar_cell; "sphere" or "box" for fingers).
+        contacts: which arm frame holds which object frame
+            (:class:`~drake_coop.plant.world_description.ContactConfig`).
+        object_joint: "quaternion" or "rpy" (3-D worlds; rpy for linearization).
         object_offset: offset of the object's initial position from the grasp [m], e.g. a pre-sag.
         grasp: the grasp model (bushing or rigid) and its stiffness/damping.
         object_mass: the object's mass [kg]; null = the model file's (bar 2 kg, box and
@@ -73,8 +94,12 @@ class WorldConfig:
             relaxation time, the discrete plant's step), ``FingerContactConfig``.
     """
 
-    model_set: str = "abdallah"
-    object: str = "bar"
+    model_set: str = ""
+    file: str = ""
+    directives: list[ModelDirective] = dc.field(default_factory=list)
+    arms: list[ArmConfig] = dc.field(default_factory=list)
+    object: ObjectConfig = dc.field(default_factory=ObjectConfig)
+    contacts: list[ContactConfig] = dc.field(default_factory=list)
     object_joint: str = "quaternion"
     object_offset: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])
     grasp: GraspConfig = dc.field(default_factory=GraspConfig)
@@ -82,12 +107,64 @@ class WorldConfig:
     object_inertia: list[float] = dc.field(default_factory=list)
     contact: FingerContactConfig = dc.field(default_factory=FingerContactConfig)
 
+    def __post_init__(self):
+        #: the folder relative paths are taken from (the scenario file's), not a YAML key
+        self.base_dir = None
+
+    @property
+    def custom(self) -> bool:
+        """True when the world is described here or in a file (not a shorthand)."""
+        return bool(self.file or self.directives or self.arms or self.object.defined)
+
+    @property
+    def shorthand(self) -> str:
+        """The shipped world's name, or "" for a described world."""
+        if self.custom:
+            return ""
+        return self.model_set or "abdallah"
+
+    def description(self) -> WorldDescription:
+        """The world's description: ``file`` overlaid with the inline keys.
+
+        Raises:
+            WorldError: the file is missing or malformed, or a key is (named).
+        """
+        if self.file:
+            desc = load_world_file(self.file, base_dir=self.base_dir)
+        else:
+            desc = WorldDescription()
+            desc.base_dir = self.base_dir
+        if self.directives:
+            desc.directives = list(self.directives)
+            desc.base_dir = self.base_dir
+            desc.source = "world"
+        for key in ("arms", "contacts"):
+            if getattr(self, key):
+                setattr(desc, key, list(getattr(self, key)))
+        if self.object.defined:
+            desc.object = self.object
+        desc.validate(desc.source)
+        return desc
+
     def validate(self, where="world"):
-        _choice(where, "model_set", self.model_set, MODEL_SETS)
-        objects = {"abdallah": ("bar",), "fingers": FINGER_OBJECT_NAMES}.get(
-            self.model_set, PLANAR_OBJECTS
-        )
-        _choice(where, "object", self.object, objects)
+        from drake_coop.plant.shorthands import WORLD_SHORTHANDS
+
+        if self.custom:
+            if self.model_set:
+                raise ConfigError(
+                    f"{where}.model_set: a shorthand names a shipped world; this world is "
+                    f"described (file/directives/arms/object), expected no model_set, got "
+                    f"{self.model_set!r}"
+                )
+            if not self.file and not self.directives:
+                raise ConfigError(
+                    f"{where}: expected a world 'file' or 'directives' with the arms, object "
+                    "and contacts"
+                )
+        else:
+            _choice(where, "model_set", self.shorthand, sorted(WORLD_SHORTHANDS))
+            objects = WORLD_SHORTHANDS[self.shorthand].objects
+            _choice(where, "object", self.object.name or objects[0], objects)
         _choice(where, "object_joint", self.object_joint, OBJECT_JOINTS)
         if len(self.object_offset) != 3:
             raise ConfigError(
@@ -105,6 +182,15 @@ class WorldConfig:
         for i, v in enumerate(self.object_inertia):
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError(f"{where}.object_inertia[{i}]: expected > 0 [kg·m²], got {v!r}")
+
+    @property
+    def object_name(self) -> str:
+        """The object's name (a shorthand world's choice, default its first)."""
+        from drake_coop.plant.shorthands import WORLD_SHORTHANDS
+
+        if self.object.name or self.custom:
+            return self.object.name
+        return WORLD_SHORTHANDS[self.shorthand].objects[0]
 
 
 @dc.dataclass
@@ -413,6 +499,10 @@ class Scenario:
     faults: list[FaultConfig] = dc.field(default_factory=list)
     name: str = ""
 
+    def __post_init__(self):
+        #: the file it was loaded from, for messages found when its world is built (not a key)
+        self.source = "<scenario>"
+
     @property
     def contact_preload(self) -> float:
         """The internal force the grasp starts with [N]: ``initial.contact_preload``, or the
@@ -433,18 +523,10 @@ class Scenario:
             "safety",
         ):
             getattr(self, f).validate(f)
-        # grasp_forces: 6 per hand, 3 per point
-        size = {"abdallah": 12, "fingers": 9}.get(self.world.model_set, 6)
+        # the index bound of a fault (the grasp-force size: 6 per hand, 3 per point) and the
+        # number of initial angles are checked when the world is built
         for i, fault in enumerate(self.faults):
-            fault.validate(f"faults[{i}]", size)
-        if (
-            self.initial.q_deg
-            and self.world.model_set == "abdallah"
-            and len(self.initial.q_deg) != 14
-        ):
-            raise ConfigError(
-                f"initial.q_deg: expected 14 angles (q1..q14) [deg], got {len(self.initial.q_deg)}"
-            )
+            fault.validate(f"faults[{i}]")
         self.controller.spec.check_scenario(
             self.controller.config, self, f"controller.{self.controller.type}"
         )
@@ -453,74 +535,9 @@ class Scenario:
 # ------------------------------------------------------------------------------- schema pass
 
 
-def _strip_optional(tp):
-    if typing.get_origin(tp) is typing.Union:
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        if len(args) == 1:
-            return args[0]
-    return tp
-
-
-def _normalize(data, schema, key: str):
-    """Checks ``data`` against ``schema`` and returns it with numbers as floats where the schema
-    says float: unknown keys, wrong types and non-finite numbers are refused with the dotted key."""
-    schema = _strip_optional(schema)
-    where = key or "<top>"
-    if dc.is_dataclass(schema):
-        if data is None:
-            return {}
-        if not isinstance(data, dict):
-            raise ConfigError(f"{where}: expected a mapping, got {type(data).__name__}")
-        hints = typing.get_type_hints(schema)
-        fields = {f.name for f in dc.fields(schema)}
-        out = {}
-        for k, v in data.items():
-            sub = f"{key}.{k}" if key else k
-            if k not in fields:
-                raise ConfigError(f"{sub}: unknown key; valid keys here: {sorted(fields)}")
-            out[k] = _normalize(v, hints[k], sub)
-        return out
-    origin = typing.get_origin(schema)
-    if origin is dict:
-        if not isinstance(data, dict):
-            raise ConfigError(f"{key}: expected a mapping, got {type(data).__name__} ({data!r})")
-        kt, vt = typing.get_args(schema)
-        return {
-            _normalize(k, kt, f"{key} key"): _normalize(v, vt, f"{key}.{k}")
-            for k, v in data.items()
-        }
-    if origin in (list, list):
-        if not isinstance(data, list):
-            raise ConfigError(f"{key}: expected a list, got {type(data).__name__} ({data!r})")
-        (inner,) = typing.get_args(schema)
-        return [_normalize(v, inner, f"{key}[{i}]") for i, v in enumerate(data)]
-    if schema is float:
-        value = data
-        if isinstance(data, str):  # PyYAML (YAML 1.1) reads 1.0e5 as a string
-            try:
-                value = float(data)
-            except ValueError:
-                raise ConfigError(f"{key}: expected a number, got str ({data!r})") from None
-        elif isinstance(data, bool) or not isinstance(data, (int, float)):
-            raise ConfigError(f"{key}: expected a number, got {type(data).__name__} ({data!r})")
-        if not math.isfinite(value):
-            raise ConfigError(f"{key}: expected a finite number, got {value!r}")
-        return float(value)
-    if schema is int:
-        if isinstance(data, bool) or not isinstance(data, int):
-            raise ConfigError(f"{key}: expected an integer, got {type(data).__name__} ({data!r})")
-    elif schema is bool:
-        if not isinstance(data, bool):
-            raise ConfigError(f"{key}: expected true/false, got {type(data).__name__} ({data!r})")
-    elif schema is str:
-        if not isinstance(data, str):
-            raise ConfigError(f"{key}: expected a string, got {type(data).__name__} ({data!r})")
-    return data
-
-
 def _load_typed(schema, data):
-    """``data`` (normalized by :func:`_normalize`) as a ``schema`` instance, with Drake's
-    ``yaml_load_typed`` (mappings are merged into the defaults)."""
+    """``data`` (normalized by :func:`~drake_coop._schema.normalize_schema`) as a ``schema``
+    instance, with Drake's ``yaml_load_typed`` (mappings are merged into the defaults)."""
     if not data:
         return schema()
     return yaml_load_typed(schema=schema, data=yaml_dump(data))
@@ -559,13 +576,13 @@ def _load_controller(raw) -> ControllerConfig:
                 f"'{kind}'); remove 'controller.{k}' (older files listed every controller's block)"
             )
         raise ConfigError(f"controller.{k}: unknown key; valid keys here: ['type', '{kind}']")
-    block = _normalize(raw.get(kind), spec.config_type, f"controller.{kind}")
+    block = normalize_schema(raw.get(kind), spec.config_type, f"controller.{kind}")
     return ControllerConfig(
         kind, _load_typed(spec.config_type, block) if block else spec.default_config()
     )
 
 
-def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
+def load_scenario_text(text: str, *, filename: str = "<string>", base_dir=None) -> Scenario:
     """Parses and validates a scenario from YAML text.
 
     Raises:
@@ -593,8 +610,18 @@ def load_scenario_text(text: str, *, filename: str = "<string>") -> Scenario:
     try:
         raw = dict(raw)
         controller = _load_controller(raw.pop("controller", None))
-        scenario = _load_typed(Scenario, _normalize(raw, Scenario, ""))
+        directives = []
+        world = raw.get("world")
+        if isinstance(world, dict):
+            world = raw["world"] = dict(world)
+            directives = parse_directives(world.pop("directives", None), "world.directives")
+            if isinstance(world.get("object"), str):  # a shorthand world's object by name
+                world["object"] = {"name": world["object"]}
+        scenario = _load_typed(Scenario, normalize_schema(raw, Scenario, ""))
         scenario.controller = controller
+        scenario.world.directives = directives
+        scenario.world.base_dir = base_dir
+        scenario.source = filename
         scenario.validate()
     except ConfigError as err:
         raise ScenarioError(f"{filename}: {err}") from None
@@ -623,7 +650,7 @@ def dump_scenario(scenario: Scenario) -> str:
 def load_scenario(name_or_path: str) -> Scenario:
     """Loads ``diagrams/<name>.yaml`` or a scenario file path; see :func:`load_scenario_text`."""
     path = scenario_path(name_or_path)
-    scenario = load_scenario_text(path.read_text(), filename=str(path))
+    scenario = load_scenario_text(path.read_text(), filename=str(path), base_dir=path.parent)
     scenario.name = scenario.name or path.stem
     return scenario
 

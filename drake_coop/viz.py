@@ -26,12 +26,24 @@ ARROW_RADIUS = 0.006  # [m]
 HEAD_LENGTH = 0.03  # [m]
 
 
-#: Camera (position, target) per model set [m], looking from the front-right and above.
-CAMERAS = {
-    "abdallah": ((0.95, 1.45, 0.15), (0.0, 0.25, -0.4)),
-    "planar_cell": ((0.1, -0.45, 0.75), (0.07, 0.0, 0.0)),
-    "fingers": ((0.13, -0.17, 0.09), (0.0, 0.0, 0.01)),
-}
+#: The camera looks at the world's bounding box from this direction (right, front, above) ...
+CAMERA_DIRECTION = np.array([0.55, 0.75, 0.35])
+#: ... from this many times the box's largest extent away (at least CAMERA_MIN_DISTANCE) [m].
+CAMERA_DISTANCE_FACTOR = 1.6
+CAMERA_MIN_DISTANCE = 0.25
+
+
+def camera_pose(handles) -> tuple[np.ndarray, np.ndarray]:
+    """(position, target) of a camera framing the world: the target is the centre of the box of
+    the bodies' origins and the object at the default pose, the camera along
+    :data:`CAMERA_DIRECTION` at :data:`CAMERA_DISTANCE_FACTOR` times its largest extent."""
+    from drake_coop.plant.directives_world import world_bounding_box
+
+    lo, hi = world_bounding_box(handles)
+    target = 0.5 * (lo + hi)
+    d = max(CAMERA_MIN_DISTANCE, CAMERA_DISTANCE_FACTOR * float(np.max(hi - lo)))
+    u = CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
+    return target + d * u, target
 
 
 def start_meshcat(port: int | None = None) -> Meshcat:
@@ -47,12 +59,12 @@ def start_meshcat(port: int | None = None) -> Meshcat:
     return Meshcat(params)
 
 
-def set_scene(meshcat: Meshcat, model_set: str) -> None:
-    """Hides the grid and axes (the humanoid hangs below z = 0) and points the camera at the
-    robot."""
+def set_scene(meshcat: Meshcat, handles) -> None:
+    """Hides the grid and axes (a world may hang below z = 0) and points the camera at the
+    world's bounding box (:func:`camera_pose`)."""
     meshcat.SetProperty("/Grid", "visible", False)
     meshcat.SetProperty("/Axes", "visible", False)
-    position, target = CAMERAS[model_set]
+    position, target = camera_pose(handles)
     meshcat.SetCameraPose(np.array(position, dtype=float), np.array(target, dtype=float))
 
 

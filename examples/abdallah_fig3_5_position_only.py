@@ -75,7 +75,7 @@ def build(meshcat=None):
         ),
     }
     if meshcat is not None:
-        viz.set_scene(meshcat, "abdallah")
+        viz.set_scene(meshcat, world)
         viz.add_visualizer(builder, world.scene_graph, meshcat, 30.0)
     return builder.Build(), world, logs, traj
 

@@ -25,6 +25,7 @@ PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "drake_coop"
 LAYERS = {
     "drake_coop": 0,
     "errors": 0,
+    "_schema": 0,
     "resources": 0,
     "math": 1,
     "plant": 2,

@@ -67,7 +67,6 @@ def test_list_has_descriptions():
             "controller: {type: magic}",
             r"controller\.type: expected one of \[.*'joint_pd'.*\], got 'magic'",
         ),
-        ("initial: {q_deg: [1, 2]}", r"initial\.q_deg: expected 14 angles"),
         ("world: [1, 2]", r"world: expected a mapping"),
         ("simulation: {integrator: euler_forward}", r"simulation\.integrator: expected one of"),
     ],

@@ -7,12 +7,12 @@ scenario: szewczyk_humanoid_transport
 compute: [stability]
 stability: {shared_equilibrium: true}
 parameters:
-  controller.distributed_impedance_3d.right.x.damping: {log_space: [2.0, 1000.0], num: 8}
-  controller.distributed_impedance_3d.right.x.force_gain: {log_space: [1.0e-3, 1.0], num: 8}
+  controller.distributed_impedance_3d.hands.right.x.damping: {log_space: [2.0, 1000.0], num: 8}
+  controller.distributed_impedance_3d.hands.right.x.force_gain: {log_space: [1.0e-3, 1.0], num: 8}
 plot:
-  x: controller.distributed_impedance_3d.right.x.damping
-  y: controller.distributed_impedance_3d.right.x.force_gain
+  x: controller.distributed_impedance_3d.hands.right.x.damping
+  y: controller.distributed_impedance_3d.hands.right.x.force_gain
   boundary: eq25_humanoid_right_x
   labels:
-    controller.distributed_impedance_3d.right.x.damping: "b of the right hand's x [N·s/m]"
-    controller.distributed_impedance_3d.right.x.force_gain: "k_F of the right hand's x [m/(s·N)]"
+    controller.distributed_impedance_3d.hands.right.x.damping: "b of the right hand's x [N·s/m]"
+    controller.distributed_impedance_3d.hands.right.x.force_gain: "k_F of the right hand's x [m/(s·N)]"

@@ -14,6 +14,7 @@ import json
 import pathlib
 
 import numpy as np
+from pydrake.multibody.tree import RpyFloatingJoint
 from pydrake.systems.analysis import Simulator
 
 from drake_coop.analysis.linearize import (
@@ -26,6 +27,16 @@ from drake_coop.analysis.linearize import (
 from drake_coop.analysis.report import pole_plot, stability_report
 from drake_coop.errors import DrakeCoopError, SimulationError
 from drake_coop.runner import build, configure_integrator
+
+
+def is_discrete_world(scenario) -> bool:
+    """True when the scenario's world is a discrete plant (frictional contact on SAP): its loop
+    is analysed by the sampled period map, not by a continuous linearization."""
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_coop.plant.shorthands import add_world
+
+    return add_world(DiagramBuilder(), scenario).plant.time_step() > 0.0
 
 
 def expected_structural_zeros(built, context) -> dict | None:
@@ -45,7 +56,7 @@ def analyze(
     expected count and reason), ``slowest_mode``, ``fastest_mode``, ``offending_modes``,
     ``verdict``, and ``szewczyk_conditions`` / ``sampled`` where they apply.
     """
-    if scenario.world.model_set == "fingers":
+    if is_discrete_world(scenario):
         return _analyze_discrete(scenario, settle_time, out_dir)
     analysis = analysis_scenario(scenario)
     built = build(analysis, loggers=False)
@@ -53,9 +64,7 @@ def analyze(
     start = None
     settle = scenario.simulation.duration if settle_time is None else float(settle_time)
     do_sampled = (
-        sampled is None
-        and scenario.controller.is_sampled
-        and scenario.world.model_set == "planar_cell"
+        sampled is None and scenario.controller.is_sampled and built.handles.planar
     ) or sampled
     settled = None
     diverged = None
@@ -71,7 +80,11 @@ def analyze(
     out = {
         "scenario": scenario.name,
         "analysis_variant": "continuous controllers"
-        + (", RpyFloatingJoint object" if scenario.world.model_set == "abdallah" else ""),
+        + (
+            ", RpyFloatingJoint object"
+            if isinstance(built.handles.object_joint, RpyFloatingJoint)
+            else ""
+        ),
         "settle_time_s": settle,
         "equilibrium_time_s": float(ctx.get_time()),
         "method": model.method,

@@ -36,8 +36,9 @@ def analysis_scenario(scenario, **overrides):
     """
     s = copy.deepcopy(scenario)
     s.controller = s.controller.continuous()
-    if s.world.model_set == "abdallah":
-        s.world.object_joint = "rpy"
+    # a free 3-D object gets an RpyFloatingJoint (no quaternion norm constraint, whose
+    # spurious zero eigenvalue would pollute the spectrum); planar and finger worlds keep theirs
+    s.world.object_joint = "rpy"
     for path, value in overrides.items():
         set_by_path(s, path, value)
     s.validate()

@@ -45,7 +45,7 @@ PSD_RTOL = 1e-10
 def _rows(world, contact) -> list:
     if contact.kind is ContactKind.HAND:
         return list(range(6))
-    return [0, 1] if world.model_set == "planar_cell" else [0, 1, 2]
+    return [0, 1] if world.planar else [0, 1, 2]
 
 
 #: Agreement of the compiled route with the Drake route at construction [relative to max |Γ|].
@@ -94,7 +94,7 @@ class LivePlantOscm:
 
         w = self.world
         full = all(len(r) == c.kind.rows for c, r in zip(w.contacts, self.rows))
-        if not (available() and full and w.model_set == "abdallah"):
+        if not (available() and full and w.description is not None):
             return None
         if not isinstance(w.object_joint, QuaternionFloatingJoint):
             return None
@@ -103,8 +103,12 @@ class LivePlantOscm:
         from drake_coop.plant import make_arms_model_plant
         from drake_coop.systems.kinematics import CompiledArmModel
 
-        arms = make_arms_model_plant(w.model_set)
-        if [c.robot_frame.name() for c in w.contacts] != list(arms.frame_names):
+        arms = make_arms_model_plant(w)
+        scoped = [
+            f"{w.plant.GetModelInstanceName(c.robot_frame.model_instance())}::{c.robot_frame.name()}"
+            for c in w.contacts
+        ]
+        if scoped != list(arms.frame_names):
             return None
         model = CompiledArmModel.from_plant(arms.plant, arms.frame_names, arms.kinds)
         if model is None:
@@ -299,31 +303,9 @@ def osim_for_scenario(scenario) -> OscmReport:
     """The live-plant OSCM at the scenario's initial configuration."""
     from pydrake.systems.framework import DiagramBuilder
 
-    from drake_coop.plant import add_abdallah_world, add_planar_cell
+    from drake_coop.plant.shorthands import add_world
 
-    w = scenario.world
-    if w.model_set == "abdallah":
-        q0 = np.deg2rad(scenario.initial.q_deg) if scenario.initial.q_deg else None
-        world = add_abdallah_world(DiagramBuilder(), grasp=w.grasp, q0=q0)
-    elif w.model_set == "fingers":
-        from drake_coop.plant.fingers_world import add_fingers_world
-
-        world = add_fingers_world(
-            DiagramBuilder(),
-            object=w.object,
-            contact=w.contact,
-            squeeze=scenario.contact_preload,
-            object_mass=w.object_mass,
-            object_inertia=w.object_inertia or None,
-        )
-    else:
-        world = add_planar_cell(
-            DiagramBuilder(),
-            object=w.object,
-            grasp=w.grasp,
-            object_pose=scenario.initial.object_pose,
-            elbows=tuple(scenario.initial.elbows),
-        )
+    world = add_world(DiagramBuilder(), scenario)
     live = LivePlantOscm(world)
     return live.compute(world.plant.GetPositions(live.context))
 
@@ -336,7 +318,7 @@ def pairwise_squeeze_residual(scenario, report: OscmReport) -> float:
     from drake_coop.math.grasp import unit_vector
     from drake_coop.plant.fingers_world import finger_grasp_points
 
-    points, _ = finger_grasp_points(scenario.world.object)
+    points, _ = finger_grasp_points(scenario.world.object_name)
     S = np.linalg.qr(report.squeeze_basis)[0]
     worst = 0.0
     for i, j in ((0, 1), (1, 2), (0, 2)):

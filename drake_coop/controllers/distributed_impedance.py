@@ -28,10 +28,19 @@ __all__ = ["SPEC"]
 class DistributedImpedanceSpec(ControllerSpec):
     name = "distributed_impedance"
     config_type = DistributedImpedanceConfig
-    model_sets = ("planar_cell",)
     description = (
         "Szewczyk's distributed impedance: one controller per arm, shared reference planner"
     )
+
+    def check_world(self, config, world, where):
+        """A planar object (Szewczyk's cell: x, y, θ) held by point contacts."""
+        if not world.planar or any(c.kind.rows != 3 for c in world.contacts):
+            raise ConfigError(
+                f"{where}: the planar distributed impedance drives a planar object (a "
+                f"PlanarJoint) held by point contacts; the world's object joint is "
+                f"{type(world.object_joint).__name__} with contacts "
+                f"{[c.kind.name for c in world.contacts]} (use distributed_impedance_3d)"
+            )
 
     def check_scenario(self, config, scenario, where):
         super().check_scenario(config, scenario, where)
@@ -62,7 +71,7 @@ class DistributedImpedanceSpec(ControllerSpec):
             )
             wall = None
         else:
-            touch_x = wall_face_x(world) - OBJECT_CONTACT_RADIUS[scenario.world.object]
+            touch_x = wall_face_x(world) - OBJECT_CONTACT_RADIUS[scenario.world.object_name]
             path, force_traj, holds = contact_task_profile(
                 start=(x0, y0, th0),
                 touch_x=touch_x,

@@ -1,5 +1,6 @@
 """``controller.type: distributed_impedance_3d`` — Szewczyk's distributed impedance in 3-D on the
-two-arm humanoid: one 6-D impedance controller per arm and the shared SE(3) reference planner
+two arms holding an object with hand grasps (the humanoid, two Pandas, a user's arms): one 6-D
+impedance controller per arm and the shared SE(3) reference planner
 (:func:`drake_coop.systems.distributed_impedance_3d.add_distributed_impedance_3d`).
 
 The block is :class:`~drake_coop.systems.distributed_impedance_3d.DistributedImpedance3dConfig`;
@@ -34,7 +35,8 @@ def stability_conditions(config: DistributedImpedance3dConfig, world, planner) -
         {name: {"ok": bool, "margin": float}}.
     """
     out = {}
-    for arm in ("right", "left"):
+    arms = [c.name for c in world.contacts]
+    for arm in arms:
         for comp in COMPONENTS:
             g = getattr(config.gains(arm), comp)
             if g.force_gain > 0:
@@ -48,18 +50,14 @@ def stability_conditions(config: DistributedImpedance3dConfig, world, planner) -
     F, _ = planner.desired_wrenches(
         R_o, np.zeros(3), np.zeros(3), np.zeros(3), config.internal_force, np.zeros(6)
     )
-    free = set(config.force_controlled())
+    free = set(config.force_controlled(arms))
     selection = [
         6 * k + j
-        for k, arm in enumerate(("right", "left"))
+        for k, arm in enumerate(arms)
         for j, comp in enumerate(COMPONENTS)
         if f"{arm}.{comp}" not in free
     ]
-    stiffness = [
-        getattr(config.gains(arm), comp).stiffness
-        for arm in ("right", "left")
-        for comp in COMPONENTS
-    ]
+    stiffness = [getattr(config.gains(arm), comp).stiffness for arm in arms for comp in COMPONENTS]
     r21 = stability.hand_stiffness_condition(
         r, rotations, selection, np.array(stiffness)[selection], wrenches=F
     )
@@ -70,11 +68,20 @@ def stability_conditions(config: DistributedImpedance3dConfig, world, planner) -
 class DistributedImpedance3dSpec(ControllerSpec):
     name = "distributed_impedance_3d"
     config_type = DistributedImpedance3dConfig
-    model_sets = ("abdallah",)
     description = (
-        "Szewczyk's distributed impedance in 3-D: one 6-D controller per 7-DOF arm, shared "
-        "SE(3) planner"
+        "Szewczyk's distributed impedance in 3-D: one 6-D controller per arm, shared SE(3) planner"
     )
+
+    def check_world(self, config, world, where):
+        """Two arms, each holding the object with one hand grasp (6-D contact)."""
+        kinds = {c.kind.name for c in world.contacts}
+        if len(world.contacts) != 2 or kinds != {"HAND"}:
+            raise ConfigError(
+                f"{where}: the 3-D distributed impedance drives two arms with one hand grasp "
+                f"each (its planner squeezes along the hand-hand axis); the world has "
+                f"{len(world.contacts)} contacts of kinds {sorted(kinds)}"
+            )
+        config.check_arms([c.name for c in world.contacts], where)
 
     def check_scenario(self, config, scenario, where):
         super().check_scenario(config, scenario, where)
@@ -126,7 +133,9 @@ class DistributedImpedance3dSpec(ControllerSpec):
                 "controller": {
                     "type": self.name,
                     "control_period_s": cfg.control_period,
-                    "force_controlled_components": cfg.force_controlled(),
+                    "force_controlled_components": cfg.force_controlled(
+                        [c.name for c in world.contacts]
+                    ),
                 },
                 "stability_conditions": conditions,
             }
@@ -159,7 +168,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             hold_time=path.end_time,
             internal_force_scale=1.0,
             internal_force_reference=f12_ref,
-            saturation=[ctrl.torque_saturated[a] for a in ("right", "left")],
+            saturation=[ctrl.torque_saturated[c.name] for c in world.contacts],
             tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],
         )
 

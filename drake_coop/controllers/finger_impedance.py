@@ -135,8 +135,17 @@ class FingerImpedanceConfig(ObjectImpedanceConfig):
 class FingerImpedanceSpec(ControllerSpec):
     name = "finger_impedance"
     config_type = FingerImpedanceConfig
-    model_sets = ("fingers",)
     description = "Abdallah's object impedance with three frictional finger contacts"
+
+    def check_world(self, config, world, where):
+        """Frictional fingertip contacts sensed from the plant's contact results."""
+        if not world.frictional_contacts:
+            raise ConfigError(
+                f"{where}: the finger controller needs frictional fingertip contacts (a fingers "
+                f"world); this world's grasps are {world.grasp.model} "
+                f"{[c.kind.name for c in world.contacts]} "
+                "elements (use object_impedance)"
+            )
 
     def validate(self, config, where):
         config.validate(where)
@@ -198,7 +207,7 @@ class FingerImpedanceSpec(ControllerSpec):
 
         F_des = np.array(cfg.desired_wrench, float) if cfg.desired_wrench else np.zeros(6)
         b.Connect(constant_source(b, F_des, "desired_wrench"), ctrl.get_input_port_desired_wrench())
-        names = [j.name() for j in world.arm_joints]
+        names = world.joint_names
         q0 = plant.GetPositions(ctx)[world.arm_position_indices]
         b.Connect(
             constant_source(b, cfg.joint_reference(names, q0), "joint_reference"),

@@ -43,21 +43,28 @@ class JointPdConfig:
 class JointPdSpec(ControllerSpec):
     name = "joint_pd"
     config_type = JointPdConfig
-    model_sets = ("abdallah",)
     description = "joint PD with gravity and grasp-force compensation (baseline)"
 
     def check_scenario(self, config, scenario, where):
         super().check_scenario(config, scenario, where)
-        n = len(scenario.initial.q_deg) if scenario.initial.q_deg else 14
-        if config.q_ref_deg and len(config.q_ref_deg) != n:
+        n = len(scenario.initial.q_deg) if scenario.initial.q_deg else None
+        if n is not None and config.q_ref_deg and len(config.q_ref_deg) != n:
             raise ConfigError(
                 f"{where}.q_ref_deg: expected {n} angles [deg], got {len(config.q_ref_deg)}"
+            )
+
+    def check_world(self, config, world, where):
+        n = world.num_arm_dofs
+        if config.q_ref_deg and len(config.q_ref_deg) != n:
+            raise ConfigError(
+                f"{where}.q_ref_deg: expected {n} angles (the arms' joints {world.joint_names}) "
+                f"[deg], got {len(config.q_ref_deg)}"
             )
 
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
         model = ArmModel.from_arms_plant(
-            make_arms_model_plant(world.model_set, effort_limits=request.effort_limits)
+            make_arms_model_plant(world, effort_limits=request.effort_limits)
         )
         ctrl = b.AddSystem(JointPdController(model, cfg.kp, cfg.kd))
         ctrl.set_name("joint_pd")

@@ -32,7 +32,6 @@ FORCE_BAND_N = 0.5
 class ObjectImpedanceSpec(ControllerSpec):
     name = "object_impedance"
     config_type = ObjectImpedanceConfig
-    model_sets = ("abdallah",)
     description = "Abdallah's object impedance with closed-chain task definition"
 
     def check_scenario(self, config, scenario, where):
@@ -49,8 +48,30 @@ class ObjectImpedanceSpec(ControllerSpec):
                 f"{where}.follow_task: the desired pose follows the transport task; expected "
                 f"task.kind 'transport', got {scenario.task.kind!r}"
             )
+
+    def check_world(self, config, world, where):
+        """Hand grasps on at least two arms, the gains' joint names among the world's, and a
+        closed-chain null space for the secondary joint task when it has stiffness."""
+        kinds = sorted({c.kind.name for c in world.contacts})
+        if len(world.contacts) < 2 or kinds != ["HAND"]:
+            raise ConfigError(
+                f"{where}: Abdallah's object impedance needs at least two hand grasps (6-D "
+                f"contacts); the world has {len(world.contacts)} contacts of kinds {kinds}"
+            )
         # the gains are built (and so their definiteness checked) with the world's joint names
-        config.validate(where, joint_names=[f"q{i}" for i in range(1, 15)])
+        config.validate(where, joint_names=world.joint_names)
+        stiffened = sorted(n for n, k in config.joint_stiffness.items() if k != 0.0)
+        if stiffened:
+            dim = closed_chain_null_space(config, world)["null_space_dimension"]
+            if dim == 0:
+                n = world.num_arm_dofs
+                raise ConfigError(
+                    f"{where}.joint_stiffness: the world leaves no closed-chain joint null space "
+                    f"for the secondary task ({len(world.contacts)} hand grasps on {n} joints, "
+                    f"task '{config.task}': E·J has full rank {n}), so joints {stiffened} "
+                    "cannot be stiffened; remove joint_stiffness and joint_reference_deg to run "
+                    "the primary task alone"
+                )
 
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
@@ -74,7 +95,7 @@ class ObjectImpedanceSpec(ControllerSpec):
             if cfg.desired_rpy_deg
             else RollPitchYaw(X_WO.rotation()).vector()
         )
-        names = [j.name() for j in world.arm_joints]
+        names = world.joint_names
         q0 = plant.GetPositions(ctx)[world.arm_position_indices]
         q_ref = cfg.joint_reference(names, q0)
         F_des = np.array(cfg.desired_wrench, float) if cfg.desired_wrench else np.zeros(6)
@@ -242,15 +263,9 @@ def settling_metrics(t, f, reference: float, band: float) -> dict:
     }
 
 
-def _expected_structural_zeros(ctrl, world, context) -> dict:
-    """The closed loop has a continuum of equilibria along the closed-chain null-space directions
-    without joint stiffness: dim null(Ĵ) − rank(Nᵀ K_j N) zero eigenvalues (N a basis of
-        null(Ĵ))."""
-    law = ctrl.law
-    model = ctrl.kinematics.model
-    plant_ctx = world.plant.GetMyContextFromRoot(context)
-    x = world.plant.GetPositionsAndVelocities(plant_ctx)
-    q = x[world.arm_position_indices]
+def _null_space(law, model, q) -> dict:
+    """The closed-chain null space of the secondary task at q: its dimension dim null(Ĵ) (Ĵ = E J,
+    Abdallah Eq. 10) and the rank of the joint stiffness on it, rank(Nᵀ K_j N)."""
     s = model.evaluate(q, np.zeros(q.size))
     p_O = s.p.mean(axis=0)
     r = s.p - p_O
@@ -258,10 +273,31 @@ def _expected_structural_zeros(ctrl, world, context) -> dict:
     Nb = null_space(E @ s.J)
     dim = Nb.shape[1]
     rank_k = numerical_rank(Nb.T @ law.joint_gains.stiffness @ Nb) if dim else 0
+    return {"null_space_dimension": int(dim), "stiffened_directions": int(rank_k)}
+
+
+def closed_chain_null_space(config, world) -> dict:
+    """:func:`_null_space` of ``config``'s law on ``world`` at its start pose (the world's own
+    arms model), for the check that a task's joint stiffness has a null space to act in."""
+    from drake_coop.plant.arms_plant import make_arms_model_plant
+    from drake_coop.systems.kinematics import ArmModel
+
+    model = ArmModel.from_arms_plant(make_arms_model_plant(world, effort_limits=False))
+    ctx = world.plant.CreateDefaultContext()
+    q = world.plant.GetPositions(ctx)[world.arm_position_indices]
+    return _null_space(config.law(world), model, q)
+
+
+def _expected_structural_zeros(ctrl, world, context) -> dict:
+    """The closed loop has a continuum of equilibria along the closed-chain null-space directions
+    without joint stiffness: dim null(Ĵ) − rank(Nᵀ K_j N) zero eigenvalues (N a basis of
+    null(Ĵ))."""
+    plant_ctx = world.plant.GetMyContextFromRoot(context)
+    x = world.plant.GetPositionsAndVelocities(plant_ctx)
+    out = _null_space(ctrl.law, ctrl.kinematics.model, x[world.arm_position_indices])
     return {
-        "count": int(dim - rank_k),
-        "null_space_dimension": int(dim),
-        "stiffened_directions": int(rank_k),
+        "count": out["null_space_dimension"] - out["stiffened_directions"],
+        **out,
         "reason": "closed-chain null-space directions without joint stiffness (K_j = 0 there): "
         "a continuum of equilibria, each a zero eigenvalue",
     }

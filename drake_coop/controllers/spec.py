@@ -5,7 +5,8 @@ instance of a :class:`ControllerSpec` subclass. The spec owns
 
 * its configuration dataclass (:attr:`ControllerSpec.config_type`, the scenario file's
   ``controller.<type>`` block, loaded with Drake's ``yaml_load_typed``) and its validation;
-* the worlds it can drive (:attr:`ControllerSpec.model_sets`);
+* what it needs of a world, checked from the world's structure
+  (:meth:`ControllerSpec.check_world`: contact kinds, number of arms, null-space dimension);
 * how it is added to a diagram (:meth:`ControllerSpec.add`, which returns a
   :class:`ControllerSetup` with its ports, references, metrics, plots and the structural zeros
   the linear analysis should expect);
@@ -144,13 +145,11 @@ class ControllerSpec(abc.ABC):
     Class attributes:
         name: the scenario file's ``controller.type``; equals the module name.
         config_type: the dataclass of the ``controller.<name>`` block (``validate(where)``).
-        model_sets: the worlds (``world.model_set``) it can drive.
         description: one line for ``drake-coop`` and the docs.
     """
 
     name: ClassVar[str]
     config_type: ClassVar[type]
-    model_sets: ClassVar[tuple[str, ...]]
     description: ClassVar[str] = ""
 
     def default_config(self):
@@ -163,12 +162,9 @@ class ControllerSpec(abc.ABC):
         config.validate(where)
 
     def check_scenario(self, config, scenario: ScenarioLike, where: str) -> None:
-        """Checks the combination of this controller with the scenario's world (at load time)."""
-        if scenario.world.model_set not in self.model_sets:
-            raise ConfigError(
-                f"{where}: controller '{self.name}' drives {list(self.model_sets)}, "
-                f"got world.model_set '{scenario.world.model_set}'"
-            )
+        """Checks the combination of this controller with the scenario's settings (at load
+        time, before any world is built); what it needs of the world itself is
+        :meth:`check_world`."""
         if scenario.world.grasp.model == "rigid" and self.control_period(config) == 0.0:
             # the rigid grasp's force sensor reads the discrete plant's accelerations, which
             # depend on the actuation: a continuous controller closes an algebraic loop
@@ -181,6 +177,13 @@ class ControllerSpec(abc.ABC):
                 f"world.grasp.model: 'rigid' needs a sampled controller ({need}): its grasp-force "
                 "sensor reads the plant's accelerations, an algebraic loop with a continuous one"
             )
+
+    def check_world(self, config, world, where: str) -> None:
+        """Checks what this controller needs of the built world (``world``: its
+        :class:`~drake_coop.plant.world.WorldHandles`) from its structure: contact kinds, the
+        number of arms, joint names, the null space a task needs. Called by the runner before
+        the controller is added; raises ConfigError with a one-line reason (default: none)."""
+        return None
 
     def contact_preload(self, config) -> float:
         """The internal force an established grasp starts with under this controller [N]

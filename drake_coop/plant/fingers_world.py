@@ -244,6 +244,7 @@ def add_fingers_world(
         arm_velocity_indices=vel,
         grasp=GraspConfig(),
         arms={f"finger{i}": slice(3 * (i - 1), 3 * i) for i in (1, 2, 3)},
+        arms_model=hand_arms_model,
     )
     handles.finger_grasp = FingerGrasp(
         object, points, normals, contact, squeeze, -fn[:, None] * normals
@@ -282,3 +283,14 @@ def _set_contact_properties(plant, scene_graph, contact: FingerContactConfig) ->
             else:
                 props.AddProperty("material", key, value)
         scene_graph.AssignRole(plant.get_source_id(), gid, props, RoleAssign.kReplace)
+
+
+def hand_arms_model(arm=None, effort_limits=True):
+    """The three-finger hand's controller model (all nine joints; the fingertip sphere centres
+    as point contacts: a finger controller evaluates its Jacobians at the sensed contact points
+    on the distal links, :mod:`drake_coop.systems.finger_impedance`)."""
+    from drake_coop.math.grasp import ContactKind
+    from drake_coop.plant.world import ArmsPlant
+
+    plant, joints = make_hand_plant(effort_limits=effort_limits)
+    return ArmsPlant(plant, joints, ["tip1", "tip2", "tip3"], [ContactKind.POINT] * 3)

@@ -172,6 +172,7 @@ def add_planar_cell(
         arm_velocity_indices=vel,
         grasp=grasp,
         arms={"arm1": slice(0, 2), "arm2": slice(2, 4)},
+        arms_model=planar_arms_model,
     )
     x, y, th = (float(v) for v in object_pose)
     X_WO = RigidTransform(RotationMatrix.MakeZRotation(th), [x, y, 0.0])
@@ -263,3 +264,22 @@ def planar_initial_arm_angles(
             p_target = p_target + squeeze / k_c * u
         q.extend(planar_two_link_ik(X_WB.translation()[:2], yaw, (l1, l2), p_target, elbow=elbow))
     return np.array(q)
+
+
+def planar_arms_model(arm=None, effort_limits=True):
+    """The planar cell's controller model: one arm's own plant (``arm`` "arm1" or "arm2"; a
+    distributed controller), its fingertip a point contact."""
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from drake_coop.plant.world import ArmsPlant, add_actuators, check_choice, make_parser
+
+    check_choice("arm", str(arm), PLANAR_ARMS)
+    plant = MultibodyPlant(0.0)
+    parser = make_parser(plant)
+    (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[str(arm)])
+    joints = [plant.GetJointByName(n, inst) for n in ("shoulder", "elbow")]
+    add_actuators(plant, joints)
+    if not effort_limits:
+        plant.RemoveAllJointActuatorEffortLimits()
+    plant.Finalize()
+    return ArmsPlant(plant, joints, ["fingertip"], [ContactKind.POINT])

@@ -15,10 +15,11 @@ from pydrake.multibody.tree import PlanarJoint, RpyFloatingJoint
 
 from drake_coop.errors import ShapeError, UnknownNameError
 from drake_coop.plant.grasp_models import GraspConfig
-from drake_coop.resources import package_xml
 
 __all__ = [
     "OBJECT_JOINTS",
+    "ArmsPlant",
+    "frame_by_name",
     "WorldHandles",
     "add_arm_state_selector",
     "make_parser",
@@ -34,7 +35,8 @@ class WorldHandles:
     """What :func:`add_abdallah_world` and :func:`add_planar_cell` return.
 
     Attributes:
-        model_set: "abdallah", "planar_cell" or "fingers".
+        model_set: the world's name (a shorthand such as "abdallah", or a world file's stem);
+            informational: nothing decides by it.
         plant, scene_graph: the MultibodyPlant and SceneGraph in the builder.
         robot_instances: model instance per robot name.
         object_instance, object_body, object_joint: the manipulated object and its joint.
@@ -46,6 +48,13 @@ class WorldHandles:
         wall_instance: the contact task's wall (planar cell only).
         finger_grasp: the finger world's grasp points, normals and contact configuration
             (:class:`~drake_coop.plant.fingers_world.FingerGrasp`; finger world only).
+        description: the :class:`~drake_coop.plant.world_description.WorldDescription` a
+            directives world was built from (None for the code-built worlds).
+        notes: what the world builder decided for the user (actuators added, joints locked),
+            for the run log.
+        arms_model: callable ``(arm=None, effort_limits=True) -> ArmsPlant``: the controllers'
+            arms-only plant of this world
+            (:func:`~drake_coop.plant.arms_plant.make_arms_model_plant`).
     """
 
     model_set: str
@@ -63,6 +72,28 @@ class WorldHandles:
     arms: dict
     wall_instance: object = None
     finger_grasp: Any = None
+    description: Any = None
+    notes: list = dc.field(default_factory=list)
+    arms_model: Any = None
+
+    @property
+    def planar(self) -> bool:
+        """True when the object moves in a plane (a PlanarJoint: Szewczyk's planar cell)."""
+        return isinstance(self.object_joint, PlanarJoint)
+
+    @property
+    def frictional_contacts(self) -> bool:
+        """True when the grasps are frictional point contacts sensed from the plant's contact
+        results (the finger world), not grasp elements."""
+        return self.finger_grasp is not None
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The arm joints' names as gains and references name them: the joint's own name, or
+        ``<arm>/<joint>`` where two arms have a joint of that name (two copies of a robot)."""
+        plain = [j.name() for j in self.arm_joints]
+        arm_of = {k: a for a, sl in self.arms.items() for k in range(sl.start, sl.stop)}
+        return [f"{arm_of[k]}/{n}" if plain.count(n) > 1 else n for k, n in enumerate(plain)]
 
     @property
     def num_arm_dofs(self) -> int:
@@ -74,10 +105,23 @@ class WorldHandles:
         return sum(c.dim for c in self.contacts)
 
 
+def frame_by_name(plant, name: str):
+    """The frame ``name`` of ``plant``: a scoped name ``instance::frame`` (what a directives
+    world's controller model uses: two copies of a robot have frames of the same name) or a
+    name unique in the plant. Raises Drake's RuntimeError when there is none."""
+    if "::" in name:
+        scope, local = name.rsplit("::", 1)
+        return plant.GetFrameByName(local, plant.GetModelInstanceByName(scope))
+    return plant.GetFrameByName(name)
+
+
 def make_parser(plant: MultibodyPlant) -> Parser:
-    """A Parser on ``plant`` that resolves ``package://drake_coop/...``."""
+    """A Parser on ``plant`` that resolves ``package://drake_coop/...`` (and, when installed,
+    ``package://example-robot-data/...``)."""
+    from drake_coop.plant.world_description import add_package_paths
+
     parser = Parser(plant)
-    parser.package_map().AddPackageXml(str(package_xml()))
+    add_package_paths(parser.package_map())
     return parser
 
 
@@ -92,7 +136,6 @@ def add_object_model(parser: Parser, url: str, *, mass=None, inertia=None):
         ConfigError: a mass ≤ 0 or an inertia that is not three positive values satisfying
             the triangle inequality (named ``world.object_mass`` / ``world.object_inertia``).
     """
-    import math
     import re
 
     from drake_coop.errors import ConfigError
@@ -111,9 +154,33 @@ def add_object_model(parser: Parser, url: str, *, mass=None, inertia=None):
     m0 = value("mass")
     diag0 = [value(k) for k in ("ixx", "iyy", "izz")]
     m = m0 if mass is None else float(mass)
-    if not (math.isfinite(m) and m > 0.0):
-        raise ConfigError(f"world.object_mass: expected a finite mass > 0 [kg], got {mass!r}")
+    check_object_inertia(mass=m, inertia=inertia, given_mass=mass)
     diag = list(inertia) if inertia else [d * m / m0 for d in diag0]
+    text = re.sub(r"<mass>[^<]+</mass>", f"<mass>{m!r}</mass>", text, count=1)
+    for k, v in zip(("ixx", "iyy", "izz"), diag):
+        text = re.sub(rf"<{k}>[^<]+</{k}>", f"<{k}>{v!r}</{k}>", text, count=1)
+    (inst,) = parser.AddModelsFromString(text, "sdf")
+    return inst
+
+
+def check_object_inertia(*, mass: float, inertia, given_mass=None) -> None:
+    """Checks an object's mass [kg] and principal inertia (Ixx, Iyy, Izz) [kg·m²] (None or empty:
+    not given).
+
+    Raises:
+        ConfigError: a mass ≤ 0 or an inertia that is not three positive values satisfying
+            the triangle inequality (named ``world.object_mass`` / ``world.object_inertia``).
+    """
+    import math
+
+    from drake_coop.errors import ConfigError
+
+    if not (math.isfinite(mass) and mass > 0.0):
+        shown = mass if given_mass is None else given_mass
+        raise ConfigError(f"world.object_mass: expected a finite mass > 0 [kg], got {shown!r}")
+    if not inertia:
+        return
+    diag = list(inertia)
     if len(diag) != 3 or not all(math.isfinite(d) and d > 0.0 for d in diag):
         raise ConfigError(
             f"world.object_inertia: expected (Ixx, Iyy, Izz) > 0 [kg·m²], got {list(inertia)}"
@@ -124,11 +191,6 @@ def add_object_model(parser: Parser, url: str, *, mass=None, inertia=None):
             f"world.object_inertia: the principal moments {diag} violate the triangle inequality "
             "(no rigid body has them)"
         )
-    text = re.sub(r"<mass>[^<]+</mass>", f"<mass>{m!r}</mass>", text, count=1)
-    for k, v in zip(("ixx", "iyy", "izz"), diag):
-        text = re.sub(rf"<{k}>[^<]+</{k}>", f"<{k}>{v!r}</{k}>", text, count=1)
-    (inst,) = parser.AddModelsFromString(text, "sdf")
-    return inst
 
 
 def check_choice(name: str, value: str, choices: Sequence[str]) -> None:
@@ -233,3 +295,20 @@ def add_arm_state_selector(builder, handles: WorldHandles):
     selector.set_name("arm_state_selector")
     builder.Connect(plant.get_state_output_port(), selector.get_input_port())
     return selector
+
+
+@dc.dataclass(frozen=True)
+class ArmsPlant:
+    """A controller's plant of the arms and the contact frames it controls.
+
+    Attributes:
+        plant: finalized MultibodyPlant of the arms only (q in the papers' joint order).
+        joints: the joints in the papers' order.
+        frame_names: the contact frames on the arms (hands or fingertips), contact order.
+        kinds: the :class:`~drake_coop.math.grasp.ContactKind` of each contact frame.
+    """
+
+    plant: MultibodyPlant
+    joints: list
+    frame_names: list
+    kinds: list

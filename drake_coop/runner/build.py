@@ -13,16 +13,13 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from drake_coop import viz
 from drake_coop.controllers.spec import AddRequest, ControllerSetup
-from drake_coop.plant import (
-    WorldHandles,
-    add_abdallah_world,
-    add_arm_state_selector,
-    add_planar_cell,
-)
+from drake_coop.errors import ConfigError, ScenarioError
+from drake_coop.plant import WorldHandles, add_arm_state_selector
+from drake_coop.plant.shorthands import add_world
 from drake_coop.scenario import Scenario
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 
-__all__ = ["Built", "build"]
+__all__ = ["Built", "build", "preflight"]
 
 
 @dc.dataclass
@@ -77,56 +74,15 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
     AutoDiffXd, and a saturated loop has no local linearization).
     """
     builder = DiagramBuilder()
-    w = scenario.world
-    if w.model_set == "abdallah":
-        q0 = np.deg2rad(scenario.initial.q_deg) if scenario.initial.q_deg else None
-        handles = add_abdallah_world(
-            builder,
-            grasp=w.grasp,
-            object_joint=w.object_joint,
-            q0=q0,
-            object_offset=w.object_offset,
-            effort_limits=loggers,
-            object_mass=w.object_mass,
-            object_inertia=w.object_inertia or None,
-            grasp_preload=scenario.contact_preload,
-        )
-    elif w.model_set == "fingers":
-        from drake_coop.plant.fingers_world import add_fingers_world
-
-        handles = add_fingers_world(
-            builder,
-            object=w.object,
-            contact=w.contact,
-            squeeze=scenario.contact_preload,
-            effort_limits=loggers,
-            object_mass=w.object_mass,
-            object_inertia=w.object_inertia or None,
-        )
-    else:
-        contact = scenario.task.kind == "contact"
-        handles = add_planar_cell(
-            builder,
-            object=w.object,
-            grasp=w.grasp,
-            object_pose=scenario.initial.object_pose,
-            initial_squeeze=scenario.contact_preload,
-            wall_contact=contact,
-            elbows=tuple(scenario.initial.elbows),
-            wall_stiffness=scenario.task.wall_stiffness,
-            wall_dissipation=scenario.task.wall_dissipation,
-            effort_limits=loggers,
-            object_mass=w.object_mass,
-            object_inertia=w.object_inertia or None,
-        )
-    if w.model_set == "fingers":
+    ctrl = scenario.controller
+    handles = _checked_world(builder, scenario, effort_limits=loggers)
+    if handles.frictional_contacts:
         from drake_coop.systems.contact_sensor import add_finger_contact_sensor
 
         sensor = add_finger_contact_sensor(builder, handles)
     else:
         sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
-    ctrl = scenario.controller
     safety = Safety()
     limits = _arm_effort_limits(handles)
     grasp_port, actuation_port = None, None
@@ -173,7 +129,7 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
         logs["actuation"] = LogVectorOutput(
             handles.plant.get_net_actuation_output_port(), builder, period
         )
-        if w.model_set == "fingers":
+        if handles.frictional_contacts:
             # per finger: f_n, |f_t|, slip speed, in contact, normal (FingerContactSensor)
             logs["contact_state"] = LogVectorOutput(
                 sensor.get_output_port_contact_state(), builder, period
@@ -185,7 +141,7 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
         # per-joint saturation flags, one sample per controller tick
         tick = ctrl.control_period if ctrl.is_sampled else period
         logs["saturation"] = [LogVectorOutput(p, builder, tick) for p in setup.saturation]
-    if loggers and w.model_set == "planar_cell" and scenario.task.kind == "contact":
+    if loggers and handles.wall_instance is not None and scenario.task.kind == "contact":
         from drake_coop.systems.disturbance import ContactForceReader
 
         reader = builder.AddSystem(ContactForceReader(handles.plant, handles.object_body))
@@ -197,11 +153,34 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             reader.get_output_port_contact_force(), builder, period
         )
     if meshcat is not None:
-        viz.set_scene(meshcat, handles.model_set)
+        viz.set_scene(meshcat, handles)
         viz.add_visualizer(builder, handles.scene_graph, meshcat, scenario.visualization.frame_rate)
     diagram = builder.Build()
     diagram.set_name(scenario.name or "scenario")
     return Built(scenario, diagram, handles, sensor, setup, logs, meshcat, safety, limits)
+
+
+def _checked_world(builder, scenario, *, effort_limits: bool) -> WorldHandles:
+    """The scenario's world, with what only the built world can tell checked: the faults'
+    indices (the grasp forces' size) and what the controller needs of the world."""
+    ctrl = scenario.controller
+    try:
+        handles = add_world(builder, scenario, effort_limits=effort_limits)
+        for i, fault in enumerate(scenario.faults):
+            fault.validate(f"faults[{i}]", handles.force_dim)
+        ctrl.spec.check_world(ctrl.config, handles, f"controller.{ctrl.type}")
+    except ConfigError as err:
+        # named with the scenario file, like a load error
+        source = getattr(scenario, "source", "<scenario>")
+        raise ScenarioError(f"{source}: {err}") from None
+    return handles
+
+
+def preflight(scenario) -> WorldHandles:
+    """Builds the scenario's world alone and runs the checks :func:`build` runs on it (bad worlds,
+    fault indices, the controller's needs), so that a command refuses a bad scenario before it
+    starts; returns the world's handles (``drake-coop show`` prints them)."""
+    return _checked_world(DiagramBuilder(), scenario, effort_limits=True)
 
 
 def _arm_effort_limits(handles) -> np.ndarray:
@@ -280,7 +259,7 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
     from drake_coop.systems.run_guard import RunGuard
 
     cfg = scenario.safety
-    fingers = handles.model_set == "fingers"
+    fingers = handles.frictional_contacts
     if cfg.guard:
         guard = builder.AddSystem(
             RunGuard(
@@ -312,7 +291,7 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
                 period=cfg.consistency_period_s,
                 window_s=cfg.consistency_window_s,
                 threshold_N=cfg.consistency_threshold_N,
-                planar=handles.model_set == "planar_cell",
+                planar=handles.planar,
                 policy="stop" if cfg.on_sensor_fault == "stop" else "report",
                 start_s=cfg.consistency_start_s,
                 unknown_directions=setup.unknown_force_directions,

@@ -88,7 +88,7 @@ def metrics(built: Built, sig: dict) -> dict:
 
 def _torque_metrics(built: Built, sig: dict, notes: dict) -> dict:
     """Effort limits, the largest applied torques and the saturated fraction of ticks."""
-    names = [j.name() for j in built.handles.arm_joints]
+    names = built.handles.joint_names
     out: dict = {"effort_limits_Nm": [float(x) for x in built.effort_limits]}
     if "actuation" in sig and len(sig["actuation"]):
         out["torque_max_abs_Nm"] = np.abs(sig["actuation"]).max(axis=0).tolist()
@@ -134,7 +134,7 @@ def _safety_metrics(built: Built) -> dict:
 def write_plots(built: Built, sig: dict, out_dir: pathlib.Path) -> list[pathlib.Path]:
     """Joint angles, object pose and interaction force plots (PNG)."""
     h, setup = built.handles, built.setup
-    names = [j.name() for j in h.arm_joints]
+    names = h.joint_names
     paths = [out_dir / "joint_angles.png", out_dir / "object_pose.png"]
     plots.joint_angles(
         paths[0],

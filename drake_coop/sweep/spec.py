@@ -104,6 +104,10 @@ def _step(obj, part, key):
         return obj[part]
     if part == "distributed" and type(obj).__name__ == "ControllerConfig":
         raise ConfigError(f"{key}: the block is now 'controller.distributed_impedance'")
+    if isinstance(obj, dict):  # a mapping of the scenario (per-arm gains by arm name)
+        if part not in obj:
+            raise ConfigError(f"{key}: no entry '{part}' here; entries: {sorted(obj)}")
+        return obj[part]
     try:
         return getattr(obj, part)
     except AttributeError:
@@ -124,7 +128,7 @@ def set_key(obj, key: str, value) -> None:
         obj = _step(obj, part, key)
     last = parts[-1]
     _step(obj, last, key)  # exists
-    if isinstance(last, int):
+    if isinstance(last, int) or isinstance(obj, dict):
         obj[last] = value
     else:
         setattr(obj, last, value)

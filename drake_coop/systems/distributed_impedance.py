@@ -419,7 +419,7 @@ def add_distributed_impedance(
         builder.Connect(mux.get_output_port(0), actuation_port)
     for k, c in enumerate(world.contacts):
         model = ArmModel.from_arms_plant(
-            make_arms_model_plant(world.model_set, arm=c.name, effort_limits=effort_limits)
+            make_arms_model_plant(world, arm=c.name, effort_limits=effort_limits)
         )
         ctrl = builder.AddSystem(ArmImpedanceController(model, config.gains(c.name).law(), period))
         ctrl.set_name(f"{c.name}.impedance_controller")

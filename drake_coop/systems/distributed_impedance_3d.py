@@ -31,7 +31,7 @@ from drake_coop.math.distributed_spatial import (
     REFERENCE_SIZE,
     SpatialReferencePlanner,
 )
-from drake_coop.plant.arms_plant import HUMANOID_ARMS, make_arms_model_plant
+from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems._distributed_common import ArmControllerMixin, FilterPlannerMixin
 from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
@@ -367,7 +367,7 @@ def add_distributed_impedance_3d(
     actuation_port=None,
     effort_limits: bool = True,
 ) -> DistributedImpedance3dHandles:
-    """Adds one HandImpedanceController per arm and the shared planner to Abdallah's world.
+    """Adds one HandImpedanceController per arm and the shared planner to a two-hand world.
 
     Args:
         builder: the DiagramBuilder holding ``world`` (from
@@ -383,10 +383,10 @@ def add_distributed_impedance_3d(
     """
     config = config if config is not None else DistributedImpedance3dConfig()
     config.validate()
-    if world.model_set != "abdallah" or [c.name for c in world.contacts] != ["right", "left"]:
+    if len(world.contacts) != 2 or any(c.kind.rows != 6 for c in world.contacts):
         raise ConfigError(
-            f"world: the 3-D distributed impedance drives the humanoid's two hands, got model set "
-            f"{world.model_set!r} with contacts {[c.name for c in world.contacts]}"
+            f"world: the 3-D distributed impedance drives two hand grasps, got contacts "
+            f"{[(c.name, c.kind.name) for c in world.contacts]}"
         )
     planner_math = make_spatial_planner(world, config)
     period = config.control_period
@@ -400,29 +400,32 @@ def add_distributed_impedance_3d(
     demux.set_name("hand_wrench_demux")
     builder.Connect(grasp_forces_port, demux.get_input_port())
     plant = world.plant
-    humanoid = world.robot_instances["humanoid"]
-    mux = builder.AddSystem(Multiplexer([7, 7]))
+    sizes = [world.arms[arm].stop - world.arms[arm].start for arm in arms]
+    mux = builder.AddSystem(Multiplexer(sizes))
     mux.set_name("actuation_mux")
     builder.Connect(
         mux.get_output_port(0),
-        actuation_port if actuation_port is not None else plant.get_actuation_input_port(humanoid),
+        actuation_port if actuation_port is not None else plant.get_actuation_input_port(),
     )
     ctx = plant.CreateDefaultContext()
     q_default = plant.GetPositions(ctx)
     controllers, selectors, actuation, saturated = {}, {}, {}, {}
     for k, arm in enumerate(arms):
-        joints = [world.arm_joints[i - 1] for i in HUMANOID_ARMS[arm]]
+        joints = world.arm_joints[world.arms[arm]]
+        instance = joints[0].model_instance()
+        if any(j.model_instance() != instance for j in joints):
+            raise ConfigError(f"world: arm {arm!r} has joints in more than one model instance")
         sel = builder.AddSystem(
             MatrixGain(
                 _selector(
-                    plant, humanoid, [(j.position_start(), j.velocity_start()) for j in joints]
+                    plant, instance, [(j.position_start(), j.velocity_start()) for j in joints]
                 )
             )
         )
         sel.set_name(f"{arm}.arm_state_selector")
-        builder.Connect(plant.get_state_output_port(humanoid), sel.get_input_port())
+        builder.Connect(plant.get_state_output_port(instance), sel.get_input_port())
         model = ArmModel.from_arms_plant(
-            make_arms_model_plant("abdallah", arm=arm, effort_limits=effort_limits)
+            make_arms_model_plant(world, arm=arm, effort_limits=effort_limits)
         )
         posture = np.array([q_default[j.position_start()] for j in joints])
         ctrl = builder.AddSystem(

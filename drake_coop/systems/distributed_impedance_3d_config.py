@@ -72,10 +72,11 @@ class HandGainsConfig:
 
 @dc.dataclass
 class DistributedImpedance3dConfig:
-    """3-D distributed impedance of the two-arm humanoid (YAML-loadable).
+    """3-D distributed impedance of two arms holding an object with hand grasps (YAML-loadable).
 
     Attributes:
-        right, left: per-hand gains (:class:`HandGainsConfig`), named like the world's contacts.
+        hand: every arm's gains (:class:`HandGainsConfig`) unless ``hands`` names it.
+        hands: per-arm gains by the world's arm (contact) names, e.g. ``{right: ..., left: ...}``.
         internal_force: η̃, each hand's push toward the other [N].
         compensate_contact_deflection: add the grasps' static deflection F̃/k_c to the
             references (bushing grasps).
@@ -84,8 +85,8 @@ class DistributedImpedance3dConfig:
             robustness study sets ``world.object_mass`` apart from it).
     """
 
-    right: HandGainsConfig = dc.field(default_factory=HandGainsConfig)
-    left: HandGainsConfig = dc.field(default_factory=HandGainsConfig)
+    hand: HandGainsConfig = dc.field(default_factory=HandGainsConfig)
+    hands: dict[str, HandGainsConfig] = dc.field(default_factory=dict)
     internal_force: float = 20.0
     compensate_contact_deflection: bool = True
     control_period: float = 0.001
@@ -102,24 +103,34 @@ class DistributedImpedance3dConfig:
             raise ConfigError(
                 f"{where}.internal_force: expected >= 0 [N], got {self.internal_force!r}"
             )
-        for arm in ("right", "left"):
-            g = self.gains(arm)
+        blocks = [("hand", self.hand)] + [(f"hands.{a}", g) for a, g in self.hands.items()]
+        for key, g in blocks:
             for comp in COMPONENTS:
-                getattr(g, comp).validate(f"{where}.{arm}.{comp}")
+                getattr(g, comp).validate(f"{where}.{key}.{comp}")
             for name in ("null_damping", "null_stiffness"):
                 if not getattr(g, name) >= 0.0:
                     raise ConfigError(
-                        f"{where}.{arm}.{name}: expected >= 0, got {getattr(g, name)!r}"
+                        f"{where}.{key}.{name}: expected >= 0, got {getattr(g, name)!r}"
                     )
 
     def gains(self, arm: str) -> HandGainsConfig:
-        return getattr(self, arm)
+        """The gains of the arm named ``arm``: ``hands[arm]``, else ``hand``."""
+        return self.hands.get(arm, self.hand)
 
-    def force_controlled(self) -> list[str]:
-        """The force-controlled components as "<arm>.<component>" names."""
+    def check_arms(self, arms, where="controller.distributed_impedance_3d") -> None:
+        """Every ``hands`` key names one of the world's arms."""
+        unknown = sorted(set(self.hands) - set(arms))
+        if unknown:
+            raise ConfigError(
+                f"{where}.hands: no arm named {unknown} in the world; its arms: {list(arms)}"
+            )
+
+    def force_controlled(self, arms=None) -> list[str]:
+        """The force-controlled components as "<arm>.<component>" names (``arms``: the world's
+        arm names; default: the ``hands`` keys)."""
         return [
             f"{arm}.{comp}"
-            for arm in ("right", "left")
+            for arm in (arms if arms is not None else self.hands)
             for comp in COMPONENTS
             if getattr(self.gains(arm), comp).force_gain > 0.0
         ]

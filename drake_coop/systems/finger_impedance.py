@@ -75,7 +75,7 @@ def finger_law(config, world) -> ObjectImpedanceLaw:
     grasp = world.finger_grasp
     if grasp is None:
         raise ConfigError("world: the finger controller needs the finger world")
-    names = [j.name() for j in world.arm_joints]
+    names = world.joint_names
     config.validate(joint_names=names)
     c = np.asarray(grasp.points, float)
     return config.law(world, grasp_offsets=[(-ci, np.eye(3)) for ci in c], pairs=FINGER_PAIRS)
@@ -103,9 +103,7 @@ class FingerObjectImpedance(LeafSystem):
                 f"expected > 0 [s], got {period!r}"
             )
         self.law = finger_law(config, world)
-        model = ArmModel.from_arms_plant(
-            make_arms_model_plant("fingers", effort_limits=effort_limits)
-        )
+        model = ArmModel.from_arms_plant(make_arms_model_plant(world, effort_limits=effort_limits))
         # the compiled tree model when it reproduces Drake's (checked at construction)
         self.model = model.fast() if fast is None or fast else model
         self.period = period

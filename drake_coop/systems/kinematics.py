@@ -20,6 +20,7 @@ from drake_coop.errors import UnknownNameError
 from drake_coop.math import SpdFactor
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
+from drake_coop.plant.world import frame_by_name
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems._scalar import plant_for_scalar, scalar_template
 
@@ -102,7 +103,7 @@ class ArmModel:
     def __init__(self, plant, frame_names, kinds):
         self.plant = plant
         try:
-            self.frames = [plant.GetFrameByName(n) for n in frame_names]
+            self.frames = [frame_by_name(plant, n) for n in frame_names]
         except RuntimeError as err:
             raise UnknownNameError(f"frame_names: {err}") from None
         self.frame_names = list(frame_names)
@@ -423,7 +424,7 @@ def _tree_arrays(plant, frame_names, kinds) -> dict | None:
     }
     fb, R_BFr, p_BFr = [], [], []
     for name in frame_names:
-        frame = plant.GetFrameByName(name)
+        frame = frame_by_name(plant, name)
         if frame.body().index() not in pos:
             return None
         fb.append(pos[frame.body().index()])

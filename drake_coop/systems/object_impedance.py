@@ -619,14 +619,12 @@ def add_object_impedance_controller(
         :class:`ObjectImpedanceController` with the input ports to drive.
     """
     config = config if config is not None else ObjectImpedanceConfig.abdallah_sec_vii_b()
-    joint_names = [j.name() for j in world.arm_joints]
+    joint_names = world.joint_names
     config.validate(joint_names=joint_names)
     model = (
         arm_model
         if arm_model is not None
-        else ArmModel.from_arms_plant(
-            make_arms_model_plant(world.model_set, effort_limits=effort_limits)
-        )
+        else ArmModel.from_arms_plant(make_arms_model_plant(world, effort_limits=effort_limits))
     )
     if ContactKind.common(c.kind for c in world.contacts) is not ContactKind.HAND:
         raise ConfigError(

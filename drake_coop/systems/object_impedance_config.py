@@ -205,7 +205,7 @@ class ObjectImpedanceConfig:
     def law(self, world, *, grasp_offsets=None, pairs=None) -> ObjectImpedanceLaw:
         """The per-tick law for a world from :func:`drake_coop.plant.add_abdallah_world` (or
         the finger world, whose controller passes its own ``grasp_offsets`` and ``pairs``)."""
-        names = [j.name() for j in world.arm_joints]
+        names = world.joint_names
         k = len(world.contacts)
         if pairs is None:
             pairs = [(0, 1)] if k == 2 else [(i, j) for i in range(k) for j in range(i + 1, k)]

@@ -148,7 +148,11 @@ class ObjectImpedanceTick(LeafSystem):
     def _warm_up(self) -> float:
         """Compiles (first run) or loads the kernel; returns the seconds it took."""
         n, law = self._n, self._law
+        # at the model's default joint positions (a start-like pose): q = 0 is a singular
+        # configuration of many arms (a Panda stands straight up), where the law refuses Ĵ
         x = np.zeros(2 * n)
+        plant = self._model.plant
+        x[:n] = plant.GetPositions(plant.CreateDefaultContext())
         f = np.zeros(law.rows * law.k)
         zeros_p = np.zeros(self._npairs)
         if self._tree is not None:

@@ -46,7 +46,7 @@ def test_eq25_is_sufficient_on_a_gain_map_of_the_3d_loop(scenario_and_seed):
     for b in DAMPINGS:
         for k_f in FORCE_GAINS:
             sc = copy.deepcopy(s)
-            g = sc.controller.config.right.x
+            g = sc.controller.config.hands["right"].x
             g.damping, g.force_gain = b, k_f
             r = point_stability(sc, seed)
             assert np.isfinite(r["max_real_part"])

@@ -166,7 +166,7 @@ def test_finger_grasp_squeeze_space_is_the_internal_forces(name):
     s = load_scenario(name)
     r = osim_for_scenario(s)
     assert r.squeeze_basis.shape == (9, 3) and not r.osim_exists
-    points, _ = finger_grasp_points(s.world.object)
+    points, _ = finger_grasp_points(s.world.object_name)
     B = internal_force_basis(grasp_matrix(points, "point"))
     cosines = np.linalg.svd(
         np.linalg.qr(r.squeeze_basis)[0].T @ np.linalg.qr(B)[0], compute_uv=False

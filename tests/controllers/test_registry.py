@@ -10,7 +10,8 @@ import pytest
 import drake_coop.controllers as controllers_pkg
 from drake_coop.controllers import registry
 from drake_coop.controllers.spec import ControllerSpec
-from drake_coop.errors import ScenarioError, UnknownNameError
+from drake_coop.errors import ConfigError, ScenarioError, UnknownNameError
+from drake_coop.runner import build
 from drake_coop.scenario import dump_scenario, load_scenario, load_scenario_text
 
 SHIPPED = [
@@ -27,7 +28,7 @@ def test_registry_lists_and_loads_the_shipped_controllers():
     for name in SHIPPED:
         spec = registry.get(name)
         assert isinstance(spec, ControllerSpec) and spec.name == name
-        assert spec.model_sets and spec.description
+        assert spec.description and not hasattr(spec, "model_sets")  # no world by name
         spec.validate(spec.default_config(), f"controller.{name}")
     with pytest.raises(
         UnknownNameError,
@@ -59,15 +60,17 @@ def test_only_the_chosen_block_is_present_and_validated():
         load_scenario_text("controller: {type: joint_pd, joint_pd: {kp: -1.0}}", filename="c.yaml")
     with pytest.raises(ScenarioError, match=r"controller\.joint_pd\.gain: unknown key"):
         load_scenario_text("controller: {type: joint_pd, joint_pd: {gain: 1.0}}", filename="d.yaml")
+    # what a controller needs of a world is checked from the built world's structure
+    planar = load_scenario_text(
+        "world: {model_set: planar_cell, object: box}\ncontroller: {type: object_impedance}",
+        filename="e.yaml",
+    )
     with pytest.raises(
-        ScenarioError,
-        match=r"controller\.object_impedance: controller 'object_impedance' drives "
-        r"\['abdallah'\], got world.model_set 'planar_cell'",
+        ConfigError,
+        match=r"controller\.object_impedance: Abdallah's object impedance needs at least two "
+        r"hand grasps \(6-D contacts\); the world has 2 contacts of kinds \['POINT'\]",
     ):
-        load_scenario_text(
-            "world: {model_set: planar_cell, object: box}\ncontroller: {type: object_impedance}",
-            filename="e.yaml",
-        )
+        build(planar)
 
 
 def test_old_files_fail_with_a_migration_message():
@@ -119,12 +122,11 @@ class GravityOnlyConfig:
 class GravityOnlySpec(ControllerSpec):
     name = "zz_gravity_only"
     config_type = GravityOnlyConfig
-    model_sets = ("abdallah",)
     description = "gravity and grasp-force compensation with joint damping"
 
     def add(self, request):
         b, world = request.builder, request.world
-        model = ArmModel.from_arms_plant(make_arms_model_plant(world.model_set))
+        model = ArmModel.from_arms_plant(make_arms_model_plant(world))
         ctrl = b.AddSystem(JointPdController(model, 0.0, request.config.damping))
         b.Connect(request.arm_state_port, ctrl.get_input_port_arm_state())
         b.Connect(request.sensor.get_output_port_grasp_forces(), ctrl.get_input_port_grasp_forces())

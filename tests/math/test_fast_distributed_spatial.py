@@ -33,15 +33,15 @@ seeds = st.integers(min_value=0, max_value=2**32 - 1)
 @pytest.fixture(scope="module")
 def setup():
     cfg = DistributedImpedance3dConfig()
-    cfg.right.x.force_gain = 1e-3
-    cfg.right.rz.force_gain = 2e-3
+    cfg.hand.x.force_gain = 1e-3
+    cfg.hand.rz.force_gain = 2e-3
     world = add_abdallah_world(DiagramBuilder())
     planner = make_spatial_planner(world, cfg)
     model = ArmModel.from_arms_plant(
         make_arms_model_plant("abdallah", arm="right", effort_limits=False)
     ).fast()
     assert hasattr(model, "_args"), "the compiled arm model is needed"
-    law = cfg.right.law(np.linspace(-0.5, 0.5, 7))
+    law = cfg.hand.law(np.linspace(-0.5, 0.5, 7))
     return planner, model, law
 
 

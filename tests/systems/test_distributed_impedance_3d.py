@@ -55,7 +55,7 @@ def test_each_arm_controller_holds_and_reads_only_its_own_arm(built):
     nq = plant.num_positions(humanoid)
     for k, (arm, c) in enumerate(ctrl.controllers.items()):
         model = c.model
-        assert model.n == 7 and model.frame_names == [f"{arm}_grasp"]
+        assert model.n == 7 and model.frame_names == [f"humanoid::{arm}_grasp"]
         own = [f"q{i}" for i in (range(1, 8) if arm == "right" else range(8, 15))]
         # the arm state: the plant's humanoid state through this arm's selector only
         sel, out = _upstream(diagram, c, "arm_state")
@@ -123,8 +123,8 @@ def test_controller_and_planner_outputs_equal_the_math_layer(built):
     model = ArmModel.from_arms_plant(
         make_arms_model_plant("abdallah", arm="left", effort_limits=False)
     )
-    cfg.left.y.force_gain = 1e-3
-    law = cfg.left.law(np.zeros(7))
+    cfg.hand.y.force_gain = 1e-3
+    law = cfg.hand.law(np.zeros(7))
     dut = HandImpedanceController(model, law, 0.0)
     ctx = dut.CreateDefaultContext()
     x = np.r_[rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)]
@@ -168,16 +168,16 @@ def test_controller_and_planner_outputs_equal_the_math_layer(built):
 def test_the_controller_needs_a_one_hand_model():
     model = ArmModel.from_arms_plant(make_arms_model_plant("abdallah"))
     with pytest.raises(ConfigError, match="one hand frame"):
-        HandImpedanceController(model, DistributedImpedance3dConfig().right.law(np.zeros(14)))
+        HandImpedanceController(model, DistributedImpedance3dConfig().hand.law(np.zeros(14)))
 
 
 def _sampled_controller(period, force_gain=1e-3, effort_limits=False):
     cfg = DistributedImpedance3dConfig()
-    cfg.right.y.force_gain = force_gain
+    cfg.hand.y.force_gain = force_gain
     model = ArmModel.from_arms_plant(
         make_arms_model_plant("abdallah", arm="right", effort_limits=effort_limits)
     )
-    law = cfg.right.law(np.deg2rad([0, 0, 0, 90, 0, 0, 0]))
+    law = cfg.hand.law(np.deg2rad([0, 0, 0, 90, 0, 0, 0]))
     dut = HandImpedanceController(model, law, period)
     ctx = dut.CreateDefaultContext()
     q = np.deg2rad([0, 0, 0, 90, 0, 0, 0])
@@ -250,4 +250,4 @@ def test_sampled_systems_convert_to_autodiff():
 def test_a_posture_of_the_wrong_size_is_refused():
     model = ArmModel.from_arms_plant(make_arms_model_plant("abdallah", arm="right"))
     with pytest.raises(ConfigError, match=r"law.posture: expected the 7 joint angles .* got 3"):
-        HandImpedanceController(model, DistributedImpedance3dConfig().right.law(np.zeros(3)))
+        HandImpedanceController(model, DistributedImpedance3dConfig().hand.law(np.zeros(3)))

@@ -1,0 +1,40 @@
+# Abdallah's position-only object impedance (Sec. VII-B's task) on two Franka Pandas: the world
+# is a file (models/worlds/panda_pair.yaml: Drake model directives + arms, object, contacts).
+# The box bar holds its position while two joint tasks in the closed-chain null space move the
+# arms: left panda_joint1 by +15 deg and right panda_joint1 by -15 deg (the 14 joints, two hand
+# grasps and a position-only task leave 14 - (12 + 3 - 6) = 5 null-space directions). The
+# controller's model is the same directives without the object. See README "Your own robot".
+description: "Abdallah position-only object impedance on two Franka Pandas (example-robot-data)"
+world:
+  file: package://drake_coop/worlds/panda_pair.yaml
+  grasp:
+    model: bushing
+    translational_stiffness: 2.0e+4   # [N/m] as the humanoid scenarios
+    translational_damping: 150.0      # [N*s/m]
+    rotational_stiffness: 500.0       # [N*m/rad]
+    rotational_damping: 0.8           # [N*m*s/rad]
+controller:
+  type: object_impedance
+  object_impedance:
+    task: position
+    projector: dynamic
+    include_contact_torque: true
+    annihilator: explicit
+    object_inertia: [1, 1, 1, 1, 1, 1]
+    object_damping: [30, 30, 30, 3, 3, 3]
+    object_stiffness: [200, 200, 200, 5, 5, 5]
+    joint_inertia: M
+    joint_damping: 5.0                # B_j [N*m*s/rad] on all 14 joints
+    joint_stiffness: {left/panda_joint1: 100.0, right/panda_joint1: 100.0}
+    joint_reference_deg: {left/panda_joint1: -4.66, right/panda_joint1: 4.66}
+    internal_force_kp: 0.2
+    internal_force_components: all
+    internal_torque_kp: 0.2
+    internal_force_ki: 0.0
+    interaction_force_reference: 20.0 # f*_12 [N]
+    control_period: 0.001
+simulation:
+  duration: 3.0
+  integrator: semi_explicit_euler
+  accuracy: 1.0e-4
+  max_step: 0.001
