@@ -179,8 +179,8 @@ def szewczyk_hand_tick():
     arms = make_arms_model_plant("abdallah", arm="right")
     q0 = np.deg2rad([0, 0, 0, 90, 0, 0, 0])
     cfg = DistributedImpedance3dConfig()
-    cfg.right.x.force_gain = 2e-3
-    dut = HandImpedanceController(ArmModel.from_arms_plant(arms), cfg.right.law(q0), 0.001)
+    cfg.hand.x.force_gain = 2e-3
+    dut = HandImpedanceController(ArmModel.from_arms_plant(arms), cfg.hand.law(q0), 0.001)
     ctx = dut.CreateDefaultContext()
     x = np.r_[q0, np.zeros(7)] + 1e-3
     ref = np.r_[0.2, 0.5, -0.4, np.eye(3).reshape(9), np.zeros(12)]

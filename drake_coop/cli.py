@@ -56,6 +56,20 @@ def cmd_list(args) -> int:
     return 0
 
 
+def cmd_show(args) -> int:
+    """Prints a world's arms, joints, limits, contacts, object and start-pose grasp residuals, and
+    writes a Meshcat snapshot of its start pose (``show.html``)."""
+    from drake_coop.show import load_for_show, show
+
+    scenario = load_for_show(args.file)
+    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_show"
+    rows, html = show(scenario, out, meshcat_port=args.meshcat_port)
+    print(f"world of {scenario.name}:")
+    print(_table(rows))
+    print(f"start pose snapshot: {html}")
+    return 0
+
+
 def cmd_run(args) -> int:
     from drake_coop.errors import SafetyStop, exit_code
     from drake_coop.runner import run
@@ -349,6 +363,13 @@ def main(argv=None) -> int:
     p = sub.add_parser("list", help="list the scenarios in diagrams/")
     p.add_argument("--check", action="store_true", help="also load and validate every scenario")
     p.set_defaults(func=cmd_list)
+    p = sub.add_parser(
+        "show", help="a world or scenario's arms, joints, contacts and start pose (show.html)"
+    )
+    p.add_argument("file", help="a world file (with directives), a scenario file or name")
+    p.add_argument("--out", help="output folder (default out/<name>_show)")
+    p.add_argument("--meshcat-port", type=int, default=None, help="Meshcat's HTTP port")
+    p.set_defaults(func=cmd_show)
     p = sub.add_parser("run", help="run a scenario")
     p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
     p.add_argument("--out", help="output folder (default out/<scenario>)")

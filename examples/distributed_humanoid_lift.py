@@ -24,6 +24,7 @@ from drake_coop.plant import add_abdallah_world
 from drake_coop.plant.grasp_models import GraspConfig
 from drake_coop.systems.distributed_impedance_3d import (
     DistributedImpedance3dConfig,
+    HandGainsConfig,
     add_distributed_impedance_3d,
 )
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
@@ -47,7 +48,8 @@ def build():
     world = add_abdallah_world(builder, grasp=grasp, grasp_preload=2.0 * ETA)
     sensor = add_grasp_force_sensor(builder, world)
     config = DistributedImpedance3dConfig(internal_force=ETA, control_period=0.001)
-    config.right.x.force_gain = 2e-3  # the squeeze axis of the right hand
+    config.hands["right"] = HandGainsConfig()  # the right arm's own gains (the left: `hand`)
+    config.hands["right"].x.force_gain = 2e-3  # the squeeze axis of the right hand
     ctx = world.plant.CreateDefaultContext()
     X_WO = world.plant.EvalBodyPoseInWorld(ctx, world.object_body)
     x0 = np.r_[X_WO.translation(), RollPitchYaw(X_WO.rotation()).vector()]

@@ -32,6 +32,7 @@ LAYERS = {
     "systems": 3,
     "controllers": 4,
     "plots": 4,
+    "show": 9,
     "viz": 4,
     "scenario": 5,
     "runner": 6,

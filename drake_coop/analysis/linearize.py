@@ -351,8 +351,9 @@ def transfer_state(src_diagram, src_context, dst_diagram, dst_context) -> None:
 
 def _transfer_plant_state(src, sctx, dst, dctx) -> None:
     """Plant state across object-joint types (the run's quaternion free body, the analysis
-    variant's RpyFloatingJoint): joints are matched by name; a floating body's pose and spatial
-    velocity in the world carry over, revolute joints' angles and rates are copied.
+    variant's RpyFloatingJoint): joints are matched by model instance and name (two copies of a
+    robot have joints of the same name); a floating body's pose and spatial velocity in the
+    world carry over, revolute joints' angles and rates are copied.
 
     Raises:
         ConfigError: a destination joint with states has no counterpart in the source plant.
@@ -363,8 +364,9 @@ def _transfer_plant_state(src, sctx, dst, dctx) -> None:
         joint = dst.get_joint(index)
         if joint.num_positions() == 0:
             continue
+        inst = src.GetModelInstanceByName(dst.GetModelInstanceName(joint.model_instance()))
         if isinstance(joint, RpyFloatingJoint):
-            body = src.GetBodyByName(joint.child_body().name())
+            body = src.GetBodyByName(joint.child_body().name(), inst)
             X = src.EvalBodyPoseInWorld(sctx, body)
             V = src.EvalBodySpatialVelocityInWorld(sctx, body)
             if joint.frame_on_parent().body().index() != dst.world_body().index():
@@ -375,12 +377,12 @@ def _transfer_plant_state(src, sctx, dst, dctx) -> None:
             joint.set_angular_velocity(dctx, V.rotational())
             joint.set_translational_velocity(dctx, V.translational())
             continue
-        if not src.HasJointNamed(joint.name()):
+        if not src.HasJointNamed(joint.name(), inst):
             raise ConfigError(
                 f"transfer_state: joint {joint.name()!r} of the analysis plant has no "
                 "counterpart in the source plant"
             )
-        other = src.GetJointByName(joint.name())
+        other = src.GetJointByName(joint.name(), inst)
         q = src.GetPositions(sctx)[
             other.position_start() : other.position_start() + other.num_positions()
         ]

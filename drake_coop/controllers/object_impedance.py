@@ -130,6 +130,8 @@ class ObjectImpedanceSpec(ControllerSpec):
             ctrl.desired_interaction_forces,
         )
         refs = {names.index(n): float(v) for n, v in cfg.joint_reference_deg.items()}
+        model = ctrl.arm_model if ctrl.arm_model is not None else ctrl.kinematics.model
+        null = _null_space(ctrl.law, model, q0)  # at the start pose
         stiffness = np.diag(cfg.object_gains().stiffness)
         dist = request.scenario.disturbance
 
@@ -140,7 +142,9 @@ class ObjectImpedanceSpec(ControllerSpec):
                     "task": cfg.task,
                     "projector": cfg.projector,
                     "control_period_s": cfg.control_period,
-                }
+                },
+                # dim null(Ĵ) of the secondary task at the start (0: no joint task possible)
+                "closed_chain_null_space_dimension": null["null_space_dimension"],
             }
             q_deg = np.rad2deg(sig["q_arms"])
             err = {

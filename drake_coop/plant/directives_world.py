@@ -56,6 +56,12 @@ def _one_line(err) -> str:
     return " ".join(str(err).split())
 
 
+def _at(desc) -> str:
+    """The prefix of a key of ``desc`` in a message: ``world.`` (a scenario's inline world) or
+    ``<world file>: ``."""
+    return "world." if desc.source == "world" else f"{desc.source}: "
+
+
 def _instance(plant, name: str, where: str):
     if plant.HasModelInstanceNamed(name):
         return plant.GetModelInstanceByName(name)
@@ -125,7 +131,7 @@ def _process_directives(desc: WorldDescription, plant, parser) -> list[str]:
             parser,
         )
     except RuntimeError as err:
-        raise WorldError(f"{desc.source}: directives: {_one_line(err)}") from None
+        raise WorldError(f"{_at(desc)}directives: {_one_line(err)}") from None
     finally:
         logger.propagate, logger.handlers = saved[0], saved[1]
     if not handler.messages:
@@ -167,7 +173,7 @@ def _primitive_sdf(o, mass: float, inertia) -> str:
 
 def _add_object(desc: WorldDescription, plant, parser, mass, inertia):
     o = desc.object
-    where = f"{desc.source}: object"
+    where = f"{_at(desc)}object"
     if o.shape:
         from drake_coop.plant.world import check_object_inertia
 
@@ -235,7 +241,7 @@ def _resolve_arms(desc: WorldDescription, plant, skip_instances=()):
     out: list = []
     owner: dict = {}
     for i, a in enumerate(desc.arms):
-        where = f"{desc.source}: arms[{i}]"
+        where = f"{_at(desc)}arms[{i}]"
         inst = _instance(plant, a.instance_name, f"{where}.model_instance")
         dof1 = [
             plant.get_joint(j)
@@ -369,7 +375,7 @@ def _add_arm_actuators(desc: WorldDescription, plant, arms) -> list[str]:
             plant.RemoveJointActuator(act)
         existing = {}
     for k, (a, inst, joints, _) in enumerate(arms):
-        where = f"{desc.source}: arms[{k}]"
+        where = f"{_at(desc)}arms[{k}]"
         if a.effort_limits and len(a.effort_limits) != len(joints):
             raise WorldError(
                 f"{where}.effort_limits: expected {len(joints)} values (one per joint), got "
@@ -422,7 +428,7 @@ def _check_free_dofs(desc: WorldDescription, plant, arm_joints, object_joint) ->
             continue
         inst = plant.GetModelInstanceName(j.model_instance())
         raise WorldError(
-            f"{desc.source}: directives: body {j.child_body().name()!r} of model instance "
+            f"{_at(desc)}directives: body {j.child_body().name()!r} of model instance "
             f"{inst!r} moves freely ({j.type_name()} joint {j.name()!r}) but belongs to no arm; "
             "weld it (add_weld) or list its joints in an arm"
         )
@@ -451,10 +457,11 @@ def add_directives_world(
     1-DOF joints of the robots (grippers) are welded at their default positions.
 
     The start pose: the arm joints at ``q0`` (default: the directives' default joint positions),
-    the object at the first contact's hand (plus ``object_offset``); then every other arm is
-    moved by inverse kinematics onto its grasp frame (:func:`reach_grasps`), or, with
+    the object at ``object.position`` or at the first contact's hand; then every arm off its
+    grasp frame is moved onto it by inverse kinematics (:func:`reach_grasps`), or, with
     ``grasp_preload`` > 0, every arm to where the bushings carry the object's weight and that
-    squeeze (:func:`~drake_coop.plant.abdallah_world.preload_grasps`).
+    squeeze (:func:`~drake_coop.plant.start_pose.preload_grasps`); last, the object is moved by
+    ``object_offset`` (it starts off its grasps, e.g. a pre-sag).
 
     Args:
         q0: arm angles in the arms' joint order [rad], shape (num_arm_dofs,).
@@ -482,7 +489,7 @@ def add_directives_world(
     for i, c in enumerate(desc.contacts):
         kind = ContactKind.HAND if c.kind == "hand" else ContactKind.POINT
         obj_frame = find_frame(
-            plant, c.object_frame, obj_inst, f"{desc.source}: contacts[{i}].object_frame"
+            plant, c.object_frame, obj_inst, f"{_at(desc)}contacts[{i}].object_frame"
         )
         robot = frames[c.arm]
         contacts.append(attach_contact(plant, grasp, c.arm, kind, robot, obj_frame, robot.body()))
@@ -534,18 +541,22 @@ def add_directives_world(
                 f"initial.q_deg: expected {len(arm_joints)} angles (the arms' joints "
                 f"{handles.joint_names}) [deg], got {q0.size}"
             )
-    set_default_configuration(handles, q0, object_offset=object_offset)
+    X_WO = set_default_configuration(handles, q0)
     o = desc.object
     if o.position:
         X_WO = RigidTransform(
-            RollPitchYaw(np.deg2rad(o.rpy_deg or [0.0, 0.0, 0.0])),
-            np.asarray(o.position, float) + np.asarray(object_offset, float),
+            RollPitchYaw(np.deg2rad(o.rpy_deg or [0.0, 0.0, 0.0])), np.asarray(o.position, float)
         )
         set_default_object_pose(handles, X_WO)
     if grasp_preload:
         preload_grasps(handles, grasp_preload)
     else:
         reach_grasps(handles)
+    offset = np.asarray(object_offset, float)
+    if np.any(offset != 0.0):  # the object starts off its grasps (e.g. a pre-sag)
+        set_default_object_pose(
+            handles, RigidTransform(X_WO.rotation(), X_WO.translation() + offset)
+        )
     handles.notes.extend(joint_limit_notes(handles))
     return handles
 
@@ -607,7 +618,7 @@ def make_directives_arms_plant(handles, *, arm: str | None = None, effort_limits
     for k, j in enumerate(joints):
         if j.position_start() != k:
             raise WorldError(
-                f"{desc.source}: arms: list the arms (and their joints) in the order the "
+                f"{_at(desc)}arms: list the arms (and their joints) in the order the "
                 f"directives add them; the controller's model has joint {j.name()!r} at q"
                 f"[{j.position_start()}], its arm order puts it at {k}"
             )

@@ -30,6 +30,7 @@ from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.grasp_models import Contact, FingerContactConfig, GraspConfig
 from drake_coop.plant.world import (
     WorldHandles,
+    add_directives_file,
     add_object_model,
     arm_indices,
     check_choice,
@@ -49,6 +50,8 @@ __all__ = [
 ]
 
 FINGERS_HAND_URL = "package://drake_coop/three_finger_hand/three_finger_hand.sdf"
+#: The hand with its palm welded PALM_HEIGHT above the object, as Drake model directives.
+FINGERS_SCENE_URL = "package://drake_coop/worlds/three_finger_hand.dmd.yaml"
 FINGER_OBJECTS = {
     "sphere": "package://drake_coop/three_finger_hand/sphere.sdf",
     "box": "package://drake_coop/three_finger_hand/box.sdf",
@@ -101,10 +104,7 @@ def make_hand_plant(*, effort_limits: bool = True):
     from pydrake.multibody.plant import MultibodyPlant
 
     plant = MultibodyPlant(0.0)
-    (hand,) = make_parser(plant).AddModels(url=FINGERS_HAND_URL)
-    plant.WeldFrames(
-        plant.world_frame(), plant.GetFrameByName("palm", hand), RigidTransform([0, 0, PALM_HEIGHT])
-    )
+    (hand,) = add_directives_file(make_parser(plant), FINGERS_SCENE_URL).values()
     joints = [plant.GetJointByName(f"q{i}", hand) for i in range(1, 10)]
     if not effort_limits:
         plant.RemoveAllJointActuatorEffortLimits()
@@ -203,10 +203,7 @@ def add_fingers_world(
         builder,
     )
     parser = make_parser(plant)
-    (hand,) = parser.AddModels(url=FINGERS_HAND_URL)
-    plant.WeldFrames(
-        plant.world_frame(), plant.GetFrameByName("palm", hand), RigidTransform([0, 0, PALM_HEIGHT])
-    )
+    (hand,) = add_directives_file(parser, FINGERS_SCENE_URL).values()
     inst = add_object_model(
         parser, FINGER_OBJECTS[object], mass=object_mass, inertia=object_inertia
     )

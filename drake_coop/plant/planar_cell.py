@@ -15,6 +15,7 @@ from drake_coop.plant.grasp_models import GraspConfig, attach_contact, new_plant
 from drake_coop.plant.world import (
     WorldHandles,
     add_actuators,
+    add_directives_file,
     add_object_model,
     arm_indices,
     check_choice,
@@ -40,6 +41,8 @@ PLANAR_ARM_URLS = {
     "arm2": "package://drake_coop/planar_cell/arm2.sdf",
 }
 PLANAR_WALL_URL = "package://drake_coop/planar_cell/wall.sdf"
+#: The cell's robots and wall as Drake model directives (the arms and wall files above).
+PLANAR_SCENE_URL = "package://drake_coop/worlds/planar_cell_scene.dmd.yaml"
 PLANAR_OBJECT_URLS = {
     "box": "package://drake_coop/planar_cell/box.sdf",
     "cylinder": "package://drake_coop/planar_cell/cylinder.sdf",
@@ -120,8 +123,9 @@ def add_planar_cell(
     check_choice("object", object, PLANAR_OBJECTS)
     plant, scene_graph = new_plant(builder, grasp)
     parser = make_parser(plant)
-    robots = {arm: parser.AddModels(url=PLANAR_ARM_URLS[arm])[0] for arm in PLANAR_ARMS}
-    (wall,) = parser.AddModels(url=PLANAR_WALL_URL)
+    scene = add_directives_file(parser, PLANAR_SCENE_URL)
+    robots = {arm: scene[arm] for arm in PLANAR_ARMS}
+    wall = scene["wall"]
     obj = add_object_model(
         parser, PLANAR_OBJECT_URLS[object], mass=object_mass, inertia=object_inertia
     )
@@ -271,12 +275,12 @@ def planar_arms_model(arm=None, effort_limits=True):
     distributed controller), its fingertip a point contact."""
     from pydrake.multibody.plant import MultibodyPlant
 
-    from drake_coop.plant.world import ArmsPlant, add_actuators, check_choice, make_parser
+    from drake_coop.plant.world import ArmsPlant
 
     check_choice("arm", str(arm), PLANAR_ARMS)
     plant = MultibodyPlant(0.0)
     parser = make_parser(plant)
-    (inst,) = parser.AddModels(url=PLANAR_ARM_URLS[str(arm)])
+    inst = add_directives_file(parser, PLANAR_SCENE_URL, only=[str(arm)])[str(arm)]
     joints = [plant.GetJointByName(n, inst) for n in ("shoulder", "elbow")]
     add_actuators(plant, joints)
     if not effort_limits:

@@ -56,6 +56,11 @@ def grasp_residuals(handles, context=None) -> list[tuple[str, float, float]]:
     return out
 
 
+def _at(handles) -> str:
+    source = handles.description.source if handles.description is not None else "world"
+    return "world." if source == "world" else f"{source}: "
+
+
 def reach_grasps(handles) -> np.ndarray:
     """Moves each arm whose frame is off its object frame (at the object's default pose) onto it
     by damped Newton steps on its own joints; returns the arm angles [rad].
@@ -74,7 +79,7 @@ def reach_grasps(handles) -> np.ndarray:
     world = plant.world_frame()
     idx = handles.arm_position_indices
     moved = False
-    for c in handles.contacts:
+    for i, c in enumerate(handles.contacts):
         X_T = c.object_frame.CalcPoseInWorld(ctx)
         rows = slice(0, 6) if c.kind is ContactKind.HAND else slice(0, 3)
         cols = np.arange(handles.arms[c.name].start, handles.arms[c.name].stop)
@@ -106,7 +111,7 @@ def reach_grasps(handles) -> np.ndarray:
             moved = True
         else:
             raise WorldError(
-                f"{handles.description.source}: contacts: arm {c.name!r} cannot reach its grasp "
+                f"{_at(handles)}contacts[{i}]: arm {c.name!r} cannot reach its grasp "
                 f"frame {c.object_frame.name()!r} from the start pose (residual "
                 f"{np.linalg.norm(e[:3]):.3g} m, {np.linalg.norm(e[3:]):.3g} rad after "
                 f"{GRASP_REACH_STEPS} Newton steps); move the object or the arm's default joint "

@@ -19,6 +19,7 @@ from drake_coop.plant.grasp_models import GraspConfig
 __all__ = [
     "OBJECT_JOINTS",
     "ArmsPlant",
+    "add_directives_file",
     "frame_by_name",
     "WorldHandles",
     "add_arm_state_selector",
@@ -113,6 +114,23 @@ def frame_by_name(plant, name: str):
         scope, local = name.rsplit("::", 1)
         return plant.GetFrameByName(local, plant.GetModelInstanceByName(scope))
     return plant.GetFrameByName(name)
+
+
+def add_directives_file(parser: Parser, url: str, *, only=None) -> dict:
+    """Processes a Drake model-directives file (``package://`` URL) into the parser's plant;
+    returns {model instance name: instance}. ``only``: the names of the ``add_model`` entries to
+    keep (a controller's model of some of the robots; other directives are kept as they are)."""
+    from pydrake.multibody.parsing import (
+        LoadModelDirectives,
+        ModelDirectives,
+        ProcessModelDirectives,
+    )
+
+    directives = LoadModelDirectives(parser.package_map().ResolveUrl(url)).directives
+    if only is not None:
+        directives = [d for d in directives if d.add_model is None or d.add_model.name in set(only)]
+    infos = ProcessModelDirectives(ModelDirectives(directives=directives), parser.plant(), parser)
+    return {info.model_name: info.model_instance for info in infos}
 
 
 def make_parser(plant: MultibodyPlant) -> Parser:

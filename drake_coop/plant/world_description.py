@@ -185,86 +185,87 @@ class WorldDescription:
         self.source: str = "world"
 
     def validate(self, where: str = "world") -> None:
-        """Checks what can be checked without building the plant (names, sizes, kinds)."""
+        """Checks what can be checked without building the plant (names, sizes, kinds).
+
+        ``where``: "world" (a scenario's inline world: keys ``world.arms[0]...``) or the world
+        file's path (keys ``<file>: arms[0]...``)."""
+        p = "world." if where == "world" else f"{where}: "
         if not self.directives:
-            raise WorldError(f"{where}.directives: expected at least one directive (add_model)")
+            raise WorldError(f"{p}directives: expected at least one directive (add_model)")
         if not self.arms:
-            raise WorldError(f"{where}.arms: expected at least one arm, got none")
+            raise WorldError(f"{p}arms: expected at least one arm, got none")
         names = [a.name for a in self.arms]
         for i, a in enumerate(self.arms):
             if not a.name:
-                raise WorldError(f"{where}.arms[{i}].name: expected a name, got ''")
+                raise WorldError(f"{p}arms[{i}].name: expected a name, got ''")
             if not a.frame:
                 raise WorldError(
-                    f"{where}.arms[{i}].frame: expected the frame that grasps (a hand or "
+                    f"{p}arms[{i}].frame: expected the frame that grasps (a hand or "
                     "fingertip frame), got ''"
                 )
             for k, v in enumerate(a.effort_limits):
                 if not (math.isfinite(v) and v > 0):
                     raise WorldError(
-                        f"{where}.arms[{i}].effort_limits[{k}]: expected a finite limit > 0 "
+                        f"{p}arms[{i}].effort_limits[{k}]: expected a finite limit > 0 "
                         f"[N·m], got {v!r}"
                     )
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
-            raise WorldError(f"{where}.arms: arm names must differ, got {dup} more than once")
-        self._validate_object(f"{where}.object")
+            raise WorldError(f"{p}arms: arm names must differ, got {dup} more than once")
+        self._validate_object(f"{p}object")
         if not self.contacts:
-            raise WorldError(f"{where}.contacts: expected at least one contact, got none")
+            raise WorldError(f"{p}contacts: expected at least one contact, got none")
         held = set()
         for i, c in enumerate(self.contacts):
             if c.arm not in names:
                 raise WorldError(
-                    f"{where}.contacts[{i}].arm: expected one of the arms {names}, got {c.arm!r}"
+                    f"{p}contacts[{i}].arm: expected one of the arms {names}, got {c.arm!r}"
                 )
             if c.arm in held:
                 raise WorldError(
-                    f"{where}.contacts[{i}].arm: arm {c.arm!r} already holds a contact (one "
+                    f"{p}contacts[{i}].arm: arm {c.arm!r} already holds a contact (one "
                     "contact per arm)"
                 )
             held.add(c.arm)
             if c.kind not in CONTACT_KINDS:
                 raise WorldError(
-                    f"{where}.contacts[{i}].kind: expected one of {list(CONTACT_KINDS)}, got "
-                    f"{c.kind!r}"
+                    f"{p}contacts[{i}].kind: expected one of {list(CONTACT_KINDS)}, got {c.kind!r}"
                 )
             if not c.object_frame:
-                raise WorldError(f"{where}.contacts[{i}].object_frame: expected a frame name")
+                raise WorldError(f"{p}contacts[{i}].object_frame: expected a frame name")
 
-    def _validate_object(self, where: str) -> None:
+    def _validate_object(self, key: str) -> None:
         o = self.object
         if o.file and o.shape:
-            raise WorldError(f"{where}: expected a file or a shape, got both")
+            raise WorldError(f"{key}: expected a file or a shape, got both")
         if not o.defined:
             raise WorldError(
-                f"{where}: expected a model 'file' or a primitive 'shape' "
+                f"{key}: expected a model 'file' or a primitive 'shape' "
                 f"({sorted(OBJECT_SHAPES)}), got neither"
             )
         if o.shape:
             if o.shape not in OBJECT_SHAPES:
                 raise WorldError(
-                    f"{where}.shape: expected one of {sorted(OBJECT_SHAPES)}, got {o.shape!r}"
+                    f"{key}.shape: expected one of {sorted(OBJECT_SHAPES)}, got {o.shape!r}"
                 )
             n = OBJECT_SHAPES[o.shape]
             if len(o.size) != n or not all(math.isfinite(s) and s > 0 for s in o.size):
                 raise WorldError(
-                    f"{where}.size: a {o.shape} takes {n} sizes > 0 [m], got {list(o.size)}"
+                    f"{key}.size: a {o.shape} takes {n} sizes > 0 [m], got {list(o.size)}"
                 )
             if not (math.isfinite(o.mass) and o.mass > 0):
-                raise WorldError(
-                    f"{where}.mass: expected the object's mass > 0 [kg], got {o.mass!r}"
-                )
+                raise WorldError(f"{key}.mass: expected the object's mass > 0 [kg], got {o.mass!r}")
         if o.position and len(o.position) != 3 or o.rpy_deg and len(o.rpy_deg) != 3:
             raise WorldError(
-                f"{where}.position / rpy_deg: expected 3 values each [m, deg], got "
+                f"{key}.position / rpy_deg: expected 3 values each [m, deg], got "
                 f"{list(o.position)} and {list(o.rpy_deg)}"
             )
         if o.rpy_deg and not o.position:
-            raise WorldError(f"{where}.rpy_deg: expected a position with it")
+            raise WorldError(f"{key}.rpy_deg: expected a position with it")
         for i, f in enumerate(o.frames):
             if not f.name or len(f.translation) != 3 or len(f.rpy_deg) != 3:
                 raise WorldError(
-                    f"{where}.frames[{i}]: expected a name, translation (3) [m] and rpy_deg (3)"
+                    f"{key}.frames[{i}]: expected a name, translation (3) [m] and rpy_deg (3)"
                 )
 
     def resolve_url(self, url: str) -> str:
@@ -282,9 +283,7 @@ class WorldDescription:
         ``collision_geometry``, each model file replaced by its copy without collisions)."""
         out = []
         for d in self.directives:
-            if d.add_model is not None and (
-                "://" not in d.add_model.file or not self.collision_geometry
-            ):
+            if d.add_model is not None:
                 d = ModelDirective(add_model=_copy_add_model(d.add_model, self, package_map))
             elif d.add_directives is not None and "://" not in d.add_directives.file:
                 from pydrake.multibody.parsing import AddDirectives
@@ -302,9 +301,7 @@ class WorldDescription:
 def _copy_add_model(add_model, desc, package_map):
     from pydrake.multibody.parsing import AddModel
 
-    url = desc.resolve_url(add_model.file)
-    if not desc.collision_geometry:
-        url = _without_collisions(url, package_map)
+    url = _prepared_model(desc.resolve_url(add_model.file), desc.collision_geometry, package_map)
     return AddModel(
         file=url,
         name=add_model.name,
@@ -313,11 +310,14 @@ def _copy_add_model(add_model, desc, package_map):
     )
 
 
-def _without_collisions(url: str, package_map=None) -> str:
-    """A ``file://`` URL of a copy of the URDF/SDFormat model at ``url`` without its
-    ``<collision>`` elements (relative mesh paths made absolute), cached by content in the
-    user's cache folder; ``url`` itself when it has none or cannot be resolved (Drake then
-    reports the problem when it loads it)."""
+def _prepared_model(url: str, collision_geometry: bool, package_map=None) -> str:
+    """The model at ``url`` as a world loads it: a ``file://`` URL of a copy, cached by content
+    in the user's cache folder, without its ``<collision>`` elements (unless
+    ``collision_geometry``) and without a URDF's own weld to the world (a ``world`` link: the
+    UR5 URDFs weld ``base_link`` to it, which would put every copy at the origin; the
+    directives' ``add_weld`` places the model). Relative mesh paths are made absolute. ``url``
+    itself when there is nothing to change or it cannot be resolved (Drake then reports the
+    problem when it loads it)."""
     import hashlib
     import os
     import re
@@ -333,10 +333,23 @@ def _without_collisions(url: str, package_map=None) -> str:
         text = path.read_text()
     except (RuntimeError, OSError):
         return url
-    if "<collision" not in text or path.suffix not in (".urdf", ".sdf"):
+    if path.suffix not in (".urdf", ".sdf"):
         return url
-    stripped = re.sub(r"<collision\b[^>]*/>", "", text)
-    stripped = re.sub(r"<collision\b.*?</collision>", "", stripped, flags=re.DOTALL)
+    stripped = text
+    if not collision_geometry:
+        stripped = re.sub(r"<collision\b[^>]*/>", "", stripped)
+        stripped = re.sub(r"<collision\b.*?</collision>", "", stripped, flags=re.DOTALL)
+    if path.suffix == ".urdf":
+        stripped = re.sub(r'<link\s+name="world"\s*/>', "", stripped)
+        stripped = re.sub(r'<link\s+name="world"\s*>\s*</link>', "", stripped)
+        stripped = re.sub(
+            r'<joint\b(?:(?!</joint>).)*<parent\s+link="world"\s*/>.*?</joint>',
+            "",
+            stripped,
+            flags=re.DOTALL,
+        )
+    if stripped == text:
+        return url
 
     def absolute(match):
         ref = match.group(2)
@@ -348,7 +361,7 @@ def _without_collisions(url: str, package_map=None) -> str:
     stripped = re.sub(r"(<uri>\s*)([^<\s]+)(\s*</uri>)", absolute, stripped)
     digest = hashlib.sha256((str(path) + "\0" + text).encode()).hexdigest()[:16]
     base = pathlib.Path(os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache")
-    folder = base / "drake_coop" / "models_without_collisions"
+    folder = base / "drake_coop" / "prepared_models"
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError:
@@ -421,7 +434,7 @@ def description_from_data(data: dict, *, where: str, base_dir=None, source="worl
     """A :class:`WorldDescription` from loaded YAML data (keys: description, directives, arms,
     object, contacts); unknown keys and wrong types name ``where.key``."""
     data = dict(data)
-    directives = parse_directives(data.pop("directives", None), f"{where}.directives")
+    directives = parse_directives(data.pop("directives", None), f"{where}: directives")
     norm = normalize_schema(data, WorldDescription, where)
     desc = (
         yaml_load_typed(schema=WorldDescription, data=yaml_dump(norm))

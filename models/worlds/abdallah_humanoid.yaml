@@ -5,21 +5,21 @@
 description: "Abdallah Table I two-arm humanoid, the bar held by two hands (bushing grasps)"
 directives:
 - add_model:
-    name: humanoid
+    name: dual_arm_humanoid
     file: package://drake_coop/dual_arm_humanoid/dual_arm_humanoid.urdf
     default_joint_positions:
       q4: [1.5707963267948966]     # 90 deg
       q11: [1.5707963267948966]    # 90 deg
 - add_weld:
     parent: world
-    child: humanoid::torso
+    child: dual_arm_humanoid::torso
 arms:
 - name: right                       # q1..q7 (the papers' contact 1)
-  model_instance: humanoid
+  model_instance: dual_arm_humanoid
   joints: [q1, q2, q3, q4, q5, q6, q7]
   frame: right_grasp
 - name: left                        # q8..q14 (contact 2)
-  model_instance: humanoid
+  model_instance: dual_arm_humanoid
   joints: [q8, q9, q10, q11, q12, q13, q14]
   frame: left_grasp
 object:

@@ -15,6 +15,25 @@ STOP_LATENCY_S = 0.5
 SHIPPED = sorted(p.stem for p in diagrams_dir().glob("*.yaml"))
 
 
+def _needs_robots(name: str) -> bool:
+    """The scenario's world loads example-robot-data's models (the ``robots`` extra)."""
+    from drake_coop.resources import models_dir
+
+    text = (diagrams_dir() / f"{name}.yaml").read_text()
+    for world in (models_dir() / "worlds").glob("*.yaml"):
+        if f"worlds/{world.name}" in text:
+            text += world.read_text()
+    return "example-robot-data" in text
+
+
+def _shipped_params():
+    from drake_coop.plant.world_description import example_robot_data_path
+
+    missing = example_robot_data_path() is None
+    skip = pytest.mark.skip(reason="example-robot-data is not installed (the robots extra)")
+    return [pytest.param(n, marks=skip) if missing and _needs_robots(n) else n for n in SHIPPED]
+
+
 def test_unstable_variant_exits_nonzero_naming_quantity_and_time(capsys, tmp_path):
     out = tmp_path / "u"
     code, stdout, stderr = cli(
@@ -75,7 +94,7 @@ def test_divergence_error_is_a_safety_stop_with_its_own_status():
     assert isinstance(err, SafetyStop) and err.record()["status"] == "diverged"
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", _shipped_params())
 def test_commanded_torque_stays_within_the_effort_limits(tmp_path, name):
     s = scenario(name, "safety: {guard: false}\n" if name.endswith("unstable") else "")
     result, _ = run_or_stop(s, tmp_path / "o", duration=min(s.simulation.duration, 3.0))

@@ -51,11 +51,11 @@ def test_each_arm_controller_holds_and_reads_only_its_own_arm(built):
     diagram, world = built.diagram, built.handles
     ctrl = built.setup.controller
     plant = world.plant
-    humanoid = world.robot_instances["humanoid"]
+    humanoid = world.robot_instances["dual_arm_humanoid"]
     nq = plant.num_positions(humanoid)
     for k, (arm, c) in enumerate(ctrl.controllers.items()):
         model = c.model
-        assert model.n == 7 and model.frame_names == [f"humanoid::{arm}_grasp"]
+        assert model.n == 7 and model.frame_names == [f"dual_arm_humanoid::{arm}_grasp"]
         own = [f"q{i}" for i in (range(1, 8) if arm == "right" else range(8, 15))]
         # the arm state: the plant's humanoid state through this arm's selector only
         sel, out = _upstream(diagram, c, "arm_state")

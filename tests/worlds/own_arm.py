@@ -83,7 +83,7 @@ def write_world(folder: pathlib.Path, n_arms: int = 2) -> pathlib.Path:
         + "\narms:\n"
         + "\n".join(arms)
         + "\nobject:\n  name: box\n  shape: box\n  size: [0.1, 0.4, 0.1]\n  mass: 2.0\n"
-        + "  position: [0.5, 0.0, 0.35]\n  frames:\n"
+        + "  position: [0.4, 0.0, 0.3]\n  frames:\n"
         + "\n".join(frames)
         + "\ncontacts:\n"
         + "\n".join(contacts)
@@ -111,7 +111,9 @@ simulation:
 """
 
 
-def object_impedance_scenario(world: pathlib.Path, joint_refs_deg: dict, duration=2.5) -> str:
+def object_impedance_scenario(
+    world: pathlib.Path, joint_refs_deg: dict, duration=2.5, f_ref: float = 20.0
+) -> str:
     """Abdallah's position-only object impedance on the world, joint tasks in the null space."""
     stiff = ", ".join(f"{k}: 300.0" for k in joint_refs_deg)
     refs = ", ".join(f"{k}: {v}" for k, v in joint_refs_deg.items())
@@ -123,7 +125,7 @@ def object_impedance_scenario(world: pathlib.Path, joint_refs_deg: dict, duratio
         "    object_stiffness: [200, 200, 200, 5, 5, 5]\n"
         "    joint_damping: 5.0\n"
         f"    joint_stiffness: {{{stiff}}}\n    joint_reference_deg: {{{refs}}}\n"
-        "    interaction_force_reference: 20.0\n    control_period: 0.001\n"
+        f"    interaction_force_reference: {f_ref}\n    control_period: 0.001\n"
         + SIMULATION.format(duration=duration)
     )
 

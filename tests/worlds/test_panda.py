@@ -48,3 +48,52 @@ def test_panda_position_only_holds_the_bar_while_the_joint_tasks_move(tmp_path, 
     for joint, err in m["commanded_joint_errors_final_deg"].items():
         assert abs(err) <= JOINT_BAND_DEG, joint
     assert m["interaction_force_error_max_after_settle_N"] <= FORCE_BAND_N
+
+
+#: Transport bounds of the issue (goals 0.3 mm, 0.005 rad, 0.1 N are asserted as measured).
+TRANSPORT_POSITION_M = 0.3e-3
+TRANSPORT_ORIENTATION_RAD = 0.005
+TRANSPORT_FORCE_N = 0.1
+
+
+@needs_robots
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["panda_full_pose_transport", "panda_distributed_transport"])
+def test_panda_transport_meets_the_goals(tmp_path, capsys, name):
+    out = tmp_path / name
+    assert main(["run", name, "--out", str(out), "--no-meshcat"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["status"] == "completed"
+    assert m["object_position_error_max_m"] <= TRANSPORT_POSITION_M
+    assert m["object_orientation_error_max_rad"] <= TRANSPORT_ORIENTATION_RAD
+    assert m["internal_force_error_max_N"] <= TRANSPORT_FORCE_N
+
+
+@needs_robots
+def test_two_ur5s_leave_no_null_space_and_hold_the_bar_by_the_primary_task(tmp_path, capsys):
+    out = tmp_path / "ur5"
+    assert main(["run", "ur5_full_pose", "--out", str(out), "--no-meshcat"]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["closed_chain_null_space_dimension"] == 0
+    # the 2 N push against K_o = 2000 N/m: 1 mm, plus the grasps' own compliance
+    dx = m["disturbance_displacement_m"][0]
+    assert 1.0e-3 <= dx <= 1.0e-3 * (1 + UR5_COMPLIANCE_RTOL)
+
+
+#: The bushings in series with K_o add to the push's displacement (measured 6 %).
+UR5_COMPLIANCE_RTOL = 0.1
+
+
+@needs_robots
+def test_show_prints_the_world_and_writes_a_snapshot(tmp_path, capsys):
+    from drake_coop.resources import models_dir
+
+    world = models_dir() / "worlds" / "panda_pair.yaml"
+    assert main(["show", str(world), "--out", str(tmp_path)]) == 0
+    text = capsys.readouterr().out
+    assert "left/panda_joint4" in text and "effort limit 87 N·m" in text
+    assert re.search(r"contact right .*start residual \d\.\d+e-\d+ m", text)
+    assert "object                   box: 2 kg" in text
+    assert "2 (full-pose task), 5 (position-only task) of 14 joints" in text
+    html = (tmp_path / "show.html").read_text()
+    assert "meshcat" in html.lower() and len(html) > 100_000
