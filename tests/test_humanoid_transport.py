@@ -14,7 +14,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from scipy.integrate import solve_ivp
 
-from drake_coop.controllers._transport import humanoid_transport_path
+from drake_coop.controllers._transport import transport_path
 from drake_coop.plant import add_abdallah_world
 from drake_coop.runner import run
 from drake_coop.scenario import load_scenario
@@ -93,7 +93,7 @@ def test_abdallah_without_feedforward_lags_as_its_closed_loop_predicts(tmp_path)
     m = run(s, tmp_path, duration=2.5, meshcat=False, progress=False)
     sig = np.load(tmp_path / "signals.npz")
     t, x = sig["t"], sig["object_position"][:, 0]
-    path = humanoid_transport_path(add_abdallah_world(DiagramBuilder()), s.task)
+    path = transport_path(add_abdallah_world(DiagramBuilder()), s.task)
     x_des = np.array([path.value(ti)[0][0] for ti in t])
     M_o, B_o, K_o = cfg.object_inertia[0], cfg.object_damping[0], cfg.object_stiffness[0]
 

@@ -1,8 +1,9 @@
-"""The humanoid transport task shared by the centralized and the distributed controller (not a
-controller type): Szewczyk's square path (Sec. 5.3) lifted to the bar's horizontal plane, and the
-metrics both controllers report on it, computed the same way.
+"""The 3-D transport task shared by the centralized and the distributed controller (not a
+controller type), on any world (the humanoid, two Pandas, a user's arms): Szewczyk's square path
+(Sec. 5.3) lifted to the object's horizontal plane, and the metrics both controllers report on
+it, computed the same way.
 
-The bar keeps its height, roll and pitch; its centre runs the square of ``task.side`` in the
+The object keeps its height, roll and pitch; its centre runs the square of ``task.side`` in the
 horizontal x-y plane while its yaw swings by ±``task.angle_deg`` (the planar path's (x, y, θ)
 becomes (x, y, z₀, roll₀, pitch₀, yaw₀ + θ)). The internal force is compared as Abdallah's
 interaction force f₁₂ = (f₁ − f₂)·u₁₂ (Eq. 15) for both controllers, so "20 N" is the same
@@ -17,10 +18,10 @@ from pydrake.math import RollPitchYaw
 from drake_coop.math.pose import rpy_to_rotation
 from drake_coop.math.trajectories import PiecewiseQuintic, square_path
 
-__all__ = ["humanoid_transport_path", "transport_metrics"]
+__all__ = ["transport_path", "transport_metrics"]
 
 
-def humanoid_transport_path(world, task) -> PiecewiseQuintic:
+def transport_path(world, task) -> PiecewiseQuintic:
     """The desired object pose (x, y, z, roll, pitch, yaw) of the transport task, starting at
     the object's default pose in ``world``; ``task`` is the scenario's transport block."""
     plant = world.plant

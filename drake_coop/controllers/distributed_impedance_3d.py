@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.controllers._transport import humanoid_transport_path, transport_metrics
+from drake_coop.controllers._transport import transport_metrics, transport_path
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.errors import ConfigError
 from drake_coop.math import stability
@@ -103,7 +103,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
     def add(self, request: AddRequest) -> ControllerSetup:
         b, world, cfg = request.builder, request.world, request.config
         task = request.scenario.task
-        path = humanoid_transport_path(world, task)
+        path = transport_path(world, task)
         q0, qd0, qdd0 = path.value(0.0)
         ctrl = add_distributed_impedance_3d(
             b,

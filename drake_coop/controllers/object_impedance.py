@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.math import RollPitchYaw
 
-from drake_coop.controllers._transport import humanoid_transport_path, transport_metrics
+from drake_coop.controllers._transport import transport_metrics, transport_path
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.errors import ConfigError
 from drake_coop.math import null_space, numerical_rank
@@ -100,7 +100,7 @@ class ObjectImpedanceSpec(ControllerSpec):
         q_ref = cfg.joint_reference(names, q0)
         F_des = np.array(cfg.desired_wrench, float) if cfg.desired_wrench else np.zeros(6)
         task = request.scenario.task
-        path = humanoid_transport_path(world, task) if cfg.follow_task else None
+        path = transport_path(world, task) if cfg.follow_task else None
         if path is not None:
             G = world.object_body.CalcSpatialInertiaInBodyFrame(ctx)
             ref = b.AddSystem(

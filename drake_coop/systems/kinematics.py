@@ -356,8 +356,9 @@ def _tree_arrays(plant, frame_names, kinds) -> dict | None:
         joint = plant.get_joint(j)
         if not isinstance(joint, (RevoluteJoint, WeldJoint)):
             return None
-        if isinstance(joint, RevoluteJoint) and np.any(joint.default_damping_vector() != 0.0):
-            return None
+        # joint damping (the Panda URDF's 0.003 N·m·s/rad) is a force element of the plant: it is
+        # not part of M, c = C q̇ − τ_g, J or J̇q̇ (Drake's CalcBiasTerm leaves it out), so the
+        # model's quantities do not depend on it
         joints[joint.child_body().index()] = joint
     for a in plant.GetJointActuatorIndices():
         act = plant.get_joint_actuator(a)
