@@ -65,8 +65,7 @@ def _at(desc) -> str:
 def _instance(plant, name: str, where: str):
     if plant.HasModelInstanceNamed(name):
         return plant.GetModelInstanceByName(name)
-    names = [plant.GetModelInstanceName(plant.GetModelInstanceByName(n)) for n in _instances(plant)]
-    raise WorldError(f"{where}: no model instance {name!r}; the world has {names}")
+    raise WorldError(f"{where}: no model instance {name!r}; the world has {_instances(plant)}")
 
 
 def _instances(plant) -> list[str]:
@@ -236,7 +235,7 @@ def _weld_joint(plant, joint) -> None:
     plant.WeldFrames(parent, child, X)
 
 
-def _resolve_arms(desc: WorldDescription, plant, skip_instances=()):
+def _resolve_arms(desc: WorldDescription, plant):
     """Per arm: (config, instance, joints, frame), with the joints of each arm checked."""
     out: list = []
     owner: dict = {}

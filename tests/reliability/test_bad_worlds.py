@@ -21,6 +21,9 @@ def _edit_world(text: str, case: str) -> str:
         "unknown_package": lambda t: t.replace(
             "file: own_arm.urdf", "file: package://no_such_package/arm.urdf", 1
         ),
+        "unknown_instance": lambda t: t.replace(
+            "{name: a, frame: tool}", "{name: a, model_instance: arm_a, frame: tool}"
+        ),
         "unknown_frame": lambda t: t.replace("{name: a, frame: tool}", "{name: a, frame: tol}"),
         "unknown_joint": lambda t: t.replace(
             "{name: a, frame: tool}", "{name: a, frame: tool, joints: [j1, j2, j9]}"
@@ -48,6 +51,10 @@ def _edit_world(text: str, case: str) -> str:
 CASES = [
     ("unknown_file", r"directives: .*missing_arm\.urdf"),
     ("unknown_package", r"directives: .*no_such_package"),
+    (
+        "unknown_instance",
+        r"arms\[0\]\.model_instance: no model instance 'arm_a'; the world has \['a', 'b', 'box'\]",
+    ),
     ("unknown_frame", r"arms\[0\]\.frame: no frame 'tol' in model instance 'a'; its frames: \["),
     ("unknown_joint", r"arms\[0\]\.joints: no 1-DOF joint 'j9' in model instance 'a'; its joints"),
     ("shared_joint", r"arms\[1\]\.joints: joint 'j1' already belongs to arm 'a'"),
@@ -71,6 +78,21 @@ def test_a_bad_world_is_one_line_naming_file_and_key(capsys, tmp_path, case, mat
     line = one_line(stderr)
     assert str(world) in line and re.search(match, line), line
     assert "running" not in stdout and not out.exists()
+
+
+def test_gains_for_an_arm_the_world_lacks_are_refused(capsys, tmp_path):
+    world = own_arm.write_world(tmp_path, 2)
+    text = own_arm.distributed_scenario(world, 1.0).replace("      a: {y:", "      c: {y:")
+    scenario = tmp_path / "bad.yaml"
+    scenario.write_text(text)
+    code, _, stderr = cli(capsys, "run", scenario, "--out", tmp_path / "o", "--no-meshcat")
+    assert code == EXIT_CODES["bad_input"]
+    line = one_line(stderr)
+    assert str(scenario) in line and re.search(
+        r"controller\.distributed_impedance_3d\.hands: no arm named \['c'\] in the world; its "
+        r"arms: \['a', 'b'\]",
+        line,
+    ), line
 
 
 def _six_joint_world(tmp_path):
