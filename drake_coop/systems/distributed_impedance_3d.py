@@ -370,15 +370,15 @@ def add_distributed_impedance_3d(
     """Adds one HandImpedanceController per arm and the shared planner to a two-hand world.
 
     Args:
-        builder: the DiagramBuilder holding ``world`` (from
-            :func:`drake_coop.plant.add_abdallah_world`).
-        world: the humanoid's WorldHandles (contacts right, left).
+        builder: the DiagramBuilder holding ``world``.
+        world: WorldHandles of a world with two hand grasps (the humanoid, two Pandas, a user's
+            arms); the arms in contact order.
         grasp_forces_port: the grasp sensor's output, (f, t) per hand, size 12.
         config: gains and options (default :class:`DistributedImpedance3dConfig`).
         initial_object_state: the desired object state at t = 0 (18,): the filters start at
             their static value for it (a grasp that starts loaded starts in equilibrium).
         actuation_port: an input port taking both arms' torques in the plant's actuation order
-            (q1..q14); default: the humanoid's actuation input.
+            (the arms' joints); default: the plant's actuation input.
         effort_limits: the arm controllers saturate at their models' effort limits.
     """
     config = config if config is not None else DistributedImpedance3dConfig()
