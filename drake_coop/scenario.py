@@ -111,6 +111,26 @@ class WorldConfig:
         #: the folder relative paths are taken from (the scenario file's), not a YAML key
         self.base_dir = None
 
+    def with_absolute_paths(self) -> "WorldConfig":
+        """A copy whose plain-path ``file`` entries (world file, directives, object) are absolute
+        (``file://`` for directives), so that the text of a dumped scenario resolves from any
+        folder (a sweep's workers)."""
+        import copy
+        import pathlib
+
+        from drake_coop.plant.world_description import WorldDescription
+
+        out = copy.deepcopy(self)
+        base = pathlib.Path(self.base_dir) if self.base_dir is not None else pathlib.Path.cwd()
+        if out.file and "://" not in out.file:
+            out.file = str((base / out.file).resolve())
+        desc = WorldDescription(directives=list(out.directives))
+        desc.base_dir = base
+        out.directives = desc.absolute_directives()
+        if out.object.file and "://" not in out.object.file:
+            out.object.file = str((base / out.object.file).resolve())
+        return out
+
     @property
     def custom(self) -> bool:
         """True when the world is described here or in a file (not a shorthand)."""
@@ -638,6 +658,8 @@ def dump_scenario(scenario: Scenario) -> str:
         if f.name == "controller":
             c = value
             data["controller"] = {"type": c.type, c.type: yaml_load(data=yaml_dump_typed(c.config))}
+        elif f.name == "world":
+            data[f.name] = yaml_load(data=yaml_dump_typed(value.with_absolute_paths()))
         elif dc.is_dataclass(value):
             data[f.name] = yaml_load(data=yaml_dump_typed(value))
         elif isinstance(value, list) and value and dc.is_dataclass(value[0]):

@@ -278,16 +278,24 @@ class WorldDescription:
             p = (self.base_dir or pathlib.Path.cwd()) / p
         return f"file://{p.resolve()}"
 
-    def resolved_directives(self, package_map=None) -> list:
-        """The directives with plain-path ``file:`` entries as ``file://`` URLs (and, without
-        ``collision_geometry``, each model file replaced by its copy without collisions)."""
+    def absolute_directives(self) -> list:
+        """The directives with plain-path ``file:`` entries as ``file://`` URLs (nothing else
+        changed: what a dumped scenario writes)."""
+        from pydrake.multibody.parsing import AddDirectives, AddModel
+
         out = []
         for d in self.directives:
-            if d.add_model is not None:
-                d = ModelDirective(add_model=_copy_add_model(d.add_model, self, package_map))
+            if d.add_model is not None and "://" not in d.add_model.file:
+                m = d.add_model
+                d = ModelDirective(
+                    add_model=AddModel(
+                        file=self.resolve_url(m.file),
+                        name=m.name,
+                        default_joint_positions=m.default_joint_positions,
+                        default_free_body_pose=m.default_free_body_pose,
+                    )
+                )
             elif d.add_directives is not None and "://" not in d.add_directives.file:
-                from pydrake.multibody.parsing import AddDirectives
-
                 d = ModelDirective(
                     add_directives=AddDirectives(
                         file=self.resolve_url(d.add_directives.file),
@@ -297,11 +305,22 @@ class WorldDescription:
             out.append(d)
         return out
 
+    def resolved_directives(self, package_map=None) -> list:
+        """:meth:`absolute_directives` with each model file replaced by its prepared copy (no
+        collision geometry unless ``collision_geometry``, no URDF world link; see
+        :func:`_prepared_model`): what the world builder processes."""
+        out = []
+        for d in self.absolute_directives():
+            if d.add_model is not None:
+                d = ModelDirective(add_model=_copy_add_model(d.add_model, self, package_map))
+            out.append(d)
+        return out
+
 
 def _copy_add_model(add_model, desc, package_map):
     from pydrake.multibody.parsing import AddModel
 
-    url = _prepared_model(desc.resolve_url(add_model.file), desc.collision_geometry, package_map)
+    url = _prepared_model(add_model.file, desc.collision_geometry, package_map)
     return AddModel(
         file=url,
         name=add_model.name,

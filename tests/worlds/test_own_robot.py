@@ -79,3 +79,29 @@ def test_three_arms_hold_the_box(tmp_path, capsys):
 
     f = np.load(tmp_path / "own3_out" / "signals.npz")["grasp_forces"][-1].reshape(3, 6)
     assert np.allclose(f[:, 2], weight / 3, atol=WEIGHT_SHARE_ATOL_N)
+
+
+def test_a_dumped_scenario_resolves_its_files_from_any_folder(tmp_path, monkeypatch):
+    """Sweep workers load a scenario from its dumped text: the world's relative paths (the world
+    file, the directives' model files) are written absolute."""
+    from drake_coop.plant.directives_world import add_directives_world
+    from drake_coop.scenario import dump_scenario, load_scenario, load_scenario_text
+
+    world = own_arm.write_world(tmp_path, 2)
+    body = "".join("  " + ln + "\n" for ln in world.read_text().splitlines()[1:])
+    text = own_arm.object_impedance_scenario(world, {}, 0.2).replace(f"  file: {world}\n", body)
+    (tmp_path / "inline.yaml").write_text(text)
+    for name, rel in (("inline.yaml", None), ("by_file.yaml", "own_world.yaml")):
+        if rel is not None:
+            (tmp_path / name).write_text(
+                text.split("  directives:")[0] + f"  file: {rel}\n" + text[text.index("  grasp:") :]
+            )
+        s = load_scenario(str(tmp_path / name))
+        other = tmp_path / "elsewhere"
+        other.mkdir(exist_ok=True)
+        monkeypatch.chdir(other)
+        again = load_scenario_text(dump_scenario(s), filename="dumped")
+        from pydrake.systems.framework import DiagramBuilder
+
+        w = add_directives_world(DiagramBuilder(), again.world.description())
+        assert w.num_arm_dofs == 14, name
