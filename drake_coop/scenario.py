@@ -161,8 +161,8 @@ class WorldConfig:
         for key in ("arms", "contacts"):
             if getattr(self, key):
                 setattr(desc, key, list(getattr(self, key)))
-        if self.object.defined:
-            desc.object = self.object
+        if self.object.defined:  # its plain file path is the scenario's, not the world file's
+            desc.object = self.with_absolute_paths().object
         desc.validate(desc.source)
         return desc
 

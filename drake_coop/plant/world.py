@@ -33,7 +33,9 @@ OBJECT_JOINTS = ("quaternion", "rpy")
 
 @dc.dataclass
 class WorldHandles:
-    """What :func:`add_abdallah_world` and :func:`add_planar_cell` return.
+    """What the world builders return (every world file's
+    :func:`~drake_coop.plant.directives_world.add_directives_world`, :func:`add_planar_cell`,
+    :func:`add_fingers_world`).
 
     Attributes:
         model_set: the world's name (a shorthand such as "abdallah", or a world file's stem);

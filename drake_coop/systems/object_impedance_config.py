@@ -203,8 +203,9 @@ class ObjectImpedanceConfig:
             raise ConfigError(f"controller.object_impedance: {err}") from None
 
     def law(self, world, *, grasp_offsets=None, pairs=None) -> ObjectImpedanceLaw:
-        """The per-tick law for a world from :func:`drake_coop.plant.add_abdallah_world` (or
-        the finger world, whose controller passes its own ``grasp_offsets`` and ``pairs``)."""
+        """The per-tick law for a world of hand grasps, any number of arms (joint gains by
+        :attr:`~drake_coop.plant.world.WorldHandles.joint_names`), or the finger world, whose
+        controller passes its own ``grasp_offsets`` and ``pairs``."""
         names = world.joint_names
         k = len(world.contacts)
         if pairs is None:
