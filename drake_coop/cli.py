@@ -40,15 +40,19 @@ def cmd_list(args) -> int:
     # names and descriptions only, without importing Drake (starts in ~0.1 s)
     import yaml
 
+    from drake_coop._yaml_guard import read_yaml_file
+    from drake_coop.errors import ConfigError
     from drake_coop.resources import diagrams_dir
 
     rows = []
     for path in sorted(diagrams_dir().glob("*.yaml")):
         try:
-            data = yaml.safe_load(path.read_text()) or {}
+            data = yaml.safe_load(read_yaml_file(path)) or {}
             description = (
                 str(data.get("description", "")) if isinstance(data, dict) else "(not a mapping)"
             )
+        except ConfigError as err:
+            description = f"(invalid: {_one_line(err)})"
         except yaml.YAMLError as err:
             description = f"(not valid YAML: {str(err).splitlines()[0]})"
         rows.append((path.stem, description))

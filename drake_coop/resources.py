@@ -39,17 +39,27 @@ def package_xml() -> pathlib.Path:
 
 
 def scenario_path(name_or_path: str) -> pathlib.Path:
-    """A scenario file: a path that exists, or the name of a file in :func:`diagrams_dir`.
+    """A scenario file: a path that exists, or the bare name of a file in :func:`diagrams_dir`.
+
+    A path (with a folder or a suffix) is only ever that path: one that does not exist is an
+    error, not a fall-back to the shipped file of the same name.
 
     Raises:
-        UnknownNameError: neither exists; the message lists the available scenarios.
+        UnknownNameError: neither exists; the message lists the available scenarios (a path
+            that does not exist names it, and the shipped scenario of that name if any).
     """
     p = pathlib.Path(name_or_path)
     if p.is_file():
         return p
-    stem = p.name[:-5] if p.name.endswith(".yaml") else p.name
-    candidate = diagrams_dir() / f"{stem}.yaml"
+    names = ", ".join(sorted(f.stem for f in diagrams_dir().glob("*.yaml")))
+    if p.exists():
+        raise UnknownNameError(f"scenario: {name_or_path!r} is not a file (a folder?)")
+    if len(p.parts) > 1 or p.suffix:
+        # a path is run as given: never a shipped file that happens to share its name
+        shipped = (diagrams_dir() / f"{p.stem}.yaml").is_file()
+        hint = f" (the shipped scenario of that name is '{p.stem}')" if shipped else ""
+        raise UnknownNameError(f"scenario: no file {name_or_path!r}{hint}")
+    candidate = diagrams_dir() / f"{p.name}.yaml"
     if candidate.is_file():
         return candidate
-    names = ", ".join(sorted(f.stem for f in diagrams_dir().glob("*.yaml")))
     raise UnknownNameError(f"scenario: expected a file or one of [{names}], got '{name_or_path}'")

@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load
 from pydrake.multibody.parsing import ModelDirective
 
 from drake_coop._schema import normalize_schema
+from drake_coop._yaml_guard import checked_yaml_text, read_yaml_file
 from drake_coop.controllers import registry
 from drake_coop.errors import ConfigError, DrakeCoopError, ScenarioError
 from drake_coop.plant.grasp_models import FingerContactConfig, GraspConfig
@@ -615,6 +616,10 @@ def load_scenario_text(text: str, *, filename: str = "<string>", base_dir=None) 
             f"'controller' (see diagrams/README.md)"
         )
     try:
+        checked_yaml_text(text, filename)  # no aliases, duplicate keys or deep nesting
+    except ConfigError as err:
+        raise ScenarioError(str(err)) from None
+    try:
         raw = yaml_load(data=text)
     except Exception as err:  # PyYAML's errors (Drake's YAML parser)
         raise ScenarioError(f"{filename}: not valid YAML: {err}") from None
@@ -672,7 +677,11 @@ def dump_scenario(scenario: Scenario) -> str:
 def load_scenario(name_or_path: str) -> Scenario:
     """Loads ``diagrams/<name>.yaml`` or a scenario file path; see :func:`load_scenario_text`."""
     path = scenario_path(name_or_path)
-    scenario = load_scenario_text(path.read_text(), filename=str(path), base_dir=path.parent)
+    try:
+        text = read_yaml_file(path)
+    except ConfigError as err:
+        raise ScenarioError(str(err)) from None
+    scenario = load_scenario_text(text, filename=str(path), base_dir=path.parent)
     scenario.name = scenario.name or path.stem
     return scenario
 

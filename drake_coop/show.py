@@ -23,8 +23,13 @@ def load_for_show(path_or_name: str):
 
     p = pathlib.Path(path_or_name)
     if p.is_file():
+        from drake_coop._yaml_guard import read_yaml_file
+        from drake_coop.errors import ConfigError
+
         try:
-            data = yaml_load(data=p.read_text())
+            data = yaml_load(data=read_yaml_file(p))
+        except ConfigError as err:
+            raise ScenarioError(str(err)) from None
         except Exception as err:  # PyYAML's errors
             raise ScenarioError(f"{p}: not valid YAML: {' '.join(str(err).split())}") from None
         if isinstance(data, dict) and "directives" in data:

@@ -26,6 +26,7 @@ LAYERS = {
     "drake_coop": 0,
     "errors": 0,
     "_schema": 0,
+    "_yaml_guard": 0,
     "resources": 0,
     "math": 1,
     "plant": 2,

@@ -33,7 +33,7 @@ from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 
 from drake_coop._schema import normalize_schema
-from drake_coop.errors import WorldError
+from drake_coop.errors import ConfigError, WorldError
 
 __all__ = [
     "CONTACT_KINDS",
@@ -487,8 +487,14 @@ def load_world_file(url_or_path: str, *, base_dir=None, where: str = "world.file
             path = pathlib.Path(base_dir) / path
     if not path.is_file():
         raise WorldError(f"{where}: no world file at {str(path)!r}")
+    from drake_coop._yaml_guard import read_yaml_file
+
     try:
-        data = yaml_load(data=path.read_text())
+        text = read_yaml_file(path)
+    except ConfigError as err:
+        raise WorldError(str(err)) from None
+    try:
+        data = yaml_load(data=text)
     except Exception as err:  # PyYAML's errors
         raise WorldError(f"{path}: not valid YAML: {_one_line(err)}") from None
     if not isinstance(data, dict):

@@ -326,8 +326,13 @@ def load_sweep_text(text: str, *, filename: str = "<string>") -> SweepSpec:
     """
     import yaml
 
+    from drake_coop._yaml_guard import checked_yaml_text
     from drake_coop.scenario import load_scenario
 
+    try:
+        checked_yaml_text(text, filename)  # no aliases, duplicate keys or deep nesting
+    except ConfigError as err:
+        raise ScenarioError(str(err)) from None
     try:
         raw = yaml.safe_load(text) if text.strip() else None
     except yaml.YAMLError as err:
@@ -456,4 +461,10 @@ def load_sweep(path) -> SweepSpec:
                 f"sweep: no file {path!r} and no shipped sweep of that name {names}"
             )
         p = shipped
-    return load_sweep_text(p.read_text(), filename=str(p))
+    from drake_coop._yaml_guard import read_yaml_file
+
+    try:
+        text = read_yaml_file(p)
+    except ConfigError as err:
+        raise ScenarioError(str(err)) from None
+    return load_sweep_text(text, filename=str(p))
