@@ -451,10 +451,13 @@ def _one_line(err) -> str:
 
 def description_from_data(data: dict, *, where: str, base_dir=None, source="world"):
     """A :class:`WorldDescription` from loaded YAML data (keys: description, directives, arms,
-    object, contacts); unknown keys and wrong types name ``where.key``."""
+    object, contacts); unknown keys and wrong types name ``where: key``."""
     data = dict(data)
     directives = parse_directives(data.pop("directives", None), f"{where}: directives")
-    norm = normalize_schema(data, WorldDescription, where)
+    try:
+        norm = normalize_schema(data, WorldDescription, "")
+    except ConfigError as err:
+        raise WorldError(f"{where}: {err}") from None
     desc = (
         yaml_load_typed(schema=WorldDescription, data=yaml_dump(norm))
         if norm

@@ -21,6 +21,7 @@ def _edit_world(text: str, case: str) -> str:
         "unknown_package": lambda t: t.replace(
             "file: own_arm.urdf", "file: package://no_such_package/arm.urdf", 1
         ),
+        "unknown_key": lambda t: t.replace("{name: a, frame: tool}", "{name: a, fram: tool}"),
         "unknown_instance": lambda t: t.replace(
             "{name: a, frame: tool}", "{name: a, model_instance: arm_a, frame: tool}"
         ),
@@ -51,6 +52,7 @@ def _edit_world(text: str, case: str) -> str:
 CASES = [
     ("unknown_file", r"directives: .*missing_arm\.urdf"),
     ("unknown_package", r"directives: .*no_such_package"),
+    ("unknown_key", r"own_world\.yaml: arms\[0\]\.fram: unknown key; valid keys here: \["),
     (
         "unknown_instance",
         r"arms\[0\]\.model_instance: no model instance 'arm_a'; the world has \['a', 'b', 'box'\]",
