@@ -66,7 +66,7 @@ def cmd_show(args) -> int:
     from drake_coop.show import load_for_show, show
 
     scenario = load_for_show(args.file)
-    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_show"
+    out = _out(args, f"{_safe(scenario.name)}_show")
     rows, html = show(scenario, out, meshcat_port=args.meshcat_port)
     print(f"world of {scenario.name}:")
     print(_table(rows))
@@ -74,8 +74,19 @@ def cmd_show(args) -> int:
     return 0
 
 
+def _safe(name) -> str:
+    from drake_coop.runner.output import safe_name
+
+    return safe_name(name)
+
+
+def _out(args, default: str) -> pathlib.Path:
+    """``--out``, or ``out/<default>`` (``default`` made of sanitized names)."""
+    return pathlib.Path(args.out) if args.out else pathlib.Path("out") / default
+
+
 def cmd_run(args) -> int:
-    from drake_coop.errors import SafetyStop, exit_code
+    from drake_coop.errors import Interrupted, SafetyStop, exit_code
     from drake_coop.runner import run
     from drake_coop.runner.simulate import check_duration
     from drake_coop.scenario import load_scenario
@@ -83,9 +94,11 @@ def cmd_run(args) -> int:
     if args.duration is not None:
         check_duration(args.duration)
     scenario = load_scenario(args.scenario)
-    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / scenario.name
+    out = _out(args, _safe(scenario.name))
     from drake_coop.runner.build import preflight
+    from drake_coop.runner.output import check_output
 
+    check_output(out)
     world = preflight(scenario)
     print(f"running {scenario.name}: {scenario.description}", flush=True)
     for note in world.notes:
@@ -96,9 +109,14 @@ def cmd_run(args) -> int:
             out,
             duration=args.duration,
             meshcat=not args.no_meshcat,
-            force=args.force,
             meshcat_port=args.meshcat_port,
         )
+    except Interrupted as err:
+        if err.result:
+            _print_result(err.result, out, meshcat=False)
+        print(f"drake-coop: {err}", file=sys.stderr)
+        print(f"metrics.json in {out}/ records it (status 'interrupted')", file=sys.stderr)
+        return exit_code(err)
     except SafetyStop as err:
         if err.result:
             _print_result(err.result, out, meshcat=False)
@@ -153,7 +171,7 @@ def cmd_analyze(args) -> int:
     from drake_coop.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / f"{scenario.name}_analysis"
+    out = _out(args, f"{_safe(scenario.name)}_analysis")
     from drake_coop.analysis.analyze import is_discrete_world
 
     how = (
@@ -281,22 +299,34 @@ def cmd_osim(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    from drake_coop.errors import Interrupted, exit_code
     from drake_coop.sweep import load_sweep, run_sweep
+    from drake_coop.sweep.engine import check_workers
     from drake_coop.sweep.report import write_report
 
-    spec = load_sweep(args.spec)  # a bad spec is refused here, before any worker starts
-    out = (
-        pathlib.Path(args.out)
-        if args.out
-        else pathlib.Path("out") / "sweeps" / pathlib.Path(spec.path).stem
-    )
+    # a bad spec (or too many points) is refused here, before any worker starts
+    spec = load_sweep(args.spec, max_points=args.max_points)
+    out = _out(args, f"sweeps/{_safe(pathlib.Path(spec.path).stem)}")
+    if not args.scheduler:
+        check_workers(args.workers, spec.num_points)
     where = (
         f"the cluster at {args.scheduler}"
         if args.scheduler
         else (f"a local cluster of {args.workers or 'all'} worker processes")
     )
-    print(f"sweep {spec.path}: {len(spec.points())} points of {spec.scenario.name} on {where}")
-    df = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler)
+    print(f"sweep {spec.path}: {spec.num_points} points of {spec.scenario.name} on {where}")
+    try:
+        df = run_sweep(spec, out, workers=args.workers, scheduler=args.scheduler)
+    except Interrupted as err:
+        from drake_coop.sweep.engine import read_journal
+
+        n = len(read_journal(out))
+        print(
+            f"drake-coop: sweep {err}: {n} of {spec.num_points} points are in "
+            f"{out / 'rows.jsonl'} (results.parquet has them); rerun the same command to resume",
+            file=sys.stderr,
+        )
+        return exit_code(err)
     files = write_report(spec, df, out)
     counts = df["status"].value_counts().to_dict()
     print(
@@ -338,10 +368,10 @@ def cmd_map(args) -> int:
     spec = load_sweep(args.name)
     if args.grid:
         spec = regrid(spec, args.grid)
-    out = pathlib.Path(args.out) if args.out else pathlib.Path("out") / "maps" / args.name
+    out = _out(args, f"maps/{_safe(args.name)}")
     print(
         f"stability map {args.name} (sweep diagrams/sweeps/{args.name}.yaml): "
-        f"{len(spec.points())} points",
+        f"{spec.num_points} points",
         flush=True,
     )
     df = run_sweep(spec, out, workers=args.processes)
@@ -384,11 +414,6 @@ def main(argv=None) -> int:
         type=int,
         help="Meshcat's HTTP port (default: the first free one from 7000; 0: any free port)",
     )
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="replace a non-empty --out folder that holds no drake-coop run",
-    )
     p.set_defaults(func=cmd_run)
     p = sub.add_parser(
         "analyze", help="linearize a scenario's closed loop at its equilibrium and report stability"
@@ -421,6 +446,12 @@ def main(argv=None) -> int:
     group.add_argument(
         "--scheduler", help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786"
     )
+    p.add_argument(
+        "--max-points",
+        type=int,
+        default=10_000,
+        help="refuse a spec with more points than this (default 10000)",
+    )
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("map", help="a shipped stability map (a sweep of diagrams/sweeps/)")
     p.add_argument("name", help="transport_force_loop, contact_mass_damping or object_impedance")
@@ -450,13 +481,15 @@ def main(argv=None) -> int:
     )
     p.set_defaults(func=cmd_compare)
     args = parser.parse_args(argv)
+    from drake_coop._interrupt import interruptible
     from drake_coop.errors import exit_code
 
     try:
-        return args.func(args)
-    except KeyboardInterrupt:
-        print("drake-coop: interrupted", file=sys.stderr)
-        return 130
+        with interruptible():
+            return args.func(args)
+    except KeyboardInterrupt as err:  # Interrupted (SIGINT, SIGTERM) included
+        print(f"drake-coop: {_one_line(err) if str(err) else 'interrupted'}", file=sys.stderr)
+        return exit_code(err)
     except DrakeCoopError as err:
         if args.debug:
             traceback.print_exc()

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from drake_coop.errors import ConfigError, SafetyStop
+from drake_coop.runner.output import safe_name
 
 __all__ = ["PERTURBATIONS", "compare", "write_comparison"]
 
@@ -194,7 +195,7 @@ def _run(scenario, out_dir, duration):
     from drake_coop.runner import run
 
     try:
-        return run(scenario, out_dir, duration=duration, meshcat=False, progress=False, force=True)
+        return run(scenario, out_dir, duration=duration, meshcat=False, progress=False)
     except SafetyStop as err:
         return err.result if getattr(err, "result", None) else {"status": err.status}
 
@@ -283,7 +284,7 @@ def compare(
     for s in scenarios:
         if progress:
             print(f"  running {s.name}", flush=True)
-        m = _run(s, out / s.name, duration)
+        m = _run(s, out / safe_name(s.name), duration)
         m.update(tick_time(s))
         if analyze:
             from drake_coop.analysis.analyze import analyze as run_analysis

@@ -23,6 +23,8 @@ __all__ = [
     "SafetyStop",
     "DivergenceError",
     "SensorFault",
+    "TimedOut",
+    "Interrupted",
     "EXIT_CODES",
     "exit_code",
 ]
@@ -143,20 +145,78 @@ class SensorFault(SafetyStop):
     status = "safety_stop"
 
 
-#: ``drake-coop`` exit codes: 0 the run completed (or the command succeeded).
+class TimedOut(SafetyStop):
+    """The run's wall time exceeded its bound for the simulated time reached
+    (``simulation.max_wall_time_ratio`` and ``simulation.wall_time_grace_s``): the simulation
+    was crawling (an absurdly stiff loop, a tiny step) instead of hanging the tool."""
+
+    status = "timed_out"
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM ended a run or a sweep (:mod:`drake_coop._interrupt`).
+
+    It derives from KeyboardInterrupt, not from :class:`DrakeCoopError`, on purpose: an
+    interruption is not an error, and no ``except Exception`` (a sweep turning a worker's
+    failure into a row, a best-effort cleanup) may swallow it.
+
+    Attributes:
+        signum: the signal (2 SIGINT, 15 SIGTERM). status: "interrupted".
+        time_s: the simulated time reached (a run), or None.
+        signals: the signals logged up to the interruption (set by the runner), or None.
+        result: the run's metrics dict once written, or None.
+    """
+
+    status = "interrupted"
+
+    def __init__(self, message: str = "interrupted", *, signum: int = 2, time_s=None):
+        super().__init__(message)
+        self.signum, self.time_s = signum, time_s
+        self.signals: dict | None = None
+        self.result: dict | None = None
+
+    @property
+    def exit_code(self) -> int:
+        """128 + the signal number: 130 for SIGINT, 143 for SIGTERM (the shell's convention)."""
+        return 128 + int(self.signum)
+
+    def record(self) -> dict:
+        """The interruption as the ``stop`` entry of metrics.json."""
+        import signal
+
+        return {
+            "status": self.status,
+            "kind": type(self).__name__,
+            "signal": signal.Signals(self.signum).name,
+            "time_s": self.time_s,
+            "message": str(self),
+        }
+
+
+#: ``drake-coop`` exit codes: 0 the run completed (or the command succeeded); an interrupted run
+#: or sweep exits 128 + the signal (130 SIGINT, 143 SIGTERM).
 EXIT_CODES = {
     "completed": 0,
     "internal_error": 1,
     "bad_input": 2,
     "safety_stop": 3,
     "diverged": 4,
+    "timed_out": 5,
+    "interrupted_sigint": 130,
+    "interrupted_sigterm": 143,
 }
 
 
 def exit_code(err: BaseException) -> int:
     """The documented exit code for an error (see :data:`EXIT_CODES`)."""
+    if isinstance(err, Interrupted):
+        return err.exit_code
+    if isinstance(err, KeyboardInterrupt):
+        return EXIT_CODES["interrupted_sigint"]
     if isinstance(err, DivergenceError):
         return EXIT_CODES["diverged"]
+    if isinstance(err, TimedOut):
+        return EXIT_CODES["timed_out"]
     if isinstance(err, SafetyStop):
         return EXIT_CODES["safety_stop"]
     if isinstance(err, SimulationError):

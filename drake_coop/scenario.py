@@ -324,6 +324,9 @@ class SimulationConfig:
         accuracy: the integrator's target accuracy (error-controlled schemes).
         max_step: the integrator's maximum step [s].
         log_period: period of the logged signals [s].
+        max_wall_time_ratio, wall_time_grace_s: the run stops with status ``timed_out`` when
+            its wall time exceeds ``wall_time_grace_s + max_wall_time_ratio * t`` at simulated
+            time t (a crawling simulation is a result, not a hang) [s/s, s].
     """
 
     duration: float = 2.0
@@ -331,6 +334,8 @@ class SimulationConfig:
     accuracy: float = 1e-4
     max_step: float = 0.01
     log_period: float = 0.005
+    max_wall_time_ratio: float = 200.0
+    wall_time_grace_s: float = 120.0
 
     def validate(self, where="simulation"):
         _positive(where, "duration", self.duration)
@@ -338,6 +343,8 @@ class SimulationConfig:
         _positive(where, "accuracy", self.accuracy)
         _positive(where, "max_step", self.max_step)
         _positive(where, "log_period", self.log_period)
+        _positive(where, "max_wall_time_ratio", self.max_wall_time_ratio)
+        _positive(where, "wall_time_grace_s", self.wall_time_grace_s, allow_zero=True)
 
 
 @dc.dataclass

@@ -5,22 +5,20 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import pathlib
-import shutil
-import tempfile
 from typing import Any
 
 import numpy as np
 
 from drake_coop import plots, viz
-from drake_coop.errors import ConfigError, SafetyStop
+from drake_coop.errors import Interrupted, SafetyStop
 from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
+from drake_coop.runner.output import commit_output, discard_output, prepare_output
 from drake_coop.runner.simulate import check_duration, simulate
 from drake_coop.scenario import Scenario
 
-__all__ = ["commit_output", "evaluate", "metrics", "prepare_output", "run", "write_plots"]
+__all__ = ["evaluate", "metrics", "run", "write_plots"]
 
 
 def _rotation_angle_deg(R_a, R_b) -> float:
@@ -188,52 +186,6 @@ def evaluate(scenario: Scenario, *, duration: float | None = None) -> dict:
     return result
 
 
-def prepare_output(out_dir, *, force: bool = False) -> pathlib.Path:
-    """Checks that ``out_dir`` can receive a run's outputs before anything is simulated and
-    returns a fresh temporary folder next to it (renamed onto ``out_dir`` by
-    :func:`commit_output`).
-
-    ``out_dir`` may be absent, empty, or a previous run's folder (it holds a metrics.json): it
-    is replaced as a whole. Anything else needs ``force``.
-
-    Raises:
-        ConfigError: ``out_dir`` is a file, a non-empty foreign folder (without ``force``), or
-            its parent folder cannot be written.
-    """
-    out = pathlib.Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not (out / "metrics.json").exists() and not force:
-        raise ConfigError(
-            f"--out {out}: the folder is not empty and holds no drake-coop run (no metrics.json);"
-            " choose another folder or pass --force to replace it"
-        )
-    parent = out.resolve().parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-        tmp = pathlib.Path(tempfile.mkdtemp(prefix=f".{out.name}.tmp-", dir=parent))
-    except OSError as err:
-        raise ConfigError(f"--out {out}: cannot write into {parent}: {err.strerror}") from None
-    if out.exists() and not os.access(out, os.W_OK | os.X_OK):
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise ConfigError(f"--out {out}: the folder is not writable")
-    return tmp
-
-
-def commit_output(tmp: pathlib.Path, out_dir) -> None:
-    """Replaces ``out_dir`` by the finished folder ``tmp`` (two renames; never a mix of an old
-    and a new run)."""
-    out = pathlib.Path(out_dir)
-    old = None
-    if out.exists():
-        old = pathlib.Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=tmp.parent))
-        os.rmdir(old)
-        os.rename(out, old)
-    os.rename(tmp, out)
-    if old is not None:
-        shutil.rmtree(old, ignore_errors=True)
-
-
 def run(
     scenario: Scenario,
     out_dir,
@@ -241,45 +193,50 @@ def run(
     duration: float | None = None,
     meshcat: bool = True,
     progress: bool = True,
-    force: bool = False,
     meshcat_port: int | None = None,
 ) -> dict:
     """Runs a scenario and writes metrics.json, signals.npz, PNG plots and replay.html into out_dir.
 
     The outputs are written into a temporary folder next to ``out_dir`` and renamed onto it at
-    the end (see :func:`prepare_output`). metrics.json always says how the run ended:
-    ``"status"`` is "completed", "safety_stop" or "diverged" (with ``"stop"``: the quantity,
-    value, bound, time and place) or "failed" (``"error"``).
+    the end (:mod:`drake_coop.runner.output`: only an empty folder or one drake-coop wrote is
+    replaced). metrics.json always says how the run ended: ``"status"`` is "completed",
+    "safety_stop", "diverged" or "timed_out" (with ``"stop"``: the quantity, value, bound, time
+    and place), "interrupted" (SIGINT/SIGTERM: the signals and metrics up to then) or "failed"
+    (``"error"``). Whatever ends the run, no temporary folder is left behind.
 
     Returns:
         The metrics dict (also written to metrics.json) of a completed run.
 
     Raises:
-        SafetyStop (DivergenceError, SensorFault): the run stopped; its outputs up to the stop
-            are written, ``err.result`` is the metrics dict.
+        SafetyStop (DivergenceError, SensorFault, TimedOut): the run stopped; its outputs up to
+            the stop are written, ``err.result`` is the metrics dict.
+        Interrupted: SIGINT/SIGTERM (or KeyboardInterrupt); outputs as for a stop.
         ConfigError: bad ``duration`` or ``out_dir`` (nothing is simulated or written).
         SimulationError: any other failure (metrics.json records it).
     """
     if duration is not None:
         check_duration(duration)
-    tmp = prepare_output(out_dir, force=force)
+    tmp = prepare_output(out_dir)
     try:
-        result = _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
-    except BaseException as err:
-        record = {"scenario": scenario.name, "status": "failed", "error": str(err)}
-        if isinstance(err, SafetyStop):
-            record = getattr(err, "result", None) or {
-                "scenario": scenario.name,
-                "status": err.status,
-                "stop": err.record(),
-            }
         try:
-            (tmp / "metrics.json").write_text(json.dumps(_json_safe(record), indent=2))
-            commit_output(tmp, out_dir)
-        except OSError:
-            shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    commit_output(tmp, out_dir)
+            result = _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
+        except BaseException as err:
+            record = {"scenario": scenario.name, "status": "failed", "error": str(err)}
+            if isinstance(err, (SafetyStop, Interrupted)):
+                record = getattr(err, "result", None) or {
+                    "scenario": scenario.name,
+                    "status": err.status,
+                    "stop": err.record(),
+                }
+            try:
+                (tmp / "metrics.json").write_text(json.dumps(_json_safe(record), indent=2))
+                commit_output(tmp, out_dir)
+            except OSError:
+                pass
+            raise
+        commit_output(tmp, out_dir)
+    finally:
+        discard_output(tmp)  # a no-op once renamed onto out_dir
     return result
 
 
@@ -295,7 +252,7 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
     stop = None
     try:
         sig = simulate(built, duration=duration, progress=progress)
-    except SafetyStop as err:
+    except (SafetyStop, Interrupted) as err:
         if err.signals is None:
             raise
         stop, sig = err, err.signals
@@ -303,6 +260,15 @@ def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
     result.update(metrics(built, sig))
     result.update(_safety_metrics(built))
     result["stop"] = stop.record() if stop is not None else None
+    if isinstance(stop, Interrupted):
+        # the user is waiting: the metrics and signals so far, no plots or replay
+        np.savez_compressed(
+            tmp / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
+        )
+        result["files"] = [str(pathlib.Path(out_dir) / "signals.npz")]
+        (tmp / "metrics.json").write_text(json.dumps(_json_safe(result), indent=2))
+        stop.result = result
+        raise stop
     # compiled kernels: how many were compiled (first run after install) or loaded, and the time
     result["fast_path"] = cache_report()
     np.savez_compressed(

@@ -14,9 +14,11 @@ from pydrake.systems.framework import EventStatus
 from drake_coop.errors import (
     DivergenceError,
     DrakeCoopError,
+    Interrupted,
     NonFiniteError,
     SafetyStop,
     SimulationError,
+    TimedOut,
 )
 from drake_coop.math.grasp import interaction_force
 from drake_coop.runner.build import Built
@@ -66,8 +68,11 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     Raises:
         SafetyStop: the run guard, the sensor validator or the consistency monitor stopped the
             run (a SensorFault for the sensors; DivergenceError for a non-finite state, also
-            when Drake's own finiteness checks fail mid-step). ``err.signals`` holds the
-            signals logged up to the stop.
+            when Drake's own finiteness checks fail mid-step; TimedOut when the wall time
+            exceeds ``simulation.wall_time_grace_s + max_wall_time_ratio * t``). ``err.signals``
+            holds the signals logged up to the stop.
+        Interrupted: SIGINT/SIGTERM (under :func:`drake_coop._interrupt.interruptible`) or a
+            KeyboardInterrupt, with ``signals`` and ``time_s`` set.
         SimulationError: any other failure of the simulation (an internal error).
         ConfigError: a bad ``duration``.
     """
@@ -77,6 +82,8 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     start = last[0]
 
     safety = built.safety
+    sim = built.scenario.simulation
+    timed_out: list[TimedOut] = []
 
     def monitor(root_context):
         # the safety layer, after every step: the run guard, the consistency monitor (every
@@ -90,9 +97,21 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
         for s in (safety.validator, safety.monitor):
             if s is not None and s.stop is not None:
                 return EventStatus.ReachedTermination(s, str(s.stop))
-        if not progress:
-            return EventStatus.Succeeded()
         now = time.perf_counter()
+        t = root_context.get_time()
+        bound = sim.wall_time_grace_s + sim.max_wall_time_ratio * t
+        if now - start > bound:
+            timed_out.append(
+                TimedOut(
+                    f"wall time {now - start:.1f} s exceeds its bound {bound:.1f} s "
+                    f"(simulation.wall_time_grace_s + max_wall_time_ratio x t) at t = {t:.4f} s",
+                    quantity="wall_time_s",
+                    value=now - start,
+                    bound=bound,
+                    time_s=t,
+                )
+            )
+            return EventStatus.ReachedTermination(None, str(timed_out[0]))
         if progress and now - last[0] > 2.0:
             t = root_context.get_time()
             print(
@@ -106,11 +125,18 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
 
     simulator.set_monitor(monitor)
     name = built.scenario.name or "scenario"
-    failure: SafetyStop | SimulationError | None = None
+    failure: SafetyStop | SimulationError | Interrupted | None = None
     try:
         simulator.AdvanceTo(duration)
     except SafetyStop as err:
         failure = err
+    except KeyboardInterrupt as err:
+        t = simulator.get_context().get_time()
+        failure = (
+            err if isinstance(err, Interrupted) else Interrupted("interrupted (KeyboardInterrupt)")
+        )
+        failure.time_s = t
+        failure.args = (f"simulation of '{name}' {failure} at t = {t:.4f} s",)
     except (DrakeCoopError, SystemExit, RuntimeError, ValueError, ArithmeticError) as err:
         t = simulator.get_context().get_time()
         msg = str(err).splitlines()[0] if str(err) else type(err).__name__
@@ -123,12 +149,15 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
             )
         else:
             failure = SimulationError(f"simulation of '{name}' failed at t = {t:.4f} s: {msg}")
+    if failure is None and timed_out:
+        failure = timed_out[0]
+        failure.args = (f"simulation of '{name}' stopped: {failure}",)
     if failure is None:
         stop = built.safety.stop()
         if stop is not None:
             failure = stop
             stop.args = (f"simulation of '{name}' stopped: {stop}",)
-    if failure is not None and not isinstance(failure, DivergenceError):
+    if isinstance(failure, SimulationError) and not isinstance(failure, DivergenceError):
         failure = _as_divergence(built, simulator.get_context(), failure, name)
     wall = time.perf_counter() - start
     t_end = simulator.get_context().get_time()

@@ -30,6 +30,17 @@ def regrid(spec: SweepSpec, n: int) -> SweepSpec:
 
     import numpy as np
 
+    from drake_coop.errors import ConfigError
+    from drake_coop.sweep.spec import MAX_POINTS
+
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ConfigError(f"--grid: expected an integer >= 1 values per axis, got {n!r}")
+    total = n ** len(spec.grid) * (spec.samples if spec.random else 1)
+    if total > MAX_POINTS:
+        raise ConfigError(
+            f"--grid {n}: {total:,} points ({len(spec.grid)} axes) exceed the limit of "
+            f"{MAX_POINTS:,}"
+        )
     grid = {}
     for key, values in spec.grid.items():
         v = np.asarray(values, float)

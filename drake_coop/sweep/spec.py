@@ -187,25 +187,36 @@ class SweepSpec:
         return list(self.grid) + list(self.random)
 
     @property
+    def num_points(self) -> int:
+        """The number of points (the grid's size times the draws), without generating them."""
+        n = self.samples if self.random else 1
+        for values in self.grid.values():
+            n *= len(values)
+        return n
+
+    @property
     def digest(self) -> str:
         """A hash of the spec's text (a results folder holds one spec)."""
         return hashlib.sha256(self.text.encode()).hexdigest()[:16]
 
     def points(self) -> list[Point]:
-        """Every point, in order: the grid's product times the draws (reproducible)."""
-        grid = list(itertools.product(*self.grid.values())) if self.grid else [()]
+        """Every point, in order (see :meth:`iter_points`)."""
+        return list(self.iter_points())
+
+    def iter_points(self):
+        """The points one at a time, in order: the grid's product times the draws
+        (reproducible: the draws and seeds come from ``seed`` in point order)."""
+        grid = itertools.product(*self.grid.values()) if self.grid else iter([()])
         n = self.samples if self.random else 1
         rng = np.random.default_rng(self.seed)
-        seeds = np.random.SeedSequence(self.seed).generate_state(len(grid) * n, dtype=np.uint32)
-        out = []
+        seeds = np.random.SeedSequence(self.seed).generate_state(self.num_points, dtype=np.uint32)
         for g, combo in enumerate(grid):
             for k in range(n):
                 pid = g * n + k
                 values = {key: _py(v) for key, v in zip(self.grid, combo)}
                 for key, dist in self.random.items():
                     values[key] = _draw(rng, dist)
-                out.append(Point(pid, values, int(seeds[pid])))
-        return out
+                yield Point(pid, values, int(seeds[pid]))
 
     def point_scenario(self, point: Point):
         """The scenario of one point (validated), linked keys (``also``) included."""
@@ -285,6 +296,39 @@ def _axis(key, spec) -> list:
     return [float(v) for v in np.linspace(a, b, num)]
 
 
+def _axis_size(key, spec) -> int:
+    """The number of values of a grid axis, without generating them (checked by _axis)."""
+    if isinstance(spec, dict):
+        if isinstance(spec.get("values"), list):
+            return max(1, len(spec["values"]))
+        num = spec.get("num")
+        if isinstance(num, int) and not isinstance(num, bool) and num >= 1:
+            return num
+    return 1
+
+
+def _integer_key(section: str, key: str, grid: dict, random: dict) -> None:
+    """A key the scenario holds as an integer (a count, a seed, an index): grid values and
+    ``choice`` draws must be whole numbers (made ints); continuous draws are refused."""
+    where = f"{section}.{key}"
+    if key in random:
+        dist = random[key]
+        if dist["kind"] != "choice":
+            raise ConfigError(
+                f"{where}: the scenario holds an integer there; draw it with choice: [...], not "
+                f"{dist['kind']}"
+            )
+        values = dist["args"]
+    elif key in grid:
+        values = grid[key]
+    else:
+        return
+    for i, v in enumerate(values):
+        if float(v) != int(v):
+            raise ConfigError(f"{where}: the scenario holds an integer there, got {v!r}")
+        values[i] = int(v)
+
+
 def _distribution(key, spec) -> dict:
     where = f"random.{key}"
     spec = _mapping(where, spec, set(DISTRIBUTIONS) | {"low", "high"})
@@ -299,6 +343,10 @@ def _distribution(key, spec) -> dict:
     for bound in ("low", "high"):
         if bound in spec:
             out[bound] = _number(f"{where}.{bound}", spec[bound])
+    if "low" in out and "high" in out and not out["low"] < out["high"]:
+        raise ConfigError(
+            f"{where}: expected low < high, got low = {out['low']:g}, high = {out['high']:g}"
+        )
     if kind == "choice":
         if not args:
             raise ConfigError(f"{where}.choice: expected a non-empty list")
@@ -317,12 +365,21 @@ def _distribution(key, spec) -> dict:
     return out
 
 
-def load_sweep_text(text: str, *, filename: str = "<string>") -> SweepSpec:
+#: The most points a sweep may have unless ``max_points`` says otherwise (``--max-points``):
+#: every point's scenario is validated before anything runs, about a millisecond each.
+MAX_POINTS = 10_000
+
+
+def load_sweep_text(
+    text: str, *, filename: str = "<string>", max_points: int = MAX_POINTS
+) -> SweepSpec:
     """Parses and checks a sweep spec (see the module docstring).
+
+    The point count is checked against ``max_points`` before any axis or point is generated.
 
     Raises:
         ScenarioError: ``filename: key: reason`` for a bad spec, a key the scenario does not
-            have, or a point whose scenario does not validate.
+            have, too many points, or a point whose scenario does not validate.
     """
     import yaml
 
@@ -377,6 +434,17 @@ def load_sweep_text(text: str, *, filename: str = "<string>") -> SweepSpec:
         random_raw = _mapping("random", raw.get("random") or {})
         if not grid_raw and not random_raw:
             raise ConfigError("parameters: expected a grid (parameters) or draws (random)")
+        size = 1
+        for key, spec in grid_raw.items():
+            size *= _axis_size(key, spec)
+        samples = raw.get("samples", 1 if not random_raw else None)
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise ConfigError(f"samples: expected an integer >= 1, got {samples!r}")
+        if size * samples > max_points:
+            raise ConfigError(
+                f"parameters: {size * samples:,} points ({size:,} grid points x {samples} "
+                f"samples) exceed the limit of {max_points:,} (--max-points)"
+            )
         grid = {key: _axis(key, spec) for key, spec in grid_raw.items()}
         links = {}
         for key, axis in grid_raw.items():
@@ -400,12 +468,11 @@ def load_sweep_text(text: str, *, filename: str = "<string>") -> SweepSpec:
                         f"{section}.{key}: sweeps set numbers; the scenario holds "
                         f"{type(current).__name__} ({current!r}) there"
                     )
+                if isinstance(current, int) and not isinstance(current, bool):
+                    _integer_key(section, key, grid, random)
         both = set(grid) & set(random)
         if both:
             raise ConfigError(f"random.{sorted(both)[0]}: also a grid key in parameters")
-        samples = raw.get("samples", 1 if not random else None)
-        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-            raise ConfigError(f"samples: expected an integer >= 1, got {samples!r}")
         if samples > 1 and not random:
             raise ConfigError("samples: only with random draws (random)")
         seed = raw.get("seed", 0)
@@ -433,7 +500,7 @@ def load_sweep_text(text: str, *, filename: str = "<string>") -> SweepSpec:
             description=str(raw.get("description", "")),
             links=links,
         )
-        for point in spec.points():
+        for point in spec.iter_points():
             try:
                 spec.point_scenario(point)
             except ConfigError as err:
@@ -447,18 +514,24 @@ def load_sweep_text(text: str, *, filename: str = "<string>") -> SweepSpec:
     return spec
 
 
-def load_sweep(path) -> SweepSpec:
-    """Loads a sweep spec file: a path, or a name in ``diagrams/sweeps/``."""
+def load_sweep(path, *, max_points: int = MAX_POINTS) -> SweepSpec:
+    """Loads a sweep spec file: a path, or a name in ``diagrams/sweeps/`` (a path that does not
+    exist is an error, never a fall-back to a shipped spec of the same name)."""
     from drake_coop.errors import UnknownNameError
     from drake_coop.resources import diagrams_dir
 
     p = pathlib.Path(path)
+    if p.exists() and not p.is_file():
+        raise UnknownNameError(f"sweep: {str(path)!r} is not a file (a folder?)")
     if not p.exists():
-        shipped = diagrams_dir() / "sweeps" / f"{path}.yaml"
+        names = sorted(q.stem for q in (diagrams_dir() / "sweeps").glob("*.yaml"))
+        shipped = diagrams_dir() / "sweeps" / f"{p.stem}.yaml"
+        if len(p.parts) > 1 or p.suffix:
+            hint = f" (the shipped sweep of that name is '{p.stem}')" if shipped.exists() else ""
+            raise UnknownNameError(f"sweep: no file {str(path)!r}{hint}")
         if not shipped.exists():
-            names = sorted(q.stem for q in (diagrams_dir() / "sweeps").glob("*.yaml"))
             raise UnknownNameError(
-                f"sweep: no file {path!r} and no shipped sweep of that name {names}"
+                f"sweep: no file {str(path)!r} and no shipped sweep of that name {names}"
             )
         p = shipped
     from drake_coop._yaml_guard import read_yaml_file
@@ -467,4 +540,4 @@ def load_sweep(path) -> SweepSpec:
         text = read_yaml_file(p)
     except ConfigError as err:
         raise ScenarioError(str(err)) from None
-    return load_sweep_text(text, filename=str(p))
+    return load_sweep_text(text, filename=str(p), max_points=max_points)

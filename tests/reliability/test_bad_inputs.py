@@ -133,21 +133,6 @@ def test_out_that_cannot_be_created_fails_before_simulating(capsys, tmp_path):
     assert "real_time_factor" not in stdout  # nothing was simulated
 
 
-def test_foreign_non_empty_out_needs_force(capsys, tmp_path):
-    out = tmp_path / "mine"
-    out.mkdir()
-    (out / "notes.txt").write_text("keep me")
-    code, _, stderr = cli(
-        capsys, "run", "hold_posture", "--out", out, "--duration", "0.1", "--no-meshcat"
-    )
-    assert code == EXIT_CODES["bad_input"] and "--force" in one_line(stderr)
-    assert (out / "notes.txt").read_text() == "keep me"
-    code, _, _ = cli(
-        capsys, "run", "hold_posture", "--out", out, "--duration", "0.1", "--no-meshcat", "--force"
-    )
-    assert code == 0 and (out / "metrics.json").exists() and not (out / "notes.txt").exists()
-
-
 def test_unknown_scenario_lists_the_valid_ones(capsys):
     code, _, stderr = cli(capsys, "run", "no_such_scenario")
     assert code == EXIT_CODES["bad_input"] and "hold_posture" in one_line(stderr)

@@ -1,0 +1,172 @@
+"""Output folders of a run: replaced only when drake-coop wrote them, never anything else.
+
+A run writes into a fresh temporary folder next to ``--out`` and renames it onto ``--out`` at
+the end (:func:`prepare_output`, :func:`commit_output`), so a folder never mixes two runs. Every
+folder a run writes holds the marker file :data:`MARKER`; a folder is replaced only when it
+holds that marker (or is empty). Anything else (a folder of the user's files, even one holding
+a ``metrics.json``) is refused with one line, and nothing is deleted:
+
+* a symlink is followed and its real target used (a dangling one is refused);
+* the current folder, one of its ancestors, the home folder, the file-system root and the
+  installed package (``drake_coop/`` and its models) are refused;
+* the folder gets the mode of the user's umask (``mkdtemp`` alone would give 0700);
+* no ``.tmp-``/``.old-`` folder survives: whatever ends the run (an error, SIGINT, SIGTERM),
+  the temporary folder is either renamed onto ``--out`` or removed.
+
+:func:`safe_name` turns a scenario's ``name:`` into a file name (no path separators, no
+``..``, no leading dot).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import re
+import shutil
+import tempfile
+
+from drake_coop.errors import ConfigError
+
+__all__ = [
+    "MARKER",
+    "check_output",
+    "commit_output",
+    "discard_output",
+    "prepare_output",
+    "safe_name",
+]
+
+#: The file every run folder holds; only a folder with it (or an empty one) is replaced.
+MARKER = ".drake-coop-run"
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9_.+-]+")
+
+
+def safe_name(name) -> str:
+    """``name`` as one file-name component: characters other than letters, digits, ``_.+-``
+    become ``_``, leading dots and underscores are stripped (no hidden files, no ``..``), at
+    most 100 characters; "scenario" when nothing is left."""
+    s = _UNSAFE.sub("_", str(name)).lstrip("._")[:100]
+    s = re.sub(r"\.{2,}", ".", s)
+    return s or "scenario"
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _protected() -> list[tuple[pathlib.Path, str]]:
+    import drake_coop
+
+    pkg = pathlib.Path(drake_coop.__file__).resolve().parent
+    return [(pkg, "the installed drake_coop package"), (pkg.parent / "models", "shipped models")]
+
+
+def _is_within(path: pathlib.Path, root: pathlib.Path) -> bool:
+    try:
+        path.relative_to(root)
+        return True
+    except ValueError:
+        return False
+
+
+def resolve_out(out_dir, flag: str = "--out") -> pathlib.Path:
+    """The real folder a run writes to: ``out_dir`` with symlinks followed.
+
+    Raises:
+        ConfigError: a dangling symlink, a file, the current folder or one of its ancestors,
+            the home folder or root, or a folder inside the installed package.
+    """
+    given = pathlib.Path(out_dir).expanduser()
+    if given.is_symlink() and not given.exists():
+        raise ConfigError(
+            f"{flag} {given}: a symlink to {os.readlink(given)}, which does not exist"
+        )
+    real = given.resolve()
+    if real.exists() and not real.is_dir():
+        raise ConfigError(f"{flag} {given}: exists and is not a folder")
+    cwd = pathlib.Path.cwd().resolve()
+    if _is_within(cwd, real):
+        what = "the current folder" if real == cwd else f"an ancestor of the current folder {cwd}"
+        raise ConfigError(f"{flag} {given}: is {what}; a run replaces its folder as a whole")
+    if real == pathlib.Path(real.anchor) or real == pathlib.Path.home().resolve():
+        raise ConfigError(f"{flag} {given}: is the home folder or the file-system root")
+    for root, what in _protected():
+        if _is_within(real, root):
+            raise ConfigError(f"{flag} {given}: is inside {what} ({root}); choose another folder")
+    return real
+
+
+def check_output(out_dir, flag: str = "--out") -> pathlib.Path:
+    """The real folder of ``out_dir`` if a run may write it (see :func:`prepare_output`);
+    nothing is created.
+
+    Raises:
+        ConfigError: as :func:`prepare_output`.
+    """
+    real = resolve_out(out_dir, flag)
+    if real.is_dir() and any(real.iterdir()) and not (real / MARKER).is_file():
+        raise ConfigError(
+            f"{flag} {out_dir}: the folder is not empty and was not written by drake-coop (no "
+            f"{MARKER} file); nothing was deleted - choose a new or empty folder"
+        )
+    return real
+
+
+def prepare_output(out_dir, *, flag: str = "--out") -> pathlib.Path:
+    """Checks that ``out_dir`` can receive a run's outputs before anything is simulated and
+    returns a fresh temporary folder next to it (renamed onto it by :func:`commit_output`,
+    removed by :func:`discard_output`).
+
+    ``out_dir`` may be absent, empty, or a folder drake-coop wrote (it holds :data:`MARKER`):
+    it is replaced as a whole. Anything else is refused; nothing is deleted.
+
+    Raises:
+        ConfigError: see :func:`resolve_out`; a non-empty folder without the marker; a parent
+            folder that cannot be written.
+    """
+    real = check_output(out_dir, flag)
+    parent = real.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        tmp = pathlib.Path(tempfile.mkdtemp(prefix=f".{real.name}.tmp-", dir=parent))
+    except OSError as err:
+        raise ConfigError(f"{flag} {out_dir}: cannot write into {parent}: {err.strerror}") from None
+    os.chmod(tmp, 0o777 & ~_umask())
+    if real.exists() and not os.access(real, os.W_OK | os.X_OK):
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise ConfigError(f"{flag} {out_dir}: the folder is not writable")
+    (tmp / MARKER).write_text(json.dumps({"written_by": "drake-coop"}) + "\n")
+    return tmp
+
+
+def commit_output(tmp: pathlib.Path, out_dir) -> pathlib.Path:
+    """Replaces ``out_dir`` (its real target) by the finished folder ``tmp``: two renames, never
+    a mix of an old and a new run; on any failure the previous folder is put back and ``tmp``
+    removed. Returns the real folder."""
+    real = pathlib.Path(out_dir).expanduser().resolve()
+    old = None
+    try:
+        if real.exists():
+            old = pathlib.Path(tempfile.mkdtemp(prefix=f".{real.name}.old-", dir=real.parent))
+            os.rmdir(old)
+            os.rename(real, old)
+        os.rename(tmp, real)
+    except BaseException:
+        if old is not None and not real.exists() and old.exists():
+            os.rename(old, real)
+            old = None
+        discard_output(tmp)
+        raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    return real
+
+
+def discard_output(tmp: pathlib.Path) -> None:
+    """Removes an unfinished temporary folder."""
+    shutil.rmtree(tmp, ignore_errors=True)
