@@ -74,3 +74,71 @@ def normalize_schema(data, schema, key: str):
         if not isinstance(data, str):
             raise ConfigError(f"{key}: expected a string, got {type(data).__name__} ({data!r})")
     return data
+
+
+def check_types(obj, where: str) -> None:
+    """Checks a dataclass instance built in Python (not read from YAML) against its type hints:
+    a float field holds a real number (not a bool or a string), an int an integer, a list or
+    dict its element type, an Optional may be None, nested dataclasses recursively. Run at the
+    start of a config's ``validate`` so that ``config.kp = "400"`` is refused naming the field
+    instead of failing deep inside the checks of its value.
+
+    Raises:
+        ArgumentTypeError: ``where.field: expected ..., got ...``.
+    """
+    if not dc.is_dataclass(obj):
+        return
+    hints = typing.get_type_hints(type(obj))
+    for f in dc.fields(obj):
+        if f.name in hints:
+            _check_type(getattr(obj, f.name), hints[f.name], f"{where}.{f.name}")
+
+
+def _check_type(value, tp, where: str) -> None:
+    import numbers
+
+    from drake_coop.errors import ArgumentTypeError
+
+    def refuse(expected: str):
+        raise ArgumentTypeError(
+            f"{where}: expected {expected}, got {type(value).__name__} ({value!r})"
+        )
+
+    if typing.get_origin(tp) is typing.Union:
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        if value is None:
+            return
+        if len(args) != 1:
+            return  # a union of several types: left to the field's own check
+        tp = args[0]
+    origin = typing.get_origin(tp)
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            refuse("a number")
+    elif tp is int:
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            refuse("an integer")
+    elif tp is str:
+        if not isinstance(value, str):
+            refuse("a string")
+    elif tp is bool:
+        if not isinstance(value, bool):
+            refuse("true or false")
+    elif origin is list:
+        import numpy as np
+
+        if not isinstance(value, (list, tuple, np.ndarray)):
+            refuse("a list")
+        (inner,) = typing.get_args(tp) or (typing.Any,)
+        for i, v in enumerate(value):
+            _check_type(v, inner, f"{where}[{i}]")
+    elif origin is dict:
+        if not isinstance(value, dict):
+            refuse("a mapping")
+        _, inner = typing.get_args(tp) or (typing.Any, typing.Any)
+        for k, v in value.items():
+            _check_type(v, inner, f"{where}.{k}")
+    elif dc.is_dataclass(tp):
+        if not dc.is_dataclass(value):
+            refuse(f"a {tp.__name__}")
+        check_types(value, where)

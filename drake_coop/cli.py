@@ -65,6 +65,10 @@ def cmd_show(args) -> int:
     writes a Meshcat snapshot of its start pose (``show.html``)."""
     from drake_coop.show import load_for_show, show
 
+    if args.meshcat_port is not None:
+        from drake_coop.viz import check_meshcat_port
+
+        check_meshcat_port(args.meshcat_port)
     scenario = load_for_show(args.file)
     out = _out(args, f"{_safe(scenario.name)}_show")
     rows, html = show(scenario, out, meshcat_port=args.meshcat_port)
@@ -99,6 +103,10 @@ def cmd_run(args) -> int:
     from drake_coop.runner.output import check_output
 
     check_output(out)
+    if args.meshcat_port is not None:
+        from drake_coop.viz import check_meshcat_port
+
+        check_meshcat_port(args.meshcat_port)
     world = preflight(scenario)
     print(f"running {scenario.name}: {scenario.description}", flush=True)
     for note in world.notes:
@@ -170,6 +178,10 @@ def cmd_analyze(args) -> int:
     from drake_coop.analysis.analyze import analyze
     from drake_coop.scenario import load_scenario
 
+    if args.settle is not None and not (np.isfinite(args.settle) and args.settle >= 0.0):
+        from drake_coop.errors import ConfigError
+
+        raise ConfigError(f"--settle: expected a finite time >= 0 [s], got {args.settle!r}")
     scenario = load_scenario(args.scenario)
     out = _out(args, f"{_safe(scenario.name)}_analysis")
     from drake_coop.analysis.analyze import is_discrete_world

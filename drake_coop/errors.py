@@ -18,6 +18,8 @@ __all__ = [
     "UnknownNameError",
     "ConfigError",
     "ScenarioError",
+    "WorldError",
+    "WiringError",
     "ArgumentTypeError",
     "SimulationError",
     "SafetyStop",
@@ -79,6 +81,11 @@ class ScenarioError(ConfigError):
 class WorldError(ConfigError):
     """A world (directives, arms, object, contacts) is malformed or cannot be built: names the
     file or key, what was expected and what arrived (an unknown frame lists the valid ones)."""
+
+
+class WiringError(ConfigError):
+    """Two ports cannot be connected: the input is already connected (a controller added twice
+    to one builder), or the sizes or kinds of value differ. Names both ports and systems."""
 
 
 class ArgumentTypeError(DrakeCoopError, TypeError):

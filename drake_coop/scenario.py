@@ -14,6 +14,7 @@ import typing
 from pydrake.common.yaml import yaml_dump, yaml_dump_typed, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 
+from drake_coop._bounds import check_bounds
 from drake_coop._schema import normalize_schema
 from drake_coop._yaml_guard import checked_yaml_text, read_yaml_file
 from drake_coop.controllers import registry
@@ -203,6 +204,13 @@ class WorldConfig:
         for i, v in enumerate(self.object_inertia):
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError(f"{where}.object_inertia[{i}]: expected > 0 [kg·m²], got {v!r}")
+        if len(self.object_inertia) == 3:
+            a, b, c = self.object_inertia
+            if a + b < c or b + c < a or a + c < b:
+                raise ConfigError(
+                    f"{where}.object_inertia: the principal moments {list(self.object_inertia)} "
+                    "violate the triangle inequality (no rigid body has them)"
+                )
 
     @property
     def object_name(self) -> str:
@@ -558,6 +566,7 @@ class Scenario:
         self.controller.spec.check_scenario(
             self.controller.config, self, f"controller.{self.controller.type}"
         )
+        check_bounds(self)  # absurd periods, durations, gains and counts (drake_coop/_bounds.py)
 
 
 # ------------------------------------------------------------------------------- schema pass
@@ -584,6 +593,10 @@ def _load_controller(raw) -> ControllerConfig:
             f"controller: expected a mapping with 'type' and its block, got {type(raw).__name__}"
         )
     kind = raw.get("type", "joint_pd")
+    if not isinstance(kind, str):
+        raise ConfigError(
+            f"controller.type: expected a controller name {registry.available()}, got {kind!r}"
+        )
     try:
         spec = registry.get(kind)
     except DrakeCoopError as err:

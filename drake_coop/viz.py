@@ -46,17 +46,44 @@ def camera_pose(handles) -> tuple[np.ndarray, np.ndarray]:
     return target + d * u, target
 
 
+def check_meshcat_port(port) -> int:
+    """``port`` if it is an integer in 0..65535 (0: any free port).
+
+    Raises:
+        ConfigError: anything else, naming ``--meshcat-port``.
+    """
+    from drake_coop.errors import ConfigError
+
+    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+        raise ConfigError(
+            f"--meshcat-port: expected a TCP port 1..65535 (0: any free port), got {port!r}"
+        )
+    return port
+
+
 def start_meshcat(port: int | None = None) -> Meshcat:
     """A Meshcat server on localhost (works offline).
 
     Args:
         port: the HTTP port; None (default) takes Drake's default, the first free port from
             7000 up to 7999; 0 asks the OS for an ephemeral port.
+
+    Raises:
+        ConfigError: a port outside 0..65535 (or not an integer), or one already in use.
     """
+    from drake_coop.errors import ConfigError
+
     params = MeshcatParams(host="localhost")
     if port is not None:
-        params.port = int(port)
-    return Meshcat(params)
+        params.port = check_meshcat_port(port)
+    try:
+        return Meshcat(params)
+    except RuntimeError as err:  # Drake: "Meshcat failed to open a websocket port."
+        where = f"port {port}" if port else "a free port in 7000..7999"
+        raise ConfigError(
+            f"--meshcat-port: Meshcat could not listen on {where} (in use by another process?): "
+            f"{str(err).strip()}"
+        ) from None
 
 
 def set_scene(meshcat: Meshcat, handles) -> None:

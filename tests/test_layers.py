@@ -27,6 +27,8 @@ LAYERS = {
     "errors": 0,
     "_schema": 0,
     "_yaml_guard": 0,
+    "_bounds": 0,
+    "_interrupt": 0,
     "resources": 0,
     "math": 1,
     "plant": 2,

@@ -133,8 +133,6 @@ def test_object_inertia_must_be_physical():
     text = text.replace(
         "  object: box\n", "  object: box\n  object_inertia: [1.0e-4, 1.0e-4, 5.0e-4]\n"
     )
-    from drake_coop.runner import build
-
-    s = load_scenario_text(text, filename="i.yaml")
-    with pytest.raises(Exception, match=r"world\.object_inertia: the principal moments"):
-        build(s, loggers=False)
+    # refused at load, naming the file (before: only when the world was built)
+    with pytest.raises(ScenarioError, match=r"^i\.yaml: world\.object_inertia: the principal"):
+        load_scenario_text(text, filename="i.yaml")

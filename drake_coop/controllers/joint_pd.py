@@ -11,6 +11,7 @@ import dataclasses as dc
 
 import numpy as np
 
+from drake_coop._schema import check_types
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
 from drake_coop.errors import ConfigError
 from drake_coop.plant.arms_plant import make_arms_model_plant
@@ -34,6 +35,7 @@ class JointPdConfig:
     q_ref_deg: list[float] = dc.field(default_factory=list)
 
     def validate(self, where: str = "controller.joint_pd") -> None:
+        check_types(self, where)  # a str or bool set from Python: refused by name
         for name in ("kp", "kd"):
             v = getattr(self, name)
             if not (np.isfinite(v) and v >= 0.0):

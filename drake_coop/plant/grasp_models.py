@@ -24,6 +24,7 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 
+from drake_coop._schema import check_types
 from drake_coop.errors import ConfigError, UnknownNameError
 from drake_coop.math.grasp import ContactKind
 
@@ -64,6 +65,7 @@ class GraspConfig:
 
     def validate(self, where: str = "grasp") -> None:
         """Raises ConfigError naming the field when a value is out of range."""
+        check_types(self, where)  # a str or bool set from Python: refused by name
         if self.model not in GRASP_MODELS:
             raise UnknownNameError(
                 f"{where}.model: expected one of {list(GRASP_MODELS)}, got '{self.model}'"
@@ -185,6 +187,7 @@ class FingerContactConfig:
     time_step: float = 1.0e-3
 
     def validate(self, where: str = "world.contact") -> None:
+        check_types(self, where)  # a str or bool set from Python: refused by name
         for name, low, strict in (
             ("friction", 0.0, False),
             ("stiffness", 0.0, True),

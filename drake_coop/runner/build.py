@@ -17,6 +17,7 @@ from drake_coop.errors import ConfigError, ScenarioError
 from drake_coop.plant import WorldHandles, add_arm_state_selector
 from drake_coop.plant.shorthands import add_world
 from drake_coop.scenario import Scenario
+from drake_coop.systems._ports import connect
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 
 __all__ = ["Built", "build", "preflight"]
@@ -114,7 +115,8 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             )
         )
         dist.set_name("object_disturbance")
-        builder.Connect(
+        connect(
+            builder,
             dist.get_output_port_applied_spatial_force(),
             handles.plant.get_applied_spatial_force_input_port(),
         )
@@ -146,8 +148,10 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
 
         reader = builder.AddSystem(ContactForceReader(handles.plant, handles.object_body))
         reader.set_name("wall_force_reader")
-        builder.Connect(
-            handles.plant.get_contact_results_output_port(), reader.get_input_port_contact_results()
+        connect(
+            builder,
+            handles.plant.get_contact_results_output_port(),
+            reader.get_input_port_contact_results(),
         )
         logs["wall_force"] = LogVectorOutput(
             reader.get_output_port_contact_force(), builder, period
@@ -215,7 +219,7 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
             FaultInjector(size, scenario.faults, horizon_s=scenario.simulation.duration + 1.0)
         )
         inj.set_name("fault_injector")
-        builder.Connect(port, inj.get_input_port_clean())
+        connect(builder, port, inj.get_input_port_clean())
         port = inj.get_output_port_faulty()
         safety.injector = inj
     ctrl = scenario.controller
@@ -231,7 +235,7 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
         )
     )
     val.set_name("grasp_force_validator")
-    builder.Connect(port, val.get_input_port_raw())
+    connect(builder, port, val.get_input_port_raw())
     safety.validator = val
     actuation = None
     if cfg.on_sensor_fault == "hold":
@@ -244,10 +248,12 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
             )
         )
         brake.set_name("safe_brake")
-        builder.Connect(brake.get_output_port_actuation(), handles.plant.get_actuation_input_port())
-        builder.Connect(selector.get_output_port(), brake.get_input_port_arm_state())
-        builder.Connect(val.get_output_port_mode(), brake.get_input_port_mode())
-        builder.Connect(val.get_output_port_validated(), brake.get_input_port_held_grasp_forces())
+        connect(
+            builder, brake.get_output_port_actuation(), handles.plant.get_actuation_input_port()
+        )
+        connect(builder, selector.get_output_port(), brake.get_input_port_arm_state())
+        connect(builder, val.get_output_port_mode(), brake.get_input_port_mode())
+        connect(builder, val.get_output_port_validated(), brake.get_input_port_held_grasp_forces())
         actuation = brake.get_input_port_commanded()
         safety.brake = brake
     return val.get_output_port_validated(), actuation
@@ -278,11 +284,13 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
         )
         guard.set_name("run_guard")
         if fingers:
-            builder.Connect(
-                sensor.get_output_port_contact_state(), guard.get_input_port_contact_state()
+            connect(
+                builder,
+                sensor.get_output_port_contact_state(),
+                guard.get_input_port_contact_state(),
             )
-        builder.Connect(handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
-        builder.Connect(sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
+        connect(builder, handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
+        connect(builder, sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
         safety.guard = guard
     if cfg.consistency_monitor:
         mon = builder.AddSystem(
@@ -299,16 +307,16 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
             )
         )
         mon.set_name("force_consistency_monitor")
-        builder.Connect(
-            safety.validator.get_output_port_validated(), mon.get_input_port_grasp_forces()
+        connect(
+            builder, safety.validator.get_output_port_validated(), mon.get_input_port_grasp_forces()
         )
-        builder.Connect(selector.get_output_port(), mon.get_input_port_arm_state())
+        connect(builder, selector.get_output_port(), mon.get_input_port_arm_state())
         external = setup.external_force
         if external is None and scenario.disturbance.enabled:
             # the scenario's step push on the object is known to the simulation
             external = _step_force_source(builder, scenario)
         if external is not None:
-            builder.Connect(external, mon.get_input_port_external_force())
+            connect(builder, external, mon.get_input_port_external_force())
         safety.monitor = mon
 
 

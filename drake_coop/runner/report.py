@@ -14,7 +14,12 @@ from drake_coop import plots, viz
 from drake_coop.errors import Interrupted, SafetyStop
 from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
-from drake_coop.runner.output import commit_output, discard_output, prepare_output
+from drake_coop.runner.output import (
+    check_output,
+    commit_output,
+    discard_output,
+    prepare_output,
+)
 from drake_coop.runner.simulate import check_duration, simulate
 from drake_coop.scenario import Scenario
 
@@ -216,10 +221,13 @@ def run(
     """
     if duration is not None:
         check_duration(duration)
+    check_output(out_dir)
+    # a bad or busy port is bad input: refused before anything is written
+    mc = viz.start_meshcat(meshcat_port) if meshcat else None
     tmp = prepare_output(out_dir)
     try:
         try:
-            result = _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port)
+            result = _run_into(scenario, tmp, out_dir, duration, mc, progress)
         except BaseException as err:
             record = {"scenario": scenario.name, "status": "failed", "error": str(err)}
             if isinstance(err, (SafetyStop, Interrupted)):
@@ -240,9 +248,8 @@ def run(
     return result
 
 
-def _run_into(scenario, tmp, out_dir, duration, meshcat, progress, meshcat_port) -> dict:
+def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:
     out_dir = pathlib.Path(out_dir)
-    mc = viz.start_meshcat(meshcat_port) if meshcat else None
     built = build(scenario, meshcat=mc)
     if mc is not None:
         mc.StartRecording(

@@ -16,7 +16,7 @@ import numpy as np
 
 from drake_coop.errors import NonFiniteError
 
-__all__ = ["names_bad_inputs", "raise_for_bad_inputs"]
+__all__ = ["connect", "names_bad_inputs", "raise_for_bad_inputs"]
 
 
 def _time(context) -> float:
@@ -63,3 +63,43 @@ def names_bad_inputs(method):
             ) from None
 
     return wrapper
+
+
+def connect(builder, output_port, input_port) -> None:
+    """``builder.Connect(output_port, input_port)``, refusing what Drake would end the
+    interpreter for: an input port that is already connected (a controller added twice to one
+    builder, or a second source for the plant's actuation) and vector ports of different
+    sizes. Drake checks both with a DRAKE_DEMAND, which pydrake turns into SystemExit, an
+    exception ``except Exception`` does not catch.
+
+    Raises:
+        WiringError: naming both ports and their systems.
+    """
+    from pydrake.systems.framework import PortDataType
+
+    from drake_coop.errors import WiringError
+
+    def name(port) -> str:
+        return f"'{port.get_name()}' of '{port.get_system().get_name()}'"
+
+    if builder.IsConnectedOrExported(input_port):
+        raise WiringError(
+            f"input port {name(input_port)} is already connected; cannot connect "
+            f"{name(output_port)} to it (was the controller added to this builder twice?)"
+        )
+    vector = PortDataType.kVectorValued
+    if (
+        output_port.get_data_type() == vector
+        and input_port.get_data_type() == vector
+        and output_port.size() != input_port.size()
+    ):
+        raise WiringError(
+            f"output port {name(output_port)} has size {output_port.size()}, input port "
+            f"{name(input_port)} expects {input_port.size()}"
+        )
+    if output_port.get_data_type() != input_port.get_data_type():
+        raise WiringError(
+            f"output port {name(output_port)} and input port {name(input_port)} carry different "
+            "kinds of values (vector / abstract)"
+        )
+    builder.Connect(output_port, input_port)

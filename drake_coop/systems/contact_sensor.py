@@ -23,6 +23,7 @@ from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_coop.errors import ConfigError
+from drake_coop.systems._ports import connect
 
 __all__ = ["CONTACT_STATE_FIELDS", "FingerContactSensor", "add_finger_contact_sensor"]
 
@@ -172,7 +173,9 @@ def add_finger_contact_sensor(builder, world) -> FingerContactSensor:
     """Adds a :class:`FingerContactSensor` reading ``world.plant``'s contact results."""
     sensor = builder.AddSystem(FingerContactSensor(world))
     sensor.set_name("finger_contact_sensor")
-    builder.Connect(
-        world.plant.get_contact_results_output_port(), sensor.get_input_port_contact_results()
+    connect(
+        builder,
+        world.plant.get_contact_results_output_port(),
+        sensor.get_input_port_contact_results(),
     )
     return sensor

@@ -27,7 +27,7 @@ from drake_coop.math.distributed_planner import (
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems._distributed_common import ArmControllerMixin, ArmStep, FilterPlannerMixin
-from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
+from drake_coop.systems._ports import connect, names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_config import (
     ArmGainsConfig,
@@ -408,7 +408,7 @@ def add_distributed_impedance(
     planner.set_name("reference_planner")
     demux = builder.AddSystem(Demultiplexer([3] * len(world.contacts)))
     demux.set_name("contact_force_demux")
-    builder.Connect(grasp_forces_port, demux.get_input_port())
+    connect(builder, grasp_forces_port, demux.get_input_port())
     controllers = {}
     actuation = {}
     saturated = {}
@@ -416,7 +416,7 @@ def add_distributed_impedance(
     if actuation_port is not None:
         mux = builder.AddSystem(Multiplexer([2] * len(world.contacts)))
         mux.set_name("actuation_mux")
-        builder.Connect(mux.get_output_port(0), actuation_port)
+        connect(builder, mux.get_output_port(0), actuation_port)
     for k, c in enumerate(world.contacts):
         model = ArmModel.from_arms_plant(
             make_arms_model_plant(world, arm=c.name, effort_limits=effort_limits)
@@ -424,10 +424,11 @@ def add_distributed_impedance(
         ctrl = builder.AddSystem(ArmImpedanceController(model, config.gains(c.name).law(), period))
         ctrl.set_name(f"{c.name}.impedance_controller")
         inst = world.robot_instances[c.name]
-        builder.Connect(world.plant.get_state_output_port(inst), ctrl.get_input_port_arm_state())
-        builder.Connect(demux.get_output_port(k), ctrl.get_input_port_contact_force())
-        builder.Connect(planner.get_output_port_reference(c.name), ctrl.get_input_port_reference())
-        builder.Connect(
+        connect(builder, world.plant.get_state_output_port(inst), ctrl.get_input_port_arm_state())
+        connect(builder, demux.get_output_port(k), ctrl.get_input_port_contact_force())
+        connect(builder, planner.get_output_port_reference(c.name), ctrl.get_input_port_reference())
+        connect(
+            builder,
             planner.get_output_port_desired_contact_force(c.name),
             ctrl.get_input_port_desired_contact_force(),
         )
@@ -435,12 +436,12 @@ def add_distributed_impedance(
         if period > 0.0:
             zoh = builder.AddSystem(ZeroOrderHold(period, out.size()))
             zoh.set_name(f"{c.name}.actuation_zoh")
-            builder.Connect(out, zoh.get_input_port())
+            connect(builder, out, zoh.get_input_port())
             out = zoh.get_output_port()
         if mux is not None:
-            builder.Connect(out, mux.get_input_port(k))
+            connect(builder, out, mux.get_input_port(k))
         else:
-            builder.Connect(out, world.plant.get_actuation_input_port(inst))
+            connect(builder, out, world.plant.get_actuation_input_port(inst))
         controllers[c.name] = ctrl
         actuation[c.name] = out
         saturated[c.name] = ctrl.get_output_port_torque_saturated()

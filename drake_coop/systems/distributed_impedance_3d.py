@@ -33,7 +33,7 @@ from drake_coop.math.distributed_spatial import (
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems._distributed_common import ArmControllerMixin, FilterPlannerMixin
-from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
+from drake_coop.systems._ports import connect, names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_3d_config import (
     COMPONENTS,
@@ -398,12 +398,13 @@ def add_distributed_impedance_3d(
     planner.set_name("reference_planner")
     demux = builder.AddSystem(Demultiplexer([6, 6]))
     demux.set_name("hand_wrench_demux")
-    builder.Connect(grasp_forces_port, demux.get_input_port())
+    connect(builder, grasp_forces_port, demux.get_input_port())
     plant = world.plant
     sizes = [world.arms[arm].stop - world.arms[arm].start for arm in arms]
     mux = builder.AddSystem(Multiplexer(sizes))
     mux.set_name("actuation_mux")
-    builder.Connect(
+    connect(
+        builder,
         mux.get_output_port(0),
         actuation_port if actuation_port is not None else plant.get_actuation_input_port(),
     )
@@ -423,7 +424,7 @@ def add_distributed_impedance_3d(
             )
         )
         sel.set_name(f"{arm}.arm_state_selector")
-        builder.Connect(plant.get_state_output_port(instance), sel.get_input_port())
+        connect(builder, plant.get_state_output_port(instance), sel.get_input_port())
         model = ArmModel.from_arms_plant(
             make_arms_model_plant(world, arm=arm, effort_limits=effort_limits)
         )
@@ -432,10 +433,11 @@ def add_distributed_impedance_3d(
             HandImpedanceController(model, config.gains(arm).law(posture), period)
         )
         ctrl.set_name(f"{arm}.impedance_controller")
-        builder.Connect(sel.get_output_port(), ctrl.get_input_port_arm_state())
-        builder.Connect(demux.get_output_port(k), ctrl.get_input_port_hand_wrench())
-        builder.Connect(planner.get_output_port_reference(arm), ctrl.get_input_port_reference())
-        builder.Connect(
+        connect(builder, sel.get_output_port(), ctrl.get_input_port_arm_state())
+        connect(builder, demux.get_output_port(k), ctrl.get_input_port_hand_wrench())
+        connect(builder, planner.get_output_port_reference(arm), ctrl.get_input_port_reference())
+        connect(
+            builder,
             planner.get_output_port_desired_contact_wrench(arm),
             ctrl.get_input_port_desired_contact_wrench(),
         )
@@ -443,9 +445,9 @@ def add_distributed_impedance_3d(
         if period > 0.0:
             zoh = builder.AddSystem(ZeroOrderHold(period, out.size()))
             zoh.set_name(f"{arm}.actuation_zoh")
-            builder.Connect(out, zoh.get_input_port())
+            connect(builder, out, zoh.get_input_port())
             out = zoh.get_output_port()
-        builder.Connect(out, mux.get_input_port(k))
+        connect(builder, out, mux.get_input_port(k))
         controllers[arm], selectors[arm], actuation[arm] = ctrl, sel, out
         saturated[arm] = ctrl.get_output_port_torque_saturated()
     return DistributedImpedance3dHandles(

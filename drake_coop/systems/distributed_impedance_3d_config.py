@@ -10,6 +10,7 @@ Re-exported by :mod:`drake_coop.systems.distributed_impedance_3d`.
 import dataclasses as dc
 import typing
 
+from drake_coop._schema import check_types
 from drake_coop.errors import ConfigError
 from drake_coop.math.distributed import TargetImpedance
 from drake_coop.math.distributed_spatial import SpatialArmImpedanceLaw
@@ -93,6 +94,7 @@ class DistributedImpedance3dConfig:
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
 
     def validate(self, where="controller.distributed_impedance_3d"):
+        check_types(self, where)  # a str or bool set from Python: refused by name
         if self.object_mass is not None and not self.object_mass > 0.0:
             raise ConfigError(f"{where}.object_mass: expected > 0 [kg], got {self.object_mass!r}")
         if not self.control_period >= 0.0:

@@ -9,6 +9,7 @@ sampling. Re-exported by :mod:`drake_coop.systems.distributed_impedance`.
 import dataclasses as dc
 import typing
 
+from drake_coop._schema import check_types
 from drake_coop.errors import ConfigError
 from drake_coop.math.distributed import TargetImpedance
 from drake_coop.math.distributed_planner import FRAME_MODES, ArmImpedanceLaw
@@ -32,6 +33,7 @@ class ComponentGains:
 
     def validate(self, where: str) -> None:
         """mass, stiffness, damping > 0 and force_gain ≥ 0; ``where`` is the block's dotted key."""
+        check_types(self, where)  # a str or bool set from Python: refused by name
         for name in ("mass", "stiffness", "damping"):
             if not getattr(self, name) > 0.0:
                 raise ConfigError(f"{where}.{name}: expected > 0, got {getattr(self, name)!r}")
@@ -95,6 +97,7 @@ class DistributedImpedanceConfig:
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
 
     def validate(self, where="controller.distributed_impedance"):
+        check_types(self, where)  # a str or bool set from Python: refused by name
         if self.frame_mode not in FRAME_MODES:
             raise ConfigError(
                 f"{where}.frame_mode: expected one of {list(FRAME_MODES)}, got {self.frame_mode!r}"

@@ -135,8 +135,9 @@ class FaultInjector(LeafSystem):
         self._noise = []
         for f in self._faults:
             if f.kind == "noise":
-                end = f.end_s if f.end_s is not None else horizon_s
-                n = int(math.ceil((end - f.start_s) / f.noise_period_s)) + 2
+                # drawn up to the run's end only (an end_s far past it costs nothing)
+                end = horizon_s if f.end_s is None else min(f.end_s, horizon_s)
+                n = max(0, int(math.ceil((end - f.start_s) / f.noise_period_s))) + 2
                 self._noise.append(np.random.default_rng(f.seed).standard_normal(n) * f.sigma)
             else:
                 self._noise.append(None)

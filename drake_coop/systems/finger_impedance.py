@@ -46,7 +46,7 @@ from drake_coop.errors import ConfigError
 from drake_coop.math.finger_contact import rigid_fit
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant import make_arms_model_plant
-from drake_coop.systems._ports import names_bad_inputs
+from drake_coop.systems._ports import connect, names_bad_inputs
 from drake_coop.systems.kinematics import ArmModel
 
 __all__ = [
@@ -291,18 +291,18 @@ def add_finger_impedance_controller(
     left for the caller to drive."""
     ctrl = builder.AddSystem(FingerObjectImpedance(world, config, effort_limits=effort_limits))
     ctrl.set_name("finger_object_impedance")
-    builder.Connect(arm_state_port, ctrl.get_input_port_arm_state())
+    connect(builder, arm_state_port, ctrl.get_input_port_arm_state())
     forces = (
         grasp_forces_port
         if grasp_forces_port is not None
         else sensor.get_output_port_grasp_forces()
     )
-    builder.Connect(forces, ctrl.get_input_port_grasp_forces())
-    builder.Connect(sensor.get_output_port_contact_points(), ctrl.get_input_port_contact_points())
+    connect(builder, forces, ctrl.get_input_port_grasp_forces())
+    connect(builder, sensor.get_output_port_contact_points(), ctrl.get_input_port_contact_points())
     target = (
         actuation_port if actuation_port is not None else world.plant.get_actuation_input_port()
     )
-    builder.Connect(ctrl.get_output_port_actuation(), target)
+    connect(builder, ctrl.get_output_port_actuation(), target)
     return ctrl
 
 

@@ -15,6 +15,7 @@ from pydrake.systems.framework import LeafSystem, LeafSystem_
 
 from drake_coop.errors import ConfigError
 from drake_coop.plant.adapter import spatial_force_to_paper, spatial_velocity_to_paper
+from drake_coop.systems._ports import connect
 from drake_coop.systems._scalar import plant_for_scalar, scalar_template
 
 
@@ -305,14 +306,17 @@ def add_grasp_force_sensor(builder, handles):
     plant = handles.plant
     if handles.grasp.model == "bushing":
         sensor = builder.AddSystem(GraspForceSensor(plant, handles.contacts))
-        builder.Connect(plant.get_state_output_port(), sensor.get_input_port_plant_state())
+        connect(builder, plant.get_state_output_port(), sensor.get_input_port_plant_state())
     else:
         sensor = builder.AddSystem(RigidGraspForceSensor(plant, handles.contacts))
-        builder.Connect(plant.get_state_output_port(), sensor.get_input_port_plant_state())
-        builder.Connect(
-            plant.get_reaction_forces_output_port(), sensor.get_input_port_reaction_forces()
+        connect(builder, plant.get_state_output_port(), sensor.get_input_port_plant_state())
+        connect(
+            builder,
+            plant.get_reaction_forces_output_port(),
+            sensor.get_input_port_reaction_forces(),
         )
-        builder.Connect(
+        connect(
+            builder,
             plant.get_body_spatial_accelerations_output_port(),
             sensor.get_input_port_body_spatial_accelerations(),
         )

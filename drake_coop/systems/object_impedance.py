@@ -36,7 +36,7 @@ from drake_coop.math.fast._jit import available as fast_available
 from drake_coop.math.grasp import ContactKind
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant.arms_plant import make_arms_model_plant
-from drake_coop.systems._ports import names_bad_inputs
+from drake_coop.systems._ports import connect, names_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.kinematics import ArmKinematics, ArmModel, ArmState
 from drake_coop.systems.object_impedance_config import (
@@ -660,9 +660,9 @@ def add_object_impedance_controller(
     if fast:
         tick = builder.AddSystem(tick)
         tick.set_name("object_impedance_tick")
-        builder.Connect(arm_state_port, tick.get_input_port_arm_state())
-        builder.Connect(grasp_forces_port, tick.get_input_port_grasp_forces())
-        builder.Connect(tick.get_output_port_actuation(), target)
+        connect(builder, arm_state_port, tick.get_input_port_arm_state())
+        connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
+        connect(builder, tick.get_output_port_actuation(), target)
         return ObjectImpedanceController(
             None,
             None,
@@ -689,37 +689,45 @@ def add_object_impedance_controller(
     ji.set_name("joint_impedance")
     idc = builder.AddSystem(ObjectImpedanceInverseDynamics(law, model.effort_limits))
     idc.set_name("object_impedance_inverse_dynamics")
-    builder.Connect(arm_state_port, kin.get_input_port_arm_state())
+    connect(builder, arm_state_port, kin.get_input_port_arm_state())
     for system in (est, pi, ji, idc):
-        builder.Connect(
-            kin.get_output_port_arm_kinematics(), system.get_input_port_arm_kinematics()
+        connect(
+            builder, kin.get_output_port_arm_kinematics(), system.get_input_port_arm_kinematics()
         )
-        builder.Connect(grasp_forces_port, system.get_input_port_grasp_forces())
-    builder.Connect(
-        est.get_output_port_estimated_object_pose(), idc.get_input_port_estimated_object_pose()
+        connect(builder, grasp_forces_port, system.get_input_port_grasp_forces())
+    connect(
+        builder,
+        est.get_output_port_estimated_object_pose(),
+        idc.get_input_port_estimated_object_pose(),
     )
-    builder.Connect(
+    connect(
+        builder,
         est.get_output_port_estimated_object_velocity(),
         idc.get_input_port_estimated_object_velocity(),
     )
-    builder.Connect(
+    connect(
+        builder,
         est.get_output_port_estimated_external_wrench(),
         idc.get_input_port_estimated_external_wrench(),
     )
-    builder.Connect(
-        ji.get_output_port_null_space_acceleration(), idc.get_input_port_null_space_acceleration()
+    connect(
+        builder,
+        ji.get_output_port_null_space_acceleration(),
+        idc.get_input_port_null_space_acceleration(),
     )
-    builder.Connect(
-        pi.get_output_port_relative_accelerations(), idc.get_input_port_relative_accelerations()
+    connect(
+        builder,
+        pi.get_output_port_relative_accelerations(),
+        idc.get_input_port_relative_accelerations(),
     )
     zoh = None
     actuation = idc.get_output_port_actuation()
     if period > 0.0:
         zoh = builder.AddSystem(ZeroOrderHold(period, len(joint_names)))
         zoh.set_name("actuation_zoh")
-        builder.Connect(actuation, zoh.get_input_port())
+        connect(builder, actuation, zoh.get_input_port())
         actuation = zoh.get_output_port()
-    builder.Connect(actuation, target)
+    connect(builder, actuation, target)
     return ObjectImpedanceController(
         kin,
         est,

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from drake_coop._schema import check_types
 from drake_coop.errors import ConfigError
 from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains
 from drake_coop.math.grasp import ContactKind
@@ -111,6 +112,7 @@ class ObjectImpedanceConfig:
 
     def validate(self, where="controller.object_impedance", joint_names=None):
         """Raises ConfigError naming the field; builds (and so checks) the gain objects."""
+        check_types(self, where)  # a str or bool set from Python: refused by name
         for name, choices in (
             ("task", ("pose", "position", "orientation")),
             ("projector", PROJECTORS),
