@@ -1,11 +1,15 @@
 """SIGINT and SIGTERM as a status: :func:`interruptible` turns either signal into one
 :class:`~drake_coop.errors.Interrupted` raised in the main thread.
 
-Python raises a signal handler's exception at the next bytecode of the main thread; inside
-``Simulator.AdvanceTo`` that is the next Python callback (a LeafSystem, the run monitor), and
-pybind11 carries it back out through Drake's C++ as the same exception. Only the first signal
-raises: a second one while the run writes its outputs is ignored, so the cleanup (status file,
-temporary folder, Dask workers) is never cut short. The previous handlers are restored on exit.
+Python raises a signal handler's exception at the next bytecode of the main thread. Inside a
+simulation that may be in the middle of a compiled (numba) kernel called from a LeafSystem,
+which then fails with "SystemError: ... returned a result with an exception set" instead of
+the interruption. So within :func:`deferred` (the simulator loop) the handler only records the
+signal, and the run monitor polls :func:`pending` after every step and ends the simulation
+there; elsewhere (building, a sweep's driver waiting on its workers) it raises at once. Only
+the first signal counts: a second one while the outputs are written is ignored, so the cleanup
+(status file, temporary folder, Dask workers) is never cut short. The previous handlers are
+restored on exit.
 """
 
 from __future__ import annotations
@@ -16,9 +20,31 @@ import threading
 
 from drake_coop.errors import Interrupted
 
-__all__ = ["interruptible"]
+__all__ = ["deferred", "interruptible", "pending"]
 
 _NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
+#: the signal received while deferred (at most one), and the depth of :func:`deferred` blocks
+_pending: list[int] = []
+_defer = [0]
+
+
+def pending() -> Interrupted | None:
+    """The interruption received within :func:`deferred` blocks, if any (not cleared)."""
+    if not _pending:
+        return None
+    signum = _pending[0]
+    return Interrupted(f"interrupted by {_NAMES.get(signum, signum)}", signum=signum)
+
+
+@contextlib.contextmanager
+def deferred():
+    """Within the block a SIGINT/SIGTERM under :func:`interruptible` is only recorded
+    (:func:`pending`); the code in the block polls it."""
+    _defer[0] += 1
+    try:
+        yield
+    finally:
+        _defer[0] -= 1
 
 
 @contextlib.contextmanager
@@ -34,6 +60,9 @@ def interruptible():
         if fired:
             return
         fired.append(signum)
+        if _defer[0] > 0:
+            _pending.append(signum)
+            return
         raise Interrupted(f"interrupted by {_NAMES.get(signum, signum)}", signum=signum)
 
     previous = {s: signal.signal(s, handler) for s in _NAMES}
@@ -42,3 +71,4 @@ def interruptible():
     finally:
         for s, h in previous.items():
             signal.signal(s, h)
+        _pending.clear()

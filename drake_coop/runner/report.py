@@ -89,6 +89,25 @@ def metrics(built: Built, sig: dict) -> dict:
     return out
 
 
+def _stopped_metrics(built: Built, sig: dict, stop) -> dict:
+    """:func:`metrics`; for a run that stopped (diverged, interrupted), metrics that cannot be
+    computed from its last samples (contact points coinciding at huge coordinates, ...) are
+    left out with the reason under ``metrics_notes``, and the stop stays the status."""
+    if stop is None:
+        return metrics(built, sig)
+    try:
+        return metrics(built, sig)
+    except Exception as err:  # noqa: BLE001 - the stop is the result; say why metrics are missing
+        text = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        return {
+            "scenario": built.scenario.name,
+            "sim_time_s": sig.get("sim_time_s"),
+            "wall_time_s": sig.get("wall_time_s"),
+            "real_time_factor": sig.get("real_time_factor"),
+            "metrics_notes": {"all": f"not computed from the signals of the stopped run: {text}"},
+        }
+
+
 def _torque_metrics(built: Built, sig: dict, notes: dict) -> dict:
     """Effort limits, the largest applied torques and the saturated fraction of ticks."""
     names = built.handles.joint_names
@@ -185,7 +204,7 @@ def evaluate(scenario: Scenario, *, duration: float | None = None) -> dict:
             return {"scenario": scenario.name, "status": err.status, "stop": err.record()}
         stop, sig = err, err.signals
     result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
-    result.update(metrics(built, sig))
+    result.update(_stopped_metrics(built, sig, stop))
     result.update(_safety_metrics(built))
     result["stop"] = stop.record() if stop is not None else None
     return result
@@ -264,7 +283,7 @@ def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:
             raise
         stop, sig = err, err.signals
     result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
-    result.update(metrics(built, sig))
+    result.update(_stopped_metrics(built, sig, stop))
     result.update(_safety_metrics(built))
     result["stop"] = stop.record() if stop is not None else None
     if isinstance(stop, Interrupted):
@@ -281,7 +300,15 @@ def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:
     np.savez_compressed(
         tmp / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
     )
-    files = write_plots(built, sig, tmp) if len(sig["t"]) > 1 else []
+    files = []
+    if len(sig["t"]) > 1:
+        try:
+            files = write_plots(built, sig, tmp)
+        except Exception as err:  # noqa: BLE001 - only a stopped run's last samples may fail
+            if stop is None:
+                raise
+            text = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+            result.setdefault("metrics_notes", {})["plots"] = f"not drawn: {text}"
     if mc is not None:
         step = max(
             1,

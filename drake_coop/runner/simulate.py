@@ -11,9 +11,11 @@ from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
 from pydrake.systems.framework import EventStatus
 
+from drake_coop._interrupt import deferred, pending
 from drake_coop.errors import (
     DivergenceError,
     DrakeCoopError,
+    GeometryError,
     Interrupted,
     NonFiniteError,
     SafetyStop,
@@ -86,6 +88,8 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     timed_out: list[TimedOut] = []
 
     def monitor(root_context):
+        if pending() is not None:  # SIGINT/SIGTERM (drake_coop._interrupt): end the run here
+            return EventStatus.ReachedTermination(None, "interrupted")
         # the safety layer, after every step: the run guard, the consistency monitor (every
         # period), and the stops the sensor validator recorded during the step
         if safety.guard is not None:
@@ -126,17 +130,21 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     simulator.set_monitor(monitor)
     name = built.scenario.name or "scenario"
     failure: SafetyStop | SimulationError | Interrupted | None = None
+    interrupted = None
     try:
-        simulator.AdvanceTo(duration)
+        with deferred():
+            simulator.AdvanceTo(duration)
+        interrupted = pending()
     except SafetyStop as err:
         failure = err
-    except KeyboardInterrupt as err:
-        t = simulator.get_context().get_time()
-        failure = (
-            err if isinstance(err, Interrupted) else Interrupted("interrupted (KeyboardInterrupt)")
-        )
-        failure.time_s = t
-        failure.args = (f"simulation of '{name}' {failure} at t = {t:.4f} s",)
+    except KeyboardInterrupt as err:  # a plain Ctrl-C outside drake-coop's CLI
+        interrupted = err if isinstance(err, Interrupted) else Interrupted("interrupted")
+    except SystemError as err:
+        # a KeyboardInterrupt raised inside a compiled kernel arrives as a SystemError
+        cause = err.__cause__ or err.__context__
+        if not isinstance(cause, KeyboardInterrupt):
+            raise
+        interrupted = cause if isinstance(cause, Interrupted) else Interrupted("interrupted")
     except (DrakeCoopError, SystemExit, RuntimeError, ValueError, ArithmeticError) as err:
         t = simulator.get_context().get_time()
         msg = str(err).splitlines()[0] if str(err) else type(err).__name__
@@ -149,6 +157,11 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
             )
         else:
             failure = SimulationError(f"simulation of '{name}' failed at t = {t:.4f} s: {msg}")
+    if interrupted is not None and failure is None:
+        t = simulator.get_context().get_time()
+        failure = interrupted
+        failure.time_s = t
+        failure.args = (f"simulation of '{name}' {interrupted} at t = {t:.4f} s",)
     if failure is None and timed_out:
         failure = timed_out[0]
         failure.args = (f"simulation of '{name}' stopped: {failure}",)
@@ -267,6 +280,15 @@ def signals(built: Built, root_context) -> dict:
         out["torque_saturated"] = np.hstack([lg.data()[:, :n].T for lg in logs])
     if len(h.contacts) == 2:
         out["interaction_force"] = np.array(
-            [interaction_force(fl[0], fl[1], pc[0], pc[1]) for fl, pc in zip(f_lin, p_contacts)]
+            [_interaction_force(fl, pc) for fl, pc in zip(f_lin, p_contacts)]
         )
     return out
+
+
+def _interaction_force(f_lin, p_contacts) -> float:
+    """f12 of one sample, NaN when the contact points coincide numerically (a run diverging to
+    huge coordinates): the samples before it keep their metrics."""
+    try:
+        return interaction_force(f_lin[0], f_lin[1], p_contacts[0], p_contacts[1])
+    except GeometryError:
+        return float("nan")

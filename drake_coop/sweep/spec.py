@@ -21,8 +21,10 @@ Grid axes: ``values`` (a list), ``lin_space: [a, b]`` / ``log_space: [a, b]`` wi
 ``also: [other.key, ...]`` sets the same value on further keys (e.g. a target mass on both
 components).
 Random keys: ``uniform: [a, b]``, ``normal: [mean, sd]``, ``log_uniform: [a, b]``,
-``choice: [v1, v2, ...]``; optional ``low``/``high`` clip the draw. The points are the grid's
-Cartesian product (one empty point without a grid) times ``samples`` draws (1 without
+``choice: [v1, v2, ...]``; optional ``low``/``high`` clip the draw. With random draws, every
+point's noise faults are seeded from the point's seed (each draw its own noise realization,
+unless ``faults[i].seed`` is itself swept); a grid keeps the spec's noise seeds. The points are
+the grid's Cartesian product (one empty point without a grid) times ``samples`` draws (1 without
 ``random``); the draws come from ``seed`` in point order in the driver, so they do not depend on
 the number of workers. Keys are dotted paths into the scenario with list indices
 (``faults[0].value``, ``world.object_offset[2]``); every key must exist in the scenario (after
@@ -225,6 +227,14 @@ class SweepSpec:
             for other in others:
                 values[other] = values[key]
         s = apply_values(self.scenario, values)
+        if self.random:
+            # Monte Carlo: every draw is its own realization of the sensor noise, seeded by the
+            # point's seed and the fault's index (a grid keeps the spec's noise seeds: the same
+            # realization at every gain, so the points differ only by what is swept)
+            for i, fault in enumerate(s.faults):
+                if fault.kind == "noise" and f"faults[{i}].seed" not in values:
+                    state = np.random.SeedSequence([point.seed, i]).generate_state(1)
+                    fault.seed = int(state[0])
         s.validate()
         return s
 

@@ -309,8 +309,9 @@ class SensorValidator(LeafSystem):
         self._out_value(self._raw.Eval(context), output)
 
     def _out_value(self, u, output):
-        total = u.sum()
-        if self._mem[self._mode_index] == MODE_OK and total - total == 0.0:  # NaN/inf: NaN
+        # the sum of the entries is finite iff every entry is (an inf or a NaN makes it NaN/inf
+        # without a RuntimeWarning, which ``total - total`` gave for inf)
+        if self._mem[self._mode_index] == MODE_OK and math.isfinite(u.sum()):
             output.SetFromVector(u)
         else:
             output.SetFromVector(self._mem[: self._n])
