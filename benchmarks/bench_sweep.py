@@ -47,7 +47,7 @@ def timed(workers: int):
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,
+            dashboard_address=":0",  # a free port: 8787 may be taken (no warning)
             silence_logs=40,
         ) as cluster,
         Client(cluster) as client,

@@ -11,6 +11,8 @@ period / step      ``*period*``, ``max_step``, ``time_step``   0 (continuous) or
                                                                :data:`MAX_EVENTS`
                                                                (:data:`MAX_LOG_SAMPLES` for
                                                                ``log_period``)
+rate               ``*rate`` (not ``*_ratio``), ``*_hz``       <= 1 / MIN_PERIOD_S and
+                                                               rate x duration <= MAX_EVENTS
 duration           ``*duration*``                              0 or >= :data:`MIN_DURATION_S`
 time               a period, duration, ``*_s``, ``*time*``     <= :data:`MAX_TIME_S`
 gain               ``kp kd ki``, ``*stiffness* *damping*       ``|v| <=`` :data:`MAX_GAIN`
@@ -55,27 +57,32 @@ MAX_MAGNITUDE = 1e12
 _GAIN = re.compile(r"^(kp|kd|ki)$|stiffness|damping|gain|mass|inertia|_kp$|_ki$|_kd$")
 _PERIOD = re.compile(r"period|^max_step$|^time_step$")
 _DURATION = re.compile(r"duration")
+_RATE = re.compile(r"(^|_)rate$|_hz$")
 _TIME = re.compile(r"_s$|time|^pause$")
 #: Keys that look like a kind but are not (ratios, fractions, limits in other units).
 _NOT_GAIN = {"brake_damping_ratio", "pinv_damping"}
 
 
-def check_bounds(scenario, duration: float | None = None) -> None:
+def check_bounds(scenario, duration: float | None = None, *, events_only: bool = False) -> None:
     """Checks every number of ``scenario`` (see the module docstring).
 
     Args:
         duration: the simulated time the events are counted over (default the scenario's).
+        events_only: only the bounds that depend on the duration (periods, rates): for a
+            duration override of a scenario that was checked when it was loaded.
 
     Raises:
         ConfigError: ``key: value ... the bound`` for the first value out of its bound.
     """
     d = float(duration if duration is not None else scenario.simulation.duration)
-    for key, field, value in _numbers(scenario, ""):
-        _check(key, field, value, d)
     config = getattr(scenario.controller, "config", None)
+    numbers = list(_numbers(scenario, ""))
     if config is not None:
-        for key, field, value in _numbers(config, f"controller.{scenario.controller.type}"):
-            _check(key, field, value, d)
+        numbers += list(_numbers(config, f"controller.{scenario.controller.type}"))
+    for key, field, value in numbers:
+        if events_only and not (_PERIOD.search(field) or _RATE.search(field)):
+            continue
+        _check(key, field, value, d)
 
 
 def _numbers(obj, path, field=""):
@@ -118,6 +125,13 @@ def _check(key: str, name: str, v, duration: float) -> None:
                     f"{duration:g} s, more than the bound {top:.3g}; expected >= "
                     f"{duration / top:.3g} s"
                 )
+        return
+    if _RATE.search(name):
+        if v < 0 or v > 1.0 / MIN_PERIOD_S or v * duration > MAX_EVENTS:
+            raise ConfigError(
+                f"{key}: expected a rate in [0, {1.0 / MIN_PERIOD_S:g}] 1/s with at most "
+                f"{MAX_EVENTS:.3g} events over the run's {duration:g} s, got {v!r}"
+            )
         return
     if _DURATION.search(name):
         if v < 0 or (0 < v < MIN_DURATION_S) or v > MAX_TIME_S:

@@ -92,12 +92,14 @@ def _out(args, default: str) -> pathlib.Path:
 def cmd_run(args) -> int:
     from drake_coop.errors import Interrupted, SafetyStop, exit_code
     from drake_coop.runner import run
+    from drake_coop.runner.report import with_duration
     from drake_coop.runner.simulate import check_duration
     from drake_coop.scenario import load_scenario
 
     if args.duration is not None:
         check_duration(args.duration)
-    scenario = load_scenario(args.scenario)
+    # the override is range-checked like the file's own duration, before the world is built
+    scenario = with_duration(load_scenario(args.scenario), args.duration)
     out = _out(args, _safe(scenario.name))
     from drake_coop.runner.build import preflight
     from drake_coop.runner.output import check_output
@@ -115,7 +117,6 @@ def cmd_run(args) -> int:
         result = run(
             scenario,
             out,
-            duration=args.duration,
             meshcat=not args.no_meshcat,
             meshcat_port=args.meshcat_port,
         )
@@ -509,6 +510,12 @@ def main(argv=None) -> int:
         print(f"drake-coop: {kind}: {_one_line(err)}", file=sys.stderr)
         return exit_code(err)
     except Exception as err:  # noqa: BLE001 - every error is one line (--debug shows the trace)
+        cause = err.__cause__ or err.__context__
+        if isinstance(cause, KeyboardInterrupt):  # raised inside a compiled kernel or C++ call
+            print(
+                f"drake-coop: {_one_line(cause) if str(cause) else 'interrupted'}", file=sys.stderr
+            )
+            return exit_code(cause)
         if args.debug:
             traceback.print_exc()
         print(

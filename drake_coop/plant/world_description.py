@@ -469,11 +469,12 @@ def description_from_data(data: dict, *, where: str, base_dir=None, source="worl
     return desc
 
 
-def load_world_file(url_or_path: str, *, base_dir=None, where: str = "world.file"):
-    """Loads a world file (``package://`` URL or path, relative to ``base_dir``).
+def world_file_path(url_or_path: str, *, base_dir=None, where: str = "world.file"):
+    """The file of a world file reference: a ``package://`` URL resolved with the project's
+    package map, or a path (relative to ``base_dir``). Not checked for existence.
 
     Raises:
-        WorldError: the file does not exist, is not YAML, or has an unknown key (named).
+        WorldError: a URL that does not resolve.
     """
     from pydrake.multibody.parsing import PackageMap
 
@@ -488,6 +489,16 @@ def load_world_file(url_or_path: str, *, base_dir=None, where: str = "world.file
         path = pathlib.Path(url_or_path)
         if not path.is_absolute() and base_dir is not None:
             path = pathlib.Path(base_dir) / path
+    return path
+
+
+def load_world_file(url_or_path: str, *, base_dir=None, where: str = "world.file"):
+    """Loads a world file (``package://`` URL or path, relative to ``base_dir``).
+
+    Raises:
+        WorldError: the file does not exist, is not YAML, or has an unknown key (named).
+    """
+    path = world_file_path(url_or_path, base_dir=base_dir, where=where)
     if not path.is_file():
         raise WorldError(f"{where}: no world file at {str(path)!r}")
     from drake_coop._yaml_guard import read_yaml_file

@@ -2,16 +2,21 @@
 
 A run writes into a fresh temporary folder next to ``--out`` and renames it onto ``--out`` at
 the end (:func:`prepare_output`, :func:`commit_output`), so a folder never mixes two runs. Every
-folder a run writes holds the marker file :data:`MARKER`; a folder is replaced only when it
-holds that marker (or is empty). Anything else (a folder of the user's files, even one holding
-a ``metrics.json``) is refused with one line, and nothing is deleted:
+folder a run writes holds the marker file :data:`MARKER`, which lists the files the run wrote;
+a folder is replaced only when it is empty or holds that marker and nothing else than the
+files it lists. Anything else (a folder of the user's files, even one holding a
+``metrics.json``; a run folder the user added a file to) is refused with one line, and nothing
+is deleted. The check is made again just before the replacement (the folder may have changed
+during the run):
 
 * a symlink is followed and its real target used (a dangling one is refused);
 * the current folder, one of its ancestors, the home folder, the file-system root and the
   installed package (``drake_coop/`` and its models) are refused;
 * the folder gets the mode of the user's umask (``mkdtemp`` alone would give 0700);
-* no ``.tmp-``/``.old-`` folder survives: whatever ends the run (an error, SIGINT, SIGTERM),
-  the temporary folder is either renamed onto ``--out`` or removed.
+* no ``.tmp-``/``.old-`` folder survives an error, SIGINT or SIGTERM: the temporary folder is
+  renamed onto ``--out`` or removed; only when the final rename itself fails (``--out`` a mount
+  point, another file system) is the finished run kept in the temporary folder, named in the
+  error. (A SIGKILL cannot be cleaned up after: its ``.<name>.tmp-*`` folder is left.)
 
 :func:`safe_name` turns a scenario's ``name:`` into a file name (no path separators, no
 ``..``, no leading dot).
@@ -100,6 +105,18 @@ def resolve_out(out_dir, flag: str = "--out") -> pathlib.Path:
     return real
 
 
+def _foreign(real: pathlib.Path) -> list[str]:
+    """The entries of ``real`` a run did not write (all of them without a readable marker)."""
+    entries = sorted(p.name for p in real.iterdir())
+    try:
+        listed = set(json.loads((real / MARKER).read_text()).get("files", []))
+    except (OSError, ValueError, AttributeError):
+        return entries
+    if not (real / MARKER).is_file():
+        return entries
+    return [e for e in entries if e != MARKER and e not in listed]
+
+
 def check_output(out_dir, flag: str = "--out") -> pathlib.Path:
     """The real folder of ``out_dir`` if a run may write it (see :func:`prepare_output`);
     nothing is created.
@@ -108,11 +125,20 @@ def check_output(out_dir, flag: str = "--out") -> pathlib.Path:
         ConfigError: as :func:`prepare_output`.
     """
     real = resolve_out(out_dir, flag)
-    if real.is_dir() and any(real.iterdir()) and not (real / MARKER).is_file():
-        raise ConfigError(
-            f"{flag} {out_dir}: the folder is not empty and was not written by drake-coop (no "
-            f"{MARKER} file); nothing was deleted - choose a new or empty folder"
-        )
+    if real.is_dir() and any(real.iterdir()):
+        foreign = _foreign(real)
+        if foreign:
+            marked = (real / MARKER).is_file()
+            what = (
+                f"holds files the run did not write ({', '.join(foreign[:3])})"
+                if marked
+                else f"was not written by drake-coop (no {MARKER} file; an older drake-coop "
+                "run? delete it yourself)"
+            )
+            raise ConfigError(
+                f"{flag} {out_dir}: the folder is not empty and {what}; nothing was deleted - "
+                "choose a new or empty folder"
+            )
     return real
 
 
@@ -139,31 +165,53 @@ def prepare_output(out_dir, *, flag: str = "--out") -> pathlib.Path:
     if real.exists() and not os.access(real, os.W_OK | os.X_OK):
         shutil.rmtree(tmp, ignore_errors=True)
         raise ConfigError(f"{flag} {out_dir}: the folder is not writable")
-    (tmp / MARKER).write_text(json.dumps({"written_by": "drake-coop"}) + "\n")
+    _write_marker(tmp)
     return tmp
 
 
+def _write_marker(folder: pathlib.Path) -> None:
+    files = sorted(p.name for p in folder.iterdir() if p.name != MARKER)
+    (folder / MARKER).write_text(json.dumps({"written_by": "drake-coop", "files": files}) + "\n")
+
+
 def commit_output(tmp: pathlib.Path, out_dir) -> pathlib.Path:
-    """Replaces ``out_dir`` (its real target) by the finished folder ``tmp``: two renames, never
-    a mix of an old and a new run; on any failure the previous folder is put back and ``tmp``
-    removed. Returns the real folder."""
-    real = pathlib.Path(out_dir).expanduser().resolve()
-    old = None
+    """Replaces ``out_dir`` (its real target) by the finished folder ``tmp``: the folder is
+    checked again (:func:`check_output`: it may have changed during the run), then two renames,
+    never a mix of an old and a new run. If the replacement fails, the previous folder is put
+    back and the finished run stays in ``tmp``, named in the error. Returns the real folder.
+
+    Raises:
+        ConfigError: the folder now holds files no run wrote (the run is kept in ``tmp``).
+        OSError: a rename failed (the message names ``tmp``).
+    """
+    _write_marker(tmp)
     try:
-        if real.exists():
-            old = pathlib.Path(tempfile.mkdtemp(prefix=f".{real.name}.old-", dir=real.parent))
-            os.rmdir(old)
+        real = check_output(out_dir)
+    except ConfigError as err:
+        raise ConfigError(f"{err}; the finished run is kept in {tmp}") from None
+    old = None
+    if real.exists():
+        old = pathlib.Path(tempfile.mkdtemp(prefix=f".{real.name}.old-", dir=real.parent))
+        os.rmdir(old)
+        try:
             os.rename(real, old)
+        except OSError as err:
+            raise OSError(
+                err.errno,
+                f"{out_dir}: cannot be replaced ({err.strerror}); the finished run is "
+                f"kept in {tmp}",
+            ) from None
+    try:
         os.rename(tmp, real)
-    except BaseException:
-        if old is not None and not real.exists() and old.exists():
-            os.rename(old, real)
-            old = None
-        discard_output(tmp)
-        raise
-    finally:
+    except OSError as err:
         if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
+            os.rename(old, real)  # the previous run back in place
+        raise OSError(
+            err.errno,
+            f"{out_dir}: cannot be written ({err.strerror}); the finished run is kept in {tmp}",
+        ) from None
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
     return real
 
 

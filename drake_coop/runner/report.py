@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from drake_coop import plots, viz
-from drake_coop.errors import Interrupted, SafetyStop
+from drake_coop.errors import ConfigError, Interrupted, SafetyStop
 from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
 from drake_coop.runner.output import (
@@ -23,7 +23,7 @@ from drake_coop.runner.output import (
 from drake_coop.runner.simulate import check_duration, simulate
 from drake_coop.scenario import Scenario
 
-__all__ = ["evaluate", "metrics", "run", "write_plots"]
+__all__ = ["evaluate", "metrics", "run", "with_duration", "write_plots"]
 
 
 def _rotation_angle_deg(R_a, R_b) -> float:
@@ -195,10 +195,11 @@ def evaluate(scenario: Scenario, *, duration: float | None = None) -> dict:
     Raises:
         SimulationError, ConfigError: an internal failure or a bad scenario.
     """
+    scenario = with_duration(scenario, duration)
     built = build(scenario)
     stop = None
     try:
-        sig = simulate(built, duration=duration, progress=False)
+        sig = simulate(built, progress=False)
     except SafetyStop as err:
         if err.signals is None:
             return {"scenario": scenario.name, "status": err.status, "stop": err.record()}
@@ -238,15 +239,15 @@ def run(
         ConfigError: bad ``duration`` or ``out_dir`` (nothing is simulated or written).
         SimulationError: any other failure (metrics.json records it).
     """
-    if duration is not None:
-        check_duration(duration)
+    scenario = with_duration(scenario, duration)
     check_output(out_dir)
     # a bad or busy port is bad input: refused before anything is written
     mc = viz.start_meshcat(meshcat_port) if meshcat else None
     tmp = prepare_output(out_dir)
+    kept = False  # the finished run stays in tmp when it cannot replace out_dir (named)
     try:
         try:
-            result = _run_into(scenario, tmp, out_dir, duration, mc, progress)
+            result = _run_into(scenario, tmp, out_dir, None, mc, progress)
         except BaseException as err:
             record = {"scenario": scenario.name, "status": "failed", "error": str(err)}
             if isinstance(err, (SafetyStop, Interrupted)):
@@ -258,13 +259,37 @@ def run(
             try:
                 (tmp / "metrics.json").write_text(json.dumps(_json_safe(record), indent=2))
                 commit_output(tmp, out_dir)
-            except OSError:
-                pass
+            except (OSError, ConfigError):
+                pass  # the run's own error is the one to report
             raise
-        commit_output(tmp, out_dir)
+        try:
+            commit_output(tmp, out_dir)
+        except (OSError, ConfigError):
+            kept = True
+            raise
     finally:
-        discard_output(tmp)  # a no-op once renamed onto out_dir
+        if not kept:
+            discard_output(tmp)  # a no-op once renamed onto out_dir
     return result
+
+
+def with_duration(scenario: Scenario, duration) -> Scenario:
+    """``scenario`` with its simulated time overridden (a copy), range-checked as a scenario's
+    own duration is (:mod:`drake_coop._bounds`: the events and log samples over the run)."""
+    if duration is None:
+        return scenario
+    import copy
+
+    from drake_coop._bounds import check_bounds
+
+    d = check_duration(duration)
+    s = copy.deepcopy(scenario)
+    s.simulation.duration = d
+    try:
+        check_bounds(s, events_only=True)
+    except ConfigError as err:
+        raise ConfigError(f"--duration {d:g}: {err}") from None
+    return s
 
 
 def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:

@@ -188,26 +188,32 @@ def results_frame(rows, keys):
 
 
 def sweep_identity(spec: SweepSpec) -> dict:
-    """What a sweep's results depend on: digests of the spec's text, of the base scenario as
-    loaded (overrides applied; :func:`~drake_coop.scenario.dump_scenario`) and of a world file
-    it names, and the drake_coop version. Two runs into one folder must agree on all of it."""
+    """What a sweep's results depend on: digests of the spec's text, of the base scenario's file
+    and of a world file it names (by content: the project folder may move between two runs),
+    and the drake_coop version. Two runs into one folder must agree on all of it. (Model files
+    the world loads are covered by the version for shipped ones, not for a user's own.)"""
     import drake_coop
-    from drake_coop.scenario import dump_scenario
 
     def digest(text: str) -> str:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
+    def text_of(path) -> str:
+        try:
+            return pathlib.Path(path).read_text(encoding="utf-8", errors="replace")
+        except (OSError, TypeError):
+            return ""
+
     world = ""
-    path = spec.scenario.world.file
-    if path:
-        p = pathlib.Path(path)
-        if not p.is_absolute() and spec.scenario.world.base_dir is not None:
-            p = pathlib.Path(spec.scenario.world.base_dir) / p
-        with contextlib.suppress(OSError):
-            world = p.read_text(encoding="utf-8", errors="replace")
+    ref = spec.scenario.world.file
+    if ref:
+        from drake_coop.plant.world_description import world_file_path
+
+        with contextlib.suppress(Exception):
+            world = text_of(world_file_path(ref, base_dir=spec.scenario.world.base_dir))
+    base = text_of(getattr(spec.scenario, "source", ""))
     return {
         "spec": digest(spec.text),
-        "base_scenario": digest(dump_scenario(spec.scenario)),
+        "base_scenario": digest(base) if base else None,
         "world_file": digest(world) if world else None,
         "drake_coop_version": drake_coop.__version__,
     }
@@ -215,7 +221,7 @@ def sweep_identity(spec: SweepSpec) -> dict:
 
 _IDENTITY_WORDS = {
     "spec": "the sweep spec",
-    "base_scenario": "the base scenario (or its overrides)",
+    "base_scenario": "the base scenario file",
     "world_file": "the world file",
     "drake_coop_version": "the drake_coop version",
 }
@@ -386,7 +392,7 @@ def _client(workers: int | None, scheduler: str | None, n_tasks: int = 1 << 30):
             threads_per_worker=1,
             processes=True,
             host="127.0.0.1",
-            dashboard_address=None,
+            dashboard_address=":0",  # a free port: 8787 may be taken (no warning)
             # CRITICAL: a point's failure reaches its row; at shutdown a worker's heartbeat
             # racing the closing scheduler logs a CommClosedError traceback at ERROR (noise).
             silence_logs=logging.CRITICAL,
@@ -466,7 +472,10 @@ def _run_points(spec, out, done, bar, todo, workers, scheduler, client) -> None:
     own_cluster = None
     n_workers = 1
     if own_client:
-        client, own_cluster, n_workers = _client(workers, scheduler, todo)
+        # checked against the spec's points (run_sweep); a resume with fewer points left
+        # starts only as many workers as there are points
+        left = None if workers is None else min(workers, todo)
+        client, own_cluster, n_workers = _client(left, scheduler, todo)
     else:
         n_workers = max(1, len(client.scheduler_info().get("workers", {})))
     try:
@@ -580,10 +589,10 @@ def _evaluate_all(client, tasks, out, done, bar, fn, n_workers: int) -> None:
                         "error": f"{type(err).__name__}: {text.splitlines()[0] if text else ''}",
                     }
                 line = json.dumps({k: _json_safe(v) for k, v in row.items()}) + "\n"
+                done[int(row["point_id"])] = row  # first: results.parquet has what is journaled
                 journal.write(line)  # one write per row: a crash tears at most the last line
                 journal.flush()
                 os.fsync(journal.fileno())
-                done[int(row["point_id"])] = row
                 bar.step()
                 submit(1)
     except BaseException:

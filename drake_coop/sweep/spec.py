@@ -396,6 +396,8 @@ def load_sweep_text(
     from drake_coop._yaml_guard import checked_yaml_text
     from drake_coop.scenario import load_scenario
 
+    if isinstance(max_points, bool) or not isinstance(max_points, int) or max_points < 1:
+        raise ScenarioError(f"--max-points: expected an integer >= 1, got {max_points!r}")
     try:
         checked_yaml_text(text, filename)  # no aliases, duplicate keys or deep nesting
     except ConfigError as err:
@@ -411,8 +413,11 @@ def load_sweep_text(
         ref = raw.get("scenario")
         if not isinstance(ref, str):
             raise ConfigError(f"scenario: expected a scenario name or path, got {ref!r}")
+        # a path (with a folder or a suffix) is taken from the spec's folder only, never from
+        # the current folder or the shipped scenarios; a bare name is a shipped scenario
+        is_path = len(pathlib.PurePath(ref).parts) > 1 or pathlib.PurePath(ref).suffix
         base = pathlib.Path(filename).parent / ref
-        scenario = load_scenario(str(base) if base.suffix == ".yaml" and base.exists() else ref)
+        scenario = load_scenario(str(base) if is_path else ref)
         compute = raw.get("compute", ["metrics"])
         if not isinstance(compute, list) or not compute or any(c not in COMPUTE for c in compute):
             raise ConfigError(
@@ -479,7 +484,11 @@ def load_sweep_text(
                         f"{type(current).__name__} ({current!r}) there"
                     )
                 if isinstance(current, int) and not isinstance(current, bool):
-                    _integer_key(section, key, grid, random)
+                    if key in linked:
+                        source = next(k for k, ks in links.items() if key in ks)
+                        _integer_key(section, source, grid, random)
+                    else:
+                        _integer_key(section, key, grid, random)
         both = set(grid) & set(random)
         if both:
             raise ConfigError(f"random.{sorted(both)[0]}: also a grid key in parameters")

@@ -65,6 +65,7 @@ faults:
         ),
         (_edit(HOLD, "type: joint_pd", "type: [joint_pd]"), "controller.type: expected a"),
         (HOLD + "\nsafety: {stale_ticks: 1000000000}\n", "expected a count of at most"),
+        (HOLD + "\nvisualization: {frame_rate: 1.0e+9}\n", "visualization.frame_rate: expected a"),
     ],
     ids=[
         "gain_1e308",
@@ -78,6 +79,7 @@ faults:
         "inertia",
         "type_list",
         "count",
+        "frame_rate",
     ],
 )
 def test_absurd_values_are_refused_at_load_naming_the_key(capsys, tmp_path, text, match):
@@ -89,6 +91,14 @@ def test_absurd_values_are_refused_at_load_naming_the_key(capsys, tmp_path, text
     code, stdout, stderr = cli(capsys, "run", path, "--out", tmp_path / "out", "--no-meshcat")
     assert code == EXIT_CODES["bad_input"] and str(path) in one_line(stderr)
     assert "running" not in stdout and not (tmp_path / "out").exists()
+
+
+def test_a_duration_override_is_bounded_like_the_files_own(capsys, tmp_path):
+    out = tmp_path / "out"
+    code, stdout, stderr = cli(capsys, "run", "hold_posture", "--duration", "1e9", "--out", out)
+    assert code == EXIT_CODES["bad_input"] and "--duration 1e+09" in one_line(stderr)
+    assert "samples over the run" in one_line(stderr)
+    assert "running" not in stdout and not out.exists()
 
 
 def test_a_negative_settle_time_is_refused(capsys):

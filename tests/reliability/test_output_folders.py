@@ -11,10 +11,10 @@ import pytest
 from reliability_helpers import cli, one_line
 
 import drake_coop
-from drake_coop.errors import EXIT_CODES, SimulationError
+from drake_coop.errors import EXIT_CODES, ConfigError, SimulationError
 from drake_coop.resources import diagrams_dir
 from drake_coop.runner import run
-from drake_coop.runner.output import MARKER, safe_name
+from drake_coop.runner.output import MARKER, commit_output, prepare_output, safe_name
 from drake_coop.scenario import load_scenario
 
 SHORT_S = "0.05"
@@ -45,11 +45,43 @@ def test_a_folder_of_user_files_with_a_stray_metrics_json_is_refused_and_kept(ca
 def test_a_previous_run_is_replaced_as_a_whole(capsys, tmp_path):
     out = tmp_path / "run"
     assert _run_cli(capsys, out)[0] == 0
-    assert (out / MARKER).is_file()
-    (out / "stale.png").write_text("from the run before")
+    marker = json.loads((out / MARKER).read_text())
+    assert "metrics.json" in marker["files"] and "signals.npz" in marker["files"]
+    (out / "metrics.json").write_text("{}")  # a file the run wrote, whatever it holds now
     assert _run_cli(capsys, out)[0] == 0
-    assert not (out / "stale.png").exists() and (out / "metrics.json").exists()
+    assert json.loads((out / "metrics.json").read_text())["status"] == "completed"
     assert _leftovers(tmp_path) == []
+
+
+def test_a_run_folder_the_user_added_a_file_to_is_refused(capsys, tmp_path):
+    out = tmp_path / "run"
+    assert _run_cli(capsys, out)[0] == 0
+    (out / "my_notes.md").write_text("observations")
+    code, _, stderr = _run_cli(capsys, out)
+    assert code == EXIT_CODES["bad_input"] and "my_notes.md" in one_line(stderr)
+    assert (out / "my_notes.md").read_text() == "observations"
+
+
+def test_a_folder_filled_during_the_run_is_not_replaced(tmp_path):
+    """The check is made again before the replacement: a file that appears in --out while the
+    run simulates survives, and the finished run is kept (and named) next to it."""
+    out = tmp_path / "run"
+    tmp = prepare_output(out)
+    out.mkdir()
+    (out / "thesis.tex").write_text("keep me")
+    (tmp / "metrics.json").write_text("{}")
+    with pytest.raises(ConfigError, match="the finished run is kept in") as err:
+        commit_output(tmp, out)
+    assert (out / "thesis.tex").read_text() == "keep me"
+    assert str(tmp) in str(err.value) and (tmp / "metrics.json").exists()
+
+
+def test_an_older_run_folder_without_the_marker_gets_a_hint(capsys, tmp_path):
+    out = tmp_path / "old_run"
+    out.mkdir()
+    (out / "metrics.json").write_text('{"status": "completed"}')
+    code, _, stderr = _run_cli(capsys, out)
+    assert code == EXIT_CODES["bad_input"] and "an older drake-coop run?" in one_line(stderr)
 
 
 def test_a_symlinked_out_writes_into_its_target_and_keeps_the_link(capsys, tmp_path):

@@ -33,20 +33,6 @@ def test_completed_run_says_so_and_leaves_no_temporary_folders(capsys, tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ok"]
 
 
-def test_rerun_replaces_the_whole_folder(capsys, tmp_path):
-    out = tmp_path / "o"
-    assert (
-        cli(capsys, "run", "hold_posture", "--out", out, "--duration", "0.2", "--no-meshcat")[0]
-        == 0
-    )
-    (out / "stale.txt").write_text("from an older run")
-    assert (
-        cli(capsys, "run", "hold_posture", "--out", out, "--duration", "0.2", "--no-meshcat")[0]
-        == 0
-    )
-    assert not (out / "stale.txt").exists()
-
-
 def test_failed_rerun_leaves_no_complete_looking_metrics(capsys, tmp_path):
     out = tmp_path / "o"
     assert (

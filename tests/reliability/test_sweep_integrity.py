@@ -33,7 +33,7 @@ def client():
     """One in-process Dask worker thread for the whole module (no processes to clean up)."""
     from distributed import Client
 
-    c = Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None)
+    c = Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0")
     yield c
     c.close()
 
@@ -216,3 +216,60 @@ def test_integer_grid_values_reach_the_scenario_as_integers(folder):
     )
     values = [p.values["safety.stale_ticks"] for p in spec.points()]
     assert values == [20, 30] * 3 and all(type(v) is int for v in values)
+
+
+def test_a_resume_with_fewer_points_left_than_workers_runs(folder, client):
+    """``--workers`` is checked against the spec's points; a resume with one point left and
+    two workers starts what it needs (it was refused: "expected 1..1 worker processes")."""
+    out = folder / "out"
+    _sweep(folder, client)
+    rows = (out / JOURNAL).read_text().splitlines()
+    (out / JOURNAL).write_text("\n".join(rows[:2]) + "\n")
+    df = run_sweep(load_sweep(folder / "s.yaml"), out, workers=2, progress=False)
+    assert sorted(df["point_id"]) == [0, 1, 2] and _journal_ids(out) == [0, 1, 2]
+
+
+def test_a_base_scenario_path_is_taken_from_the_specs_folder_only(tmp_path, monkeypatch):
+    """``scenario: base.yaml`` missing next to the spec is an error, even when the current
+    folder has a base.yaml (it was silently loaded from there)."""
+    spec_dir, cwd = tmp_path / "specs", tmp_path / "cwd"
+    spec_dir.mkdir()
+    cwd.mkdir()
+    shutil.copy(diagrams_dir() / "hold_posture.yaml", cwd / "base.yaml")
+    (spec_dir / "s.yaml").write_text(SPEC)
+    monkeypatch.chdir(cwd)
+    with pytest.raises(ConfigError, match="no file"):
+        load_sweep(spec_dir / "s.yaml")
+
+
+def test_the_identity_is_the_content_so_a_moved_project_resumes(folder, client):
+    """A sweep folder moved with its spec and base scenario resumes (the digests are of the
+    files' content, not of absolute paths)."""
+    _sweep(folder, client)
+    moved = folder.parent / "moved"
+    shutil.move(str(folder), moved)
+    rows = (moved / "out" / JOURNAL).read_text().splitlines()
+    (moved / "out" / JOURNAL).write_text("\n".join(rows[:2]) + "\n")
+    df = _sweep(moved, client)
+    assert sorted(df["point_id"]) == [0, 1, 2]
+
+
+def test_a_busy_dashboard_port_gives_no_dask_warning(folder):
+    """Dask's scheduler serves HTTP on 8787 unless told otherwise; the sweep's LocalCluster
+    takes a free port, so a busy 8787 (another cluster, a notebook) prints nothing."""
+    import socket
+    import warnings
+
+    busy = socket.socket()
+    try:
+        busy.bind(("127.0.0.1", 8787))
+        busy.listen()
+    except OSError:
+        pass  # already taken by someone else: the same situation
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            run_sweep(load_sweep(folder / "s.yaml"), folder / "out", workers=1, progress=False)
+    finally:
+        busy.close()
+    assert not [w for w in caught if "already in use" in str(w.message)]

@@ -7,7 +7,6 @@ Nothing is simulated: the specs are loaded (each point's scenario is validated b
 and a row is evaluated with ``compute: []`` (no run).
 """
 
-
 from drake_coop.scenario import dump_scenario
 from drake_coop.sweep import load_sweep_text
 from drake_coop.sweep.evaluate import evaluate_point
