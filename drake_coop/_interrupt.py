@@ -22,10 +22,17 @@ from drake_coop.errors import Interrupted
 
 __all__ = ["deferred", "interruptible", "pending"]
 
-_NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
+_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 #: the signal received while deferred (at most one), and the depth of :func:`deferred` blocks
 _pending: list[int] = []
 _defer = [0]
+
+
+def _name(signum: int) -> str:
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return str(signum)
 
 
 def pending() -> Interrupted | None:
@@ -33,7 +40,7 @@ def pending() -> Interrupted | None:
     if not _pending:
         return None
     signum = _pending[0]
-    return Interrupted(f"interrupted by {_NAMES.get(signum, signum)}", signum=signum)
+    return Interrupted(f"interrupted by {_name(signum)}", signum=signum)
 
 
 @contextlib.contextmanager
@@ -63,9 +70,9 @@ def interruptible():
         if _defer[0] > 0:
             _pending.append(signum)
             return
-        raise Interrupted(f"interrupted by {_NAMES.get(signum, signum)}", signum=signum)
+        raise Interrupted(f"interrupted by {_name(signum)}", signum=signum)
 
-    previous = {s: signal.signal(s, handler) for s in _NAMES}
+    previous = {s: signal.signal(s, handler) for s in _SIGNALS}
     try:
         yield
     finally:

@@ -140,5 +140,5 @@ def _check_type(value, tp, where: str) -> None:
             _check_type(v, inner, f"{where}.{k}")
     elif dc.is_dataclass(tp):
         if not dc.is_dataclass(value):
-            refuse(f"a {tp.__name__}")
+            refuse(f"a {getattr(tp, '__name__', tp)}")
         check_types(value, where)
