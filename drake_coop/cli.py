@@ -202,7 +202,10 @@ def cmd_analyze(args) -> int:
         ("max_real_part", _fmt(result["max_real_part"])),
         ("states", str(result["num_states"])),
         ("structural zeros", str(len(result["structural_zeros"]))),
+        ("min damping ratio", _fmt(result.get("min_damping_ratio"))),
     ]
+    for warning in result.get("warnings", []):
+        rows.append(("WARNING", warning))
     if "structural_zeros_expected" in result:
         e = result["structural_zeros_expected"]
         detail = (

@@ -114,6 +114,12 @@ ROWS = (
     ),
     ("real-time factor", lambda m: m.get("real_time_factor"), "{:.2f}"),
     ("stability margin max Re λ [1/s]", lambda m: m.get("analysis_max_real_part"), "{:.4g}"),
+    ("min damping ratio ζ", lambda m: m.get("analysis_min_damping_ratio"), "{:.3g}"),
+    (
+        "lightly damped modes (ζ < 0.05)",
+        lambda m: m.get("analysis_lightly_damped_modes"),
+        "{:d}",
+    ),
 )
 
 
@@ -292,6 +298,8 @@ def compare(
             try:
                 a = run_analysis(s)
                 m["analysis_max_real_part"] = a.get("max_real_part")
+                m["analysis_min_damping_ratio"] = a.get("min_damping_ratio")
+                m["analysis_lightly_damped_modes"] = len(a.get("lightly_damped_modes", []))
             except Exception as err:  # noqa: BLE001 - reported in the table, the compare goes on
                 m["analysis_error"] = str(err).splitlines()[0]
         metrics[s.name] = m

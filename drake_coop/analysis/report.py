@@ -16,6 +16,11 @@ UNSTABLE_TOL = 1e-6
 #: below STRUCTURAL_ZERO_TOL (finite-difference noise, weak couplings), the remaining ones are
 #: taken from the modes with |λ| below this [1/s], smallest first.
 NEAR_ZERO_TOL = 1e-2
+#: A decaying oscillatory mode with a damping ratio below this is *lightly damped*: stable, but
+#: on a robot it rings after every disturbance (ζ = 0.05: an overshoot of 85 % per half cycle,
+#: about 3 cycles to decay by e). Flagged as a warning in the verdict, analysis.json, the pole
+#: plot and ``compare --analyze``; ``damping_threshold`` changes it.
+DAMPING_WARNING_ZETA = 0.05
 
 
 @dc.dataclass
@@ -29,10 +34,13 @@ class Mode:
     dominant_states: list
 
     def as_dict(self):
+        re = self.eigenvalue.real
         return {
-            "eigenvalue": [self.eigenvalue.real, self.eigenvalue.imag],
+            "eigenvalue": [re, self.eigenvalue.imag],
             "natural_frequency_rad_s": self.natural_frequency,
+            "frequency_hz": abs(self.eigenvalue.imag) / (2.0 * np.pi),
             "damping_ratio": self.damping_ratio,
+            "time_constant_s": -1.0 / re if re < 0.0 else None,
             "dominant_states": self.dominant_states,
         }
 
@@ -51,6 +59,9 @@ class StabilityReport:
         offending: the modes that do not decay (neutral ones included).
         neutral: predicted near-zero modes beyond the exact structural zeros (see
             :func:`stability_report`); stable_excluding_neutral: the verdict without them.
+        damping_threshold: ζ below which a decaying oscillatory mode is lightly damped.
+        lightly_damped: those modes (one per conjugate pair), least damped first.
+        min_damping_ratio: the smallest ζ of the decaying non-structural modes (None if none).
     """
 
     stable: bool
@@ -63,9 +74,41 @@ class StabilityReport:
     offending: list
     neutral: list = dc.field(default_factory=list)
     stable_excluding_neutral: bool = True
+    damping_threshold: float = DAMPING_WARNING_ZETA
+    lightly_damped: list = dc.field(default_factory=list)
+    min_damping_ratio: float | None = None
+
+    @property
+    def warnings(self) -> list[str]:
+        """One line per lightly damped mode."""
+        return [
+            f"lightly damped mode: λ = {m.eigenvalue:.4g} ({_hz(m):.3g} Hz, ζ = "
+            f"{m.damping_ratio:.3g} < {self.damping_threshold:g}, decays by e in "
+            f"{-1.0 / m.eigenvalue.real:.3g} s), dominated by {', '.join(m.dominant_states[:3])}"
+            for m in self.lightly_damped
+        ]
+
+    def damping_report(self) -> list[dict]:
+        """Every mode that is not a structural zero, one per conjugate pair, least damped first:
+        λ, ω, f, ζ, time constant and dominant states (``lightly_damped`` flags ζ below the
+        threshold)."""
+        zeros = {id(m) for m in self.structural_zeros}
+        rows = []
+        for m in sorted(self.modes, key=lambda m: m.damping_ratio):
+            if id(m) in zeros or m.eigenvalue.imag < 0.0:
+                continue
+            row = m.as_dict()
+            row["lightly_damped"] = any(m is x for x in self.lightly_damped)
+            rows.append(row)
+        return rows
 
     def as_dict(self) -> dict:
         return {
+            "min_damping_ratio": self.min_damping_ratio,
+            "damping_threshold": self.damping_threshold,
+            "lightly_damped_modes": [m.as_dict() for m in self.lightly_damped],
+            "warnings": self.warnings,
+            "damping_report": self.damping_report(),
             "stable": self.stable,
             "max_real_part": self.max_real_part if np.isfinite(self.max_real_part) else None,
             "spectral_radius": self.spectral_radius,
@@ -92,7 +135,15 @@ class StabilityReport:
             else "- (no other mode)"
         )
         if self.stable:
-            return f"STABLE: max Re(λ) = {re}; slowest mode {_fmt(self.slowest)}; {zeros}"
+            text = f"STABLE: max Re(λ) = {re}; slowest mode {_fmt(self.slowest)}; {zeros}"
+            if self.lightly_damped:
+                m = self.lightly_damped[0]
+                text += (
+                    f"; WARNING: {len(self.lightly_damped)} lightly damped mode(s) (ζ < "
+                    f"{self.damping_threshold:g}), least damped ζ = {m.damping_ratio:.3g} at "
+                    f"{_hz(m):.3g} Hz"
+                )
+            return text
         if self.stable_excluding_neutral:
             return (
                 f"UNSTABLE only along the predicted neutral direction(s) ({zeros}); "
@@ -103,6 +154,11 @@ class StabilityReport:
             f"UNSTABLE: {len(self.offending)} growing mode(s); worst λ = {worst.eigenvalue:.4g} "
             f"dominated by {', '.join(worst.dominant_states)}"
         )
+
+
+def _hz(mode) -> float:
+    """The damped frequency |Im λ| / 2π [Hz]."""
+    return abs(mode.eigenvalue.imag) / (2.0 * np.pi)
 
 
 def _fmt(mode):
@@ -119,6 +175,7 @@ def stability_report(
     structural_tol: float = STRUCTURAL_ZERO_TOL,
     unstable_tol: float = UNSTABLE_TOL,
     expected_zeros: int = 0,
+    damping_threshold: float = DAMPING_WARNING_ZETA,
 ) -> StabilityReport:
     """Eigen-analysis of a :class:`~drake_coop.analysis.linearize.LinearModel`.
 
@@ -130,7 +187,8 @@ def stability_report(
     found, the next near-zero modes (|λ| < NEAR_ZERO_TOL) are reported as *neutral* modes — kept
     in the verdict (a neutral mode with Re λ > ``unstable_tol`` makes the loop unstable) and
     listed separately, so the verdict of the other modes stays visible
-    (``stable_excluding_neutral``).
+    (``stable_excluding_neutral``). Decaying oscillatory modes with ζ < ``damping_threshold``
+    are *lightly damped*: listed (one per conjugate pair) and warned about in the verdict.
 
     Raises:
         NonFiniteError: A contains NaN or infinity.
@@ -186,6 +244,13 @@ def stability_report(
     slowest = min(decaying, key=lambda m: -m.eigenvalue.real, default=None)
     fastest = max(active + defective, key=lambda m: m.natural_frequency, default=None)
     radius = float(np.max(np.abs(w))) if model.discrete else None
+    # one per conjugate pair (Im λ ≥ 0), the decaying non-structural modes
+    damped = [m for m in decaying if m.eigenvalue.imag >= 0.0 and m.eigenvalue.real < 0.0]
+    light = sorted(
+        (m for m in damped if m.damping_ratio < damping_threshold and m.eigenvalue.imag > 0.0),
+        key=lambda m: m.damping_ratio,
+    )
+    min_zeta = min((m.damping_ratio for m in damped), default=None)
     return StabilityReport(
         stable=not offending,
         max_real_part=float(max_re),
@@ -197,11 +262,16 @@ def stability_report(
         offending=offending,
         neutral=neutral,
         stable_excluding_neutral=not growing,
+        damping_threshold=float(damping_threshold),
+        lightly_damped=light,
+        min_damping_ratio=None if min_zeta is None else float(min_zeta),
     )
 
 
 def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Closed-loop poles"):
-    """Eigenvalues in the complex plane (symlog real axis), unstable ones in red (PNG)."""
+    """Eigenvalues in the complex plane (symlog real axis), unstable ones in red, lightly
+    damped ones in orange, with the lines of constant damping ratio ζ = threshold and 0.3
+    (PNG)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -214,7 +284,34 @@ def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Clos
     im = np.array([m.eigenvalue.imag for m in report.modes])
     bad = np.array([m in report.offending for m in report.modes])
     zero = np.array([m in report.structural_zeros for m in report.modes])
-    ax.scatter(re[~bad & ~zero], im[~bad & ~zero], s=18, label="decaying")
+    light = np.array(
+        [
+            any(m is x for x in report.lightly_damped)
+            or (any(m.eigenvalue == x.eigenvalue.conjugate() for x in report.lightly_damped))
+            for m in report.modes
+        ],
+        dtype=bool,
+    )
+    ok = ~bad & ~zero & ~light
+    ax.scatter(re[ok], im[ok], s=18, label="decaying")
+    if light.any():
+        ax.scatter(
+            re[light],
+            im[light],
+            s=40,
+            color="tab:orange",
+            marker="D",
+            label=f"lightly damped (ζ < {report.damping_threshold:g})",
+        )
+    top = max(float(np.abs(im).max()) if im.size else 1.0, 1.0)
+    omega = np.geomspace(1e-3, 1.5 * top / 0.9, 200)
+    for zeta, style in ((report.damping_threshold, "--"), (0.3, ":")):
+        x = -zeta * omega
+        y = omega * np.sqrt(1.0 - zeta**2)
+        keep = y <= 1.05 * top
+        for sign in (1.0, -1.0):
+            ax.plot(x[keep], sign * y[keep], style, color="gray", lw=0.8)
+        ax.annotate(f"ζ = {zeta:g}", (x[keep][-1], y[keep][-1]), fontsize=7, color="gray")
     if zero.any():
         ax.scatter(
             re[zero],

@@ -44,6 +44,17 @@ def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zer
         assert abs(complex(*z["eigenvalue"])) < 1e-6
     assert r["structural_zeros_expected"]["null_space_dimension"] == 5  # 14 joints − 9 rows of Ĵ
     assert (tmp_path / "poles.png").stat().st_size > 5000
+    # the damping report: every non-structural mode once per conjugate pair, the warnings
+    # consistent with the least damped one (the shipped gains leave a forearm-rotation mode
+    # near ζ = 0.011, issue 22)
+    rows = r["damping_report"]
+    assert rows and r["min_damping_ratio"] == rows[0]["damping_ratio"]
+    flagged = [row for row in rows if row["damping_ratio"] < r["damping_threshold"]]
+    assert len(r["warnings"]) == len(r["lightly_damped_modes"]) == sum(
+        1 for row in flagged if row["frequency_hz"] > 0
+    )
+    if r["warnings"]:
+        assert "WARNING" in r["verdict"]
 
 
 def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path, capsys):
