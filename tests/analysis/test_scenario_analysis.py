@@ -50,8 +50,10 @@ def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zer
     rows = r["damping_report"]
     assert rows and r["min_damping_ratio"] == rows[0]["damping_ratio"]
     flagged = [row for row in rows if row["damping_ratio"] < r["damping_threshold"]]
-    assert len(r["warnings"]) == len(r["lightly_damped_modes"]) == sum(
-        1 for row in flagged if row["frequency_hz"] > 0
+    assert (
+        len(r["warnings"])
+        == len(r["lightly_damped_modes"])
+        == sum(1 for row in flagged if row["frequency_hz"] > 0)
     )
     if r["warnings"]:
         assert "WARNING" in r["verdict"]
