@@ -124,7 +124,11 @@ def cmd_run(args) -> int:
         if err.result:
             _print_result(err.result, out, meshcat=False)
         print(f"drake-coop: {err}", file=sys.stderr)
-        print(f"metrics.json in {out}/ records it (status 'interrupted')", file=sys.stderr)
+        if err.result:
+            status = err.result.get("status")
+            print(f"metrics.json in {out}/ records it (status '{status}')", file=sys.stderr)
+        else:
+            print(f"nothing was written to {out}/", file=sys.stderr)
         return exit_code(err)
     except SafetyStop as err:
         if err.result:

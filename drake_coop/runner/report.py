@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from drake_coop import plots, viz
+from drake_coop._interrupt import deferred, pending
 from drake_coop.errors import ConfigError, Interrupted, SafetyStop
 from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
@@ -257,16 +258,23 @@ def run(
                     "stop": err.record(),
                 }
             try:
-                (tmp / "metrics.json").write_text(json.dumps(_json_safe(record), indent=2))
-                commit_output(tmp, out_dir)
+                with deferred():
+                    (tmp / "metrics.json").write_text(json.dumps(_json_safe(record), indent=2))
+                    commit_output(tmp, out_dir)
             except (OSError, ConfigError):
                 pass  # the run's own error is the one to report
             raise
         try:
-            commit_output(tmp, out_dir)
+            with deferred():  # the outputs are replaced whole; a signal is acted on after it
+                commit_output(tmp, out_dir)
         except (OSError, ConfigError):
             kept = True
             raise
+        late = pending()
+        if late is not None:  # SIGINT/SIGTERM while the finished run was written
+            late.args = (f"{late} after the run completed (its outputs are complete)",)
+            late.result = result
+            raise late
     finally:
         if not kept:
             discard_output(tmp)  # a no-op once renamed onto out_dir
@@ -307,68 +315,73 @@ def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:
         if err.signals is None:
             raise
         stop, sig = err, err.signals
-    result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
-    result.update(_stopped_metrics(built, sig, stop))
-    result.update(_safety_metrics(built))
-    result["stop"] = stop.record() if stop is not None else None
-    if isinstance(stop, Interrupted):
-        # the user is waiting: the metrics and signals so far, no plots or replay
+    with deferred():  # outputs written whole: a signal here is acted on after the commit
+        result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
+        result.update(_stopped_metrics(built, sig, stop))
+        result.update(_safety_metrics(built))
+        result["stop"] = stop.record() if stop is not None else None
+        if isinstance(stop, Interrupted):
+            # the user is waiting: the metrics and signals so far, no plots or replay
+            np.savez_compressed(
+                tmp / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
+            )
+            result["files"] = [str(pathlib.Path(out_dir) / "signals.npz")]
+            (tmp / "metrics.json").write_text(json.dumps(_json_safe(result), indent=2))
+            stop.result = result
+            raise stop
+        # compiled kernels: how many were compiled (first run after install) or loaded, and the time
+        result["fast_path"] = cache_report()
         np.savez_compressed(
             tmp / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
         )
-        result["files"] = [str(pathlib.Path(out_dir) / "signals.npz")]
-        (tmp / "metrics.json").write_text(json.dumps(_json_safe(result), indent=2))
-        stop.result = result
-        raise stop
-    # compiled kernels: how many were compiled (first run after install) or loaded, and the time
-    result["fast_path"] = cache_report()
-    np.savez_compressed(
-        tmp / "signals.npz", **{k: v for k, v in sig.items() if isinstance(v, np.ndarray)}
-    )
-    files = []
-    if len(sig["t"]) > 1:
-        try:
-            files = write_plots(built, sig, tmp)
-        except Exception as err:  # noqa: BLE001 - only a stopped run's last samples may fail
-            if stop is None:
-                raise
-            text = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-            result.setdefault("metrics_notes", {})["plots"] = f"not drawn: {text}"
-    if mc is not None:
-        step = max(
-            1,
-            int(round(1.0 / (scenario.visualization.frame_rate * scenario.simulation.log_period))),
-        )
-        viz.add_force_arrows(
-            mc,
-            sig["t"][::step],
-            sig.get("sensed_contact_points", sig["contact_points"])[::step],
-            sig["contact_forces"][::step],
-            [c.name for c in built.handles.contacts],
-            scenario.visualization.force_arrow_scale,
-        )
-        grasp = built.handles.finger_grasp
-        if "contact_state" in sig and grasp is not None:
-            cs = sig["contact_state"][::step]
-            viz.add_friction_cones(
+        files = []
+        if len(sig["t"]) > 1:
+            try:
+                files = write_plots(built, sig, tmp)
+            except Exception as err:  # noqa: BLE001 - only a stopped run's last samples may fail
+                if stop is None:
+                    raise
+                text = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+                result.setdefault("metrics_notes", {})["plots"] = f"not drawn: {text}"
+        if mc is not None:
+            step = max(
+                1,
+                int(
+                    round(
+                        1.0 / (scenario.visualization.frame_rate * scenario.simulation.log_period)
+                    )
+                ),
+            )
+            viz.add_force_arrows(
                 mc,
                 sig["t"][::step],
-                sig["sensed_contact_points"][::step],
-                cs[:, :, 4:7],
-                cs[:, :, 3],
-                grasp.contact.friction,
-                FRICTION_CONE_HEIGHT_M,
+                sig.get("sensed_contact_points", sig["contact_points"])[::step],
+                sig["contact_forces"][::step],
+                [c.name for c in built.handles.contacts],
+                scenario.visualization.force_arrow_scale,
             )
-        mc.StopRecording()
-        mc.PublishRecording()
-        (tmp / "replay.html").write_text(mc.StaticHtml())
-        files.append(tmp / "replay.html")
-    result["files"] = [str(out_dir / f.name) for f in files]
-    (tmp / "metrics.json").write_text(json.dumps(_json_safe(result), indent=2))
-    if stop is not None:
-        stop.result = result
-        raise stop
-    return result
+            grasp = built.handles.finger_grasp
+            if "contact_state" in sig and grasp is not None:
+                cs = sig["contact_state"][::step]
+                viz.add_friction_cones(
+                    mc,
+                    sig["t"][::step],
+                    sig["sensed_contact_points"][::step],
+                    cs[:, :, 4:7],
+                    cs[:, :, 3],
+                    grasp.contact.friction,
+                    FRICTION_CONE_HEIGHT_M,
+                )
+            mc.StopRecording()
+            mc.PublishRecording()
+            (tmp / "replay.html").write_text(mc.StaticHtml())
+            files.append(tmp / "replay.html")
+        result["files"] = [str(out_dir / f.name) for f in files]
+        (tmp / "metrics.json").write_text(json.dumps(_json_safe(result), indent=2))
+        if stop is not None:
+            stop.result = result
+            raise stop
+        return result
 
 
 def _json_safe(value):

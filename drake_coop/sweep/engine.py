@@ -110,8 +110,8 @@ def read_journal(out_dir, spec: SweepSpec | None = None) -> dict[int, dict]:
         try:
             json.loads(complete[-1])
         except ValueError:  # a torn line that happens to end in a newline byte
-            cut = len(data) - len(complete[-1]) - 1
-            _cut_torn_tail(path, cut, len(complete[-1]) + 1)
+            cut = len(data) - len(tail) - len(complete[-1]) - 1
+            _cut_torn_tail(path, cut, len(data) - cut)
             complete = complete[:-1]
     points = None
     if spec is not None:

@@ -121,3 +121,27 @@ def test_an_interrupted_sweep_stops_its_workers_and_resumes(tmp_path, sig, code)
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "2"]) == 0
     ids = sorted(json.loads(x)["point_id"] for x in journal.read_text().splitlines())
     assert ids == list(range(8))
+
+
+def test_a_signal_while_the_outputs_are_written_waits_for_them(tmp_path, monkeypatch):
+    """SIGTERM while the finished run writes its plots: the outputs are written whole and
+    committed (status "completed"), then the interruption is raised (exit 143)."""
+    import drake_coop.runner.report as report
+    from drake_coop._interrupt import interruptible
+    from drake_coop.errors import Interrupted
+    from drake_coop.scenario import load_scenario
+
+    write_plots = report.write_plots
+
+    def plots_with_a_signal(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        return write_plots(*args, **kwargs)
+
+    monkeypatch.setattr(report, "write_plots", plots_with_a_signal)
+    out = tmp_path / "run"
+    with pytest.raises(Interrupted) as err, interruptible():
+        report.run(load_scenario("hold_posture"), out, duration=0.05, meshcat=False)
+    assert err.value.exit_code == 143 and "after the run completed" in str(err.value)
+    record = json.loads((out / "metrics.json").read_text())
+    assert record["status"] == "completed" and (out / "joint_angles.png").exists()
+    assert _leftovers(tmp_path) == []

@@ -273,3 +273,24 @@ def test_a_busy_dashboard_port_gives_no_dask_warning(folder):
     finally:
         busy.close()
     assert not [w for w in caught if "already in use" in str(w.message)]
+
+
+@pytest.mark.parametrize(
+    "tail,kept",
+    [
+        ('{"point_id": 2, "se\n', 2),  # torn, yet ending in a newline byte
+        ('{"point_id": 2, "se\n  ', 2),  # ... followed by blanks
+        (None, 3),  # the last row whole but without its newline: kept, the newline added
+    ],
+    ids=["torn_with_newline", "torn_then_blanks", "whole_without_newline"],
+)
+def test_the_journal_tail_is_cut_exactly(folder, client, tail, kept):
+    out = folder / "out"
+    _sweep(folder, client)
+    rows = (out / JOURNAL).read_text().splitlines()
+    text = "\n".join(rows[:2]) + "\n" + (tail if tail is not None else rows[2])
+    (out / JOURNAL).write_text(text)
+    done = read_journal(out, load_sweep(folder / "s.yaml"))
+    assert sorted(done) == list(range(kept))
+    after = (out / JOURNAL).read_text()
+    assert after.endswith("\n") and after.splitlines() == rows[:kept]
