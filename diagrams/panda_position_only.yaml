@@ -32,6 +32,10 @@ controller:
     internal_torque_kp: 0.2
     internal_force_ki: 0.0
     interaction_force_reference: 20.0 # f*_12 [N]
+    # an extension (not in the paper, whose f*_12 is a step from zero): f*_12 rises along a
+    # critically damped 2nd-order prefilter; 0 = the step. Peak 20.05 N instead of 28.36 N
+    # (42 % overshoot), settling into +-0.5 N unchanged (0.11 s); diagrams/README.md "Squeeze response"
+    interaction_force_prefilter_s: 0.02   # [s] time constant tau
     control_period: 0.001
 simulation:
   duration: 3.0

@@ -20,6 +20,10 @@ FORCE_TOL = 1.0  # [N] interaction force after it settles
 ROTATION_MIN_DEG = 10.0  # position-only rotates the object to satisfy the joints
 FULL_POSE_ROTATION_MAX_DEG = 1.0
 IMPEDANCE_RTOL = 0.05  # F / K_o within 5 %
+#: The squeeze with the shipped prefilter (issue 22): overshoot at most 5 % of f*_12 (the
+#: paper's step gives 42 %), settling into the ±0.5 N band within 0.2 s.
+OVERSHOOT_MAX_FRACTION = 0.05
+SETTLE_MAX_S = 0.2
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
@@ -50,8 +54,9 @@ def test_position_only_regulates_the_interaction_force(position_only):
     assert m["interaction_force_error_max_after_settle_N"] <= FORCE_TOL
     assert (
         m["interaction_force_settle_time_s"] is not None
-        and m["interaction_force_settle_time_s"] < 0.5
+        and m["interaction_force_settle_time_s"] <= SETTLE_MAX_S
     )
+    assert m["interaction_force_overshoot_N"] <= OVERSHOOT_MAX_FRACTION * 20.0
 
 
 def test_full_pose_keeps_the_orientation_and_moves_only_by_self_motion(tmp_path, position_only):

@@ -97,6 +97,11 @@ class FingerImpedanceConfig(ObjectImpedanceConfig):
                 f"{where}.orientation_estimate: expected 'integrated' or 'fit', got "
                 f"{self.orientation_estimate!r}"
             )
+        if self.interaction_force_prefilter_s != 0.0:
+            raise ConfigError(
+                f"{where}.interaction_force_prefilter_s: the squeeze prefilter is not implemented "
+                f"for finger grasps; expected 0, got {self.interaction_force_prefilter_s!r}"
+            )
         if self.squeeze_source not in ("reference", "friction"):
             raise ConfigError(
                 f"{where}.squeeze_source: expected 'reference' or 'friction', got "

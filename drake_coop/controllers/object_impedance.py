@@ -12,7 +12,13 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 
 from drake_coop.controllers._transport import transport_metrics, transport_path
-from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.controllers.spec import (
+    AddRequest,
+    ControllerSetup,
+    ControllerSpec,
+    constant_source,
+    shaped_step_source,
+)
 from drake_coop.errors import ConfigError
 from drake_coop.math import null_space, numerical_rank
 from drake_coop.systems.object_impedance import (
@@ -124,8 +130,12 @@ class ObjectImpedanceSpec(ControllerSpec):
         b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.joint_reference)
         n_pairs = ctrl.desired_interaction_forces.size()
         b.Connect(
-            constant_source(
-                b, [cfg.interaction_force_reference] * n_pairs, "desired_interaction_forces"
+            shaped_step_source(
+                b,
+                [cfg.interaction_force_reference] * n_pairs,
+                cfg.interaction_force_prefilter_s,
+                "desired_interaction_forces",
+                start=request.scenario.contact_preload,  # from the squeeze the grasp starts with
             ),
             ctrl.desired_interaction_forces,
         )

@@ -207,6 +207,43 @@ class ControllerSpec(abc.ABC):
         the references it needs, and returns its :class:`ControllerSetup`."""
 
 
+#: A shaped step is sampled this many times per time constant, up to SHAPED_STEP_SPAN of them
+#: (where 1 − (1 + t/τ) e^(−t/τ) is within 1e-4 of 1); it holds its final value after that.
+SHAPED_STEP_SAMPLES_PER_TAU = 20
+SHAPED_STEP_SPAN = 12
+
+
+def shaped_step(t, tau: float):
+    """The unit step through a critically damped second-order prefilter of time constant
+    ``tau`` [s]: s(t) = 1 − (1 + t/τ) e^(−t/τ) for t ≥ 0 (no overshoot, zero slope at t = 0,
+    63 % at ≈ 2.15 τ). ``tau`` = 0: the step itself."""
+    t = np.asarray(t, dtype=float)
+    if tau <= 0.0:
+        return np.where(t >= 0.0, 1.0, 0.0)
+    x = np.maximum(t, 0.0) / tau
+    return 1.0 - (1.0 + x) * np.exp(-x)
+
+
+def shaped_step_source(builder, value, tau: float, name: str, start=0.0):
+    """Adds a source going from ``start`` to ``value`` along :func:`shaped_step` (t, ``tau``)
+    from t = 0 (a TrajectorySource over a first-order hold of the samples; ``tau`` = 0 or
+    ``start`` = ``value``: a constant source) and returns its output port."""
+    value = np.asarray(value, dtype=float)
+    start = np.broadcast_to(np.asarray(start, dtype=float), value.shape)
+    if tau <= 0.0 or np.array_equal(start, value):
+        return constant_source(builder, value, name)
+    from pydrake.systems.primitives import TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
+
+    n = SHAPED_STEP_SAMPLES_PER_TAU * SHAPED_STEP_SPAN
+    t = np.linspace(0.0, SHAPED_STEP_SPAN * tau, n + 1)
+    samples = start[:, None] + np.outer(value - start, shaped_step(t, tau))
+    samples[:, -1] = value  # exactly the final value from then on (held beyond the last knot)
+    src = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(t, samples)))
+    src.set_name(name)
+    return src.get_output_port()
+
+
 def constant_source(builder, value, name: str):
     """Adds a named ConstantVectorSource of ``value`` and returns its output port."""
     from pydrake.systems.primitives import ConstantVectorSource

@@ -47,6 +47,12 @@ class ObjectImpedanceConfig:
             whole internal wrench of a two-hand grasp; see ObjectImpedanceLaw).
         internal_torque_kp: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
         interaction_force_reference: f*_12 [N] (Sec. VII-B: 20 N).
+        interaction_force_prefilter_s: an extension (not in the paper): f*_ij goes from the
+            squeeze the grasp starts with (``initial.contact_preload``) to f* through a
+            critically damped second-order prefilter of this time constant [s],
+            f*(t) = f₀ + (f* − f₀)(1 − (1 + t/τ) e^(−t/τ)), instead of the paper's step (0);
+            it shapes the reference, not the loop
+            (:func:`~drake_coop.controllers.spec.shaped_step`).
         desired_position: object position reference [m]; empty = initial estimate.
         desired_rpy_deg: object xyz-Euler reference [deg]; empty = initial estimate.
         desired_wrench: the desired wrench F* of Eq. (22) (f [N], τ [N·m]); empty = zero.
@@ -87,6 +93,7 @@ class ObjectImpedanceConfig:
     internal_force_components: str = "squeeze"
     internal_torque_kp: float = 0.0
     interaction_force_reference: float = 20.0
+    interaction_force_prefilter_s: float = 0.0
     desired_position: list[float] = dc.field(default_factory=list)
     desired_rpy_deg: list[float] = dc.field(default_factory=list)
     desired_wrench: list[float] = dc.field(default_factory=list)
@@ -152,6 +159,7 @@ class ObjectImpedanceConfig:
             "internal_force_ki",
             "internal_torque_kp",
             "internal_force_integral_limit",
+            "interaction_force_prefilter_s",
             "control_period",
         ):
             if not getattr(self, name) >= 0.0:
