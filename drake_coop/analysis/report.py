@@ -284,14 +284,10 @@ def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Clos
     im = np.array([m.eigenvalue.imag for m in report.modes])
     bad = np.array([m in report.offending for m in report.modes])
     zero = np.array([m in report.structural_zeros for m in report.modes])
-    light = np.array(
-        [
-            any(m is x for x in report.lightly_damped)
-            or (any(m.eigenvalue == x.eigenvalue.conjugate() for x in report.lightly_damped))
-            for m in report.modes
-        ],
-        dtype=bool,
-    )
+    # the flagged modes are listed once per conjugate pair: draw both
+    flagged = {x.eigenvalue for x in report.lightly_damped}
+    flagged |= {z.conjugate() for z in flagged}
+    light = np.array([m.eigenvalue in flagged for m in report.modes], dtype=bool)
     ok = ~bad & ~zero & ~light
     ax.scatter(re[ok], im[ok], s=18, label="decaying")
     if light.any():
