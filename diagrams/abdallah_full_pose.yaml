@@ -32,6 +32,11 @@ controller:
     internal_force_kp: 0.2
     internal_force_components: all   # Eq. (15) along u12, the same P law on shear and twist (README)
     internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
+    # an extension (not in the paper): relative-velocity damping of the hands' shear and
+    # relative rotation, the modes the force P law leaves at the grasp's own damping (zeta 0.011
+    # for the relative rotation); 0 = the paper's law. diagrams/README.md "Damping the internal motion"
+    internal_shear_damping: 20.0     # k_V [1/s]
+    internal_torque_damping: 10.0    # k_Omega [1/s]
     internal_force_ki: 0.0
     interaction_force_reference: 20.0               # f*_12 [N]
     # an extension (not in the paper, whose f*_12 is a step from zero): f*_12 rises along a

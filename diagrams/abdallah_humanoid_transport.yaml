@@ -39,6 +39,11 @@ controller:
     internal_force_kp: 0.2
     internal_force_components: all
     internal_torque_kp: 0.2
+    # an extension (not in the paper): relative-velocity damping of the hands' shear and
+    # relative rotation, the modes the force P law leaves at the grasp's own damping (zeta 0.011
+    # for the relative rotation); 0 = the paper's law. diagrams/README.md "Damping the internal motion"
+    internal_shear_damping: 20.0     # k_V [1/s]
+    internal_torque_damping: 10.0    # k_Omega [1/s]
     internal_force_ki: 0.0
     interaction_force_reference: 20.0               # f*_12 [N]
     control_period: 0.001
@@ -55,3 +60,11 @@ simulation:
   integrator: semi_explicit_euler
   accuracy: 1.0e-4
   max_step: 0.001
+
+# Szewczyk Sec. 5.3 (Fig. 12a): "linear and angular errors less than 1 mm and 0.03 radian" and
+# the internal force within 1 N; checked after every run (metrics.json "criteria") and kept by
+# `drake-coop tune`.
+criteria:
+  object_position_error_max_m: {at_most: 1.0e-3}
+  object_orientation_error_max_rad: {at_most: 0.03}
+  internal_force_error_max_N: {at_most: 1.0}

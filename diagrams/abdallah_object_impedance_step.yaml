@@ -27,6 +27,11 @@ controller:
     internal_force_kp: 0.2
     internal_force_components: all   # Eq. (15) along u12, the same P law on shear and twist (README)
     internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
+    # an extension (not in the paper): relative-velocity damping of the hands' shear and
+    # relative rotation, the modes the force P law leaves at the grasp's own damping (zeta 0.011
+    # for the relative rotation); 0 = the paper's law. diagrams/README.md "Damping the internal motion"
+    internal_shear_damping: 20.0     # k_V [1/s]
+    internal_torque_damping: 10.0    # k_Omega [1/s]
     interaction_force_reference: 20.0
     control_period: 0.001            # [s] 1 kHz
 disturbance:

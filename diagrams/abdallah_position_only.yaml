@@ -32,6 +32,11 @@ controller:
     internal_force_kp: 0.2
     internal_force_components: all   # Eq. (15) along u12, the same P law on shear and twist (README)
     internal_torque_kp: 0.2          # k_R [rad/(s^2 N m)] of the relative-rotation part
+    # an extension (not in the paper): relative-velocity damping of the hands' shear and
+    # relative rotation, the modes the force P law leaves at the grasp's own damping (zeta 0.011
+    # for the relative rotation); 0 = the paper's law. diagrams/README.md "Damping the internal motion"
+    internal_shear_damping: 20.0     # k_V [1/s]
+    internal_torque_damping: 10.0    # k_Omega [1/s]
     internal_force_ki: 0.0
     interaction_force_reference: 20.0               # f*_12 [N]
     # an extension (not in the paper, whose f*_12 is a step from zero): f*_12 rises along a
@@ -48,3 +53,15 @@ simulation:
   integrator: semi_explicit_euler
   accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
   max_step: 0.001
+
+# The published outcome (Sec. VII-B, Figs. 3-5), checked after every run (metrics.json
+# "criteria") and kept by `drake-coop tune`: the stiffened joints within 0.5 deg, the object
+# held within 1 mm, f12 = 20 +- 1 N; and the squeeze response (diagrams/README.md "Squeeze
+# response"): overshoot <= 10 %, settled into +-0.5 N within 0.2 s.
+criteria:
+  commanded_joint_errors_final_deg.q1: {at_least: -0.5, at_most: 0.5}
+  commanded_joint_errors_final_deg.q9: {at_least: -0.5, at_most: 0.5}
+  object_position_error_final_m: {at_most: 1.0e-3}
+  interaction_force_final_N: {at_least: 19.0, at_most: 21.0}
+  interaction_force_overshoot_N: {at_most: 2.0}
+  interaction_force_settle_time_s: {at_most: 0.2}

@@ -54,3 +54,11 @@ simulation:
   integrator: semi_explicit_euler
   accuracy: 1.0e-4                    # (ignored by the fixed-step scheme)
   max_step: 0.001
+
+# Szewczyk Sec. 5.3 (Fig. 12a): "linear and angular errors less than 1 mm and 0.03 radian" and
+# the internal force within 1 N; checked after every run (metrics.json "criteria") and kept by
+# `drake-coop tune`.
+criteria:
+  object_position_error_max_m: {at_most: 1.0e-3}
+  object_orientation_error_max_rad: {at_most: 0.03}
+  internal_force_error_max_N: {at_most: 1.0}

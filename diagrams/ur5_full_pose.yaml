@@ -31,6 +31,11 @@ controller:
     internal_force_kp: 0.2
     internal_force_components: all
     internal_torque_kp: 0.2
+    # an extension (not in the paper): relative-velocity damping of the hands' shear and
+    # relative rotation, the modes the force P law leaves at the grasp's own damping (zeta 0.011
+    # for the relative rotation); 0 = the paper's law. diagrams/README.md "Damping the internal motion"
+    internal_shear_damping: 20.0     # k_V [1/s]
+    internal_torque_damping: 10.0    # k_Omega [1/s]
     internal_force_ki: 0.0
     interaction_force_reference: 20.0
     control_period: 0.001

@@ -152,6 +152,7 @@ _NOT_SHOWN = (
     "effort_limits_Nm",
     "torque_max_abs_Nm",
     "torque_saturation_fraction",
+    "criteria",
 )
 
 
@@ -168,6 +169,14 @@ def _print_result(result, out, *, meshcat: bool) -> None:
     print(_table([(k, _fmt(result[k])) for k in keys]))
     for f in result.get("faults_detected") or []:
         print(f"  fault detected: {f['kind']} on {f['signal']} at t = {f['time_s']:.3f} s")
+    for key, row in (result.get("criteria") or {}).items():
+        bound = " and ".join(
+            f"{op} {row[k]:g}"
+            for k, op in (("at_least", ">="), ("at_most", "<="))
+            if row[k] is not None
+        )
+        verdict = "met" if row["passed"] else f"NOT MET ({row['reason']})"
+        print(f"  criterion {key} {bound}: {verdict}")
     print(
         f"outputs in {out}/: "
         + ", ".join(pathlib.Path(f).name for f in result.get("files", []))
@@ -403,6 +412,31 @@ def cmd_map(args) -> int:
     return 0
 
 
+def cmd_tune(args) -> int:
+    from drake_coop.scenario import load_scenario
+    from drake_coop.tune import parse_parameters, tune
+
+    scenario = load_scenario(args.scenario)
+    params = parse_parameters(args.params, scenario)
+    out = _out(args, f"tune/{_safe(scenario.name)}")
+    from drake_coop.runner.output import check_output
+
+    check_output(out)
+    tune(
+        scenario,
+        params,
+        out,
+        objective=args.objective,
+        budget=args.budget,
+        seed=args.seed,
+        workers=args.workers,
+        scheduler=args.scheduler,
+    )
+    print((out / "report.md").read_text())
+    print(f"tuned scenario {out / 'tuned.yaml'}; search, poles and runs in {out}/")
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="drake-coop",
@@ -500,6 +534,34 @@ def main(argv=None) -> int:
         "--scheduler", help="robustness runs: an existing Dask scheduler (tcp://host:port)"
     )
     p.set_defaults(func=cmd_compare)
+    p = sub.add_parser(
+        "tune",
+        help="search gains for the best damped (or fastest) linearized loop that still meets "
+        "the scenario's criteria",
+    )
+    p.add_argument("scenario", help="scenario name or path")
+    p.add_argument(
+        "--params",
+        nargs="+",
+        required=True,
+        metavar="KEY=LOW:HIGH",
+        help="dotted scenario keys and their search boxes (log-scaled when HIGH >= 10 LOW > 0)",
+    )
+    p.add_argument(
+        "--objective",
+        choices=("damping", "margin"),
+        default="damping",
+        help="maximize the least damping ratio (default) or the stability margin -max Re(lambda)",
+    )
+    p.add_argument(
+        "--budget", type=int, default=32, help="linearized evaluations in all (default 32)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="the search's random seed (default 0)")
+    p.add_argument("--out", help="output folder (default out/tune/<scenario>)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    group.add_argument("--scheduler", help="an existing Dask scheduler (tcp://host:port)")
+    p.set_defaults(func=cmd_tune)
     args = parser.parse_args(argv)
     from drake_coop._interrupt import interruptible
     from drake_coop.errors import exit_code

@@ -513,6 +513,31 @@ class SafetyConfig:
 
 
 @dc.dataclass
+class CriterionConfig:
+    """A bound on one scalar metric of the run (metrics.json), e.g. a paper's published
+    figure: ``object_position_error_max_m: {at_most: 1.0e-3}``.
+
+    Attributes:
+        at_least, at_most: the metric's lower and upper bound (null = none; at least one).
+    """
+
+    at_least: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+    at_most: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+
+    def validate(self, where):
+        if self.at_least is None and self.at_most is None:
+            raise ConfigError(f"{where}: expected at_least and/or at_most, got neither")
+        for name in ("at_least", "at_most"):
+            v = getattr(self, name)
+            if v is not None and not math.isfinite(v):
+                raise ConfigError(f"{where}.{name}: expected a finite number, got {v!r}")
+        if self.at_least is not None and self.at_most is not None and self.at_least > self.at_most:
+            raise ConfigError(
+                f"{where}: expected at_least <= at_most, got {self.at_least!r} > {self.at_most!r}"
+            )
+
+
+@dc.dataclass
 class Scenario:
     """A whole scenario file.
 
@@ -521,6 +546,10 @@ class Scenario:
         world, initial, controller, simulation, task, disturbance, visualization, safety: see
             their classes (``task`` is used by the planar-cell scenarios).
         faults: injected sensor faults (:class:`~drake_coop.systems.faults.FaultConfig`).
+        criteria: what the run must achieve, by metric name (dotted for a nested metric:
+            ``commanded_joint_errors_final_deg.q1``): :class:`CriterionConfig` bounds, checked
+            by ``run`` (metrics.json ``criteria``) and by ``tune`` on its tuned point
+            (:mod:`drake_coop.runner.criteria`).
     """
 
     description: str = ""
@@ -533,6 +562,7 @@ class Scenario:
     visualization: VisualizationConfig = dc.field(default_factory=VisualizationConfig)
     safety: SafetyConfig = dc.field(default_factory=SafetyConfig)
     faults: list[FaultConfig] = dc.field(default_factory=list)
+    criteria: dict[str, CriterionConfig] = dc.field(default_factory=dict)
     name: str = ""
 
     def __post_init__(self):
@@ -563,6 +593,8 @@ class Scenario:
         # number of initial angles are checked when the world is built
         for i, fault in enumerate(self.faults):
             fault.validate(f"faults[{i}]")
+        for metric, bound in self.criteria.items():
+            bound.validate(f"criteria.{metric}")
         self.controller.spec.check_scenario(
             self.controller.config, self, f"controller.{self.controller.type}"
         )
@@ -689,6 +721,11 @@ def dump_scenario(scenario: Scenario) -> str:
             data[f.name] = yaml_load(data=yaml_dump_typed(value))
         elif isinstance(value, list) and value and dc.is_dataclass(value[0]):
             data[f.name] = [yaml_load(data=yaml_dump_typed(v)) for v in value]
+        elif f.name == "criteria":
+            data[f.name] = {
+                k: {n: getattr(v, n) for n in ("at_least", "at_most") if getattr(v, n) is not None}
+                for k, v in value.items()
+            }
         else:
             data[f.name] = value
     return yaml_dump(data)

@@ -59,6 +59,22 @@ def test_position_only_regulates_the_interaction_force(position_only):
     assert m["interaction_force_overshoot_N"] <= OVERSHOOT_MAX_FRACTION * 20.0
 
 
+def test_position_only_meets_the_criteria_its_file_declares(position_only):
+    """The file's ``criteria:`` (the paper's outcome and the squeeze response) are checked by
+    the run and recorded in metrics.json, each against the value computed above."""
+    m = position_only
+    assert m["criteria_met"] is True
+    assert set(m["criteria"]) >= {
+        "commanded_joint_errors_final_deg.q1",
+        "commanded_joint_errors_final_deg.q9",
+        "object_position_error_final_m",
+        "interaction_force_final_N",
+    }
+    q1 = m["criteria"]["commanded_joint_errors_final_deg.q1"]
+    assert q1["value"] == m["commanded_joint_errors_final_deg"]["q1"] and q1["passed"]
+    assert (q1["at_least"], q1["at_most"]) == (-JOINT_TOL_DEG, JOINT_TOL_DEG)
+
+
 def test_full_pose_keeps_the_orientation_and_moves_only_by_self_motion(tmp_path, position_only):
     m = run(load_scenario("abdallah_full_pose"), tmp_path, meshcat=False, progress=False)
     assert m["object_rotation_change_deg"] <= FULL_POSE_ROTATION_MAX_DEG

@@ -42,6 +42,7 @@ LAYERS = {
     "analysis": 7,
     "sweep": 8,
     "compare": 8,
+    "tune": 8,
     "cli": 9,
 }
 

@@ -74,8 +74,11 @@ def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: b
     integrated ``ANALYSIS_REFINEMENT`` times finer, and again with the scenario's own step.
 
     Returns:
-        {"stable", "max_real_part", "residual", "stable_with_scenario_integrator"} (the last
-        None for continuous maps, or when the scenario's step fails over one period).
+        {"stable", "max_real_part", "residual", "stable_with_scenario_integrator" (None for
+        continuous maps, or when the scenario's step fails over one period),
+        "min_damping_ratio" (of the decaying non-structural modes, None if none),
+        "eigenvalues" (every mode's, complex), "conditions" (the controller's analytic
+        conditions, {name: {"ok", "margin"}}, e.g. Szewczyk Eq. (25))}.
     """
     from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, integrator_setup
     from drake_coop.analysis.linearize import (
@@ -114,6 +117,9 @@ def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: b
             "max_real_part": float(rep.max_real_part),
             "residual": float(model.equilibrium_residual),
             "stable_with_scenario_integrator": own,
+            "min_damping_ratio": rep.min_damping_ratio,
+            "eigenvalues": [complex(m.eigenvalue) for m in rep.modes],
+            "conditions": dict(built.setup.stability_conditions),
         }
     s = analysis_scenario(scenario)
     built = build(s, loggers=False)
@@ -129,6 +135,9 @@ def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: b
         "max_real_part": float(rep.max_real_part),
         "residual": float(residual),
         "stable_with_scenario_integrator": None,
+        "min_damping_ratio": rep.min_damping_ratio,
+        "eigenvalues": [complex(m.eigenvalue) for m in rep.modes],
+        "conditions": dict(built.setup.stability_conditions),
     }
 
 

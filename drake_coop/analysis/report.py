@@ -268,6 +268,21 @@ def stability_report(
     )
 
 
+def damping_lines(ax, imag_parts, threshold: float = DAMPING_WARNING_ZETA) -> None:
+    """Draws the lines of constant damping ratio ζ = ``threshold`` (dashed) and 0.3 (dotted)
+    on a pole plot whose eigenvalues have the imaginary parts ``imag_parts`` [rad/s]."""
+    im = np.asarray(imag_parts, float)
+    top = max(float(np.abs(im).max()) if im.size else 1.0, 1.0)
+    omega = np.geomspace(1e-3, 1.5 * top / 0.9, 200)
+    for zeta, style in ((threshold, "--"), (0.3, ":")):
+        x = -zeta * omega
+        y = omega * np.sqrt(1.0 - zeta**2)
+        keep = y <= 1.05 * top
+        for sign in (1.0, -1.0):
+            ax.plot(x[keep], sign * y[keep], style, color="gray", lw=0.8)
+        ax.annotate(f"ζ = {zeta:g}", (x[keep][-1], y[keep][-1]), fontsize=7, color="gray")
+
+
 def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Closed-loop poles"):
     """Eigenvalues in the complex plane (symlog real axis), unstable ones in red, lightly
     damped ones in orange, with the lines of constant damping ratio ζ = threshold and 0.3
@@ -299,15 +314,7 @@ def pole_plot(path: pathlib.Path, report: StabilityReport, *, title: str = "Clos
             marker="D",
             label=f"lightly damped (ζ < {report.damping_threshold:g})",
         )
-    top = max(float(np.abs(im).max()) if im.size else 1.0, 1.0)
-    omega = np.geomspace(1e-3, 1.5 * top / 0.9, 200)
-    for zeta, style in ((report.damping_threshold, "--"), (0.3, ":")):
-        x = -zeta * omega
-        y = omega * np.sqrt(1.0 - zeta**2)
-        keep = y <= 1.05 * top
-        for sign in (1.0, -1.0):
-            ax.plot(x[keep], sign * y[keep], style, color="gray", lw=0.8)
-        ax.annotate(f"ζ = {zeta:g}", (x[keep][-1], y[keep][-1]), fontsize=7, color="gray")
+    damping_lines(ax, im, report.damping_threshold)
     if zero.any():
         ax.scatter(
             re[zero],

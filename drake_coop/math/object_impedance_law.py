@@ -77,6 +77,10 @@ class ObjectImpedanceLaw:
             dynamics cancels the measured grasp forces, so those relative hand motions are
             double integrators (linear analysis: pairs of near-zero eigenvalues).
         k_r: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
+        k_v, k_w: relative-velocity damping of the lateral shear and of the relative rotation
+            [1/s] ("all"; an extension, 0 = off): a_rel₁ −= k_V Δv_⊥, α_rel₁ −= k_Ω (ω₁ − ω₂),
+            opposite on hand 2, from the hand twists Jq̇
+            (:func:`~drake_coop.math.control.internal_wrench_command` gives the formulas).
     """
 
     def __init__(
@@ -102,6 +106,8 @@ class ObjectImpedanceLaw:
         integral_limit: float = 100.0,
         internal_components: str = "squeeze",
         k_r: float = 0.0,
+        k_v: float = 0.0,
+        k_w: float = 0.0,
     ):
         grasp = ContactKind.parse(grasp)
         hand, point = grasp is ContactKind.HAND, grasp is ContactKind.POINT
@@ -164,6 +170,13 @@ class ObjectImpedanceLaw:
             )
         self.internal_components = internal_components
         self.k_r = as_scalar("k_r", k_r, low=0.0)
+        self.k_v = as_scalar("k_v", k_v, low=0.0)
+        self.k_w = as_scalar("k_w", k_w, low=0.0)
+        if (self.k_v > 0.0 or self.k_w > 0.0) and internal_components != "all":
+            raise ConfigError(
+                "k_v, k_w: relative-velocity damping acts on the internal wrench of a two-hand "
+                f"grasp (internal_components 'all'), got {internal_components!r}"
+            )
         self._SpS = self.selection.range_projector  # S⁺S, (6, 6)
         self._G_template = np.zeros((self.rows * self.k, 6))
         for i in range(self.k):
@@ -223,7 +236,7 @@ class ObjectImpedanceLaw:
         (24,), for an arm state ``s`` with M, c, J, Jdot_qdot, q, v, p, R (see the per-tick
         methods below); what the compiled tick computes in one call."""
         p_O, R_O, ydot, F = self.estimate(s.p, s.R, s.J, s.v, f)
-        a_rel, fij, rates = self.interaction(s.p, f, f_ref, xi)
+        a_rel, fij, rates = self.interaction(s.p, f, f_ref, xi, s.J @ s.v)
         qdd_ns = self.null_space_acceleration(s.M, s.J, s.v, s.q, q_ref, f)
         tau = self.torque(
             s.M, s.c, s.J, s.Jdot_qdot, s.v, f, s.p, p_O, R_O, ydot, F, x_des, F_des, qdd_ns, a_rel
@@ -296,12 +309,13 @@ class ObjectImpedanceLaw:
         ydot = solve_spd(G.T @ G, G.T @ (J @ v), name="G^T G")
         return p_O, R_O, _check_finite("ydot", ydot), _check_finite("F", F)
 
-    def interaction(self, p, f, f_ref, xi):
+    def interaction(self, p, f, f_ref, xi, twists=None):
         """Interaction forces f_ij = (f_i − f_j)·u_ij and the PI command of Eq. (15).
 
         Args:
             p: contact positions [m], (k, 3). f: stacked contact forces, (rows·k,).
             f_ref: f*_ij per pair [N]. xi: integral state per pair [N·s].
+            twists: the stacked contact twists Jq̇ (rows·k,), needed when k_v or k_w > 0.
         Returns:
             (relative accelerations (k, rows): (a_rel_i [m/s²], α_rel_i [rad/s²]) per hand or
             a_rel_i
@@ -341,6 +355,18 @@ class ObjectImpedanceLaw:
             dt_ = fk[0, 3:] - fk[1, 3:]
             a_rel[0, 3:] -= self.k_r * dt_
             a_rel[1, 3:] += self.k_r * dt_
+            if self.k_v > 0.0 or self.k_w > 0.0:
+                if twists is None:
+                    raise ShapeError("twists: Jq̇ is needed when k_v or k_w > 0")
+                V = twists.reshape(2, 6)
+                dw = V[0, 3:] - V[1, 3:]
+                wm = (0.5 * (V[0, 3:] + V[1, 3:])).tolist()
+                dv = V[0, :3] - V[1, :3] - np.array(cross3(wm, (-d).tolist()))
+                lat = dv - (dv @ u) * u
+                a_rel[0, :3] -= self.k_v * lat
+                a_rel[1, :3] += self.k_v * lat
+                a_rel[0, 3:] -= self.k_w * dw
+                a_rel[1, 3:] += self.k_w * dw
         dt = object if generic else float
         return (
             _check_finite("a_rel", a_rel),

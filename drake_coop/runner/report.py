@@ -15,6 +15,7 @@ from drake_coop._interrupt import deferred, pending
 from drake_coop.errors import ConfigError, Interrupted, SafetyStop
 from drake_coop.math.fast import cache_report
 from drake_coop.runner.build import Built, build
+from drake_coop.runner.criteria import check_criteria, criteria_met
 from drake_coop.runner.output import (
     check_output,
     commit_output,
@@ -209,7 +210,17 @@ def evaluate(scenario: Scenario, *, duration: float | None = None) -> dict:
     result.update(_stopped_metrics(built, sig, stop))
     result.update(_safety_metrics(built))
     result["stop"] = stop.record() if stop is not None else None
+    _add_criteria(scenario, result)
     return result
+
+
+def _add_criteria(scenario: Scenario, result: dict) -> None:
+    """metrics.json ``criteria`` (each bound, value and verdict) and ``criteria_met``, for a
+    scenario with ``criteria:`` (:mod:`drake_coop.runner.criteria`)."""
+    if scenario.criteria:
+        checked = check_criteria(scenario, result)
+        result["criteria"] = checked
+        result["criteria_met"] = criteria_met(checked)
 
 
 def run(
@@ -320,6 +331,7 @@ def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:
         result.update(_stopped_metrics(built, sig, stop))
         result.update(_safety_metrics(built))
         result["stop"] = stop.record() if stop is not None else None
+        _add_criteria(scenario, result)
         if isinstance(stop, Interrupted):
             # the user is waiting: the metrics and signals so far, no plots or replay
             np.savez_compressed(

@@ -403,6 +403,20 @@ def _client(workers: int | None, scheduler: str | None, n_tasks: int = 1 << 30):
     return Client(cluster), cluster, n
 
 
+@contextlib.contextmanager
+def dask_client(workers: int | None = None, scheduler: str | None = None, n_tasks: int = 1 << 30):
+    """A ``distributed.Client`` for several jobs (``drake-coop tune``'s rounds): a LocalCluster
+    of ``workers`` processes (checked against ``n_tasks``), or a connection to ``scheduler``;
+    closed on exit."""
+    client, cluster, _ = _client(workers, scheduler, n_tasks)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def run_sweep(
     spec: SweepSpec,
     out_dir,
@@ -494,15 +508,22 @@ def evaluate_scenarios(
     scheduler: str | None = None,
     progress: bool = True,
     client=None,
+    compute=("metrics",),
+    stability: dict | None = None,
+    seed_state=None,
 ) -> dict:
     """Runs a set of resolved scenarios as one Dask job, one task each (the points of a sweep
-    whose variations are not a grid: ``drake-coop compare --robustness``); returns {key: row}
-    with the rows of :func:`~drake_coop.sweep.evaluate.evaluate_point` (``status``, ``error``
-    and every scalar metric; a failed run is a row, never an exception).
+    whose variations are not a grid: ``drake-coop compare --robustness``, ``drake-coop tune``);
+    returns {key: row} with the rows of :func:`~drake_coop.sweep.evaluate.evaluate_point`
+    (``status``, ``error`` and every scalar metric and/or the stability keys; a failed run is a
+    row, never an exception).
 
     Args:
         scenarios: {key: Scenario}; the keys are any hashable labels.
         workers, scheduler, client: as :func:`run_sweep`.
+        compute, stability, seed_state: as a sweep spec's ``compute`` and ``stability`` and the
+            shared equilibrium of ``stability.shared_equilibrium``
+            (:func:`~drake_coop.analysis.maps.equilibrium_state`).
     """
     from distributed import as_completed
 
@@ -517,9 +538,9 @@ def evaluate_scenarios(
             "values": {},
             "scenario_yaml": dump_scenario(scenarios[k]),
             "name": scenarios[k].name,
-            "compute": ("metrics",),
-            "stability": {},
-            "seed_state": None,
+            "compute": tuple(compute),
+            "stability": dict(stability or {}),
+            "seed_state": seed_state,
         }
         for i, k in enumerate(keys)
     ]

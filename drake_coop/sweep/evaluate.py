@@ -22,7 +22,15 @@ def scalar_metrics(result: dict) -> dict:
     of nested mappings of scalars flattened with a dot (``guard.contact_force_N.peak``)."""
     out = {}
     for k, v in result.items():
-        if k in ("files", "fast_path", "metrics_notes", "faults_detected", "scenario", "status"):
+        if k in (
+            "files",
+            "fast_path",
+            "metrics_notes",
+            "faults_detected",
+            "scenario",
+            "status",
+            "criteria",
+        ):
             continue
         if isinstance(v, bool) or v is None or isinstance(v, (int, float)):
             out[k] = v
@@ -86,7 +94,10 @@ def _stability(scenario, task) -> dict:
             "stable": r["stable"],
             "max_real_part": r["max_real_part"],
             "equilibrium_residual": r["residual"],
+            "min_damping_ratio": r["min_damping_ratio"],
         }
+        for name, cond in r["conditions"].items():
+            out[f"condition_margin.{name}"] = float(cond["margin"])
         if r.get("stable_with_scenario_integrator") is not None:
             out["stable_with_scenario_integrator"] = r["stable_with_scenario_integrator"]
         return out
@@ -99,7 +110,10 @@ def _stability(scenario, task) -> dict:
         "max_real_part": float(mrp) if mrp is not None and math.isfinite(mrp) else None,
         "equilibrium_residual": float(r["equilibrium_residual"]),
         "verdict": r["verdict"],
+        "min_damping_ratio": r.get("min_damping_ratio"),
     }
+    for name, cond in r.get("szewczyk_conditions", {}).items():
+        out[f"condition_margin.{name}"] = float(cond["margin"])
     if "sampled" in r:
         out["sampled_stable"] = bool(r["sampled"]["stable_excluding_neutral"])
         out["sampled_spectral_radius"] = float(r["sampled"]["spectral_radius"])

@@ -279,8 +279,10 @@ def InternalForcePI_(T):
 
         def _pi(self, context):
             s = self._kin.Eval(context)
-            return self._law.interaction(
-                s.p, self._forces.Eval(context), self._ref.Eval(context), self._xi(context)
+            law = self._law
+            twists = s.J @ s.v if (law.k_v > 0.0 or law.k_w > 0.0) else None
+            return law.interaction(
+                s.p, self._forces.Eval(context), self._ref.Eval(context), self._xi(context), twists
             )
 
         @names_bad_inputs

@@ -46,6 +46,12 @@ class ObjectImpedanceConfig:
         internal_force_components: "squeeze" (Eq. 15 as printed) or "all" (the same P law on the
             whole internal wrench of a two-hand grasp; see ObjectImpedanceLaw).
         internal_torque_kp: k_R [rad/(s²·N·m)] of the relative-rotation part ("all").
+        internal_shear_damping, internal_torque_damping: an extension (not in the paper):
+            relative-velocity damping k_V, k_Ω [1/s] of the lateral shear and the relative
+            rotation of the two hands ("all"; 0 = off, the paper's law). The force P law's only
+            damping there is the grasp's own, ζ = c √(k_R / (2 k)) = 0.011 for Sec. VII-B's
+            bushing; these add ≈ k/ω to ζ (:func:`~drake_coop.math.control.internal_wrench_command`,
+            diagrams/README.md "Damping the internal motion").
         interaction_force_reference: f*_12 [N] (Sec. VII-B: 20 N).
         interaction_force_prefilter_s: an extension (not in the paper): f*_ij goes from the
             squeeze the grasp starts with (``initial.contact_preload``) to f* through a
@@ -92,6 +98,8 @@ class ObjectImpedanceConfig:
     internal_force_integral_limit: float = 100.0
     internal_force_components: str = "squeeze"
     internal_torque_kp: float = 0.0
+    internal_shear_damping: float = 0.0
+    internal_torque_damping: float = 0.0
     interaction_force_reference: float = 20.0
     interaction_force_prefilter_s: float = 0.0
     desired_position: list[float] = dc.field(default_factory=list)
@@ -107,12 +115,16 @@ class ObjectImpedanceConfig:
     def abdallah_sec_vii_b(cls, **overrides) -> "ObjectImpedanceConfig":
         """The experiment of Abdallah Sec. VII-B with Table II gains (position-only task, step
         references q1 = 30°, q9 = −10° through K_j11 = K_j99 = 600, f*_12 = 20 N), with the
-        internal-force loop on the whole internal wrench (see ObjectImpedanceLaw)."""
+        internal-force loop on the whole internal wrench (see ObjectImpedanceLaw) and its
+        relative-velocity damping (k_V = 20, k_Ω = 10 [1/s], as diagrams/abdallah_position_only;
+        pass ``internal_shear_damping=0, internal_torque_damping=0`` for the undamped law)."""
         base: dict[str, Any] = dict(
             joint_stiffness={"q1": 600.0, "q9": 600.0},
             joint_reference_deg={"q1": 30.0, "q9": -10.0},
             internal_force_components="all",
             internal_torque_kp=0.2,
+            internal_shear_damping=20.0,
+            internal_torque_damping=10.0,
         )
         base.update(overrides)
         return cls(**base)
@@ -158,12 +170,21 @@ class ObjectImpedanceConfig:
             "internal_force_kp",
             "internal_force_ki",
             "internal_torque_kp",
+            "internal_shear_damping",
+            "internal_torque_damping",
             "internal_force_integral_limit",
             "interaction_force_prefilter_s",
             "control_period",
         ):
             if not getattr(self, name) >= 0.0:
                 raise ConfigError(f"{where}.{name}: expected >= 0, got {getattr(self, name)!r}")
+        for name in ("internal_shear_damping", "internal_torque_damping"):
+            if getattr(self, name) > 0.0 and self.internal_force_components != "all":
+                raise ConfigError(
+                    f"{where}.{name}: relative-velocity damping acts on the internal wrench of a "
+                    "two-hand grasp and needs internal_force_components 'all', got "
+                    f"{self.internal_force_components!r}"
+                )
         if self.desired_position and len(self.desired_position) != 3:
             raise ConfigError(
                 f"{where}.desired_position: expected 3 values [m], got {len(self.desired_position)}"
@@ -244,6 +265,8 @@ class ObjectImpedanceConfig:
             integral_limit=self.internal_force_integral_limit,
             internal_components=self.internal_force_components,
             k_r=self.internal_torque_kp,
+            k_v=self.internal_shear_damping,
+            k_w=self.internal_torque_damping,
         )
 
     def _model_grasp_offsets(self, world):

@@ -15,6 +15,7 @@ from drake_coop.scenario import load_scenario
 pytestmark = pytest.mark.slow
 
 AD_FD_RTOL = 1e-6  # the issue: autodiff and finite differences agree to <= 1e-6 relative
+MIN_SHIPPED_ZETA = 0.1  # issue 22, Done means: every non-structural mode of Sec. VII-B (goal 0.3)
 
 
 def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zeros(tmp_path):
@@ -44,19 +45,14 @@ def test_position_only_abdallah_is_stable_with_only_the_explained_structural_zer
         assert abs(complex(*z["eigenvalue"])) < 1e-6
     assert r["structural_zeros_expected"]["null_space_dimension"] == 5  # 14 joints − 9 rows of Ĵ
     assert (tmp_path / "poles.png").stat().st_size > 5000
-    # the damping report: every non-structural mode once per conjugate pair, the warnings
-    # consistent with the least damped one (the shipped gains leave a forearm-rotation mode
-    # near ζ = 0.011, issue 22)
+    # the damping report: every non-structural mode once per conjugate pair, least damped
+    # first; with the shipped relative-velocity damping of the internal loop every mode has
+    # ζ >= 0.1 (issue 22; the paper's law leaves the relative rotation at ζ = 0.011, see
+    # tests/test_tune.py) and nothing is flagged
     rows = r["damping_report"]
     assert rows and r["min_damping_ratio"] == rows[0]["damping_ratio"]
-    flagged = [row for row in rows if row["damping_ratio"] < r["damping_threshold"]]
-    assert (
-        len(r["warnings"])
-        == len(r["lightly_damped_modes"])
-        == sum(1 for row in flagged if row["frequency_hz"] > 0)
-    )
-    if r["warnings"]:
-        assert "WARNING" in r["verdict"]
+    assert r["min_damping_ratio"] >= MIN_SHIPPED_ZETA
+    assert not r["warnings"] and not r["lightly_damped_modes"] and "WARNING" not in r["verdict"]
 
 
 def test_unstable_variant_is_reported_unstable_and_the_simulation_grows(tmp_path, capsys):

@@ -516,6 +516,48 @@ def test_internal_wrench_command_sign_and_pure_squeeze():
         ct.internal_wrench_command(p1, p1, squeeze, -squeeze, 20.0, k_p=0.2, k_r=0.3)
 
 
+@given(
+    arrays(float, (2, 3), elements=unit),
+    arrays(float, (3,), elements=st.floats(-2, 2)),
+    arrays(float, (3,), elements=st.floats(-2, 2)),
+)
+def test_relative_velocity_damping_leaves_a_rigid_motion_alone(p, v_o, w):
+    """Hands moving with the object as one rigid body (ω₁ = ω₂ = ω, v_i = v_O + ω × p_i) get no
+    damping command: the terms act on the internal motion only."""
+    assume(np.linalg.norm(p[1] - p[0]) > 1e-2)
+    kw = dict(k_p=0.2, k_r=0.3)
+    zero = np.zeros(6)
+    V = [np.r_[v_o + np.cross(w, pi), w] for pi in p]
+    off = ct.internal_wrench_command(p[0], p[1], zero, zero, 0.0, **kw)
+    on = ct.internal_wrench_command(
+        p[0], p[1], zero, zero, 0.0, twist_1=V[0], twist_2=V[1], k_v=7.0, k_w=3.0, **kw
+    )
+    np.testing.assert_allclose(on.a_rel, off.a_rel, atol=ATOL_ID)
+    np.testing.assert_allclose(on.alpha_rel, off.alpha_rel, atol=ATOL_ID)
+
+
+def test_relative_velocity_damping_opposes_shear_and_twist_rates_not_the_squeeze():
+    p1, p2 = np.array([0.2, 0.0, 0.0]), np.array([-0.2, 0.0, 0.0])
+    zero = np.zeros(6)
+    kw = dict(k_p=0.2, k_r=0.3, k_v=7.0, k_w=3.0)
+
+    def cmd(V1, V2):
+        return ct.internal_wrench_command(p1, p2, zero, zero, 0.0, twist_1=V1, twist_2=V2, **kw)
+
+    # hand 1 slides sideways (+y) relative to hand 2: a_rel₁ = −k_V Δv, hand 2 the opposite
+    out = cmd(np.r_[0, 0.1, 0, 0, 0, 0], zero)
+    np.testing.assert_allclose(out.a_rel, [[0, -0.7, 0], [0, 0.7, 0]], atol=ATOL_EXACT)
+    # a relative twist about the bar's axis: α_rel₁ = −k_Ω (ω₁ − ω₂), no shear command
+    out = cmd(np.r_[0, 0, 0, 0.2, 0, 0], zero)
+    np.testing.assert_allclose(out.alpha_rel, [[-0.6, 0, 0], [0.6, 0, 0]], atol=ATOL_EXACT)
+    np.testing.assert_allclose(out.a_rel, 0.0, atol=ATOL_EXACT)
+    # the hands approaching along u₁₂: left to Eq. (15) (no damping on the squeeze)
+    out = cmd(np.r_[-0.1, 0, 0, 0, 0, 0], np.r_[0.1, 0, 0, 0, 0, 0])
+    np.testing.assert_allclose(out.a_rel, 0.0, atol=ATOL_EXACT)
+    with pytest.raises(ShapeError, match="twist_1, twist_2"):
+        ct.internal_wrench_command(p1, p2, zero, zero, 0.0, **kw)
+
+
 def test_relative_acceleration_command_errors():
     r = np.array([[0.0, 0, 0], [0.0, 0, 0], [1.0, 0, 0]])
     with pytest.raises(GeometryError, match="distinct contact points"):

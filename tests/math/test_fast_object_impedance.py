@@ -89,6 +89,9 @@ def _law(grasp, task, projector, annihilator, components="squeeze"):
         integral_limit=2.0,
         internal_components=components,
         k_r=0.3,
+        # relative-velocity damping (an extension) only with the whole internal wrench
+        k_v=7.0 if components == "all" else 0.0,
+        k_w=3.0 if components == "all" else 0.0,
     )
 
 

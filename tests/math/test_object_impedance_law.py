@@ -176,8 +176,9 @@ def test_null_space_and_interaction_equal_eqs_15_22(seed, with_tau_f):
 @given(st.integers(0, 10_000), st.floats(-3.0, 3.0))
 def test_interaction_on_all_components_equals_the_reference_law(seed, xi):
     P = _problem(seed)
-    law = _law(internal_components="all", k_r=0.3, k_i=0.5, integral_limit=2.0)
-    a_rel, fij, rate = law.interaction(P["p"], P["f"], [20.0], [xi])
+    law = _law(internal_components="all", k_r=0.3, k_i=0.5, integral_limit=2.0, k_v=7.0, k_w=3.0)
+    twists = np.random.default_rng(seed).normal(size=12)
+    a_rel, fij, rate = law.interaction(P["p"], P["f"], [20.0], [xi], twists)
     ref = internal_wrench_command(
         P["p"][0],
         P["p"][1],
@@ -189,6 +190,10 @@ def test_interaction_on_all_components_equals_the_reference_law(seed, xi):
         k_i=0.5,
         integral=xi,
         integral_limit=2.0,
+        twist_1=twists[:6],
+        twist_2=twists[6:],
+        k_v=7.0,
+        k_w=3.0,
     )
     np.testing.assert_allclose(a_rel[:, :3], ref.a_rel, rtol=RTOL, atol=1e-12)
     np.testing.assert_allclose(a_rel[:, 3:], ref.alpha_rel, rtol=RTOL, atol=1e-12)

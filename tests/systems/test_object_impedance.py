@@ -109,7 +109,7 @@ def test_estimator_pi_joint_impedance_and_id_equal_the_law(model, law):
     _fix(pi, pctx, "grasp_forces", f)
     _fix(pi, pctx, "desired_interaction_forces", [20.0])
     pctx.SetContinuousState([0.7])
-    a_rel, fij, rate = law.interaction(s.p, f, [20.0], [0.7])
+    a_rel, fij, rate = law.interaction(s.p, f, [20.0], [0.7], s.J @ s.v)
     np.testing.assert_allclose(
         pi.get_output_port_interaction_forces().Eval(pctx),
         interaction_forces(f, s.p, "hand", [(0, 1)]),

@@ -159,6 +159,10 @@ def internal_wrench_command(
     k_i: float = 0.0,
     integral=0.0,
     integral_limit: float | None = None,
+    twist_1=None,
+    twist_2=None,
+    k_v: float = 0.0,
+    k_w: float = 0.0,
 ) -> InternalWrenchCommand:
     """The internal-force loop on the whole internal wrench of a two-hand grasp (reference law).
 
@@ -175,6 +179,21 @@ def internal_wrench_command(
     Along u₁₂ this is Eq. (15) (:func:`interaction_force_pi` and
     :func:`relative_acceleration_command`); the commands are antisymmetric, so the hands' mean
     acceleration (the object task) is not disturbed. With k_I = 0: a_rel₁ = k_P (f*₁₂ u₁₂ − Δf).
+
+    Relative-velocity damping (an extension, not in the paper; ``internal_shear_damping`` k_V
+    and ``internal_torque_damping`` k_Ω, both [1/s]): the force P law acts on the grasp's
+    deflection through the grasp stiffness, so the only damping of the shear and relative-rotation
+    loops is the grasp's own (ζ = c √(k_P / (2 k)) for a grasp of stiffness k and damping c:
+    ζ = 0.011 for the relative rotation of Abdallah Sec. VII-B's bushing grasp). The hands'
+    relative motion is measured, so it is damped directly:
+
+        a_rel₁ −= k_V (Δv − (Δv·u₁₂) u₁₂),   Δv = v₁ − v₂ − ω̄ × (p₁ − p₂),   ω̄ = (ω₁ + ω₂)/2
+        α_rel₁ −= k_Ω (ω₁ − ω₂)                 (and the opposite on hand 2)
+
+    with (v_i, ω_i) the hand twists at the contact points. A rigid motion of hands and object
+    (ω₁ = ω₂, v₁ − v₂ = ω × (p₁ − p₂)) gives Δv = 0 and ω₁ − ω₂ = 0: only the internal motion is
+    damped, and the squeeze direction u₁₂ is left to Eq. (15). On the relative coordinate the
+    term adds 2 k to 2ζω, i.e. Δζ ≈ k/ω.
     :class:`drake_coop.math.object_impedance_law.ObjectImpedanceLaw` computes the same per tick.
 
     Args:
@@ -183,6 +202,10 @@ def internal_wrench_command(
         f_ref: desired interaction force f*₁₂ [N].
         k_p: k_P >= 0 [m/(s²·N)]. k_r: k_R >= 0 [rad/(s²·N·m)]. k_i: k_I >= 0 [m/(s³·N)].
         integral: the Eq. (15) integral state ξ [N·s]. integral_limit: anti-windup clamp [N·s].
+        twist_1, twist_2: hand twists (v [m/s], ω [rad/s]) at the contact points, shape (6,);
+            needed when k_v or k_w > 0.
+        k_v: k_V >= 0 [1/s], lateral relative-velocity damping. k_w: k_Ω >= 0 [1/s],
+            relative angular-velocity damping.
 
     Returns:
         :class:`InternalWrenchCommand`.
@@ -204,4 +227,16 @@ def internal_wrench_command(
     a_rel = a_rel + np.array([-kp * shear, kp * shear])
     dt = w1[3:] - w2[3:]
     alpha_rel = np.array([-kr * dt, kr * dt])
+    kv, kw = as_scalar("k_v", k_v, low=0.0), as_scalar("k_w", k_w, low=0.0)
+    if kv > 0.0 or kw > 0.0:
+        if twist_1 is None or twist_2 is None:
+            raise ShapeError(
+                "twist_1, twist_2: the hand twists (6,) are needed when k_v or k_w > 0"
+            )
+        V1, V2 = as_array("twist_1", twist_1, (6,)), as_array("twist_2", twist_2, (6,))
+        dw = V1[3:] - V2[3:]
+        dv = V1[:3] - V2[:3] - np.cross(0.5 * (V1[3:] + V2[3:]), pts[0] - pts[1])
+        lateral = dv - (dv @ u) * u
+        a_rel = a_rel + np.array([-kv * lateral, kv * lateral])
+        alpha_rel = alpha_rel + np.array([-kw * dw, kw * dw])
     return InternalWrenchCommand(a_rel, alpha_rel, f_12, pi.integral_rate)

@@ -103,7 +103,7 @@ def pack_law(law, E_mode: int, E_const=None, S_perp=None):
     floats += [
         law.gravity,
         law.com_offset,
-        [law.mass, law.damping, law.k_p, law.k_i, law.integral_limit, law.k_r],
+        [law.mass, law.damping, law.k_p, law.k_i, law.integral_limit, law.k_r, law.k_v, law.k_w],
     ]
     flat = np.concatenate([np.asarray(a, dtype=float).reshape(-1) for a in floats])
     return np.array(ints, dtype=np.int64), np.ascontiguousarray(flat)
@@ -486,6 +486,7 @@ def object_impedance_tick(
         floats[o + 4],
         floats[o + 5],
     )
+    k_v, k_w = floats[o + 6], floats[o + 7]
 
     tau = np.zeros(n)
     rates = np.zeros(npairs)
@@ -550,7 +551,8 @@ def object_impedance_tick(
     L6 = np.zeros((6, 6))
     if not _cholesky(GtG, L6):
         return 2, tau, rates, fij, est
-    ydot = _mtv(G, _mv(J, v)).reshape((6, 1))
+    Jv = _mv(J, v)
+    ydot = _mtv(G, Jv).reshape((6, 1))
     _chol_solve(L6, ydot)
     yd = ydot[:, 0].copy()
     est[0:3] = p_O
@@ -594,6 +596,22 @@ def object_impedance_tick(
             dt_ = f[3 + t] - f[rows + 3 + t]
             a_rel[0, 3 + t] -= k_r * dt_
             a_rel[1, 3 + t] += k_r * dt_
+        if k_v > 0.0 or k_w > 0.0:
+            # relative-velocity damping (ObjectImpedanceLaw.interaction):
+            # Δv = v₁ − v₂ − ω̄ × (p₁ − p₂)
+            wm = 0.5 * (Jv[3:6] + Jv[rows + 3 : rows + 6])
+            dv = np.empty(3)
+            dv[0] = Jv[0] - Jv[rows] + (wm[1] * d[2] - wm[2] * d[1])
+            dv[1] = Jv[1] - Jv[rows + 1] + (wm[2] * d[0] - wm[0] * d[2])
+            dv[2] = Jv[2] - Jv[rows + 2] + (wm[0] * d[1] - wm[1] * d[0])
+            dvu = dv @ u
+            for t in range(3):
+                lat = dv[t] - dvu * u[t]
+                a_rel[0, t] -= k_v * lat
+                a_rel[1, t] += k_v * lat
+                dw = Jv[3 + t] - Jv[rows + 3 + t]
+                a_rel[0, 3 + t] -= k_w * dw
+                a_rel[1, 3 + t] += k_w * dw
 
     # ---- secondary task (Eq. 22): q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq)
     rhs = -_mv(B_j, v) - _mv(K_j, q - q_ref)
