@@ -4,8 +4,10 @@ arm model, timed in the same run (the ratio is what to quote: this machine class
 * Abdallah: ``add_object_impedance_controller`` with ``ObjectImpedanceConfig.abdallah_sec_vii_b()``
   sampled at 1 kHz, in a float diagram, as README.md shows — the compiled one-system tick
   (arm model, estimator, internal-force loop, joint impedance, object impedance + closed-chain
-  inverse dynamics). Timed as its periodic update with fixed inputs (the IDC gets fixed inputs
-  too), and, in the closed-loop diagram, together with the grasp force sensor it reads.
+  inverse dynamics). Timed through Drake's public dispatch, ``EvalUniquePeriodicDiscreteUpdate``
+  (a new input value each call, so nothing is read from the cache; the IDC gets a new state
+  input too): the system alone, and in the closed-loop diagram from a new plant state, with the
+  arm state selector and the grasp force sensor it reads (issue 21's tick).
   The composable systems (the continuous/AutoDiffXd path) are timed for comparison.
 * Szewczyk: one arm's ArmImpedanceController tick (its own 2-joint arm model and law) against
   the IDC on that one-arm plant; and in 3-D, one humanoid arm's HandImpedanceController tick
@@ -97,25 +99,28 @@ def abdallah_fast_tick_alone():
     )
     for port, value in refs:
         port.FixValue(ctx, np.asarray(value, float))
-    xd = tick.AllocateDiscreteVariables()
     assert n == 14
-    return lambda: tick._update(ctx, xd)
+    port = tick.get_input_port_arm_state()
+
+    def step():
+        port.FixValue(ctx, arm)  # a new input value: the update is computed, not cached
+        return tick.EvalUniquePeriodicDiscreteUpdate(ctx)
+
+    return step
 
 
 def abdallah_fast_tick_in_loop():
-    """The same update in the closed-loop diagram: the arm state and the grasp force sensor are
-    evaluated from a new plant state each time (what one simulated tick costs in Python)."""
+    """The same update in the closed-loop diagram through Drake's public dispatch: a new plant
+    state, then the diagram's periodic discrete update (the arm state selector and the grasp
+    force sensor evaluated from that state, then the tick: what one simulated tick costs)."""
     diagram, world, ctrl, _ = _abdallah_diagram(0.001)
     ctx = diagram.CreateDefaultContext()
     plant_ctx = world.plant.GetMyMutableContextFromRoot(ctx)
     x = world.plant.GetPositionsAndVelocities(plant_ctx) + 1e-3
-    tick = ctrl.tick
-    sub = tick.GetMyContextFromRoot(ctx)
-    xd = tick.AllocateDiscreteVariables()
 
     def step():
         world.plant.SetPositionsAndVelocities(plant_ctx, x)
-        tick._update(sub, xd)
+        return diagram.EvalUniquePeriodicDiscreteUpdate(ctx)
 
     return step
 
@@ -166,8 +171,13 @@ def szewczyk_arm_tick():
     dut.get_input_port_contact_force().FixValue(ctx, [0.0, 12.0, 0.0])
     dut.get_input_port_reference().FixValue(ctx, [0.0, -0.1, 0, 0, 0, 0, 0.0])
     dut.get_input_port_desired_contact_force().FixValue(ctx, [0.0, 12.0])
-    xd = dut.AllocateDiscreteVariables()
-    return lambda: dut._update(ctx, xd), arms.plant
+    port, x = dut.get_input_port_arm_state(), np.array([0.6, -1.2, 0.1, 0.2])
+
+    def tick():
+        port.FixValue(ctx, x)  # a new input value: the law is evaluated, not read from the cache
+        return dut.EvalUniquePeriodicDiscreteUpdate(ctx)
+
+    return tick, arms.plant
 
 
 def szewczyk_hand_tick():
@@ -220,6 +230,7 @@ def main():
         f"   (required <= {RATIO_REQUIRED}, goal <= {RATIO_GOAL}: "
         f"{'goal met' if ratio <= RATIO_GOAL else 'met' if ratio <= RATIO_REQUIRED else 'MISSED'})"
     )
+    print(f"  ratio tick + sensor in the diagram / IDC              {t_loop / t_idc:8.2f}")
     print(f"  ratio composable / one-system tick                    {t_comp / t_alone:8.2f}")
     print(f"  Szewczyk arm tick (2 joints, compiled)                {t_arm:8.1f}")
     print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_arm:8.1f}")

@@ -58,6 +58,9 @@ MAX_VERIFIED = 3
 #: Objectives equal to this many decimals are a tie (ζ to 0.001, a margin to 0.001 1/s),
 #: broken by the other objective and then by the distance to the start point.
 SCORE_DECIMALS = 3
+#: A candidate whose refined equilibrium leaves ‖ẋ‖ above this is not scored (its
+#: linearization is not about an equilibrium).
+EQUILIBRIUM_TOL = 1e-6
 #: The largest budget (each evaluation is a linearization of the whole loop).
 MAX_BUDGET = 2000
 
@@ -98,7 +101,7 @@ def parse_parameters(texts, scenario) -> list[TuneParameter]:
         ConfigError: a malformed argument, a repeated key, bounds that are not finite with
             LOW < HIGH, or a key that is not a number of the scenario.
     """
-    from drake_coop.sweep.spec import get_key
+    from drake_coop.sweep.spec import apply_values, get_key
 
     if not texts:
         raise ConfigError("--params: expected at least one KEY=LOW:HIGH (e.g. a dotted gain key)")
@@ -125,6 +128,11 @@ def parse_parameters(texts, scenario) -> list[TuneParameter]:
                 f"--params {key}: expected a numeric scenario key, it holds "
                 f"{type(current).__name__} ({current!r})"
             )
+        for bound in (low, high):  # the box's ends must be gains the scenario accepts
+            try:
+                apply_values(scenario, {key: bound}).validate()
+            except DrakeCoopError as err:
+                raise ConfigError(f"--params {key}={low:g}:{high:g}: at {bound:g}: {err}") from None
         out.append(TuneParameter(key, low, high, low > 0.0 and high / low >= LOG_RATIO))
     return out
 
@@ -133,6 +141,9 @@ def _score(row: dict, objective: str, start_conditions: dict) -> float:
     """The objective of a linearized candidate, −inf when it is infeasible."""
     if row.get("status") != "completed" or not row.get("stable"):
         return -math.inf
+    residual = row.get("equilibrium_residual")
+    if residual is not None and not residual <= EQUILIBRIUM_TOL:
+        return -math.inf  # the Newton refinement did not reach the candidate's equilibrium
     for name, margin in start_conditions.items():
         if margin > 0.0 and not row.get(f"condition_margin.{name}", -1.0) > 0.0:
             return -math.inf  # an analytic condition that held at the start is violated
@@ -168,7 +179,11 @@ class _Search:
         from drake_coop.sweep.spec import apply_values
 
         todo: dict[int, Any] = {}
+        seen = {tuple(np.round(e["unit"], 9)) for e in self.evaluations}
         for u in units:
+            if tuple(np.round(u, 9)) in seen:  # a clipped sample on a box edge already evaluated
+                continue
+            seen.add(tuple(np.round(u, 9)))
             values = self.values(u)
             entry: dict[str, Any] = {
                 "round": round_no,
@@ -202,6 +217,7 @@ class _Search:
                     "stable": row.get("stable"),
                     "max_real_part": row.get("max_real_part"),
                     "min_damping_ratio": row.get("min_damping_ratio"),
+                    "equilibrium_residual": row.get("equilibrium_residual"),
                     "conditions": {
                         k.split(".", 1)[1]: v
                         for k, v in row.items()
@@ -288,26 +304,49 @@ def tune(
             "discrete plant (frictional contact): analyze its sampled map with a sweep instead"
         )
     tmp = prepare_output(out_dir)
+    kept = [False]  # a failed commit keeps the finished folder (its error names it)
     try:
         with contextlib.ExitStack() as stack:
             if client is None:  # one cluster for every round
                 client = stack.enter_context(dask_client(workers, scheduler, budget))
-            return _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progress)
+            return _tune(
+                scenario, params, out_dir, tmp, objective, budget, seed, client, progress, kept
+            )
     except BaseException:
-        discard_output(tmp)
+        if not kept[0]:
+            discard_output(tmp)
         raise
 
 
-def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progress) -> dict:
+def _commit(tmp, out_dir, kept) -> None:
+    """The output folder replaced whole, with SIGINT/SIGTERM deferred (as ``run`` commits)."""
+    from drake_coop._interrupt import deferred
+    from drake_coop.runner.output import commit_output
+
+    with deferred():
+        try:
+            commit_output(tmp, out_dir)
+        except (ConfigError, OSError):
+            kept[0] = True
+            raise
+
+
+def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progress, kept) -> dict:
     from drake_coop.analysis.analyze import analyze
     from drake_coop.analysis.maps import equilibrium_state
     from drake_coop.runner.criteria import criteria_met
-    from drake_coop.runner.output import commit_output
     from drake_coop.runner.report import evaluate
     from drake_coop.sweep.spec import apply_values, get_key
 
     if progress:
-        print(f"tune {scenario.name}: analyzing the nominal loop", flush=True)
+        print(f"tune {scenario.name}: the nominal run and its linearized loop", flush=True)
+    before_run = _run_into(scenario, tmp / "before")
+    missing = [k for k, row in (before_run.get("criteria") or {}).items() if row["value"] is None]
+    if missing:  # a misspelled criterion would fail every candidate
+        raise ConfigError(
+            f"{scenario.name}: criteria.{missing[0]}: not a metric of this scenario's run "
+            "(metrics.json names them)"
+        )
     before_analysis = analyze(scenario, out_dir=tmp / "before_analysis")
     expected = int((before_analysis.get("structural_zeros_expected") or {}).get("count", 0))
     seed_state = equilibrium_state(scenario)
@@ -381,6 +420,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
         "evaluations": search.evaluations,
     }
     report["before"] = _summary(before_analysis, start_values, objective)
+    report["before_run"] = _run_summary(before_run)
     if chosen is None:
         report["status"] = "failed"
         reason = (
@@ -392,7 +432,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
         )
         report["error"] = reason
         _write_json(tmp / "tune.json", report)
-        commit_output(tmp, out_dir)
+        _commit(tmp, out_dir, kept)
         raise ConfigError(
             f"tune {scenario.name}: {reason}; see {pathlib.Path(out_dir) / 'tune.json'}"
         )
@@ -401,7 +441,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
     after_analysis = analyze(tuned, out_dir=tmp / "after_analysis")
     report["status"] = "tuned"
     report["after"] = _summary(after_analysis, chosen["values"], objective)
-    report.update(_runs(scenario, tuned, tmp))
+    report["after_run"] = _run_summary(_run_into(tuned, tmp / "after"))
     (tmp / "tuned.yaml").write_text(_tuned_text(scenario, tuned, report))
     _pole_plots(tmp / "poles.png", before_analysis, after_analysis, scenario.name)
     _step_responses(tmp / "step_responses.png", tmp, scenario.name)
@@ -411,7 +451,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
         for n in ("tuned.yaml", "tune.json", "report.md", "poles.png", "step_responses.png")
     ]
     _write_json(tmp / "tune.json", report)
-    commit_output(tmp, out_dir)
+    _commit(tmp, out_dir, kept)
     return report
 
 
@@ -428,23 +468,23 @@ def _summary(analysis: dict, values: dict, objective: str) -> dict:
     }
 
 
-def _runs(before, after, tmp: pathlib.Path) -> dict:
-    """Both scenarios run as ``drake-coop run`` would (no replay), into before/ and after/."""
+def _run_into(scenario, folder: pathlib.Path) -> dict:
+    """The scenario run as ``drake-coop run`` would (no replay) into ``folder``; its metrics."""
     from drake_coop.errors import SafetyStop
     from drake_coop.runner import run
 
-    out = {}
-    for name, scenario in (("before", before), ("after", after)):
-        try:
-            result = run(scenario, tmp / name, meshcat=False, progress=False)
-        except SafetyStop as err:
-            result = err.result or {"status": err.status}
-        out[f"{name}_run"] = {
-            "status": result.get("status"),
-            "criteria": result.get("criteria"),
-            "criteria_met": result.get("criteria_met"),
-        }
-    return out
+    try:
+        return run(scenario, folder, meshcat=False, progress=False)
+    except SafetyStop as err:
+        return err.result or {"status": err.status}
+
+
+def _run_summary(result: dict) -> dict:
+    return {
+        "status": result.get("status"),
+        "criteria": result.get("criteria"),
+        "criteria_met": result.get("criteria_met"),
+    }
 
 
 def _tuned_text(scenario, tuned, report) -> str:
@@ -503,11 +543,11 @@ def _markdown(report: dict) -> str:
     )
     for name in ("before_run", "after_run"):
         crit = report[name].get("criteria") or {}
-        rows.append(
-            f"| criteria ({name.split('_')[0]} run) | "
-            + ("met" if report[name].get("criteria_met") else "NOT met")
-            + f" ({len(crit)}) | |"
-        )
+        if not crit:
+            verdict = "none declared"
+        else:
+            verdict = ("met" if report[name].get("criteria_met") else "NOT met") + f" ({len(crit)})"
+        rows.append(f"| criteria ({name.split('_')[0]} run) | {verdict} | |")
     rows += ["", "Criteria of the tuned run:", ""]
     for key, row in (report["after_run"].get("criteria") or {}).items():
         rows.append(f"- {key} = {fmt(row['value'])}: {'met' if row['passed'] else row['reason']}")

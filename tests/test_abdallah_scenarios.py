@@ -71,8 +71,11 @@ def test_position_only_meets_the_criteria_its_file_declares(position_only):
         "interaction_force_final_N",
     }
     q1 = m["criteria"]["commanded_joint_errors_final_deg.q1"]
-    assert q1["value"] == m["commanded_joint_errors_final_deg"]["q1"] and q1["passed"]
+    # the criterion's value is the joint's error, recomputed here from its final angle
+    assert q1["value"] == pytest.approx(m["q_final_deg"][0] - 30.0, abs=1e-9) and q1["passed"]
     assert (q1["at_least"], q1["at_most"]) == (-JOINT_TOL_DEG, JOINT_TOL_DEG)
+    f12 = m["criteria"]["interaction_force_final_N"]
+    assert f12["passed"] == (19.0 <= m["interaction_force_final_N"] <= 21.0)
 
 
 def test_full_pose_keeps_the_orientation_and_moves_only_by_self_motion(tmp_path, position_only):

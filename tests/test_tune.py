@@ -147,3 +147,21 @@ def test_tune_of_the_distributed_transport_keeps_eq_25(tmp_path):
     assert violated, "the box must reach past Eq. (25) for this test to mean anything"
     assert all(e["score"] is None or not np.isfinite(e["score"]) for e in violated)
     assert report["after_run"]["criteria_met"]
+
+
+def test_a_box_the_scenario_refuses_is_refused_before_any_work(humanoid):
+    with pytest.raises(ConfigError, match=r"--params .*internal_shear_damping=-5:-1: at -5"):
+        parse_parameters([f"{SHEAR}=-5:-1"], humanoid)
+
+
+@pytest.mark.slow
+def test_a_criterion_that_names_no_metric_is_refused_after_the_nominal_run(tmp_path):
+    scenario = load_scenario("abdallah_position_only")
+    scenario.criteria["object_positon_error_final_m"] = scenario.criteria[
+        "object_position_error_final_m"
+    ]
+    params = parse_parameters([f"{SHEAR}=1:30"], scenario)
+    with pytest.raises(ConfigError, match="criteria.object_positon_error_final_m: not a metric"):
+        tune(scenario, params, tmp_path / "t", budget=4, workers=1, progress=False)
+    assert not (tmp_path / "t").exists()  # nothing half-written is left
+    assert not list(tmp_path.iterdir())

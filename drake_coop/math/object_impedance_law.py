@@ -322,7 +322,8 @@ class ObjectImpedanceLaw:
             per finger, f_ij (pairs,) [N], ξ̇ (pairs,) [N]).
         """
         fk = f.reshape(self.k, self.rows)
-        generic = fk.dtype == object or p.dtype == object
+        twists = None if twists is None else np.asarray(twists)
+        generic = object in (fk.dtype, p.dtype, getattr(twists, "dtype", None))
         a_rel = np.zeros((self.k, self.rows), dtype=object if generic else float)
         fij, rates = [], []
         L = self.integral_limit

@@ -42,6 +42,7 @@ import socket
 import sys
 import threading
 import time
+import uuid
 
 from drake_coop.errors import ConfigError
 from drake_coop.sweep.spec import SweepSpec
@@ -551,8 +552,12 @@ def evaluate_scenarios(
         client, own_cluster, _ = _client(workers, scheduler, len(tasks))
     rows: dict = {}
     try:
+        # keys unique to this call: a client reused for several jobs (tune's rounds) would
+        # otherwise hand a new task an earlier task's result under the same key
+        token = uuid.uuid4().hex[:12]
         futures = [
-            client.submit(evaluate_point, t, key=f"run-{t['point_id']}", pure=False) for t in tasks
+            client.submit(evaluate_point, t, key=f"run-{token}-{t['point_id']}", pure=False)
+            for t in tasks
         ]
         for fut in as_completed(futures):
             pid = int(str(fut.key).split("-")[-1])
@@ -582,10 +587,11 @@ def _evaluate_all(client, tasks, out, done, bar, fn, n_workers: int) -> None:
 
     window = IN_FLIGHT_PER_WORKER * max(1, n_workers)
     pending: dict = {}  # future key -> task (for a lost worker's row)
+    token = uuid.uuid4().hex[:12]  # keys unique to this job on a shared scheduler
 
     def submit(n):
         for task in tasks:
-            fut = client.submit(fn, task, key=f"point-{task['point_id']}", pure=False)
+            fut = client.submit(fn, task, key=f"point-{token}-{task['point_id']}", pure=False)
             pending[fut.key] = task
             queue.add(fut)
             n -= 1

@@ -217,7 +217,8 @@ def InternalForcePI_(T):
             - interaction_forces
 
         Ports:
-            arm_kinematics: ArmState (abstract); contact points p_i.
+            arm_kinematics: ArmState (abstract); contact points p_i (and J, q̇ for the hands'
+                twists when the relative-velocity damping k_V, k_Ω is on).
             grasp_forces: stacked f on the object [N, N·m].
             desired_interaction_forces: f*_ij per pair [N].
             relative_accelerations: (a_rel_i [m/s²], α_rel_i [rad/s²]) per hand (or a_rel_i per

@@ -115,16 +115,14 @@ class ObjectImpedanceConfig:
     def abdallah_sec_vii_b(cls, **overrides) -> "ObjectImpedanceConfig":
         """The experiment of Abdallah Sec. VII-B with Table II gains (position-only task, step
         references q1 = 30°, q9 = −10° through K_j11 = K_j99 = 600, f*_12 = 20 N), with the
-        internal-force loop on the whole internal wrench (see ObjectImpedanceLaw) and its
-        relative-velocity damping (k_V = 20, k_Ω = 10 [1/s], as diagrams/abdallah_position_only;
-        pass ``internal_shear_damping=0, internal_torque_damping=0`` for the undamped law)."""
+        internal-force loop on the whole internal wrench (see ObjectImpedanceLaw), without the
+        relative-velocity damping extension (diagrams/abdallah_position_only ships it on: pass
+        ``internal_shear_damping=20.0, internal_torque_damping=10.0`` for the same law)."""
         base: dict[str, Any] = dict(
             joint_stiffness={"q1": 600.0, "q9": 600.0},
             joint_reference_deg={"q1": 30.0, "q9": -10.0},
             internal_force_components="all",
             internal_torque_kp=0.2,
-            internal_shear_damping=20.0,
-            internal_torque_damping=10.0,
         )
         base.update(overrides)
         return cls(**base)

@@ -171,3 +171,29 @@ def test_killed_sweep_resumes_with_every_point_exactly_once(tmp_path):
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "2"]) == 0
     df = _check_results(out, 8)
     assert (df["status"] == "completed").all()
+
+
+def _stale_row():
+    return {"point_id": 0, "status": "completed", "sim_time_s": -1.0}
+
+
+def test_jobs_on_one_client_get_their_own_results():
+    """``drake-coop tune`` runs several jobs on one cluster: a job's task keys are its own. With
+    keys reused across jobs, Dask hands a new task the result a task of the same key still held
+    on the scheduler has (here one held on purpose; in a tune, the previous round's, until the
+    scheduler has released it)."""
+    from drake_coop.runner.report import with_duration
+    from drake_coop.scenario import load_scenario
+    from drake_coop.sweep.engine import dask_client, evaluate_scenarios
+
+    base = load_scenario("szewczyk_transport")
+    with dask_client(workers=2) as client:
+        held = [client.submit(_stale_row, key=k, pure=False) for k in ("run-0", "run-1")]
+        for f in held:
+            f.result()
+        for duration in (0.1, 0.2):
+            jobs = {k: with_duration(base, duration * (k + 1)) for k in (0, 1)}
+            rows = evaluate_scenarios(jobs, client=client, progress=False)
+            for k, row in rows.items():
+                assert row["status"] == "completed"
+                assert row["sim_time_s"] == pytest.approx(duration * (k + 1))

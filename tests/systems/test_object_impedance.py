@@ -43,7 +43,10 @@ def model():
 
 @pytest.fixture(scope="module")
 def law(world):
-    return ObjectImpedanceConfig.abdallah_sec_vii_b(internal_force_ki=0.5).law(world)
+    # with the relative-velocity damping (an extension) on: the systems must carry it too
+    return ObjectImpedanceConfig.abdallah_sec_vii_b(
+        internal_force_ki=0.5, internal_shear_damping=20.0, internal_torque_damping=10.0
+    ).law(world)
 
 
 def _state(model, seed=0, q=None):
@@ -227,7 +230,9 @@ def test_controller_reads_only_arm_state_and_grasp_forces():
 
 def test_closed_loop_converts_to_autodiff_and_derivatives_match_finite_differences():
     diagram, world, _ = _closed_loop(
-        ObjectImpedanceConfig.abdallah_sec_vii_b(internal_force_ki=0.5)
+        ObjectImpedanceConfig.abdallah_sec_vii_b(
+            internal_force_ki=0.5, internal_shear_damping=20.0, internal_torque_damping=10.0
+        )
     )
     ad = diagram.ToAutoDiffXd()
     ctx = diagram.CreateDefaultContext()

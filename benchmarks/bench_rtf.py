@@ -1,0 +1,85 @@
+"""Real-time factor of each shipped scenario as shipped, against its plant alone, in the same run.
+
+For every scenario (default: every shipped one that completes; ``--scenarios`` to choose):
+
+* **as shipped**: ``runner.build(scenario)`` and ``runner.simulate`` — the controller, the default
+  safety layer (sensor validator, run guard, consistency monitor), the loggers — exactly what
+  ``drake-coop run --no-meshcat`` simulates; the real-time factor is simulate's own
+  (simulated time / wall time of the stepping).
+* **plant only**: the same world (``plant.shorthands.add_world``: the same plant, grasps,
+  start pose and discrete/continuous stepping) with the controller replaced by a zero-cost
+  ``ConstantVectorSource`` holding the torque the controller commanded at t = 0 (so the grasp
+  starts as loaded), stepped by the same integrator settings (``configure_integrator``) for the
+  same duration.
+
+The ratio RTF / RTF_plant is the fraction of the physical limit the library reaches (issue 21:
+≥ 0.5, goal 0.7). Each is the median of ``--repeats`` runs after one warm-up run (the first run
+compiles or loads the fast-path kernels). Public APIs only.
+
+Run:  python benchmarks/bench_rtf.py [--scenarios A B ...] [--repeats 3] [--duration S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from drake_coop.plant.shorthands import add_world
+from drake_coop.runner import build, configure_integrator, simulate
+from drake_coop.runner.report import with_duration
+from drake_coop.scenario import list_scenarios, load_scenario
+
+#: Shipped scenarios that do not complete by design (they demonstrate a diverging loop).
+NOT_TIMED = ("szewczyk_transport_unstable",)
+
+
+def shipped_rtf(scenario) -> tuple[float, object]:
+    """(real-time factor, the first commanded torque) of the scenario as shipped."""
+    sig = simulate(build(scenario), progress=False)
+    return float(sig["real_time_factor"]), sig["actuation"][0]
+
+
+def plant_only_rtf(scenario, torque) -> float:
+    """The real-time factor of the scenario's world under a constant torque, same stepping."""
+    builder = DiagramBuilder()
+    world = add_world(builder, scenario)
+    source = builder.AddSystem(ConstantVectorSource(torque))
+    builder.Connect(source.get_output_port(), world.plant.get_actuation_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    configure_integrator(simulator, scenario.simulation)
+    simulator.Initialize()
+    duration = scenario.simulation.duration
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    return duration / (time.perf_counter() - start)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", nargs="+", help="scenario names (default: all shipped)")
+    parser.add_argument("--repeats", type=int, default=3, help="timed runs per scenario")
+    parser.add_argument("--duration", type=float, help="override every simulated duration [s]")
+    args = parser.parse_args(argv)
+    names = args.scenarios or [n for n, _ in list_scenarios() if n not in NOT_TIMED]
+    print(f"{'scenario':38s} {'RTF as shipped':>15s} {'RTF plant only':>15s} {'ratio':>7s}")
+    for name in names:
+        scenario = with_duration(load_scenario(name), args.duration)
+        _, torque = shipped_rtf(with_duration(scenario, 0.05))  # warm-up: kernels compiled
+        shipped, plant = [], []
+        for _ in range(args.repeats):
+            rtf, torque = shipped_rtf(scenario)
+            shipped.append(rtf)
+            plant.append(plant_only_rtf(scenario, torque))
+        a, b = statistics.median(shipped), statistics.median(plant)
+        print(f"{name:38s} {a:15.2f} {b:15.2f} {a / b:7.2f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
