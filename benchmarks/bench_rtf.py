@@ -29,6 +29,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from drake_coop.errors import SafetyStop
 from drake_coop.plant.shorthands import add_world
 from drake_coop.runner import build, configure_integrator, simulate
 from drake_coop.runner.report import with_duration
@@ -38,14 +39,22 @@ from drake_coop.scenario import list_scenarios, load_scenario
 NOT_TIMED = ("szewczyk_transport_unstable",)
 
 
-def shipped_rtf(scenario) -> tuple[float, object]:
-    """(real-time factor, the first commanded torque) of the scenario as shipped."""
-    sig = simulate(build(scenario), progress=False)
-    return float(sig["real_time_factor"]), sig["actuation"][0]
+def shipped_rtf(scenario) -> tuple[float, object, float]:
+    """(real-time factor, the first commanded torque, simulated time) of the scenario as
+    shipped; a scenario whose safety layer stops it (by design: ``fingers_low_squeeze``
+    slips) is timed up to the stop."""
+    try:
+        sig = simulate(build(scenario), progress=False)
+    except SafetyStop as err:
+        if err.signals is None:
+            raise
+        sig = err.signals
+    return float(sig["real_time_factor"]), sig["actuation"][0], float(sig["sim_time_s"])
 
 
-def plant_only_rtf(scenario, torque) -> float:
-    """The real-time factor of the scenario's world under a constant torque, same stepping."""
+def plant_only_rtf(scenario, torque, duration) -> float:
+    """The real-time factor of the scenario's world under a constant torque, same stepping,
+    over ``duration`` [s]."""
     builder = DiagramBuilder()
     world = add_world(builder, scenario)
     source = builder.AddSystem(ConstantVectorSource(torque))
@@ -54,7 +63,6 @@ def plant_only_rtf(scenario, torque) -> float:
     simulator = Simulator(diagram)
     configure_integrator(simulator, scenario.simulation)
     simulator.Initialize()
-    duration = scenario.simulation.duration
     start = time.perf_counter()
     simulator.AdvanceTo(duration)
     return duration / (time.perf_counter() - start)
@@ -70,14 +78,15 @@ def main(argv=None) -> int:
     print(f"{'scenario':38s} {'RTF as shipped':>15s} {'RTF plant only':>15s} {'ratio':>7s}")
     for name in names:
         scenario = with_duration(load_scenario(name), args.duration)
-        _, torque = shipped_rtf(with_duration(scenario, 0.05))  # warm-up: kernels compiled
+        shipped_rtf(with_duration(scenario, 0.05))  # warm-up: kernels compiled or loaded
         shipped, plant = [], []
         for _ in range(args.repeats):
-            rtf, torque = shipped_rtf(scenario)
+            rtf, torque, t_end = shipped_rtf(scenario)
             shipped.append(rtf)
-            plant.append(plant_only_rtf(scenario, torque))
+            plant.append(plant_only_rtf(scenario, torque, t_end))
         a, b = statistics.median(shipped), statistics.median(plant)
-        print(f"{name:38s} {a:15.2f} {b:15.2f} {a / b:7.2f}", flush=True)
+        stopped = "" if t_end >= scenario.simulation.duration else f"  (stops at {t_end:.3f} s)"
+        print(f"{name:38s} {a:15.2f} {b:15.2f} {a / b:7.2f}{stopped}", flush=True)
     return 0
 
 
