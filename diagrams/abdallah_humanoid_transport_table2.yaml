@@ -33,6 +33,9 @@ controller:
     internal_force_kp: 0.2
     internal_force_components: all
     internal_torque_kp: 0.2
+    # the paper's internal-force law: no relative-velocity damping (internal_shear_damping,
+    # internal_torque_damping = 0), so its relative rotation rings at zeta = 0.011; the
+    # README's 'Tuning' shows `drake-coop tune` finding those two gains
     internal_force_ki: 0.0
     interaction_force_reference: 20.0               # f*_12 [N]
     control_period: 0.001
