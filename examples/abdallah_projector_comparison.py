@@ -2,8 +2,11 @@
 
 Runs the position-only experiment with the dynamically consistent projector (our default) and
 with the orthogonal projector of Eq. (21) as printed (with and without τ_f in the secondary
-law), and the full-pose variant, then plots q1,
-q9 and the object rotation for all three. The figure is diagrams/figures/abdallah_projectors.png.
+law), and the full-pose variant, with the scenarios' safety layer on, then plots q1, q9 and the
+object rotation of each. A variant the safety layer stops is plotted up to the stop and
+labelled with its reason: with the shipped compliant 1 ms grasp both orthogonal variants are
+stopped (diagrams/README.md "Null-space projector"). The figure is
+diagrams/figures/abdallah_projectors.png.
 
 Run:  python examples/abdallah_projector_comparison.py --duration 8 --out diagrams/figures
 """
@@ -18,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from drake_coop.errors import SafetyStop  # noqa: E402
 from drake_coop.runner import build, simulate  # noqa: E402
 from drake_coop.scenario import load_scenario  # noqa: E402
 
@@ -51,16 +55,25 @@ def main(argv=None):
     fig, axes = plt.subplots(3, 1, figsize=(7.5, 7.5), sharex=True)
     summary = {}
     for label, scenario in variants().items():
-        sig = simulate(build(scenario), duration=args.duration, progress=False)
+        stop = None
+        try:
+            sig = simulate(build(scenario), duration=args.duration, progress=False)
+        except SafetyStop as err:  # the safety layer's verdict is the result for this variant
+            if err.signals is None:
+                raise
+            sig, stop = err.signals, err
+            label = f"{label}: stopped at {err.time_s:.3f} s ({err.quantity})"
         t, q = sig["t"], np.rad2deg(sig["q_arms"])
         rot = rotation_deg(sig["object_rotation"])
         axes[0].plot(t, q[:, 0], label=label)
         axes[1].plot(t, q[:, 8], label=label)
         axes[2].plot(t, rot, label=label)
         i2 = int(np.searchsorted(t, 2.0))
+        reached = i2 < len(t)  # a run stopped before 2 s has no value there
         summary[label] = dict(
-            q1_at_2s=q[i2, 0],
-            q9_at_2s=q[i2, 8],
+            stopped_at_s=None if stop is None else stop.time_s,
+            q1_at_2s=q[i2, 0] if reached else None,
+            q9_at_2s=q[i2, 8] if reached else None,
             q1_end=q[-1, 0],
             q9_end=q[-1, 8],
             rotation_end_deg=rot[-1],
@@ -80,7 +93,7 @@ def main(argv=None):
     fig.tight_layout()
     fig.savefig(out / "abdallah_projectors.png", dpi=110)
     for label, vals in summary.items():
-        print(label + ": " + ", ".join(f"{k} = {v:.2f}" for k, v in vals.items()))
+        print(label + ": " + ", ".join(f"{k} = {v:.2f}" for k, v in vals.items() if v is not None))
     return summary
 
 
