@@ -12,6 +12,8 @@ from drake_coop.errors import SafetyStop
 from drake_coop.runner import run
 from drake_coop.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # full simulations of the SAP finger grasps
+
 POSITION_MAX_M = 2e-3
 POSITION_FINAL_M = 0.5e-3
 JOINT_BAND_DEG = 0.5

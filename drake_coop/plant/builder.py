@@ -5,6 +5,8 @@ The builders live in :mod:`drake_coop.plant.grasp_models`, :mod:`~drake_coop.pla
 :mod:`~drake_coop.plant.arms_plant`; import from ``drake_coop.plant`` in new code.
 """
 
+import warnings
+
 from drake_coop.plant.abdallah_world import (
     ABDALLAH_Q0_DEG,
     BAR_URL,
@@ -62,3 +64,10 @@ __all__ = [
     "set_default_configuration",
     "wall_face_x",
 ]
+
+warnings.warn(
+    "drake_coop.plant.builder is deprecated: import from drake_coop.plant (or its modules "
+    "abdallah_world, arms_plant, grasp_models, planar_cell, world)",
+    DeprecationWarning,
+    stacklevel=2,
+)

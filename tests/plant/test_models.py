@@ -8,15 +8,9 @@ import pytest
 from pydrake.math import RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 
-from drake_coop.plant.builder import (
-    BAR_URL,
-    HUMANOID_URL,
-    PLANAR_ARM_URLS,
-    PLANAR_OBJECT_URLS,
-    PLANAR_WALL_URL,
-    make_arms_plant,
-    make_parser,
-)
+from drake_coop.plant import make_arms_plant, make_parser
+from drake_coop.plant.abdallah_world import BAR_URL, HUMANOID_URL
+from drake_coop.plant.planar_cell import PLANAR_ARM_URLS, PLANAR_OBJECT_URLS, PLANAR_WALL_URL
 from drake_coop.resources import models_dir
 
 ATOL_EXACT = 1e-12
@@ -218,3 +212,13 @@ def test_every_model_resolves_through_package_xml(url):
     plant = MultibodyPlant(0.0)
     assert make_parser(plant).AddModels(url=url)
     assert pathlib.Path(models_dir() / "package.xml").is_file()
+
+
+def test_the_old_builder_path_warns_and_still_works():
+    import importlib
+    import sys
+
+    sys.modules.pop("drake_coop.plant.builder", None)
+    with pytest.warns(DeprecationWarning, match="drake_coop.plant.builder is deprecated"):
+        old = importlib.import_module("drake_coop.plant.builder")
+    assert old.make_arms_plant is make_arms_plant and old.BAR_URL == BAR_URL
