@@ -6,7 +6,7 @@ PYTEST_ARGS ?=
 EXTRAS ?= test
 DEMO_SCENARIO ?= abdallah_position_only
 
-.PHONY: demo test lint venv bench clean
+.PHONY: demo test lint docs venv bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -20,6 +20,10 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
 	touch $@ $(VENV)/.installed
 
+$(VENV)/.installed-docs: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	touch $@ $(VENV)/.installed
+
 $(VENV)/.installed-lint: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[lint]'
 	touch $@ $(VENV)/.installed
@@ -31,6 +35,12 @@ demo: $(VENV)/.installed
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+# The documentation site (Sphinx + autodoc) into out/docs; any warning is an error.
+docs: $(VENV)/.installed-docs
+	rm -rf docs/api
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs out/docs
+	@echo "documentation: out/docs/index.html"
 
 # ruff (lint + format check) and mypy, configured in pyproject.toml.
 lint: $(VENV)/.installed-lint

@@ -14,6 +14,7 @@ Each scenario is run (:func:`drake_coop.runner.run`, into ``DIR/<name>/``). Then
   explicit steps a 20 % lighter bar diverges numerically within 0.12 s under either humanoid
   controller; the half-step nominal run is the table's first row, so the perturbations' effect
   is read against it):
+
   * the object's mass −20 % and +20 %, unknown to the controller (its model keeps the nominal
     mass);
   * a 2 N bias on the first grasp-force component from 0.2 s;

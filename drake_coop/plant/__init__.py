@@ -7,8 +7,7 @@ own plant of the arms. :mod:`drake_coop.plant.adapter` is the single place where
 (angular, linear) spatial vectors become the papers' (linear, angular).
 
 Modules: :mod:`~drake_coop.plant.grasp_models` (bushing / rigid grasps),
-    :mod:`~drake_coop.plant.world`
-(handles, shared helpers), :mod:`~drake_coop.plant.abdallah_world`,
+:mod:`~drake_coop.plant.world` (handles, shared helpers), :mod:`~drake_coop.plant.abdallah_world`,
 :mod:`~drake_coop.plant.planar_cell`,
 :mod:`~drake_coop.plant.arms_plant`, :mod:`~drake_coop.plant.fingers_world` (three fingers
 holding a sphere or box by frictional point contact).

@@ -11,10 +11,12 @@ point-contact grasp changes:
   grasp-time points in the object frame. Then, by default (``orientation_estimate:
   integrated``), the pose is integrated from Eq. (19)'s twist, because the fit is biased once
   the fingertips roll (measured: 6.9° behind at 29°; integrated, 0.05°).
+
   - Every tick, the contacts' object-frame points are re-expressed from that pose,
     c_i = Rᵀ(p_i − p). The law's estimate, fed R for every contact with grasp offsets (−c_i, I),
     then returns exactly that pose: p_O = mean(p_i − R c_i).
   - ``orientation_estimate: fit`` keeps the fit every tick, with the grasp-time points.
+
 * The velocity is ẏ = G⁺ J q̇ (Eq. 19) and the external wrench F = −Gᵀf − m ĝ (Eq. 18) with
   the point-contact G.
 * The contact Jacobians are taken at the sensed contact points on the distal links
@@ -29,8 +31,8 @@ point-contact grasp changes:
 
 Ports (papers' order, SI):
     arm_state (18): q1..q9 [rad], q̇ [rad/s].
-    grasp_forces (9), contact_points (9): from
-        :class:`~drake_coop.systems.contact_sensor.FingerContactSensor`.
+    grasp_forces (9), contact_points (9): from the
+    :class:`~drake_coop.systems.contact_sensor.FingerContactSensor`.
     desired_object_pose (6): p* [m], roll-pitch-yaw* [rad]. desired_wrench (6): F* [N, N·m].
     joint_reference (9) [rad]. desired_interaction_forces (3): f*_12, f*_23, f*_13 [N].
     actuation (9) [N·m] (held between ticks); interaction_forces (3) [N];

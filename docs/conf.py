@@ -1,0 +1,54 @@
+"""Sphinx configuration of the drake_coop documentation site (``make docs``)."""
+
+from docutils import nodes
+from docutils.parsers.rst import Directive
+
+project = "drake_coop"
+author = "the drake_coop developers"
+extensions = [
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.napoleon",
+    "sphinx.ext.mathjax",
+    "sphinx.ext.viewcode",
+]
+exclude_patterns = ["_build"]
+html_theme = "alabaster"
+html_title = "drake_coop"
+
+# API reference: one page per module, generated from the docstrings (docs/api/, not committed).
+autosummary_generate = True
+# A module documents what it defines; a package's re-exports are documented where they live.
+autodoc_default_options = {"members": True, "show-inheritance": True, "ignore-module-all": True}
+autodoc_member_order = "bysource"
+# The docstrings are Google style (Args/Returns/Raises/Attributes) plus "Ports:" on systems.
+napoleon_google_docstring = True
+napoleon_numpy_docstring = False
+napoleon_use_ivar = True  # Attributes as fields (NamedTuple fields are documented once)
+napoleon_custom_sections = [("Ports", "params_style")]
+# Names such as `object`, `status` or `N` are attributes of several classes: a short reference
+# to one of them is ambiguous, which is not an error in the text.
+suppress_warnings = ["ref.python"]
+
+
+class PydrakeSystem(Directive):
+    """Drake's ``.. pydrake_system::`` block (a system's name and ports, YAML), shown as the
+    literal block it is; Drake's own Sphinx extension is not a PyPI package."""
+
+    has_content = True
+
+    def run(self):
+        text = "\n".join(self.content)
+        return [nodes.literal_block(text, text)]
+
+
+def _bars(app, what, name, obj, options, lines):
+    """|x| in a docstring is a norm, not an RST substitution reference."""
+    for i, line in enumerate(lines):
+        if not line.lstrip().startswith(("|", "+-")):  # keep RST tables
+            lines[i] = line.replace("|", "\\|")
+
+
+def setup(app):
+    app.add_directive("pydrake_system", PydrakeSystem)
+    app.connect("autodoc-process-docstring", _bars)
