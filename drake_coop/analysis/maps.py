@@ -77,7 +77,7 @@ def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: b
         {"stable", "max_real_part", "residual", "stable_with_scenario_integrator" (None for
         continuous maps, or when the scenario's step fails over one period),
         "min_damping_ratio" (of the decaying non-structural modes, None if none),
-        "eigenvalues" (every mode's, complex), "conditions" (the controller's analytic
+        "conditions" (the controller's analytic
         conditions, {name: {"ok", "margin"}}, e.g. Szewczyk Eq. (25))}.
     """
     from drake_coop.analysis.analyze import ANALYSIS_REFINEMENT, integrator_setup
@@ -118,7 +118,6 @@ def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: b
             "residual": float(model.equilibrium_residual),
             "stable_with_scenario_integrator": own,
             "min_damping_ratio": rep.min_damping_ratio,
-            "eigenvalues": [complex(m.eigenvalue) for m in rep.modes],
             "conditions": dict(built.setup.stability_conditions),
         }
     s = analysis_scenario(scenario)
@@ -136,7 +135,6 @@ def point_stability(scenario, seed_state, *, expected_zeros: int = 0, sampled: b
         "residual": float(residual),
         "stable_with_scenario_integrator": None,
         "min_damping_ratio": rep.min_damping_ratio,
-        "eigenvalues": [complex(m.eigenvalue) for m in rep.modes],
         "conditions": dict(built.setup.stability_conditions),
     }
 

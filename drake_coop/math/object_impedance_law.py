@@ -236,7 +236,8 @@ class ObjectImpedanceLaw:
         (24,), for an arm state ``s`` with M, c, J, Jdot_qdot, q, v, p, R (see the per-tick
         methods below); what the compiled tick computes in one call."""
         p_O, R_O, ydot, F = self.estimate(s.p, s.R, s.J, s.v, f)
-        a_rel, fij, rates = self.interaction(s.p, f, f_ref, xi, s.J @ s.v)
+        twists = s.J @ s.v if (self.k_v > 0.0 or self.k_w > 0.0) else None
+        a_rel, fij, rates = self.interaction(s.p, f, f_ref, xi, twists)
         qdd_ns = self.null_space_acceleration(s.M, s.J, s.v, s.q, q_ref, f)
         tau = self.torque(
             s.M, s.c, s.J, s.Jdot_qdot, s.v, f, s.p, p_O, R_O, ydot, F, x_des, F_des, qdd_ns, a_rel

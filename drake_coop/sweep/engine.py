@@ -546,12 +546,11 @@ def evaluate_scenarios(
         for i, k in enumerate(keys)
     ]
     bar = _Progress(len(tasks), 0, progress)
-    own_cluster = None
-    own_client = client is None
-    if own_client:
-        client, own_cluster, _ = _client(workers, scheduler, len(tasks))
     rows: dict = {}
-    try:
+    with contextlib.ExitStack() as stack:
+        if client is None:
+            client = stack.enter_context(dask_client(workers, scheduler, len(tasks)))
+        stack.callback(bar.close)
         # keys unique to this call: a client reused for several jobs (tune's rounds) would
         # otherwise hand a new task an earlier task's result under the same key
         token = uuid.uuid4().hex[:12]
@@ -572,12 +571,6 @@ def evaluate_scenarios(
                 }
             rows[keys[pid]] = row
             bar.step()
-    finally:
-        bar.close()
-        if own_client:
-            client.close()
-        if own_cluster is not None:
-            own_cluster.close()
     return rows
 
 
