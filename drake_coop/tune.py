@@ -35,6 +35,7 @@ import json
 import math
 import pathlib
 import re
+import shutil
 from typing import Any
 
 import numpy as np
@@ -335,7 +336,6 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
     from drake_coop.analysis.analyze import analyze
     from drake_coop.analysis.maps import equilibrium_state
     from drake_coop.runner.criteria import criteria_met
-    from drake_coop.runner.report import evaluate
     from drake_coop.sweep.spec import apply_values, get_key
 
     if progress:
@@ -388,12 +388,13 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
         units = np.clip(centre + spread * rng.standard_normal((n, d)), 0.0, 1.0)
         search.run_round(list(units), r)
     ranked = search.ranked(start_u if inside else None)
-    # the best points in order, until one meets the scenario's criteria in simulation
-    chosen, verified = None, []
+    # the best points in order, until one meets the scenario's criteria in simulation; each run
+    # goes to after/ (a run folder, replaced by the next candidate's), the chosen one's stays
+    chosen, chosen_run, verified = None, None, []
     for entry in ranked[:MAX_VERIFIED]:
         candidate = apply_values(scenario, entry["values"])
         try:
-            result = evaluate(candidate)
+            result = _run_into(candidate, tmp / "after")
         except DrakeCoopError as err:
             verified.append({"values": entry["values"], "status": "failed", "error": str(err)})
             continue
@@ -407,7 +408,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
             }
         )
         if ok:
-            chosen = entry
+            chosen, chosen_run = entry, result
             break
     report: dict[str, Any] = {
         "scenario": scenario.name,
@@ -431,6 +432,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
             "in simulation"
         )
         report["error"] = reason
+        shutil.rmtree(tmp / "after", ignore_errors=True)  # a rejected candidate's run
         _write_json(tmp / "tune.json", report)
         _commit(tmp, out_dir, kept)
         raise ConfigError(
@@ -441,7 +443,7 @@ def _tune(scenario, params, out_dir, tmp, objective, budget, seed, client, progr
     after_analysis = analyze(tuned, out_dir=tmp / "after_analysis")
     report["status"] = "tuned"
     report["after"] = _summary(after_analysis, chosen["values"], objective)
-    report["after_run"] = _run_summary(_run_into(tuned, tmp / "after"))
+    report["after_run"] = _run_summary(chosen_run or {})
     (tmp / "tuned.yaml").write_text(_tuned_text(scenario, tuned, report))
     _pole_plots(tmp / "poles.png", before_analysis, after_analysis, scenario.name)
     _step_responses(tmp / "step_responses.png", tmp, scenario.name)

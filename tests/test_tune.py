@@ -122,6 +122,10 @@ def test_tune_damps_the_humanoid_transport_and_keeps_its_criteria(tmp_path):
     for name in ("tuned.yaml", "tune.json", "report.md", "poles.png", "step_responses.png"):
         assert (out / name).stat().st_size > 0
     assert json.loads((out / "tune.json").read_text())["status"] == "tuned"
+    for run in ("before", "after"):  # the two runs overlaid in step_responses.png
+        assert json.loads((out / run / "metrics.json").read_text())["status"] == "completed"
+    after = json.loads((out / "after" / "metrics.json").read_text())
+    assert after["criteria_met"] is report["after_run"]["criteria_met"] is True
     tuned = load_scenario(str(out / "tuned.yaml"))  # a scenario file every command reads
     for key in (SHEAR, TWIST):
         assert get_key(tuned, key) == pytest.approx(report["after"]["values"][key])
