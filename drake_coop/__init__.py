@@ -12,4 +12,13 @@ from drake_coop.errors import DrakeCoopError
 
 __version__ = "0.1.0"
 
-__all__ = ["DrakeCoopError", "__version__"]
+__all__ = ["DrakeCoopError", "__version__", "live"]
+
+
+def live(scenario, meshcat=None, **kwargs):
+    """A live Meshcat session of ``scenario`` (a Scenario, a scenario file or a name in
+    diagrams/): :func:`drake_coop.runner.live.live` (keyword arguments ``realtime_rate``,
+    ``progress``); the notebook entry point of ``drake-coop live``."""
+    from drake_coop.runner.live import live as _live
+
+    return _live(scenario, meshcat, **kwargs)

@@ -140,6 +140,52 @@ def cmd_run(args) -> int:
     return 0
 
 
+def cmd_live(args) -> int:
+    """Runs a scenario live in Meshcat (:mod:`drake_coop.runner.live`) until Stop, Ctrl-C or
+    ``--duration``, then keeps the session in ``--out`` (default out/<name>_live) as a run's."""
+    from drake_coop.errors import exit_code
+    from drake_coop.runner.build import preflight
+    from drake_coop.runner.live import BUTTONS, LiveSession
+    from drake_coop.runner.output import check_output
+    from drake_coop.runner.simulate import check_duration
+    from drake_coop.scenario import load_scenario
+    from drake_coop.viz import check_meshcat_port, start_meshcat
+
+    if args.duration is not None:
+        check_duration(args.duration)
+    if args.meshcat_port is not None:
+        check_meshcat_port(args.meshcat_port)
+    scenario = load_scenario(args.scenario)
+    out = _out(args, f"{_safe(scenario.name)}_live")
+    check_output(out)
+    world = preflight(scenario)
+    mc = start_meshcat(args.meshcat_port)
+    print(f"live {scenario.name}: {scenario.description}", flush=True)
+    for note in world.notes:
+        print(f"  world: {note}", flush=True)
+    session = LiveSession(scenario, mc, realtime_rate=args.realtime_rate, progress=True)
+    keys = ", ".join(f"{label} [{key}]" for label, key in BUTTONS.values())
+    print(f"open {mc.web_url()} (controls: {keys}); Ctrl-C also ends the session", flush=True)
+    session.run(args.duration)
+    result = session.close(out)
+    print(_table([(k, _fmt(result[k])) for k in _LIVE_SHOWN if k in result]))
+    print(f"session kept in {out}/ (replay.html, signals.npz, metrics.json)")
+    if session.frozen is not None:
+        print(f"drake-coop: the session ended stopped: {session.frozen}", file=sys.stderr)
+        return exit_code(session.frozen)
+    return 0
+
+
+_LIVE_SHOWN = (
+    "status",
+    "sim_time_s",
+    "wall_time_s",
+    "real_time_factor",
+    "object_position_error_final_m",
+    "interaction_force_final_N",
+)
+
+
 _NOT_SHOWN = (
     "files",
     "scenario",
@@ -469,6 +515,26 @@ def main(argv=None) -> int:
         help="Meshcat's HTTP port (default: the first free one from 7000; 0: any free port)",
     )
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser(
+        "live", help="run a scenario live in Meshcat: move its target, squeeze, joints; push it"
+    )
+    p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
+    p.add_argument("--out", help="where the session is kept (default out/<scenario>_live)")
+    p.add_argument(
+        "--meshcat-port",
+        type=int,
+        help="Meshcat's HTTP port (default: the first free one from 7000; 0: any free port)",
+    )
+    p.add_argument(
+        "--duration", type=float, help="end after this simulated time [s] (default: at Stop)"
+    )
+    p.add_argument(
+        "--realtime-rate",
+        type=float,
+        default=1.0,
+        help="the simulator's target real-time rate (default 1; 0: as fast as it goes)",
+    )
+    p.set_defaults(func=cmd_live)
     p = sub.add_parser(
         "analyze", help="linearize a scenario's closed loop at its equilibrium and report stability"
     )

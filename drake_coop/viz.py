@@ -26,23 +26,65 @@ ARROW_RADIUS = 0.006  # [m]
 HEAD_LENGTH = 0.03  # [m]
 
 
-#: The camera looks at the world's bounding box from this direction (right, front, above) ...
-CAMERA_DIRECTION = np.array([0.55, 0.75, 0.35])
+#: The camera looks at the world from its front (from the arms' bases towards the object),
+#: turned this much about the vertical for a three-quarter view [rad] ...
+CAMERA_AZIMUTH_RAD = np.deg2rad(30.0)
+#: ... from this elevation above the horizontal [rad] (a planar world, whose object moves in
+#: the horizontal plane, from CAMERA_PLANAR_ELEVATION_RAD) ...
+CAMERA_ELEVATION_RAD = np.deg2rad(25.0)
+CAMERA_PLANAR_ELEVATION_RAD = np.deg2rad(60.0)
 #: ... from this many times the box's largest extent away (at least CAMERA_MIN_DISTANCE) [m].
 CAMERA_DISTANCE_FACTOR = 1.6
 CAMERA_MIN_DISTANCE = 0.25
+#: Fallback front when the world gives none (no arms, the object above their bases).
+CAMERA_DEFAULT_FRONT = np.array([1.0, 0.0])
+
+
+def world_front(handles) -> np.ndarray:
+    """The world's front, a horizontal unit vector (x, y): from the arms' bases' centroid
+    towards the object at the default pose; when the object sits over the centroid (arms
+    facing each other around it), perpendicular to the line through the bases, on the +x side
+    (else +y). Read from the world's structure: each arm's base is the parent body of its
+    first joint."""
+    plant = handles.plant
+    ctx = plant.CreateDefaultContext()
+    bases = []
+    for sl in handles.arms.values():
+        joints = handles.arm_joints[sl]
+        if joints:
+            bases.append(plant.EvalBodyPoseInWorld(ctx, joints[0].parent_body()).translation())
+    if not bases:
+        return CAMERA_DEFAULT_FRONT.copy()
+    B = np.array(bases)[:, :2]
+    p_obj = plant.EvalBodyPoseInWorld(ctx, handles.object_body).translation()[:2]
+    spread = float(np.max(np.ptp(B, axis=0))) if len(B) > 1 else 0.0
+    front = p_obj - B.mean(axis=0)
+    if np.linalg.norm(front) > 0.1 * max(spread, 1e-3):
+        return front / np.linalg.norm(front)
+    if spread <= 1e-9:
+        return CAMERA_DEFAULT_FRONT.copy()
+    line = B[np.argmax(np.linalg.norm(B - B[0], axis=1))] - B[0]
+    perp = np.array([-line[1], line[0]]) / np.linalg.norm(line)
+    key = perp[0] if abs(perp[0]) > 1e-9 else perp[1]
+    return perp if key > 0 else -perp
 
 
 def camera_pose(handles) -> tuple[np.ndarray, np.ndarray]:
-    """(position, target) of a camera framing the world: the target is the centre of the box of
-    the bodies' origins and the object at the default pose, the camera along
-    :data:`CAMERA_DIRECTION` at :data:`CAMERA_DISTANCE_FACTOR` times its largest extent."""
+    """(position, target) of a camera facing the robot: the target is the centre of the box of
+    the bodies' origins and the object at the default pose; the camera stands in front of the
+    world (:func:`world_front`), turned by :data:`CAMERA_AZIMUTH_RAD`, raised by
+    :data:`CAMERA_ELEVATION_RAD`, at :data:`CAMERA_DISTANCE_FACTOR` times the box's largest
+    extent."""
     from drake_coop.plant.directives_world import world_bounding_box
 
     lo, hi = world_bounding_box(handles)
     target = 0.5 * (lo + hi)
     d = max(CAMERA_MIN_DISTANCE, CAMERA_DISTANCE_FACTOR * float(np.max(hi - lo)))
-    u = CAMERA_DIRECTION / np.linalg.norm(CAMERA_DIRECTION)
+    f = world_front(handles)
+    c, s = np.cos(CAMERA_AZIMUTH_RAD), np.sin(CAMERA_AZIMUTH_RAD)
+    h = np.array([c * f[0] - s * f[1], s * f[0] + c * f[1]])
+    el = CAMERA_PLANAR_ELEVATION_RAD if handles.planar else CAMERA_ELEVATION_RAD
+    u = np.r_[np.cos(el) * h, np.sin(el)]
     return target + d * u, target
 
 
@@ -111,6 +153,38 @@ def _arrow_pose(p, f):
     return RigidTransform(RotationMatrix.MakeFromOneVector(z, 2), p), n
 
 
+def add_force_arrow_objects(meshcat: Meshcat, names) -> None:
+    """Creates one arrow (shaft and head) per contact under ``/grasp_forces/<name>``."""
+    for name in names:
+        root = f"/grasp_forces/{name}"
+        meshcat.SetObject(f"{root}/shaft", Cylinder(ARROW_RADIUS, 1.0), ARROW_RGBA)
+        meshcat.SetObject(
+            f"{root}/head",
+            MeshcatCone(HEAD_LENGTH, 2.5 * ARROW_RADIUS, 2.5 * ARROW_RADIUS),
+            ARROW_RGBA,
+        )
+
+
+def set_force_arrows(meshcat: Meshcat, points, forces, names, scale: float, time=None) -> None:
+    """Places the arrows of :func:`add_force_arrow_objects` for one sample: at ``points``
+    (k, 3) [m] along ``forces`` (k, 3) [N], ``scale`` [m/N]; into the recording at ``time``
+    [s], or live when ``time`` is None."""
+    t = None if time is None else float(time)
+    for i, name in enumerate(names):
+        root = f"/grasp_forces/{name}"
+        X, n = _arrow_pose(points[i], forces[i])
+        L = max(n * scale, 1e-4)
+        meshcat.SetTransform(root, X, t)
+        meshcat.SetTransform(f"{root}/shaft", RigidTransform([0.0, 0.0, L / 2]), t)
+        meshcat.SetProperty(f"{root}/shaft", "scale", [1.0, 1.0, L], t)
+        # MeshcatCone's apex is at its origin and it opens along +z: flip it to point along +z.
+        meshcat.SetTransform(
+            f"{root}/head",
+            RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, L + HEAD_LENGTH]),
+            t,
+        )
+
+
 def add_force_arrows(meshcat: Meshcat, times, contact_points, forces, names, scale: float) -> None:
     """Records arrows for the grasp forces into the active recording.
 
@@ -121,28 +195,9 @@ def add_force_arrows(meshcat: Meshcat, times, contact_points, forces, names, sca
         names: k contact names.
         scale: arrow length per newton [m/N].
     """
-    for name in names:
-        root = f"/grasp_forces/{name}"
-        meshcat.SetObject(f"{root}/shaft", Cylinder(ARROW_RADIUS, 1.0), ARROW_RGBA)
-        meshcat.SetObject(
-            f"{root}/head",
-            MeshcatCone(HEAD_LENGTH, 2.5 * ARROW_RADIUS, 2.5 * ARROW_RADIUS),
-            ARROW_RGBA,
-        )
+    add_force_arrow_objects(meshcat, names)
     for t, P, F in zip(times, contact_points, forces):
-        for i, name in enumerate(names):
-            root = f"/grasp_forces/{name}"
-            X, n = _arrow_pose(P[i], F[i])
-            L = max(n * scale, 1e-4)
-            meshcat.SetTransform(root, X, float(t))
-            meshcat.SetTransform(f"{root}/shaft", RigidTransform([0.0, 0.0, L / 2]), float(t))
-            meshcat.SetProperty(f"{root}/shaft", "scale", [1.0, 1.0, L], float(t))
-            # MeshcatCone's apex is at its origin and it opens along +z: flip it to point along +z.
-            meshcat.SetTransform(
-                f"{root}/head",
-                RigidTransform(RotationMatrix.MakeXRotation(np.pi), [0.0, 0.0, L + HEAD_LENGTH]),
-                float(t),
-            )
+        set_force_arrows(meshcat, P, F, names, scale, t)
 
 
 CONE_RGBA = Rgba(0.2, 0.8, 0.3, 0.35)
@@ -164,15 +219,28 @@ def add_friction_cones(
         mu: the friction coefficient. height: the cones' height [m].
     """
     k = np.shape(contact_points)[1]
+    add_friction_cone_objects(meshcat, k, mu, height)
+    for t, P, N, C in zip(times, contact_points, normals, in_contact):
+        set_friction_cones(meshcat, P, N, C, t)
+
+
+def add_friction_cone_objects(meshcat: Meshcat, k: int, mu: float, height: float) -> None:
+    """Creates ``k`` friction cones (half-angle atan ``mu``, ``height`` [m])."""
     for i in range(k):
         meshcat.SetObject(
             f"/friction_cones/{i}", MeshcatCone(height, mu * height, mu * height), CONE_RGBA
         )
-    for t, P, N, C in zip(times, contact_points, normals, in_contact):
-        for i in range(k):
-            path = f"/friction_cones/{i}"
-            visible = bool(C[i] > 0.5) and float(np.linalg.norm(N[i])) > 0.5
-            meshcat.SetProperty(path, "visible", visible, float(t))
-            if visible:
-                R = RotationMatrix.MakeFromOneVector(-np.asarray(N[i], float), 2)
-                meshcat.SetTransform(path, RigidTransform(R, P[i]), float(t))
+
+
+def set_friction_cones(meshcat: Meshcat, points, normals, in_contact, time=None) -> None:
+    """Places the cones of :func:`add_friction_cone_objects` for one sample (points and
+    outward normals (k, 3), in-contact flags (k,)); into the recording at ``time`` [s], or
+    live when ``time`` is None."""
+    t = None if time is None else float(time)
+    for i in range(len(points)):
+        path = f"/friction_cones/{i}"
+        visible = bool(in_contact[i] > 0.5) and float(np.linalg.norm(normals[i])) > 0.5
+        meshcat.SetProperty(path, "visible", visible, t)
+        if visible:
+            R = RotationMatrix.MakeFromOneVector(-np.asarray(normals[i], float), 2)
+            meshcat.SetTransform(path, RigidTransform(R, points[i]), t)

@@ -10,7 +10,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.controllers.spec import (
+    AddRequest,
+    ControllerSetup,
+    ControllerSpec,
+    LiveControl,
+    constant_source,
+)
 from drake_coop.errors import ConfigError
 from drake_coop.math import stability
 from drake_coop.math.distributed_planner import measured_internal_force
@@ -95,9 +101,20 @@ class DistributedImpedanceSpec(ControllerSpec):
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
-        b.Connect(src.get_output_port_value(), ctrl.desired_object_state)
         b.Connect(
-            constant_source(b, [cfg.internal_force], "desired_internal_force"),
+            request.nudged(
+                src.get_output_port_value(),
+                "object_reference_nudge",
+                LiveControl("offset", ("nudge x", "nudge y", "nudge theta"), role="object_nudge"),
+            ),
+            ctrl.desired_object_state,
+        )
+        b.Connect(
+            request.reference(
+                "desired_internal_force",
+                [cfg.internal_force],
+                control=LiveControl("force", ("eta",), role="internal_force"),
+            ),
             ctrl.desired_internal_force,
         )
         if force_traj is not None:

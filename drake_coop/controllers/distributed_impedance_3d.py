@@ -13,7 +13,13 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.controllers._transport import transport_metrics, transport_path
-from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.controllers.spec import (
+    AddRequest,
+    ControllerSetup,
+    ControllerSpec,
+    LiveControl,
+    constant_source,
+)
 from drake_coop.errors import ConfigError
 from drake_coop.math import stability
 from drake_coop.systems.distributed_impedance_3d import (
@@ -116,9 +122,24 @@ class DistributedImpedance3dSpec(ControllerSpec):
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
-        b.Connect(src.get_output_port_value(), ctrl.desired_object_state)
         b.Connect(
-            constant_source(b, [cfg.internal_force], "desired_internal_force"),
+            request.nudged(
+                src.get_output_port_value(),
+                "object_reference_nudge",
+                LiveControl(
+                    "offset",
+                    ("nudge x", "nudge y", "nudge z", "nudge roll", "nudge pitch", "nudge yaw"),
+                    role="object_nudge",
+                ),
+            ),
+            ctrl.desired_object_state,
+        )
+        b.Connect(
+            request.reference(
+                "desired_internal_force",
+                [cfg.internal_force],
+                control=LiveControl("force", ("eta",), role="internal_force"),
+            ),
             ctrl.desired_internal_force,
         )
         b.Connect(

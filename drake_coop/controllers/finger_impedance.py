@@ -19,7 +19,14 @@ import typing
 import numpy as np
 from pydrake.math import RollPitchYaw
 
-from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.controllers.spec import (
+    TASK_ENTRIES,
+    AddRequest,
+    ControllerSetup,
+    ControllerSpec,
+    LiveControl,
+    constant_source,
+)
 from drake_coop.errors import ConfigError
 from drake_coop.math.grasp import interaction_forces
 from drake_coop.math.trajectories import PiecewiseQuintic
@@ -203,7 +210,16 @@ class FingerImpedanceSpec(ControllerSpec):
                 return traj.value(t)[0]
         else:
             b.Connect(
-                constant_source(b, x0, "desired_object_pose"),
+                request.reference(
+                    "desired_object_pose",
+                    x0,
+                    control=LiveControl(
+                        "pose",
+                        ("x", "y", "z", "roll", "pitch", "yaw"),
+                        entries=TASK_ENTRIES[cfg.task],
+                        role="object_pose",
+                    ),
+                ),
                 ctrl.get_input_port_desired_object_pose(),
             )
 
@@ -250,7 +266,15 @@ class FingerImpedanceSpec(ControllerSpec):
                 else cfg.interaction_force_reference * pattern
             )
             b.Connect(
-                constant_source(b, refs_ij, "desired_interaction_forces"),
+                request.reference(
+                    "desired_interaction_forces",
+                    refs_ij,
+                    control=LiveControl(
+                        "force",
+                        tuple(f"f*_{k}" for k in range(len(refs_ij))),
+                        role="internal_force",
+                    ),
+                ),
                 ctrl.get_input_port_desired_interaction_forces(),
             )
             f_ref = refs_ij

@@ -12,7 +12,7 @@ import dataclasses as dc
 import numpy as np
 
 from drake_coop._schema import check_types
-from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, constant_source
+from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, LiveControl
 from drake_coop.errors import ConfigError
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems.joint_pd import JointPdController
@@ -77,7 +77,16 @@ class JointPdSpec(ControllerSpec):
         b.Connect(request.arm_state_port, ctrl.get_input_port_arm_state())
         b.Connect(request.grasp_forces(), ctrl.get_input_port_grasp_forces())
         b.Connect(
-            constant_source(b, q_ref, "joint_reference"), ctrl.get_input_port_desired_positions()
+            request.reference(
+                "joint_reference",
+                q_ref,
+                control=LiveControl(
+                    "joints",
+                    tuple(world.joint_names),
+                    role="joint_reference",
+                ),
+            ),
+            ctrl.get_input_port_desired_positions(),
         )
         b.Connect(ctrl.get_output_port_actuation(), request.actuation())
         refs = {i: float(np.rad2deg(r)) for i, r in enumerate(q_ref)} if cfg.q_ref_deg else {}

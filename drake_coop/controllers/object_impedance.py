@@ -13,11 +13,12 @@ from pydrake.math import RollPitchYaw
 
 from drake_coop.controllers._transport import transport_metrics, transport_path
 from drake_coop.controllers.spec import (
+    TASK_ENTRIES,
     AddRequest,
     ControllerSetup,
     ControllerSpec,
+    LiveControl,
     constant_source,
-    shaped_step_source,
 )
 from drake_coop.errors import ConfigError
 from drake_coop.math import null_space, numerical_rank
@@ -123,23 +124,51 @@ class ObjectImpedanceSpec(ControllerSpec):
             b.Connect(ref.get_output_port_desired_wrench(), ctrl.desired_wrench)
         else:
             b.Connect(
-                constant_source(b, np.r_[p_des, rpy_des], "desired_object_pose"),
+                request.reference(
+                    "desired_object_pose",
+                    np.r_[p_des, rpy_des],
+                    control=LiveControl(
+                        "pose",
+                        ("x", "y", "z", "roll", "pitch", "yaw"),
+                        entries=TASK_ENTRIES[cfg.task],
+                        role="object_pose",
+                    ),
+                ),
                 ctrl.desired_object_pose,
             )
             b.Connect(constant_source(b, F_des, "desired_wrench"), ctrl.desired_wrench)
-        b.Connect(constant_source(b, q_ref, "joint_reference"), ctrl.joint_reference)
+        refs = {names.index(n): float(v) for n, v in cfg.joint_reference_deg.items()}
+        stiffened = tuple(i for i, n in enumerate(names) if cfg.joint_stiffness.get(n, 0.0) != 0.0)
+        b.Connect(
+            request.reference(
+                "joint_reference",
+                q_ref,
+                control=LiveControl(
+                    "joints",
+                    tuple(names[i] for i in stiffened),
+                    entries=stiffened,
+                    role="joint_reference",
+                )
+                if stiffened
+                else None,
+            ),
+            ctrl.joint_reference,
+        )
         n_pairs = ctrl.desired_interaction_forces.size()
         b.Connect(
-            shaped_step_source(
-                b,
-                [cfg.interaction_force_reference] * n_pairs,
-                cfg.interaction_force_prefilter_s,
+            request.reference(
                 "desired_interaction_forces",
+                [cfg.interaction_force_reference] * n_pairs,
+                tau=cfg.interaction_force_prefilter_s,
                 start=request.scenario.contact_preload,  # from the squeeze the grasp starts with
+                control=LiveControl(
+                    "force",
+                    tuple(f"f*_{i + 1}{i + 2}" for i in range(n_pairs)),
+                    role="internal_force",
+                ),
             ),
             ctrl.desired_interaction_forces,
         )
-        refs = {names.index(n): float(v) for n, v in cfg.joint_reference_deg.items()}
         model = ctrl.arm_model if ctrl.arm_model is not None else ctrl.kinematics.model
         null = _null_space(ctrl.law, model, q0)  # at the start pose
         stiffness = np.diag(cfg.object_gains().stiffness)

@@ -29,7 +29,15 @@ import numpy as np
 
 from drake_coop.errors import ConfigError
 
-__all__ = ["AddRequest", "ControllerSetup", "ControllerSpec", "ScenarioLike", "constant_source"]
+__all__ = [
+    "AddRequest",
+    "ControllerSetup",
+    "ControllerSpec",
+    "LiveControl",
+    "ScenarioLike",
+    "TASK_ENTRIES",
+    "constant_source",
+]
 
 
 class ScenarioLike(Protocol):
@@ -44,6 +52,33 @@ class ScenarioLike(Protocol):
 
     @property
     def contact_preload(self) -> float: ...
+
+
+#: The entries of a desired object pose (x, y, z, roll, pitch, yaw) each primary task controls.
+TASK_ENTRIES = {"pose": (0, 1, 2, 3, 4, 5), "position": (0, 1, 2), "orientation": (3, 4, 5)}
+
+
+@dc.dataclass(frozen=True)
+class LiveControl:
+    """How a live session (``drake-coop live``) presents one reference to its user.
+
+    Attributes:
+        kind: "pose" (x, y, z [m], roll, pitch, yaw [rad]: Meshcat pose sliders), "force"
+            (one slider per entry [N]), "joints" (a slider per named entry [deg] in the
+            session, [rad] in the reference) or "offset" (a nudge of a moving reference).
+        labels: one name per entry (slider names), or per controlled entry with ``entries``.
+        entries: the entries that get a control (default: all).
+        span: the sliders' half range around the initial value ([m] for a pose's position,
+            [N], [deg] or the offset's unit); 0: the live session's default for the kind.
+        role: what the entry means for the session's readout and tests: "object_pose",
+            "internal_force", "joint_reference" or "object_nudge".
+    """
+
+    kind: str
+    labels: tuple = ()
+    entries: tuple | None = None
+    span: float = 0.0
+    role: str = ""
 
 
 @dc.dataclass
@@ -63,6 +98,10 @@ class AddRequest:
             order (arm joints, papers' order); None = the plant's actuation input.
         effort_limits: the controller saturates its torques at its arm model's effort limits
             (False for linear analysis, whose world has none either).
+        references: where the controller's references come from (:meth:`reference`,
+            :meth:`nudged`): None = constant sources and fixed trajectories (a run); a live
+            session's board (:class:`drake_coop.runner.live_inputs.LiveInputs`) makes them
+            sources a user moves while the controller runs.
     """
 
     builder: Any
@@ -74,6 +113,36 @@ class AddRequest:
     grasp_forces_port: Any = None
     actuation_port: Any = None
     effort_limits: bool = True
+    references: Any = None
+
+    def reference(self, name: str, value, *, tau: float = 0.0, start=None, control=None):
+        """Adds the source of one of the controller's references and returns its output port.
+
+        Args:
+            name: the source system's name (e.g. "desired_interaction_forces").
+            value: the reference, shape (n,).
+            tau: a critically damped second-order prefilter's time constant [s] from
+                ``start`` to ``value`` (:func:`shaped_step`); 0: the value from t = 0.
+            start: the prefilter's initial value (default ``value``).
+            control: what a live session lets the user move (:class:`LiveControl`); None:
+                the reference stays constant there too.
+        """
+        if self.references is not None:
+            return self.references.reference(
+                self.builder, name, value, tau=tau, start=start, control=control
+            )
+        if tau > 0.0:
+            return shaped_step_source(
+                self.builder, value, tau, name, start=value if start is None else start
+            )
+        return constant_source(self.builder, value, name)
+
+    def nudged(self, port, name: str, control: LiveControl):
+        """``port`` (a desired object state: the pose first) with an offset a live session's
+        user moves (``control``, its ``size`` leading entries); ``port`` itself in a run."""
+        if self.references is None:
+            return port
+        return self.references.nudged(self.builder, port, name, control)
 
     def grasp_forces(self):
         """The grasp-force port to connect to the controller."""

@@ -64,15 +64,21 @@ class Built:
     meshcat: Any = None
     safety: Safety = dc.field(default_factory=Safety)
     effort_limits: Any = None
+    live: Any = None
 
 
-def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
+def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) -> Built:
     """Builds the scenario's diagram (world, force sensor, safety layer, controller, loggers,
     optional Meshcat).
 
     ``loggers=False`` leaves out the signal loggers, the safety layer and the measurement-only
     systems, and the actuator effort limits (linear analysis: every system must convert to
     AutoDiffXd, and a saturated loop has no local linearization).
+
+    ``live`` (a :class:`~drake_coop.runner.live_inputs.LiveInputs`, for ``drake-coop live``)
+    makes the controller's references live sources, adds a live push on the object in place of
+    the scenario's step disturbance and a live bias on the grasp-force sensor; the run guard
+    then compares the object with the live target.
     """
     builder = DiagramBuilder()
     ctrl = scenario.controller
@@ -89,7 +95,7 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
     grasp_port, actuation_port = None, None
     if loggers:
         grasp_port, actuation_port = _add_sensor_safety(
-            builder, scenario, handles, sensor, selector, safety, limits
+            builder, scenario, handles, sensor, selector, safety, limits, live
         )
     setup = ctrl.spec.add(
         AddRequest(
@@ -102,11 +108,13 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
             grasp_forces_port=grasp_port,
             actuation_port=actuation_port,
             effort_limits=loggers,
+            references=live,
         )
     )
+    push_force = live.add_push(builder, handles) if live is not None else None
     if loggers:
-        _add_monitors(builder, scenario, handles, sensor, selector, setup, safety)
-    if scenario.disturbance.enabled:
+        _add_monitors(builder, scenario, handles, sensor, selector, setup, safety, live, push_force)
+    if scenario.disturbance.enabled and live is None:
         from drake_coop.systems.disturbance import ObjectWrenchDisturbance
 
         dist = builder.AddSystem(
@@ -161,7 +169,7 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True) -> Built:
         viz.add_visualizer(builder, handles.scene_graph, meshcat, scenario.visualization.frame_rate)
     diagram = builder.Build()
     diagram.set_name(scenario.name or "scenario")
-    return Built(scenario, diagram, handles, sensor, setup, logs, meshcat, safety, limits)
+    return Built(scenario, diagram, handles, sensor, setup, logs, meshcat, safety, limits, live)
 
 
 def _checked_world(builder, scenario, *, effort_limits: bool) -> WorldHandles:
@@ -206,9 +214,10 @@ def _arm_effort_limits(handles) -> np.ndarray:
     return np.array(out)
 
 
-def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, limits):
-    """Fault injection and validation of the grasp forces, and the brake; returns the grasp
-    force port and the actuation port the controller connects to."""
+def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, limits, live):
+    """Fault injection (and a live session's sensor bias) and validation of the grasp forces,
+    and the brake; returns the grasp force port and the actuation port the controller connects
+    to."""
     from drake_coop.systems.faults import FaultInjector, SafeBrake, SensorValidator
 
     cfg = scenario.safety
@@ -222,6 +231,8 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
         connect(builder, port, inj.get_input_port_clean())
         port = inj.get_output_port_faulty()
         safety.injector = inj
+    if live is not None:
+        port = live.add_sensor_bias(builder, port)
     ctrl = scenario.controller
     period = ctrl.control_period if ctrl.is_sampled else 0.0  # continuous: every step
     val = builder.AddSystem(
@@ -259,8 +270,9 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
     return val.get_output_port_validated(), actuation
 
 
-def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
-    """The run guard (true state and forces) and the force consistency monitor."""
+def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety, live, push_force):
+    """The run guard (true state and forces) and the force consistency monitor; a live
+    session's guard compares with the live target and its monitor knows the live push."""
     from drake_coop.systems.faults import ForceConsistencyMonitor
     from drake_coop.systems.run_guard import RunGuard
 
@@ -275,7 +287,9 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
                 cfg.limits(),
                 internal_force_scale=setup.internal_force_scale,
                 internal_force_reference=setup.internal_force_reference,
-                desired_object_position=setup.desired_object_position,
+                desired_object_position=setup.desired_object_position
+                if live is None
+                else live.desired_object_position(setup.desired_object_position),
                 per_step_event=False,  # run by simulate()'s monitor after every step
                 contact_state_size=(
                     sensor.get_output_port_contact_state().size() if fingers else None
@@ -312,7 +326,19 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety):
         )
         connect(builder, selector.get_output_port(), mon.get_input_port_arm_state())
         external = setup.external_force
-        if external is None and scenario.disturbance.enabled:
+        if push_force is not None:
+            # a live session's push is known to the simulation
+            if external is None:
+                external = push_force
+            else:
+                from pydrake.systems.primitives import Adder
+
+                add = builder.AddSystem(Adder(2, 3))
+                add.set_name("known_external_force")
+                builder.Connect(external, add.get_input_port(0))
+                builder.Connect(push_force, add.get_input_port(1))
+                external = add.get_output_port()
+        elif external is None and scenario.disturbance.enabled:
             # the scenario's step push on the object is known to the simulation
             external = _step_force_source(builder, scenario)
         if external is not None:

@@ -326,12 +326,25 @@ def _run_into(scenario, tmp, out_dir, duration, mc, progress) -> dict:
         if err.signals is None:
             raise
         stop, sig = err, err.signals
+    return write_run(built, sig, stop, tmp, out_dir, mc)
+
+
+def write_run(built: Built, sig: dict, stop, tmp, out_dir, mc, extra: dict | None = None) -> dict:
+    """Writes a finished (or stopped) run's outputs into ``tmp``: metrics.json (with ``extra``
+    merged in), signals.npz, the plots and, with Meshcat ``mc`` recording, replay.html (the
+    grasp-force arrows and friction cones added to the recording). Returns the metrics dict;
+    re-raises ``stop`` (a SafetyStop or Interrupted, ``stop.result`` set) after writing.
+    ``drake-coop run`` and ``drake-coop live`` write their folders through it."""
+    out_dir = pathlib.Path(out_dir)
+    scenario = built.scenario
     with deferred():  # outputs written whole: a signal here is acted on after the commit
         result: dict[str, Any] = {"status": "completed" if stop is None else stop.status}
         result.update(_stopped_metrics(built, sig, stop))
         result.update(_safety_metrics(built))
         result["stop"] = stop.record() if stop is not None else None
         _add_criteria(scenario, result)
+        if extra:
+            result.update(extra)
         if isinstance(stop, Interrupted):
             # the user is waiting: the metrics and signals so far, no plots or replay
             np.savez_compressed(

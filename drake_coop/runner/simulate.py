@@ -26,7 +26,15 @@ from drake_coop.math.grasp import interaction_force
 from drake_coop.runner.build import Built
 from drake_coop.scenario import FIXED_STEP_INTEGRATORS
 
-__all__ = ["check_duration", "configure_integrator", "make_simulator", "signals", "simulate"]
+__all__ = [
+    "as_divergence",
+    "check_duration",
+    "configure_integrator",
+    "make_simulator",
+    "safety_status",
+    "signals",
+    "simulate",
+]
 
 
 def configure_integrator(simulator, simulation, refine: int = 1) -> None:
@@ -64,6 +72,22 @@ def check_duration(duration) -> float:
     return d
 
 
+def safety_status(safety, root_context) -> EventStatus:
+    """The safety layer after a step (for a simulator monitor): the run guard, the consistency
+    monitor (every period), and the stops the sensor validator recorded during the step;
+    ReachedTermination at the first stop, else Succeeded."""
+    if safety.guard is not None:
+        status = safety.guard.check(root_context)
+        if safety.guard.violation is not None:
+            return status
+    if safety.monitor is not None:
+        safety.monitor.check(root_context)
+    for s in (safety.validator, safety.monitor):
+        if s is not None and s.stop is not None:
+            return EventStatus.ReachedTermination(s, str(s.stop))
+    return EventStatus.Succeeded()
+
+
 def simulate(built: Built, *, duration: float | None = None, progress: bool = True) -> dict:
     """Simulates and returns the logged signals (see :func:`signals`), with wall time and RTF.
 
@@ -90,17 +114,9 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     def monitor(root_context):
         if pending() is not None:  # SIGINT/SIGTERM (drake_coop._interrupt): end the run here
             return EventStatus.ReachedTermination(None, "interrupted")
-        # the safety layer, after every step: the run guard, the consistency monitor (every
-        # period), and the stops the sensor validator recorded during the step
-        if safety.guard is not None:
-            status = safety.guard.check(root_context)
-            if safety.guard.violation is not None:
-                return status
-        if safety.monitor is not None:
-            safety.monitor.check(root_context)
-        for s in (safety.validator, safety.monitor):
-            if s is not None and s.stop is not None:
-                return EventStatus.ReachedTermination(s, str(s.stop))
+        status = safety_status(safety, root_context)
+        if status.severity() != EventStatus.Severity.kSucceeded:
+            return status
         now = time.perf_counter()
         t = root_context.get_time()
         bound = sim.wall_time_grace_s + sim.max_wall_time_ratio * t
@@ -171,7 +187,7 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
             failure = stop
             stop.args = (f"simulation of '{name}' stopped: {stop}",)
     if isinstance(failure, SimulationError) and not isinstance(failure, DivergenceError):
-        failure = _as_divergence(built, simulator.get_context(), failure, name)
+        failure = as_divergence(built, simulator.get_context(), failure, name)
     wall = time.perf_counter() - start
     t_end = simulator.get_context().get_time()
     try:
@@ -190,7 +206,7 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     return out
 
 
-def _as_divergence(built: Built, root_context, failure, name: str):
+def as_divergence(built: Built, root_context, failure, name: str):
     """``failure`` as a DivergenceError when the plant state, or the true (un-faulted) grasp
     forces, are not finite: a diverging plant also makes the sensors read NaN, and whichever
     monitor noticed it first, the run diverged. Else ``failure`` itself."""

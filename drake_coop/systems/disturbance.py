@@ -1,11 +1,11 @@
-"""A step external wrench on the object (the disturbance input of the scenarios) and the
-float-only wall-force reader of the contact task."""
+"""A step external wrench on the object (the disturbance input of the scenarios), a live push
+(:class:`ObjectWrenchInput`) and the float-only wall-force reader of the contact task."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce, ExternallyAppliedSpatialForce_
 from pydrake.systems.framework import LeafSystem, LeafSystem_
 
 from drake_coop.errors import NonFiniteError, ShapeError
@@ -115,3 +115,54 @@ class ContactForceReader(LeafSystem):
             elif info.bodyA_index() == self._body:
                 f -= info.contact_force()
         output.SetFromVector(f)
+
+
+class ObjectWrenchInput(LeafSystem):
+    """Applies the wrench on its input (papers' order: force [N], torque [N·m], world frame, at
+    the body origin) to a body: a push a live session (``drake-coop live``) sets while the
+    simulation runs. Float only.
+
+    .. pydrake_system::
+
+        name: ObjectWrenchInput
+        input_ports:
+        - wrench
+        output_ports:
+        - applied_spatial_force
+        - force
+
+    Ports:
+        wrench: (f_x, f_y, f_z, τ_x, τ_y, τ_z) [N, N·m], size 6.
+        applied_spatial_force: for the plant's ``applied_spatial_force`` input.
+        force: the force part (f_x, f_y, f_z) [N], size 3 (the consistency monitor's known
+            external force).
+    """
+
+    def __init__(self, body):
+        super().__init__()
+        self._body_index = body.index()
+        self._wrench = self.DeclareVectorInputPort("wrench", 6)
+        self._applied = self.DeclareAbstractOutputPort(
+            "applied_spatial_force",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc,
+        )
+        self._force = self.DeclareVectorOutputPort(
+            "force", 3, lambda c, o: o.SetFromVector(self._wrench.Eval(c)[:3])
+        )
+
+    def get_input_port_wrench(self):
+        return self._wrench
+
+    def get_output_port_applied_spatial_force(self):
+        return self._applied
+
+    def get_output_port_force(self):
+        return self._force
+
+    def _calc(self, context, output):
+        F = ExternallyAppliedSpatialForce()
+        F.body_index = self._body_index
+        F.p_BoBq_B = np.zeros(3)
+        F.F_Bq_W = paper_to_spatial_force(np.asarray(self._wrench.Eval(context), float))
+        output.set_value([F])

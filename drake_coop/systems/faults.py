@@ -438,6 +438,7 @@ class ForceConsistencyMonitor(LeafSystem):
         self._period, self._T, self._thr = float(period), float(window_s), float(threshold_N)
         self._policy = policy
         self._start = float(start_s)
+        self._start_at = self._start
         self._m = max(2, int(round(self._T / self._period)))
         P = np.eye(3)
         for d in unknown_directions:
@@ -508,6 +509,8 @@ class ForceConsistencyMonitor(LeafSystem):
 
     def _reset(self, context):
         self._next = 0.0
+        # start_s counts from the initialization (t = 0 in a run; a live session's reset)
+        self._start_at = (0.0 if context is None else context.get_time()) + self._start
         self.faults, self.stop, self.residual_max_N = [], None, 0.0
         self.history: list = []  # (t, |r|) per tick once the window is full
         m = self._m
@@ -552,7 +555,7 @@ class ForceConsistencyMonitor(LeafSystem):
             self._m,
         )
         self._count += 1
-        if self._count <= self._m or context.get_time() < self._start:
+        if self._count <= self._m or context.get_time() < self._start_at:
             return EventStatus.Succeeded()
         mag = float(np.max(np.abs(r)))
         self.history.append((context.get_time(), mag))

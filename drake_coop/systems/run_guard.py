@@ -251,6 +251,15 @@ class RunGuard(LeafSystem):
             out[QUANTITIES[code]] = float(self._peaks[code])
         return out
 
+    def set_internal_force_reference(self, reference: float) -> None:
+        """Moves the internal force's reference [N] (a live session's squeeze slider), and its
+        bound with it (:meth:`GuardLimits.internal_force_bound`); nothing without the check."""
+        if self._f_bound is None:
+            return
+        self._f_bound = self._limits.internal_force_bound(float(reference))
+        self._floats[3] = self._f_bound
+        self._floats[4] = float(reference)
+
     def check(self, root_context):
         """Runs the check on a simulator's root context (for ``set_monitor``): EventStatus."""
         key = id(root_context)

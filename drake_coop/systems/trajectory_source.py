@@ -2,12 +2,29 @@
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem_, ValueProducer
+from pydrake.systems.framework import (
+    BasicVector_,
+    LeafSystem_,
+    NumericParameterIndex,
+    ValueProducer,
+)
 
 from drake_coop.errors import ConfigError
 from drake_coop.math.control import trajectory_feedforward_wrench
 from drake_coop.math.pose import rpy_rates_to_angular, rpy_to_rotation
 from drake_coop.systems._scalar import scalar_template
+
+
+def _declare_time_offset(system, T) -> int:
+    """Declares the numeric parameter (size 1, default 0) subtracted from the context time to
+    give the trajectory's time; returns its index."""
+    return system.DeclareNumericParameter(BasicVector_[T](np.zeros(1)))
+
+
+def _trajectory_time(system, context) -> float:
+    """The trajectory's time of ``context`` (its time minus the offset parameter) [s]."""
+    t = context.get_time() - context.get_numeric_parameter(system._offset).GetAtIndex(0)
+    return t.value() if hasattr(t, "value") else float(t)
 
 
 @scalar_template("QuinticTrajectorySource_", __name__)
@@ -31,11 +48,15 @@ def QuinticTrajectorySource_(T):
             LeafSystem_[T].__init__(self, converter)
             self._traj, self._deriv, self._sign = trajectory, bool(with_derivatives), float(sign)
             d = trajectory.dim
+            self._offset = _declare_time_offset(self, T)
             self._output = self.DeclareVectorOutputPort(
                 "y0",
                 3 * d if self._deriv else d,
                 self._calc,
-                prerequisites_of_calc={self.time_ticket()},
+                prerequisites_of_calc={
+                    self.time_ticket(),
+                    self.numeric_parameter_ticket(NumericParameterIndex(self._offset)),
+                },
             )
 
         def _construct_copy(self, other, converter=None):
@@ -45,9 +66,13 @@ def QuinticTrajectorySource_(T):
             """(q, q̇, q̈) or q at the context's time."""
             return self._output
 
+        def set_time_offset(self, context, offset: float) -> None:
+            """Starts the trajectory again at context time ``offset`` [s] (its time is the
+            context's minus the offset, 0 by default; a live session's reset)."""
+            context.get_mutable_numeric_parameter(self._offset).SetAtIndex(0, float(offset))
+
         def _calc(self, context, output):
-            t = context.get_time()
-            q, qd, qdd = self._traj.value(t.value() if hasattr(t, "value") else t)
+            q, qd, qdd = self._traj.value(_trajectory_time(self, context))
             out = np.concatenate([q, qd, qdd]) if self._deriv else q
             output.SetFromVector(self._sign * out)
 
@@ -106,13 +131,17 @@ def ObjectTrajectoryReference_(T):
             self._mass = float(mass)
             self._inertia = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, float)
             self._user = np.zeros(6) if user_wrench is None else np.asarray(user_wrench, float)
+            self._offset = _declare_time_offset(self, T)
             # pose and wrench of one time, computed once (the controller reads both per tick)
             self._cache = self.DeclareCacheEntry(
                 "reference",
                 ValueProducer(
                     lambda: AbstractValue.Make((np.zeros(6), np.zeros(6))), self._calc_reference
                 ),
-                prerequisites_of_calc={self.time_ticket()},
+                prerequisites_of_calc={
+                    self.time_ticket(),
+                    self.numeric_parameter_ticket(NumericParameterIndex(self._offset)),
+                },
             )
             self._pose = self.DeclareVectorOutputPort(
                 "desired_object_pose",
@@ -144,9 +173,13 @@ def ObjectTrajectoryReference_(T):
         def get_output_port_desired_wrench(self):
             return self._wrench
 
+        def set_time_offset(self, context, offset: float) -> None:
+            """Starts the trajectory again at context time ``offset`` [s] (a live session's
+            reset)."""
+            context.get_mutable_numeric_parameter(self._offset).SetAtIndex(0, float(offset))
+
         def _calc_reference(self, context, value):
-            t = context.get_time()
-            q, qd, qdd = self._traj.value(t.value() if hasattr(t, "value") else t)
+            q, qd, qdd = self._traj.value(_trajectory_time(self, context))
             if self._gains is None:
                 value.set_value((q, self._user))
                 return

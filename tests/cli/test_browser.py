@@ -38,9 +38,12 @@ def _classify(img):
     }
 
 
-def _screenshot(exe, tmp_path):
-    html = tmp_path / "replay.html"
-    assert html.stat().st_size > 100_000
+def _screenshot(exe, tmp_path, url=None, budget_ms=8000):
+    """A 1280 x 800 shot of ``url`` (default: tmp_path's replay.html) as an RGB array."""
+    if url is None:
+        html = tmp_path / "replay.html"
+        assert html.stat().st_size > 100_000
+        url = html.as_uri()
     shot = tmp_path / "shot.png"
     cmd = [
         exe,
@@ -55,9 +58,9 @@ def _screenshot(exe, tmp_path):
         "--no-first-run",
         f"--user-data-dir={tmp_path / 'profile'}",
         "--window-size=1280,800",
-        "--virtual-time-budget=8000",
+        f"--virtual-time-budget={budget_ms}",
         f"--screenshot={shot}",
-        html.as_uri(),
+        url,
     ]
     subprocess.run(cmd, check=True, timeout=120, capture_output=True)
     import matplotlib.image as mpimg
@@ -93,3 +96,40 @@ def test_finger_replay_shows_friction_cones(tmp_path):
     green = (g - r > 0.08) & (g - b > 0.2)
     n = int(np.count_nonzero(disc & green))
     assert n >= MIN_CONE_PIXELS, f"friction cones: {n} green pixels in the sphere's disc"
+
+
+#: A live session's first frame shows both hands and the bar (pixels of their colours; an
+#: empty Meshcat scene has none of them).
+MIN_LIVE_PIXELS = {"right_arm": 400, "left_arm": 400, "object": 200}
+#: Where the README's live screenshot is written when this is set (make figures).
+SCREENSHOT_ENV = "DRAKE_COOP_LIVE_SCREENSHOT"
+
+
+def test_live_session_renders_the_robot_facing_the_camera(tmp_path):
+    """A headless Chromium connected to a live session's URL renders the arms and the object
+    (against an empty scene), and the default camera faces the robot."""
+    from drake_coop import viz
+    from drake_coop.runner.live import live
+
+    exe = _chromium()
+    empty = viz.start_meshcat(0)  # the same scene settings (no grid, no axes), no robot
+    empty.SetProperty("/Grid", "visible", False)
+    empty.SetProperty("/Axes", "visible", False)
+    img0 = _screenshot(exe, tmp_path, url=empty.web_url(), budget_ms=4000)
+    base = {k: int(np.count_nonzero(m)) for k, m in _classify(img0).items()}
+    mc = viz.start_meshcat(0)
+    session = live("diagrams/abdallah_position_only.yaml", mc, realtime_rate=0.0)
+    session.advance_to(0.5)
+    img = _screenshot(exe, tmp_path, url=mc.web_url())
+    counts = {k: int(np.count_nonzero(m)) for k, m in _classify(img).items()}
+    for k, n in MIN_LIVE_PIXELS.items():
+        assert base[k] < n // 10, f"empty scene has {base[k]} {k} pixels"
+        assert counts[k] >= n, f"{k}: {counts[k]} pixels (expected >= {n}); all counts {counts}"
+    # the camera faces the robot: the object is not hidden behind a hand and sits in the
+    # middle half of the frame
+    ys, xs = np.nonzero(_classify(img)["object"])
+    h, w = img.shape[:2]
+    assert w / 4 < xs.mean() < 3 * w / 4 and h / 4 < ys.mean() < 3 * h / 4, (xs.mean(), ys.mean())
+    if os.environ.get(SCREENSHOT_ENV):
+        shutil.copy(tmp_path / "shot.png", os.environ[SCREENSHOT_ENV])
+    session.close()

@@ -93,10 +93,10 @@ def _root_context(built, object_speed=0.0, nan_state=False):
 
 
 def _as_divergence(built, ctx, failure):
-    from drake_coop.runner.simulate import _as_divergence
+    from drake_coop.runner.simulate import as_divergence
 
     with np.errstate(all="ignore"):  # the overflowing sensor (numpy path without numba)
-        return _as_divergence(built, ctx, failure, "abdallah_position_only")
+        return as_divergence(built, ctx, failure, "abdallah_position_only")
 
 
 def _sensor_fault():
