@@ -145,12 +145,13 @@ def cmd_live(args) -> int:
     ``--duration``, then keeps the session in ``--out`` (default out/<name>_live) as a run's."""
     from drake_coop.errors import exit_code
     from drake_coop.runner.build import preflight
-    from drake_coop.runner.live import BUTTONS, LiveSession
+    from drake_coop.runner.live import BUTTONS, LiveSession, check_realtime_rate
     from drake_coop.runner.output import check_output
     from drake_coop.runner.simulate import check_duration
     from drake_coop.scenario import load_scenario
     from drake_coop.viz import check_meshcat_port, start_meshcat
 
+    check_realtime_rate(args.realtime_rate)
     if args.duration is not None:
         check_duration(args.duration)
     if args.meshcat_port is not None:

@@ -175,3 +175,48 @@ def _listening_addresses(port: int) -> set[str]:
 def test_meshcat_binds_loopback_only(meshcat):
     addrs = _listening_addresses(meshcat.port())
     assert addrs == {"0100007F"}, f"Meshcat listens on {addrs} (hex), expected 127.0.0.1 only"
+
+
+#: Szewczyk's planar transport: the path held by ``path speed`` 0, nudged by 1 cm, η moved.
+#: The paper's gains leave the object ringing after an abrupt stop (arm 2's x impedance:
+#: ζ = 85 / (2 √(50 · 5400)) = 0.08, ω = 10.4 rad/s, decay time 1/(ζω) = 1.2 s), so each
+#: reading waits RING_S (amplitude e^(−2.5) ≈ 8 % of its start).
+RING_S = 3.0
+NUDGE_M = 0.01
+NUDGE_TOL = 0.2
+HELD_DRIFT_M = 1.0e-3
+
+
+def test_distributed_path_speed_nudge_and_eta(meshcat):
+    s, mc = live("szewczyk_transport", meshcat, realtime_rate=0.0), meshcat
+    try:
+        _advance(s, 1.0)  # on the square's first side
+        mc.SetSliderValue("path speed", 0.0)  # the reference stops where it is
+        _advance(s, RING_S)
+        p = _object_position(s)
+        _advance(s, 0.5)
+        assert np.linalg.norm(_object_position(s) - p) < HELD_DRIFT_M
+        mc.SetSliderValue("nudge x", NUDGE_M)
+        _advance(s, RING_S)
+        assert (_object_position(s) - p)[0] == pytest.approx(NUDGE_M, rel=NUDGE_TOL)
+        mc.SetSliderValue("eta [N]", 20.0)
+        _advance(s, 1.5)
+        assert s.readout()["internal_force_N"] == pytest.approx(20.0, abs=FORCE_TOL_N)
+        mc.SetSliderValue("path speed", 1.0)  # the path goes on from where it stopped
+        q = _object_position(s)
+        _advance(s, 0.5)
+        assert np.linalg.norm(_object_position(s) - q) > 10 * HELD_DRIFT_M
+        assert s.readout()["guard"] == "ok"
+    finally:
+        s.close()
+        meshcat.DeleteAddedControls()
+
+
+def test_live_cli_refuses_bad_input_with_one_line(capsys, tmp_path):
+    from drake_coop.cli import main
+
+    assert main(["live", "hold_posture", "--realtime-rate", "-1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--realtime-rate" in err[0] and "-1" in err[0]
+    assert main(["live", "hold_posture", "--meshcat-port", "70000"]) == 2
+    assert "--meshcat-port" in capsys.readouterr().err

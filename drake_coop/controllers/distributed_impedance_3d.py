@@ -138,7 +138,8 @@ class DistributedImpedance3dSpec(ControllerSpec):
             request.reference(
                 "desired_internal_force",
                 [cfg.internal_force],
-                control=LiveControl("force", ("eta",), role="internal_force"),
+                # the guard watches f12 = 2 eta (the transport's common squeeze)
+                control=LiveControl("force", ("eta",), role="internal_force", guard_scale=2.0),
             ),
             ctrl.desired_internal_force,
         )

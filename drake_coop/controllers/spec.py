@@ -72,6 +72,9 @@ class LiveControl:
             [N], [deg] or the offset's unit); 0: the live session's default for the kind.
         role: what the entry means for the session's readout and tests: "object_pose",
             "internal_force", "joint_reference" or "object_nudge".
+        guard_scale: an "internal_force" reference times this is the run guard's internal
+            force reference (:attr:`ControllerSetup.internal_force_reference`; Szewczyk's 3-D
+            controller: f₁₂ = 2 η).
     """
 
     kind: str
@@ -79,6 +82,7 @@ class LiveControl:
     entries: tuple | None = None
     span: float = 0.0
     role: str = ""
+    guard_scale: float = 1.0
 
 
 @dc.dataclass

@@ -7,7 +7,8 @@ Between chunks it reads the Meshcat controls made from the controller's own refe
 
 * the object's target pose (Drake's ``MeshcatPoseSliders``, prefix ``target``: sliders
   ``target_x`` ... ``target_yaw``, and their keys) for object impedance, or a nudge of the
-  moving reference (sliders ``nudge x`` ...) for the distributed controllers;
+  moving reference (sliders ``nudge x`` ...) for the distributed controllers; a moving
+  reference's speed (``path speed``: 1 the task's own, 0 holds it where it is);
 * the internal-force reference (``f*_12`` or ``eta`` [N]); the secondary joint references of
   the stiffened joints (their names [deg]);
 * the buttons of :data:`BUTTONS`: pause/resume, reset to the start, a push on the object (the
@@ -26,8 +27,8 @@ replay.html, signals.npz (with every live input as ``input_<name>``) and metrics
 
 A reset puts the state back to the start (the plant, the controller's and the prefilters'
 states, every live input), keeps the simulated time running (the logs stay one monotone
-record) and restarts the moving references at the current time
-(``set_time_offset`` of the trajectory sources).
+record) and restarts the moving references at the current time (``set_time_map`` of the
+trajectory sources, which also carries the path speed).
 """
 
 from __future__ import annotations
@@ -50,7 +51,7 @@ from drake_coop.runner.build import build
 from drake_coop.runner.live_inputs import LiveInputs
 from drake_coop.runner.simulate import configure_integrator, safety_status, signals
 
-__all__ = ["BUTTONS", "LiveSession", "live"]
+__all__ = ["BUTTONS", "LiveSession", "check_realtime_rate", "live"]
 
 #: Half ranges of the sliders around their initial values, per control kind: a pose's position
 #: [m] and angles [rad], forces [N] (never below 0), joints [deg], a nudge's entries [m, rad].
@@ -78,6 +79,9 @@ BUTTONS = {
     "bias": ("Sensor bias on/off", "KeyB"),
     "stop": ("Stop", "Escape"),
 }
+#: The moving references' speed slider (1: the task's own speed; 0 holds the reference).
+PATH_SPEED = "path speed"
+PATH_SPEED_MAX = 2.0
 #: The pose sliders' prefix (Drake's MeshcatPoseSliders names them <prefix>_x ...).
 POSE_PREFIX = "target"
 STATUS_PREFIX = "status: "
@@ -89,6 +93,18 @@ class _Event:
     kind: str
     time_s: float
     detail: Any = None
+
+
+def check_realtime_rate(rate) -> float:
+    """``rate`` if it is a finite number >= 0 (0: as fast as it goes), else ConfigError naming
+    ``--realtime-rate``."""
+    try:
+        r = float(rate)
+    except (TypeError, ValueError):
+        r = float("nan")
+    if not (math.isfinite(r) and r >= 0.0):
+        raise ConfigError(f"--realtime-rate: expected a finite value >= 0, got {rate!r}")
+    return r
 
 
 class LiveSession:
@@ -103,8 +119,7 @@ class LiveSession:
     """
 
     def __init__(self, scenario, meshcat, *, realtime_rate: float = 1.0, progress: bool = True):
-        if not (math.isfinite(realtime_rate) and realtime_rate >= 0.0):
-            raise ConfigError(f"--realtime-rate: expected a finite value >= 0, got {realtime_rate}")
+        check_realtime_rate(realtime_rate)
         from drake_coop import viz
 
         self.scenario = scenario
@@ -121,7 +136,7 @@ class LiveSession:
         self.board.initialize(root)
         self.board.root_context = root
         self._start = root.Clone()
-        self._moving = [s for s in self.built.diagram.GetSystems() if hasattr(s, "set_time_offset")]
+        self._moving = [s for s in self.built.diagram.GetSystems() if hasattr(s, "set_time_map")]
         self.events: list[_Event] = []
         self.paused = False
         self.frozen: Exception | None = None  # the safety stop the scene is frozen at
@@ -210,6 +225,8 @@ class LiveSession:
                     lo, hi = v - span, v + span
                 mc.AddSlider(name, lo, hi, step, v)
                 self._sliders.append((item, k, name, scale))
+        if self._moving:  # the moving references' speed (1: the task's own)
+            mc.AddSlider(PATH_SPEED, 0.0, PATH_SPEED_MAX, 0.05, 1.0)
         for key, (label, code) in BUTTONS.items():
             mc.AddButton(label, code)
             self._clicks[key] = mc.GetButtonClicks(label)
@@ -290,10 +307,28 @@ class LiveSession:
             v[k] = mc.GetSliderValue(name) * scale
         for name, v in values.items():
             self.board.inputs[name].set(root, v)
+        rate = self._path_rate()
+        if self._moving and rate != self.board.time_map[2]:
+            t0, tau0, r = self.board.time_map
+            self._set_time_map((t, tau0 + r * (t - t0), rate))
+            self.events.append(_Event("path_speed", t, rate))
         f_item = self._internal_force_item()
         if f_item is not None and self.built.safety.guard is not None:
-            self.built.safety.guard.set_internal_force_reference(float(f_item.get(root)[0]))
+            self.built.safety.guard.set_internal_force_reference(
+                f_item.control.guard_scale * float(f_item.get(root)[0])
+            )
         self._paint_status()
+
+    def _path_rate(self) -> float:
+        return float(self.meshcat.GetSliderValue(PATH_SPEED)) if self._moving else 1.0
+
+    def _set_time_map(self, time_map) -> None:
+        """Maps the context time onto the moving references' time (τ = τ₀ + r (t − t₀))."""
+        root = self.simulator.get_mutable_context()
+        t0, tau0, rate = (float(v) for v in time_map)
+        self.board.time_map = (t0, tau0, rate)
+        for s in self._moving:
+            s.set_time_map(s.GetMyMutableContextFromRoot(root), *self.board.time_map)
 
     def _bias(self) -> np.ndarray:
         size = self.board.inputs["sensor_bias"].initial.size
@@ -346,7 +381,12 @@ class LiveSession:
         wall0 = time.perf_counter()
         while True:
             self.poll()
-            if self.stopped or pending() is not None:
+            signal = pending()
+            if signal is not None:
+                self.stopped = True
+                self.events.append(_Event("interrupted", self.time, str(signal)))
+                break
+            if self.stopped:
                 break
             now = time.perf_counter()
             if wall_timeout_s is not None and now - wall0 >= wall_timeout_s:
@@ -409,9 +449,9 @@ class LiveSession:
         t = root.get_time()
         root.SetStateAndParametersFrom(self._start)  # keeps the time (and the logs)
         self.board.initialize(root)
-        self.board.time_offset = t
-        for s in self._moving:
-            s.set_time_offset(s.GetMyMutableContextFromRoot(root), t)
+        if self._moving:
+            self.meshcat.SetSliderValue(PATH_SPEED, 1.0)
+        self._set_time_map((t, 0.0, 1.0))
         if self._pose is not None:
             item, sliders = self._pose
             p, rpy = item.initial[:3], item.initial[3:6]
@@ -470,8 +510,10 @@ class LiveSession:
         return P, F, plant_ctx
 
     def readout(self) -> dict:
-        """The session's state now: time_s, real_time_rate, internal_force_N (f12, or η
-        for Szewczyk's controllers; None for other grasps), position_error_m,
+        """The session's state now: time_s, real_time_rate, internal_force_N (the internal
+        force the run guard watches, s·f₁₂ with the controller's ``internal_force_scale`` s:
+        Abdallah's f₁₂, η of Szewczyk's planar controller, f₁₂ = 2η of the 3-D one; None for
+        other grasps), position_error_m,
         orientation_error_deg (against the live target; None without one), guard ("ok",
         "paused" or the stop's message)."""
         root = self.simulator.get_context()

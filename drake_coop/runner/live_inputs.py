@@ -98,8 +98,9 @@ class LiveInputs:
         self.inputs: dict[str, LiveInput] = {}
         #: the diagram's root context while a session runs (the guard reads the live target)
         self.root_context = None
-        #: the context time the moving references restarted at (a session's reset) [s]
-        self.time_offset = 0.0
+        #: the moving references' time map (t₀, τ₀, r): τ = τ₀ + r (t − t₀) (a session's reset
+        #: and path speed; the trajectory sources' ``set_time_map``)
+        self.time_map = (0.0, 0.0, 1.0)
 
     def _source(self, builder, name, value, control) -> LiveInput:
         if name in self.inputs:
@@ -186,7 +187,8 @@ class LiveInputs:
             pose = self.by_role("object_pose")
             if pose is not None and ctx is not None:
                 return pose.get(ctx)[:3]
-            base = None if fallback is None else np.array(fallback(t - self.time_offset), float)
+            t0, tau0, r = self.time_map
+            base = None if fallback is None else np.array(fallback(tau0 + r * (t - t0)), float)
             nudge = self.by_role("object_nudge")
             if base is not None and nudge is not None and ctx is not None:
                 value = nudge.get(ctx)

@@ -15,21 +15,44 @@ from drake_coop.math.pose import rpy_rates_to_angular, rpy_to_rotation
 from drake_coop.systems._scalar import scalar_template
 
 
-def _declare_time_offset(system, T) -> int:
-    """Declares the numeric parameter (size 1, default 0) subtracted from the context time to
-    give the trajectory's time; returns its index."""
-    return system.DeclareNumericParameter(BasicVector_[T](np.zeros(1)))
+def _declare_time_map(system, T) -> int:
+    """Declares the numeric parameter (t₀, τ₀, r) mapping the context time t to the
+    trajectory's time τ = τ₀ + r (t − t₀) (default (0, 0, 1): τ = t); returns its index."""
+    return system.DeclareNumericParameter(BasicVector_[T](np.array([0.0, 0.0, 1.0])))
 
 
-def _trajectory_time(system, context) -> float:
-    """The trajectory's time of ``context`` (its time minus the offset parameter) [s]."""
-    t = context.get_time() - context.get_numeric_parameter(system._offset).GetAtIndex(0)
-    return t.value() if hasattr(t, "value") else float(t)
+def _trajectory_time(system, context) -> tuple[float, float]:
+    """(τ, r): the trajectory's time of ``context`` [s] and its rate dτ/dt."""
+    m = context.get_numeric_parameter(system._time_map).CopyToVector()
+    t0, tau0, r = (v.value() if hasattr(v, "value") else float(v) for v in m)
+    t = context.get_time()
+    t = t.value() if hasattr(t, "value") else float(t)
+    return tau0 + r * (t - t0), r
+
+
+def _set_time_map(system, context, t0: float, tau0: float, rate: float) -> None:
+    context.get_mutable_numeric_parameter(system._time_map).SetFromVector(
+        np.array([t0, tau0, rate], float)
+    )
+
+
+class _TimeMapped:
+    """The time map of a trajectory source (a live session's reset and path speed)."""
+
+    def trajectory_time(self, context) -> float:
+        """The trajectory's time τ at ``context`` [s]."""
+        return _trajectory_time(self, context)[0]
+
+    def set_time_map(self, context, t0: float, tau0: float, rate: float) -> None:
+        """From context time ``t0`` on, the trajectory runs from τ₀ at ``rate`` (dτ/dt ≥ 0;
+        its velocity and acceleration outputs scale by r and r²): a reset is (t, 0, 1), a
+        path speed change (t, τ(t), r)."""
+        _set_time_map(self, context, t0, tau0, rate)
 
 
 @scalar_template("QuinticTrajectorySource_", __name__)
 def QuinticTrajectorySource_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], _TimeMapped):
         """Outputs (q, q̇, q̈) of a PiecewiseQuintic at the context time (or q only).
 
         .. pydrake_system::
@@ -48,14 +71,14 @@ def QuinticTrajectorySource_(T):
             LeafSystem_[T].__init__(self, converter)
             self._traj, self._deriv, self._sign = trajectory, bool(with_derivatives), float(sign)
             d = trajectory.dim
-            self._offset = _declare_time_offset(self, T)
+            self._time_map = _declare_time_map(self, T)
             self._output = self.DeclareVectorOutputPort(
                 "y0",
                 3 * d if self._deriv else d,
                 self._calc,
                 prerequisites_of_calc={
                     self.time_ticket(),
-                    self.numeric_parameter_ticket(NumericParameterIndex(self._offset)),
+                    self.numeric_parameter_ticket(NumericParameterIndex(self._time_map)),
                 },
             )
 
@@ -66,13 +89,10 @@ def QuinticTrajectorySource_(T):
             """(q, q̇, q̈) or q at the context's time."""
             return self._output
 
-        def set_time_offset(self, context, offset: float) -> None:
-            """Starts the trajectory again at context time ``offset`` [s] (its time is the
-            context's minus the offset, 0 by default; a live session's reset)."""
-            context.get_mutable_numeric_parameter(self._offset).SetAtIndex(0, float(offset))
-
         def _calc(self, context, output):
-            q, qd, qdd = self._traj.value(_trajectory_time(self, context))
+            tau, r = _trajectory_time(self, context)
+            q, qd, qdd = self._traj.value(tau)
+            qd, qdd = r * qd, r * r * qdd
             out = np.concatenate([q, qd, qdd]) if self._deriv else q
             output.SetFromVector(self._sign * out)
 
@@ -84,7 +104,7 @@ QuinticTrajectorySource = QuinticTrajectorySource_[None]
 
 @scalar_template("ObjectTrajectoryReference_", __name__)
 def ObjectTrajectoryReference_(T):
-    class Impl(LeafSystem_[T]):
+    class Impl(LeafSystem_[T], _TimeMapped):
         """A moving object reference for Abdallah's object impedance: the desired pose of a
         PiecewiseQuintic of (x, y, z, roll, pitch, yaw) and the desired wrench F* that turns
         Eq. (1) into an impedance about it
@@ -131,7 +151,7 @@ def ObjectTrajectoryReference_(T):
             self._mass = float(mass)
             self._inertia = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, float)
             self._user = np.zeros(6) if user_wrench is None else np.asarray(user_wrench, float)
-            self._offset = _declare_time_offset(self, T)
+            self._time_map = _declare_time_map(self, T)
             # pose and wrench of one time, computed once (the controller reads both per tick)
             self._cache = self.DeclareCacheEntry(
                 "reference",
@@ -140,7 +160,7 @@ def ObjectTrajectoryReference_(T):
                 ),
                 prerequisites_of_calc={
                     self.time_ticket(),
-                    self.numeric_parameter_ticket(NumericParameterIndex(self._offset)),
+                    self.numeric_parameter_ticket(NumericParameterIndex(self._time_map)),
                 },
             )
             self._pose = self.DeclareVectorOutputPort(
@@ -173,13 +193,10 @@ def ObjectTrajectoryReference_(T):
         def get_output_port_desired_wrench(self):
             return self._wrench
 
-        def set_time_offset(self, context, offset: float) -> None:
-            """Starts the trajectory again at context time ``offset`` [s] (a live session's
-            reset)."""
-            context.get_mutable_numeric_parameter(self._offset).SetAtIndex(0, float(offset))
-
         def _calc_reference(self, context, value):
-            q, qd, qdd = self._traj.value(_trajectory_time(self, context))
+            tau, r = _trajectory_time(self, context)
+            q, qd, qdd = self._traj.value(tau)
+            qd, qdd = r * qd, r * r * qdd
             if self._gains is None:
                 value.set_value((q, self._user))
                 return

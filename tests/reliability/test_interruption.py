@@ -145,3 +145,28 @@ def test_a_signal_while_the_outputs_are_written_waits_for_them(tmp_path, monkeyp
     record = json.loads((out / "metrics.json").read_text())
     assert record["status"] == "completed" and (out / "joint_angles.png").exists()
     assert _leftovers(tmp_path) == []
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_ctrl_c_ends_a_live_session_and_keeps_it(tmp_path, sig):
+    """Ctrl-C (or SIGTERM) is how a terminal user ends ``drake-coop live``: the session is
+    written whole (status completed, the signal among its events), exit 0, nothing left."""
+    out = tmp_path / "live"
+    proc = subprocess.Popen(
+        _cli("live", "hold_posture", "--out", out, "--meshcat-port", 0),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    line = []
+    _wait_for(lambda: line.append(proc.stderr.readline()) or "t = " in line[-1], proc, "readout")
+    got, alive = _interrupt(proc, sig)
+    stderr = proc.stderr.read()
+    assert got == 0, stderr
+    assert alive == [] and "Traceback" not in stderr
+    record = json.loads((out / "metrics.json").read_text())
+    assert record["status"] == "completed" and record["sim_time_s"] > 0.0
+    assert record["live"]["events"][-1]["kind"] == "interrupted"
+    assert (out / "replay.html").exists() and (out / "signals.npz").exists()
+    assert _leftovers(tmp_path) == []
