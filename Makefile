@@ -38,7 +38,7 @@ test: $(VENV)/.installed-test
 
 # The documentation site (Sphinx + autodoc) into out/docs; any warning is an error.
 docs: $(VENV)/.installed-docs
-	rm -rf docs/api
+	rm -rf docs/api docs/reference
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs out/docs
 	@echo "documentation: out/docs/index.html"
 

@@ -49,6 +49,22 @@ def _bars(app, what, name, obj, options, lines):
             lines[i] = line.replace("|", "\\|")
 
 
+def _write_reference(app):
+    """docs/reference/: the scenario schema and the command line, generated from the code
+    (:mod:`drake_coop.reference`) at every build (not committed)."""
+    import pathlib
+
+    from drake_coop.reference import cli_rst, scenario_rst
+
+    out = pathlib.Path(app.srcdir) / "reference"
+    out.mkdir(exist_ok=True)
+    for name, text in (("scenario.rst", scenario_rst()), ("cli.rst", cli_rst())):
+        path = out / name
+        if not path.exists() or path.read_text() != text:  # unchanged: no rebuild
+            path.write_text(text)
+
+
 def setup(app):
     app.add_directive("pydrake_system", PydrakeSystem)
+    app.connect("builder-inited", _write_reference)
     app.connect("autodoc-process-docstring", _bars)

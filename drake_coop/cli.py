@@ -484,7 +484,9 @@ def cmd_tune(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """``drake-coop``'s argument parser (its sub-commands and their options; the docs'
+    command-line reference is generated from it, :func:`drake_coop.reference.cli_rst`)."""
     parser = argparse.ArgumentParser(
         prog="drake-coop",
         description="Cooperative manipulation control on Drake.",
@@ -629,6 +631,14 @@ def main(argv=None) -> int:
     group.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
     group.add_argument("--scheduler", help="an existing Dask scheduler (tcp://host:port)")
     p.set_defaults(func=cmd_tune)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Runs ``drake-coop`` with ``argv`` (default: the command line); returns the exit code
+    (0 completed, 1 internal error, 2 bad input, 3 safety stop, 4 diverged, 130/143 a
+    signal). Every error is one line on stderr (``--debug`` adds the traceback)."""
+    parser = build_parser()
     args = parser.parse_args(argv)
     from drake_coop._interrupt import interruptible
     from drake_coop.errors import exit_code

@@ -367,7 +367,8 @@ class PlanarTaskConfig:
         approach_duration: time to close the gap [s].
         wall_forces: desired contact-force levels of the hold phases [N] (Sec. 6: 0.5–7.5 N).
         ramp_duration, hold_duration: per level [s].
-        wall_stiffness: point-contact stiffness of the wall [N/m]; wall_dissipation [s/m].
+        wall_stiffness: point-contact stiffness of the wall [N/m].
+        wall_dissipation: its Hunt-Crossley dissipation [s/m].
         transient_window: time after each start/stop excluded from the "outside transients"
             metrics [s].
     """
@@ -452,21 +453,31 @@ class SafetyConfig:
 
     Attributes:
         guard: check the run after every step (:class:`~drake_coop.systems.run_guard.RunGuard`).
-        max_contact_force_N, max_contact_torque_Nm, max_tension_N, max_internal_force_error_N,
-            max_object_excursion_m: the guard's bounds
-            (:class:`~drake_coop.systems.run_guard.GuardLimits`; 0 internal-force bound =
-            automatic, max(20 N, 2 |reference|)).
+        max_contact_force_N: the guard's bound on any contact force [N]
+            (:class:`~drake_coop.systems.run_guard.GuardLimits`).
+        max_contact_torque_Nm: its bound on any contact torque [N·m].
+        max_tension_N: the largest pull a contact may exert on the object [N] (a grasp
+            pushes).
+        max_internal_force_error_N: its bound on the internal force's error [N]; 0 = automatic,
+            max(20 N, 2 |reference|).
+        max_object_excursion_m: its bound on the object's distance from its desired position
+            [m].
         on_sensor_fault: "stop" (a SensorFault ends the run) or "hold" (hold the last valid
             sample for ``hold_ticks`` ticks, then brake: gravity and held grasp-force
-            compensation with a joint PD hold of bandwidth ``brake_bandwidth`` [rad/s] and
-            damping ratio ``brake_damping_ratio``, scaled by each joint's inertia
+            compensation with a joint PD hold, scaled by each joint's inertia
             (:class:`~drake_coop.systems.faults.SafeBrake`); consistency faults are reported and
             the run goes on).
+        hold_ticks: with "hold", how many controller ticks the last valid sample is held
+            before the brake latches.
         stale_ticks: identical consecutive samples that count as a stale sensor.
+        brake_bandwidth: the brake's joint PD hold bandwidth [rad/s].
+        brake_damping_ratio: its damping ratio.
         consistency_monitor: check the grasp forces against the object's momentum.
-        consistency_threshold_N, consistency_window_s, consistency_period_s,
-            consistency_start_s: its residual bound [N], averaging window [s], sample period [s]
-            and start (after the grasp settles) [s].
+        consistency_threshold_N: the monitor's residual bound [N].
+        consistency_window_s: its averaging window [s].
+        consistency_period_s: its sample period [s].
+        consistency_start_s: when it starts counting, after the grasp settles [s] (from the
+            start, or from a live session's reset).
     """
 
     guard: bool = True
@@ -543,8 +554,18 @@ class Scenario:
 
     Attributes:
         description: one line, shown by ``drake-coop list``.
-        world, initial, controller, simulation, task, disturbance, visualization, safety: see
-            their classes (``task`` is used by the planar-cell scenarios).
+        world: the simulated world: robots, object, grasps (:class:`WorldConfig`).
+        initial: the start pose and the grasp's initial squeeze (:class:`InitialConfig`).
+        controller: the controller's ``type`` and its block (:class:`ControllerConfig`).
+        simulation: duration, integrator, step, log period, wall-time bound
+            (:class:`SimulationConfig`).
+        task: the task's path or contact profile (:class:`PlanarTaskConfig`; the transport and
+            the planar cell's contact task).
+        disturbance: a step wrench on the object (:class:`DisturbanceConfig`).
+        visualization: the Meshcat replay's frame rate and force arrows
+            (:class:`VisualizationConfig`).
+        safety: the run guard, sensor-fault policy and consistency monitor
+            (:class:`SafetyConfig`).
         faults: injected sensor faults (:class:`~drake_coop.systems.faults.FaultConfig`).
         criteria: what the run must achieve, by metric name (dotted for a nested metric:
             ``commanded_joint_errors_final_deg.q1``): :class:`CriterionConfig` bounds, checked

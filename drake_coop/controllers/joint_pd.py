@@ -26,7 +26,8 @@ class JointPdConfig:
     """The ``controller.joint_pd`` block.
 
     Attributes:
-        kp: joint stiffness [N·m/rad]. kd: joint damping [N·m·s/rad].
+        kp: joint stiffness [N·m/rad].
+        kd: joint damping [N·m·s/rad].
         q_ref_deg: joint references [deg]; empty = hold the initial configuration.
     """
 

@@ -22,7 +22,9 @@ class ComponentGains:
     """One row of Szewczyk Tables I–II: target impedance and force-loop gain of one component.
 
     Attributes:
-        mass: mᵢ_β [kg] (the paper's N s²/m). stiffness: kᵢ_β [N/m]. damping: bᵢ_β [N·s/m].
+        mass: mᵢ_β [kg] (the paper's N s²/m).
+        stiffness: kᵢ_β [N/m].
+        damping: bᵢ_β [N·s/m].
         force_gain: k_Fᵢ_β [m/(s·N)]; 0 = purely impedance controlled.
     """
 
@@ -43,7 +45,12 @@ class ComponentGains:
 
 @dc.dataclass
 class ArmGainsConfig:
-    """Gains of one arm's contact-frame components x (tangential) and y (normal)."""
+    """Gains of one arm's contact-frame components.
+
+    Attributes:
+        x: the tangential component's gains.
+        y: the normal component's gains.
+    """
 
     x: ComponentGains = dc.field(default_factory=ComponentGains)
     y: ComponentGains = dc.field(default_factory=ComponentGains)

@@ -59,9 +59,12 @@ class FaultConfig:
         index: the component (0-based; −1: every component).
         kind: one of :data:`FAULT_KINDS`.
         value: bias or spike size [the signal's unit].
-        sigma: noise standard deviation. seed: noise seed.
-        start_s: start time [s]. end_s: end time [s] (None: to the end of the run).
-        noise_period_s: noise sample period [s]. spike_duration_s: a spike's length [s].
+        sigma: noise standard deviation [the signal's unit].
+        seed: noise seed.
+        start_s: start time [s].
+        end_s: end time [s] (None: to the end of the run).
+        noise_period_s: noise sample period [s].
+        spike_duration_s: a spike's length [s].
     """
 
     signal: str = "grasp_forces"

@@ -41,7 +41,8 @@ class ObjectImpedanceConfig:
         joint_stiffness: nonzero diagonal entries of K_j by joint name [N·m/rad] (Table II:
             q1 and q9 at 600).
         joint_reference_deg: joint references by name [deg]; other joints: initial angles.
-        internal_force_kp: k_P [m/(s²·N)]. internal_force_ki: k_I [m/(s³·N)].
+        internal_force_kp: k_P [m/(s²·N)].
+        internal_force_ki: k_I [m/(s³·N)].
         internal_force_integral_limit: anti-windup clamp [N·s].
         internal_force_components: "squeeze" (Eq. 15 as printed) or "all" (the same P law on the
             whole internal wrench of a two-hand grasp; see ObjectImpedanceLaw).
