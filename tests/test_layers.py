@@ -13,6 +13,11 @@ relative imports. Layers, bottom up (a module may import its own layer and the o
 7. ``analysis``
 8. ``sweep``
 9. ``cli``
+
+One exception, named in :data:`ROOT_FACADES`: the package root's notebook entry points
+(``drake_coop.live``) import their implementation inside the function, at call time; the test
+checks that such an import is inside a function of ``drake_coop/__init__.py`` and leaves it out
+of the layer and cycle checks (nothing below imports it).
 """
 
 import ast
@@ -44,7 +49,12 @@ LAYERS = {
     "compare": 8,
     "tune": 8,
     "cli": 9,
+    "reference": 9,
 }
+
+
+#: Modules the package root imports lazily, inside a function (its public entry points).
+ROOT_FACADES = {"drake_coop.runner.live"}
 
 
 def _module_name(path: pathlib.Path) -> str:
@@ -98,7 +108,23 @@ def _layer(module: str) -> int:
 @pytest.fixture(scope="module")
 def graph():
     mods = _modules()
-    return {m: _imports(m, p, mods) for m, p in mods.items()}
+    graph = {m: _imports(m, p, mods) for m, p in mods.items()}
+    graph["drake_coop"] -= ROOT_FACADES
+    return graph
+
+
+def test_the_root_facades_import_lazily():
+    tree = ast.parse((PACKAGE / "__init__.py").read_text())
+    top = {node.module for node in tree.body if isinstance(node, ast.ImportFrom) and node.module}
+    assert not (top & ROOT_FACADES), "the root imports a facade at import time"
+    lazy = {
+        node.module
+        for fn in tree.body
+        if isinstance(fn, ast.FunctionDef)
+        for node in ast.walk(fn)
+        if isinstance(node, ast.ImportFrom) and node.module
+    }
+    assert ROOT_FACADES <= lazy
 
 
 def test_every_module_has_a_layer(graph):
