@@ -32,6 +32,8 @@ def _fmt(v):
 
 
 def cmd_list(args) -> int:
+    """``drake-coop list``: prints the shipped scenarios (``--check`` also loads and validates
+    each); returns the exit code."""
     if args.check:
         from drake_coop.scenario import list_scenarios
 
@@ -90,6 +92,8 @@ def _out(args, default: str) -> pathlib.Path:
 
 
 def cmd_run(args) -> int:
+    """``drake-coop run``: runs a scenario and writes metrics.json, signals.npz, plots and
+    replay.html; returns the exit code (3 on a safety stop, 4 on divergence)."""
     from drake_coop.errors import Interrupted, SafetyStop, exit_code
     from drake_coop.runner import run
     from drake_coop.runner.report import with_duration
@@ -234,6 +238,8 @@ def _print_result(result, out, *, meshcat: bool) -> None:
 
 
 def cmd_analyze(args) -> int:
+    """``drake-coop analyze``: linearizes the scenario's closed loop at its equilibrium and prints
+    the damping report (every mode's ω, ζ and dominant states); returns the exit code."""
     import json
 
     from drake_coop.analysis.analyze import analyze
@@ -330,6 +336,8 @@ def _integrator_check(smp) -> str:
 
 
 def cmd_osim(args) -> int:
+    """``drake-coop osim``: Jain's closed-chain operational-space inertia and compliance of the
+    scenario's plant; returns the exit code."""
     import json
 
     from drake_coop.analysis.osim import osim_for_scenario
@@ -375,6 +383,8 @@ def cmd_osim(args) -> int:
 
 
 def cmd_sweep(args) -> int:
+    """``drake-coop sweep``: runs a sweep or Monte Carlo spec on Dask workers (journalled,
+    resumable); returns the exit code."""
     from drake_coop.errors import Interrupted, exit_code
     from drake_coop.sweep import load_sweep, run_sweep
     from drake_coop.sweep.engine import check_workers
@@ -415,6 +425,8 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_compare(args) -> int:
+    """``drake-coop compare``: runs scenarios side by side (optionally their linear analysis and
+    robustness) and writes ``comparison.md``; returns the exit code."""
     from drake_coop.compare import compare
 
     if args.duration is not None:
@@ -438,6 +450,8 @@ def cmd_compare(args) -> int:
 
 
 def cmd_map(args) -> int:
+    """``drake-coop map``: runs one of the shipped stability-map sweeps (``diagrams/sweeps/``);
+    returns the exit code."""
     from drake_coop.sweep import load_sweep, regrid, run_sweep
     from drake_coop.sweep.report import map_result, write_report
 
@@ -460,6 +474,8 @@ def cmd_map(args) -> int:
 
 
 def cmd_tune(args) -> int:
+    """``drake-coop tune``: searches the given gains for the best damped linearized loop that still
+    meets the scenario's criteria and writes tuned.yaml and its report; returns the exit code."""
     from drake_coop.scenario import load_scenario
     from drake_coop.tune import parse_parameters, tune
 

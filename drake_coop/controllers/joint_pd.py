@@ -36,6 +36,7 @@ class JointPdConfig:
     q_ref_deg: list[float] = dc.field(default_factory=list)
 
     def validate(self, where: str = "controller.joint_pd") -> None:
+        """Raises ConfigError naming ``where`` and the key: kp and kd finite and >= 0."""
         check_types(self, where)  # a str or bool set from Python: refused by name
         for name in ("kp", "kd"):
             v = getattr(self, name)

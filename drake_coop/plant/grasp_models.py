@@ -119,6 +119,9 @@ class Contact:
 
 
 def new_plant(builder, grasp: GraspConfig):
+    """Adds the MultibodyPlant and SceneGraph a grasp model needs to ``builder``: continuous for
+    the bushing grasp; for ``rigid``, a discrete SAP plant with unsampled output ports (see the
+    comment in the body); returns (plant, scene_graph)."""
     if grasp.model != "rigid":
         return AddMultibodyPlantSceneGraph(builder, time_step=0.0)
     # Unsampled output ports: the reaction forces and body accelerations the rigid grasp sensor
@@ -143,6 +146,9 @@ def attach_contact(
     object_frame,
     constraint_body,
 ):
+    """Attaches one grasp between ``robot_frame`` and ``object_frame``: a linear bushing
+    (translational, and rotational for a HAND contact) of the grasp's stiffness and damping, or
+    a weld constraint (``rigid``), and returns its :class:`Contact`."""
     if grasp.model == "bushing":
         kt, ct = grasp.translational_stiffness, grasp.translational_damping
         kr, cr = (
@@ -187,6 +193,8 @@ class FingerContactConfig:
     time_step: float = 1.0e-3
 
     def validate(self, where: str = "world.contact") -> None:
+        """Raises ConfigError naming ``where`` and the key: friction and relaxation_time
+        finite and >= 0, stiffness and time_step finite and > 0."""
         check_types(self, where)  # a str or bool set from Python: refused by name
         for name, low, strict in (
             ("friction", 0.0, False),

@@ -214,11 +214,14 @@ def check_object_inertia(*, mass: float, inertia, given_mass=None) -> None:
 
 
 def check_choice(name: str, value: str, choices: Sequence[str]) -> None:
+    """Raises UnknownNameError naming ``name`` when ``value`` is not one of ``choices``."""
     if value not in choices:
         raise UnknownNameError(f"{name}: expected one of {list(choices)}, got '{value}'")
 
 
 def add_object_joint(plant, body, object_joint: str, name: str):
+    """The object's joint to the world: an RpyFloatingJoint for ``object_joint`` "rpy"; None for
+    "quaternion" (Finalize() adds the quaternion free joint)."""
     if object_joint == "rpy":
         return plant.AddJoint(RpyFloatingJoint(name, plant.world_frame(), body.body_frame()))
     return None  # Finalize() adds a quaternion free joint
@@ -237,6 +240,8 @@ def add_actuators(plant, joints):
     # Actuators are added here, not in the model files, so the URDF stays plain; the plant's
     # actuation input port then takes the arm torques in the papers' joint order. (Drake's
     # SDFormat parser already adds one per revolute joint: those are kept.)
+    """Adds a joint actuator to every joint in ``joints`` that has none (the plant's actuation
+    input then takes the arm torques in the papers' joint order)."""
     actuated = {
         plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()
     }
@@ -246,6 +251,7 @@ def add_actuators(plant, joints):
 
 
 def arm_indices(plant, joints):
+    """(position indices, velocity indices) of ``joints`` in the plant's q and v."""
     pos = np.array([j.position_start() for j in joints])
     vel = np.array([j.velocity_start() for j in joints])
     return pos, vel
@@ -276,6 +282,8 @@ def set_default_configuration(
 
 
 def set_default_object_pose(handles: WorldHandles, X_WO: RigidTransform) -> None:
+    """Sets the object's default pose to ``X_WO`` (world frame) through its joint: planar,
+    RPY or quaternion floating."""
     plant, body = handles.plant, handles.object_body
     joint = handles.object_joint
     if isinstance(joint, PlanarJoint):

@@ -94,15 +94,19 @@ class ArmControllerMixin:
             )
 
     def get_input_port_arm_state(self):
+        """The ``arm_state`` input port."""
         return self._state
 
     def get_input_port_reference(self):
+        """The ``reference`` input port."""
         return self._ref
 
     def get_output_port_actuation(self):
+        """The ``actuation`` output port."""
         return self._actuation
 
     def get_output_port_torque_saturated(self):
+        """The ``torque_saturated`` output port."""
         return self._saturated
 
     @property
@@ -139,6 +143,8 @@ class ArmControllerMixin:
         output.SetFromVector(self._step(context).tau)
 
     def DoCalcTimeDerivatives(self, context, derivatives):
+        """The continuous variant's state rates (period 0): the force loop's Δ̇ of the
+        force-controlled components."""
         if self._delta is not None and self._period == 0.0:
             derivatives.get_mutable_vector().SetFromVector(self._step(context).delta_rate[self._fc])
 
@@ -218,12 +224,15 @@ class FilterPlannerMixin:
             )
 
     def get_input_port_desired_object_state(self):
+        """The ``desired_object_state`` input port."""
         return self._xdes
 
     def get_input_port_desired_internal_force(self):
+        """The ``desired_internal_force`` input port."""
         return self._eta
 
     def get_input_port_desired_external_force(self):
+        """The ``desired_external_force`` input port."""
         return self._fext
 
     def get_output_port_reference(self, arm: str):
@@ -255,6 +264,8 @@ class FilterPlannerMixin:
         return self._cache.Eval(context)
 
     def DoCalcTimeDerivatives(self, context, derivatives):
+        """The continuous variant's state rates (period 0): the reference planner's filter
+        states."""
         if self._period == 0.0:
             derivatives.get_mutable_vector().SetFromVector(self._plan(context).filter_rates)
 

@@ -100,15 +100,19 @@ class FingerContactSensor(LeafSystem):
         self.DeclarePerStepDiscreteUpdateEvent(self._hold_points)
 
     def get_input_port_contact_results(self):
+        """The ``contact_results`` input port."""
         return self._results
 
     def get_output_port_grasp_forces(self):
+        """The ``grasp_forces`` output port."""
         return self._forces
 
     def get_output_port_contact_points(self):
+        """The ``contact_points`` output port."""
         return self._points
 
     def get_output_port_contact_state(self):
+        """The ``contact_state`` output port."""
         return self._state
 
     @property

@@ -143,9 +143,11 @@ def ArmImpedanceController_(T):
             )
 
         def get_input_port_contact_force(self):
+            """The ``contact_force`` input port."""
             return self._force
 
         def get_input_port_desired_contact_force(self):
+            """The ``desired_contact_force`` input port."""
             return self._fdes
 
         @names_bad_inputs

@@ -151,9 +151,11 @@ def HandImpedanceController_(T):
             )
 
         def get_input_port_hand_wrench(self):
+            """The ``hand_wrench`` input port."""
             return self._force
 
         def get_input_port_desired_contact_wrench(self):
+            """The ``desired_contact_wrench`` input port."""
             return self._fdes
 
         @names_bad_inputs

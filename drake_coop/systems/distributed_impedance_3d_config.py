@@ -53,15 +53,19 @@ class HandGainsConfig:
     null_stiffness: float = 20.0
 
     def components(self) -> list:
+        """The six components' gains in the order of :data:`COMPONENTS` (x, y, z, rx, ry, rz)."""
         return [getattr(self, c) for c in COMPONENTS]
 
     def impedance(self) -> TargetImpedance:
+        """The hand's 6-D target impedance (masses, dampings, stiffnesses per component)."""
         g = self.components()
         return TargetImpedance(
             [c.mass for c in g], [c.damping for c in g], [c.stiffness for c in g]
         )
 
     def law(self, posture) -> SpatialArmImpedanceLaw:
+        """The hand's spatial impedance law (Szewczyk Eqs. (8)-(10), Fig. 8, in 3-D) with its
+        force gains and the null-space posture task about ``posture`` [rad]."""
         return SpatialArmImpedanceLaw(
             impedance=self.impedance(),
             force_gains=[c.force_gain for c in self.components()],
@@ -94,6 +98,7 @@ class DistributedImpedance3dConfig:
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
 
     def validate(self, where="controller.distributed_impedance_3d"):
+        """Raises ConfigError naming ``where`` and the key for any gain out of range."""
         check_types(self, where)  # a str or bool set from Python: refused by name
         if self.object_mass is not None and not self.object_mass > 0.0:
             raise ConfigError(f"{where}.object_mass: expected > 0 [kg], got {self.object_mass!r}")

@@ -56,6 +56,7 @@ class ArmGainsConfig:
     y: ComponentGains = dc.field(default_factory=ComponentGains)
 
     def impedance(self) -> TargetImpedance:
+        """The arm's target impedance of its two contact-frame components (x, y)."""
         return TargetImpedance(
             [self.x.mass, self.y.mass],
             [self.x.damping, self.y.damping],
@@ -63,6 +64,8 @@ class ArmGainsConfig:
         )
 
     def law(self) -> ArmImpedanceLaw:
+        """The arm's impedance law (Szewczyk Eqs. (8)-(10), Fig. 8) with the components'
+        force gains."""
         return ArmImpedanceLaw(
             impedance=self.impedance(), force_gains=[self.x.force_gain, self.y.force_gain]
         )
@@ -104,6 +107,7 @@ class DistributedImpedanceConfig:
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
 
     def validate(self, where="controller.distributed_impedance"):
+        """Raises ConfigError naming ``where`` and the key for any gain out of range."""
         check_types(self, where)  # a str or bool set from Python: refused by name
         if self.frame_mode not in FRAME_MODES:
             raise ConfigError(
@@ -125,6 +129,7 @@ class DistributedImpedanceConfig:
                 getattr(getattr(self, arm), comp).validate(f"{where}.{arm}.{comp}")
 
     def gains(self, arm: str) -> ArmGainsConfig:
+        """The gains block of ``arm`` ("arm1" or "arm2")."""
         return getattr(self, arm)
 
     def force_controlled(self) -> list[int]:

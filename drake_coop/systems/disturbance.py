@@ -54,6 +54,7 @@ def ObjectWrenchDisturbance_(T):
             Impl._construct(self, other._body, other._wrench, other._start, converter=converter)
 
         def get_output_port_applied_spatial_force(self):
+            """The ``applied_spatial_force`` output port."""
             return self._force
 
         def _calc(self, context, output):
@@ -99,9 +100,11 @@ class ContactForceReader(LeafSystem):
         self._force = self.DeclareVectorOutputPort("contact_force", 3, self._calc)
 
     def get_input_port_contact_results(self):
+        """The ``contact_results`` input port."""
         return self._results
 
     def get_output_port_contact_force(self):
+        """The ``contact_force`` output port."""
         return self._force
 
     def _calc(self, context, output):
@@ -152,12 +155,15 @@ class ObjectWrenchInput(LeafSystem):
         )
 
     def get_input_port_wrench(self):
+        """The ``wrench`` input port."""
         return self._wrench
 
     def get_output_port_applied_spatial_force(self):
+        """The ``applied_spatial_force`` output port."""
         return self._applied
 
     def get_output_port_force(self):
+        """The ``force`` output port."""
         return self._force
 
     def _calc(self, context, output):

@@ -79,6 +79,8 @@ class FaultConfig:
     spike_duration_s: float = 0.001
 
     def validate(self, where: str, size: int | None = None) -> None:
+        """Raises ConfigError naming ``where`` and the key; ``size`` is the signal's length (the
+        index is checked against it when given)."""
         if self.signal not in FAULT_SIGNALS:
             raise ConfigError(
                 f"{where}.signal: expected one of {list(FAULT_SIGNALS)}, got {self.signal!r}"
@@ -111,6 +113,7 @@ class FaultConfig:
                 raise ConfigError(f"{where}.{name}: expected a finite value > 0 [s], got {v}")
 
     def active(self, t: float) -> bool:
+        """Whether the fault acts at time ``t`` [s] (a spike for its ``spike_duration_s``)."""
         end = self.start_s + self.spike_duration_s if self.kind == "spike" else self.end_s
         return t >= self.start_s and (end is None or t < end)
 
@@ -154,9 +157,11 @@ class FaultInjector(LeafSystem):
         self._out = self.DeclareVectorOutputPort("faulty", size, self._calc)
 
     def get_input_port_clean(self):
+        """The ``clean`` input port."""
         return self._in
 
     def get_output_port_faulty(self):
+        """The ``faulty`` output port."""
         return self._out
 
     def _freeze(self, group):
@@ -271,12 +276,15 @@ class SensorValidator(LeafSystem):
         _jit.warm_up("validator_step", validator_step, np.zeros(n), self._s0.copy(), 20.0, 50.0)
 
     def get_input_port_raw(self):
+        """The ``raw`` input port."""
         return self._raw
 
     def get_output_port_validated(self):
+        """The ``validated`` output port."""
         return self._out
 
     def get_output_port_mode(self):
+        """The ``mode`` output port."""
         return self._mode_out
 
     @property
@@ -491,12 +499,15 @@ class ForceConsistencyMonitor(LeafSystem):
         )
 
     def get_input_port_grasp_forces(self):
+        """The ``grasp_forces`` input port."""
         return self._f_in
 
     def get_input_port_arm_state(self):
+        """The ``arm_state`` input port."""
         return self._x_in
 
     def get_input_port_external_force(self):
+        """The ``external_force`` input port."""
         return self._ext_in
 
     def check(self, root_context):
@@ -649,18 +660,23 @@ class SafeBrake(LeafSystem):
         self._out = self.DeclareVectorOutputPort("actuation", BasicVector(self._n), self._calc)
 
     def get_input_port_commanded(self):
+        """The ``commanded`` input port."""
         return self._cmd
 
     def get_input_port_arm_state(self):
+        """The ``arm_state`` input port."""
         return self._x
 
     def get_input_port_mode(self):
+        """The ``mode`` input port."""
         return self._mode
 
     def get_input_port_held_grasp_forces(self):
+        """The ``held_grasp_forces`` input port."""
         return self._f
 
     def get_output_port_actuation(self):
+        """The ``actuation`` output port."""
         return self._out
 
     def brake_torque(self, context) -> np.ndarray:

@@ -175,36 +175,47 @@ class FingerObjectImpedance(LeafSystem):
 
     # ports
     def get_input_port_arm_state(self):
+        """The ``arm_state`` input port."""
         return self._arm_state
 
     def get_input_port_grasp_forces(self):
+        """The ``grasp_forces`` input port."""
         return self._forces
 
     def get_input_port_contact_points(self):
+        """The ``contact_points`` input port."""
         return self._points
 
     def get_input_port_desired_object_pose(self):
+        """The ``desired_object_pose`` input port."""
         return self._pose_des
 
     def get_input_port_desired_wrench(self):
+        """The ``desired_wrench`` input port."""
         return self._wrench_des
 
     def get_input_port_joint_reference(self):
+        """The ``joint_reference`` input port."""
         return self._q_ref
 
     def get_input_port_desired_interaction_forces(self):
+        """The ``desired_interaction_forces`` input port."""
         return self._f_ref
 
     def get_output_port_actuation(self):
+        """The ``actuation`` output port."""
         return self._actuation
 
     def get_output_port_interaction_forces(self):
+        """The ``interaction_forces`` output port."""
         return self._fij
 
     def get_output_port_estimated_object_pose(self):
+        """The ``estimated_object_pose`` output port."""
         return self._estimate
 
     def get_output_port_torque_saturated(self):
+        """The ``torque_saturated`` output port."""
         return self._saturated
 
     def _part(self, context, i):
@@ -346,12 +357,15 @@ class FrictionSqueezePlanner(LeafSystem):
         self._out = self.DeclareStateOutputPort("desired_interaction_forces", self._s)
 
     def get_input_port_contact_points(self):
+        """The ``contact_points`` input port."""
         return self._points
 
     def get_input_port_grasp_forces(self):
+        """The ``grasp_forces`` input port."""
         return self._forces
 
     def get_output_port_desired_interaction_forces(self):
+        """The ``desired_interaction_forces`` output port."""
         return self._out
 
     def squeeze(self, P, f) -> float:

@@ -71,9 +71,11 @@ def GraspForceSensor_(T):
             Impl._construct(self, other._source_plant, other._contacts, converter=converter)
 
         def get_input_port_plant_state(self):
+            """The ``plant_state`` input port."""
             return self._state_port
 
         def get_output_port_grasp_forces(self):
+            """The ``grasp_forces`` output port."""
             return self._force_port
 
         @property
@@ -249,15 +251,19 @@ class RigidGraspForceSensor(LeafSystem):
         )
 
     def get_input_port_plant_state(self):
+        """The ``plant_state`` input port."""
         return self._state_port
 
     def get_input_port_reaction_forces(self):
+        """The ``reaction_forces`` input port."""
         return self._reaction_port
 
     def get_input_port_body_spatial_accelerations(self):
+        """The ``body_spatial_accelerations`` input port."""
         return self._accel_port
 
     def get_output_port_grasp_forces(self):
+        """The ``grasp_forces`` output port."""
         return self._force_port
 
     def _calc(self, context, output):

@@ -75,18 +75,23 @@ def JointPdController_(T):
             )
 
         def get_input_port_arm_state(self):
+            """The ``arm_state`` input port."""
             return self._state
 
         def get_input_port_grasp_forces(self):
+            """The ``grasp_forces`` input port."""
             return self._forces
 
         def get_input_port_desired_positions(self):
+            """The ``desired_positions`` input port."""
             return self._desired
 
         def get_output_port_actuation(self):
+            """The ``actuation`` output port."""
             return self._actuation
 
         def get_output_port_torque_saturated(self):
+            """The ``torque_saturated`` output port."""
             return self._saturated
 
         @names_bad_inputs

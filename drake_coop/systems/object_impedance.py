@@ -159,18 +159,23 @@ def ObjectStateEstimator_(T):
             return self._law
 
         def get_input_port_arm_kinematics(self):
+            """The ``arm_kinematics`` input port."""
             return self._kin
 
         def get_input_port_grasp_forces(self):
+            """The ``grasp_forces`` input port."""
             return self._forces
 
         def get_output_port_estimated_object_pose(self):
+            """The ``estimated_object_pose`` output port."""
             return self._pose
 
         def get_output_port_estimated_object_velocity(self):
+            """The ``estimated_object_velocity`` output port."""
             return self._velocity
 
         def get_output_port_estimated_external_wrench(self):
+            """The ``estimated_external_wrench`` output port."""
             return self._wrench
 
         @names_bad_inputs
@@ -257,18 +262,23 @@ def InternalForcePI_(T):
             Impl._construct(self, other._law, other._period, converter=converter)
 
         def get_input_port_arm_kinematics(self):
+            """The ``arm_kinematics`` input port."""
             return self._kin
 
         def get_input_port_grasp_forces(self):
+            """The ``grasp_forces`` input port."""
             return self._forces
 
         def get_input_port_desired_interaction_forces(self):
+            """The ``desired_interaction_forces`` input port."""
             return self._ref
 
         def get_output_port_relative_accelerations(self):
+            """The ``relative_accelerations`` output port."""
             return self._arel
 
         def get_output_port_interaction_forces(self):
+            """The ``interaction_forces`` output port."""
             return self._fij
 
         def _xi(self, context):
@@ -295,6 +305,8 @@ def InternalForcePI_(T):
             output.SetFromVector(self._pi(context)[1])
 
         def DoCalcTimeDerivatives(self, context, derivatives):
+            """The continuous variant's state rate (period 0): the integral of the internal-force
+            error."""
             if self._integral is not None and self._period == 0.0:
                 derivatives.get_mutable_vector().SetFromVector(self._pi(context)[2])
 
@@ -352,15 +364,19 @@ def JointImpedance_(T):
             Impl._construct(self, other._law, converter=converter)
 
         def get_input_port_arm_kinematics(self):
+            """The ``arm_kinematics`` input port."""
             return self._kin
 
         def get_input_port_grasp_forces(self):
+            """The ``grasp_forces`` input port."""
             return self._forces
 
         def get_input_port_joint_reference(self):
+            """The ``joint_reference`` input port."""
             return self._ref
 
         def get_output_port_null_space_acceleration(self):
+            """The ``null_space_acceleration`` output port."""
             return self._qdd_ns
 
         @names_bad_inputs
@@ -479,36 +495,47 @@ def ObjectImpedanceInverseDynamics_(T):
             return self._law
 
         def get_input_port_arm_kinematics(self):
+            """The ``arm_kinematics`` input port."""
             return self._kin
 
         def get_input_port_grasp_forces(self):
+            """The ``grasp_forces`` input port."""
             return self._forces
 
         def get_input_port_estimated_object_pose(self):
+            """The ``estimated_object_pose`` input port."""
             return self._pose
 
         def get_input_port_estimated_object_velocity(self):
+            """The ``estimated_object_velocity`` input port."""
             return self._vel
 
         def get_input_port_estimated_external_wrench(self):
+            """The ``estimated_external_wrench`` input port."""
             return self._wrench
 
         def get_input_port_desired_object_pose(self):
+            """The ``desired_object_pose`` input port."""
             return self._pose_des
 
         def get_input_port_desired_wrench(self):
+            """The ``desired_wrench`` input port."""
             return self._wrench_des
 
         def get_input_port_null_space_acceleration(self):
+            """The ``null_space_acceleration`` input port."""
             return self._qdd_ns
 
         def get_input_port_relative_accelerations(self):
+            """The ``relative_accelerations`` input port."""
             return self._a_rel
 
         def get_output_port_actuation(self):
+            """The ``actuation`` output port."""
             return self._actuation
 
         def get_output_port_torque_saturated(self):
+            """The ``torque_saturated`` output port."""
             return self._saturated
 
         @names_bad_inputs

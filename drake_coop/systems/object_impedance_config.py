@@ -216,6 +216,7 @@ class ObjectImpedanceConfig:
             self.joint_gains(joint_names)
 
     def object_gains(self) -> ObjectImpedanceGains:
+        """The object impedance (M_o, B_o, K_o; Abdallah Eq. 1), validated."""
         try:
             return ObjectImpedanceGains(
                 self.object_inertia, self.object_damping, self.object_stiffness
@@ -224,6 +225,8 @@ class ObjectImpedanceConfig:
             raise ConfigError(f"controller.object_impedance: {err}") from None
 
     def joint_gains(self, joint_names) -> JointImpedanceGains:
+        """The secondary joint impedance (M_j, B_j, K_j; Abdallah Eq. 21) for the world's joints
+        ``joint_names`` (stiffness 0 where a joint is not named)."""
         n = len(joint_names)
         K = [float(self.joint_stiffness.get(name, 0.0)) for name in joint_names]
         inertia = "M" if self.joint_inertia == "M" else list(self.joint_inertia_diagonal)

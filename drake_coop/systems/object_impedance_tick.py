@@ -116,27 +116,35 @@ class ObjectImpedanceTick(LeafSystem):
         return self._tree is not None
 
     def get_input_port_arm_state(self):
+        """The ``arm_state`` input port."""
         return self._state_port
 
     def get_input_port_grasp_forces(self):
+        """The ``grasp_forces`` input port."""
         return self._forces
 
     def get_input_port_desired_object_pose(self):
+        """The ``desired_object_pose`` input port."""
         return self._pose_des
 
     def get_input_port_desired_wrench(self):
+        """The ``desired_wrench`` input port."""
         return self._wrench_des
 
     def get_input_port_joint_reference(self):
+        """The ``joint_reference`` input port."""
         return self._q_ref
 
     def get_input_port_desired_interaction_forces(self):
+        """The ``desired_interaction_forces`` input port."""
         return self._f_ref
 
     def get_output_port_actuation(self):
+        """The ``actuation`` output port."""
         return self._actuation
 
     def get_output_port_torque_saturated(self):
+        """The ``torque_saturated`` output port."""
         return self._saturated
 
     def internal_force_integral(self, context) -> np.ndarray:

@@ -58,6 +58,8 @@ class GuardLimits:
     max_object_excursion_m: float = 0.1
 
     def validate(self, where: str = "safety") -> None:
+        """Raises ConfigError naming ``where`` and the key: every bound finite and > 0
+        (max_internal_force_error_N and max_tension_N may be 0)."""
         for f in dc.fields(self):
             v = getattr(self, f.name)
             zero_ok = f.name in ("max_internal_force_error_N", "max_tension_N")
@@ -221,9 +223,11 @@ class RunGuard(LeafSystem):
         )
 
     def get_input_port_plant_state(self):
+        """The ``plant_state`` input port."""
         return self._state
 
     def get_input_port_grasp_forces(self):
+        """The ``grasp_forces`` input port."""
         return self._forces
 
     def get_input_port_contact_state(self):

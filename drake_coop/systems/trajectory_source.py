@@ -188,9 +188,11 @@ def ObjectTrajectoryReference_(T):
             )
 
         def get_output_port_desired_object_pose(self):
+            """The ``desired_object_pose`` output port."""
             return self._pose
 
         def get_output_port_desired_wrench(self):
+            """The ``desired_wrench`` output port."""
             return self._wrench
 
         def _calc_reference(self, context, value):
