@@ -7,6 +7,8 @@ import inspect
 import pathlib
 import pkgutil
 
+import pytest
+
 import drake_coop
 
 PACKAGE = pathlib.Path(drake_coop.__file__).resolve().parent
