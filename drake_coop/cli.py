@@ -171,8 +171,10 @@ def cmd_live(args) -> int:
     session = LiveSession(scenario, mc, realtime_rate=args.realtime_rate, progress=True)
     keys = ", ".join(f"{label} [{key}]" for label, key in BUTTONS.values())
     print(f"open {mc.web_url()} (controls: {keys}); Ctrl-C also ends the session", flush=True)
-    session.run(args.duration)
-    result = session.close(out)
+    try:
+        session.run(args.duration)
+    finally:
+        result = session.close(out)  # the session is kept, whatever ended it
     print(_table([(k, _fmt(result[k])) for k in _LIVE_SHOWN if k in result]))
     print(f"session kept in {out}/ (replay.html, signals.npz, metrics.json)")
     if session.frozen is not None:

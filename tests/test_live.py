@@ -220,3 +220,70 @@ def test_live_cli_refuses_bad_input_with_one_line(capsys, tmp_path):
     assert len(err) == 1 and "--realtime-rate" in err[0] and "-1" in err[0]
     assert main(["live", "hold_posture", "--meshcat-port", "70000"]) == 2
     assert "--meshcat-port" in capsys.readouterr().err
+
+
+def test_squeeze_steps_reset_and_target_range_do_not_trip_the_guard(meshcat):
+    """The review's cases: the guard follows the prefiltered squeeze with the widest recent
+    bound, a reset gives it the start reference before the safety layer starts again, and a
+    target slider cannot jump beyond the guard's excursion bound."""
+    import copy
+
+    from drake_coop.runner.live import TARGET_SPAN_OF_EXCURSION
+    from drake_coop.scenario import load_scenario
+
+    sc = copy.deepcopy(load_scenario(str(SCENARIO)))
+    sc.safety.max_internal_force_error_N = 25.0
+    s, mc = live(sc, meshcat, realtime_rate=0.0), meshcat
+    try:
+        _advance(s, START_S)
+        mc.SetSliderValue("f*_12 [N]", 45.0)
+        _advance(s, 1.0)
+        assert s.readout()["internal_force_N"] == pytest.approx(45.0, abs=FORCE_TOL_N)
+        mc.SetSliderValue("f*_12 [N]", 5.0)  # a 40 N step down, more than the 25 N bound
+        _advance(s, 1.0)
+        assert s.readout()["internal_force_N"] == pytest.approx(5.0, abs=FORCE_TOL_N)
+        mc.SetSliderValue("f*_12 [N]", 45.0)
+        _advance(s, 1.0)
+        _click(mc, BUTTONS["reset"][0])  # back to 20 N with the guard's reference
+        _advance(s, 0.5)
+        x0 = mc.GetSliderValue(f"{POSE_PREFIX}_x")
+        mc.SetSliderValue(f"{POSE_PREFIX}_x", x0 + 0.12)  # beyond the range: clamped
+        span = TARGET_SPAN_OF_EXCURSION * sc.safety.max_object_excursion_m
+        assert mc.GetSliderValue(f"{POSE_PREFIX}_x") <= x0 + span + 1e-3
+        _advance(s, 1.0)
+        assert s.frozen is None
+        result = s.close()
+        # the session's errors are against the target the user set
+        assert result["object_position_error_final_m"] < RETURN_TOL_M
+        assert result["criteria_met"] is None
+        assert result["live"]["resets"] == 1
+    finally:
+        meshcat.DeleteAddedControls()
+
+
+def test_a_diverging_session_freezes_and_records_it(meshcat):
+    s = live(str(SCENARIO), meshcat, realtime_rate=0.0)
+    try:
+        _advance(s, 0.5)
+        h = s.built.handles
+        ctx = h.plant.GetMyMutableContextFromRoot(s.simulator.get_mutable_context())
+        x = ctx.get_mutable_continuous_state_vector()  # the plant checks what it is given
+        x.SetAtIndex(h.plant.num_positions(), np.nan)
+        s.run(duration=1.0)  # a duration ends at the stop instead of waiting for a reset
+        assert s.frozen is not None
+        result = s.close()
+        assert result["status"] == "diverged" and result["stop"]["quantity"] == "plant_state"
+    finally:
+        meshcat.DeleteAddedControls()
+
+
+def test_a_second_session_on_the_same_meshcat_is_refused(meshcat):
+    from drake_coop.errors import ConfigError
+
+    s = live(str(SCENARIO), meshcat, realtime_rate=0.0)
+    try:
+        with pytest.raises(ConfigError, match="already has the live controls"):
+            live(str(SCENARIO), meshcat, realtime_rate=0.0)
+    finally:
+        s.close()
+    live(str(SCENARIO), meshcat, realtime_rate=0.0).close()  # closed: the controls are gone

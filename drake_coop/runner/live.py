@@ -66,6 +66,12 @@ POSITION_STEP_M, ANGLE_STEP_RAD, FORCE_STEP_N, JOINT_STEP_DEG = 1e-3, 1e-3, 0.1,
 PUSH_DURATION_S = 1.5
 #: The sensor bias of a scenario without a bias fault [N], on grasp-force component 0.
 DEFAULT_BIAS_N = 10.0
+#: After the squeeze reference moves, the guard keeps the widest bound of the references of
+#: this long [s] (the loop's own settling).
+GUARD_GRACE_S = 0.5
+#: A target slider moves at most this fraction of the run guard's excursion bound from its
+#: start (a jump of the whole range stays within the bound).
+TARGET_SPAN_OF_EXCURSION = 0.45
 #: The readout is refreshed every this many wall seconds.
 READOUT_PERIOD_S = 0.5
 #: The gamepad moves the target at this speed at full stick [m/s].
@@ -147,6 +153,7 @@ class LiveSession:
         self._wall_start = time.perf_counter()
         self._wall_paused = 0.0
         self._last_readout = -np.inf
+        self._last: dict | None = None
         self._rate_window = (time.perf_counter(), 0.0)
         self.rate = float("nan")
         self.simulator.set_target_realtime_rate(float(realtime_rate))
@@ -165,14 +172,24 @@ class LiveSession:
             frames_per_second=scenario.visualization.frame_rate,
             set_visualizations_while_recording=True,
         )
+        self._targets: list[tuple] = []  # (t, pose target, nudge, time map) from t on
         self._make_controls()
+        self._record_target(0.0)
         self._draw()
 
     # ---- controls ---------------------------------------------------------------------------
 
     def _make_controls(self) -> None:
         mc = self.meshcat
+        clash = sorted(set(mc.GetButtonNames()) & {label for label, _ in BUTTONS.values()})
+        if clash:
+            raise ConfigError(
+                f"meshcat: already has the live controls {clash} (another session on it: close "
+                "it first, or give this session its own Meshcat)"
+            )
         self._pose, self._orientation_controlled = None, False
+        self._seen: dict[str, float] = {}
+        self._force_refs: list[tuple[float, float]] = []
         self._sliders: list[tuple[Any, int, str, float]] = []  # (input, entry, name, scale)
         for item in self.board.inputs.values():
             c = item.control
@@ -187,7 +204,10 @@ class LiveSession:
                 # MeshcatPoseSliders' order: roll, pitch, yaw, x, y, z
                 visible = np.array([k in shown for k in (3, 4, 5, 0, 1, 2)])
                 a = c.span or ANGLE_SPAN_RAD
-                d = c.span or POSITION_SPAN_M
+                d = min(
+                    c.span or POSITION_SPAN_M,
+                    TARGET_SPAN_OF_EXCURSION * self.scenario.safety.max_object_excursion_m,
+                )
                 lo = np.r_[rpy - a, p - d]
                 hi = np.r_[rpy + a, p + d]
                 self._pose = (
@@ -204,6 +224,9 @@ class LiveSession:
                 )
                 self._orientation_controlled = bool(shown & {3, 4, 5})
                 self._pose_ctx = self._pose[1].CreateDefaultContext()
+                names = ("roll", "pitch", "yaw", "x", "y", "z")
+                self._pose_names = [f"{POSE_PREFIX}_{n}" for n, v in zip(names, visible) if v]
+                self._pose_seen = np.array([mc.GetSliderValue(n) for n in self._pose_names])
                 continue
             for k, label in zip(entries, c.labels):
                 v = float(item.initial[k])
@@ -225,6 +248,7 @@ class LiveSession:
                     lo, hi = v - span, v + span
                 mc.AddSlider(name, lo, hi, step, v)
                 self._sliders.append((item, k, name, scale))
+                self._seen[name] = mc.GetSliderValue(name)
         if self._moving:  # the moving references' speed (1: the task's own)
             mc.AddSlider(PATH_SPEED, 0.0, PATH_SPEED_MAX, 0.05, 1.0)
         for key, (label, code) in BUTTONS.items():
@@ -297,27 +321,98 @@ class LiveSession:
             self.board.inputs["sensor_bias"].set(root, self._bias() if self._bias_on else 0.0)
             self.events.append(_Event("bias_on" if self._bias_on else "bias_off", t))
         self._gamepad()
+        changed = False
         if self._pose is not None:
             item, sliders = self._pose
-            X = sliders.get_output_port().Eval(self._pose_ctx)
-            item.set(root, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()])
+            seen = np.array([mc.GetSliderValue(n) for n in self._pose_names])
+            if not np.array_equal(seen, self._pose_seen):  # moved (Meshcat rounds to the step)
+                self._pose_seen = seen
+                X = sliders.get_output_port().Eval(self._pose_ctx)
+                item.set(root, np.r_[X.translation(), RollPitchYaw(X.rotation()).vector()])
+                changed = True
         values: dict[str, np.ndarray] = {}
         for item, k, name, scale in self._sliders:
-            v = values.setdefault(item.name, item.get(root))
-            v[k] = mc.GetSliderValue(name) * scale
+            seen = mc.GetSliderValue(name)
+            if seen != self._seen[name]:
+                self._seen[name] = seen
+                values.setdefault(item.name, item.get(root))[k] = seen * scale
         for name, v in values.items():
             self.board.inputs[name].set(root, v)
+            changed = True
         rate = self._path_rate()
         if self._moving and rate != self.board.time_map[2]:
             t0, tau0, r = self.board.time_map
             self._set_time_map((t, tau0 + r * (t - t0), rate))
             self.events.append(_Event("path_speed", t, rate))
-        f_item = self._internal_force_item()
-        if f_item is not None and self.built.safety.guard is not None:
-            self.built.safety.guard.set_internal_force_reference(
-                f_item.control.guard_scale * float(f_item.get(root)[0])
-            )
+            changed = True
+        if changed:
+            self._record_target(t)
+        self._sync_guard(t)
         self._paint_status()
+
+    def _sync_guard(self, t: float) -> None:
+        """Gives the run guard the internal-force reference the controller gets now (after its
+        prefilter), with a bound no tighter than that of any reference of the last
+        :data:`GUARD_GRACE_S` (a step of the squeeze slider does not trip the guard before the
+        loop follows it)."""
+        f_item = self._internal_force_item()
+        guard = self.built.safety.guard
+        if f_item is None or guard is None:
+            return
+        root = self.simulator.get_context()
+        scale = f_item.control.guard_scale
+        if f_item.prefilter is not None:
+            ref = float(
+                f_item.prefilter.get_output_port().Eval(
+                    f_item.prefilter.GetMyContextFromRoot(root)
+                )[0]
+            )
+        else:
+            ref = float(f_item.get(root)[0])
+        target = float(f_item.get(root)[0])
+        self._force_refs = [(tt, v) for tt, v in self._force_refs if t - tt <= GUARD_GRACE_S]
+        self._force_refs.append((t, target))
+        widest = max([abs(ref)] + [abs(v) for _, v in self._force_refs])
+        guard.set_internal_force_reference(scale * ref, bound_reference=scale * widest)
+
+    def _record_target(self, t: float) -> None:
+        """Notes the live target from ``t`` on (the session's metrics compare with it)."""
+        root = self.simulator.get_context()
+        pose = self.board.by_role("object_pose")
+        nudge = self.board.by_role("object_nudge")
+        self._targets.append(
+            (
+                t,
+                None if pose is None else pose.get(root)[:3].copy(),
+                None if nudge is None else nudge.get(root).copy(),
+                self.board.time_map,
+            )
+        )
+
+    def _live_desired_position(self):
+        """t → the desired object position [m] the session had at t (from :meth:`_record_target`'s
+        history), for the session's metrics."""
+        fallback = self.built.setup.desired_object_position
+        nudge = self.board.by_role("object_nudge")
+        times = np.array([e[0] for e in self._targets])
+
+        def desired(t):
+            t0_, pose, offset, (t0, tau0, r) = self._targets[
+                max(0, int(np.searchsorted(times, t, side="right")) - 1)
+            ]
+            if pose is not None:
+                return pose
+            if fallback is None:
+                return self._start_position()
+            base = np.array(fallback(tau0 + r * (t - t0)), float)
+            if offset is not None and nudge is not None:
+                for k, label in zip(nudge.control.entries, nudge.control.labels):
+                    axis = "xyz".find(label.split()[-1])
+                    if len(label.split()[-1]) == 1 and axis >= 0:
+                        base[axis] += offset[k]
+            return base
+
+        return desired
 
     def _path_rate(self) -> float:
         return float(self.meshcat.GetSliderValue(PATH_SPEED)) if self._moving else 1.0
@@ -355,8 +450,8 @@ class LiveSession:
         axes[np.abs(axes) < GAMEPAD_DEADBAND] = 0.0
         delta = GAMEPAD_SPEED_M_S * dt * np.array([axes[0], -axes[1], -axes[3]])
         for name, dv in zip(("x", "y", "z"), delta):
-            if dv:
-                slider = f"{POSE_PREFIX}_{name}"
+            slider = f"{POSE_PREFIX}_{name}"
+            if dv and slider in self._pose_names:  # only the DOFs the task controls
                 self.meshcat.SetSliderValue(slider, self.meshcat.GetSliderValue(slider) + dv)
 
     # ---- the loop ---------------------------------------------------------------------------
@@ -406,14 +501,19 @@ class LiveSession:
             if self._push_end is not None and self.time >= self._push_end - 1e-12:
                 self.board.inputs["push_wrench"].set(self.simulator.get_mutable_context(), 0.0)
                 self._push_end = None
-            self._draw()
+            if self.frozen is None:  # a frozen scene keeps its last good frame
+                self._draw()
             self._readout()
         return self.time
 
     def run(self, duration: float | None = None) -> None:
-        """Runs until Stop (or ``duration`` of simulated time, or SIGINT/SIGTERM)."""
+        """Runs until Stop (or SIGINT/SIGTERM); with ``duration``, until that much simulated
+        time has passed or a safety stop froze the session (nobody is there to reset it)."""
         with deferred():
-            self.advance_to(math.inf if duration is None else self.time + duration)
+            if duration is None:
+                self.advance_to(math.inf)
+            else:
+                self.advance_to(self.time + duration, until_stop=True)
 
     def _chunk(self, target: float) -> None:
         from drake_coop.runner.simulate import as_divergence
@@ -425,7 +525,7 @@ class LiveSession:
             stop = self.built.safety.stop()
         except SafetyStop as err:
             stop = err
-        except (DrakeCoopError, RuntimeError, ValueError, ArithmeticError) as err:
+        except (DrakeCoopError, SystemExit, RuntimeError, ValueError, ArithmeticError) as err:
             from drake_coop.errors import SimulationError
 
             msg = str(err).splitlines()[0] if str(err) else type(err).__name__
@@ -459,8 +559,17 @@ class LiveSession:
         for item, k, name, scale in self._sliders:
             self.meshcat.SetSliderValue(name, float(item.initial[k]) / scale)
         self._push_end, self._bias_on = None, False
+        self._seen = {name: self.meshcat.GetSliderValue(name) for name in self._seen}
+        if self._pose is not None:
+            self._pose_seen = np.array([self.meshcat.GetSliderValue(n) for n in self._pose_names])
         self.frozen = None
-        self.events.append(_Event("reset", t))
+        from drake_coop.runner.report import _safety_metrics
+
+        # the segment's guard peaks and faults (Initialize starts the safety layer afresh)
+        self.events.append(_Event("reset", t, _json_ready(_safety_metrics(self.built))))
+        self._force_refs = []
+        self._sync_guard(t)
+        self._record_target(t)
         self.simulator.Initialize()  # the safety layer's initialization events: a fresh start
         self.simulator.ResetStatistics()
         self._draw()
@@ -561,7 +670,10 @@ class LiveSession:
             self.rate = (t - t0) / (now - w0)
         self._rate_window = (now, t)
         self._last_readout = now
-        r = self.readout()
+        if self.frozen is not None and self._last is not None:
+            r = dict(self._last, guard=str(self.frozen).splitlines()[0])  # the state may be bad
+        else:
+            r = self._last = self.readout()
         values = {
             "rate": r["real_time_rate"],
             "position_error": 1e3 * r["position_error_m"],
@@ -624,7 +736,16 @@ class LiveSession:
 
         sig = self.signals()
         stop = self.frozen if isinstance(self.frozen, SafetyStop) else None
+        # the session's errors are against the targets the user set, not the scenario's
+        self.built.setup = dc.replace(
+            self.built.setup, desired_object_position=self._live_desired_position()
+        )
         extra = self.session_record()
+        extra["criteria"] = None
+        extra["criteria_met"] = None
+        extra.setdefault("metrics_notes", {})["criteria"] = (
+            "not judged: a live session's references are the user's (drake-coop run judges them)"
+        )
         if self.frozen is not None and stop is None:  # an internal failure froze it
             extra.update({"status": "failed", "error": str(self.frozen).splitlines()[0]})
         result: dict
@@ -632,7 +753,9 @@ class LiveSession:
             self.meshcat.StopRecording()
             result = {"status": "completed" if stop is None else stop.status}
             result.update(metrics(self.built, sig) if len(sig["t"]) else {})
+            result["stop"] = stop.record() if stop is not None else None
             result.update(extra)
+            self.meshcat.DeleteAddedControls()
             return result
         from drake_coop.runner.report import write_run
 
@@ -645,7 +768,17 @@ class LiveSession:
             commit_output(tmp, out_dir)
         finally:
             discard_output(tmp)
+            self.meshcat.DeleteAddedControls()
         return result
+
+
+def _json_ready(value):
+    """``value`` with numpy scalars and arrays as JSON numbers and lists."""
+    import json
+
+    return json.loads(
+        json.dumps(value, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o))
+    )
 
 
 def _cone_height() -> float:

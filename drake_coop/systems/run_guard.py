@@ -255,12 +255,14 @@ class RunGuard(LeafSystem):
             out[QUANTITIES[code]] = float(self._peaks[code])
         return out
 
-    def set_internal_force_reference(self, reference: float) -> None:
+    def set_internal_force_reference(self, reference: float, bound_reference=None) -> None:
         """Moves the internal force's reference [N] (a live session's squeeze slider), and its
-        bound with it (:meth:`GuardLimits.internal_force_bound`); nothing without the check."""
+        bound with it (:meth:`GuardLimits.internal_force_bound` of ``bound_reference``,
+        default ``reference``); nothing without the check."""
         if self._f_bound is None:
             return
-        self._f_bound = self._limits.internal_force_bound(float(reference))
+        widest = float(reference if bound_reference is None else bound_reference)
+        self._f_bound = self._limits.internal_force_bound(widest)
         self._floats[3] = self._f_bound
         self._floats[4] = float(reference)
 
