@@ -117,6 +117,14 @@ def cmd_run(args) -> int:
     print(f"running {scenario.name}: {scenario.description}", flush=True)
     for note in world.notes:
         print(f"  world: {note}", flush=True)
+    if args.lcm is not None:  # both sides in this process over LCM, in lockstep
+        from drake_coop.runner.lcm_session import memq_run
+
+        result = memq_run(scenario, out, url=args.lcm)
+        if result.get("status") != "completed":
+            return _lcm_exit(result, out, "run")
+        _print_result(result, out, meshcat=False)
+        return 0
     try:
         result = run(
             scenario,
@@ -142,6 +150,63 @@ def cmd_run(args) -> int:
         return exit_code(err)
     _print_result(result, out, meshcat=not args.no_meshcat)
     return 0
+
+
+def _lcm_exit(result, out, side: str) -> int:
+    """Prints a side's result and returns its exit code (0, 3 a stop, 4 diverged)."""
+    from drake_coop.errors import EXIT_CODES
+
+    status = result.get("status", "failed")
+    print(f"{side}: {status}; metrics.json in {out}/")
+    stop = result.get("stop")
+    if stop:
+        print(f"drake-coop: {status.replace('_', ' ')}: {stop.get('message', '')}", file=sys.stderr)
+    if status == "interrupted":
+        return 143 if (stop or {}).get("signal") == "SIGTERM" else 130
+    return EXIT_CODES.get(status, 1)
+
+
+def cmd_robot(args) -> int:
+    """``drake-coop robot``: the scenario's world as a simulated robot on LCM, in Drake's
+    hardware-sim style (status and force/torque published, torque commands read, the
+    command watchdog); writes its run folder (default out/<name>_robot)."""
+    from drake_coop.runner.lcm_session import robot_session
+    from drake_coop.runner.output import check_output
+    from drake_coop.runner.simulate import check_duration
+    from drake_coop.scenario import load_scenario
+
+    if args.duration is not None:
+        check_duration(args.duration)
+    scenario = load_scenario(args.scenario)
+    out = _out(args, f"{_safe(scenario.name)}_robot")
+    check_output(out)
+    print(f"robot {scenario.name} on {args.lcm}: waiting for commands", flush=True)
+    result = robot_session(
+        scenario,
+        args.lcm,
+        out,
+        duration=args.duration,
+        command_expire=args.command_expire,
+        on_start=lambda: print("robot: first commands came; running at real time", flush=True),
+    )
+    return _lcm_exit(result, out, "robot")
+
+
+def cmd_control(args) -> int:
+    """``drake-coop control``: the scenario's controller on LCM, one tick per status;
+    writes metrics.json (default out/<name>_control)."""
+    from drake_coop.runner.lcm_session import control_session
+    from drake_coop.runner.output import check_output
+    from drake_coop.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = _out(args, f"{_safe(scenario.name)}_control")
+    check_output(out)
+    print(f"control {scenario.name} on {args.lcm}: waiting for status", flush=True)
+    result = control_session(
+        scenario, args.lcm, out, duration=args.duration, status_timeout=args.status_timeout
+    )
+    return _lcm_exit(result, out, "control")
 
 
 def cmd_live(args) -> int:
@@ -535,7 +600,36 @@ def build_parser() -> argparse.ArgumentParser:
         type=int,
         help="Meshcat's HTTP port (default: the first free one from 7000; 0: any free port)",
     )
+    p.add_argument(
+        "--lcm",
+        help="run the robot and the controller as two sides over this LCM URL in this process, "
+        "in lockstep (memq://: no network)",
+    )
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("robot", help="the scenario's world as a simulated robot on LCM")
+    p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
+    p.add_argument("--lcm", default="udpm://239.255.76.67:7667?ttl=0", help="the LCM URL")
+    p.add_argument("--out", help="output folder (default out/<scenario>_robot)")
+    p.add_argument("--duration", type=float, help="override the simulated time [s]")
+    p.add_argument(
+        "--command-expire",
+        type=float,
+        default=0.05,
+        help="the watchdog: brake when the newest command is older than this [s]",
+    )
+    p.set_defaults(func=cmd_robot)
+    p = sub.add_parser("control", help="the scenario's controller on LCM, one tick per status")
+    p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
+    p.add_argument("--lcm", default="udpm://239.255.76.67:7667?ttl=0", help="the LCM URL")
+    p.add_argument("--out", help="output folder (default out/<scenario>_control)")
+    p.add_argument("--duration", type=float, help="end after this much status time [s]")
+    p.add_argument(
+        "--status-timeout",
+        type=float,
+        default=0.1,
+        help="stop when no status came for this long [s of wall time]",
+    )
+    p.set_defaults(func=cmd_control)
     p = sub.add_parser(
         "live", help="run a scenario live in Meshcat: move its target, squeeze, joints; push it"
     )

@@ -1,0 +1,247 @@
+"""A scenario over LCM (drake_coop.runner.lcm_session): over memq in one process it is the
+in-process run; as two processes (``drake-coop robot`` and ``drake-coop control``) on udpm in a
+network namespace the test creates it meets the task's bounds; the watchdogs stop either side
+when its peer dies; malformed messages and bad URLs are refused by name. Every process is
+started and stopped by its test."""
+
+import json
+import shutil
+import subprocess
+import sys
+import types
+
+import numpy as np
+import pytest
+
+from drake_coop.errors import ConfigError
+from drake_coop.runner import build, simulate
+from drake_coop.runner.lcm_messages import MessageError, channels, encode_command, encode_status
+from drake_coop.runner.lcm_session import ControllerNode, RobotDriver, open_lcm, run_over_lcm
+from drake_coop.runner.report import evaluate, with_duration
+from drake_coop.scenario import load_scenario
+
+SCENARIO = "abdallah_position_only"
+#: memq in lockstep against the in-process run: only the order of floating-point operations
+#: differs (doubles travel exactly).
+MATCH_ATOL = 1e-9
+#: The two-process run against the in-process one (the issue's bounds).
+POSITION_TOL_M, ANGLE_TOL_DEG, FORCE_TOL_N = 1e-3, 0.5, 1.0
+#: How long a namespace script may take [s of wall time] (builds, 3 s of real time, writes).
+SCRIPT_TIMEOUT_S = 240
+TWO_PROCESS_S = 3.0
+UDPM = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def test_memq_run_equals_the_in_process_run():
+    sc = with_duration(load_scenario(SCENARIO), 1.0)
+    _, sig, stop, extra = run_over_lcm(sc, "memq://")
+    assert stop is None
+    ref = simulate(build(sc), progress=False)
+    assert len(sig["t"]) == len(ref["t"])
+    for key in ("q_arms", "v_arms", "object_position", "grasp_forces", "interaction_force"):
+        scale = max(1.0, float(np.max(np.abs(ref[key]))))
+        assert float(np.max(np.abs(sig[key] - ref[key]))) <= MATCH_ATOL * scale, key
+    tel = extra["lcm"]
+    assert tel["robot"]["missed_ticks"] == 0 and tel["controller"]["ticks"] == 1000
+
+
+def _memq_pair():
+    sc = with_duration(load_scenario(SCENARIO), 0.1)
+    lcm = open_lcm("memq://")
+    node = ControllerNode(sc, lcm)
+    robot = RobotDriver(sc, lcm, realtime=False, setup=node.side.setup)
+    return sc, lcm, node, robot
+
+
+def test_a_malformed_command_is_refused_by_channel_and_not_applied():
+    _, lcm, node, robot = _memq_pair()
+    robot.publish()
+    n = robot._slices["right"].stop - robot._slices["right"].start
+    lcm.Publish("RIGHT_COMMAND", encode_command(0, np.zeros(n), [np.nan] * n))
+    lcm.HandleSubscriptions(0)
+    assert isinstance(robot.stop, MessageError)
+    assert "RIGHT_COMMAND" in str(robot.stop) and "finite" in str(robot.stop)
+    assert np.all(robot._tau == 0.0)  # nothing applied from it
+
+
+def test_a_malformed_status_is_refused_and_nothing_is_published():
+    _, lcm, node, robot = _memq_pair()
+    sent = []
+    lcm.Subscribe("RIGHT_COMMAND", lambda data: sent.append(data))
+    lcm.Publish(
+        "RIGHT_STATUS", encode_status(0, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
+    )
+    lcm.HandleSubscriptions(0)
+    assert isinstance(node.stop, MessageError)
+    assert "RIGHT_STATUS" in str(node.stop) and "expected 7 joints, got num_joints 3" in str(
+        node.stop
+    )
+    robot.publish()  # a good status after it: a stopped controller publishes nothing
+    for _ in range(3):
+        lcm.HandleSubscriptions(0)
+    assert sent == []
+
+
+def test_a_repeated_status_gets_the_same_command_and_an_older_one_is_refused():
+    _, lcm, node, robot = _memq_pair()
+    sent = []
+    lcm.Subscribe("RIGHT_COMMAND", lambda data: sent.append(data))
+    robot.publish()
+    for _ in range(2):
+        lcm.HandleSubscriptions(0)
+    assert node.ticks == 1 and node.stop is None and len(sent) == 1
+    robot.publish()  # the same utime again (the start handshake; a lost command)
+    for _ in range(2):
+        lcm.HandleSubscriptions(0)
+    assert node.ticks == 1 and node.stop is None and sent[1] == sent[0]
+    assert robot.apply()
+    robot.step()
+    robot.publish()  # t = 1 ms: a new tick
+    for _ in range(2):
+        lcm.HandleSubscriptions(0)
+    assert node.ticks == 2
+    n = 7
+    lcm.Publish(
+        "RIGHT_STATUS", encode_status(0, np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n))
+    )
+    lcm.HandleSubscriptions(0)
+    assert isinstance(node.stop, MessageError) and "backwards" in str(node.stop)
+
+
+def test_bad_urls_and_channel_clashes_are_one_line():
+    with pytest.raises(ConfigError, match="--lcm: expected an LCM URL"):
+        open_lcm("bogus")
+    arms = {"left": slice(0, 1), "LEFT": slice(1, 2)}
+    with pytest.raises(ConfigError, match="LEFT_STATUS"):
+        channels(types.SimpleNamespace(arms=arms, contacts=[]))
+
+
+# ---- two processes in a network namespace ------------------------------------------------
+
+
+def _namespace_available() -> bool:
+    if shutil.which("unshare") is None or shutil.which("ip") is None:
+        return False
+    probe = subprocess.run(["unshare", "-n", "true"], capture_output=True)
+    return probe.returncode == 0
+
+
+needs_netns = pytest.mark.skipif(
+    not _namespace_available(), reason="needs unshare -n (a network namespace) and ip"
+)
+
+
+def _cli(*args) -> str:
+    return " ".join([sys.executable, "-m", "drake_coop.cli", *map(str, args)])
+
+
+def _in_namespace(script: str) -> str:
+    """Runs ``script`` (bash) in a new network namespace with multicast on its loopback;
+    returns its stdout. Everything it started has ended when it returns (it waits for them)."""
+    setup = "set -u; ip link set lo up; ip route add 224.0.0.0/4 dev lo; "
+    proc = subprocess.run(
+        ["unshare", "-n", "bash", "-c", setup + script],
+        capture_output=True,
+        text=True,
+        timeout=SCRIPT_TIMEOUT_S,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout
+
+
+def _codes(out: str) -> dict:
+    return dict(line.split("=") for line in out.split() if "=" in line)
+
+
+def _bg(var: str, log, *args) -> str:
+    """A bash line starting ``drake-coop args`` in the background, its PID in ``$var``."""
+    return f"{_cli(*args)} > {log} 2>&1 & {var}=$!; "
+
+
+def _when_running(log) -> str:
+    """Bash: wait until the robot's loop runs (its first commands came), then 2 s more."""
+    return (
+        f"for i in $(seq 600); do grep -q 'running at real time' {log} && sleep 2 && break; "
+        "sleep 0.1; done; "
+    )
+
+
+def _robot(out, duration):
+    return ("robot", SCENARIO, "--lcm", repr(UDPM), "--duration", duration, "--out", out)
+
+
+def _control(out, *extra):
+    return ("control", SCENARIO, "--lcm", repr(UDPM), "--out", out, *extra)
+
+
+@needs_netns
+def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path):
+    r, c = tmp_path / "robot", tmp_path / "control"
+    d = TWO_PROCESS_S
+    out = _in_namespace(
+        _bg("R", tmp_path / "r.log", *_robot(r, d))
+        + f"{_cli(*_control(c, '--duration', d))} > {tmp_path}/c.log 2>&1; "
+        "echo control=$?; wait $R; echo robot=$?"
+    )
+    codes = _codes(out)
+    assert codes == {"control": "0", "robot": "0"}, (out, (tmp_path / "r.log").read_text())
+    robot = json.loads((r / "metrics.json").read_text())
+    ref = evaluate(with_duration(load_scenario(SCENARIO), d))
+    assert robot["status"] == "completed"
+    err = robot["object_position_error_final_m"] - ref["object_position_error_final_m"]
+    assert abs(err) < POSITION_TOL_M
+    for q in ("q1", "q9"):
+        got = robot["commanded_joint_errors_final_deg"][q]
+        assert abs(got - ref["commanded_joint_errors_final_deg"][q]) < ANGLE_TOL_DEG
+    assert abs(robot["interaction_force_final_N"] - ref["interaction_force_final_N"]) < FORCE_TOL_N
+    tel = robot["lcm"]
+    assert tel["ticks"] == round(d / 0.001) and tel["status_to_command_latency_s"]["count"] > 0
+    control = json.loads((c / "metrics.json").read_text())
+    assert control["status"] == "completed" and control["lcm"]["ticks"] > 0
+
+
+@needs_netns
+def test_killing_the_controller_brakes_the_robot_and_killing_the_robot_stops_the_controller(
+    tmp_path,
+):
+    r, c = tmp_path / "robot", tmp_path / "control"
+    out = _in_namespace(
+        _bg("R", tmp_path / "r.log", *_robot(r, 30))
+        + _bg("C", tmp_path / "c.log", *_control(c))
+        + _when_running(tmp_path / "r.log")
+        + "kill -9 $C; wait $R; echo robot=$?; wait $C; echo control=$?"
+    )
+    assert _codes(out)["robot"] == "3", out
+    robot = json.loads((r / "metrics.json").read_text())
+    stop = robot["stop"]
+    assert robot["status"] == "safety_stop" and stop["quantity"] == "command_age_s"
+    assert "brake latched" in stop["message"]
+    # it braked within command_expire plus one status period of the last command
+    assert stop["value"] <= stop["bound"] + 0.001 + 1e-9
+    # and the other way round: the robot dies, the controller stops within its bound
+    r2, c2 = tmp_path / "robot2", tmp_path / "control2"
+    out = _in_namespace(
+        _bg("R", tmp_path / "r2.log", *_robot(r2, 30))
+        + _bg("C", tmp_path / "c2.log", *_control(c2))
+        + _when_running(tmp_path / "r2.log")
+        + "kill -9 $R; wait $C; echo control=$?; wait $R; echo robot=$?"
+    )
+    assert _codes(out)["control"] == "3", out
+    control = json.loads((c2 / "metrics.json").read_text())
+    assert control["stop"]["quantity"] == "status_age_s"
+    log = (tmp_path / "c2.log").read_text()
+    assert len([ln for ln in log.splitlines() if ln.startswith("drake-coop:")]) == 1
+    assert "Traceback" not in log
+
+
+@needs_netns
+def test_a_bus_without_a_route_is_refused_before_the_loop(tmp_path):
+    proc = subprocess.run(
+        ["unshare", "-n", "bash", "-c", _cli(*_control(tmp_path / "c"))],
+        capture_output=True,
+        text=True,
+        timeout=SCRIPT_TIMEOUT_S,
+    )
+    assert proc.returncode == 2, proc.stderr
+    lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("drake-coop:")]
+    assert len(lines) == 1 and "no route to the multicast group" in lines[0]
