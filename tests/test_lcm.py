@@ -5,6 +5,7 @@ when its peer dies; malformed messages and bad URLs are refused by name. Every p
 started and stopped by its test."""
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -126,9 +127,14 @@ def _namespace_available() -> bool:
     return probe.returncode == 0
 
 
-needs_netns = pytest.mark.skipif(
-    not _namespace_available(), reason="needs unshare -n (a network namespace) and ip"
-)
+@pytest.fixture
+def netns():
+    """Skips without network namespaces (unshare -n) and ip; in CI (.ci/run installs them)
+    their absence is a failure."""
+    if not _namespace_available():
+        if os.environ.get("CI"):
+            pytest.fail("unshare -n or ip is not available (.ci/run installs iproute2)")
+        pytest.skip("needs unshare -n (a network namespace) and ip")
 
 
 def _cli(*args) -> str:
@@ -174,8 +180,7 @@ def _control(out, *extra):
     return ("control", SCENARIO, "--lcm", repr(UDPM), "--out", out, *extra)
 
 
-@needs_netns
-def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path):
+def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     r, c = tmp_path / "robot", tmp_path / "control"
     d = TWO_PROCESS_S
     out = _in_namespace(
@@ -200,9 +205,8 @@ def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path):
     assert control["status"] == "completed" and control["lcm"]["ticks"] > 0
 
 
-@needs_netns
 def test_killing_the_controller_brakes_the_robot_and_killing_the_robot_stops_the_controller(
-    tmp_path,
+    tmp_path, netns
 ):
     r, c = tmp_path / "robot", tmp_path / "control"
     out = _in_namespace(
@@ -234,8 +238,7 @@ def test_killing_the_controller_brakes_the_robot_and_killing_the_robot_stops_the
     assert "Traceback" not in log
 
 
-@needs_netns
-def test_a_bus_without_a_route_is_refused_before_the_loop(tmp_path):
+def test_a_bus_without_a_route_is_refused_before_the_loop(tmp_path, netns):
     proc = subprocess.run(
         ["unshare", "-n", "bash", "-c", _cli(*_control(tmp_path / "c"))],
         capture_output=True,
