@@ -120,7 +120,7 @@ def cmd_run(args) -> int:
     if args.lcm is not None:  # both sides in this process over LCM, in lockstep
         from drake_coop.runner.lcm_session import memq_run
 
-        result = memq_run(scenario, out, url=args.lcm)
+        result = memq_run(scenario, out, url=args.lcm, record=args.record)
         if result.get("status") != "completed":
             return _lcm_exit(result, out, "run")
         _print_result(result, out, meshcat=False)
@@ -188,8 +188,36 @@ def cmd_robot(args) -> int:
         duration=args.duration,
         command_expire=args.command_expire,
         on_start=lambda: print("robot: first commands came; running at real time", flush=True),
+        record=args.record,
     )
     return _lcm_exit(result, out, "robot")
+
+
+#: A controller replayed from its own recording gives the logged commands within this [N·m].
+REPLAY_TOL_NM = 1e-12
+
+
+def cmd_replay(args) -> int:
+    """``drake-coop replay``: feeds a recorded session's status messages to the scenario's
+    controller offline and compares its torques with the logged commands (exit 0 when they
+    agree within :data:`REPLAY_TOL_NM`, else 1)."""
+    from drake_coop.runner.lcm_record import replay_controller
+    from drake_coop.scenario import load_scenario
+
+    result = replay_controller(load_scenario(args.scenario), args.log)
+    worst = result["max_abs_torque_difference_Nm"]
+    print(
+        f"replayed {result['ticks']} ticks, {result['commands_compared']} commands compared: "
+        f"largest torque difference {worst:.3g} N·m"
+    )
+    if worst > REPLAY_TOL_NM:
+        print(
+            f"drake-coop: the controller does not reproduce the log: {worst:.3g} N·m > "
+            f"{REPLAY_TOL_NM:g} N·m",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
 
 
 def cmd_control(args) -> int:
@@ -605,6 +633,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="run the robot and the controller as two sides over this LCM URL in this process, "
         "in lockstep (memq://: no network)",
     )
+    p.add_argument("--record", help="with --lcm: write every LCM message into this LCM log")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("robot", help="the scenario's world as a simulated robot on LCM")
     p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
@@ -617,7 +646,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.05,
         help="the watchdog: brake when the newest command is older than this [s]",
     )
+    p.add_argument("--record", help="write every LCM message of the session into this LCM log")
     p.set_defaults(func=cmd_robot)
+    p = sub.add_parser(
+        "replay", help="replay an LCM log's status into the controller: its commands again?"
+    )
+    p.add_argument("log", help="an LCM log written by --record")
+    p.add_argument("scenario", help="the scenario the log was recorded with")
+    p.set_defaults(func=cmd_replay)
     p = sub.add_parser("control", help="the scenario's controller on LCM, one tick per status")
     p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
     p.add_argument("--lcm", default="udpm://239.255.76.67:7667?ttl=0", help="the LCM URL")

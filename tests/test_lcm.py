@@ -46,6 +46,24 @@ def test_memq_run_equals_the_in_process_run():
     assert tel["robot"]["missed_ticks"] == 0 and tel["controller"]["ticks"] == 1000
 
 
+#: A controller replayed offline from its own recording gives its commands again [N·m].
+REPLAY_TOL_NM = 1e-12
+
+
+def test_a_recorded_session_replayed_into_the_controller_gives_its_commands(tmp_path):
+    from drake_coop.runner.lcm_record import replay_controller
+
+    sc = with_duration(load_scenario(SCENARIO), 0.3)
+    log = tmp_path / "session.lcmlog"
+    run_over_lcm(sc, "memq://", record=log)
+    result = replay_controller(sc, log)
+    assert result["ticks"] == 300 and result["commands_compared"] == 600
+    assert result["max_abs_torque_difference_Nm"] <= REPLAY_TOL_NM
+    (tmp_path / "junk.lcmlog").write_bytes(b"not a log")
+    with pytest.raises(ConfigError):
+        replay_controller(sc, tmp_path / "junk.lcmlog")
+
+
 def _memq_pair():
     sc = with_duration(load_scenario(SCENARIO), 0.1)
     lcm = open_lcm("memq://")
@@ -183,8 +201,9 @@ def _control(out, *extra):
 def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     r, c = tmp_path / "robot", tmp_path / "control"
     d = TWO_PROCESS_S
+    log = tmp_path / "session.lcmlog"
     out = _in_namespace(
-        _bg("R", tmp_path / "r.log", *_robot(r, d))
+        _bg("R", tmp_path / "r.log", *_robot(r, d), "--record", log)
         + f"{_cli(*_control(c, '--duration', d))} > {tmp_path}/c.log 2>&1; "
         "echo control=$?; wait $R; echo robot=$?"
     )
@@ -203,6 +222,14 @@ def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     assert tel["ticks"] == round(d / 0.001) and tel["status_to_command_latency_s"]["count"] > 0
     control = json.loads((c / "metrics.json").read_text())
     assert control["status"] == "completed" and control["lcm"]["ticks"] > 0
+    # the robot's recording, replayed into the controller offline, gives the logged commands
+    from drake_coop.runner.lcm_record import replay_controller
+
+    replayed = replay_controller(load_scenario(SCENARIO), log)
+    # the ticks the robot saw answered (a command lost on the bus is not in its record)
+    assert 0 < replayed["ticks"] <= control["lcm"]["ticks"]
+    assert replayed["commands_compared"] >= replayed["ticks"]
+    assert replayed["max_abs_torque_difference_Nm"] <= REPLAY_TOL_NM
 
 
 def test_killing_the_controller_brakes_the_robot_and_killing_the_robot_stops_the_controller(

@@ -167,6 +167,7 @@ class RobotDriver:
         self.latency, self.period, self.missed = [], [], 0
         self._sent_wall = None
         self._last_publish = None
+        self.recorder = None  # a Recorder of what it publishes and receives
         for arm, channel in self.channels["command"].items():
             lcm.Subscribe(
                 channel, lambda data, arm=arm, channel=channel: self._on(arm, channel, data)
@@ -178,6 +179,8 @@ class RobotDriver:
         return self.ctx.get_time()
 
     def _on(self, arm, channel, data):
+        if self.recorder is not None:
+            self.recorder.write(channel, data)
         n = self._slices[arm].stop - self._slices[arm].start
         try:
             utime, tau = decode_command(data, n, channel)
@@ -203,15 +206,21 @@ class RobotDriver:
         nq = h.plant.num_positions()
         q, v = x[h.arm_position_indices], x[nq + h.arm_velocity_indices]
         tau_meas = h.plant.get_net_actuation_output_port().Eval(self._plant_ctx)
-        for arm, sl in self._slices.items():
-            self.lcm.Publish(
+        out = [
+            (
                 self.channels["status"][arm],
                 encode_status(u, q[sl], v[sl], self._tau[sl], tau_meas[sl]),
             )
+            for arm, sl in self._slices.items()
+        ]
         f = self._forces.Eval(self._forces_ctx)
         offsets = np.cumsum([0, *self._dims])
         for i, channel in enumerate(self.channels["ft"]):
-            self.lcm.Publish(channel, encode_ft(u, f[offsets[i] : offsets[i + 1]]))
+            out.append((channel, encode_ft(u, f[offsets[i] : offsets[i + 1]])))
+        for channel, msg in out:
+            self.lcm.Publish(channel, msg)
+            if self.recorder is not None:
+                self.recorder.write(channel, msg)
         now = time.perf_counter()
         if self._last_publish is not None:
             self.period.append(now - self._last_publish)
@@ -468,12 +477,14 @@ class ControllerNode:
         }
 
 
-def run_over_lcm(scenario, url: str = "memq://", duration: float | None = None):
-    """Both sides in this process over ``url`` in lockstep (the robot waits for each command):
-    returns (robot side, signals, stop or None, {"lcm": telemetry of both sides})."""
+def run_over_lcm(scenario, url: str = "memq://", duration: float | None = None, record=None):
+    """Both sides in this process over ``url`` in lockstep (the robot waits for each command),
+    every message recorded into the LCM log ``record`` when given: returns (robot side,
+    signals, stop or None, {"lcm": telemetry of both sides})."""
     lcm = open_lcm(url)
     node = ControllerNode(scenario, lcm)
     robot = RobotDriver(scenario, lcm, realtime=False, setup=node.side.setup)
+    recorder = _recorder(robot, record)
     T = scenario.simulation.duration if duration is None else float(duration)
     n = int(round(T / robot.dt))
     start = time.perf_counter()
@@ -491,6 +502,7 @@ def run_over_lcm(scenario, url: str = "memq://", duration: float | None = None):
         if robot.stop is not None:
             break
     wall = time.perf_counter() - start
+    _close(lcm, recorder)
     sig = signals(robot.side, robot.ctx)
     sig["wall_time_s"], sig["sim_time_s"] = wall, robot.time
     sig["real_time_factor"] = robot.time / wall if wall > 0 else float("inf")
@@ -501,6 +513,25 @@ def run_over_lcm(scenario, url: str = "memq://", duration: float | None = None):
         stop,
         {"lcm": {"url": url, "robot": robot.telemetry(), "controller": node.telemetry()}},
     )
+
+
+def _recorder(robot, path):
+    """Gives ``robot`` a :class:`~drake_coop.runner.lcm_record.Recorder` into ``path`` (None:
+    no recording); returns it."""
+    if path is None:
+        return None
+    from drake_coop.runner.lcm_record import Recorder
+
+    robot.recorder = Recorder(path)
+    return robot.recorder
+
+
+def _close(lcm, recorder) -> None:
+    """Takes in the commands still on the bus, then closes the recording."""
+    if recorder is not None:
+        for _ in range(5):
+            lcm.HandleSubscriptions(1)
+        recorder.close()
 
 
 def _interrupted(side) -> None:
@@ -541,17 +572,26 @@ def _robot_outputs(side, sig, stop, extra, out_dir) -> dict:
 
 
 def robot_session(
-    scenario, url, out_dir, *, duration=None, command_expire=COMMAND_EXPIRE_S, on_start=None
+    scenario,
+    url,
+    out_dir,
+    *,
+    duration=None,
+    command_expire=COMMAND_EXPIRE_S,
+    on_start=None,
+    record=None,
 ) -> dict:
     """``drake-coop robot``: the robot side at real time on ``url`` for the scenario's
     duration (or ``duration``); writes its run folder (metrics.json with status, stop and the
     ``lcm`` block, signals.npz, plots) and returns the metrics."""
     lcm = open_lcm(url)
     robot = RobotDriver(scenario, lcm, command_expire=command_expire, realtime=True)
+    recorder = _recorder(robot, record)
     T = scenario.simulation.duration if duration is None else float(duration)
     start = time.perf_counter()
     robot.run(T, on_start)
     _interrupted(robot)
+    _close(lcm, recorder)
     wall = time.perf_counter() - start
     sig = signals(robot.side, robot.ctx)
     sig["wall_time_s"], sig["sim_time_s"] = wall, robot.time
@@ -592,8 +632,8 @@ def control_session(
     return result
 
 
-def memq_run(scenario, out_dir, *, url="memq://", duration=None) -> dict:
+def memq_run(scenario, out_dir, *, url="memq://", duration=None, record=None) -> dict:
     """``drake-coop run --lcm memq://``: both sides in this process (:func:`run_over_lcm`);
     writes the run folder and returns the metrics."""
-    side, sig, stop, extra = run_over_lcm(scenario, url, duration)
+    side, sig, stop, extra = run_over_lcm(scenario, url, duration, record)
     return _robot_outputs(side, sig, stop, extra, out_dir)
