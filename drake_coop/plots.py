@@ -108,6 +108,25 @@ def _force_plot(path, t, f, label, reference, reference_label, ylabel, title):
     save_figure(fig, path)
 
 
+def timing(path: pathlib.Path, series: dict, *, bound_s=None, title="Timing") -> None:
+    """Histograms of durations (``series``: name → samples [s]) in milliseconds, log counts,
+    with a dotted line at ``bound_s`` (e.g. the control period) when given."""
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    for name, samples in series.items():
+        a = 1e3 * np.asarray(samples, float)
+        if a.size:
+            ax.hist(a, bins=80, alpha=0.6, label=f"{name} (p99 {np.percentile(a, 99):.2f} ms)")
+    if bound_s is not None:
+        ax.axvline(1e3 * bound_s, ls=":", color="k", label=f"{1e3 * bound_s:g} ms")
+    ax.set_yscale("log")
+    ax.set_xlabel("duration [ms]")
+    ax.set_ylabel("count")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    save_figure(fig, path)
+
+
 def save_figure(fig, path: pathlib.Path) -> None:
     """Lays out, writes (PNG, 110 dpi) and closes a figure: every drake_coop plot ends here."""
     fig.tight_layout()

@@ -33,8 +33,12 @@ TWO_PROCESS_S = 3.0
 UDPM = "udpm://239.255.76.67:7667?ttl=0"
 
 
-def test_memq_run_equals_the_in_process_run():
-    sc = with_duration(load_scenario(SCENARIO), 1.0)
+@pytest.mark.parametrize(
+    "name,duration",
+    [(SCENARIO, 1.0), ("szewczyk_humanoid_transport", 0.3), ("panda_position_only", 0.3)],
+)
+def test_memq_run_equals_the_in_process_run(name, duration):
+    sc = with_duration(load_scenario(name), duration)
     _, sig, stop, extra = run_over_lcm(sc, "memq://")
     assert stop is None
     ref = simulate(build(sc), progress=False)
@@ -43,7 +47,8 @@ def test_memq_run_equals_the_in_process_run():
         scale = max(1.0, float(np.max(np.abs(ref[key]))))
         assert float(np.max(np.abs(sig[key] - ref[key]))) <= MATCH_ATOL * scale, key
     tel = extra["lcm"]
-    assert tel["robot"]["missed_ticks"] == 0 and tel["controller"]["ticks"] == 1000
+    ticks = round(duration / sc.controller.control_period)
+    assert tel["robot"]["missed_ticks"] == 0 and tel["controller"]["ticks"] == ticks
 
 
 #: A controller replayed offline from its own recording gives its commands again [N·m].
@@ -218,6 +223,7 @@ def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
         got = robot["commanded_joint_errors_final_deg"][q]
         assert abs(got - ref["commanded_joint_errors_final_deg"][q]) < ANGLE_TOL_DEG
     assert abs(robot["interaction_force_final_N"] - ref["interaction_force_final_N"]) < FORCE_TOL_N
+    assert (r / "lcm_timing.png").stat().st_size > 10_000  # the telemetry's histogram
     tel = robot["lcm"]
     assert tel["ticks"] == round(d / 0.001) and tel["status_to_command_latency_s"]["count"] > 0
     control = json.loads((c / "metrics.json").read_text())

@@ -559,10 +559,19 @@ def _write(out_dir, writer) -> dict:
     return result
 
 
-def _robot_outputs(side, sig, stop, extra, out_dir) -> dict:
+def _robot_outputs(side, sig, stop, extra, out_dir, robot=None) -> dict:
     from drake_coop.runner.report import write_run
 
     def writer(tmp):
+        if robot is not None and robot.period:
+            from drake_coop import plots
+
+            plots.timing(
+                tmp / "lcm_timing.png",
+                {"loop period": robot.period, "status to command": robot.latency},
+                bound_s=robot.dt,
+                title=f"{side.scenario.name}: the robot's loop over LCM",
+            )
         try:
             return write_run(side, sig, stop, tmp, out_dir, None, extra)
         except SafetyStop as err:
@@ -597,7 +606,7 @@ def robot_session(
     sig["wall_time_s"], sig["sim_time_s"] = wall, robot.time
     sig["real_time_factor"] = robot.time / wall if wall > 0 else float("inf")
     return _robot_outputs(
-        robot.side, sig, robot.stop, {"lcm": {"url": url, **robot.telemetry()}}, out_dir
+        robot.side, sig, robot.stop, {"lcm": {"url": url, **robot.telemetry()}}, out_dir, robot
     )
 
 
