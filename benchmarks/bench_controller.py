@@ -2,7 +2,7 @@
 arm model, timed in the same run (the ratio is what to quote: this machine class is noisy).
 
 * Abdallah: ``add_object_impedance_controller`` with ``ObjectImpedanceConfig.abdallah_sec_vii_b()``
-  sampled at 1 kHz, in a float diagram, as README.md shows — the compiled one-system tick
+  sampled at 1 kHz, in a float diagram, as the guide shows — the compiled one-system tick
   (arm model, estimator, internal-force loop, joint impedance, object impedance + closed-chain
   inverse dynamics). Timed through Drake's public dispatch, ``EvalUniquePeriodicDiscreteUpdate``
   (a new input value each call, so nothing is read from the cache; the IDC gets a new state

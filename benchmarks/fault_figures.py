@@ -1,6 +1,7 @@
-"""The fault figures of README "Failure behaviour": a 2 N bias and 1 N σ noise on one grasp-force
-component, on each controller, with the consistency monitor (detection) and without it (what
-the fault does to the loop). Not a timing benchmark (``make bench`` runs only ``bench_*.py``).
+"""The fault figures of docs/guide/failure_behaviour.md: a 2 N bias and 1 N σ noise on one
+grasp-force component, on each controller, with the consistency monitor (detection) and without
+it (what the fault does to the loop). Not a timing benchmark (``make bench`` runs only
+``bench_*.py``).
 
 Run:  python benchmarks/fault_figures.py
 """

@@ -11,7 +11,11 @@ extensions = [
     "sphinx.ext.napoleon",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
+    "myst_parser",  # the guide pages (docs/guide/*.md), Markdown as the README was
 ]
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+# heading anchors, so that a page's sections can be linked (#failure-behaviour)
+myst_heading_anchors = 3
 exclude_patterns = ["_build"]
 html_theme = "alabaster"
 html_title = "drake_coop"

@@ -602,7 +602,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="drake-coop",
         description="Cooperative manipulation control on Drake.",
         epilog="Exit codes: 0 completed, 1 internal error, 2 bad input, 3 safety stop (run "
-        "guard or sensor fault), 4 diverged. See README.md, Failure behaviour.",
+        "guard or sensor fault), 4 diverged. See docs/guide/failure_behaviour.md.",
     )
     parser.add_argument(
         "--debug", action="store_true", help="show the Python traceback of an error"

@@ -448,8 +448,8 @@ class VisualizationConfig:
 
 @dc.dataclass
 class SafetyConfig:
-    """The run guard, the sensor-fault policy and the consistency monitor (README "Failure
-    behaviour").
+    """The run guard, the sensor-fault policy and the consistency monitor
+    (docs/guide/failure_behaviour.md).
 
     Attributes:
         guard: check the run after every step (:class:`~drake_coop.systems.run_guard.RunGuard`).

@@ -22,7 +22,7 @@ from drake_coop.plant.fingers_world import FingerContactConfig, add_fingers_worl
 from drake_coop.systems.contact_sensor import add_finger_contact_sensor
 from drake_coop.systems.finger_impedance import add_finger_impedance_controller
 
-#: The finger scenario's gains (README, finger grasps): Table II's object impedance on the
+#: The finger scenario's gains (docs/guide/fingers.md): Table II's object impedance on the
 #: position, joint impedance with M_j = I (the fingers' M is ~1e-4 kg·m²), K_j on q1 only.
 CONFIG = dict(
     task="position",

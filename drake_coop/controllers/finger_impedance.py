@@ -81,7 +81,7 @@ class FingerImpedanceConfig(ObjectImpedanceConfig):
         pose_trajectory_start_s, pose_trajectory_duration_s: when [s].
     """
 
-    # the fingers' defaults (README, finger grasps): M_j = I (the fingers' M is ~1e-4 kg·m²),
+    # the fingers' defaults (docs/guide/fingers.md): M_j = I (the fingers' M is ~1e-4 kg·m²),
     # k_P for 1e4 N/m contacts, f*_ij = 10 N, sampled at 1 kHz
     joint_inertia: str = "diagonal"
     joint_inertia_diagonal: list[float] = dc.field(default_factory=lambda: [1.0] * 9)

@@ -1,7 +1,7 @@
 """``controller.type: joint_pd`` — the joint-space baseline (gravity and grasp-force
 compensation + joint PD), :class:`drake_coop.systems.joint_pd.JointPdController`.
 
-The smallest controller: the worked example of "Adding a controller" in README.md.
+The smallest controller: the worked example of docs/guide/adding_a_controller.md.
 """
 
 # No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field

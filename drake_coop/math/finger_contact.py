@@ -45,7 +45,7 @@ def rigid_fit(points_object, points_world, *, check: bool = True):
     This is the pose estimate a point-contact grasp gives (Abdallah Sec. VI-A estimates the
     object's pose from the hands' kinematics; with fingers, the contact points alone carry it).
     Exact while the contacts neither slip nor roll; rolling moves the contact points on the
-    object and the fit degrades gracefully (README, finger grasps).
+    object and the fit degrades gracefully (docs/guide/fingers.md).
 
     Args:
         points_object: c_i, the contact points in the object frame O, shape (k, 3) [m], k ≥ 3.

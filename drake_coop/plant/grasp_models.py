@@ -8,7 +8,7 @@
 * ``"rigid"``: weld (hand) or ball (point) constraints on a discrete SAP plant.
 
 Contact forces are read by :class:`drake_coop.systems.grasp_sensor.GraspForceSensor`, the
-force sensors of the controllers. The measured trade-offs are in the README (Design).
+force sensors of the controllers. The measured trade-offs are in docs/guide/design.md.
 """
 
 # No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclass field

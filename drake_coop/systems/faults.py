@@ -383,7 +383,7 @@ class ForceConsistencyMonitor(LeafSystem):
     the contacts when one is present. A residual above ``threshold_N`` (once the window is
     full, after ``start_s``) is a fault: kind "inconsistent", with the largest component.
 
-    Measured (README "Failure behaviour"): a fault-free run stays below 0.01 N after the
+    Measured (docs/guide/failure_behaviour.md): a fault-free run stays below 0.01 N after the
     grasp settles; σ = 1 N noise on one force component gives 0.4–0.55 N; on all twelve
     components of the two hands 1.5–1.7 N, above the default 1.5 N (the controller's response
     to the noisy torques shakes the hands about the object, which v̂ cannot see) — a false

@@ -101,7 +101,7 @@ def test_finger_replay_shows_friction_cones(tmp_path):
 #: A live session's first frame shows both hands and the bar (pixels of their colours; an
 #: empty Meshcat scene has none of them).
 MIN_LIVE_PIXELS = {"right_arm": 400, "left_arm": 400, "object": 200}
-#: Where the README's live screenshot is written when this is set (make figures).
+#: Where the live page's screenshot (the README's figure) is written when this is set.
 SCREENSHOT_ENV = "DRAKE_COOP_LIVE_SCREENSHOT"
 
 

@@ -1,7 +1,7 @@
 """Helpers of the reliability tests: scenarios edited in YAML, runs that may stop, the CLI.
 
 Every test here asserts either a one-line error naming the thing, or the documented safe
-behaviour (README.md, "Failure behaviour"), and that nothing written looks like a success.
+behaviour (docs/guide/failure_behaviour.md), and that nothing written looks like a success.
 """
 
 import json

@@ -1,6 +1,6 @@
 """Injected sensor faults: each kind is detected (or, for the harmless ones, ridden out) and
-the run never applies a non-finite torque; the figures are those of README "Failure
-behaviour"."""
+the run never applies a non-finite torque; the figures are those of
+docs/guide/failure_behaviour.md."""
 
 import numpy as np
 import pytest
@@ -34,7 +34,8 @@ def test_bias_on_abdallah_is_detected_within_half_a_second(tmp_path):
 
 
 def test_undetected_bias_drifts_the_object_and_the_squeeze(tmp_path):
-    # the consistency monitor off: what the bias does to the closed loop (README figures)
+    # the consistency monitor off: what the bias does to the closed loop (the figures of
+    # docs/guide/failure_behaviour.md)
     s = _faulty(
         "abdallah_position_only",
         "{kind: bias, index: 0, value: 2.0, start_s: 0.5}",

@@ -1,4 +1,4 @@
-"""SIGINT and SIGTERM are a status (README.md, "Failure behaviour"): ``drake-coop run`` and
+"""SIGINT and SIGTERM are a status (docs/guide/failure_behaviour.md): ``drake-coop run`` and
 ``drake-coop sweep`` stop cleanly with exit 130/143, a run's metrics.json says "interrupted"
 (with the signals so far), a sweep's journal holds every finished row, no temporary folder is
 left and no process survives (the sweep's Dask workers included). Every process is started and

@@ -1,4 +1,4 @@
-"""Output folders never lose a user's files (README.md, "Failure behaviour"): a run replaces
+"""Output folders never lose a user's files (docs/guide/failure_behaviour.md): a run replaces
 only a folder drake-coop wrote (its marker file), follows symlinks to their real target, refuses
 the current folder and the installed package, sanitizes scenario names, honours the umask and
 leaves no ``.tmp-``/``.old-`` folder behind, whatever ends it."""

@@ -1,7 +1,7 @@
 """Every sweep point has its own seed, which depends only on the spec's ``seed`` and the point's
-id (README: "point i draws from seed and i alone, whatever the workers"), and the point's row
-records it (drop into tests/sweep/; natural home of SweepSpec tests; tests/reliability/ works
-too).
+id (docs/guide/sweeps.md: "point i draws from seed and i alone, whatever the workers"), and
+the point's row records it (drop into tests/sweep/; natural home of SweepSpec tests;
+tests/reliability/ works too).
 
 Nothing is simulated: the specs are loaded (each point's scenario is validated by the loader)
 and a row is evaluated with ``compute: []`` (no run).

@@ -28,7 +28,7 @@ import fingers_position_only as example  # noqa: E402
 
 ATOL_GEOM = 1e-9  # [m]
 ATOL_LAW = 1e-9
-#: the closed-loop figures (examples/fingers_position_only.py, 2 s, measured in README)
+#: the closed-loop figures (examples/fingers_position_only.py, 2 s; docs/guide/fingers.md)
 FINAL_ERROR_MAX_M = 1e-3
 JOINT_ERROR_MAX_DEG = 0.5
 FORCE_ERROR_MAX_N = 0.1

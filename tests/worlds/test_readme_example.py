@@ -1,5 +1,5 @@
-"""The README's "Your own robot" scenario runs as printed, with a URDF of the user's own arm
-(the test's 7-joint arm saved as my_arm.urdf next to it)."""
+"""The guide's "Your own robot" scenario (docs/guide/your_own_robot.md) runs as printed, with a
+URDF of the user's own arm (the test's 7-joint arm saved as my_arm.urdf next to it)."""
 
 import json
 import re
@@ -14,8 +14,8 @@ JOINT_BAND_DEG = 0.5  #: the joint tasks end within this band [deg]
 
 
 def _readme_block() -> str:
-    readme = (models_dir().parent / "README.md").read_text()
-    section = readme[readme.index("## Your own robot") :]
+    page = models_dir().parent / "docs" / "guide" / "your_own_robot.md"
+    section = page.read_text()
     return re.search(r"```yaml\n(.*?)```", section, flags=re.DOTALL).group(1)
 
 
