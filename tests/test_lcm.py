@@ -30,6 +30,8 @@ POSITION_TOL_M, ANGLE_TOL_DEG, FORCE_TOL_N = 1e-3, 0.5, 1.0
 #: How long a namespace script may take [s of wall time] (builds, 3 s of real time, writes).
 SCRIPT_TIMEOUT_S = 240
 TWO_PROCESS_S = 3.0
+#: The controller's run ends this much earlier than the robot's [s] (< command_expire).
+CONTROL_MARGIN_S = 0.02
 UDPM = "udpm://239.255.76.67:7667?ttl=0"
 
 
@@ -209,7 +211,9 @@ def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     log = tmp_path / "session.lcmlog"
     out = _in_namespace(
         _bg("R", tmp_path / "r.log", *_robot(r, d), "--record", log)
-        + f"{_cli(*_control(c, '--duration', d))} > {tmp_path}/c.log 2>&1; "
+        # the controller ends CONTROL_MARGIN_S before the robot: its last statuses may be lost
+        # on a loaded machine, and the robot holds the last command for less than its expiry
+        + f"{_cli(*_control(c, '--duration', d - CONTROL_MARGIN_S))} > {tmp_path}/c.log 2>&1; "
         "echo control=$?; wait $R; echo robot=$?"
     )
     codes = _codes(out)
