@@ -20,7 +20,17 @@ from drake_coop.scenario import Scenario
 from drake_coop.systems._ports import connect
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 
-__all__ = ["Built", "build", "preflight"]
+__all__ = [
+    "Built",
+    "add_brake",
+    "add_consistency_monitor",
+    "add_disturbance",
+    "add_guard",
+    "add_validator",
+    "build",
+    "preflight",
+    "run_loggers",
+]
 
 
 @dc.dataclass
@@ -114,31 +124,12 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
     push_force = live.add_push(builder, handles) if live is not None else None
     if loggers:
         _add_monitors(builder, scenario, handles, sensor, selector, setup, safety, live, push_force)
-    if scenario.disturbance.enabled and live is None:
-        from drake_coop.systems.disturbance import ObjectWrenchDisturbance
-
-        dist = builder.AddSystem(
-            ObjectWrenchDisturbance(
-                handles.object_body, scenario.disturbance.wrench, scenario.disturbance.start_time
-            )
-        )
-        dist.set_name("object_disturbance")
-        connect(
-            builder,
-            dist.get_output_port_applied_spatial_force(),
-            handles.plant.get_applied_spatial_force_input_port(),
-        )
+    if live is None:
+        add_disturbance(builder, scenario, handles)
     period = scenario.simulation.log_period
     logs: dict[str, Any] = {}
     if loggers:
-        logs["state"] = LogVectorOutput(handles.plant.get_state_output_port(), builder, period)
-        logs["grasp_forces"] = LogVectorOutput(
-            sensor.get_output_port_grasp_forces(), builder, period
-        )
-        # the torques the plant applies (after its effort limits), actuator order
-        logs["actuation"] = LogVectorOutput(
-            handles.plant.get_net_actuation_output_port(), builder, period
-        )
+        logs.update(run_loggers(builder, handles, sensor, period))
         if handles.frictional_contacts:
             # per finger: f_n, |f_t|, slip speed, in contact, normal (FingerContactSensor)
             logs["contact_state"] = LogVectorOutput(
@@ -170,6 +161,131 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
     diagram = builder.Build()
     diagram.set_name(scenario.name or "scenario")
     return Built(scenario, diagram, handles, sensor, setup, logs, meshcat, safety, limits, live)
+
+
+def add_disturbance(builder, scenario, handles):
+    """The scenario's step wrench on the object (when enabled), into the plant's applied
+    spatial force input; returns the system or None."""
+    if not scenario.disturbance.enabled:
+        return None
+    from drake_coop.systems.disturbance import ObjectWrenchDisturbance
+
+    d = scenario.disturbance
+    dist = builder.AddSystem(ObjectWrenchDisturbance(handles.object_body, d.wrench, d.start_time))
+    dist.set_name("object_disturbance")
+    connect(
+        builder,
+        dist.get_output_port_applied_spatial_force(),
+        handles.plant.get_applied_spatial_force_input_port(),
+    )
+    return dist
+
+
+def run_loggers(builder, handles, sensor, period) -> dict:
+    """The loggers every run has (what :func:`~drake_coop.runner.simulate.signals` reads):
+    the plant state, the true grasp forces and the torques the plant applies (after its effort
+    limits, actuator order), at ``period`` [s]."""
+    return {
+        "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),
+        "grasp_forces": LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period),
+        "actuation": LogVectorOutput(
+            handles.plant.get_net_actuation_output_port(), builder, period
+        ),
+    }
+
+
+def add_validator(builder, scenario, port):
+    """The grasp-force SensorValidator of the scenario's safety settings on ``port`` (ticking
+    with a sampled controller, every step with a continuous one)."""
+    from drake_coop.systems.faults import SensorValidator
+
+    cfg, ctrl = scenario.safety, scenario.controller
+    val = builder.AddSystem(
+        SensorValidator(
+            port.size(),
+            ctrl.control_period if ctrl.is_sampled else 0.0,  # continuous: every step
+            signal="grasp_forces",
+            policy=cfg.on_sensor_fault,
+            hold_ticks=cfg.hold_ticks,
+            stale_ticks=cfg.stale_ticks,
+        )
+    )
+    val.set_name("grasp_force_validator")
+    connect(builder, port, val.get_input_port_raw())
+    return val
+
+
+def add_brake(builder, scenario, handles, limits, arm_state_port, name="safe_brake"):
+    """A SafeBrake of the scenario's brake settings reading ``arm_state_port``; the caller
+    connects its actuation, mode and held forces."""
+    from drake_coop.systems.faults import SafeBrake
+
+    cfg = scenario.safety
+    brake = builder.AddSystem(
+        SafeBrake(
+            handles, limits, bandwidth=cfg.brake_bandwidth, damping_ratio=cfg.brake_damping_ratio
+        )
+    )
+    brake.set_name(name)
+    connect(builder, arm_state_port, brake.get_input_port_arm_state())
+    return brake
+
+
+def add_consistency_monitor(
+    builder, scenario, handles, grasp_port, arm_state_port, setup, external
+):
+    """The ForceConsistencyMonitor of the scenario's settings on the validated ``grasp_port``
+    and ``arm_state_port``, with the known ``external`` force port (or None); sampled by the
+    caller (``check``)."""
+    from drake_coop.systems.faults import ForceConsistencyMonitor
+
+    cfg = scenario.safety
+    mon = builder.AddSystem(
+        ForceConsistencyMonitor(
+            handles,
+            period=cfg.consistency_period_s,
+            window_s=cfg.consistency_window_s,
+            threshold_N=cfg.consistency_threshold_N,
+            planar=handles.planar,
+            policy="stop" if cfg.on_sensor_fault == "stop" else "report",
+            start_s=cfg.consistency_start_s,
+            unknown_directions=setup.unknown_force_directions,
+            periodic_event=False,  # sampled by simulate()'s monitor
+        )
+    )
+    mon.set_name("force_consistency_monitor")
+    connect(builder, grasp_port, mon.get_input_port_grasp_forces())
+    connect(builder, arm_state_port, mon.get_input_port_arm_state())
+    if external is None and scenario.disturbance.enabled:
+        # the scenario's step push on the object is known to the simulation
+        external = _step_force_source(builder, scenario)
+    if external is not None:
+        connect(builder, external, mon.get_input_port_external_force())
+    return mon
+
+
+def add_guard(builder, scenario, handles, sensor, setup, contact_state_size=None):
+    """The RunGuard of the scenario's limits on the true plant state and grasp forces, with the
+    controller's references (``setup``); checked by the caller after every step."""
+    from drake_coop.systems.run_guard import RunGuard
+
+    guard = builder.AddSystem(
+        RunGuard(
+            handles.plant,
+            handles.contacts,
+            handles.object_joint,
+            scenario.safety.limits(),
+            internal_force_scale=setup.internal_force_scale,
+            internal_force_reference=setup.internal_force_reference,
+            desired_object_position=setup.desired_object_position,
+            per_step_event=False,  # run by simulate()'s monitor after every step
+            contact_state_size=contact_state_size,
+        )
+    )
+    guard.set_name("run_guard")
+    connect(builder, handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
+    connect(builder, sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
+    return guard
 
 
 def _checked_world(builder, scenario, *, effort_limits: bool) -> WorldHandles:
@@ -218,7 +334,7 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
     """Fault injection (and a live session's sensor bias) and validation of the grasp forces,
     and the brake; returns the grasp force port and the actuation port the controller connects
     to."""
-    from drake_coop.systems.faults import FaultInjector, SafeBrake, SensorValidator
+    from drake_coop.systems.faults import FaultInjector
 
     cfg = scenario.safety
     port = sensor.get_output_port_grasp_forces()
@@ -233,36 +349,14 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
         safety.injector = inj
     if live is not None:
         port = live.add_sensor_bias(builder, port)
-    ctrl = scenario.controller
-    period = ctrl.control_period if ctrl.is_sampled else 0.0  # continuous: every step
-    val = builder.AddSystem(
-        SensorValidator(
-            size,
-            period,
-            signal="grasp_forces",
-            policy=cfg.on_sensor_fault,
-            hold_ticks=cfg.hold_ticks,
-            stale_ticks=cfg.stale_ticks,
-        )
-    )
-    val.set_name("grasp_force_validator")
-    connect(builder, port, val.get_input_port_raw())
+    val = add_validator(builder, scenario, port)
     safety.validator = val
     actuation = None
     if cfg.on_sensor_fault == "hold":
-        brake = builder.AddSystem(
-            SafeBrake(
-                handles,
-                limits,
-                bandwidth=cfg.brake_bandwidth,
-                damping_ratio=cfg.brake_damping_ratio,
-            )
-        )
-        brake.set_name("safe_brake")
+        brake = add_brake(builder, scenario, handles, limits, selector.get_output_port())
         connect(
             builder, brake.get_output_port_actuation(), handles.plant.get_actuation_input_port()
         )
-        connect(builder, selector.get_output_port(), brake.get_input_port_arm_state())
         connect(builder, val.get_output_port_mode(), brake.get_input_port_mode())
         connect(builder, val.get_output_port_validated(), brake.get_input_port_held_grasp_forces())
         actuation = brake.get_input_port_commanded()
@@ -273,58 +367,29 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
 def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety, live, push_force):
     """The run guard (true state and forces) and the force consistency monitor; a live
     session's guard compares with the live target and its monitor knows the live push."""
-    from drake_coop.systems.faults import ForceConsistencyMonitor
-    from drake_coop.systems.run_guard import RunGuard
-
     cfg = scenario.safety
     fingers = handles.frictional_contacts
     if cfg.guard:
-        guard = builder.AddSystem(
-            RunGuard(
-                handles.plant,
-                handles.contacts,
-                handles.object_joint,
-                cfg.limits(),
-                internal_force_scale=setup.internal_force_scale,
-                internal_force_reference=setup.internal_force_reference,
-                desired_object_position=setup.desired_object_position
-                if live is None
-                else live.desired_object_position(setup.desired_object_position),
-                per_step_event=False,  # run by simulate()'s monitor after every step
-                contact_state_size=(
-                    sensor.get_output_port_contact_state().size() if fingers else None
-                ),
-            )
+        references = setup
+        if live is not None:
+            desired = live.desired_object_position(setup.desired_object_position)
+            references = dc.replace(setup, desired_object_position=desired)
+        guard = add_guard(
+            builder,
+            scenario,
+            handles,
+            sensor,
+            references,
+            contact_state_size=(sensor.get_output_port_contact_state().size() if fingers else None),
         )
-        guard.set_name("run_guard")
         if fingers:
             connect(
                 builder,
                 sensor.get_output_port_contact_state(),
                 guard.get_input_port_contact_state(),
             )
-        connect(builder, handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
-        connect(builder, sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
         safety.guard = guard
     if cfg.consistency_monitor:
-        mon = builder.AddSystem(
-            ForceConsistencyMonitor(
-                handles,
-                period=cfg.consistency_period_s,
-                window_s=cfg.consistency_window_s,
-                threshold_N=cfg.consistency_threshold_N,
-                planar=handles.planar,
-                policy="stop" if cfg.on_sensor_fault == "stop" else "report",
-                start_s=cfg.consistency_start_s,
-                unknown_directions=setup.unknown_force_directions,
-                periodic_event=False,  # sampled by simulate()'s monitor
-            )
-        )
-        mon.set_name("force_consistency_monitor")
-        connect(
-            builder, safety.validator.get_output_port_validated(), mon.get_input_port_grasp_forces()
-        )
-        connect(builder, selector.get_output_port(), mon.get_input_port_arm_state())
         external = setup.external_force
         if push_force is not None:
             # a live session's push is known to the simulation
@@ -338,12 +403,15 @@ def _add_monitors(builder, scenario, handles, sensor, selector, setup, safety, l
                 builder.Connect(external, add.get_input_port(0))
                 builder.Connect(push_force, add.get_input_port(1))
                 external = add.get_output_port()
-        elif external is None and scenario.disturbance.enabled:
-            # the scenario's step push on the object is known to the simulation
-            external = _step_force_source(builder, scenario)
-        if external is not None:
-            connect(builder, external, mon.get_input_port_external_force())
-        safety.monitor = mon
+        safety.monitor = add_consistency_monitor(
+            builder,
+            scenario,
+            handles,
+            safety.validator.get_output_port_validated(),
+            selector.get_output_port(),
+            setup,
+            external,
+        )
 
 
 def _step_force_source(builder, scenario):

@@ -27,12 +27,23 @@ from typing import Any
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput, PassThrough
+from pydrake.systems.primitives import ConstantVectorSource, PassThrough
 
 from drake_coop.controllers.spec import AddRequest
 from drake_coop.errors import ScenarioError
 from drake_coop.plant import add_arm_state_selector
-from drake_coop.runner.build import Built, Safety, _arm_effort_limits, _checked_world
+from drake_coop.runner.build import (
+    Built,
+    Safety,
+    _arm_effort_limits,
+    _checked_world,
+    add_brake,
+    add_consistency_monitor,
+    add_disturbance,
+    add_guard,
+    add_validator,
+    run_loggers,
+)
 from drake_coop.systems._ports import connect
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 
@@ -120,10 +131,7 @@ def _controller_setup(builder, scenario, handles, sensor, selector, grasp_port, 
 
 def build_controller_side(scenario) -> ControllerSide:
     """The controller side (module docstring)."""
-    from drake_coop.systems.faults import ForceConsistencyMonitor, SafeBrake, SensorValidator
-
-    check_splittable(scenario)
-    cfg, ctrl = scenario.safety, scenario.controller
+    cfg = scenario.safety
     builder = DiagramBuilder()
     handles = _checked_world(builder, scenario, effort_limits=True)
     check_splittable(scenario, handles)
@@ -135,34 +143,14 @@ def build_controller_side(scenario) -> ControllerSide:
     forces.set_name("measured_grasp_forces")
     builder.ExportInput(forces.get_input_port(), "grasp_forces")
     safety = Safety()
-    val = builder.AddSystem(
-        SensorValidator(
-            size,
-            ctrl.control_period,
-            signal="grasp_forces",
-            policy=cfg.on_sensor_fault,
-            hold_ticks=cfg.hold_ticks,
-            stale_ticks=cfg.stale_ticks,
-        )
-    )
-    val.set_name("grasp_force_validator")
-    connect(builder, forces.get_output_port(), val.get_input_port_raw())
+    val = add_validator(builder, scenario, forces.get_output_port())
     safety.validator = val
     out = builder.AddSystem(PassThrough(handles.num_arm_dofs))
     out.set_name("commanded_torques")
     actuation = out.get_input_port()
     if cfg.on_sensor_fault == "hold":
-        brake = builder.AddSystem(
-            SafeBrake(
-                handles,
-                limits,
-                bandwidth=cfg.brake_bandwidth,
-                damping_ratio=cfg.brake_damping_ratio,
-            )
-        )
-        brake.set_name("safe_brake")
+        brake = add_brake(builder, scenario, handles, limits, selector.get_output_port())
         connect(builder, brake.get_output_port_actuation(), out.get_input_port())
-        connect(builder, selector.get_output_port(), brake.get_input_port_arm_state())
         connect(builder, val.get_output_port_mode(), brake.get_input_port_mode())
         connect(builder, val.get_output_port_validated(), brake.get_input_port_held_grasp_forces())
         actuation = brake.get_input_port_commanded()
@@ -172,30 +160,15 @@ def build_controller_side(scenario) -> ControllerSide:
         builder, scenario, handles, sensor, selector, val.get_output_port_validated(), actuation
     )
     if cfg.consistency_monitor:
-        mon = builder.AddSystem(
-            ForceConsistencyMonitor(
-                handles,
-                period=cfg.consistency_period_s,
-                window_s=cfg.consistency_window_s,
-                threshold_N=cfg.consistency_threshold_N,
-                planar=handles.planar,
-                policy="stop" if cfg.on_sensor_fault == "stop" else "report",
-                start_s=cfg.consistency_start_s,
-                unknown_directions=setup.unknown_force_directions,
-                periodic_event=False,
-            )
+        safety.monitor = add_consistency_monitor(
+            builder,
+            scenario,
+            handles,
+            val.get_output_port_validated(),
+            selector.get_output_port(),
+            setup,
+            setup.external_force,
         )
-        mon.set_name("force_consistency_monitor")
-        connect(builder, val.get_output_port_validated(), mon.get_input_port_grasp_forces())
-        connect(builder, selector.get_output_port(), mon.get_input_port_arm_state())
-        external = setup.external_force
-        if external is None and scenario.disturbance.enabled:
-            from drake_coop.runner.build import _step_force_source
-
-            external = _step_force_source(builder, scenario)
-        if external is not None:
-            connect(builder, external, mon.get_input_port_external_force())
-        safety.monitor = mon
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name or 'scenario'}_controller")
     side = ControllerSide(scenario, diagram, handles, setup, safety)
@@ -207,13 +180,11 @@ def build_robot_side(scenario, setup=None) -> RobotSide:
     """The robot side (module docstring); ``setup`` is the controller's
     :class:`~drake_coop.controllers.spec.ControllerSetup` (default: from a controller side
     built here), for the guard's references and the metrics."""
-    from drake_coop.systems.faults import FaultInjector, SafeBrake
-    from drake_coop.systems.run_guard import RunGuard
+    from drake_coop.systems.faults import FaultInjector
 
     check_splittable(scenario)
     if setup is None:
         setup = build_controller_side(scenario).setup
-    cfg = scenario.safety
     builder = DiagramBuilder()
     handles = _checked_world(builder, scenario, effort_limits=True)
     check_splittable(scenario, handles)
@@ -232,60 +203,21 @@ def build_robot_side(scenario, setup=None) -> RobotSide:
         connect(builder, port, inj.get_input_port_clean())
         port = inj.get_output_port_faulty()
         safety.injector = inj
-    brake = builder.AddSystem(
-        SafeBrake(
-            handles, limits, bandwidth=cfg.brake_bandwidth, damping_ratio=cfg.brake_damping_ratio
-        )
+    brake = add_brake(
+        builder, scenario, handles, limits, selector.get_output_port(), name="driver_brake"
     )
-    brake.set_name("driver_brake")
     mode = builder.AddSystem(ConstantVectorSource([MODE_RUN]))
     mode.set_name("driver_brake_mode")
     connect(builder, brake.get_output_port_actuation(), handles.plant.get_actuation_input_port())
-    connect(builder, selector.get_output_port(), brake.get_input_port_arm_state())
     connect(builder, mode.get_output_port(), brake.get_input_port_mode())
     connect(
         builder, sensor.get_output_port_grasp_forces(), brake.get_input_port_held_grasp_forces()
     )
     builder.ExportInput(brake.get_input_port_commanded(), "command")
-    if cfg.guard:
-        guard = builder.AddSystem(
-            RunGuard(
-                handles.plant,
-                handles.contacts,
-                handles.object_joint,
-                cfg.limits(),
-                internal_force_scale=setup.internal_force_scale,
-                internal_force_reference=setup.internal_force_reference,
-                desired_object_position=setup.desired_object_position,
-                per_step_event=False,
-            )
-        )
-        guard.set_name("run_guard")
-        connect(builder, handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
-        connect(builder, sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
-        safety.guard = guard
-    if scenario.disturbance.enabled:
-        from drake_coop.systems.disturbance import ObjectWrenchDisturbance
-
-        dist = builder.AddSystem(
-            ObjectWrenchDisturbance(
-                handles.object_body, scenario.disturbance.wrench, scenario.disturbance.start_time
-            )
-        )
-        dist.set_name("object_disturbance")
-        connect(
-            builder,
-            dist.get_output_port_applied_spatial_force(),
-            handles.plant.get_applied_spatial_force_input_port(),
-        )
-    period = scenario.simulation.log_period
-    logs = {
-        "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),
-        "grasp_forces": LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period),
-        "actuation": LogVectorOutput(
-            handles.plant.get_net_actuation_output_port(), builder, period
-        ),
-    }
+    if scenario.safety.guard:
+        safety.guard = add_guard(builder, scenario, handles, sensor, setup)
+    add_disturbance(builder, scenario, handles)
+    logs = run_loggers(builder, handles, sensor, scenario.simulation.log_period)
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name or 'scenario'}_robot")
     return RobotSide(
