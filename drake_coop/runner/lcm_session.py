@@ -168,6 +168,7 @@ class RobotDriver:
         self._sent_wall = None
         self._last_publish = None
         self.recorder = None  # a Recorder of what it publishes and receives
+        self.ticks = 0  # statuses published as new ticks
         for arm, channel in self.channels["command"].items():
             lcm.Subscribe(
                 channel, lambda data, arm=arm, channel=channel: self._on(arm, channel, data)
@@ -198,8 +199,9 @@ class RobotDriver:
             if all(v is not None and v[0] == utime for v in self._newest.values()):
                 self.latency.append(time.perf_counter() - self._sent_wall)
 
-    def publish(self) -> None:
-        """Publishes every arm's status and every contact's force/torque at the current time."""
+    def publish(self, timing: bool = True) -> None:
+        """Publishes every arm's status and every contact's force/torque at the current time
+        (``timing``: a new tick, counted in the loop-period telemetry; False: a repeat)."""
         h, t = self.side.handles, self.time
         u = _utime(t)
         x = h.plant.GetPositionsAndVelocities(self._plant_ctx)
@@ -222,6 +224,9 @@ class RobotDriver:
             if self.recorder is not None:
                 self.recorder.write(channel, msg)
         now = time.perf_counter()
+        if not timing:
+            return
+        self.ticks += 1
         if self._last_publish is not None:
             self.period.append(now - self._last_publish)
         self._last_publish = self._sent_wall = now
@@ -242,7 +247,7 @@ class RobotDriver:
             if left <= 0.0:
                 break
             if republish is not None and now - last >= republish:
-                self.publish()
+                self.publish(timing=False)
                 last = now
             self.lcm.HandleSubscriptions(max(0, min(int(left * 1000), 5)))
 
@@ -322,7 +327,7 @@ class RobotDriver:
             "loop_period_s": summary(self.period),
             "status_to_command_latency_s": summary(self.latency),
             "missed_ticks": self.missed,
-            "ticks": len(self.period) + 1 if self._last_publish is not None else 0,
+            "ticks": self.ticks,
         }
 
 
