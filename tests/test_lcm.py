@@ -39,6 +39,7 @@ UDPM = "udpm://239.255.76.67:7667?ttl=0"
     "name,duration",
     [(SCENARIO, 1.0), ("szewczyk_humanoid_transport", 0.3), ("panda_position_only", 0.3)],
 )
+@pytest.mark.slow
 def test_memq_run_equals_the_in_process_run(name, duration):
     sc = with_duration(load_scenario(name), duration)
     _, sig, stop, extra = run_over_lcm(sc, "memq://")
@@ -205,6 +206,7 @@ def _control(out, *extra):
     return ("control", SCENARIO, "--lcm", repr(UDPM), "--out", out, *extra)
 
 
+@pytest.mark.slow
 def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     r, c = tmp_path / "robot", tmp_path / "control"
     d = TWO_PROCESS_S
@@ -242,6 +244,7 @@ def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     assert replayed["max_abs_torque_difference_Nm"] <= REPLAY_TOL_NM
 
 
+@pytest.mark.slow
 def test_killing_the_controller_brakes_the_robot_and_killing_the_robot_stops_the_controller(
     tmp_path, netns
 ):
@@ -275,6 +278,7 @@ def test_killing_the_controller_brakes_the_robot_and_killing_the_robot_stops_the
     assert "Traceback" not in log
 
 
+@pytest.mark.slow
 def test_a_bus_without_a_route_is_refused_before_the_loop(tmp_path, netns):
     proc = subprocess.run(
         ["unshare", "-n", "bash", "-c", _cli(*_control(tmp_path / "c"))],

@@ -68,6 +68,7 @@ def session(meshcat):
     meshcat.DeleteAddedControls()
 
 
+@pytest.mark.slow
 def test_target_step_squeeze_push_pause_reset_stop_and_session_kept(session, meshcat, tmp_path):
     s, mc = session, meshcat
     _advance(s, START_S)
@@ -137,6 +138,7 @@ def test_target_step_squeeze_push_pause_reset_stop_and_session_kept(session, mes
     assert json.loads((out / "metrics.json").read_text())["live"]["resets"] == 1
 
 
+@pytest.mark.slow
 def test_sensor_bias_stops_with_the_reason_shown_and_reset_recovers(session, meshcat):
     s, mc = session, meshcat
     _advance(s, START_S)
@@ -187,6 +189,7 @@ NUDGE_TOL = 0.2
 HELD_DRIFT_M = 1.0e-3
 
 
+@pytest.mark.slow
 def test_distributed_path_speed_nudge_and_eta(meshcat):
     s, mc = live("szewczyk_transport", meshcat, realtime_rate=0.0), meshcat
     try:
@@ -222,6 +225,7 @@ def test_live_cli_refuses_bad_input_with_one_line(capsys, tmp_path):
     assert "--meshcat-port" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_squeeze_steps_reset_and_target_range_do_not_trip_the_guard(meshcat):
     """The review's cases: the guard follows the prefiltered squeeze with the widest recent
     bound, a reset gives it the start reference before the safety layer starts again, and a

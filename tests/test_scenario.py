@@ -19,6 +19,7 @@ SHIPPED = sorted(p.stem for p in diagrams_dir().glob("*.yaml"))
 
 
 @pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.slow
 def test_every_shipped_scenario_loads_and_round_trips(name):
     s = load_scenario(name)
     assert s.description

@@ -18,6 +18,7 @@ MATCH_ATOL = 1e-9
 DURATION_S = 1.0
 
 
+@pytest.mark.slow
 def test_lockstep_reproduces_the_in_process_run():
     sc = with_duration(load_scenario("abdallah_position_only"), DURATION_S)
     robot, ctx = lockstep(sc)

@@ -40,6 +40,7 @@ def scenario_and_seed():
     return s, (ctx.get_continuous_state_vector().CopyToVector(), ctx.get_time())
 
 
+@pytest.mark.slow
 def test_eq25_is_sufficient_on_a_gain_map_of_the_3d_loop(scenario_and_seed):
     s, seed = scenario_and_seed
     stable, holds = [], []

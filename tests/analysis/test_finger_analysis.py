@@ -3,6 +3,8 @@ SAP plant by finite differences (no AutoDiffXd there). The shipped full-pose gra
 apart from its neutral modes; Table II's orientation gains on the orientation-only grasp give a
 growing mode, and the nonlinear loop confirms it."""
 
+import pytest
+
 from drake_coop.analysis.analyze import FINGER_NEUTRAL_TOL, analyze
 from drake_coop.resources import diagrams_dir
 from drake_coop.scenario import load_scenario, load_scenario_text
@@ -10,6 +12,7 @@ from drake_coop.scenario import load_scenario, load_scenario_text
 SETTLE_S = 0.4  # before the full pose's trajectory starts (0.5 s): a held grasp
 
 
+@pytest.mark.slow
 def test_full_pose_grasp_is_stable_apart_from_neutral_modes():
     r = analyze(load_scenario("fingers_full_pose"), settle_time=SETTLE_S)
     assert r["method"] == "sampled_finite_difference"
@@ -18,6 +21,7 @@ def test_full_pose_grasp_is_stable_apart_from_neutral_modes():
     assert r["verdict"].startswith("STABLE")
 
 
+@pytest.mark.slow
 def test_table_ii_orientation_gains_give_a_growing_mode_the_simulation_confirms():
     text = (diagrams_dir() / "fingers_orientation_only.yaml").read_text()
     text = text.replace(

@@ -68,6 +68,7 @@ def _screenshot(exe, tmp_path, url=None, budget_ms=8000):
     return mpimg.imread(shot)[..., :3]
 
 
+@pytest.mark.slow
 def test_replay_shows_arms_object_and_force_arrows(tmp_path):
     exe = _chromium()
     scenario = load_scenario("hold_posture")
@@ -85,6 +86,7 @@ SPHERE_PIXEL, SPHERE_RADIUS_PX = (640, 378), 70
 MIN_CONE_PIXELS = 500  # measured 3694 (of 15361 in the disc); the sphere alone is yellow
 
 
+@pytest.mark.slow
 def test_finger_replay_shows_friction_cones(tmp_path):
     exe = _chromium()
     run(load_scenario("fingers_position_only"), tmp_path, duration=0.2, progress=False)
@@ -105,6 +107,7 @@ MIN_LIVE_PIXELS = {"right_arm": 400, "left_arm": 400, "object": 200}
 SCREENSHOT_ENV = "DRAKE_COOP_LIVE_SCREENSHOT"
 
 
+@pytest.mark.slow
 def test_live_session_renders_the_robot_facing_the_camera(tmp_path):
     """A headless Chromium connected to a live session's URL renders the arms and the object
     (against an empty scene), and the default camera faces the robot."""

@@ -17,6 +17,7 @@ def test_list_prints_every_scenario(capsys):
     assert "hold_posture" in out and "holds the bar" in out
 
 
+@pytest.mark.slow
 def test_run_writes_outputs_with_real_content(tmp_path, capsys):
     assert (
         main(["run", "hold_posture", "--out", str(tmp_path), "--duration", "0.3", "--no-meshcat"])

@@ -11,6 +11,7 @@ from drake_coop.scenario import load_scenario
 DURATION_S = "0.2"
 
 
+@pytest.mark.slow
 def test_compare_writes_the_table_and_plots(tmp_path, capsys):
     out = tmp_path / "cmp"
     code = main(
@@ -40,6 +41,7 @@ def test_compare_writes_the_table_and_plots(tmp_path, capsys):
     assert "comparison.md" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_compare_the_humanoid_transport_pair(tmp_path):
     """The issue's command on short runs: distributed against centralized on one plant."""
     out = tmp_path / "cmp"
@@ -69,6 +71,7 @@ def test_compare_needs_two_scenarios(capsys):
     assert "at least two scenarios" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_perturbations_change_what_they_say():
     s = load_scenario("szewczyk_transport")
     minus = perturbed(s, "mass -20 %")

@@ -34,6 +34,7 @@ def _shipped_params():
     return [pytest.param(n, marks=skip) if missing and _needs_robots(n) else n for n in SHIPPED]
 
 
+@pytest.mark.slow
 def test_unstable_variant_exits_nonzero_naming_quantity_and_time(capsys, tmp_path):
     out = tmp_path / "u"
     code, stdout, stderr = cli(
@@ -55,6 +56,7 @@ def test_unstable_variant_exits_nonzero_naming_quantity_and_time(capsys, tmp_pat
     assert abs(m["stop"]["time_s"] - crossing) <= STOP_LATENCY_S
 
 
+@pytest.mark.slow
 def test_huge_force_gain_never_completes(tmp_path):
     text = "safety: {consistency_monitor: false}\n"
     s = scenario("szewczyk_transport", text)
@@ -95,6 +97,7 @@ def test_divergence_error_is_a_safety_stop_with_its_own_status():
 
 
 @pytest.mark.parametrize("name", _shipped_params())
+@pytest.mark.slow
 def test_commanded_torque_stays_within_the_effort_limits(tmp_path, name):
     s = scenario(name, "safety: {guard: false}\n" if name.endswith("unstable") else "")
     result, _ = run_or_stop(s, tmp_path / "o", duration=min(s.simulation.duration, 3.0))

@@ -23,6 +23,7 @@ def _finite_torques(result_sig_dir):
     return bool(np.all(np.isfinite(sig["actuation"])))
 
 
+@pytest.mark.slow
 def test_bias_on_abdallah_is_detected_within_half_a_second(tmp_path):
     s = _faulty("abdallah_position_only", "{kind: bias, index: 0, value: 2.0, start_s: 0.5}")
     result, stop = run_or_stop(s, tmp_path / "o")
@@ -33,6 +34,7 @@ def test_bias_on_abdallah_is_detected_within_half_a_second(tmp_path):
     assert _finite_torques(tmp_path / "o")
 
 
+@pytest.mark.slow
 def test_undetected_bias_drifts_the_object_and_the_squeeze(tmp_path):
     # the consistency monitor off: what the bias does to the closed loop (the figures of
     # docs/guide/failure_behaviour.md)
@@ -47,6 +49,7 @@ def test_undetected_bias_drifts_the_object_and_the_squeeze(tmp_path):
     assert abs(result["interaction_force_final_N"] - 20.0) > 1.0
 
 
+@pytest.mark.slow
 def test_noise_of_one_newton_raises_no_false_alarm(tmp_path):
     # σ = 1 N on one force component (on all twelve of the two hands the residual reaches
     # 1.5-1.7 N: a documented false alarm at the default threshold)
@@ -58,6 +61,7 @@ def test_noise_of_one_newton_raises_no_false_alarm(tmp_path):
 
 
 @pytest.mark.parametrize("kind", ["nan", "inf"])
+@pytest.mark.slow
 def test_non_finite_sample_stops_at_once_and_never_reaches_the_torque(tmp_path, kind):
     s = _faulty("abdallah_position_only", f"{{kind: {kind}, index: 3, start_s: 0.5}}")
     result, stop = run_or_stop(s, tmp_path / "o")
@@ -67,6 +71,7 @@ def test_non_finite_sample_stops_at_once_and_never_reaches_the_torque(tmp_path, 
     assert _finite_torques(tmp_path / "o")
 
 
+@pytest.mark.slow
 def test_short_nan_burst_is_held_and_the_run_completes(tmp_path):
     s = _faulty(
         "abdallah_position_only",
@@ -81,6 +86,7 @@ def test_short_nan_burst_is_held_and_the_run_completes(tmp_path):
     assert result["interaction_force_final_N"] == pytest.approx(20.0, abs=0.5)
 
 
+@pytest.mark.slow
 def test_persistent_nan_with_hold_brakes_and_keeps_the_object(tmp_path):
     s = _faulty(
         "abdallah_position_only", "{kind: nan, index: 3, start_s: 0.5}", "{on_sensor_fault: hold}"
@@ -94,6 +100,7 @@ def test_persistent_nan_with_hold_brakes_and_keeps_the_object(tmp_path):
     assert _finite_torques(tmp_path / "o")
 
 
+@pytest.mark.slow
 def test_frozen_sensor_is_found_stale(tmp_path):
     s = _faulty("abdallah_position_only", "{kind: stale, index: -1, start_s: 1.0}")
     result, stop = run_or_stop(s, tmp_path / "o")
@@ -102,6 +109,7 @@ def test_frozen_sensor_is_found_stale(tmp_path):
     assert 1.0 < result["stop"]["time_s"] <= 1.0 + 0.022
 
 
+@pytest.mark.slow
 def test_dropped_sensor_is_found_within_a_few_ticks(tmp_path):
     # all forces 0: the momentum check sees the missing weight first, the staleness after 20
     s = _faulty("abdallah_position_only", "{kind: dropout, index: -1, start_s: 1.0}")
@@ -111,12 +119,14 @@ def test_dropped_sensor_is_found_within_a_few_ticks(tmp_path):
     assert 1.0 < result["stop"]["time_s"] <= 1.0 + 0.022
 
 
+@pytest.mark.slow
 def test_a_one_millisecond_spike_is_ridden_out(tmp_path):
     s = _faulty("abdallah_position_only", "{kind: spike, index: 0, value: 50.0, start_s: 1.0}")
     result, stop = run_or_stop(s, tmp_path / "o")
     assert stop is None and result["interaction_force_final_N"] == pytest.approx(20.0, abs=0.5)
 
 
+@pytest.mark.slow
 def test_bias_on_szewczyk_is_detected_from_the_force_balance(tmp_path):
     s = _faulty("szewczyk_transport", "{kind: bias, index: 1, value: 2.0, start_s: 1.0}")
     result, stop = run_or_stop(s, tmp_path / "o")

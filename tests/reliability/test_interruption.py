@@ -63,6 +63,7 @@ def _leftovers(folder):
 
 
 @pytest.mark.parametrize("sig,code", SIGNALS, ids=["SIGTERM", "SIGINT"])
+@pytest.mark.slow
 def test_an_interrupted_run_records_its_status_and_leaves_nothing_behind(tmp_path, sig, code):
     out = tmp_path / "run"
     proc = subprocess.Popen(
@@ -148,6 +149,7 @@ def test_a_signal_while_the_outputs_are_written_waits_for_them(tmp_path, monkeyp
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.slow
 def test_ctrl_c_ends_a_live_session_and_keeps_it(tmp_path, sig):
     """Ctrl-C (or SIGTERM) is how a terminal user ends ``drake-coop live``: the session is
     written whole (status completed, the signal among its events), exit 0, nothing left."""

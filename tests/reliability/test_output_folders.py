@@ -42,6 +42,7 @@ def test_a_folder_of_user_files_with_a_stray_metrics_json_is_refused_and_kept(ca
     assert _leftovers(tmp_path) == []
 
 
+@pytest.mark.slow
 def test_a_previous_run_is_replaced_as_a_whole(capsys, tmp_path):
     out = tmp_path / "run"
     assert _run_cli(capsys, out)[0] == 0
@@ -84,6 +85,7 @@ def test_an_older_run_folder_without_the_marker_gets_a_hint(capsys, tmp_path):
     assert code == EXIT_CODES["bad_input"] and "an older drake-coop run?" in one_line(stderr)
 
 
+@pytest.mark.slow
 def test_a_symlinked_out_writes_into_its_target_and_keeps_the_link(capsys, tmp_path):
     target = tmp_path / "real"
     target.mkdir()
@@ -148,6 +150,7 @@ def test_scenario_names_become_one_safe_file_name(name, expected):
     assert safe_name(name) == expected
 
 
+@pytest.mark.slow
 def test_a_hostile_scenario_name_stays_in_the_default_folder(capsys, tmp_path, monkeypatch):
     text = (diagrams_dir() / "hold_posture.yaml").read_text()
     scenario = tmp_path / "hostile.yaml"

@@ -24,6 +24,7 @@ from drake_coop.systems.object_impedance import (
 )
 
 
+@pytest.mark.slow
 def test_completed_run_says_so_and_leaves_no_temporary_folders(capsys, tmp_path):
     out = tmp_path / "ok"
     code, _, _ = cli(
@@ -33,6 +34,7 @@ def test_completed_run_says_so_and_leaves_no_temporary_folders(capsys, tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ok"]
 
 
+@pytest.mark.slow
 def test_failed_rerun_leaves_no_complete_looking_metrics(capsys, tmp_path):
     out = tmp_path / "o"
     assert (
@@ -62,6 +64,7 @@ def test_internal_failure_is_recorded_in_metrics(capsys, tmp_path, monkeypatch):
     assert m["status"] == "failed" and "the simulator broke" in m["error"]
 
 
+@pytest.mark.slow
 def test_short_run_reports_missing_metrics_as_null_with_a_reason(capsys, tmp_path):
     out = tmp_path / "o"
     code, _, _ = cli(

@@ -59,6 +59,7 @@ def _parquet_ids(out):
     return sorted(pd.read_parquet(out / "results.parquet")["point_id"])
 
 
+@pytest.mark.slow
 def test_a_torn_last_line_is_cut_and_its_point_runs_again(folder, client, capsys):
     out = folder / "out"
     _sweep(folder, client)
@@ -98,6 +99,7 @@ def test_a_malformed_or_foreign_row_is_refused_naming_the_line(folder, client, r
     assert f"{JOURNAL}: line 3" in str(err.value)
 
 
+@pytest.mark.slow
 def test_another_specs_rows_in_the_folder_are_refused(folder, client):
     """Resuming into a folder whose journal came from another spec (same spec.yaml, rows
     copied in from a sweep with other values) is refused, not merged."""
@@ -218,6 +220,7 @@ def test_integer_grid_values_reach_the_scenario_as_integers(folder):
     assert values == [20, 30] * 3 and all(type(v) is int for v in values)
 
 
+@pytest.mark.slow
 def test_a_resume_with_fewer_points_left_than_workers_runs(folder, client):
     """``--workers`` is checked against the spec's points; a resume with one point left and
     two workers starts what it needs (it was refused: "expected 1..1 worker processes")."""
@@ -242,6 +245,7 @@ def test_a_base_scenario_path_is_taken_from_the_specs_folder_only(tmp_path, monk
         load_sweep(spec_dir / "s.yaml")
 
 
+@pytest.mark.slow
 def test_the_identity_is_the_content_so_a_moved_project_resumes(folder, client):
     """A sweep folder moved with its spec and base scenario resumes (the digests are of the
     files' content, not of absolute paths)."""
@@ -254,6 +258,7 @@ def test_the_identity_is_the_content_so_a_moved_project_resumes(folder, client):
     assert sorted(df["point_id"]) == [0, 1, 2]
 
 
+@pytest.mark.slow
 def test_a_busy_dashboard_port_gives_no_dask_warning(folder):
     """Dask's scheduler serves HTTP on 8787 unless told otherwise; the sweep's LocalCluster
     takes a free port, so a busy 8787 (another cluster, a notebook) prints nothing."""
@@ -284,6 +289,7 @@ def test_a_busy_dashboard_port_gives_no_dask_warning(folder):
     ],
     ids=["torn_with_newline", "torn_then_blanks", "whole_without_newline"],
 )
+@pytest.mark.slow
 def test_the_journal_tail_is_cut_exactly(folder, client, tail, kept):
     out = folder / "out"
     _sweep(folder, client)

@@ -46,6 +46,7 @@ def _check_results(out, n):
     return df
 
 
+@pytest.mark.slow
 def test_sweep_on_a_local_cluster_records_failed_points(tmp_path):
     spec = load_sweep_text(SPEC, filename=str(tmp_path / "s.yaml"))
     out = tmp_path / "out"
@@ -87,6 +88,7 @@ def _free_port():
         return s.getsockname()[1]
 
 
+@pytest.mark.slow
 def test_sweep_on_a_separate_scheduler_and_two_workers(tmp_path, capsys):
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
@@ -145,6 +147,7 @@ def test_sweep_on_a_separate_scheduler_and_two_workers(tmp_path, capsys):
                 p.kill()
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_with_every_point_exactly_once(tmp_path):
     text = SPEC.replace(
         "[1930.0, 800.0]", "[1930.0, 1800.0, 1600.0, 1400.0, 1200.0, 1000.0, 900.0, 800.0]"
@@ -177,6 +180,7 @@ def _stale_row():
     return {"point_id": 0, "status": "completed", "sim_time_s": -1.0}
 
 
+@pytest.mark.slow
 def test_jobs_on_one_client_get_their_own_results():
     """``drake-coop tune`` runs several jobs on one cluster: a job's task keys are its own. With
     keys reused across jobs, Dask hands a new task the result a task of the same key still held

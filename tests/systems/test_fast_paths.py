@@ -116,6 +116,7 @@ def _closed_loop(fast, duration=0.5):
     return simulate(built, duration=duration, progress=False)
 
 
+@pytest.mark.slow
 def test_one_system_tick_equals_the_composable_systems_in_closed_loop():
     a, b = _closed_loop(True), _closed_loop(False)
     np.testing.assert_allclose(a["q_arms"], b["q_arms"], rtol=0.0, atol=ATOL_LOOP_Q)

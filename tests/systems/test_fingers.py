@@ -102,6 +102,7 @@ ORIENTATION_ESTIMATE_MAX_DEG = 0.5  # integrated (measured 0.05 deg at a 29 deg 
 ROLLING_BIAS_MIN_DEG = 3.0  # the rigid fit's bias under rolling (measured 6.9 deg)
 
 
+@pytest.mark.slow
 def test_orientation_estimate_follows_the_rolling_sphere_the_fit_does_not():
     """The fingertips roll on the sphere while it turns 29°: the contact points move on the
     object, so the rigid fit of the grasp-time points lags the true rotation; Eq. 19's ω
@@ -112,6 +113,7 @@ def test_orientation_estimate_follows_the_rolling_sphere_the_fit_does_not():
     assert r["orientation_estimate_error_max_deg"] < ORIENTATION_ESTIMATE_MAX_DEG
 
 
+@pytest.mark.slow
 def test_closed_loop_holds_the_sphere_while_the_joint_task_rotates_it():
     r = example.build_and_run(2.0)
     assert r["object_position_error_final_m"] < FINAL_ERROR_MAX_M

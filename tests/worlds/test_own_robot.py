@@ -5,6 +5,7 @@ edited (issue "Your own robot")."""
 import json
 
 import own_arm
+import pytest
 
 from drake_coop.cli import main
 
@@ -29,6 +30,7 @@ def _run(capsys, tmp_path, text, name):
     return json.loads((out / "metrics.json").read_text()), captured.out
 
 
+@pytest.mark.slow
 def test_object_impedance_holds_the_box_with_the_users_own_arms(tmp_path, capsys):
     world = own_arm.write_world(tmp_path, 2)
     refs = {"a/j1": 3.3, "b/j1": -3.3}  # 10 deg from the solved start (-6.7, +6.7)
@@ -41,6 +43,7 @@ def test_object_impedance_holds_the_box_with_the_users_own_arms(tmp_path, capsys
     assert abs(m["interaction_force_final_N"] - 20.0) <= FORCE_BAND_N
 
 
+@pytest.mark.slow
 def test_distributed_impedance_carries_the_box_with_the_users_own_arms(tmp_path, capsys):
     world = own_arm.write_world(tmp_path, 2)
     m, _ = _run(capsys, tmp_path, own_arm.distributed_scenario(world, 5.0), "own_di")
@@ -50,6 +53,7 @@ def test_distributed_impedance_carries_the_box_with_the_users_own_arms(tmp_path,
     assert abs(m["interaction_force_final_N"] - 20.0) <= FORCE_BAND_N
 
 
+@pytest.mark.slow
 def test_an_inline_world_is_the_same_world_as_its_file(tmp_path, capsys):
     world = own_arm.write_world(tmp_path, 2)
     by_file = own_arm.object_impedance_scenario(world, {"a/j1": 3.3}, 0.2)
@@ -62,6 +66,7 @@ def test_an_inline_world_is_the_same_world_as_its_file(tmp_path, capsys):
     assert a["object_position_final_m"] == b["object_position_final_m"]
 
 
+@pytest.mark.slow
 def test_three_arms_hold_the_box(tmp_path, capsys):
     """Nothing assumes two arms: three of them hold the box with Abdallah's controller, the three
     pairwise interaction forces f_ij = (f_i - f_j)·u_ij (Eq. 15 for each pair) regulated to 0,

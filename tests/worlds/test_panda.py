@@ -35,6 +35,7 @@ def test_no_code_branches_on_a_worlds_name():
 
 
 @needs_robots
+@pytest.mark.slow
 def test_panda_position_only_holds_the_bar_while_the_joint_tasks_move(tmp_path, capsys):
     out = tmp_path / "panda"
     assert main(["run", "panda_position_only", "--out", str(out), "--no-meshcat"]) == 0
@@ -70,6 +71,7 @@ def test_panda_transport_meets_the_goals(tmp_path, capsys, name):
 
 
 @needs_robots
+@pytest.mark.slow
 def test_two_ur5s_leave_no_null_space_and_hold_the_bar_by_the_primary_task(tmp_path, capsys):
     out = tmp_path / "ur5"
     assert main(["run", "ur5_full_pose", "--out", str(out), "--no-meshcat"]) == 0

@@ -5,6 +5,7 @@ import json
 import re
 
 import own_arm
+import pytest
 
 from drake_coop.cli import main
 from drake_coop.resources import models_dir
@@ -19,6 +20,7 @@ def _readme_block() -> str:
     return re.search(r"```yaml\n(.*?)```", section, flags=re.DOTALL).group(1)
 
 
+@pytest.mark.slow
 def test_the_readme_scenario_runs_as_printed(tmp_path, capsys):
     (tmp_path / "my_arm.urdf").write_text(own_arm.arm_urdf())
     scenario = tmp_path / "two_arms.yaml"
