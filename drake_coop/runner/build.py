@@ -23,6 +23,7 @@ from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 __all__ = [
     "Built",
     "add_brake",
+    "add_controller",
     "add_consistency_monitor",
     "add_disturbance",
     "add_guard",
@@ -107,19 +108,16 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
         grasp_port, actuation_port = _add_sensor_safety(
             builder, scenario, handles, sensor, selector, safety, limits, live
         )
-    setup = ctrl.spec.add(
-        AddRequest(
-            builder=builder,
-            world=handles,
-            sensor=sensor,
-            arm_state_port=selector.get_output_port(),
-            config=ctrl.config,
-            scenario=scenario,
-            grasp_forces_port=grasp_port,
-            actuation_port=actuation_port,
-            effort_limits=loggers,
-            references=live,
-        )
+    setup = add_controller(
+        builder,
+        scenario,
+        handles,
+        sensor,
+        selector,
+        grasp_port,
+        actuation_port,
+        effort_limits=loggers,
+        references=live,
     )
     push_force = live.add_push(builder, handles) if live is not None else None
     if loggers:
@@ -161,6 +159,37 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
     diagram = builder.Build()
     diagram.set_name(scenario.name or "scenario")
     return Built(scenario, diagram, handles, sensor, setup, logs, meshcat, safety, limits, live)
+
+
+def add_controller(
+    builder,
+    scenario,
+    handles,
+    sensor,
+    selector,
+    grasp_port,
+    actuation_port,
+    *,
+    effort_limits=True,
+    references=None,
+):
+    """Adds the scenario's controller through its spec (:class:`AddRequest`) and returns its
+    ControllerSetup."""
+    ctrl = scenario.controller
+    return ctrl.spec.add(
+        AddRequest(
+            builder=builder,
+            world=handles,
+            sensor=sensor,
+            arm_state_port=selector.get_output_port(),
+            config=ctrl.config,
+            scenario=scenario,
+            grasp_forces_port=grasp_port,
+            actuation_port=actuation_port,
+            effort_limits=effort_limits,
+            references=references,
+        )
+    )
 
 
 def add_disturbance(builder, scenario, handles):

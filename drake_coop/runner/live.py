@@ -48,7 +48,7 @@ from drake_coop._interrupt import deferred, pending
 from drake_coop.errors import ConfigError, DrakeCoopError, GeometryError, SafetyStop
 from drake_coop.math.grasp import interaction_force
 from drake_coop.runner.build import build
-from drake_coop.runner.live_inputs import LiveInputs
+from drake_coop.runner.live_inputs import LiveInputs, target_position
 from drake_coop.runner.simulate import configure_integrator, safety_status, signals
 
 __all__ = ["BUTTONS", "LiveSession", "check_realtime_rate", "live"]
@@ -397,20 +397,13 @@ class LiveSession:
         times = np.array([e[0] for e in self._targets])
 
         def desired(t):
-            t0_, pose, offset, (t0, tau0, r) = self._targets[
+            _, pose, offset, time_map = self._targets[
                 max(0, int(np.searchsorted(times, t, side="right")) - 1)
             ]
-            if pose is not None:
-                return pose
-            if fallback is None:
-                return self._start_position()
-            base = np.array(fallback(tau0 + r * (t - t0)), float)
-            if offset is not None and nudge is not None:
-                for k, label in zip(nudge.control.entries, nudge.control.labels):
-                    axis = "xyz".find(label.split()[-1])
-                    if len(label.split()[-1]) == 1 and axis >= 0:
-                        base[axis] += offset[k]
-            return base
+            p = target_position(
+                t, pose, fallback, time_map, nudge.control if nudge else None, offset
+            )
+            return self._start_position() if p is None else p
 
         return desired
 

@@ -29,7 +29,7 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, LinearSystem
 
 from drake_coop.errors import ConfigError
 
-__all__ = ["LiveInput", "LiveInputs", "prefilter_matrices"]
+__all__ = ["LiveInput", "LiveInputs", "prefilter_matrices", "target_position"]
 
 #: The prefilter's period when the controller is continuous [s].
 CONTINUOUS_PREFILTER_PERIOD_S = 0.001
@@ -46,6 +46,25 @@ def prefilter_matrices(tau: float, period: float) -> tuple[np.ndarray, np.ndarra
     Phi = np.exp(-period / tau) * (np.eye(2) + N * period)
     Gamma = (np.eye(2) - Phi)[:, 0]
     return Phi, Gamma
+
+
+def target_position(t, pose, fallback, time_map, nudge_control=None, nudge=None):
+    """The desired object position [m] at time ``t`` of a live session: the live target's
+    position ``pose`` when there is one, else ``fallback`` (the run's t → position, or None)
+    at the references' time τ = τ₀ + r (t − t₀) of ``time_map`` (t₀, τ₀, r), plus the nudge's
+    position entries (those of ``nudge_control`` labelled "... x", "... y", "... z")."""
+    if pose is not None:
+        return np.asarray(pose, float)
+    if fallback is None:
+        return None
+    t0, tau0, r = time_map
+    base = np.array(fallback(tau0 + r * (t - t0)), float)
+    if nudge_control is not None and nudge is not None:
+        for k, label in zip(nudge_control.entries, nudge_control.labels):
+            axis = label.split()[-1]
+            if axis in ("x", "y", "z"):
+                base["xyz".index(axis)] += nudge[k]
+    return base
 
 
 @dc.dataclass
@@ -184,19 +203,15 @@ class LiveInputs:
 
         def desired(t):
             ctx = self.root_context
-            pose = self.by_role("object_pose")
-            if pose is not None and ctx is not None:
-                return pose.get(ctx)[:3]
-            t0, tau0, r = self.time_map
-            base = None if fallback is None else np.array(fallback(tau0 + r * (t - t0)), float)
-            nudge = self.by_role("object_nudge")
-            if base is not None and nudge is not None and ctx is not None:
-                value = nudge.get(ctx)
-                for k, label in zip(nudge.control.entries, nudge.control.labels):
-                    axis = "xyz".find(label.split()[-1])
-                    if len(label.split()[-1]) == 1 and axis >= 0:
-                        base[axis] += value[k]
-            return base
+            pose, nudge = self.by_role("object_pose"), self.by_role("object_nudge")
+            return target_position(
+                t,
+                None if pose is None or ctx is None else pose.get(ctx)[:3],
+                fallback,
+                self.time_map,
+                nudge.control if nudge is not None else None,
+                None if nudge is None or ctx is None else nudge.get(ctx),
+            )
 
         return desired if fallback is not None or self.by_role("object_pose") else None
 

@@ -29,7 +29,6 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, PassThrough
 
-from drake_coop.controllers.spec import AddRequest
 from drake_coop.errors import ScenarioError
 from drake_coop.plant import add_arm_state_selector
 from drake_coop.runner.build import (
@@ -39,6 +38,7 @@ from drake_coop.runner.build import (
     _checked_world,
     add_brake,
     add_consistency_monitor,
+    add_controller,
     add_disturbance,
     add_guard,
     add_validator,
@@ -112,23 +112,6 @@ class ControllerSide:
     tick: Any = None
 
 
-def _controller_setup(builder, scenario, handles, sensor, selector, grasp_port, actuation_port):
-    ctrl = scenario.controller
-    return ctrl.spec.add(
-        AddRequest(
-            builder=builder,
-            world=handles,
-            sensor=sensor,
-            arm_state_port=selector.get_output_port(),
-            config=ctrl.config,
-            scenario=scenario,
-            grasp_forces_port=grasp_port,
-            actuation_port=actuation_port,
-            effort_limits=True,
-        )
-    )
-
-
 def build_controller_side(scenario) -> ControllerSide:
     """The controller side (module docstring)."""
     cfg = scenario.safety
@@ -156,7 +139,7 @@ def build_controller_side(scenario) -> ControllerSide:
         actuation = brake.get_input_port_commanded()
         safety.brake = brake
     builder.ExportOutput(out.get_output_port(), "actuation")
-    setup = _controller_setup(
+    setup = add_controller(
         builder, scenario, handles, sensor, selector, val.get_output_port_validated(), actuation
     )
     if cfg.consistency_monitor:
