@@ -180,6 +180,7 @@ def cmd_robot(args) -> int:
     scenario = load_scenario(args.scenario)
     out = _out(args, f"{_safe(scenario.name)}_robot")
     check_output(out)
+    pace = "real time" if args.realtime_rate == 1.0 else f"{args.realtime_rate:g} x real time"
     print(f"robot {scenario.name} on {args.lcm}: waiting for commands", flush=True)
     result = robot_session(
         scenario,
@@ -187,8 +188,9 @@ def cmd_robot(args) -> int:
         out,
         duration=args.duration,
         command_expire=args.command_expire,
-        on_start=lambda: print("robot: first commands came; running at real time", flush=True),
+        on_start=lambda: print(f"robot: first commands came; running at {pace}", flush=True),
         record=args.record,
+        realtime_rate=args.realtime_rate,
     )
     return _lcm_exit(result, out, "robot")
 
@@ -228,11 +230,18 @@ def cmd_control(args) -> int:
     from drake_coop.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    out = _out(args, f"{_safe(scenario.name)}_control")
+    arm = f"_{_safe(args.arm)}" if args.arm else ""
+    out = _out(args, f"{_safe(scenario.name)}{arm}_control")
     check_output(out)
-    print(f"control {scenario.name} on {args.lcm}: waiting for status", flush=True)
+    who = f" (arm {args.arm})" if args.arm else ""
+    print(f"control {scenario.name}{who} on {args.lcm}: waiting for status", flush=True)
     result = control_session(
-        scenario, args.lcm, out, duration=args.duration, status_timeout=args.status_timeout
+        scenario,
+        args.lcm,
+        out,
+        duration=args.duration,
+        status_timeout=args.status_timeout,
+        arm=args.arm,
     )
     return _lcm_exit(result, out, "control")
 
@@ -647,6 +656,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="the watchdog: brake when the newest command is older than this [s]",
     )
     p.add_argument("--record", help="write every LCM message of the session into this LCM log")
+    p.add_argument(
+        "--realtime-rate",
+        type=float,
+        default=1.0,
+        help="pace the simulated robot at this many simulated seconds per wall second (default "
+        "1: real time; less where the machine cannot run every process at the control rate)",
+    )
     p.set_defaults(func=cmd_robot)
     p = sub.add_parser(
         "replay", help="replay an LCM log's status into the controller: its commands again?"
@@ -657,8 +673,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("control", help="the scenario's controller on LCM, one tick per status")
     p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")
     p.add_argument("--lcm", default="udpm://239.255.76.67:7667?ttl=0", help="the LCM URL")
-    p.add_argument("--out", help="output folder (default out/<scenario>_control)")
+    p.add_argument(
+        "--out", help="output folder (default out/<scenario>_control, out/<scenario>_<arm>_control)"
+    )
     p.add_argument("--duration", type=float, help="end after this much status time [s]")
+    p.add_argument(
+        "--arm",
+        help="run only this arm's controller of a distributed controller: it reads only that "
+        "arm's status and force channels and publishes only its command",
+    )
     p.add_argument(
         "--status-timeout",
         type=float,

@@ -14,7 +14,7 @@ import types
 import numpy as np
 import pytest
 
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, ScenarioError
 from drake_coop.runner import build, simulate
 from drake_coop.runner.lcm_messages import MessageError, channels, encode_command, encode_status
 from drake_coop.runner.lcm_session import ControllerNode, RobotDriver, open_lcm, run_over_lcm
@@ -52,6 +52,45 @@ def test_memq_run_equals_the_in_process_run(name, duration):
     tel = extra["lcm"]
     ticks = round(duration / sc.controller.control_period)
     assert tel["robot"]["missed_ticks"] == 0 and tel["controller"]["ticks"] == ticks
+
+
+@pytest.mark.parametrize(
+    "name,duration", [("szewczyk_humanoid_transport", 0.3), ("szewczyk_transport", 0.5)]
+)
+@pytest.mark.slow
+def test_one_controller_node_per_arm_equals_the_in_process_run(name, duration):
+    """Each arm's node (``drake-coop control --arm``) reads only its own arm's status and force
+    and runs its own copy of the planner: together they are the distributed controller."""
+    sc = with_duration(load_scenario(name), duration)
+    _, sig, stop, extra = run_over_lcm(sc, "memq://", per_arm=True)
+    assert stop is None
+    ref = simulate(build(sc), progress=False)
+    for key in ("q_arms", "v_arms", "object_position", "grasp_forces"):
+        scale = max(1.0, float(np.max(np.abs(ref[key]))))
+        assert float(np.max(np.abs(sig[key] - ref[key]))) <= MATCH_ATOL * scale, key
+    nodes = extra["lcm"]["controller"]
+    ticks = round(duration / sc.controller.control_period)
+    assert [n["arms"] for n in nodes] == [[a] for a in build(sc).handles.arms]
+    assert all(n["ticks"] == ticks and not n["consistency_monitor"] for n in nodes)
+
+
+def test_an_arm_node_reads_only_its_own_channels_and_arm_is_checked():
+    sc = with_duration(load_scenario("szewczyk_humanoid_transport"), 0.1)
+    lcm = open_lcm("memq://")
+    right = ControllerNode(sc, lcm, arm="right")
+    assert right.channels == {
+        "status": {"right": "RIGHT_STATUS"},
+        "command": {"right": "RIGHT_COMMAND"},
+        "ft": ["RIGHT_FT"],
+    }
+    # the other arm's malformed status is not this node's: it goes on
+    lcm.Publish("LEFT_STATUS", encode_status(0, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3)))
+    lcm.HandleSubscriptions(0)
+    assert right.stop is None
+    with pytest.raises(ScenarioError, match="expected one of the world's arms"):
+        ControllerNode(sc, lcm, arm="middle")
+    with pytest.raises(ScenarioError, match="is centralized"):
+        ControllerNode(with_duration(load_scenario(SCENARIO), 0.1), lcm, arm="right")
 
 
 #: A controller replayed offline from its own recording gives its commands again [N·m].
@@ -242,6 +281,47 @@ def test_two_processes_over_udpm_meet_the_task_bounds(tmp_path, netns):
     assert 0 < replayed["ticks"] <= control["lcm"]["ticks"]
     assert replayed["commands_compared"] >= replayed["ticks"]
     assert replayed["max_abs_torque_difference_Nm"] <= REPLAY_TOL_NM
+
+
+#: The humanoid's robot and two arm processes need about 1.1 ms of CPU per 1 ms tick here (2
+#: cores; ~2 ms when the processes take turns on a core): the simulated robot runs at half
+#: real time (``--realtime-rate``), see docs/guide/lcm.md.
+HUMANOID_RATE = 0.5
+
+
+@pytest.mark.slow
+def test_each_arm_of_the_distributed_controller_in_its_own_process_meets_the_bounds(
+    tmp_path, netns
+):
+    name = "szewczyk_humanoid_transport"
+    sc = load_scenario(name)
+    d = sc.simulation.duration
+    robot_args = ("robot", name, "--lcm", repr(UDPM), "--out", tmp_path / "robot")
+    script = _bg("R", tmp_path / "r.log", *robot_args, "--realtime-rate", HUMANOID_RATE)
+    for k, arm in enumerate(("right", "left")):
+        script += _bg(
+            f"C{k}",
+            tmp_path / f"{arm}.log",
+            *("control", name, "--arm", arm, "--lcm", repr(UDPM)),
+            *("--out", tmp_path / arm, "--duration", d - CONTROL_MARGIN_S),
+        )
+    out = _in_namespace(
+        script + "wait $C0; echo right=$?; wait $C1; echo left=$?; wait $R; echo robot=$?"
+    )
+    assert _codes(out) == {"right": "0", "left": "0", "robot": "0"}, out
+    robot = json.loads((tmp_path / "robot" / "metrics.json").read_text())
+    assert robot["status"] == "completed" and robot["lcm"]["ticks"] == round(d / 0.001)
+    # the scenario's own bounds (Szewczyk Sec. 5.3: 1 mm, 0.03 rad, 1 N), over the whole path
+    criteria = robot["criteria"]
+    assert set(criteria) == {
+        "object_position_error_max_m",
+        "object_orientation_error_max_rad",
+        "internal_force_error_max_N",
+    }
+    assert all(c["passed"] for c in criteria.values()), criteria
+    for arm in ("right", "left"):
+        control = json.loads((tmp_path / arm / "metrics.json").read_text())
+        assert control["status"] == "completed" and control["lcm"]["arms"] == [arm]
 
 
 @pytest.mark.slow

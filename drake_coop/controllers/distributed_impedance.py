@@ -34,6 +34,7 @@ __all__ = ["SPEC"]
 class DistributedImpedanceSpec(ControllerSpec):
     name = "distributed_impedance"
     config_type = DistributedImpedanceConfig
+    per_arm = True
     description = (
         "Szewczyk's distributed impedance: one controller per arm, shared reference planner"
     )
@@ -98,6 +99,7 @@ class DistributedImpedanceSpec(ControllerSpec):
             initial_object_pose=(x0, y0, th0),
             actuation_port=request.actuation_port,
             effort_limits=request.effort_limits,
+            driven_arms=request.driven_arms,
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
@@ -311,7 +313,7 @@ class DistributedImpedanceSpec(ControllerSpec):
             structural_zeros=structural_zeros,
             internal_force_scale=0.5,  # η = (F¹ − F²)·u₁₂ / 2 (measured_internal_force)
             internal_force_reference=cfg.internal_force,
-            saturation=[ctrl.torque_saturated[c.name] for c in world.contacts],
+            saturation=list(ctrl.torque_saturated.values()),
             # the wall's push is not measured: its (frictionless, normal) direction is unobserved
             unknown_force_directions=[(1.0, 0.0, 0.0)] if wall is not None else [],
             tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],

@@ -74,6 +74,7 @@ def stability_conditions(config: DistributedImpedance3dConfig, world, planner) -
 class DistributedImpedance3dSpec(ControllerSpec):
     name = "distributed_impedance_3d"
     config_type = DistributedImpedance3dConfig
+    per_arm = True
     description = (
         "Szewczyk's distributed impedance in 3-D: one 6-D controller per arm, shared SE(3) planner"
     )
@@ -119,6 +120,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             initial_object_state=np.concatenate([q0, qd0, qdd0]),
             actuation_port=request.actuation(),
             effort_limits=request.effort_limits,
+            driven_arms=request.driven_arms,
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
@@ -190,7 +192,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             hold_time=path.end_time,
             internal_force_scale=1.0,
             internal_force_reference=f12_ref,
-            saturation=[ctrl.torque_saturated[c.name] for c in world.contacts],
+            saturation=list(ctrl.torque_saturated.values()),
             tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],
         )
 

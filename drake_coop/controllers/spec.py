@@ -106,6 +106,8 @@ class AddRequest:
             :meth:`nudged`): None = constant sources and fixed trajectories (a run); a live
             session's board (:class:`drake_coop.runner.live_inputs.LiveInputs`) makes them
             sources a user moves while the controller runs.
+        driven_arms: the arms this controller drives (one arm's process of a distributed
+            controller over LCM; only specs with ``per_arm`` take it); None = every arm.
     """
 
     builder: Any
@@ -118,6 +120,7 @@ class AddRequest:
     actuation_port: Any = None
     effort_limits: bool = True
     references: Any = None
+    driven_arms: tuple | None = None
 
     def reference(self, name: str, value, *, tau: float = 0.0, start=None, control=None):
         """Adds the source of one of the controller's references and returns its output port.
@@ -219,11 +222,15 @@ class ControllerSpec(abc.ABC):
         name: the scenario file's ``controller.type``; equals the module name.
         config_type: the dataclass of the ``controller.<name>`` block (``validate(where)``).
         description: one line for ``drake-coop`` and the docs.
+        per_arm: each arm's controller reads only its own arm's state and contact force (and
+            references): one arm's controller can run alone (``AddRequest.driven_arms``,
+            ``drake-coop control --arm``); False for a centralized controller.
     """
 
     name: ClassVar[str]
     config_type: ClassVar[type]
     description: ClassVar[str] = ""
+    per_arm: ClassVar[bool] = False
 
     def default_config(self):
         """The configuration of an absent or empty block."""

@@ -172,9 +172,10 @@ def add_controller(
     *,
     effort_limits=True,
     references=None,
+    driven_arms=None,
 ):
     """Adds the scenario's controller through its spec (:class:`AddRequest`) and returns its
-    ControllerSetup."""
+    ControllerSetup (``driven_arms``: one arm's process of a distributed controller)."""
     ctrl = scenario.controller
     return ctrl.spec.add(
         AddRequest(
@@ -188,6 +189,7 @@ def add_controller(
             actuation_port=actuation_port,
             effort_limits=effort_limits,
             references=references,
+            driven_arms=driven_arms,
         )
     )
 

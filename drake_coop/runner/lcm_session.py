@@ -133,16 +133,32 @@ class RobotDriver:
         scenario: the scenario (its world, faults, disturbance, guard).
         lcm: a DrakeLcm.
         command_expire: the watchdog's bound [s].
-        realtime: pace the plant at real time and wait for a command at most until the
-            period's wall deadline; False: lockstep (wait for each command; memq).
+        realtime: pace the plant at ``realtime_rate`` and wait for a command at most until
+            the period's wall deadline (0.9 of the period's wall duration); False: lockstep
+            (wait for each command; memq).
+        realtime_rate: simulated seconds per wall second when ``realtime`` (1: real time; a
+            smaller rate gives the controllers more wall time per tick on a machine that
+            cannot run every process at 1 kHz; Drake's hardware_sim has the same knob).
         setup: the controller's ControllerSetup (default: from a controller side built here).
     """
 
     def __init__(
-        self, scenario, lcm, *, command_expire=COMMAND_EXPIRE_S, realtime=True, setup=None
+        self,
+        scenario,
+        lcm,
+        *,
+        command_expire=COMMAND_EXPIRE_S,
+        realtime=True,
+        setup=None,
+        realtime_rate=1.0,
     ):
         if not (math.isfinite(command_expire) and command_expire > 0.0):
             raise ConfigError(f"--command-expire: expected a time > 0 [s], got {command_expire}")
+        if not (isinstance(realtime_rate, (int, float)) and 0.0 < realtime_rate < math.inf):
+            raise ConfigError(
+                f"--realtime-rate: expected a rate > 0 (1: real time), got {realtime_rate!r}"
+            )
+        self.rate = float(realtime_rate)
         self.scenario, self.lcm = scenario, lcm
         self.side = side = build_robot_side(scenario, setup)
         h = side.handles
@@ -296,14 +312,16 @@ class RobotDriver:
         from drake_coop._interrupt import deferred, pending
 
         if self.realtime:
-            self.sim.set_target_realtime_rate(1.0)
+            self.sim.set_target_realtime_rate(self.rate)
         n = int(round(duration / self.dt))
         with deferred():
             for k in range(n):
                 self.publish()
                 first = k == 0
                 deadline = time.perf_counter() + (
-                    START_TIMEOUT_S if first else (0.9 * self.dt if self.realtime else self.expire)
+                    START_TIMEOUT_S
+                    if first
+                    else (0.9 * self.dt / self.rate if self.realtime else self.expire)
                 )
                 self.wait(deadline, START_REPUBLISH_S if first else None)
                 if first:
@@ -324,6 +342,7 @@ class RobotDriver:
         return {
             "side": "robot",
             "command_expire_s": self.expire,
+            "realtime_rate": self.rate if self.realtime else None,
             "loop_period_s": summary(self.period),
             "status_to_command_latency_s": summary(self.latency),
             "missed_ticks": self.missed,
@@ -332,17 +351,29 @@ class RobotDriver:
 
 
 class ControllerNode:
-    """The controller side on LCM (module docstring)."""
+    """The controller side on LCM (module docstring); ``arm``: one arm's controller of a
+    distributed controller (``drake-coop control --arm``): it reads only that arm's status and
+    its contact's force/torque and publishes only that arm's command."""
 
-    def __init__(self, scenario, lcm, *, status_timeout=STATUS_TIMEOUT_S):
+    def __init__(self, scenario, lcm, *, status_timeout=STATUS_TIMEOUT_S, arm=None):
         if not (math.isfinite(status_timeout) and status_timeout > 0.0):
             raise ConfigError(f"--status-timeout: expected a time > 0 [s], got {status_timeout}")
         self.scenario, self.lcm, self.timeout = scenario, lcm, float(status_timeout)
-        self.side = build_controller_side(scenario)
+        self.side = build_controller_side(scenario, arm)
         h = self.side.handles
-        self.channels = channels(h)
-        self._slices = dict(h.arms)
-        self._dims = [c.dim for c in h.contacts]
+        arms = self.side.arms
+        every = channels(h)
+        contacts = [i for i, c in enumerate(h.contacts) if c.name in arms]
+        self.channels = {
+            "status": {a: every["status"][a] for a in arms},
+            "command": {a: every["command"][a] for a in arms},
+            "ft": [every["ft"][i] for i in contacts],
+        }
+        # this side's arms' joints, in the order its tick takes and returns them
+        sizes = [h.arms[a].stop - h.arms[a].start for a in arms]
+        starts = np.cumsum([0, *sizes])
+        self._slices = {a: slice(int(starts[k]), int(starts[k + 1])) for k, a in enumerate(arms)}
+        self._dims = [h.contacts[i].dim for i in contacts]
         self._status: dict = {}  # utime -> {arm: (q, v)}
         self._ft: dict = {}  # utime -> {i: f}
         self._last_utime = -1
@@ -475,6 +506,8 @@ class ControllerNode:
         """metrics.json's ``lcm`` block of the controller side."""
         return {
             "side": "controller",
+            "arms": list(self.side.arms),
+            "consistency_monitor": self.side.safety.monitor is not None,
             "status_timeout_s": self.timeout,
             "ticks": self.ticks,
             "tick_compute_s": summary(self.compute),
@@ -482,24 +515,42 @@ class ControllerNode:
         }
 
 
-def run_over_lcm(scenario, url: str = "memq://", duration: float | None = None, record=None):
+def run_over_lcm(
+    scenario,
+    url: str = "memq://",
+    duration: float | None = None,
+    record=None,
+    *,
+    per_arm: bool = False,
+):
     """Both sides in this process over ``url`` in lockstep (the robot waits for each command),
-    every message recorded into the LCM log ``record`` when given: returns (robot side,
-    signals, stop or None, {"lcm": telemetry of both sides})."""
+    every message recorded into the LCM log ``record`` when given; ``per_arm``: one
+    controller node per arm (what ``drake-coop control --arm`` runs in each arm's process).
+    Returns (robot side, signals, stop or None, {"lcm": telemetry of both sides})."""
     lcm = open_lcm(url)
-    node = ControllerNode(scenario, lcm)
-    robot = RobotDriver(scenario, lcm, realtime=False, setup=node.side.setup)
+    if per_arm:  # the robot's guard and metrics read the whole controller's setup
+        full = build_controller_side(scenario)
+        setup = full.setup
+        nodes = [ControllerNode(scenario, lcm, arm=a) for a in full.arms]
+    else:
+        nodes = [ControllerNode(scenario, lcm)]
+        setup = nodes[0].side.setup
+    robot = RobotDriver(scenario, lcm, realtime=False, setup=setup)
     recorder = _recorder(robot, record)
     T = scenario.simulation.duration if duration is None else float(duration)
     n = int(round(T / robot.dt))
     start = time.perf_counter()
+
+    def node_stop():
+        return next((nd.stop for nd in nodes if nd.stop is not None), None)
+
     for _ in range(n):
         robot.publish()
         for _ in range(100):  # memq delivers within HandleSubscriptions: status, then command
-            if robot.has_commands() or robot.stop or node.stop:
+            if robot.has_commands() or robot.stop or node_stop():
                 break
             lcm.HandleSubscriptions(0)
-        if node.stop is not None or robot.stop is not None:
+        if node_stop() is not None or robot.stop is not None:
             break
         if not robot.apply():
             break
@@ -511,12 +562,19 @@ def run_over_lcm(scenario, url: str = "memq://", duration: float | None = None, 
     sig = signals(robot.side, robot.ctx)
     sig["wall_time_s"], sig["sim_time_s"] = wall, robot.time
     sig["real_time_factor"] = robot.time / wall if wall > 0 else float("inf")
-    stop = robot.stop or node.stop
+    stop = robot.stop or node_stop()
+    tele = [nd.telemetry() for nd in nodes]
     return (
         robot.side,
         sig,
         stop,
-        {"lcm": {"url": url, "robot": robot.telemetry(), "controller": node.telemetry()}},
+        {
+            "lcm": {
+                "url": url,
+                "robot": robot.telemetry(),
+                "controller": tele if per_arm else tele[0],
+            }
+        },
     )
 
 
@@ -594,12 +652,15 @@ def robot_session(
     command_expire=COMMAND_EXPIRE_S,
     on_start=None,
     record=None,
+    realtime_rate=1.0,
 ) -> dict:
-    """``drake-coop robot``: the robot side at real time on ``url`` for the scenario's
-    duration (or ``duration``); writes its run folder (metrics.json with status, stop and the
-    ``lcm`` block, signals.npz, plots) and returns the metrics."""
+    """``drake-coop robot``: the robot side at real time (or ``realtime_rate``) on ``url`` for
+    the scenario's duration (or ``duration``); writes its run folder (metrics.json with status,
+    stop and the ``lcm`` block, signals.npz, plots) and returns the metrics."""
     lcm = open_lcm(url)
-    robot = RobotDriver(scenario, lcm, command_expire=command_expire, realtime=True)
+    robot = RobotDriver(
+        scenario, lcm, command_expire=command_expire, realtime=True, realtime_rate=realtime_rate
+    )
     recorder = _recorder(robot, record)
     T = scenario.simulation.duration if duration is None else float(duration)
     start = time.perf_counter()
@@ -616,7 +677,7 @@ def robot_session(
 
 
 def control_session(
-    scenario, url, out_dir, *, duration=None, status_timeout=STATUS_TIMEOUT_S
+    scenario, url, out_dir, *, duration=None, status_timeout=STATUS_TIMEOUT_S, arm=None
 ) -> dict:
     """``drake-coop control``: the controller side on ``url`` until ``duration`` of status
     time, a stop or a status timeout; writes metrics.json (status, stop, the ``lcm`` block)
@@ -626,7 +687,7 @@ def control_session(
     from drake_coop.runner.report import _json_safe
 
     lcm = open_lcm(url)
-    node = ControllerNode(scenario, lcm, status_timeout=status_timeout)
+    node = ControllerNode(scenario, lcm, status_timeout=status_timeout, arm=arm)
     node.run(duration)
     _interrupted(node)
     stop = node.stop

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, PassThrough
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain, PassThrough
 
 from drake_coop.errors import ScenarioError
 from drake_coop.plant import add_arm_state_selector
@@ -101,6 +101,7 @@ class ControllerSide:
     Attributes:
         scenario, diagram, handles, setup: as :class:`~drake_coop.runner.build.Built`'s.
         safety: its validator, monitor and brake (no guard: that is the robot's).
+        arms: the arms it drives (every arm, or the one of ``--arm``).
         tick: the :class:`ControllerTick` that advances it.
     """
 
@@ -109,25 +110,41 @@ class ControllerSide:
     handles: Any
     setup: Any
     safety: Safety
+    arms: tuple = ()
     tick: Any = None
 
 
-def build_controller_side(scenario) -> ControllerSide:
-    """The controller side (module docstring)."""
+def build_controller_side(scenario, arm: str | None = None) -> ControllerSide:
+    """The controller side (module docstring). ``arm``: one arm's process of a distributed
+    controller (its spec's ``per_arm``): only that arm's controller, the whole reference
+    planner (its inputs are references, not measurements), the validator and brake on that
+    arm's contact; its ``grasp_forces`` input is that arm's contact rows and its ``actuation``
+    still the size of every arm (zero for the others). The consistency monitor needs every
+    contact's force and is not run there (the robot side's guard still is)."""
     cfg = scenario.safety
     builder = DiagramBuilder()
     handles = _checked_world(builder, scenario, effort_limits=True)
     check_splittable(scenario, handles)
+    driven = _driven_arms(scenario, handles, arm)
     sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
     limits = _arm_effort_limits(handles)
-    size = sensor.get_output_port_grasp_forces().size()
-    forces = builder.AddSystem(PassThrough(size))
+    full = sensor.get_output_port_grasp_forces().size()
+    rows = contact_rows(handles, driven)
+    forces = builder.AddSystem(PassThrough(len(rows)))
     forces.set_name("measured_grasp_forces")
     builder.ExportInput(forces.get_input_port(), "grasp_forces")
     safety = Safety()
     val = add_validator(builder, scenario, forces.get_output_port())
     safety.validator = val
+    validated = val.get_output_port_validated()
+    if len(rows) < full:  # the other arms' rows are zero (their controllers are elsewhere)
+        embed = np.zeros((full, len(rows)))
+        embed[rows, np.arange(len(rows))] = 1.0
+        gain = builder.AddSystem(MatrixGain(embed))
+        gain.set_name("driven_contact_forces")
+        connect(builder, validated, gain.get_input_port())
+        validated = gain.get_output_port()
     out = builder.AddSystem(PassThrough(handles.num_arm_dofs))
     out.set_name("commanded_torques")
     actuation = out.get_input_port()
@@ -135,28 +152,75 @@ def build_controller_side(scenario) -> ControllerSide:
         brake = add_brake(builder, scenario, handles, limits, selector.get_output_port())
         connect(builder, brake.get_output_port_actuation(), out.get_input_port())
         connect(builder, val.get_output_port_mode(), brake.get_input_port_mode())
-        connect(builder, val.get_output_port_validated(), brake.get_input_port_held_grasp_forces())
+        connect(builder, validated, brake.get_input_port_held_grasp_forces())
         actuation = brake.get_input_port_commanded()
         safety.brake = brake
     builder.ExportOutput(out.get_output_port(), "actuation")
     setup = add_controller(
-        builder, scenario, handles, sensor, selector, val.get_output_port_validated(), actuation
+        builder,
+        scenario,
+        handles,
+        sensor,
+        selector,
+        validated,
+        actuation,
+        driven_arms=None if arm is None else driven,
     )
-    if cfg.consistency_monitor:
+    if cfg.consistency_monitor and arm is None:
         safety.monitor = add_consistency_monitor(
             builder,
             scenario,
             handles,
-            val.get_output_port_validated(),
+            validated,
             selector.get_output_port(),
             setup,
             setup.external_force,
         )
     diagram = builder.Build()
-    diagram.set_name(f"{scenario.name or 'scenario'}_controller")
-    side = ControllerSide(scenario, diagram, handles, setup, safety)
+    suffix = "controller" if arm is None else f"{arm}_controller"
+    diagram.set_name(f"{scenario.name or 'scenario'}_{suffix}")
+    side = ControllerSide(scenario, diagram, handles, setup, safety, arms=driven)
     side.tick = ControllerTick(side)
     return side
+
+
+def _driven_arms(scenario, handles, arm) -> tuple:
+    """Every arm, or ``(arm,)`` after checking that it is one of the world's and that the
+    controller runs per arm (ScenarioError, one line)."""
+    arms = tuple(handles.arms)
+    if arm is None:
+        return arms
+    source = getattr(scenario, "source", "<scenario>")
+    ctrl = scenario.controller
+    if not ctrl.spec.per_arm:
+        raise ScenarioError(
+            f"{source}: --arm {arm}: controller '{ctrl.type}' is centralized (it reads every "
+            "arm); --arm runs one arm's controller of a distributed one"
+        )
+    if arm not in arms:
+        raise ScenarioError(
+            f"{source}: --arm: expected one of the world's arms {list(arms)}, got {arm!r}"
+        )
+    return (arm,)
+
+
+def contact_rows(handles, arms) -> np.ndarray:
+    """The rows of the stacked grasp forces that are the contacts of ``arms`` (a contact is
+    named after its arm), in contact order."""
+    rows: list[int] = []
+    start = 0
+    for c in handles.contacts:
+        if c.name in arms:
+            rows.extend(range(start, start + c.dim))
+        start += c.dim
+    return np.array(rows, dtype=int)
+
+
+def joint_rows(handles, arms) -> np.ndarray:
+    """The rows of the arm joints (papers' order) that are the joints of ``arms``."""
+    return np.concatenate(
+        [np.arange(handles.num_arm_dofs)[sl] for a, sl in handles.arms.items() if a in arms]
+    ).astype(int)
 
 
 def build_robot_side(scenario, setup=None) -> RobotSide:
@@ -222,10 +286,11 @@ def build_robot_side(scenario, setup=None) -> RobotSide:
 class ControllerTick:
     """Advances a controller side by one tick from a measurement (module docstring).
 
-    ``tick(t, q, v, f)`` sets the context's time to ``t`` [s], the world plant's arm joints to
-    ``q`` [rad] and ``v`` [rad/s] (papers' order), the ``grasp_forces`` input to ``f``, runs
-    the periodic update and returns the torques [N·m] (``actuation``), after the controller
-    side's safety checks; :attr:`stop` is the first stop (SensorFault) they recorded.
+    ``tick(t, q, v, f)`` sets the context's time to ``t`` [s], the world plant's joints of the
+    side's arms to ``q`` [rad] and ``v`` [rad/s] (papers' order), the ``grasp_forces`` input
+    to ``f`` (those arms' contacts), runs the periodic update and returns those arms' torques
+    [N·m] (``actuation``), after the controller side's safety checks; :attr:`stop` is the
+    first stop (SensorFault) they recorded.
     """
 
     def __init__(self, side: ControllerSide):
@@ -236,10 +301,12 @@ class ControllerTick:
         self._plant_ctx = h.plant.GetMyMutableContextFromRoot(self.context)
         self._x = h.plant.GetPositionsAndVelocities(self._plant_ctx).copy()
         self._nq = h.plant.num_positions()
-        self._iq, self._iv = h.arm_position_indices, self._nq + h.arm_velocity_indices
+        self._rows = joint_rows(h, side.arms)
+        self._iq = h.arm_position_indices[self._rows]
+        self._iv = self._nq + h.arm_velocity_indices[self._rows]
         self._forces = d.GetInputPort("grasp_forces")
         self._actuation = d.GetOutputPort("actuation")
-        self.n = h.num_arm_dofs
+        self.n = len(self._rows)
         self.force_size = self._forces.size()
         d.ExecuteInitializationEvents(self.context)
         self.stop = None
@@ -252,7 +319,7 @@ class ControllerTick:
         self._forces.FixValue(ctx, np.asarray(f, float))
         update = self.side.diagram.EvalUniquePeriodicDiscreteUpdate(ctx)
         ctx.SetDiscreteState(update)
-        tau = np.array(self._actuation.Eval(ctx))
+        tau = np.array(self._actuation.Eval(ctx))[self._rows]
         safety = self.side.safety
         if safety.monitor is not None:
             safety.monitor.check(ctx)

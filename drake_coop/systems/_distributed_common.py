@@ -274,3 +274,27 @@ class FilterPlannerMixin:
         discrete_state.get_mutable_vector(self._filt).SetFromVector(
             self._planner.filter_step(self._x_plus(context), F_c, self._period)
         )
+
+
+def check_driven_arms(arms, driven_arms) -> tuple:
+    """The arms a distributed controller adds its per-arm controllers for: ``driven_arms``
+    (one arm's process over LCM) or, when None, every arm; ConfigError when one is not an arm
+    of the world or none is given."""
+    if driven_arms is None:
+        return tuple(arms)
+    driven = tuple(driven_arms)
+    unknown = [a for a in driven if a not in arms]
+    if unknown or not driven:
+        raise ConfigError(
+            f"--arm: expected one of the world's arms {list(arms)}, got {list(driven) or 'none'}"
+        )
+    return driven
+
+
+def zero_torques(builder, arm: str, size: int):
+    """A constant zero torque source for an arm another process drives; its output port."""
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    src = builder.AddSystem(ConstantVectorSource(np.zeros(size)))
+    src.set_name(f"{arm}.driven_elsewhere")
+    return src.get_output_port()

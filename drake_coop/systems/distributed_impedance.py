@@ -20,13 +20,20 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, ZeroOrderHold
 
+from drake_coop.errors import ConfigError
 from drake_coop.math.distributed_planner import (
     REFERENCE_SIZE,
     DistributedReferencePlanner,
     check_force_selection,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
-from drake_coop.systems._distributed_common import ArmControllerMixin, ArmStep, FilterPlannerMixin
+from drake_coop.systems._distributed_common import (
+    ArmControllerMixin,
+    ArmStep,
+    FilterPlannerMixin,
+    check_driven_arms,
+    zero_torques,
+)
 from drake_coop.systems._ports import connect, names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_config import (
@@ -347,6 +354,7 @@ def add_distributed_impedance(
     initial_object_pose=None,
     actuation_port=None,
     effort_limits: bool = True,
+    driven_arms=None,
 ):
     """Adds one ArmImpedanceController per arm and the shared ReferencePlanner to a planar cell.
 
@@ -370,6 +378,10 @@ def add_distributed_impedance(
             (arm1's joints, then arm2's); default: each arm drives its own instance's actuation
             input.
         effort_limits: the arm controllers saturate at their models' effort limits.
+        driven_arms: the arms whose controllers are added (one arm's process of a distributed
+            controller over LCM, :mod:`drake_coop.runner.split`; needs ``actuation_port``):
+            the planner is whole (its inputs are the references, not measurements) and the
+            other arms' torques are zero. Default: every arm.
 
     Raises:
         RankDeficiencyError: the force-controlled selection leaves πW rank deficient.
@@ -419,7 +431,14 @@ def add_distributed_impedance(
         mux = builder.AddSystem(Multiplexer([2] * len(world.contacts)))
         mux.set_name("actuation_mux")
         connect(builder, mux.get_output_port(0), actuation_port)
+    driven = check_driven_arms([c.name for c in world.contacts], driven_arms)
+    if driven_arms is not None and mux is None:
+        raise ConfigError("driven_arms: one arm's controller needs the actuation_port")
     for k, c in enumerate(world.contacts):
+        if c.name not in driven:
+            assert mux is not None  # checked above
+            connect(builder, zero_torques(builder, c.name, 2), mux.get_input_port(k))
+            continue
         model = ArmModel.from_arms_plant(
             make_arms_model_plant(world, arm=c.name, effort_limits=effort_limits)
         )

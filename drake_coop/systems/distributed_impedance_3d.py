@@ -32,7 +32,12 @@ from drake_coop.math.distributed_spatial import (
     SpatialReferencePlanner,
 )
 from drake_coop.plant.arms_plant import make_arms_model_plant
-from drake_coop.systems._distributed_common import ArmControllerMixin, FilterPlannerMixin
+from drake_coop.systems._distributed_common import (
+    ArmControllerMixin,
+    FilterPlannerMixin,
+    check_driven_arms,
+    zero_torques,
+)
 from drake_coop.systems._ports import connect, names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.distributed_impedance_3d_config import (
@@ -368,6 +373,7 @@ def add_distributed_impedance_3d(
     initial_object_state=None,
     actuation_port=None,
     effort_limits: bool = True,
+    driven_arms=None,
 ) -> DistributedImpedance3dHandles:
     """Adds one HandImpedanceController per arm and the shared planner to a two-hand world.
 
@@ -382,6 +388,10 @@ def add_distributed_impedance_3d(
         actuation_port: an input port taking both arms' torques in the plant's actuation order
             (the arms' joints); default: the plant's actuation input.
         effort_limits: the arm controllers saturate at their models' effort limits.
+        driven_arms: the arms whose controllers are added (one arm's process of a distributed
+            controller over LCM, :mod:`drake_coop.runner.split`); the planner is whole (its
+            inputs are the references, not measurements) and the other arms' torques are
+            zero. Default: every arm.
     """
     config = config if config is not None else DistributedImpedance3dConfig()
     config.validate()
@@ -396,6 +406,7 @@ def add_distributed_impedance_3d(
     if initial_object_state is not None:
         x0 = planner_math.static_filter_state(initial_object_state, config.internal_force)
     arms = tuple(c.name for c in world.contacts)
+    driven = check_driven_arms(arms, driven_arms)
     planner = builder.AddSystem(SpatialReferencePlannerSystem(planner_math, arms, period, x0))
     planner.set_name("reference_planner")
     demux = builder.AddSystem(Demultiplexer([6, 6]))
@@ -414,6 +425,9 @@ def add_distributed_impedance_3d(
     q_default = plant.GetPositions(ctx)
     controllers, selectors, actuation, saturated = {}, {}, {}, {}
     for k, arm in enumerate(arms):
+        if arm not in driven:
+            connect(builder, zero_torques(builder, arm, sizes[k]), mux.get_input_port(k))
+            continue
         joints = world.arm_joints[world.arms[arm]]
         instance = joints[0].model_instance()
         if any(j.model_instance() != instance for j in joints):
