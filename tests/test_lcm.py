@@ -182,6 +182,44 @@ def test_bad_urls_and_channel_clashes_are_one_line():
         channels(types.SimpleNamespace(arms=arms, contacts=[]))
 
 
+def test_panda_arms_speak_the_panda_driver_types_and_a_wrong_mode_is_refused():
+    from drake import lcmt_panda_command, lcmt_panda_status
+
+    from drake_coop.plant.world_description import ARM_DRIVERS
+    from drake_coop.runner.lcm_messages import DRIVERS, PandaMessages
+
+    assert tuple(DRIVERS) == ARM_DRIVERS
+    sc = with_duration(load_scenario("panda_position_only"), 0.1)
+    lcm = open_lcm("memq://")
+    node = ControllerNode(sc, lcm)
+    robot = RobotDriver(sc, lcm, realtime=False, setup=node.side.setup)
+    assert {a: d.name for a, d in node.drivers.items()} == {"left": "panda", "right": "panda"}
+    got = {}
+    for ch in ("LEFT_STATUS", "LEFT_COMMAND"):
+        lcm.Subscribe(ch, lambda data, ch=ch: got.setdefault(ch, data))
+    robot.publish()
+    for _ in range(3):
+        lcm.HandleSubscriptions(0)
+    status = lcmt_panda_status.decode(got["LEFT_STATUS"])
+    q = node.side.handles.plant.GetPositions(node.side.handles.plant.CreateDefaultContext())
+    left = node.side.handles.arm_position_indices[node.side.handles.arms["left"]]
+    assert status.num_joints == 7 and np.allclose(status.joint_position, q[left])
+    assert status.control_mode == lcmt_panda_status.CONTROL_MODE_TORQUE
+    command = lcmt_panda_command.decode(got["LEFT_COMMAND"])
+    assert command.control_mode_expected == lcmt_panda_status.CONTROL_MODE_TORQUE
+    assert command.num_joint_torque == 7 and command.num_joint_position == 0
+    assert node.ticks == 1 and robot.has_commands()
+    # a command expecting another mode is refused by name, as Drake's Franka driver does
+    bad = lcmt_panda_command.decode(PandaMessages.encode_command(0, [], np.zeros(7)))
+    bad.control_mode_expected = lcmt_panda_status.CONTROL_MODE_POSITION
+    with pytest.raises(MessageError, match="LEFT_COMMAND: expected control_mode_expected 4"):
+        PandaMessages.decode_command(bad.encode(), 7, "LEFT_COMMAND")
+    st = lcmt_panda_status.decode(got["LEFT_STATUS"])
+    st.control_mode = lcmt_panda_status.CONTROL_MODE_POSITION
+    with pytest.raises(MessageError, match="LEFT_STATUS: expected the driver in torque mode"):
+        PandaMessages.decode_status(st.encode(), 7, "LEFT_STATUS")
+
+
 # ---- two processes in a network namespace ------------------------------------------------
 
 

@@ -36,6 +36,7 @@ from drake_coop._schema import normalize_schema
 from drake_coop.errors import ConfigError, WorldError
 
 __all__ = [
+    "ARM_DRIVERS",
     "CONTACT_KINDS",
     "OBJECT_SHAPES",
     "ArmConfig",
@@ -52,6 +53,8 @@ __all__ = [
 #: How an arm frame holds an object frame: "hand" (force and torque, a 6-D grasp) or "point"
 #: (force only).
 CONTACT_KINDS = ("hand", "point")
+#: The LCM drivers an arm can speak (its ``driver`` key; :mod:`drake_coop.runner.lcm_messages`).
+ARM_DRIVERS = ("iiwa", "panda")
 #: Primitive objects and the number of ``size`` values each takes [m].
 OBJECT_SHAPES = {"box": 3, "cylinder": 2, "sphere": 1}
 
@@ -71,6 +74,11 @@ class ArmConfig:
         effort_limits: per joint [N·m or N]; empty = the model's actuators', or the URDF
             ``<limit effort>`` when the model has no actuators (the run log says so).
         effort_limits_source: where the numbers come from (a data sheet), for the reader.
+        driver: the LCM message types its driver speaks (``drake-coop robot`` / ``control``):
+            ``iiwa`` (Drake's ``lcmt_iiwa_status`` / ``lcmt_iiwa_command`` with the arm's joint
+            count, torques in the status negated as Drake's iiwa driver reports them) or
+            ``panda`` (``lcmt_panda_status`` / ``lcmt_panda_command`` in torque mode, as
+            Drake's Franka driver).
     """
 
     name: str = ""
@@ -79,6 +87,7 @@ class ArmConfig:
     frame: str = ""
     effort_limits: list[float] = dc.field(default_factory=list)
     effort_limits_source: str = ""
+    driver: str = "iiwa"
 
     @property
     def instance_name(self) -> str:
@@ -202,6 +211,11 @@ class WorldDescription:
                 raise WorldError(
                     f"{p}arms[{i}].frame: expected the frame that grasps (a hand or "
                     "fingertip frame), got ''"
+                )
+            if a.driver not in ARM_DRIVERS:
+                raise WorldError(
+                    f"{p}arms[{i}].driver: expected one of {list(ARM_DRIVERS)} (its LCM message "
+                    f"types), got {a.driver!r}"
                 )
             for k, v in enumerate(a.effort_limits):
                 if not (math.isfinite(v) and v > 0):

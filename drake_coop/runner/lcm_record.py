@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from drake_coop.errors import ConfigError
-from drake_coop.runner.lcm_messages import channels, decode_command, decode_ft, decode_status
+from drake_coop.runner.lcm_messages import arm_drivers, channels, decode_ft
 
 __all__ = ["Recorder", "replay_controller"]
 
@@ -62,6 +62,7 @@ def replay_controller(scenario, path) -> dict:
 
     side = build_controller_side(scenario)
     ch = channels(side.handles)
+    drivers = arm_drivers(side.handles)
     arms = list(side.handles.arms)
     slices = dict(side.handles.arms)
     dims = [c.dim for c in side.handles.contacts]
@@ -80,7 +81,7 @@ def replay_controller(scenario, path) -> dict:
         c, data = event.channel, event.data
         if c in status_of:
             arm = status_of[c]
-            u, q, v = decode_status(data, slices[arm].stop - slices[arm].start, c)
+            u, q, v = drivers[arm].decode_status(data, slices[arm].stop - slices[arm].start, c)
             if u not in status:
                 order.append(u)
             status.setdefault(u, {})[arm] = (q, v)
@@ -89,7 +90,7 @@ def replay_controller(scenario, path) -> dict:
             ft.setdefault(u, {})[ft_of[c]] = f
         elif c in command_of:
             arm = command_of[c]
-            u, tau = decode_command(data, slices[arm].stop - slices[arm].start, c)
+            u, tau = drivers[arm].decode_command(data, slices[arm].stop - slices[arm].start, c)
             logged.setdefault(u, {})[arm] = tau
     log.close()
     if not order:

@@ -34,13 +34,10 @@ from pydrake.systems.analysis import Simulator
 from drake_coop.errors import ConfigError, SafetyStop
 from drake_coop.runner.lcm_messages import (
     MessageError,
+    arm_drivers,
     channels,
-    decode_command,
     decode_ft,
-    decode_status,
-    encode_command,
     encode_ft,
-    encode_status,
 )
 from drake_coop.runner.simulate import configure_integrator, safety_status, signals
 from drake_coop.runner.split import MODE_BRAKE, build_controller_side, build_robot_side
@@ -163,6 +160,7 @@ class RobotDriver:
         self.side = side = build_robot_side(scenario, setup)
         h = side.handles
         self.channels = channels(h)
+        self.drivers = arm_drivers(h)
         self.expire, self.realtime = float(command_expire), bool(realtime)
         self.dt = scenario.controller.control_period
         self.sim = Simulator(side.diagram)
@@ -200,7 +198,7 @@ class RobotDriver:
             self.recorder.write(channel, data)
         n = self._slices[arm].stop - self._slices[arm].start
         try:
-            utime, tau = decode_command(data, n, channel)
+            utime, tau = self.drivers[arm].decode_command(data, n, channel)
             prev = self._newest[arm]
             if prev is not None and utime < prev[0]:
                 raise MessageError(
@@ -227,7 +225,7 @@ class RobotDriver:
         out = [
             (
                 self.channels["status"][arm],
-                encode_status(u, q[sl], v[sl], self._tau[sl], tau_meas[sl]),
+                self.drivers[arm].encode_status(u, q[sl], v[sl], self._tau[sl], tau_meas[sl]),
             )
             for arm, sl in self._slices.items()
         ]
@@ -363,6 +361,7 @@ class ControllerNode:
         h = self.side.handles
         arms = self.side.arms
         every = channels(h)
+        self.drivers = arm_drivers(h)
         contacts = [i for i, c in enumerate(h.contacts) if c.name in arms]
         self.channels = {
             "status": {a: every["status"][a] for a in arms},
@@ -411,7 +410,7 @@ class ControllerNode:
             return
         n = self._slices[arm].stop - self._slices[arm].start
         try:
-            utime, q, v = decode_status(data, n, channel)
+            utime, q, v = self.drivers[arm].decode_status(data, n, channel)
             self._check_utime(utime, channel)
         except MessageError as err:
             return self._bad(err)
@@ -460,7 +459,7 @@ class ControllerNode:
         self._sent = {}
         for arm in arms:
             sl = self._slices[arm]
-            msg = encode_command(utime, q[sl], tau[sl])
+            msg = self.drivers[arm].encode_command(utime, q[sl], tau[sl])
             self._sent[self.channels["command"][arm]] = msg
             self.lcm.Publish(self.channels["command"][arm], msg)
         now = time.perf_counter()

@@ -45,9 +45,11 @@ arms:
 - name: left
   joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
   frame: panda_hand_tcp
+  driver: panda              # over LCM: lcmt_panda_status / lcmt_panda_command (torque mode)
 - name: right
   joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7]
   frame: panda_hand_tcp
+  driver: panda
 object:
   name: box
   shape: box

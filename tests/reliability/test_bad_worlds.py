@@ -26,6 +26,9 @@ def _edit_world(text: str, case: str) -> str:
             "{name: a, frame: tool}", "{name: a, model_instance: arm_a, frame: tool}"
         ),
         "unknown_frame": lambda t: t.replace("{name: a, frame: tool}", "{name: a, frame: tol}"),
+        "unknown_driver": lambda t: t.replace(
+            "{name: a, frame: tool}", "{name: a, frame: tool, driver: ethercat}"
+        ),
         "unknown_joint": lambda t: t.replace(
             "{name: a, frame: tool}", "{name: a, frame: tool, joints: [j1, j2, j9]}"
         ),
@@ -58,6 +61,11 @@ CASES = [
         r"arms\[0\]\.model_instance: no model instance 'arm_a'; the world has \['a', 'b', 'box'\]",
     ),
     ("unknown_frame", r"arms\[0\]\.frame: no frame 'tol' in model instance 'a'; its frames: \["),
+    (
+        "unknown_driver",
+        r"arms\[0\]\.driver: expected one of \['iiwa', 'panda'\] \(its LCM message types\), got "
+        r"'ethercat'",
+    ),
     ("unknown_joint", r"arms\[0\]\.joints: no 1-DOF joint 'j9' in model instance 'a'; its joints"),
     ("shared_joint", r"arms\[1\]\.joints: joint 'j1' already belongs to arm 'a'"),
     ("contact_on_no_arm", r"contacts\[1\]\.arm: expected one of the arms \['a', 'b'\], got 'c'"),
