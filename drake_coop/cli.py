@@ -202,16 +202,26 @@ REPLAY_TOL_NM = 1e-12
 def cmd_replay(args) -> int:
     """``drake-coop replay``: feeds a recorded session's status messages to the scenario's
     controller offline and compares its torques with the logged commands (exit 0 when they
-    agree within :data:`REPLAY_TOL_NM`, else 1)."""
-    from drake_coop.runner.lcm_record import replay_controller
+    agree within :data:`REPLAY_TOL_NM`, else 1), and shows the session in Meshcat (the arms,
+    the object where the hands hold it, the force arrows) as out/<name>_replay/replay.html."""
+    from drake_coop.runner.lcm_record import replay_controller, view_log
     from drake_coop.scenario import load_scenario
 
-    result = replay_controller(load_scenario(args.scenario), args.log)
+    if args.meshcat_port is not None:
+        from drake_coop.viz import check_meshcat_port
+
+        check_meshcat_port(args.meshcat_port)
+    scenario = load_scenario(args.scenario)
+    result = replay_controller(scenario, args.log)
     worst = result["max_abs_torque_difference_Nm"]
     print(
         f"replayed {result['ticks']} ticks, {result['commands_compared']} commands compared: "
         f"largest torque difference {worst:.3g} N·m"
     )
+    if not args.no_meshcat:
+        out = _out(args, f"{_safe(scenario.name)}_replay")
+        view = view_log(scenario, args.log, out, meshcat_port=args.meshcat_port)
+        print(f"session view ({view['frames']} frames, {view['duration_s']:.2f} s): {view['html']}")
     if worst > REPLAY_TOL_NM:
         print(
             f"drake-coop: the controller does not reproduce the log: {worst:.3g} N·m > "
@@ -665,10 +675,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=cmd_robot)
     p = sub.add_parser(
-        "replay", help="replay an LCM log's status into the controller: its commands again?"
+        "replay",
+        help="replay an LCM log's status into the controller (its commands again?) and show "
+        "the session in Meshcat",
     )
     p.add_argument("log", help="an LCM log written by --record")
     p.add_argument("scenario", help="the scenario the log was recorded with")
+    p.add_argument("--out", help="where replay.html goes (default out/<scenario>_replay)")
+    p.add_argument("--no-meshcat", action="store_true", help="skip the Meshcat view")
+    p.add_argument(
+        "--meshcat-port",
+        type=int,
+        help="Meshcat's HTTP port (default: the first free one from 7000; 0: any free port)",
+    )
     p.set_defaults(func=cmd_replay)
     p = sub.add_parser("control", help="the scenario's controller on LCM, one tick per status")
     p.add_argument("scenario", help="scenario name (diagrams/<name>.yaml) or path")

@@ -111,6 +111,40 @@ def test_a_recorded_session_replayed_into_the_controller_gives_its_commands(tmp_
         replay_controller(sc, tmp_path / "junk.lcmlog")
 
 
+#: The object's pose from the hands at rest against the plant's [m]: the grasp frames coincide.
+POSE_FIT_TOL_M = 1e-9
+
+
+@pytest.mark.parametrize("name", [SCENARIO, "szewczyk_transport", "panda_position_only"])
+def test_the_object_pose_from_the_grasps_is_the_plants_at_rest(name):
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_coop.plant.shorthands import add_world
+    from drake_coop.runner.lcm_record import object_pose_from_grasps
+
+    h = add_world(DiagramBuilder(), load_scenario(name))
+    ctx = h.plant.CreateDefaultContext()
+    X = object_pose_from_grasps(h, ctx)
+    X_true = h.plant.EvalBodyPoseInWorld(ctx, h.object_body)
+    assert np.allclose(X.translation(), X_true.translation(), atol=POSE_FIT_TOL_M)
+    assert np.allclose(X.rotation().matrix(), X_true.rotation().matrix(), atol=1e-9)
+
+
+def test_a_recorded_session_is_shown_in_meshcat(tmp_path, capsys):
+    from drake_coop.cli import main
+
+    sc = with_duration(load_scenario(SCENARIO), 0.3)
+    log = tmp_path / "session.lcmlog"
+    run_over_lcm(sc, "memq://", record=log)
+    out = tmp_path / "view"
+    code = main(["replay", str(log), SCENARIO, "--out", str(out), "--meshcat-port", "0"])
+    text = capsys.readouterr().out
+    assert code == 0, text
+    # 300 ticks at the scenario's 30 frames/s replay: one frame per 1/30 s from t = 0
+    assert "session view (9 frames, 0.30 s)" in text
+    assert (out / "replay.html").stat().st_size > 100_000  # its pixels: tests/cli/test_browser.py
+
+
 def _memq_pair():
     sc = with_duration(load_scenario(SCENARIO), 0.1)
     lcm = open_lcm("memq://")

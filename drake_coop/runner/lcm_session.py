@@ -50,8 +50,11 @@ COMMAND_EXPIRE_S = 0.05
 STATUS_TIMEOUT_S = 0.1
 #: Either side waits this long for its peer's first message [s of wall time] (start-up).
 START_TIMEOUT_S = 60.0
-#: Until the first command, the robot publishes its start status this often [s].
-START_REPUBLISH_S = 0.1
+#: Until every arm's first command came, the robot publishes its start status this often [s]:
+#: well inside the controllers' status timeout, so an arm's process that answered first does
+#: not time out while another one is still starting (measured with one process per arm: at
+#: 0.1 s, the status timeout itself, the first process stopped after 103 ms).
+START_REPUBLISH_S = 0.02
 #: After a command expired the robot holds the brake this long [s] before it ends.
 BRAKE_HOLD_S = 0.1
 
@@ -324,6 +327,7 @@ class RobotDriver:
                 self.wait(deadline, START_REPUBLISH_S if first else None)
                 if first:
                     self.sim.ResetStatistics()  # the clock runs from the first command
+                    self._last_publish = None  # the start handshake is not a loop period
                     if on_start is not None and self.has_commands():
                         on_start()
                 if self.stop is not None or pending() is not None:

@@ -79,6 +79,25 @@ def test_replay_shows_arms_object_and_force_arrows(tmp_path):
         assert counts[k] >= n, f"{k}: {counts[k]} pixels (expected >= {n}); all counts {counts}"
 
 
+@pytest.mark.slow
+def test_a_recorded_lcm_session_shows_arms_object_and_force_arrows(tmp_path):
+    """``drake-coop replay``'s view: arms from the status messages, the object where the hands
+    hold it, the force arrows of the force/torque messages."""
+    from drake_coop.runner.lcm_record import view_log
+    from drake_coop.runner.lcm_session import run_over_lcm
+    from drake_coop.runner.report import with_duration
+
+    exe = _chromium()
+    scenario = with_duration(load_scenario("abdallah_position_only"), 0.2)
+    log = tmp_path / "session.lcmlog"
+    run_over_lcm(scenario, "memq://", record=log)
+    view_log(scenario, log, tmp_path, meshcat_port=0)
+    img = _screenshot(exe, tmp_path)
+    counts = {k: int(np.count_nonzero(m)) for k, m in _classify(img).items()}
+    for k, n in MIN_PIXELS.items():
+        assert counts[k] >= n, f"{k}: {counts[k]} pixels (expected >= {n}); all counts {counts}"
+
+
 #: The finger replay's camera (drake_coop.viz.CAMERAS["fingers"]) puts the sphere's centre near
 #: this pixel of a 1280 x 800 shot; the friction cones (drake_coop.viz.CONE_RGBA, green,
 #: translucent) show through the translucent yellow sphere there.
