@@ -478,6 +478,13 @@ class SafetyConfig:
         consistency_period_s: its sample period [s].
         consistency_start_s: when it starts counting, after the grasp settles [s] (from the
             start, or from a live session's reset).
+        command_torque_rate_max: over LCM, the controller side limits each joint's torque
+            change to this rate [N·m/s] per tick (Franka's driver refuses more than 1000
+            N·m/s); 0 = off, the default: the shipped object-impedance scenarios' first ~25
+            ticks need up to 3·10⁴ N·m/s, and limited to 1000 their run guard stops them
+            (:mod:`drake_coop.runner.command_limits`).
+        command_joint_limit_margin_deg: over LCM, the controller side stops when a measured
+            joint comes within this margin of its position limit [deg]; 0 = off.
     """
 
     guard: bool = True
@@ -496,6 +503,8 @@ class SafetyConfig:
     consistency_window_s: float = 0.2
     consistency_period_s: float = 0.005
     consistency_start_s: float = 0.2
+    command_torque_rate_max: float = 0.0
+    command_joint_limit_margin_deg: float = 2.0
 
     def limits(self) -> GuardLimits:
         return GuardLimits(**{f.name: getattr(self, f.name) for f in dc.fields(GuardLimits)})
@@ -510,6 +519,8 @@ class SafetyConfig:
         _positive(where, "brake_bandwidth", self.brake_bandwidth, allow_zero=True)
         _positive(where, "brake_damping_ratio", self.brake_damping_ratio, allow_zero=True)
         _positive(where, "consistency_start_s", self.consistency_start_s, allow_zero=True)
+        for name in ("command_torque_rate_max", "command_joint_limit_margin_deg"):
+            _positive(where, name, getattr(self, name), allow_zero=True)
         for name in (
             "consistency_threshold_N",
             "consistency_window_s",

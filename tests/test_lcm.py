@@ -145,6 +145,44 @@ def test_a_recorded_session_is_shown_in_meshcat(tmp_path, capsys):
     assert (out / "replay.html").stat().st_size > 100_000  # its pixels: tests/cli/test_browser.py
 
 
+#: A torque-rate limit the humanoid transport exceeds in its first 0.2 s [N·m/s] (up to 10
+#: N·m/s over its path; the test needs some ticks clipped).
+LOW_RATE_NM_S = 0.5
+
+
+def test_the_command_side_limits_the_torque_rate_and_stops_near_a_joint_limit(tmp_path):
+    from drake_coop.runner.command_limits import JointLimitStop
+    from drake_coop.runner.lcm_record import read_log, replay_controller
+
+    sc = with_duration(load_scenario("szewczyk_humanoid_transport"), 0.2)
+    sc.safety.command_torque_rate_max = LOW_RATE_NM_S
+    log = tmp_path / "limited.lcmlog"
+    _, _, stop, extra = run_over_lcm(sc, "memq://", record=log)
+    assert extra["lcm"]["controller"]["torque_rate_limited_ticks"] > 0
+    # every published command changed each torque by at most the rate times the period
+    side = build(sc)
+    session = read_log(side.handles, log)
+    dt = sc.controller.control_period
+    for arm in side.handles.arms:
+        taus = np.array([session.commands[u][arm] for u in sorted(session.commands)])
+        assert np.max(np.abs(np.diff(taus, axis=0))) <= LOW_RATE_NM_S * dt * (1 + 1e-12)
+    # the replay applies the same limit: the log's commands again
+    assert replay_controller(sc, log)["max_abs_torque_difference_Nm"] <= REPLAY_TOL_NM
+    # a margin wider than any joint's distance to its limit: stopped before the first tick
+    sc = with_duration(load_scenario("panda_position_only"), 0.1)
+    sc.safety.command_joint_limit_margin_deg = 90.0
+    lcm = open_lcm("memq://")
+    node = ControllerNode(sc, lcm)
+    robot = RobotDriver(sc, lcm, realtime=False, setup=node.side.setup)
+    sent = []
+    lcm.Subscribe("LEFT_COMMAND", lambda data: sent.append(data))
+    robot.publish()
+    for _ in range(3):
+        lcm.HandleSubscriptions(0)
+    assert isinstance(node.stop, JointLimitStop) and sent == [] and node.ticks == 0
+    assert "within 90 deg of its limit" in str(node.stop) and "panda_joint" in str(node.stop)
+
+
 def _memq_pair():
     sc = with_duration(load_scenario(SCENARIO), 0.1)
     lcm = open_lcm("memq://")

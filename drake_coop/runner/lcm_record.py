@@ -137,10 +137,12 @@ def replay_controller(scenario, path) -> dict:
     """The controller replayed from the log ``path`` (module docstring). Returns {"ticks",
     "max_abs_torque_difference_Nm", "commands_compared"}; raises ConfigError when the log
     cannot be read or holds no status of this scenario's world."""
+    from drake_coop.runner.command_limits import CommandLimits
     from drake_coop.runner.split import build_controller_side
 
     side = build_controller_side(scenario)
     h = side.handles
+    limits = CommandLimits(h, side.tick.rows, scenario.safety, scenario.controller.control_period)
     arms, slices = list(h.arms), dict(h.arms)
     session = read_log(h, path)
     worst, compared, ticks = 0.0, 0, 0
@@ -150,7 +152,7 @@ def replay_controller(scenario, path) -> dict:
         q = np.concatenate([st[a][0] for a in arms])
         v = np.concatenate([st[a][1] for a in arms])
         f = np.concatenate([fu[i] for i in range(len(h.contacts))])
-        tau = side.tick.tick(u * 1e-6, q, v, f)
+        tau = limits.limit_rate(side.tick.tick(u * 1e-6, q, v, f))  # as the node publishes
         ticks += 1
         for arm, t_logged in session.commands[u].items():
             worst = max(worst, float(np.max(np.abs(tau[slices[arm]] - t_logged))))

@@ -32,6 +32,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from drake_coop.errors import ConfigError, SafetyStop
+from drake_coop.runner.command_limits import CommandLimits
 from drake_coop.runner.lcm_messages import (
     MessageError,
     arm_drivers,
@@ -377,6 +378,9 @@ class ControllerNode:
         starts = np.cumsum([0, *sizes])
         self._slices = {a: slice(int(starts[k]), int(starts[k + 1])) for k, a in enumerate(arms)}
         self._dims = [h.contacts[i].dim for i in contacts]
+        self.limits = CommandLimits(
+            h, self.side.tick.rows, scenario.safety, scenario.controller.control_period
+        )
         self._status: dict = {}  # utime -> {arm: (q, v)}
         self._ft: dict = {}  # utime -> {i: f}
         self._last_utime = -1
@@ -456,10 +460,16 @@ class ControllerNode:
         f = np.concatenate([ft[i] for i in range(len(self._dims))])
         start = time.perf_counter()
         self.time = utime * 1e-6
+        try:
+            self.limits.check_positions(self.time, q, ", ".join(self.channels["status"].values()))
+        except SafetyStop as err:
+            self.stop = self.stop or err
+            return  # nothing is published from it
         tau = self.side.tick.tick(self.time, q, v, f)
         if self.side.tick.stop is not None:
             self.stop = self.stop or self.side.tick.stop
             return  # nothing is published from a stopped controller
+        tau = self.limits.limit_rate(tau)
         self._sent = {}
         for arm in arms:
             sl = self._slices[arm]
@@ -513,6 +523,9 @@ class ControllerNode:
             "consistency_monitor": self.side.safety.monitor is not None,
             "status_timeout_s": self.timeout,
             "ticks": self.ticks,
+            "torque_rate_max_Nm_per_s": self.limits.rate,
+            "torque_rate_limited_ticks": self.limits.limited_ticks,
+            "joint_limit_margin_deg": math.degrees(self.limits.margin),
             "tick_compute_s": summary(self.compute),
             "loop_period_s": summary(self.period),
         }

@@ -290,7 +290,8 @@ class ControllerTick:
     side's arms to ``q`` [rad] and ``v`` [rad/s] (papers' order), the ``grasp_forces`` input
     to ``f`` (those arms' contacts), runs the periodic update and returns those arms' torques
     [N·m] (``actuation``), after the controller side's safety checks; :attr:`stop` is the
-    first stop (SensorFault) they recorded.
+    first stop (SensorFault) they recorded; :attr:`rows` are those arms' joint rows (papers'
+    order).
     """
 
     def __init__(self, side: ControllerSide):
@@ -301,12 +302,12 @@ class ControllerTick:
         self._plant_ctx = h.plant.GetMyMutableContextFromRoot(self.context)
         self._x = h.plant.GetPositionsAndVelocities(self._plant_ctx).copy()
         self._nq = h.plant.num_positions()
-        self._rows = joint_rows(h, side.arms)
-        self._iq = h.arm_position_indices[self._rows]
-        self._iv = self._nq + h.arm_velocity_indices[self._rows]
+        self.rows = joint_rows(h, side.arms)
+        self._iq = h.arm_position_indices[self.rows]
+        self._iv = self._nq + h.arm_velocity_indices[self.rows]
         self._forces = d.GetInputPort("grasp_forces")
         self._actuation = d.GetOutputPort("actuation")
-        self.n = len(self._rows)
+        self.n = len(self.rows)
         self.force_size = self._forces.size()
         d.ExecuteInitializationEvents(self.context)
         self.stop = None
@@ -319,7 +320,7 @@ class ControllerTick:
         self._forces.FixValue(ctx, np.asarray(f, float))
         update = self.side.diagram.EvalUniquePeriodicDiscreteUpdate(ctx)
         ctx.SetDiscreteState(update)
-        tau = np.array(self._actuation.Eval(ctx))[self._rows]
+        tau = np.array(self._actuation.Eval(ctx))[self.rows]
         safety = self.side.safety
         if safety.monitor is not None:
             safety.monitor.check(ctx)
