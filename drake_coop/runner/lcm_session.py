@@ -183,6 +183,8 @@ class RobotDriver:
         self._dims = [c.dim for c in h.contacts]
         self.stop: SafetyStop | None = None
         self.latency, self.period, self.missed = [], [], 0
+        self.busy: list[float] = []  # per tick: publish, apply and step [s of wall time]
+        self.overruns = 0
         self._sent_wall = None
         self._last_publish = None
         self.recorder = None  # a Recorder of what it publishes and receives
@@ -310,35 +312,52 @@ class RobotDriver:
 
     def run(self, duration: float, on_start=None) -> None:
         """The driver loop for ``duration`` simulated seconds (module docstring);
-        ``on_start()`` is called once the first commands came (the clock starts)."""
+        ``on_start()`` is called once the first commands came (the clock starts). In real time
+        tick k starts at the wall time clock + k · period (period = control period /
+        ``realtime_rate``), or at once when the robot is late (it then runs slower than real
+        time until it catches up, as Drake's Simulator paces); its commands are awaited for
+        0.9 of a period after its status went out. A tick that ends after the next tick's start
+        is an overrun; its own work (publish, apply, step) is the ``loop_busy_s`` telemetry."""
         from drake_coop._interrupt import deferred, pending
 
-        if self.realtime:
-            self.sim.set_target_realtime_rate(self.rate)
         n = int(round(duration / self.dt))
+        period = self.dt / self.rate
+        clock = 0.0  # the wall time of tick 0: when every arm's first command came
         with deferred():
             for k in range(n):
+                t_publish = time.perf_counter()
                 self.publish()
+                sent = time.perf_counter()
                 first = k == 0
-                deadline = time.perf_counter() + (
-                    START_TIMEOUT_S
-                    if first
-                    else (0.9 * self.dt / self.rate if self.realtime else self.expire)
-                )
+                if first:
+                    deadline = sent + START_TIMEOUT_S
+                else:
+                    deadline = sent + (0.9 * period if self.realtime else self.expire)
                 self.wait(deadline, START_REPUBLISH_S if first else None)
                 if first:
-                    self.sim.ResetStatistics()  # the clock runs from the first command
+                    clock = time.perf_counter()
                     self._last_publish = None  # the start handshake is not a loop period
                     if on_start is not None and self.has_commands():
                         on_start()
                 if self.stop is not None or pending() is not None:
                     break
+                t_work = time.perf_counter()
                 if not self.apply():
+                    if self.realtime:
+                        self.sim.set_target_realtime_rate(self.rate)
                     self.sim.AdvanceTo(self.time + BRAKE_HOLD_S)  # hold the brake, then end
                     break
                 self.step()
+                now = time.perf_counter()
+                self.busy.append(sent - t_publish + now - t_work)
                 if self.stop is not None:
                     break
+                if self.realtime:
+                    left = clock + (k + 1) * period - now
+                    if left > 0.0:
+                        time.sleep(left)
+                    else:
+                        self.overruns += 1
 
     def telemetry(self) -> dict:
         """metrics.json's ``lcm`` block of the robot side."""
@@ -347,6 +366,8 @@ class RobotDriver:
             "command_expire_s": self.expire,
             "realtime_rate": self.rate if self.realtime else None,
             "loop_period_s": summary(self.period),
+            "loop_busy_s": summary(self.busy),
+            "overruns": self.overruns,
             "status_to_command_latency_s": summary(self.latency),
             "missed_ticks": self.missed,
             "ticks": self.ticks,
