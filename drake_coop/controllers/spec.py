@@ -222,9 +222,10 @@ class ControllerSpec(abc.ABC):
         name: the scenario file's ``controller.type``; equals the module name.
         config_type: the dataclass of the ``controller.<name>`` block (``validate(where)``).
         description: one line for ``drake-coop`` and the docs.
-        per_arm: each arm's controller reads only its own arm's state and contact force (and
-            references): one arm's controller can run alone (``AddRequest.driven_arms``,
-            ``drake-coop control --arm``); False for a centralized controller.
+        per_arm: one arm's controller runs alone (``drake-coop control --arm``), True or False.
+
+    A ``per_arm`` spec's arm controllers read only their own arm's state, contact force and
+    references; its ``add`` takes ``AddRequest.driven_arms``.
     """
 
     name: ClassVar[str]
