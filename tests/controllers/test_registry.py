@@ -164,3 +164,37 @@ def test_a_new_controller_is_one_module(tmp_path, monkeypatch):
     finally:
         registry.get.cache_clear()
         sys.modules.pop("drake_coop.controllers.zz_gravity_only", None)
+
+
+def test_a_controller_kept_outside_the_package_is_registered(monkeypatch):
+    """registry.register adds a spec from a user's own code (docs/tutorials/
+    add_a_controller_type.py runs a whole scenario of such a type); names are checked."""
+    from drake_coop.controllers.joint_pd import JointPdConfig
+
+    monkeypatch.setattr(registry, "_REGISTERED", {})
+    registry.get.cache_clear()
+
+    class Mine(ControllerSpec):
+        name = "my_pd"
+        config_type = JointPdConfig
+
+        def add(self, request):
+            raise NotImplementedError
+
+    spec = Mine()
+    registry.register(spec)
+    try:
+        assert registry.get("my_pd") is spec and "my_pd" in registry.available()
+        sc = load_scenario_text("controller: {type: my_pd, my_pd: {kp: 5.0}}", filename="m.yaml")
+        assert sc.controller.config.kp == 5.0
+        registry.register(spec)  # the same spec again: no change
+        clash = Mine()
+        clash.name = "joint_pd"
+        with pytest.raises(ConfigError, match="controller type 'joint_pd' exists already"):
+            registry.register(clash)
+        with pytest.raises(ConfigError, match="controller type 'my_pd' exists already"):
+            registry.register(Mine())
+        with pytest.raises(ConfigError, match="expected a ControllerSpec"):
+            registry.register(object())
+    finally:
+        registry.get.cache_clear()
