@@ -54,15 +54,20 @@ def _bars(app, what, name, obj, options, lines):
 
 
 def _write_reference(app):
-    """docs/reference/: the scenario schema and the command line, generated from the code
-    (:mod:`drake_coop.reference`) at every build (not committed)."""
+    """docs/reference/: the scenario schema, the command line and metrics.json, generated
+    from the code (:mod:`drake_coop.reference`) at every build (not committed)."""
     import pathlib
 
-    from drake_coop.reference import cli_rst, scenario_rst
+    from drake_coop.reference import cli_rst, metrics_rst, scenario_rst
 
     out = pathlib.Path(app.srcdir) / "reference"
     out.mkdir(exist_ok=True)
-    for name, text in (("scenario.rst", scenario_rst()), ("cli.rst", cli_rst())):
+    pages = (
+        ("scenario.rst", scenario_rst()),
+        ("cli.rst", cli_rst()),
+        ("metrics.rst", metrics_rst()),
+    )
+    for name, text in pages:
         path = out / name
         if not path.exists() or path.read_text() != text:  # unchanged: no rebuild
             path.write_text(text)

@@ -1,4 +1,5 @@
-"""Reference pages generated from the code: the scenario schema and the command line.
+"""Reference pages generated from the code: the scenario schema, the command line and the
+keys of metrics.json.
 
 * :func:`schema_fields` walks the scenario's dataclasses (:class:`drake_coop.scenario.Scenario`
   and every controller type's ``config_type``) and returns one :class:`SchemaField` per key:
@@ -17,7 +18,14 @@ import inspect
 import re
 import typing
 
-__all__ = ["SchemaField", "cli_rst", "schema_fields", "scenario_rst", "attribute_docs"]
+__all__ = [
+    "SchemaField",
+    "attribute_docs",
+    "cli_rst",
+    "metrics_rst",
+    "schema_fields",
+    "scenario_rst",
+]
 
 _ATTR = re.compile(r"^(?P<names>[A-Za-z_][\w]*(?:\s*,\s*[A-Za-z_][\w]*)*)\s*:\s*(?P<text>.*)$")
 
@@ -247,4 +255,26 @@ def cli_rst() -> str:
     for name, p in sub.choices.items():
         p.description = p.description or helps.get(name)
         lines += _parser_rst(p, f"drake-coop {name}", "-")
+    return "\n".join(lines) + "\n"
+
+
+def metrics_rst() -> str:
+    """The metrics.json reference page (reStructuredText), from
+    :data:`drake_coop.runner.metrics_keys.METRICS` and ``BLOCKS``."""
+    from drake_coop.runner.metrics_keys import BLOCKS, METRICS
+
+    lines = [
+        "metrics.json reference",
+        "======================",
+        "",
+        "Every key a run, an LCM session or a live session writes into ``metrics.json``; the",
+        "suite fails when a shipped scenario writes a key this page lacks",
+        "(``tests/test_metrics_keys.py``). Units are in the key's suffix; ``null`` is a value",
+        "that could not be computed, and ``metrics_notes`` says why.",
+        "",
+    ]
+    for title, table in (("Top-level keys", METRICS), ("Inside the blocks", BLOCKS)):
+        lines += [title, "-" * len(title), ""]
+        for key in sorted(table):
+            lines += [f"``{key}``", f"   {_rst_text(table[key])}", ""]
     return "\n".join(lines) + "\n"
