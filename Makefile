@@ -38,6 +38,7 @@ test: $(VENV)/.installed-test
 
 # The documentation site (Sphinx + autodoc) into out/docs; any warning is an error.
 docs: $(VENV)/.installed-docs
+	@command -v dot >/dev/null || { echo "make docs: the controllers' diagrams need Graphviz's dot (Debian: apt install graphviz)" >&2; exit 2; }
 	rm -rf docs/api docs/reference
 	$(BIN)/python -m sphinx -W --keep-going -q -b html docs out/docs
 	@echo "documentation: out/docs/index.html"

@@ -12,7 +12,9 @@ extensions = [
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "myst_parser",  # the guide pages (docs/guide/*.md), Markdown as the README was
+    "sphinx.ext.graphviz",  # the controllers' Drake diagrams (Graphviz's dot, .ci/run installs it)
 ]
+graphviz_output_format = "svg"
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 # heading anchors, so that a page's sections can be linked (#failure-behaviour)
 myst_heading_anchors = 3
@@ -58,15 +60,25 @@ def _write_reference(app):
     from the code (:mod:`drake_coop.reference`) at every build (not committed)."""
     import pathlib
 
-    from drake_coop.reference import cli_rst, metrics_rst, scenario_rst
+    from drake_coop.reference import (
+        cli_rst,
+        controller_diagrams,
+        diagrams_rst,
+        metrics_rst,
+        scenario_rst,
+    )
 
     out = pathlib.Path(app.srcdir) / "reference"
     out.mkdir(exist_ok=True)
-    pages = (
+    drawn = controller_diagrams()
+    (out / "diagrams").mkdir(exist_ok=True)
+    pages = [
         ("scenario.rst", scenario_rst()),
         ("cli.rst", cli_rst()),
         ("metrics.rst", metrics_rst()),
-    )
+        ("diagrams.rst", diagrams_rst([(kind, name) for kind, name, _ in drawn])),
+        *((f"diagrams/{kind}.dot", dot) for kind, _, dot in drawn),
+    ]
     for name, text in pages:
         path = out / name
         if not path.exists() or path.read_text() != text:  # unchanged: no rebuild

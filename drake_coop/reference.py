@@ -22,6 +22,8 @@ __all__ = [
     "SchemaField",
     "attribute_docs",
     "cli_rst",
+    "controller_diagrams",
+    "diagrams_rst",
     "metrics_rst",
     "schema_fields",
     "scenario_rst",
@@ -277,4 +279,42 @@ def metrics_rst() -> str:
         lines += [title, "-" * len(title), ""]
         for key in sorted(table):
             lines += [f"``{key}``", f"   {_rst_text(table[key])}", ""]
+    return "\n".join(lines) + "\n"
+
+
+def controller_diagrams() -> list[tuple[str, str, str]]:
+    """One shipped scenario per controller type, its run diagram drawn by Drake
+    (``GetGraphvizString``, one level deep): [(controller type, scenario name, dot source)],
+    by type. The diagrams are the ones a run builds (plant, sensor, safety layer, controller,
+    references, loggers), not drawings of them."""
+    from drake_coop.runner import build
+    from drake_coop.scenario import list_scenarios, load_scenario
+
+    chosen: dict[str, str] = {}
+    for name, _ in list_scenarios():
+        scenario = load_scenario(name)
+        chosen.setdefault(scenario.controller.type, name)
+    out = []
+    for kind in sorted(chosen):
+        built = build(load_scenario(chosen[kind]))
+        out.append((kind, chosen[kind], built.diagram.GetGraphvizString(max_depth=1)))
+    return out
+
+
+def diagrams_rst(names: list[tuple[str, str]]) -> str:
+    """The page of the controllers' diagrams: ``names`` [(controller type, scenario name)],
+    each drawn from ``diagrams/<type>.dot`` next to the page."""
+    lines = [
+        "The controllers' Drake diagrams",
+        "===============================",
+        "",
+        "Each controller type in the diagram a shipped scenario of that type builds, drawn by",
+        "Drake's ``GetGraphvizString`` at every documentation build: the plant and scene graph,",
+        "the grasp-force sensor, the safety layer (validator, run guard, consistency monitor),",
+        "the controller's systems with their ports, its reference sources and the loggers.",
+        "",
+    ]
+    for kind, scenario in names:
+        title = f"{kind} ({scenario})"
+        lines += [title, "-" * len(title), "", f".. graphviz:: diagrams/{kind}.dot", ""]
     return "\n".join(lines) + "\n"

@@ -4,6 +4,8 @@ on the page, every command and option of drake-coop is on the CLI page."""
 import argparse
 import dataclasses as dc
 
+import pytest
+
 from drake_coop import reference
 from drake_coop.cli import build_parser
 from drake_coop.scenario import Scenario
@@ -65,3 +67,16 @@ def test_attribute_docs_reads_multi_name_entries_and_bases():
         "b": "shared text continued.",
         "c": "its own [m].",
     }
+
+
+@pytest.mark.slow
+def test_every_controller_type_is_drawn_from_a_shipped_scenario():
+    from drake_coop.controllers import registry
+
+    drawn = reference.controller_diagrams()
+    assert [kind for kind, _, _ in drawn] == registry.available()
+    for _, name, dot in drawn:
+        assert dot.startswith("digraph") and f"name={name}" in dot
+        assert "MultibodyPlant" in dot and "RunGuard" in dot  # the real run diagram
+    page = reference.diagrams_rst([(k, n) for k, n, _ in drawn])
+    assert all(f".. graphviz:: diagrams/{k}.dot" in page for k, _, _ in drawn)
