@@ -27,12 +27,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_model_plant
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.distributed_impedance import (
     ArmImpedanceController,
     DistributedImpedanceConfig,
 )
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
-from drake_coop.systems.kinematics import ArmModel
 from drake_coop.systems.object_impedance import (
     ObjectImpedanceConfig,
     add_object_impedance_controller,

@@ -221,7 +221,7 @@ def perturbed(scenario, label: str):
     Raises:
         ConfigError: the perturbation does not apply (e.g. no sampled controller).
     """
-    from drake_coop.systems.faults import FaultConfig
+    from drake_coop.systems.fault_injector import FaultConfig
 
     s = copy.deepcopy(scenario)
     s.simulation.max_step = scenario.simulation.max_step * ROBUSTNESS_STEP_FACTOR

@@ -286,18 +286,28 @@ def controller_diagrams() -> list[tuple[str, str, str]]:
     """One shipped scenario per controller type, its run diagram drawn by Drake
     (``GetGraphvizString``, one level deep): [(controller type, scenario name, dot source)],
     by type. The diagrams are the ones a run builds (plant, sensor, safety layer, controller,
-    references, loggers), not drawings of them."""
+    references, loggers), not drawings of them. Per type the first scenario (by name) whose
+    world builds here is drawn (a world from an extra that is not installed is skipped)."""
+    from drake_coop.errors import DrakeCoopError
     from drake_coop.runner import build
     from drake_coop.scenario import list_scenarios, load_scenario
 
-    chosen: dict[str, str] = {}
+    by_type: dict[str, list[str]] = {}
     for name, _ in list_scenarios():
-        scenario = load_scenario(name)
-        chosen.setdefault(scenario.controller.type, name)
+        try:
+            kind = load_scenario(name).controller.type
+        except DrakeCoopError:
+            continue
+        by_type.setdefault(kind, []).append(name)
     out = []
-    for kind in sorted(chosen):
-        built = build(load_scenario(chosen[kind]))
-        out.append((kind, chosen[kind], built.diagram.GetGraphvizString(max_depth=1)))
+    for kind in sorted(by_type):
+        for name in by_type[kind]:
+            try:
+                built = build(load_scenario(name))
+            except DrakeCoopError:
+                continue
+            out.append((kind, name, built.diagram.GetGraphvizString(max_depth=1)))
+            break
     return out
 
 

@@ -30,7 +30,7 @@ from drake_coop.plant.world_description import (
     parse_directives,
 )
 from drake_coop.resources import diagrams_dir, scenario_path
-from drake_coop.systems.faults import FaultConfig
+from drake_coop.systems.fault_injector import FaultConfig
 from drake_coop.systems.run_guard import GuardLimits
 
 FINGER_OBJECT_NAMES = ("sphere", "box")
@@ -465,7 +465,7 @@ class SafetyConfig:
         on_sensor_fault: "stop" (a SensorFault ends the run) or "hold" (hold the last valid
             sample for ``hold_ticks`` ticks, then brake: gravity and held grasp-force
             compensation with a joint PD hold, scaled by each joint's inertia
-            (:class:`~drake_coop.systems.faults.SafeBrake`); consistency faults are reported and
+            (:class:`~drake_coop.systems.safe_brake.SafeBrake`); consistency faults are reported and
             the run goes on).
         hold_ticks: with "hold", how many controller ticks the last valid sample is held
             before the brake latches.
@@ -577,7 +577,7 @@ class Scenario:
             (:class:`VisualizationConfig`).
         safety: the run guard, sensor-fault policy and consistency monitor
             (:class:`SafetyConfig`).
-        faults: injected sensor faults (:class:`~drake_coop.systems.faults.FaultConfig`).
+        faults: injected sensor faults (:class:`~drake_coop.systems.fault_injector.FaultConfig`).
         criteria: what the run must achieve, by metric name (dotted for a nested metric:
             ``commanded_joint_errors_final_deg.q1``): :class:`CriterionConfig` bounds, checked
             by ``run`` (metrics.json ``criteria``) and by ``tune`` on its tuned point

@@ -33,7 +33,7 @@ from drake_coop.controllers import registry
 from drake_coop.controllers.spec import ControllerSetup, ControllerSpec
 from drake_coop.errors import ConfigError
 from drake_coop.plant.arms_plant import make_arms_model_plant
-from drake_coop.systems.kinematics import ArmModel
+from drake_coop.systems.arm_model import ArmModel
 
 
 @dc.dataclass

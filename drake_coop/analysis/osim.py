@@ -57,8 +57,8 @@ class LivePlantOscm:
 
     :meth:`closed_chain` has a compiled route
     (:func:`~drake_coop.math.fast.operational_space.arms_object_closed_chain_oscm`: the arms
-    model of :class:`~drake_coop.systems.kinematics.CompiledArmModel` and the object's inertia,
-    no Drake call) for a world of arms holding one free object with every contact's rows
+    model of :class:`~drake_coop.systems.arm_model.CompiledArmModel` and the object's
+    inertia, no Drake call) for a world of arms holding one free object with every contact's rows
     complete (Abdallah's hands). It is checked at construction against the Drake route
     (:meth:`closed_chain_drake`) at the default and at perturbed configurations, to
     ``FAST_CHECK_RTOL``; any other world, or a failed check, keeps the Drake route
@@ -101,7 +101,7 @@ class LivePlantOscm:
         from drake_coop.math.fast import _jit
         from drake_coop.math.fast.operational_space import arms_object_closed_chain_oscm
         from drake_coop.plant import make_arms_model_plant
-        from drake_coop.systems.kinematics import CompiledArmModel
+        from drake_coop.systems.arm_model import CompiledArmModel
 
         arms = make_arms_model_plant(w)
         scoped = [

@@ -15,8 +15,8 @@ from drake_coop._schema import check_types
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, LiveControl
 from drake_coop.errors import ConfigError
 from drake_coop.plant.arms_plant import make_arms_model_plant
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.joint_pd import JointPdController
-from drake_coop.systems.kinematics import ArmModel
 
 __all__ = ["JointPdConfig", "SPEC"]
 

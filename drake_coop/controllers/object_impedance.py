@@ -323,7 +323,7 @@ def closed_chain_null_space(config, world) -> dict:
     """:func:`_null_space` of ``config``'s law on ``world`` at its start pose (the world's own
     arms model), for the check that a task's joint stiffness has a null space to act in."""
     from drake_coop.plant.arms_plant import make_arms_model_plant
-    from drake_coop.systems.kinematics import ArmModel
+    from drake_coop.systems.arm_model import ArmModel
 
     model = ArmModel.from_arms_plant(make_arms_model_plant(world, effort_limits=False))
     ctx = world.plant.CreateDefaultContext()

@@ -228,7 +228,7 @@ def run_loggers(builder, handles, sensor, period) -> dict:
 def add_validator(builder, scenario, port):
     """The grasp-force SensorValidator of the scenario's safety settings on ``port`` (ticking
     with a sampled controller, every step with a continuous one)."""
-    from drake_coop.systems.faults import SensorValidator
+    from drake_coop.systems.sensor_validator import SensorValidator
 
     cfg, ctrl = scenario.safety, scenario.controller
     val = builder.AddSystem(
@@ -249,7 +249,7 @@ def add_validator(builder, scenario, port):
 def add_brake(builder, scenario, handles, limits, arm_state_port, name="safe_brake"):
     """A SafeBrake of the scenario's brake settings reading ``arm_state_port``; the caller
     connects its actuation, mode and held forces."""
-    from drake_coop.systems.faults import SafeBrake
+    from drake_coop.systems.safe_brake import SafeBrake
 
     cfg = scenario.safety
     brake = builder.AddSystem(
@@ -268,7 +268,7 @@ def add_consistency_monitor(
     """The ForceConsistencyMonitor of the scenario's settings on the validated ``grasp_port``
     and ``arm_state_port``, with the known ``external`` force port (or None); sampled by the
     caller (``check``)."""
-    from drake_coop.systems.faults import ForceConsistencyMonitor
+    from drake_coop.systems.consistency_monitor import ForceConsistencyMonitor
 
     cfg = scenario.safety
     mon = builder.AddSystem(
@@ -365,7 +365,7 @@ def _add_sensor_safety(builder, scenario, handles, sensor, selector, safety, lim
     """Fault injection (and a live session's sensor bias) and validation of the grasp forces,
     and the brake; returns the grasp force port and the actuation port the controller connects
     to."""
-    from drake_coop.systems.faults import FaultInjector
+    from drake_coop.systems.fault_injector import FaultInjector
 
     cfg = scenario.safety
     port = sensor.get_output_port_grasp_forces()

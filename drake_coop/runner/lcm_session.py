@@ -10,7 +10,7 @@ controller talks LCM to it and only the LCM URL changes. Messages and channels:
   control period, waits for the commands of that period (until the period's wall deadline in
   real time; in lockstep until they come), applies the newest, and steps the plant one period.
   The watchdog: when an arm's newest command is older than ``command_expire`` (default 50 ms,
-  the iiwa driver's), it latches the brake (:class:`~drake_coop.systems.faults.SafeBrake`),
+  the iiwa driver's), it latches the brake (:class:`~drake_coop.systems.safe_brake.SafeBrake`),
   holds it for :data:`BRAKE_HOLD_S`, records the stop (``command_expired``) and ends.
 * :class:`ControllerNode` ticks the controller once per complete status (every arm's status
   and every contact's force of one ``utime``) and publishes the commands with that ``utime``.

@@ -4,7 +4,7 @@
 * The **robot side** (:func:`build_robot_side`) is the hardware: the plant, the object and its
   grasps, the grasp-force sensor with the scenario's ``faults:`` injected into what it reports,
   the scenario's disturbance and the run guard on the true state; its actuation comes from
-  the ``command`` input through a :class:`~drake_coop.systems.faults.SafeBrake` the driver
+  the ``command`` input through a :class:`~drake_coop.systems.safe_brake.SafeBrake` the driver
   latches when commands expire. It logs what a run logs, so its metrics are a run's.
 * The **controller side** (:func:`build_controller_side`) is the scenario's controller, built
   by its spec as in a run, with the safety layer that reads measurements: the sensor validator
@@ -227,7 +227,7 @@ def build_robot_side(scenario, setup=None) -> RobotSide:
     """The robot side (module docstring); ``setup`` is the controller's
     :class:`~drake_coop.controllers.spec.ControllerSetup` (default: from a controller side
     built here), for the guard's references and the metrics."""
-    from drake_coop.systems.faults import FaultInjector
+    from drake_coop.systems.fault_injector import FaultInjector
 
     check_splittable(scenario)
     if setup is None:

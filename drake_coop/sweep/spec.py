@@ -432,7 +432,7 @@ def load_sweep_text(
         overrides = _mapping("overrides", raw.get("overrides") or {})
         for key, value in overrides.items():
             if key == "faults":  # a list of fault blocks (the scenario's ``faults``)
-                from drake_coop.systems.faults import FaultConfig
+                from drake_coop.systems.fault_injector import FaultConfig
 
                 if not isinstance(value, list) or not all(isinstance(f, dict) for f in value):
                     raise ConfigError("overrides.faults: expected a list of fault mappings")

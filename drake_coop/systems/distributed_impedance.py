@@ -36,12 +36,12 @@ from drake_coop.systems._distributed_common import (
 )
 from drake_coop.systems._ports import connect, names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
+from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 from drake_coop.systems.distributed_impedance_config import (
     ArmGainsConfig,
     ComponentGains,
     DistributedImpedanceConfig,
 )
-from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
 
 __all__ = [
     "OBJECT_STATE_SIZE",
@@ -108,7 +108,7 @@ def ArmImpedanceController_(T):
                 clipped, δ holds (anti-windup of the force loop).
 
         Args:
-            arm_model: the model of this arm only (:class:`~drake_coop.systems.kinematics.ArmModel`
+            arm_model: the model of this arm only (:class:`~drake_coop.systems.arm_model.ArmModel`
                 of its own arms plant, e.g. ``make_arms_model_plant("planar_cell", arm="arm1")``).
             law: :class:`~drake_coop.math.distributed_planner.ArmImpedanceLaw`.
             period: 0 (continuous force loop) or the sample period [s].

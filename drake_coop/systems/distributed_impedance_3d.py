@@ -40,12 +40,12 @@ from drake_coop.systems._distributed_common import (
 )
 from drake_coop.systems._ports import connect, names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems._scalar import scalar_template
+from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 from drake_coop.systems.distributed_impedance_3d_config import (
     COMPONENTS,
     DistributedImpedance3dConfig,
     HandGainsConfig,
 )
-from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
 
 __all__ = [
     "COMPONENTS",

@@ -20,7 +20,7 @@ point-contact grasp changes:
 * The velocity is ẏ = G⁺ J q̇ (Eq. 19) and the external wrench F = −Gᵀf − m ĝ (Eq. 18) with
   the point-contact G.
 * The contact Jacobians are taken at the sensed contact points on the distal links
-  (:meth:`~drake_coop.systems.kinematics.ArmModel.evaluate_at_points`), not at a fixed
+  (:meth:`~drake_coop.systems.arm_model.ArmModel.evaluate_at_points`), not at a fixed
   fingertip point. Measured: with the Jacobian at the fingertip sphere's centre, the friction
   force's moment about it (1 cm × 0.33 N) is left uncompensated on the 4e-5 kg·m² distal links
   and the hand lets the sphere sink 31 mm; at the grasp-time contact point it holds, until
@@ -49,7 +49,7 @@ from drake_coop.math.finger_contact import rigid_fit
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems._ports import connect, names_bad_inputs
-from drake_coop.systems.kinematics import ArmModel
+from drake_coop.systems.arm_model import ArmModel
 
 __all__ = [
     "FINGER_PAIRS",

@@ -124,7 +124,7 @@ def compiled_bushing_sensor(plant, contacts, *, check_states: int = 8, seed: int
     if not available():
         return None
     from drake_coop.math.fast.bushing import bushing_forces_from_state
-    from drake_coop.systems.kinematics import frame_tree
+    from drake_coop.systems.drake_tree import frame_tree
 
     frames = []
     for c in contacts:

@@ -1,529 +1,22 @@
-"""Arm kinematics and dynamics from a controller's own model, in the papers' vector order.
-
-A controller holds a model of the arms only (no object), like Drake's InverseDynamicsController.
-:class:`ArmModel` evaluates, at the arm state (q, q̇), everything the control laws need: the
-joint-space inertia M, the bias c (Coriolis, centripetal and gravity: M q̈ + c = τ + τ_ext,
-Abdallah Eq. 16), and per contact frame its position, orientation, spatial Jacobian and bias
-acceleration J̇q̇ — converted to the papers' (linear, angular) order by the one adapter.
+"""The :class:`ArmKinematics` system: the controller's arm model evaluated once per tick and
+shared on an abstract port (the model itself, with its compiled fast path:
+:mod:`drake_coop.systems.arm_model`; the tree it is read from:
+:mod:`drake_coop.systems.drake_tree`).
 """
 
 from __future__ import annotations
 
-import dataclasses as dc
+import importlib as _importlib
+import warnings as _warnings
 
-import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem_
 
-from drake_coop.errors import UnknownNameError
-from drake_coop.math import SpdFactor
-from drake_coop.math.grasp import ContactKind
-from drake_coop.plant.adapter import spatial_to_paper, spatial_velocity_to_paper
-from drake_coop.plant.world import frame_by_name
 from drake_coop.systems._ports import names_bad_inputs
-from drake_coop.systems._scalar import plant_for_scalar, scalar_template
+from drake_coop.systems._scalar import scalar_template
+from drake_coop.systems.arm_model import ArmState as _ArmState
 
-
-@dc.dataclass
-class ArmState:
-    """Kinematic and dynamic quantities of the arms at one (q, q̇), papers' order.
-
-    Attributes:
-        q, v: joint angles [rad] and rates [rad/s], shape (n,).
-        M: joint-space inertia [kg·m²], shape (n, n).
-        c: bias forces (Coriolis, centripetal, gravity) [N·m], shape (n,); M q̈ + c = τ + τ_ext.
-        p: contact frame origins in the world [m], shape (k, 3).
-        R: contact frame orientations R_WC, shape (k, 3, 3).
-        J: stacked contact Jacobians, rows (v_1, ω_1, v_2, ω_2, ...) for 6-D contacts or
-            (v_1, v_2, ...) for points, shape (Σ dims, n).
-        Jdot_qdot: stacked bias accelerations in the same layout, shape (Σ dims,).
-    """
-
-    q: np.ndarray
-    v: np.ndarray
-    M: np.ndarray
-    c: np.ndarray
-    p: np.ndarray
-    R: np.ndarray
-    J: np.ndarray
-    Jdot_qdot: np.ndarray
-    _M_factor: object = None
-
-    @classmethod
-    def placeholder(cls, n: int, dims) -> ArmState:
-        """A zero state of the right shapes: the model value of abstract ``arm_kinematics``
-        ports."""
-        k, m = len(dims), int(sum(dims))
-        z = np.zeros(n)
-        return cls(
-            q=z,
-            v=z,
-            M=np.eye(n),
-            c=z,
-            p=np.zeros((k, 3)),
-            R=np.tile(np.eye(3), (k, 1, 1)),
-            J=np.zeros((m, n)),
-            Jdot_qdot=np.zeros(m),
-        )
-
-    @property
-    def M_factor(self):
-        """Cholesky (or LDLᵀ for AutoDiffXd) factor of M, computed once and shared by the
-        controller elements that solve with M in the same tick."""
-        if self._M_factor is None:
-            self._M_factor = SpdFactor(self.M, name="M")
-        return self._M_factor
-
-
-def effort_limits(plant) -> np.ndarray:
-    """The actuators' effort limits per generalized velocity [N·m], shape (nv,) (inf where a
-    velocity has no actuator or its actuator no limit)."""
-    out = np.full(plant.num_velocities(), np.inf)
-    for i in plant.GetJointActuatorIndices():
-        act = plant.get_joint_actuator(i)
-        out[act.joint().velocity_start()] = act.effort_limit()
-    return out
-
-
-class ArmModel:
-    """A controller's model of the arms: Drake calls for M, c, J, J̇q̇ of named frames.
-
-    The model is given its plant: build one with
-    :func:`drake_coop.plant.make_arms_model_plant` (and :meth:`from_arms_plant`).
-
-    Args:
-        plant: a finalized MultibodyPlant of the arms only, with plant q equal to the papers'
-            joint order; float or AutoDiffXd.
-        frame_names: contact frame names on the arms (e.g. ["right_grasp", "left_grasp"]).
-        kinds: per frame, a :class:`~drake_coop.math.grasp.ContactKind` (or its name): HAND
-            (linear and angular rows) or POINT (linear rows).
-    """
-
-    def __init__(self, plant, frame_names, kinds):
-        self.plant = plant
-        try:
-            self.frames = [frame_by_name(plant, n) for n in frame_names]
-        except RuntimeError as err:
-            raise UnknownNameError(f"frame_names: {err}") from None
-        self.frame_names = list(frame_names)
-        self.kinds = [ContactKind.parse(k) for k in kinds]
-        self.dims = [k.rows for k in self.kinds]
-        self.context = plant.CreateDefaultContext()
-        self.n = plant.num_velocities()
-        #: actuator effort limits per joint [N·m] (inf: unlimited), the model's actuators
-        self.effort_limits = effort_limits(plant)
-
-        self._world = plant.world_frame()
-        self._zero = np.zeros(3)
-
-    def to_scalar(self, T):
-        """The same model with scalar type T (float or AutoDiffXd)."""
-        return ArmModel(plant_for_scalar(self.plant, T), self.frame_names, self.kinds)
-
-    def fast(self):
-        """The compiled model of this float model (same numbers, one call), or ``self`` when
-        it cannot be compiled (see :meth:`CompiledArmModel.from_plant`)."""
-        if isinstance(self, CompiledArmModel):
-            return self
-        compiled = CompiledArmModel.from_plant(self.plant, self.frame_names, self.kinds)
-        return compiled if compiled is not None else self
-
-    @classmethod
-    def from_arms_plant(cls, arms) -> ArmModel:
-        """The model of an :class:`~drake_coop.plant.ArmsPlant` (plant, frames, kinds)."""
-        return cls(arms.plant, arms.frame_names, arms.kinds)
-
-    def evaluate(self, q, v) -> ArmState:
-        """All quantities at (q, q̇); ``q``, ``v`` shape (n,)."""
-        plant, ctx = self.plant, self.context
-        plant.SetPositionsAndVelocities(ctx, np.concatenate([q, v]))
-        M = plant.CalcMassMatrix(ctx)
-        c = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
-        ps, Rs, Js, As = [], [], [], []
-        for frame, dim in zip(self.frames, self.dims):
-            X = frame.CalcPoseInWorld(ctx)
-            ps.append(X.translation())
-            Rs.append(X.rotation().matrix())
-            if dim == ContactKind.POINT.rows:
-                # point contacts: translational rows only (already in the papers' order)
-                Js.append(
-                    plant.CalcJacobianTranslationalVelocity(
-                        ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
-                    )
-                )
-                As.append(
-                    plant.CalcBiasTranslationalAcceleration(
-                        ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
-                    ).reshape(3)
-                )
-                continue
-            J = spatial_to_paper(
-                plant.CalcJacobianSpatialVelocity(
-                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
-                )
-            )
-            a = spatial_velocity_to_paper(
-                plant.CalcBiasSpatialAcceleration(
-                    ctx, JacobianWrtVariable.kV, frame, self._zero, self._world, self._world
-                )
-            )
-            Js.append(J[:dim])
-            As.append(a[:dim])
-        return ArmState(
-            q=q,
-            v=v,
-            M=M,
-            c=c,
-            p=np.array(ps),
-            R=np.array(Rs),
-            J=np.vstack(Js),
-            Jdot_qdot=np.concatenate(As),
-        )
-
-    def evaluate_at_points(self, q, v, points) -> ArmState:
-        """:meth:`evaluate` for point contacts taken at the given world points on their frames'
-        bodies instead of at the frames' origins (a rolling fingertip contact, sensed each
-        tick); R is each body's orientation.
-
-        Args:
-            points: world contact points [m], shape (k, 3).
-
-        Raises:
-            UnknownNameError: a contact is not a point contact.
-        """
-        plant, ctx, world = self.plant, self.context, self._world
-        plant.SetPositionsAndVelocities(ctx, np.concatenate([q, v]))
-        M = plant.CalcMassMatrix(ctx)
-        c = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
-        ps, Rs, Js, As = [], [], [], []
-        for i, (frame, dim) in enumerate(zip(self.frames, self.dims)):
-            if dim != ContactKind.POINT.rows:
-                raise UnknownNameError(
-                    f"frame_names: evaluate_at_points takes point contacts only, got the "
-                    f"{self.kinds[i].value} contact {self.frame_names[i]!r}"
-                )
-            body = frame.body().body_frame()
-            X = body.CalcPoseInWorld(ctx)
-            offset = X.inverse() @ np.asarray(points[i], float)
-            ps.append(points[i])
-            Rs.append(X.rotation().matrix())
-            Js.append(
-                plant.CalcJacobianTranslationalVelocity(
-                    ctx, JacobianWrtVariable.kV, body, offset, world, world
-                )
-            )
-            As.append(
-                plant.CalcBiasTranslationalAcceleration(
-                    ctx, JacobianWrtVariable.kV, body, offset, world, world
-                ).reshape(3)
-            )
-        return ArmState(
-            q=q,
-            v=v,
-            M=M,
-            c=c,
-            p=np.array(ps, float),
-            R=np.array(Rs),
-            J=np.vstack(Js),
-            Jdot_qdot=np.concatenate(As),
-        )
-
-
-class CompiledArmModel:
-    """The float fast path of :class:`ArmModel`: the same quantities from one compiled call
-    (:func:`drake_coop.math.fast.rigid_body.tree_dynamics`) instead of ten Drake calls.
-
-    The tree (joint frames, axes, inertias, contact frames) is read from the plant once.
-    :meth:`from_plant` checks the kernel against the plant at random states and returns None
-    when the plant has joints it does not model (anything but revolute and weld joints, joint
-    actuators with reflected inertia) or when the check fails, so callers keep the Drake path.
-
-    Args: see :meth:`from_plant`.
-    """
-
-    #: Agreement with Drake required at the check [relative to each quantity's largest entry].
-    CHECK_RTOL = 1e-10
-
-    def __init__(self, arrays: dict, frame_names, kinds, n: int, plant):
-        from drake_coop.math.fast.rigid_body import pack_tree
-
-        self._a = arrays
-        self._args = pack_tree(*(arrays[k] for k in _TREE_ARGS))
-        # where the contact frames' offsets p_BFr start in the packed floats (the layout of
-        # rigid_body.tree_dynamics: 40 floats per body, then R_BFr, 9 per frame)
-        nb = len(arrays["parent"])
-        self._p_BF_start = 40 * nb + 9 * len(frame_names)
-        self.frame_names = list(frame_names)
-        self.kinds = [ContactKind.parse(k) for k in kinds]
-        self.dims = [k.rows for k in self.kinds]
-        self.n = n
-        self.plant = plant
-        self.effort_limits = effort_limits(plant)
-
-    @classmethod
-    def from_plant(cls, plant, frame_names, kinds, *, check_states: int = 5, seed: int = 0):
-        """The compiled model of a float arms plant, or None (see the class docstring)."""
-        from drake_coop.math.fast import available
-
-        if not available() or plant.num_positions() != plant.num_velocities():
-            return None
-        arrays = _tree_arrays(plant, frame_names, kinds)
-        if arrays is None:
-            return None
-        model = cls(arrays, frame_names, kinds, plant.num_velocities(), plant)
-        from drake_coop.math.fast import _jit
-
-        _jit.warm_up("tree_dynamics", model.evaluate, np.zeros(model.n), np.zeros(model.n))
-        reference = ArmModel(plant, frame_names, kinds)
-        rng = np.random.default_rng(seed)
-        for _ in range(check_states):
-            q, v = rng.uniform(-np.pi, np.pi, model.n), rng.uniform(-3.0, 3.0, model.n)
-            a, b = model.evaluate(q, v), reference.evaluate(q, v)
-            for name in ("M", "c", "p", "R", "J", "Jdot_qdot"):
-                x, y = getattr(a, name), getattr(b, name)
-                if not np.allclose(x, y, rtol=0.0, atol=cls.CHECK_RTOL * max(1.0, np.abs(y).max())):
-                    return None
-        return model
-
-    def evaluate(self, q, v) -> ArmState:
-        """All quantities at (q, q̇), as :meth:`ArmModel.evaluate`."""
-        from drake_coop.math.fast.rigid_body import tree_dynamics
-
-        M, c, p, R, J, Jdv = tree_dynamics(q, v, *self._args)
-        return ArmState(q=q, v=v, M=M, c=c, p=p, R=R, J=J, Jdot_qdot=Jdv)
-
-    def evaluate_at_points(self, q, v, points) -> ArmState:
-        """As :meth:`ArmModel.evaluate_at_points`: two compiled calls. The first gives the
-        bodies' poses, which turn the world points into body offsets; the second is evaluated
-        with the contact frames moved to those offsets. Only the translational rows are used
-        (point contacts); R is each body's orientation.
-
-        Raises:
-            UnknownNameError: a contact is not a point contact.
-        """
-        from drake_coop.math.fast.rigid_body import tree_dynamics
-
-        if any(d != ContactKind.POINT.rows for d in self.dims):
-            raise UnknownNameError(
-                "frame_names: evaluate_at_points takes point contacts only, got "
-                f"{[k.value for k in self.kinds]}"
-            )
-        ints, floats = self._args
-        k = len(self.frame_names)
-        R_BF = np.asarray(self._a["R_BFr"], float).reshape(k, 3, 3)
-        p_BF = np.asarray(self._a["p_BFr"], float).reshape(k, 3)
-        _, _, p, R, _, _ = tree_dynamics(q, v, ints, floats)
-        R_WB = R @ np.transpose(R_BF, (0, 2, 1))
-        p_WB = p - np.einsum("kij,kj->ki", R_WB, p_BF)
-        offsets = np.einsum("kji,kj->ki", R_WB, np.asarray(points, float) - p_WB)
-        moved = floats.copy()
-        start = self._p_BF_start
-        moved[start : start + 3 * k] = offsets.reshape(-1)
-        M, c, p2, R2, J, Jdv = tree_dynamics(q, v, ints, moved)
-        return ArmState(q=q, v=v, M=M, c=c, p=p2, R=R_WB, J=J, Jdot_qdot=Jdv)
-
-
-_TREE_ARGS = (
-    "parent",
-    "R_PF",
-    "p_PF",
-    "R_MB",
-    "p_MB",
-    "revolute",
-    "axis",
-    "index",
-    "mass",
-    "com",
-    "I_cm",
-    "frame_body",
-    "R_BFr",
-    "p_BFr",
-    "frame_rows",
-    "gravity",
-)
-
-
-def _tree_arrays(plant, frame_names, kinds) -> dict | None:
-    """The arrays of :func:`~drake_coop.math.fast.rigid_body.tree_dynamics` for a float plant
-    of revolute and weld joints rooted at the world, or None for any other structure."""
-    from pydrake.multibody.tree import RevoluteJoint, WeldJoint
-
-    ctx = plant.CreateDefaultContext()
-    world = plant.world_body().index()
-    joints = {}
-    for j in plant.GetJointIndices():
-        joint = plant.get_joint(j)
-        if not isinstance(joint, (RevoluteJoint, WeldJoint)):
-            return None
-        # joint damping (the Panda URDF's 0.003 N·m·s/rad) is a force element of the plant: it is
-        # not part of M, c = C q̇ − τ_g, J or J̇q̇ (Drake's CalcBiasTerm leaves it out), so the
-        # model's quantities do not depend on it
-        joints[joint.child_body().index()] = joint
-    for a in plant.GetJointActuatorIndices():
-        act = plant.get_joint_actuator(a)
-        if act.default_rotor_inertia() != 0.0 or act.default_gear_ratio() != 1.0:
-            return None
-    # topological order from the world
-    order, seen = [], {world}
-    pending = dict(joints)
-    while pending:
-        ready = [b for b, jt in pending.items() if jt.parent_body().index() in seen]
-        if not ready:
-            return None
-        for b in sorted(ready):
-            order.append(b)
-            seen.add(b)
-            del pending[b]
-    pos = {b: i for i, b in enumerate(order)}
-    nb = len(order)
-    out: dict[str, list] = {
-        k: []
-        for k in (
-            "parent",
-            "R_PF",
-            "p_PF",
-            "R_MB",
-            "p_MB",
-            "revolute",
-            "axis",
-            "index",
-            "mass",
-            "com",
-            "I_cm",
-        )
-    }
-    for b in order:
-        jt = joints[b]
-        par = jt.parent_body().index()
-        out["parent"].append(-1 if par == world else pos[par])
-        X_PF = jt.frame_on_parent().GetFixedPoseInBodyFrame()
-        if isinstance(jt, WeldJoint):
-            # a weld's own pose X_FM (e.g. WeldFrames(world, palm, X) puts X here, not in the
-            # frames): fold it into the parent side
-            X_PF = X_PF @ jt.X_FM()
-        X_MB = jt.frame_on_child().GetFixedPoseInBodyFrame().inverse()
-        out["R_PF"].append(X_PF.rotation().matrix())
-        out["p_PF"].append(X_PF.translation())
-        out["R_MB"].append(X_MB.rotation().matrix())
-        out["p_MB"].append(X_MB.translation())
-        rev = isinstance(jt, RevoluteJoint)
-        out["revolute"].append(1 if rev else 0)
-        out["axis"].append(jt.revolute_axis() if rev else np.zeros(3))
-        out["index"].append(jt.velocity_start() if rev else -1)
-        body = plant.get_body(b)
-        M_BBo_B = body.CalcSpatialInertiaInBodyFrame(ctx)
-        com = M_BBo_B.get_com()
-        out["mass"].append(M_BBo_B.get_mass())
-        out["com"].append(com)
-        out["I_cm"].append(M_BBo_B.Shift(com).CalcRotationalInertia().CopyToFullMatrix3())
-    arrays = {
-        k: np.ascontiguousarray(
-            np.array(v, dtype=np.int64 if k in ("parent", "revolute", "index") else float)
-        )
-        for k, v in out.items()
-    }
-    fb, R_BFr, p_BFr = [], [], []
-    for name in frame_names:
-        frame = frame_by_name(plant, name)
-        if frame.body().index() not in pos:
-            return None
-        fb.append(pos[frame.body().index()])
-        X = frame.GetFixedPoseInBodyFrame()
-        R_BFr.append(X.rotation().matrix())
-        p_BFr.append(X.translation())
-    arrays["frame_body"] = np.array(fb, dtype=np.int64)
-    arrays["R_BFr"] = np.ascontiguousarray(np.array(R_BFr, dtype=float))
-    arrays["p_BFr"] = np.ascontiguousarray(np.array(p_BFr, dtype=float))
-    arrays["frame_rows"] = np.array([ContactKind.parse(k).rows for k in kinds], dtype=np.int64)
-    arrays["gravity"] = np.array(plant.gravity_field().gravity_vector(), dtype=float)
-    if nb == 0:
-        return None
-    return arrays
-
-
-def frame_tree(plant, frames):
-    """(ints, floats) of :func:`drake_coop.math.fast.rigid_body.tree_frame_states` for the
-    frames of a float plant whose joints are welds, revolute, planar or floating joints; None for
-    any other joint type."""
-    from pydrake.multibody.tree import (
-        PlanarJoint,
-        QuaternionFloatingJoint,
-        RevoluteJoint,
-        RpyFloatingJoint,
-        WeldJoint,
-    )
-
-    from drake_coop.math.fast import rigid_body as rb
-
-    kinds = {
-        WeldJoint: rb.WELD,
-        RevoluteJoint: rb.REVOLUTE,
-        PlanarJoint: rb.PLANAR,
-        QuaternionFloatingJoint: rb.QUATERNION_FLOATING,
-        RpyFloatingJoint: rb.RPY_FLOATING,
-    }
-    world = plant.world_body().index()
-    joints = {}
-    for j in plant.GetJointIndices():
-        joint = plant.get_joint(j)
-        if type(joint) not in kinds:
-            return None
-        joints[joint.child_body().index()] = joint
-    order, seen, pending = [], {world}, dict(joints)
-    while pending:
-        ready = sorted(b for b, jt in pending.items() if jt.parent_body().index() in seen)
-        if not ready:
-            return None
-        for b in ready:
-            order.append(b)
-            seen.add(b)
-            del pending[b]
-    pos = {b: i for i, b in enumerate(order)}
-    cols: dict[str, list] = {
-        k: []
-        for k in ("parent", "kind", "qstart", "vstart", "R_PF", "p_PF", "R_MB", "p_MB", "axis")
-    }
-    for b in order:
-        jt = joints[b]
-        par = jt.parent_body().index()
-        cols["parent"].append(-1 if par == world else pos[par])
-        cols["kind"].append(kinds[type(jt)])
-        cols["qstart"].append(jt.position_start())
-        cols["vstart"].append(jt.velocity_start())
-        X_PF = jt.frame_on_parent().GetFixedPoseInBodyFrame()
-        if isinstance(jt, WeldJoint):
-            # a weld's own pose X_FM (e.g. WeldFrames(world, palm, X) puts X here, not in the
-            # frames): fold it into the parent side
-            X_PF = X_PF @ jt.X_FM()
-        X_MB = jt.frame_on_child().GetFixedPoseInBodyFrame().inverse()
-        cols["R_PF"].append(X_PF.rotation().matrix())
-        cols["p_PF"].append(X_PF.translation())
-        cols["R_MB"].append(X_MB.rotation().matrix())
-        cols["p_MB"].append(X_MB.translation())
-        cols["axis"].append(jt.revolute_axis() if isinstance(jt, RevoluteJoint) else np.zeros(3))
-    fb, R_BFr, p_BFr = [], [], []
-    for frame in frames:
-        if frame.body().index() not in pos:
-            return None
-        fb.append(pos[frame.body().index()])
-        X = frame.GetFixedPoseInBodyFrame()
-        R_BFr.append(X.rotation().matrix())
-        p_BFr.append(X.translation())
-    return rb.pack_frame_tree(
-        cols["parent"],
-        cols["kind"],
-        cols["qstart"],
-        cols["vstart"],
-        cols["R_PF"],
-        cols["p_PF"],
-        cols["R_MB"],
-        cols["p_MB"],
-        cols["axis"],
-        fb,
-        R_BFr,
-        p_BFr,
-    )
+__all__ = ["ArmKinematics", "ArmKinematics_"]
 
 
 @scalar_template("ArmKinematics_", __name__)
@@ -559,7 +52,7 @@ def ArmKinematics_(T):
             n = arm_model.n
             self._n = n
             self._state = self.DeclareVectorInputPort("arm_state", 2 * n)
-            model_value = ArmState.placeholder(n, arm_model.dims)
+            model_value = _ArmState.placeholder(n, arm_model.dims)
             self._kinematics = self.DeclareAbstractOutputPort(
                 "arm_kinematics",
                 lambda: AbstractValue.Make(model_value),
@@ -591,3 +84,27 @@ def ArmKinematics_(T):
 
 
 ArmKinematics = ArmKinematics_[None]
+
+
+#: The names this module held before the split and where they are now.
+_MOVED = {
+    "ArmState": "drake_coop.systems.arm_model",
+    "ArmModel": "drake_coop.systems.arm_model",
+    "effort_limits": "drake_coop.systems.arm_model",
+    "CompiledArmModel": "drake_coop.systems.arm_model",
+    "frame_tree": "drake_coop.systems.drake_tree",
+}
+
+
+def __getattr__(name):
+    """The old import paths (``from drake_coop.systems.kinematics import ArmModel``) still work
+    and warn (DeprecationWarning) with the new one."""
+    if name not in _MOVED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    _warnings.warn(
+        f"drake_coop.systems.kinematics.{name} moved to {_MOVED[name]}.{name}; import it from "
+        "there",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return getattr(_importlib.import_module(_MOVED[name]), name)

@@ -38,7 +38,8 @@ from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems._ports import connect, names_bad_inputs
 from drake_coop.systems._scalar import scalar_template
-from drake_coop.systems.kinematics import ArmKinematics, ArmModel, ArmState
+from drake_coop.systems.arm_model import ArmModel, ArmState
+from drake_coop.systems.kinematics import ArmKinematics
 from drake_coop.systems.object_impedance_config import (
     ObjectImpedanceConfig,
     grasp_offsets_from_world,
@@ -110,7 +111,7 @@ def ObjectStateEstimator_(T):
             - estimated_external_wrench
 
         Ports:
-            arm_kinematics: :class:`~drake_coop.systems.kinematics.ArmState` (abstract).
+            arm_kinematics: :class:`~drake_coop.systems.arm_model.ArmState` (abstract).
             grasp_forces: stacked contact forces f on the object, (f_i, t_i) per hand [N, N·m].
             estimated_object_pose: (p_WO [m], R_WO row-major), size 12.
             estimated_object_velocity: ẏ = (v [m/s], ω [rad/s]), size 6.

@@ -24,7 +24,7 @@ from drake_coop.math.fast.object_impedance import (
     object_impedance_tick_from_state,
 )
 from drake_coop.systems._ports import names_bad_inputs
-from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
+from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 
 __all__ = ["ObjectImpedanceTick"]
 
@@ -62,7 +62,7 @@ class ObjectImpedanceTick(LeafSystem):
 
     Args:
         law: the controller's :class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw`.
-        arm_model: the controller's :class:`~drake_coop.systems.kinematics.ArmModel` (float).
+        arm_model: the controller's :class:`~drake_coop.systems.arm_model.ArmModel` (float).
         period: the sample period [s], > 0.
     """
 

@@ -106,7 +106,7 @@ import dataclasses as dc
 from drake_coop.controllers.spec import ControllerSetup, ControllerSpec
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems.joint_pd import JointPdController
-from drake_coop.systems.kinematics import ArmModel
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.controllers.spec import constant_source
 
 

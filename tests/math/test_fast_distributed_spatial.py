@@ -11,12 +11,12 @@ from drake_coop.errors import NonFiniteError
 from drake_coop.math.distributed import TargetImpedance
 from drake_coop.math.distributed_spatial import SpatialArmImpedanceLaw
 from drake_coop.plant import add_abdallah_world, make_arms_model_plant
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.distributed_impedance_3d import (
     DistributedImpedance3dConfig,
     HandImpedanceController,
     make_spatial_planner,
 )
-from drake_coop.systems.kinematics import ArmModel
 
 fast = pytest.importorskip("drake_coop.math.fast.distributed_spatial")
 

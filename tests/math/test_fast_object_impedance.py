@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from drake_coop.math.control import JointImpedanceGains, ObjectImpedanceGains
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
-from drake_coop.systems.kinematics import ArmState
+from drake_coop.systems.arm_model import ArmState
 
 fast = pytest.importorskip("drake_coop.math.fast.object_impedance")
 

@@ -16,9 +16,9 @@ from drake_coop.plant import (
     add_planar_cell,
     make_arms_model_plant,
 )
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
 from drake_coop.systems.joint_pd import JointPdController
-from drake_coop.systems.kinematics import ArmModel
 
 G = 9.81
 OBJECT_MASS = 2.0  # [kg] Table I

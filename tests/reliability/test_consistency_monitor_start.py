@@ -15,7 +15,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_coop.plant import add_abdallah_world
-from drake_coop.systems.faults import ForceConsistencyMonitor
+from drake_coop.systems.consistency_monitor import ForceConsistencyMonitor
 
 PERIOD_S, WINDOW_S, START_S = 0.005, 0.05, 0.3
 THRESHOLD_N = 1.5

@@ -8,7 +8,8 @@ from pydrake.systems.analysis import Simulator
 from reliability_helpers import run_or_stop, scenario
 
 from drake_coop.errors import SensorFault
-from drake_coop.systems.faults import FaultConfig, FaultInjector, SensorValidator
+from drake_coop.systems.fault_injector import FaultConfig, FaultInjector
+from drake_coop.systems.sensor_validator import SensorValidator
 
 #: A bias is flagged within this time of its onset (the issue: 0.5 s).
 DETECTION_S = 0.5
@@ -181,3 +182,18 @@ def test_validator_holds_the_last_valid_sample_and_never_outputs_nan():
     assert val.mode == 1.0 and val.faults[0]["index"] == 1
     sim.AdvanceTo(0.06)  # more than hold_ticks bad ticks: the brake latches
     assert val.mode == 2.0 and "brake_s" in val.faults[0]
+
+
+def test_the_old_faults_import_path_still_works_and_warns():
+    import importlib
+
+    import drake_coop.systems.faults as old
+    from drake_coop.systems.safe_brake import SafeBrake
+
+    with pytest.warns(DeprecationWarning, match="moved to drake_coop.systems.safe_brake.SafeBrake"):
+        assert old.SafeBrake is SafeBrake
+    with pytest.warns(DeprecationWarning):
+        from drake_coop.systems.faults import FaultConfig  # noqa: F401
+    with pytest.raises(AttributeError):
+        old.NoSuchThing  # noqa: B018
+    importlib.reload(old)

@@ -10,7 +10,7 @@ from the start and the one counted from t = 0 coincide.
 import numpy as np
 import pytest
 
-from drake_coop.systems.faults import FaultConfig, FaultInjector
+from drake_coop.systems.fault_injector import FaultConfig, FaultInjector
 
 #: The injected value is clean + σ z_k computed the same way: exact up to one rounding [N].
 VALUE_TOL = 1e-12

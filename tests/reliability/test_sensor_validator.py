@@ -13,7 +13,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from drake_coop.errors import SensorFault
-from drake_coop.systems.faults import SensorValidator
+from drake_coop.systems.sensor_validator import SensorValidator
 
 #: Sampled validator tick [s].
 PERIOD_S = 0.01

@@ -8,6 +8,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_coop.errors import RankDeficiencyError
 from drake_coop.plant import add_planar_cell, make_arms_model_plant
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.distributed_impedance import (
     ArmImpedanceController,
     DistributedImpedanceConfig,
@@ -16,7 +17,6 @@ from drake_coop.systems.distributed_impedance import (
     make_planner,
 )
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
-from drake_coop.systems.kinematics import ArmModel
 
 ATOL = 1e-10
 

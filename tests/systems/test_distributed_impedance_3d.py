@@ -8,13 +8,13 @@ from drake_coop.errors import ConfigError
 from drake_coop.plant import make_arms_model_plant
 from drake_coop.runner import build
 from drake_coop.scenario import load_scenario
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.distributed_impedance_3d import (
     DistributedImpedance3dConfig,
     HandImpedanceController,
     SpatialReferencePlannerSystem,
     make_spatial_planner,
 )
-from drake_coop.systems.kinematics import ArmModel
 
 #: FixValue outputs against the same math on the same numbers (only the call order differs).
 ATOL = 1e-10

@@ -8,8 +8,8 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_coop.math.fast import available
 from drake_coop.plant import GraspConfig, add_abdallah_world, add_planar_cell, make_arms_model_plant
+from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor, compiled_bushing_sensor
-from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
 
 pytestmark = pytest.mark.skipif(not available(), reason="the compiled fast path needs numba")
 

@@ -194,7 +194,7 @@ def test_compiled_finger_model_equals_drake_at_sensed_points():
     X_FM counts) and its evaluation at given contact points equal the Drake model's."""
     from drake_coop.math.fast._jit import available
     from drake_coop.plant import make_arms_model_plant
-    from drake_coop.systems.kinematics import ArmModel, CompiledArmModel
+    from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 
     if not available():
         pytest.skip("numba not available")

@@ -5,7 +5,8 @@ import pytest
 from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
 
 from drake_coop.plant import make_arms_model_plant
-from drake_coop.systems.kinematics import ArmKinematics, ArmModel
+from drake_coop.systems.arm_model import ArmModel
+from drake_coop.systems.kinematics import ArmKinematics
 
 RTOL_FD = 1e-6
 
@@ -73,3 +74,16 @@ def test_arm_kinematics_system_shares_one_evaluation_and_converts_to_autodiff(mo
     s_ad = ad.get_output_port().Eval(actx)
     assert isinstance(s_ad.M[0, 0], AutoDiffXd)
     np.testing.assert_allclose(np.vectorize(lambda x: x.value())(s_ad.J), s.J, atol=1e-12)
+
+
+def test_the_old_kinematics_import_paths_still_work_and_warn():
+    import drake_coop.systems.kinematics as old
+    from drake_coop.systems.arm_model import ArmModel
+    from drake_coop.systems.drake_tree import frame_tree
+
+    with pytest.warns(DeprecationWarning, match="moved to drake_coop.systems.arm_model.ArmModel"):
+        assert old.ArmModel is ArmModel
+    with pytest.warns(DeprecationWarning, match="drake_tree.frame_tree"):
+        assert old.frame_tree is frame_tree
+    with pytest.raises(AttributeError):
+        old.NoSuchThing  # noqa: B018

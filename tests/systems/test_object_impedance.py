@@ -15,8 +15,8 @@ from drake_coop.math.control import (
 )
 from drake_coop.math.grasp import interaction_forces
 from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_model_plant
+from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
-from drake_coop.systems.kinematics import ArmModel
 from drake_coop.systems.object_impedance import (
     InternalForcePI,
     JointImpedance,

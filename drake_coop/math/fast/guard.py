@@ -157,8 +157,9 @@ K_NON_FINITE, K_STALE = 1, 2
 
 @kernel
 def validator_step(u, s, stale_ticks, hold_ticks):
-    """One tick of :class:`drake_coop.systems.faults.SensorValidator`, updating its state ``s``
-    in place: s = (last valid (n), previous sample (n), bad ticks, identical ticks, mode, open).
+    """One tick of :class:`drake_coop.systems.sensor_validator.SensorValidator`, updating its
+    state ``s`` in place: s = (last valid (n), previous sample (n), bad ticks, identical ticks,
+    mode, open).
 
     Returns (event, kind, index): event V_OK, V_FAULT_START (a fault episode begins),
     V_FAULT (it goes on), V_CLEARED (a valid sample ends it), V_BRAKE (the hold ran out:
@@ -213,7 +214,7 @@ def validator_step(u, s, stale_ticks, hold_ticks):
 
 @kernel
 def consistency_tick(f, rows, v_frames, mass, g, ext, P, impulse, vel, count, period, m):
-    """One sample of :class:`drake_coop.systems.faults.ForceConsistencyMonitor`.
+    """One sample of :class:`drake_coop.systems.consistency_monitor.ForceConsistencyMonitor`.
 
     Writes this sample into the rings ``impulse`` and ``vel`` (shape (m + 1, 3)) at
     ``count % (m + 1)`` and, once m samples precede it, returns the residual r of the module

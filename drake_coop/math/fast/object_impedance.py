@@ -3,7 +3,7 @@
 
 :func:`object_impedance_tick` does in one call what the law's ``estimate``, ``interaction``,
 ``null_space_acceleration`` and ``torque`` do in sequence, from the same inputs (the arm state
-of :class:`~drake_coop.systems.kinematics.ArmState`, the grasp forces and the references) and
+of :class:`~drake_coop.systems.arm_model.ArmState`, the grasp forces and the references) and
 with the same configuration, packed once by :func:`pack_law`. The numpy law stays the reference
 and the AutoDiffXd path; tests check equality to rtol 1e-10 over task × projector × annihilator ×
 grasp kind.

@@ -5,11 +5,12 @@ the joint-space inertia M (Σ_b Jᵀ_cm m J_cm + Jᵀ_ω I J_ω), the bias
 c = C(q, q̇) q̇ − τ_g (Newton–Euler with q̈ = 0, gravity included: M q̈ + c = τ + τ_ext), and per
 contact frame its position, orientation, Jacobian and bias acceleration J̇q̇, stacked
 (v_1, ω_1, v_2, ω_2, …) for hands and (v_1, v_2, …) for points — the same quantities
-:class:`drake_coop.systems.kinematics.ArmModel` gets from Drake's MultibodyPlant (its
+:class:`drake_coop.systems.arm_model.ArmModel` gets from Drake's MultibodyPlant (its
 ``CalcMassMatrix``, ``CalcBiasTerm − CalcGravityGeneralizedForces``,
 ``CalcJacobianSpatialVelocity``, ``CalcBiasSpatialAcceleration``). The tree is described by
-arrays extracted from a plant (:meth:`drake_coop.systems.kinematics.CompiledArmModel.from_plant`),
-which checks the kernel against Drake before using it.
+arrays extracted from a plant
+(:meth:`drake_coop.systems.arm_model.CompiledArmModel.from_plant`), which checks the
+kernel against Drake before using it.
 
 Conventions (Drake's joint model): body B's joint connects frame F fixed on the parent P
 (X_PF) to frame M fixed on B (X_MB = X_BM⁻¹); a revolute joint rotates M about the unit axis
