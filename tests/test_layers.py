@@ -34,6 +34,7 @@ LAYERS = {
     "_yaml_guard": 0,
     "_bounds": 0,
     "_interrupt": 0,
+    "_moved": 0,  # old import paths after a split (no drake_coop import)
     "resources": 0,
     "math": 1,
     "plant": 2,

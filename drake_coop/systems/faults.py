@@ -22,8 +22,7 @@ The runner places them between the grasp force sensor and the controller::
   applies gravity compensation and joint damping only (no force feedback), within the limits.
 """
 
-import importlib
-import warnings
+from drake_coop._moved import moved_names
 
 #: The old names of this module and the modules that hold them now.
 _MOVED = {
@@ -43,14 +42,4 @@ _MOVED = {
 __all__: list[str] = []  # nothing new is imported from here
 
 
-def __getattr__(name):
-    """The old import path (``from drake_coop.systems.faults import SensorValidator``) still
-    works and warns (DeprecationWarning) with the new one."""
-    if name not in _MOVED:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    warnings.warn(
-        f"drake_coop.systems.faults.{name} moved to {_MOVED[name]}.{name}; import it from there",
-        DeprecationWarning,
-        stacklevel=2,
-    )
-    return getattr(importlib.import_module(_MOVED[name]), name)
+__getattr__ = moved_names(__name__, _MOVED)

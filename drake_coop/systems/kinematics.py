@@ -6,12 +6,10 @@ shared on an abstract port (the model itself, with its compiled fast path:
 
 from __future__ import annotations
 
-import importlib as _importlib
-import warnings as _warnings
-
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem_
 
+from drake_coop._moved import moved_names
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems._scalar import scalar_template
 from drake_coop.systems.arm_model import ArmState as _ArmState
@@ -96,15 +94,4 @@ _MOVED = {
 }
 
 
-def __getattr__(name):
-    """The old import paths (``from drake_coop.systems.kinematics import ArmModel``) still work
-    and warn (DeprecationWarning) with the new one."""
-    if name not in _MOVED:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    _warnings.warn(
-        f"drake_coop.systems.kinematics.{name} moved to {_MOVED[name]}.{name}; import it from "
-        "there",
-        DeprecationWarning,
-        stacklevel=2,
-    )
-    return getattr(_importlib.import_module(_MOVED[name]), name)
+__getattr__ = moved_names(__name__, _MOVED)

@@ -17,15 +17,15 @@ from drake_coop.math.grasp import interaction_forces
 from drake_coop.plant import add_abdallah_world, add_arm_state_selector, make_arms_model_plant
 from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
+from drake_coop.systems.internal_force_pi import InternalForcePI
+from drake_coop.systems.joint_impedance import JointImpedance
 from drake_coop.systems.object_impedance import (
-    InternalForcePI,
-    JointImpedance,
     ObjectImpedanceConfig,
-    ObjectImpedanceInverseDynamics,
-    ObjectStateEstimator,
     add_object_impedance_controller,
-    vector_to_pose,
 )
+from drake_coop.systems.object_impedance_inverse_dynamics import ObjectImpedanceInverseDynamics
+from drake_coop.systems.object_pose_vector import vector_to_pose
+from drake_coop.systems.object_state_estimator import ObjectStateEstimator
 
 ATOL = 1e-10
 N = 14
@@ -256,3 +256,18 @@ def test_closed_loop_converts_to_autodiff_and_derivatives_match_finite_differenc
         fd = (xp - xm) / (2 * eps)
         np.testing.assert_allclose(A[:, k], fd, rtol=1e-4, atol=1e-4 * max(1.0, np.abs(fd).max()))
     assert isinstance(xd_ad[0], AutoDiffXd)
+
+
+def test_the_old_object_impedance_import_paths_still_work_and_warn():
+    import drake_coop.systems.object_impedance as old
+    from drake_coop.systems.joint_impedance import JointImpedance
+    from drake_coop.systems.object_impedance import (  # the composition API: no warning
+        ObjectImpedanceConfig,
+        add_object_impedance_controller,
+    )
+
+    assert ObjectImpedanceConfig and add_object_impedance_controller
+    with pytest.warns(DeprecationWarning, match="moved to drake_coop.systems.joint_impedance"):
+        assert old.JointImpedance is JointImpedance
+    with pytest.raises(AttributeError):
+        old.NoSuchThing  # noqa: B018
