@@ -18,34 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
+from drake_coop.math.fast.linalg import mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_frame_states
 
 __all__ = ["bushing_forces_from_state"]
-
-
-@kernel
-def _mv(A, x):
-    out = np.empty(3)
-    for i in range(3):
-        out[i] = A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2]
-    return out
-
-
-@kernel
-def _mtv(A, x):
-    out = np.empty(3)
-    for i in range(3):
-        out[i] = A[0, i] * x[0] + A[1, i] * x[1] + A[2, i] * x[2]
-    return out
-
-
-@kernel
-def _mtm(A, B):
-    out = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = A[0, i] * B[0, j] + A[1, i] * B[1, j] + A[2, i] * B[2, j]
-    return out
 
 
 @kernel
@@ -78,16 +54,16 @@ def _bushing_on_C(
     R_WA, p_WA, v_WA, w_WA, R_WC, p_WC, v_WC, w_WC, k012, d012, kxyz, dxyz, out, row, rows
 ):
     """Writes the bushing's force on C (world) and, for 6 rows, its moment about Co (world)."""
-    R_AC = _mtm(R_WA, R_WC)
+    R_AC = mtm(R_WA, R_WC)
     dp = p_WC - p_WA
-    r_A = _mtv(R_WA, dp)
-    w_AC_A = _mtv(R_WA, w_WC - w_WA)
+    r_A = mtv(R_WA, dp)
+    w_AC_A = mtv(R_WA, w_WC - w_WA)
     # velocity of Co measured in A, expressed in A
     wxd = np.empty(3)
     wxd[0] = w_WA[1] * dp[2] - w_WA[2] * dp[1]
     wxd[1] = w_WA[2] * dp[0] - w_WA[0] * dp[2]
     wxd[2] = w_WA[0] * dp[1] - w_WA[1] * dp[0]
-    v_ACo_A = _mtv(R_WA, v_WC - v_WA - wxd)
+    v_ACo_A = mtv(R_WA, v_WC - v_WA - wxd)
     qa = np.empty(4)
     _quat_wpos(R_AC, qa)
     # R_AB: the half angle-axis rotation
@@ -136,23 +112,23 @@ def _bushing_on_C(
     N[0, 0], N[0, 1], N[0, 2] = cy / cp, sy / cp, 0.0
     N[1, 0], N[1, 1], N[1, 2] = -sy, cy, 0.0
     N[2, 0], N[2, 1], N[2, 2] = cy / cp * sp, sy / cp * sp, 1.0
-    qd = _mv(N, w_AC_A)
+    qd = mv(N, w_AC_A)
     tau = np.empty(3)
     tau[0] = -k012[0] * roll - d012[0] * qd[0]
     tau[1] = -k012[1] * pitch - d012[1] * qd[1]
     tau[2] = -k012[2] * yaw - d012[2] * qd[2]
-    t_A = _mtv(N, tau)
+    t_A = mtv(N, tau)
     # force: r in B and its rate in B (w_AB = w_AC / 2)
-    r_B = _mtv(R_AB, r_A)
+    r_B = mtv(R_AB, r_A)
     hw = 0.5 * w_AC_A
     wr = np.empty(3)
     wr[0] = hw[1] * r_A[2] - hw[2] * r_A[1]
     wr[1] = hw[2] * r_A[0] - hw[0] * r_A[2]
     wr[2] = hw[0] * r_A[1] - hw[1] * r_A[0]
-    rdot_B = _mtv(R_AB, v_ACo_A - wr)
+    rdot_B = mtv(R_AB, v_ACo_A - wr)
     f_B = -kxyz * r_B - dxyz * rdot_B
-    f_A = _mv(R_AB, f_B)
-    f_W = _mv(R_WA, f_A)
+    f_A = mv(R_AB, f_B)
+    f_W = mv(R_WA, f_A)
     for i in range(3):
         out[row + i] = f_W[i]
     if rows == 6:
@@ -160,7 +136,7 @@ def _bushing_on_C(
         m[0] = t_A[0] - 0.5 * (r_A[1] * f_A[2] - r_A[2] * f_A[1])
         m[1] = t_A[1] - 0.5 * (r_A[2] * f_A[0] - r_A[0] * f_A[2])
         m[2] = t_A[2] - 0.5 * (r_A[0] * f_A[1] - r_A[1] * f_A[0])
-        m_W = _mv(R_WA, m)
+        m_W = mv(R_WA, m)
         for i in range(3):
             out[row + 3 + i] = m_W[i]
     return cp

@@ -17,17 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
-from drake_coop.math.fast.object_impedance import (
-    _chol_solve,
-    _cholesky,
-    _mm,
-    _mtm,
-    _mtv,
-    _mv,
-    _rotation_log,
-    _rpy_rotation,
-)
+from drake_coop.math.fast.linalg import chol_solve, cholesky, mm, mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_dynamics
+from drake_coop.math.fast.rotations import rotation_log, rpy_rotation
 
 __all__ = [
     "hand_law_params",
@@ -114,7 +106,7 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
     for i in range(3):
         for j in range(3):
             R_r[i, j] = ref[3 + 3 * i + j]
-    V = _mv(J, v)
+    V = mv(J, v)
     F_c = np.empty(6)
     _rot6(R_r, F, F_c, True)
     for i in range(6):
@@ -123,10 +115,10 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
     dp = np.empty(3)
     for i in range(3):
         dp[i] = p[0, i] - ref[i]
-    e[:3] = _mtv(R_r, dp)
-    R_e = _mtm(R_r, R[0].copy())  # R̃ᵀ R
+    e[:3] = mtv(R_r, dp)
+    R_e = mtm(R_r, R[0].copy())  # R̃ᵀ R
     log = np.empty(3)
-    _rotation_log(R_e, log)
+    rotation_log(R_e, log)
     for i in range(3):
         e[3 + i] = log[i]
     dV = np.empty(6)
@@ -140,38 +132,38 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
     Ru = np.empty(6)
     _rot6(R_r, u, Ru, False)
     L = np.zeros((n, n))
-    if not _cholesky(M, L):
+    if not cholesky(M, L):
         return 1, tau, dd
     X = J.T.copy()  # → M⁻¹Jᵀ
-    _chol_solve(L, X)
-    G = _mm(J, X)
+    chol_solve(L, X)
+    G = mm(J, X)
     Lg = np.zeros((6, 6))
-    if not _cholesky(G, Lg):
+    if not cholesky(G, Lg):
         return 2, tau, dd
     rhs = np.empty((6, 1))
-    Xc = _mtv(X, c)
+    Xc = mtv(X, c)
     for i in range(6):
         rhs[i, 0] = ref[18 + i] - Ru[i] + Xc[i] - Jdv[i]
-    _chol_solve(Lg, rhs)
+    chol_solve(Lg, rhs)
     F_cmd = np.empty(6)
     for i in range(6):
         F_cmd[i] = rhs[i, 0] + F[i]
-    tau = _mtv(J, F_cmd)
+    tau = mtv(J, F_cmd)
     if null_d != 0.0 or null_k != 0.0:
         tau0 = np.empty(n)
         for i in range(n):
             tau0[i] = -null_d * v[i]
             if null_k != 0.0:
                 tau0[i] -= null_k * (q[i] - params[26 + i])
-        z = _mtv(X, tau0)
+        z = mtv(X, tau0)
         w = np.empty((6, 1))
         for i in range(6):
             w[i, 0] = z[i]
-        _chol_solve(Lg, w)
+        chol_solve(Lg, w)
         wv = np.empty(6)
         for i in range(6):
             wv[i] = w[i, 0]
-        back = _mtv(J, wv)
+        back = mtv(J, wv)
         for i in range(n):
             tau[i] += tau0[i] - back[i]
     if not np.all(np.isfinite(tau)):
@@ -221,7 +213,7 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     K = params[55:67]
     # object motion (rpy rates → ω, α; math.pose.rpy_rates_to_angular)
     R_o = np.empty((3, 3))
-    _rpy_rotation(x_des[3], x_des[4], x_des[5], R_o)
+    rpy_rotation(x_des[3], x_des[4], x_des[5], R_o)
     pp, yy = x_des[4], x_des[5]
     rd, pd, yd = x_des[9], x_des[10], x_des[11]
     rdd, pdd, ydd = x_des[15], x_des[16], x_des[17]
@@ -239,12 +231,12 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     # desired wrenches (Eq. 13): F = W♯(Λ° V̇° + C° − F_ext) + Ñ η̃
     r = np.empty((2, 3))
     for i in range(2):
-        r[i] = _mv(R_o, r_O[i].copy())
-    I_w = _mm(_mm(R_o, I_b), R_o.T.copy())
-    Iw_w = _mv(I_w, w)
+        r[i] = mv(R_o, r_O[i].copy())
+    I_w = mm(mm(R_o, I_b), R_o.T.copy())
+    Iw_w = mv(I_w, w)
     wxIw = np.empty(3)
     _cross(w, Iw_w, wxIw)
-    Ia = _mv(I_w, al)
+    Ia = mv(I_w, al)
     wrench = np.empty((6, 1))
     for a in range(3):
         wrench[a, 0] = mass * (a_o[a] - g[a]) - F_ext[a]
@@ -267,9 +259,9 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
                     acc += S[a, t] * S[b, t]
                 WW[3 + a, 3 + b] += acc
     L = np.zeros((6, 6))
-    if not _cholesky(WW, L):
+    if not cholesky(WW, L):
         return 2, refs, F_cs, rates
-    _chol_solve(L, wrench)  # y = (W Wᵀ)⁻¹ b
+    chol_solve(L, wrench)  # y = (W Wᵀ)⁻¹ b
     y_f = np.empty(3)
     y_m = np.empty(3)
     for a in range(3):
@@ -294,16 +286,16 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     o = np.empty(6)
     wxoff = np.empty(3)
     for i in range(2):
-        R_a = _mm(R_o, R_OG[i].copy())
+        R_a = mm(R_o, R_OG[i].copy())
         _rot6(R_a, F[i], F_c, True)
         for k in range(6):
             xk = x_plus[6 * i + k]
             rates[6 * i + k] = (F_c[k] - K[6 * i + k] * xk) / B[6 * i + k]
             o[k] = xk + F_c[k] * compliance[k]
             F_cs[i, k] = F_c[k]
-        off = _mv(R_a, o[:3].copy())
+        off = mv(R_a, o[:3].copy())
         _exp(o[3:], R_x)
-        R_r = _mm(R_a, R_x)
+        R_r = mm(R_a, R_x)
         ri = r[i].copy()
         _cross(w, ri, wxr)
         _cross(w, wxr, wxwr)

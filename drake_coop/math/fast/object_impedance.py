@@ -20,7 +20,16 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
+from drake_coop.math.fast.finger_geometry import finger_position_E, left_null_space
+from drake_coop.math.fast.linalg import chol_solve, cholesky, mm, mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_dynamics
+from drake_coop.math.fast.rotations import (
+    quaternion_to_rotation,
+    rotation_log,
+    rotation_to_quaternion,
+    rpy_rotation,
+    skew_into,
+)
 
 __all__ = [
     "CompiledObjectImpedanceLaw",
@@ -39,10 +48,6 @@ E_CONST, E_HAND_POSITION, E_FINGER_POSITION, E_NUMERIC = 0, 1, 2, 3
 #: The same tolerances as the reference (drake_coop.math.control / closed_chain / grasp).
 GRAM_PIVOT_RTOL = 1e-12
 COINCIDENT_ATOL = 1e-9
-SMALL_ANGLE_SIN2 = 1e-12
-COLLINEAR_RTOL = 1e-6
-RENUMBER_RTOL = 0.1
-RANK_RTOL = 1e-10
 
 # layout of the packed integer configuration
 (
@@ -115,313 +120,6 @@ def grasp_offsets_start(law, E_const=None, S_perp=None) -> int:
     E_size = 0 if E_const is None else np.asarray(E_const).size
     S_size = 0 if S_perp is None else np.asarray(S_perp).size
     return 3 * 36 + 3 * n * n + 36 + S_size + E_size
-
-
-@kernel
-def _mm(A, B):
-    """A B by loops (numba's @ calls BLAS, whose per-call cost dominates at these sizes)."""
-    n, k = A.shape
-    m = B.shape[1]
-    out = np.zeros((n, m))
-    for i in range(n):
-        for t in range(k):
-            a = A[i, t]
-            if a != 0.0:
-                for j in range(m):
-                    out[i, j] += a * B[t, j]
-    return out
-
-
-@kernel
-def _mtm(A, B):
-    """Aᵀ B by loops."""
-    k, n = A.shape
-    m = B.shape[1]
-    out = np.zeros((n, m))
-    for t in range(k):
-        for i in range(n):
-            a = A[t, i]
-            if a != 0.0:
-                for j in range(m):
-                    out[i, j] += a * B[t, j]
-    return out
-
-
-@kernel
-def _mv(A, x):
-    """A x by loops."""
-    n, k = A.shape
-    out = np.zeros(n)
-    for i in range(n):
-        acc = 0.0
-        for t in range(k):
-            acc += A[i, t] * x[t]
-        out[i] = acc
-    return out
-
-
-@kernel
-def _mtv(A, x):
-    """Aᵀ x by loops."""
-    k, n = A.shape
-    out = np.zeros(n)
-    for t in range(k):
-        xt = x[t]
-        if xt != 0.0:
-            for i in range(n):
-                out[i] += A[t, i] * xt
-    return out
-
-
-# ------------------------------------------------------------------------------- small kernels
-
-
-@kernel
-def _cholesky(A, L):
-    """Lower Cholesky factor of SPD A into L; False when a pivot is not positive."""
-    n = A.shape[0]
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= L[j, k] * L[j, k]
-        if not s > 0.0:
-            return False
-        d = np.sqrt(s)
-        L[j, j] = d
-        for i in range(j + 1, n):
-            t = A[i, j]
-            for k in range(j):
-                t -= L[i, k] * L[j, k]
-            L[i, j] = t / d
-        for i in range(j):
-            L[i, j] = 0.0
-    return True
-
-
-@kernel
-def _chol_solve(L, B):
-    """Solves L Lᵀ X = B in place; B shape (n,) or (n, m) as 2-D (n, m)."""
-    n, m = B.shape
-    for c in range(m):
-        for i in range(n):
-            t = B[i, c]
-            for k in range(i):
-                t -= L[i, k] * B[k, c]
-            B[i, c] = t / L[i, i]
-        for i in range(n - 1, -1, -1):
-            t = B[i, c]
-            for k in range(i + 1, n):
-                t -= L[k, i] * B[k, c]
-            B[i, c] = t / L[i, i]
-
-
-@kernel
-def _quaternion(R, q):
-    # Shepperd's method, w >= 0 (pose.rotation_to_quaternion)
-    m00, m01, m02 = R[0, 0], R[0, 1], R[0, 2]
-    m10, m11, m12 = R[1, 0], R[1, 1], R[1, 2]
-    m20, m21, m22 = R[2, 0], R[2, 1], R[2, 2]
-    tr = m00 + m11 + m22
-    best, kk = tr, 0
-    if m00 > best:
-        best, kk = m00, 1
-    if m11 > best:
-        best, kk = m11, 2
-    if m22 > best:
-        best, kk = m22, 3
-    if kk == 0:
-        s = 2.0 * np.sqrt(1.0 + tr)
-        q[0], q[1], q[2], q[3] = 0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s
-    elif kk == 1:
-        s = 2.0 * np.sqrt(1.0 + m00 - m11 - m22)
-        q[0], q[1], q[2], q[3] = (m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s
-    elif kk == 2:
-        s = 2.0 * np.sqrt(1.0 + m11 - m00 - m22)
-        q[0], q[1], q[2], q[3] = (m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s
-    else:
-        s = 2.0 * np.sqrt(1.0 + m22 - m00 - m11)
-        q[0], q[1], q[2], q[3] = (m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s
-    if q[0] < 0.0:
-        for i in range(4):
-            q[i] = -q[i]
-
-
-@kernel
-def _quat_to_rotation(q, R):
-    n = np.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
-    R[0, 0], R[0, 1], R[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
-    R[1, 0], R[1, 1], R[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
-    R[2, 0], R[2, 1], R[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
-
-
-@kernel
-def _rotation_log(Rm, out):
-    # control.orientation.rotation_log for floats
-    r00, r01, r02 = Rm[0, 0], Rm[0, 1], Rm[0, 2]
-    r10, r11, r12 = Rm[1, 0], Rm[1, 1], Rm[1, 2]
-    r20, r21, r22 = Rm[2, 0], Rm[2, 1], Rm[2, 2]
-    s0, s1, s2_ = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)
-    c = 0.5 * (r00 + r11 + r22 - 1.0)
-    s2 = s0 * s0 + s1 * s1 + s2_ * s2_
-    if c < 0.0:
-        B = np.empty((3, 3))
-        B[0, 0], B[0, 1], B[0, 2] = r00 - c, 0.5 * (r01 + r10), 0.5 * (r02 + r20)
-        B[1, 0], B[1, 1], B[1, 2] = 0.5 * (r01 + r10), r11 - c, 0.5 * (r12 + r21)
-        B[2, 0], B[2, 1], B[2, 2] = 0.5 * (r02 + r20), 0.5 * (r12 + r21), r22 - c
-        k = 0
-        if B[1, 1] > B[k, k]:
-            k = 1
-        if B[2, 2] > B[k, k]:
-            k = 2
-        scale = 1.0 / np.sqrt(B[k, k] * (1.0 - c))
-        a0, a1, a2 = B[0, k] * scale, B[1, k] * scale, B[2, k] * scale
-        if a0 * s0 + a1 * s1 + a2 * s2_ < 0.0:
-            a0, a1, a2 = -a0, -a1, -a2
-        theta = np.arctan2(np.sqrt(s2), c) if s2 > 0.0 else np.pi
-        out[0], out[1], out[2] = theta * a0, theta * a1, theta * a2
-    else:
-        if s2 < SMALL_ANGLE_SIN2:
-            t = s2 / (c * c)
-            factor = (1.0 - t / 3.0 + t * t / 5.0) / c
-        else:
-            sn = np.sqrt(s2)
-            factor = np.arctan2(sn, c) / sn
-        out[0], out[1], out[2] = factor * s0, factor * s1, factor * s2_
-
-
-@kernel
-def _rpy_rotation(r, p, y, R):
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    R[0, 0], R[0, 1], R[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[1, 0], R[1, 1], R[1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[2, 0], R[2, 1], R[2, 2] = -sp, cp * sr, cp * cr
-
-
-@kernel
-def _skew_into(E, row, col, r, sign):
-    # E[row:row+3, col:col+3] = sign * r×
-    E[row, col + 1], E[row, col + 2] = -sign * r[2], sign * r[1]
-    E[row + 1, col], E[row + 1, col + 2] = sign * r[2], -sign * r[0]
-    E[row + 2, col], E[row + 2, col + 1] = -sign * r[1], sign * r[0]
-
-
-@kernel
-def _finger_position_E(r, E):
-    """Abdallah Sec. IV case D (Eqs. 12–13) as closed_chain._three_finger_position; False when
-    the contacts are collinear."""
-    d01 = r[1] - r[0]
-    d02 = r[2] - r[0]
-    d12 = r[2] - r[1]
-    longest2 = max(d01 @ d01, max(d02 @ d02, d12 @ d12))
-    cx = d01[1] * d02[2] - d01[2] * d02[1]
-    cy = d01[2] * d02[0] - d01[0] * d02[2]
-    cz = d01[0] * d02[1] - d01[1] * d02[0]
-    area = np.sqrt(cx * cx + cy * cy + cz * cz)
-    if longest2 == 0.0 or area <= COLLINEAR_RTOL * longest2:
-        return False
-    pairs = ((0, 1), (0, 2), (1, 2))
-    norms = np.empty(3)
-    for t in range(3):
-        a, b = pairs[t]
-        x = r[a, 1] * r[b, 2] - r[a, 2] * r[b, 1]
-        y = r[a, 2] * r[b, 0] - r[a, 0] * r[b, 2]
-        z = r[a, 0] * r[b, 1] - r[a, 1] * r[b, 0]
-        norms[t] = np.sqrt(x * x + y * y + z * z)
-    best = 0
-    for t in range(1, 3):
-        if norms[t] > norms[best]:
-            best = t
-    if norms[0] >= RENUMBER_RTOL * norms[best]:
-        first, second = 0, 1
-    else:
-        first, second = pairs[best]
-    order = (first, second, 3 - first - second)
-    r1, r2, r3 = r[order[0]], r[order[1]], r[order[2]]
-    nx = r1[1] * r2[2] - r1[2] * r2[1]
-    ny = r1[2] * r2[0] - r1[0] * r2[2]
-    nz = r1[0] * r2[1] - r1[1] * r2[0]
-    n2 = nx * nx + ny * ny + nz * nz
-    a11, a22, a12 = r1 @ r1, r2 @ r2, r1 @ r2
-    b1, b2 = r3 @ r1, r3 @ r2
-    alpha = (b1 * a22 - b2 * a12) / n2
-    beta = (b2 * a11 - b1 * a12) / n2
-    gamma = (r3[0] * nx + r3[1] * ny + r3[2] * nz) / n2
-    Ep = np.zeros((6, 9))
-    Ep[0, 0:3] = r1
-    Ep[1, 3:6] = r2
-    Ep[2, 0:3] = r2
-    Ep[2, 3:6] = r1
-    for i in range(3):
-        Ep[3 + i, i] = alpha
-        Ep[3 + i, 3 + i] = beta
-        Ep[3 + i, 6 + i] = -1.0
-    _skew_into(Ep, 3, 0, r2, -gamma)
-    _skew_into(Ep, 3, 3, r1, gamma)
-    for pos in range(3):
-        contact = order[pos]
-        E[:, 3 * contact : 3 * contact + 3] = Ep[:, 3 * pos : 3 * pos + 3]
-    return True
-
-
-@kernel
-def _left_null_space(A, E):
-    """Rows of E: an orthonormal basis of the left null space of A (m×k, m > k), from a full
-    Householder QR (A = Q R: the last m − k columns of Q). The numpy law takes U of an SVD
-    instead: another basis of the same row space, and the control law depends only on E's row
-    space (with pinv_damping = 0, the compiled path's condition). False when A lacks full column
-    rank: a pivot |R_jj| below 10·RANK_RTOL·m·max|R_ii| (stricter than the reference's
-    singular-value test, which then decides)."""
-    m, k = A.shape
-    R = A.copy()
-    Q = np.eye(m)
-    w = np.empty(m)
-    for j in range(k):
-        norm = 0.0
-        for i in range(j, m):
-            norm += R[i, j] * R[i, j]
-        norm = np.sqrt(norm)
-        if norm == 0.0:
-            return False
-        alpha = -norm if R[j, j] >= 0.0 else norm
-        vnorm2 = 0.0
-        for i in range(m):
-            w[i] = 0.0
-        for i in range(j, m):
-            w[i] = R[i, j]
-        w[j] -= alpha
-        for i in range(j, m):
-            vnorm2 += w[i] * w[i]
-        if vnorm2 == 0.0:
-            continue
-        # R ← (I − 2wwᵀ/wᵀw) R, Q ← Q (I − 2wwᵀ/wᵀw)
-        for c in range(k):
-            d = 0.0
-            for i in range(j, m):
-                d += w[i] * R[i, c]
-            d *= 2.0 / vnorm2
-            for i in range(j, m):
-                R[i, c] -= d * w[i]
-        for r in range(m):
-            d = 0.0
-            for i in range(j, m):
-                d += Q[r, i] * w[i]
-            d *= 2.0 / vnorm2
-            for i in range(j, m):
-                Q[r, i] -= d * w[i]
-    rmax = 0.0
-    for j in range(k):
-        rmax = max(rmax, abs(R[j, j]))
-    for j in range(k):
-        if not abs(R[j, j]) > 10.0 * RANK_RTOL * m * rmax:
-            return False
-    for r in range(m - k):
-        for c in range(m):
-            E[r, c] = Q[c, k + r]
-    return True
-
-
-# ------------------------------------------------------------------------------- the tick
 
 
 @kernel
@@ -500,9 +198,9 @@ def object_impedance_tick(
     q0 = np.zeros(4)
     Ri = np.empty((3, 3))
     for i in range(k):
-        p_O += p[i] + _mv(R[i], p_HO[i])
-        Ri[:, :] = _mm(R[i], R_HO[i])
-        _quaternion(Ri, qi)
+        p_O += p[i] + mv(R[i], p_HO[i])
+        Ri[:, :] = mm(R[i], R_HO[i])
+        rotation_to_quaternion(Ri, qi)
         if i == 0:
             q0[:] = qi
             qsum[:] = qi
@@ -511,7 +209,7 @@ def object_impedance_tick(
             qsum += sign * qi
     p_O /= k
     R_O = np.empty((3, 3))
-    _quat_to_rotation(qsum, R_O)
+    quaternion_to_rotation(qsum, R_O)
     r = np.empty((k, 3))
     for i in range(k):
         r[i] = p[i] - p_O
@@ -543,17 +241,17 @@ def object_impedance_tick(
         F[4] -= tq1
         F[5] -= tq2
     if com[0] != 0.0 or com[1] != 0.0 or com[2] != 0.0:
-        rg = _mv(R_O, com)
+        rg = mv(R_O, com)
         F[3] -= mass * (rg[1] * g[2] - rg[2] * g[1])
         F[4] -= mass * (rg[2] * g[0] - rg[0] * g[2])
         F[5] -= mass * (rg[0] * g[1] - rg[1] * g[0])
-    GtG = _mtm(G, G)
+    GtG = mtm(G, G)
     L6 = np.zeros((6, 6))
-    if not _cholesky(GtG, L6):
+    if not cholesky(GtG, L6):
         return 2, tau, rates, fij, est
-    Jv = _mv(J, v)
-    ydot = _mtv(G, Jv).reshape((6, 1))
-    _chol_solve(L6, ydot)
+    Jv = mv(J, v)
+    ydot = mtv(G, Jv).reshape((6, 1))
+    chol_solve(L6, ydot)
     yd = ydot[:, 0].copy()
     est[0:3] = p_O
     est[3:12] = R_O.reshape(9)
@@ -614,29 +312,29 @@ def object_impedance_tick(
                 a_rel[1, 3 + t] += k_w * dw
 
     # ---- secondary task (Eq. 22): q̈*_ns = M_j⁻¹(τ_f − B_j q̇ − K_j Δq)
-    rhs = -_mv(B_j, v) - _mv(K_j, q - q_ref)
+    rhs = -mv(B_j, v) - mv(K_j, q - q_ref)
     if tau_f == 1:
-        rhs -= _mtv(J, f)
+        rhs -= mtv(J, f)
     LM = np.zeros((n, n))
     if uses_M == 1 or dynamic == 1:
-        if not _cholesky(M, LM):
+        if not cholesky(M, LM):
             return 3, tau, rates, fij, est
     if uses_M == 1:
         qdd_ns2 = rhs.reshape((n, 1)).copy()
-        _chol_solve(LM, qdd_ns2)
+        chol_solve(LM, qdd_ns2)
         qdd_ns = qdd_ns2[:, 0].copy()
     else:
-        qdd_ns = _mv(Mj_inv, rhs)
+        qdd_ns = mv(Mj_inv, rhs)
 
     # ---- primary task (Eq. 22) and closed-chain inverse dynamics (Eqs. 3, 10, 20-21)
     R_des = np.empty((3, 3))
-    _rpy_rotation(x_des[3], x_des[4], x_des[5], R_des)
+    rpy_rotation(x_des[3], x_des[4], x_des[5], R_des)
     dy = np.empty(6)
     dy[0:3] = p_O - x_des[0:3]
     lg = np.empty(3)
-    _rotation_log(_mm(R_O, R_des.T.copy()), lg)
+    rotation_log(mm(R_O, R_des.T.copy()), lg)
     dy[3:6] = lg
-    ydd = _mv(Mo_inv, F - F_des - _mv(B_o, yd) - _mv(K_o, dy))
+    ydd = mv(Mo_inv, F - F_des - mv(B_o, yd) - mv(K_o, dy))
     h = np.empty(m_rows)
     wx, wy, wz = yd[3], yd[4], yd[5]
     for i in range(k):
@@ -662,32 +360,32 @@ def object_impedance_tick(
             E[3 + t, 6 + t] = 1.0
             E[6 + t, 3 + t] = 1.0
             E[6 + t, 9 + t] = -1.0
-        _skew_into(E, 0, 3, r[0], 1.0)
-        _skew_into(E, 3, 9, r[1], 1.0)
+        skew_into(E, 0, 3, r[0], 1.0)
+        skew_into(E, 3, 9, r[1], 1.0)
     elif E_mode == E_FINGER_POSITION:
         E = np.zeros((6, 9))
-        if not _finger_position_E(r, E):
+        if not finger_position_E(r, E):
             return 6, tau, rates, fij, est
     elif kperp == 0:
         E = np.eye(m_rows)
     else:
         E = np.empty((m_rows - kperp, m_rows))
-        if not _left_null_space(_mm(G, S_perp), E):
+        if not left_null_space(mm(G, S_perp), E):
             return 6, tau, rates, fij, est
-    J_hat = _mm(E, J)
-    b_dy = _mv(E, _mv(G, _mv(SpS, ydd)) + h - Jdv)
+    J_hat = mm(E, J)
+    b_dy = mv(E, mv(G, mv(SpS, ydd)) + h - Jdv)
     nr = J_hat.shape[0]
     if dynamic == 1:
         X = J_hat.T.copy()
-        _chol_solve(LM, X)
+        chol_solve(LM, X)
     else:
         X = J_hat.T.copy()
-    gram = _mm(J_hat, X)
+    gram = mm(J_hat, X)
     if lam != 0.0:
         for t in range(nr):
             gram[t, t] += lam * lam
     Lg = np.zeros((nr, nr))
-    if not _cholesky(gram, Lg):
+    if not cholesky(gram, Lg):
         return 1, tau, rates, fij, est
     if lam == 0.0 and nr > 0:
         dmin = Lg[0, 0]
@@ -699,10 +397,10 @@ def object_impedance_tick(
                 gmax = gram[t, t]
         if not dmin * dmin > GRAM_PIVOT_RTOL * gmax:
             return 1, tau, rates, fij, est
-    y = (b_dy - _mv(J_hat, qdd_ns)).reshape((nr, 1))
-    _chol_solve(Lg, y)
-    qdd = qdd_ns + _mv(X, y[:, 0].copy())
-    tau[:] = _mv(M, qdd) + c + _mtv(J, f)
+    y = (b_dy - mv(J_hat, qdd_ns)).reshape((nr, 1))
+    chol_solve(Lg, y)
+    qdd = qdd_ns + mv(X, y[:, 0].copy())
+    tau[:] = mv(M, qdd) + c + mtv(J, f)
     for t in range(n):
         if not np.isfinite(tau[t]):
             return 5, tau, rates, fij, est

@@ -31,7 +31,7 @@ import numpy as np
 
 from drake_coop.math._linalg import PIVOT_RTOL
 from drake_coop.math.fast._jit import kernel
-from drake_coop.math.fast.object_impedance import _chol_solve, _cholesky
+from drake_coop.math.fast.linalg import chol_solve, cholesky
 from drake_coop.math.fast.rigid_body import tree_dynamics
 
 __all__ = ["arms_object_closed_chain_oscm"]
@@ -85,10 +85,10 @@ def arms_object_closed_chain_oscm(q_arm, q_object, ints, floats, mass, com_O, I_
     A = np.zeros((m, m))
     G = np.zeros((m, m))
     L = np.empty((n, n))
-    if not _cholesky(M, L):
+    if not cholesky(M, L):
         return 1, A, G
     Y = np.ascontiguousarray(J.T)  # M_a⁻¹ J_eᵀ
-    _chol_solve(L, Y)
+    chol_solve(L, Y)
     A[:, :] = J @ Y
     # object: R_WO, p_cm, I_cm in the world, and its inverse inertia
     R = np.empty((3, 3))
@@ -96,10 +96,10 @@ def arms_object_closed_chain_oscm(q_arm, q_object, ints, floats, mass, com_O, I_
     p_cm = q_object[4:7] + R @ com_O
     I_W = R @ I_cm_O @ R.T
     L3 = np.empty((3, 3))
-    if not _cholesky(I_W, L3):
+    if not cholesky(I_W, L3):
         return 1, A, G
     Iinv = np.eye(3)
-    _chol_solve(L3, Iinv)
+    chol_solve(L3, Iinv)
     # J_o rows per contact: hand [[I, −[r×]], [0, I]], point [I, −[r×]]; columns (v_cm, ω)
     Jo = np.zeros((m, 6))
     row = 0
@@ -126,7 +126,7 @@ def arms_object_closed_chain_oscm(q_arm, q_object, ints, floats, mass, com_O, I_
     B = Jo @ Minv_o @ Jo.T
     S = A + B
     LS = np.empty((m, m))
-    if not _cholesky(S, LS):
+    if not cholesky(S, LS):
         return 2, A, G
     d_max = 0.0
     d_min = np.inf
@@ -136,6 +136,6 @@ def arms_object_closed_chain_oscm(q_arm, q_object, ints, floats, mass, com_O, I_
     if d_min <= PIVOT_RATIO * d_max:
         return 2, A, G
     Z = A.copy()  # (A + B)⁻¹ A
-    _chol_solve(LS, Z)
+    chol_solve(LS, Z)
     G[:, :] = A - A @ Z
     return 0, A, G
