@@ -9,6 +9,7 @@ types, ``RuntimeError`` for a failed simulation), so both ``except DrakeCoopErro
 from __future__ import annotations
 
 __all__ = [
+    "check_finite",
     "DrakeCoopError",
     "ShapeError",
     "NonFiniteError",
@@ -231,3 +232,21 @@ def exit_code(err: BaseException) -> int:
     if isinstance(err, DrakeCoopError):
         return EXIT_CODES["bad_input"]
     return EXIT_CODES["internal_error"]
+
+
+def check_finite(key: str, value, low: float = 0.0, *, strict: bool = False, unit: str = ""):
+    """``value`` if it is a finite number ≥ ``low`` (> ``low`` when ``strict``), else
+    ConfigError with the one message every range check gives: ``<key>: expected a finite value
+    >= <low> [<unit>], got <value>`` (``key`` names the file's key or the argument)."""
+    import math
+
+    ok = isinstance(value, (int, float)) and math.isfinite(value)
+    if ok and not (value > low if strict else value >= low):
+        ok = False
+    if not ok:
+        where = f" [{unit}]" if unit else ""
+        raise ConfigError(
+            f"{key}: expected a finite value {'>' if strict else '>='} {low:g}{where}, "
+            f"got {value!r}"
+        )
+    return value

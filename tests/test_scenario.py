@@ -137,3 +137,22 @@ def test_object_inertia_must_be_physical():
     # refused at load, naming the file (before: only when the world was built)
     with pytest.raises(ScenarioError, match=r"^i\.yaml: world\.object_inertia: the principal"):
         load_scenario_text(text, filename="i.yaml")
+
+
+def test_every_range_check_gives_one_message():
+    """drake_coop.errors.check_finite: the one 'expected a finite value' message of the range
+    checks (key, bound, unit, what arrived)."""
+    import math
+
+    from drake_coop.errors import ConfigError, check_finite
+
+    assert check_finite("a", 0.0) == 0.0 and check_finite("a", 2, 1.0, strict=True) == 2
+    for value, kw, text in [
+        (-1, {}, "a: expected a finite value >= 0, got -1"),
+        (0.0, {"strict": True, "unit": "s"}, "a: expected a finite value > 0 [s], got 0.0"),
+        (math.nan, {}, "a: expected a finite value >= 0, got nan"),
+        ("x", {}, "a: expected a finite value >= 0, got 'x'"),
+    ]:
+        with pytest.raises(ConfigError) as err:
+            check_finite("a", value, **kw)
+        assert str(err.value) == text

@@ -13,7 +13,7 @@ import numpy as np
 
 from drake_coop._schema import check_types
 from drake_coop.controllers.spec import AddRequest, ControllerSetup, ControllerSpec, LiveControl
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 from drake_coop.plant.arms_plant import make_arms_model_plant
 from drake_coop.systems.arm_model import ArmModel
 from drake_coop.systems.joint_pd import JointPdController
@@ -39,9 +39,7 @@ class JointPdConfig:
         """Raises ConfigError naming ``where`` and the key: kp and kd finite and >= 0."""
         check_types(self, where)  # a str or bool set from Python: refused by name
         for name in ("kp", "kd"):
-            v = getattr(self, name)
-            if not (np.isfinite(v) and v >= 0.0):
-                raise ConfigError(f"{where}.{name}: expected a finite value >= 0, got {v!r}")
+            check_finite(f"{where}.{name}", getattr(self, name))
 
 
 class JointPdSpec(ControllerSpec):

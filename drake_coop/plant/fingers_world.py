@@ -16,7 +16,6 @@ rolls (:mod:`drake_coop.systems.contact_sensor`).
 from __future__ import annotations
 
 import dataclasses as dc
-import math
 
 import numpy as np
 from pydrake.geometry import ProximityProperties, Role, RoleAssign
@@ -24,7 +23,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
 from pydrake.multibody.tree import FixedOffsetFrame, JacobianWrtVariable
 
-from drake_coop.errors import ConfigError, GeometryError
+from drake_coop.errors import GeometryError, check_finite
 from drake_coop.math.finger_contact import pairwise_contact_forces
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.grasp_models import Contact, FingerContactConfig, GraspConfig
@@ -175,8 +174,7 @@ def add_fingers_world(
     contact = contact if contact is not None else FingerContactConfig()
     contact.validate()
     check_choice("object", object, tuple(FINGER_OBJECTS))
-    if not (math.isfinite(squeeze) and squeeze >= 0.0):
-        raise ConfigError(f"squeeze: expected a finite value >= 0 [N], got {squeeze!r}")
+    check_finite("squeeze", squeeze, unit="N")
     points, normals = finger_grasp_points(object)
     f0 = pairwise_contact_forces(points, np.zeros(6), squeeze * squeeze_pattern(object))
     fn = np.maximum(-np.einsum("ij,ij->i", f0, normals), 0.0)

@@ -25,7 +25,7 @@ from pydrake.multibody.plant import (
 from pydrake.multibody.tree import LinearBushingRollPitchYaw
 
 from drake_coop._schema import check_types
-from drake_coop.errors import ConfigError, UnknownNameError
+from drake_coop.errors import ConfigError, UnknownNameError, check_finite
 from drake_coop.math.grasp import ContactKind
 
 __all__ = [
@@ -76,9 +76,7 @@ class GraspConfig:
             "rotational_stiffness",
             "rotational_damping",
         ):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
-                raise ConfigError(f"{where}.{name}: expected a finite value >= 0, got {v!r}")
+            check_finite(f"{where}.{name}", getattr(self, name))
         if self.model == "bushing" and self.translational_stiffness <= 0.0:
             raise ConfigError(
                 f"{where}.translational_stiffness: expected > 0 for a bushing grasp, got "
@@ -202,11 +200,4 @@ class FingerContactConfig:
             ("relaxation_time", 0.0, False),
             ("time_step", 0.0, True),
         ):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v)) or (
-                v <= low if strict else v < low
-            ):
-                raise ConfigError(
-                    f"{where}.{name}: expected a finite value {'>' if strict else '>='} {low:g}, "
-                    f"got {v!r}"
-                )
+            check_finite(f"{where}.{name}", getattr(self, name), low, strict=strict)

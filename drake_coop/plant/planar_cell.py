@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.tree import PlanarJoint
 
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 from drake_coop.math.grasp import ContactKind
 from drake_coop.plant.grasp_models import GraspConfig, attach_contact, new_plant
 from drake_coop.plant.world import (
@@ -197,8 +197,7 @@ def _add_wall_contact(plant, wall_body, body, object_name, stiffness, dissipatio
     from pydrake.multibody.plant import ContactModel, CoulombFriction
 
     for name, value in (("wall_stiffness", stiffness), ("wall_dissipation", dissipation)):
-        if not (math.isfinite(value) and value >= 0.0):
-            raise ConfigError(f"{name}: expected a finite value >= 0, got {value}")
+        check_finite(name, value)
     plant.set_contact_model(ContactModel.kPoint)
     props = ProximityProperties()
     AddContactMaterial(

@@ -45,7 +45,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from drake_coop._interrupt import deferred, pending
-from drake_coop.errors import ConfigError, DrakeCoopError, GeometryError, SafetyStop
+from drake_coop.errors import ConfigError, DrakeCoopError, GeometryError, SafetyStop, check_finite
 from drake_coop.math.grasp import interaction_force
 from drake_coop.runner.build import build
 from drake_coop.runner.live_inputs import LiveInputs, target_position
@@ -108,9 +108,7 @@ def check_realtime_rate(rate) -> float:
         r = float(rate)
     except (TypeError, ValueError):
         r = float("nan")
-    if not (math.isfinite(r) and r >= 0.0):
-        raise ConfigError(f"--realtime-rate: expected a finite value >= 0, got {rate!r}")
-    return r
+    return check_finite("--realtime-rate", r)
 
 
 class LiveSession:

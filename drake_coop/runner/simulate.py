@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 
@@ -21,6 +20,7 @@ from drake_coop.errors import (
     SafetyStop,
     SimulationError,
     TimedOut,
+    check_finite,
 )
 from drake_coop.math.grasp import interaction_force
 from drake_coop.runner.build import Built
@@ -67,8 +67,7 @@ def check_duration(duration) -> float:
         d = float(duration)
     except (TypeError, ValueError):
         raise ConfigError(f"duration: expected a number of seconds, got {duration!r}") from None
-    if not (math.isfinite(d) and d > 0.0):
-        raise ConfigError(f"duration: expected a finite value > 0 [s], got {duration!r}")
+    check_finite("duration", d, strict=True, unit="s")
     return d
 
 

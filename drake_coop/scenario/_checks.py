@@ -3,9 +3,7 @@
 # No ``from __future__ import annotations``: Drake's yaml_load_typed reads the dataclasses'
 # types.
 
-import math
-
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 
 __all__ = [
     "FINGER_OBJECT_NAMES",
@@ -31,11 +29,7 @@ FIXED_STEP_INTEGRATORS = ("runge_kutta2", "semi_explicit_euler")
 
 
 def _positive(where, name, v, *, allow_zero=False):
-    ok = isinstance(v, (int, float)) and math.isfinite(v) and (v >= 0 if allow_zero else v > 0)
-    if not ok:
-        raise ConfigError(
-            f"{where}.{name}: expected a finite value {'>=' if allow_zero else '>'} 0, got {v!r}"
-        )
+    check_finite(f"{where}.{name}", v, strict=not allow_zero)
 
 
 def _choice(where, name, v, choices):

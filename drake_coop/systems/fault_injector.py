@@ -12,7 +12,7 @@ import typing
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 
 __all__ = [
     "FAULT_KINDS",
@@ -82,12 +82,10 @@ class FaultConfig:
             )
         if self.kind in ("bias", "spike") and not math.isfinite(self.value):
             raise ConfigError(f"{where}.value: expected a finite number, got {self.value}")
-        if self.kind == "noise" and not (math.isfinite(self.sigma) and self.sigma > 0.0):
-            raise ConfigError(f"{where}.sigma: expected a finite value > 0, got {self.sigma}")
+        if self.kind == "noise":
+            check_finite(f"{where}.sigma", self.sigma, strict=True)
         for name in ("noise_period_s", "spike_duration_s"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0.0):
-                raise ConfigError(f"{where}.{name}: expected a finite value > 0 [s], got {v}")
+            check_finite(f"{where}.{name}", getattr(self, name), strict=True, unit="s")
 
     def active(self, t: float) -> bool:
         """Whether the fault acts at time ``t`` [s] (a spike for its ``spike_duration_s``)."""

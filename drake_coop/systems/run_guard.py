@@ -26,13 +26,12 @@ applied BY the robot ON the object (:class:`~drake_coop.systems.grasp_sensor.Gra
 """
 
 import dataclasses as dc
-import math
 from collections.abc import Callable
 
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_coop.errors import ConfigError, DivergenceError, SafetyStop
+from drake_coop.errors import ConfigError, DivergenceError, SafetyStop, check_finite
 from drake_coop.math.grasp import ContactKind
 
 __all__ = ["GuardLimits", "RunGuard"]
@@ -63,11 +62,7 @@ class GuardLimits:
         for f in dc.fields(self):
             v = getattr(self, f.name)
             zero_ok = f.name in ("max_internal_force_error_N", "max_tension_N")
-            if not (isinstance(v, float) and math.isfinite(v) and (v >= 0 if zero_ok else v > 0)):
-                raise ConfigError(
-                    f"{where}.{f.name}: expected a finite value {'>=' if zero_ok else '>'} 0, "
-                    f"got {v!r}"
-                )
+            check_finite(f"{where}.{f.name}", v, strict=not zero_ok)
 
     def internal_force_bound(self, reference: float) -> float:
         """The internal-force error bound for a reference [N] (automatic when 0)."""
