@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
+from drake_coop.math.fast.rotations import quaternion_matrix
 
 __all__ = ["QUANTITIES", "guard_check"]
 
@@ -42,17 +43,7 @@ QUATERNION, RPY, PLANAR = 0, 1, 2
 @kernel
 def _object_pose(x, kind, start, R, p):
     if kind == QUATERNION:
-        w, a, b, c = x[start], x[start + 1], x[start + 2], x[start + 3]
-        s = 1.0 / (w * w + a * a + b * b + c * c)
-        R[0, 0] = 1.0 - 2.0 * s * (b * b + c * c)
-        R[0, 1] = 2.0 * s * (a * b - w * c)
-        R[0, 2] = 2.0 * s * (a * c + w * b)
-        R[1, 0] = 2.0 * s * (a * b + w * c)
-        R[1, 1] = 1.0 - 2.0 * s * (a * a + c * c)
-        R[1, 2] = 2.0 * s * (b * c - w * a)
-        R[2, 0] = 2.0 * s * (a * c - w * b)
-        R[2, 1] = 2.0 * s * (b * c + w * a)
-        R[2, 2] = 1.0 - 2.0 * s * (a * a + b * b)
+        quaternion_matrix(x[start], x[start + 1], x[start + 2], x[start + 3], R)
         p[0], p[1], p[2] = x[start + 4], x[start + 5], x[start + 6]
     elif kind == RPY:
         r, pi, y = x[start], x[start + 1], x[start + 2]

@@ -33,25 +33,12 @@ from drake_coop.math._linalg import PIVOT_RTOL
 from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.linalg import chol_solve, cholesky
 from drake_coop.math.fast.rigid_body import tree_dynamics
+from drake_coop.math.fast.rotations import quaternion_matrix
 
 __all__ = ["arms_object_closed_chain_oscm"]
 
 #: Smallest Cholesky pivot of A + B relative to the largest (as the numpy Lemma 6 fast path).
 PIVOT_RATIO = math.sqrt(PIVOT_RTOL)
-
-
-@kernel
-def _quaternion_matrix(w, x, y, z, R):
-    s = 1.0 / (w * w + x * x + y * y + z * z)
-    R[0, 0] = 1.0 - 2.0 * s * (y * y + z * z)
-    R[0, 1] = 2.0 * s * (x * y - w * z)
-    R[0, 2] = 2.0 * s * (x * z + w * y)
-    R[1, 0] = 2.0 * s * (x * y + w * z)
-    R[1, 1] = 1.0 - 2.0 * s * (x * x + z * z)
-    R[1, 2] = 2.0 * s * (y * z - w * x)
-    R[2, 0] = 2.0 * s * (x * z - w * y)
-    R[2, 1] = 2.0 * s * (y * z + w * x)
-    R[2, 2] = 1.0 - 2.0 * s * (x * x + y * y)
 
 
 @kernel
@@ -92,7 +79,7 @@ def arms_object_closed_chain_oscm(q_arm, q_object, ints, floats, mass, com_O, I_
     A[:, :] = J @ Y
     # object: R_WO, p_cm, I_cm in the world, and its inverse inertia
     R = np.empty((3, 3))
-    _quaternion_matrix(q_object[0], q_object[1], q_object[2], q_object[3], R)
+    quaternion_matrix(q_object[0], q_object[1], q_object[2], q_object[3], R)
     p_cm = q_object[4:7] + R @ com_O
     I_W = R @ I_cm_O @ R.T
     L3 = np.empty((3, 3))

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
+from drake_coop.math.fast.rotations import quaternion_to_rotation
 
 __all__ = ["pack_frame_tree", "pack_tree", "tree_dynamics", "tree_frame_states"]
 
@@ -427,24 +428,7 @@ def _joint_motion(kind, axis, q, v, qi, vi, R_FM, p_FM, w_FM, v_FM):
         v_FM[0], v_FM[1] = v[vi], v[vi + 1]
         w_FM[2] = v[vi + 2]
     elif kind == QUATERNION_FLOATING:
-        w, x, y, z = q[qi], q[qi + 1], q[qi + 2], q[qi + 3]
-        n = np.sqrt(w * w + x * x + y * y + z * z)
-        w, x, y, z = w / n, x / n, y / n, z / n
-        R_FM[0, 0], R_FM[0, 1], R_FM[0, 2] = (
-            1 - 2 * (y * y + z * z),
-            2 * (x * y - w * z),
-            2 * (x * z + w * y),
-        )
-        R_FM[1, 0], R_FM[1, 1], R_FM[1, 2] = (
-            2 * (x * y + w * z),
-            1 - 2 * (x * x + z * z),
-            2 * (y * z - w * x),
-        )
-        R_FM[2, 0], R_FM[2, 1], R_FM[2, 2] = (
-            2 * (x * z - w * y),
-            2 * (y * z + w * x),
-            1 - 2 * (x * x + y * y),
-        )
+        quaternion_to_rotation(q[qi : qi + 4], R_FM)
         for i in range(3):
             p_FM[i] = q[qi + 4 + i]
             w_FM[i] = v[vi + i]

@@ -9,6 +9,7 @@ from drake_coop.math.fast._jit import kernel
 
 __all__ = [
     "SMALL_ANGLE_SIN2",
+    "quaternion_matrix",
     "quaternion_to_rotation",
     "rotation_log",
     "rotation_to_quaternion",
@@ -49,6 +50,21 @@ def rotation_to_quaternion(R, q):
     if q[0] < 0.0:
         for i in range(4):
             q[i] = -q[i]
+
+
+@kernel
+def quaternion_matrix(w, x, y, z, R):
+    """R of the quaternion (w, x, y, z) scaled by 1 / |q|² (any nonzero norm), into ``R``."""
+    s = 1.0 / (w * w + x * x + y * y + z * z)
+    R[0, 0] = 1.0 - 2.0 * s * (y * y + z * z)
+    R[0, 1] = 2.0 * s * (x * y - w * z)
+    R[0, 2] = 2.0 * s * (x * z + w * y)
+    R[1, 0] = 2.0 * s * (x * y + w * z)
+    R[1, 1] = 1.0 - 2.0 * s * (x * x + z * z)
+    R[1, 2] = 2.0 * s * (y * z - w * x)
+    R[2, 0] = 2.0 * s * (x * z - w * y)
+    R[2, 1] = 2.0 * s * (y * z + w * x)
+    R[2, 2] = 1.0 - 2.0 * s * (x * x + y * y)
 
 
 @kernel
