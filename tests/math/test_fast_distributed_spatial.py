@@ -125,3 +125,21 @@ def test_a_non_finite_input_is_named_by_the_compiled_controller(setup):
     dut.get_input_port_desired_contact_wrench().FixValue(ctx, np.zeros(6))
     with pytest.raises(NonFiniteError, match=r"hand_wrench' entry 1 is nan at t = 0\.0000 s"):
         dut.get_output_port_actuation().Eval(ctx)
+
+
+def test_the_packed_parameters_follow_their_named_layouts(setup):
+    """The kernels read the packed parameters by the layout names (HAND_*, PLAN_*), and the
+    packers write them in that layout."""
+    planner, _, law = setup
+    p = fast.planner_params(planner)
+    assert p.size == fast.PLANNER_SIZE
+    assert p[fast.PLAN_MASS] == planner.mass
+    np.testing.assert_array_equal(p[fast.PLAN_R_O : fast.PLAN_R_O + 6], planner.r_O.reshape(-1))
+    np.testing.assert_array_equal(p[fast.PLAN_GRAVITY : fast.PLAN_GRAVITY + 3], planner.gravity)
+    np.testing.assert_array_equal(p[fast.PLAN_K : fast.PLANNER_SIZE], planner._K)
+    h = fast.hand_law_params(law)
+    np.testing.assert_array_equal(
+        h[fast.HAND_STIFFNESS : fast.HAND_STIFFNESS + 6], law.impedance.stiffness
+    )
+    assert h[fast.HAND_NULL_STIFFNESS] == law.null_stiffness
+    np.testing.assert_array_equal(h[fast.HAND_POSTURE :], law.posture)

@@ -17,6 +17,18 @@ from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.rigid_body import tree_dynamics
 
 __all__ = [
+    "ARM_DAMPING",
+    "ARM_FORCE_GAIN",
+    "ARM_MASS",
+    "ARM_PARAMS_SIZE",
+    "ARM_STIFFNESS",
+    "PLAN_CONTACTS",
+    "PLAN_CONTACT_SIZE",
+    "PLAN_INERTIA",
+    "PLAN_KC",
+    "PLAN_MASS",
+    "PLAN_OBJECT_FRAMES",
+    "PLAN_R_O",
     "arm_law_params",
     "arm_step_2dof",
     "arm_tick_from_state",
@@ -25,8 +37,17 @@ __all__ = [
 ]
 
 
+#: :func:`arm_law_params`' layout: where each pair (contact-frame components 0, 1) starts.
+ARM_FORCE_GAIN, ARM_MASS, ARM_DAMPING, ARM_STIFFNESS, ARM_PARAMS_SIZE = 0, 2, 4, 6, 8
+#: :func:`planner_params`' layout: m, I, k_c, the object-frames flag, r¹_O, r²_O (2 each),
+#: then PLAN_CONTACT_SIZE floats per contact (B_x, B_y, K_x, K_y, φ⁰) from PLAN_CONTACTS.
+PLAN_MASS, PLAN_INERTIA, PLAN_KC, PLAN_OBJECT_FRAMES, PLAN_R_O, PLAN_CONTACTS = 0, 1, 2, 3, 4, 8
+PLAN_CONTACT_SIZE = 5
+
+
 def arm_law_params(law) -> np.ndarray:
-    """(k_F, m, b, k) of an ArmImpedanceLaw's two contact-frame components, shape (8,)."""
+    """(k_F, m, b, k) of an ArmImpedanceLaw's two contact-frame components, shape (8,)
+    (layout ``ARM_*``)."""
     imp = law.impedance
     return np.ascontiguousarray(
         np.concatenate([law.force_gains, imp.mass, imp.damping, imp.stiffness])
@@ -43,14 +64,16 @@ def arm_step_2dof(M, c, J, Jdot_v, X, Xdot, F, ref, F_des, delta, params):
     cp, sp = np.cos(ref[6]), np.sin(ref[6])
     fx, fy = F[0], F[1]
     Fc0, Fc1 = cp * fx + sp * fy, -sp * fx + cp * fy
-    dd[0] = params[0] * (F_des[0] - Fc0)
-    dd[1] = params[1] * (F_des[1] - Fc1)
+    dd[0] = params[ARM_FORCE_GAIN] * (F_des[0] - Fc0)
+    dd[1] = params[ARM_FORCE_GAIN + 1] * (F_des[1] - Fc1)
     ex, ey = X[0] - ref[0], X[1] - ref[1]
     vx, vy = Xdot[0] - ref[2], Xdot[1] - ref[3]
     e0, e1 = cp * ex + sp * ey - delta[0], -sp * ex + cp * ey - delta[1]
     ed0, ed1 = cp * vx + sp * vy - dd[0], -sp * vx + cp * vy - dd[1]
-    u0 = (params[4] * ed0 + params[6] * e0 + Fc0) / params[2]
-    u1 = (params[5] * ed1 + params[7] * e1 + Fc1) / params[3]
+    u0 = (params[ARM_DAMPING] * ed0 + params[ARM_STIFFNESS] * e0 + Fc0) / params[ARM_MASS]
+    u1 = (params[ARM_DAMPING + 1] * ed1 + params[ARM_STIFFNESS + 1] * e1 + Fc1) / params[
+        ARM_MASS + 1
+    ]
     ax = ref[4] - (cp * u0 - sp * u1)
     ay = ref[5] - (sp * u0 + cp * u1)
     det = m00 * m11 - m01 * m01
@@ -92,7 +115,7 @@ def arm_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params)
 def planner_params(planner) -> np.ndarray:
     """The float parameters of a two-contact DistributedReferencePlanner for
     :func:`plan_two_contacts`: (m, I, k_c, object-frames flag, r¹_O, r²_O, then per contact
-    B_x, B_y, K_x, K_y, φ⁰), shape (18,)."""
+    B_x, B_y, K_x, K_y, φ⁰), shape (18,) (layout ``PLAN_*``)."""
     if planner.n != 2:
         raise ValueError(f"planner_params: expected two contacts, got {planner.n}")
     head = [
@@ -121,11 +144,12 @@ def plan_two_contacts(x_des, eta, F_ext, x_plus, params):
     x, y, th = x_des[0], x_des[1], x_des[2]
     xd, yd, thd = x_des[3], x_des[4], x_des[5]
     xdd, ydd, thdd = x_des[6], x_des[7], x_des[8]
-    mass, inertia, kc, object_frames = params[0], params[1], params[2], params[3] != 0.0
+    mass, inertia, kc = params[PLAN_MASS], params[PLAN_INERTIA], params[PLAN_KC]
+    object_frames = params[PLAN_OBJECT_FRAMES] != 0.0
     ct, st = np.cos(th), np.sin(th)
     r = np.empty((2, 2))
     for i in range(2):
-        a, b = params[4 + 2 * i], params[5 + 2 * i]
+        a, b = params[PLAN_R_O + 2 * i], params[PLAN_R_O + 1 + 2 * i]
         r[i, 0] = ct * a - st * b
         r[i, 1] = st * a + ct * b
     # W♯ b in closed form (see DistributedReferencePlanner._plan_float)
@@ -148,7 +172,7 @@ def plan_two_contacts(x_des, eta, F_ext, x_plus, params):
     phis = np.empty(2)
     for i in range(2):
         fx, fy = F_base[i, 0], F_base[i, 1]
-        o = 8 + 5 * i
+        o = PLAN_CONTACTS + PLAN_CONTACT_SIZE * i
         bx, by, kx, ky, phi0 = params[o], params[o + 1], params[o + 2], params[o + 3], params[o + 4]
         phi = th + phi0 if object_frames else np.arctan2(-fx, fy)
         c, s_ = np.cos(phi), np.sin(phi)

@@ -22,6 +22,22 @@ from drake_coop.math.fast.rigid_body import tree_dynamics
 from drake_coop.math.fast.rotations import rotation_log, rpy_rotation
 
 __all__ = [
+    "HAND_DAMPING",
+    "HAND_FORCE_GAIN",
+    "HAND_MASS",
+    "HAND_NULL_DAMPING",
+    "HAND_NULL_STIFFNESS",
+    "HAND_POSTURE",
+    "HAND_STIFFNESS",
+    "PLANNER_SIZE",
+    "PLAN_B",
+    "PLAN_COMPLIANCE",
+    "PLAN_GRAVITY",
+    "PLAN_INERTIA",
+    "PLAN_K",
+    "PLAN_MASS",
+    "PLAN_R_O",
+    "PLAN_R_OG",
     "hand_law_params",
     "hand_tick_from_state",
     "plan_two_hands",
@@ -32,9 +48,19 @@ __all__ = [
 SMALL_ANGLE2 = 1e-12
 
 
+#: :func:`hand_law_params`' layout: where each 6-vector (per hand-frame component) starts, the
+#: null-space damping and stiffness, and the posture q_n (n entries) from HAND_POSTURE.
+HAND_MASS, HAND_DAMPING, HAND_STIFFNESS, HAND_FORCE_GAIN = 0, 6, 12, 18
+HAND_NULL_DAMPING, HAND_NULL_STIFFNESS, HAND_POSTURE = 24, 25, 26
+#: :func:`planner_params`' layout: r_O (2 x 3), R_OG (2 x 9), m, I (9), g (3), the contact
+#: compliance (6), B (12), K (12); PLANNER_SIZE floats in all.
+PLAN_R_O, PLAN_R_OG, PLAN_MASS, PLAN_INERTIA, PLAN_GRAVITY = 0, 6, 24, 25, 34
+PLAN_COMPLIANCE, PLAN_B, PLAN_K, PLANNER_SIZE = 37, 43, 55, 67
+
+
 def hand_law_params(law) -> np.ndarray:
     """(m, b, k, k_F per component, D, K_n, then the posture q_n) of a SpatialArmImpedanceLaw,
-    for :func:`hand_tick_from_state`, shape (26 + n,)."""
+    for :func:`hand_tick_from_state`, shape (26 + n,) (layout ``HAND_*``)."""
     imp = law.impedance
     posture = law.posture if law.posture is not None else np.zeros(0)
     return np.ascontiguousarray(
@@ -100,8 +126,11 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
     M, c, p, R, J, Jdv = tree_dynamics(q, v, tree_ints, tree_floats)
     tau = np.zeros(n)
     dd = np.zeros(6)
-    m_, b_, k_, kf = params[0:6], params[6:12], params[12:18], params[18:24]
-    null_d, null_k = params[24], params[25]
+    m_ = params[HAND_MASS : HAND_MASS + 6]
+    b_ = params[HAND_DAMPING : HAND_DAMPING + 6]
+    k_ = params[HAND_STIFFNESS : HAND_STIFFNESS + 6]
+    kf = params[HAND_FORCE_GAIN : HAND_FORCE_GAIN + 6]
+    null_d, null_k = params[HAND_NULL_DAMPING], params[HAND_NULL_STIFFNESS]
     R_r = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
@@ -154,7 +183,7 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
         for i in range(n):
             tau0[i] = -null_d * v[i]
             if null_k != 0.0:
-                tau0[i] -= null_k * (q[i] - params[26 + i])
+                tau0[i] -= null_k * (q[i] - params[HAND_POSTURE + i])
         z = mtv(X, tau0)
         w = np.empty((6, 1))
         for i in range(6):
@@ -173,7 +202,8 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
 
 def planner_params(planner) -> np.ndarray:
     """The float parameters of a SpatialReferencePlanner for :func:`plan_two_hands`: r_O (2×3),
-    R_OG (2×9), m, I° (9), g (3), compliance (6), B (12), K (12), shape (65,)."""
+    R_OG (2×9), m, I° (9), g (3), compliance (6), B (12), K (12), shape (67,) (layout
+    ``PLAN_*``)."""
     return np.ascontiguousarray(
         np.concatenate(
             [
@@ -203,14 +233,14 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     refs = np.zeros((2, 24))
     F_cs = np.zeros((2, 6))
     rates = np.zeros(12)
-    r_O = params[0:6].reshape((2, 3))
-    R_OG = params[6:24].reshape((2, 3, 3))
-    mass = params[24]
-    I_b = params[25:34].reshape((3, 3))
-    g = params[34:37]
-    compliance = params[37:43]
-    B = params[43:55]
-    K = params[55:67]
+    r_O = params[PLAN_R_O : PLAN_R_O + 6].reshape((2, 3))
+    R_OG = params[PLAN_R_OG : PLAN_R_OG + 18].reshape((2, 3, 3))
+    mass = params[PLAN_MASS]
+    I_b = params[PLAN_INERTIA : PLAN_INERTIA + 9].reshape((3, 3))
+    g = params[PLAN_GRAVITY : PLAN_GRAVITY + 3]
+    compliance = params[PLAN_COMPLIANCE : PLAN_COMPLIANCE + 6]
+    B = params[PLAN_B : PLAN_B + 12]
+    K = params[PLAN_K : PLAN_K + 12]
     # object motion (rpy rates → ω, α; math.pose.rpy_rates_to_angular)
     R_o = np.empty((3, 3))
     rpy_rotation(x_des[3], x_des[4], x_des[5], R_o)
