@@ -256,10 +256,12 @@ class RunGuard(LeafSystem):
         default ``reference``); nothing without the check."""
         if self._f_bound is None:
             return
+        from drake_coop.math.fast import guard as fg
+
         widest = float(reference if bound_reference is None else bound_reference)
         self._f_bound = self._limits.internal_force_bound(widest)
-        self._floats[3] = self._f_bound
-        self._floats[4] = float(reference)
+        self._floats[fg.GF_INTERNAL_BOUND] = self._f_bound
+        self._floats[fg.GF_REFERENCE] = float(reference)
 
     def check(self, root_context):
         """Runs the check on a simulator's root context (for ``set_monitor``): EventStatus."""
@@ -325,7 +327,7 @@ class RunGuard(LeafSystem):
         from drake_coop.math.fast import guard as fg
 
         R, p = np.empty((3, 3)), np.empty(3)
-        fg._object_pose(x, int(self._ints[0]), int(self._ints[1]), R, p)
+        fg._object_pose(x, int(self._ints[fg.GI_KIND]), int(self._ints[fg.GI_START]), R, p)
         return p
 
     def _stop(self, context, code, value, bound, index):

@@ -61,6 +61,16 @@ def _object_pose(x, kind, start, R, p):
         p[0], p[1], p[2] = x[start], x[start + 1], 0.0
 
 
+#: :func:`guard_check`'s integer layout: the object joint's kind and position start, the number
+#: of contacts, the internal-force check on/off, then per contact (rows, point flag) from
+#: GI_CONTACTS.
+GI_KIND, GI_START, GI_COUNT, GI_INTERNAL, GI_CONTACTS = 0, 1, 2, 3, 4
+#: Its float layout: the bounds and the internal-force reference and scale, then per contact
+#: p_OC (3) and n_OC (3) from GF_CONTACTS.
+GF_MAX_FORCE, GF_MAX_TORQUE, GF_MAX_PULL, GF_INTERNAL_BOUND = 0, 1, 2, 3
+GF_REFERENCE, GF_SCALE, GF_MAX_EXCURSION, GF_CONTACTS = 4, 5, 6, 7
+
+
 @kernel
 def guard_check(x, f, p_des, ints, floats, peaks):
     """(code, value, bound, index): the first violation (code 0: none); updates ``peaks`` (8,)
@@ -81,17 +91,18 @@ def guard_check(x, f, p_des, ints, floats, peaks):
     for i in range(f.shape[0]):
         if not np.isfinite(f[i]):
             return 2, np.nan, np.nan, i
-    kind, start, k, with_internal = ints[0], ints[1], ints[2], ints[3]
-    f_max, t_max, pull_max = floats[0], floats[1], floats[2]
-    e_bound, f_ref, scale, d_max = floats[3], floats[4], floats[5], floats[6]
+    kind, start, k, with_internal = ints[GI_KIND], ints[GI_START], ints[GI_COUNT], ints[GI_INTERNAL]
+    f_max, t_max, pull_max = floats[GF_MAX_FORCE], floats[GF_MAX_TORQUE], floats[GF_MAX_PULL]
+    e_bound, f_ref = floats[GF_INTERNAL_BOUND], floats[GF_REFERENCE]
+    scale, d_max = floats[GF_SCALE], floats[GF_MAX_EXCURSION]
     R = np.empty((3, 3))
     p = np.empty(3)
     _object_pose(x, kind, start, R, p)
     pts = np.empty((k, 3))
     row = 0
     for i in range(k):
-        rows, point = ints[4 + 2 * i], ints[5 + 2 * i]
-        o = 7 + 6 * i
+        rows, point = ints[GI_CONTACTS + 2 * i], ints[GI_CONTACTS + 1 + 2 * i]
+        o = GF_CONTACTS + 6 * i
         for a in range(3):
             pts[i, a] = (
                 p[a] + R[a, 0] * floats[o] + R[a, 1] * floats[o + 1] + R[a, 2] * floats[o + 2]
@@ -118,7 +129,7 @@ def guard_check(x, f, p_des, ints, floats, peaks):
     if with_internal and k == 2:
         d0, d1, d2 = pts[1, 0] - pts[0, 0], pts[1, 1] - pts[0, 1], pts[1, 2] - pts[0, 2]
         dn = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        r2 = ints[4]
+        r2 = ints[GI_CONTACTS]  # the first contact's rows: where the second one's start
         s = 0.0
         if dn > 0.0:
             s = (
