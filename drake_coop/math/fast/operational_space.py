@@ -32,7 +32,7 @@ import numpy as np
 from drake_coop.math._linalg import PIVOT_RTOL
 from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.linalg import chol_solve, cholesky
-from drake_coop.math.fast.rigid_body import tree_dynamics
+from drake_coop.math.fast.rigid_body import TREE_BODIES, TREE_K, TREE_NB, tree_dynamics
 from drake_coop.math.fast.rotations import quaternion_matrix
 
 __all__ = ["arms_object_closed_chain_oscm"]
@@ -44,8 +44,8 @@ PIVOT_RATIO = math.sqrt(PIVOT_RTOL)
 @kernel
 def _is_hand(ints, i):
     """Whether contact frame i of a packed tree has 6 rows (frame_rows of pack_tree)."""
-    nb, k = ints[0], ints[1]
-    return ints[2 + 3 * nb + k + i] == 6
+    nb, k = ints[TREE_NB], ints[TREE_K]
+    return ints[TREE_BODIES + 3 * nb + k + i] == 6
 
 
 @kernel

@@ -27,7 +27,15 @@ import numpy as np
 from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.rotations import quaternion_to_rotation
 
-__all__ = ["pack_frame_tree", "pack_tree", "tree_dynamics", "tree_frame_states"]
+__all__ = [
+    "TREE_BODIES",
+    "TREE_K",
+    "TREE_NB",
+    "pack_frame_tree",
+    "pack_tree",
+    "tree_dynamics",
+    "tree_frame_states",
+]
 
 
 @kernel
@@ -82,6 +90,11 @@ def _add_w_cross_w_cross(out, w, r):
     out[2] += w[0] * t1 - w[1] * t0
 
 
+#: The packed trees' integer header (:func:`pack_tree`, :func:`pack_frame_tree`): the number of
+#: bodies and of frames, then the per-body arrays from TREE_BODIES.
+TREE_NB, TREE_K, TREE_BODIES = 0, 1, 2
+
+
 def pack_tree(
     parent,
     R_PF,
@@ -117,8 +130,8 @@ def pack_tree(
 def tree_dynamics(q, v, ints, floats):
     """(M, c, p, R, J, J̇q̇) of the tree at (q, q̇) (see the module docstring), from the packed
     description of :func:`pack_tree`."""
-    nb, k = ints[0], ints[1]
-    o = 2
+    nb, k = ints[TREE_NB], ints[TREE_K]
+    o = TREE_BODIES
     parent = ints[o : o + nb]
     revolute = ints[o + nb : o + 2 * nb]
     index = ints[o + 2 * nb : o + 3 * nb]
@@ -456,12 +469,13 @@ def tree_frame_states(q, v, ints, floats):
     Returns:
         p (k, 3) [m], R (k, 3, 3), v (k, 3) [m/s], ω (k, 3) [rad/s] of the frames, in the world.
     """
-    nb, k = ints[0], ints[1]
-    parent = ints[2 : 2 + nb]
-    kind = ints[2 + nb : 2 + 2 * nb]
-    qstart = ints[2 + 2 * nb : 2 + 3 * nb]
-    vstart = ints[2 + 3 * nb : 2 + 4 * nb]
-    frame_body = ints[2 + 4 * nb : 2 + 4 * nb + k]
+    nb, k = ints[TREE_NB], ints[TREE_K]
+    o = TREE_BODIES
+    parent = ints[o : o + nb]
+    kind = ints[o + nb : o + 2 * nb]
+    qstart = ints[o + 2 * nb : o + 3 * nb]
+    vstart = ints[o + 3 * nb : o + 4 * nb]
+    frame_body = ints[o + 4 * nb : o + 4 * nb + k]
     f = 0
     R_PF = floats[f : f + 9 * nb].reshape((nb, 3, 3))
     f += 9 * nb
