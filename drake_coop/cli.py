@@ -212,14 +212,19 @@ def cmd_replay(args) -> int:
 
         check_meshcat_port(args.meshcat_port)
     scenario = load_scenario(args.scenario)
+    out = None
+    if not args.no_meshcat:
+        from drake_coop.runner.output import check_output
+
+        out = _out(args, f"{_safe(scenario.name)}_replay")
+        check_output(out)  # before any work: a folder of the user's files is refused
     result = replay_controller(scenario, args.log)
     worst = result["max_abs_torque_difference_Nm"]
     print(
         f"replayed {result['ticks']} ticks, {result['commands_compared']} commands compared: "
         f"largest torque difference {worst:.3g} N·m"
     )
-    if not args.no_meshcat:
-        out = _out(args, f"{_safe(scenario.name)}_replay")
+    if out is not None:
         view = view_log(scenario, args.log, out, meshcat_port=args.meshcat_port)
         print(f"session view ({view['frames']} frames, {view['duration_s']:.2f} s): {view['html']}")
     if worst > REPLAY_TOL_NM:

@@ -143,6 +143,12 @@ def test_a_recorded_session_is_shown_in_meshcat(tmp_path, capsys):
     # 300 ticks at the scenario's 30 frames/s replay: one frame per 1/30 s from t = 0
     assert "session view (9 frames, 0.30 s)" in text
     assert (out / "replay.html").stat().st_size > 100_000  # its pixels: tests/cli/test_browser.py
+    # a folder of the user's own files is refused, and nothing in it is touched
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "replay.html").write_text("my notes")
+    code = main(["replay", str(log), SCENARIO, "--out", str(mine), "--meshcat-port", "0"])
+    assert code == 2 and (mine / "replay.html").read_text() == "my notes"
 
 
 #: A torque-rate limit the humanoid transport exceeds in its first 0.2 s [N·m/s] (up to 10

@@ -204,6 +204,8 @@ def view_log(scenario, path, out_dir, *, meshcat_port=None, frame_rate=None) -> 
     hands hold it (:func:`object_pose_from_grasps`; the object's pose is not on the bus) and
     each contact's force arrow from its ``<CONTACT>_FT`` message at the robot frame holding it,
     as a Meshcat recording written to ``out_dir/replay.html`` (open it in a browser, offline).
+    ``out_dir`` follows the run folders' rules (:mod:`drake_coop.runner.output`: an empty
+    folder or one drake-coop wrote, replaced whole; a folder of the user's files is refused).
     Returns {"frames", "duration_s", "html"}."""
     import pathlib
 
@@ -211,7 +213,14 @@ def view_log(scenario, path, out_dir, *, meshcat_port=None, frame_rate=None) -> 
 
     from drake_coop import viz
     from drake_coop.plant.shorthands import add_world
+    from drake_coop.runner.output import (
+        check_output,
+        commit_output,
+        discard_output,
+        prepare_output,
+    )
 
+    check_output(out_dir)
     builder = DiagramBuilder()
     h = add_world(builder, scenario)
     session = read_log(h, path)
@@ -254,10 +263,13 @@ def view_log(scenario, path, out_dir, *, meshcat_port=None, frame_rate=None) -> 
         frames += 1
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    html = out / "replay.html"
-    html.write_text(meshcat.StaticHtml())
+    tmp = prepare_output(out_dir)
+    try:
+        (tmp / "replay.html").write_text(meshcat.StaticHtml())
+        commit_output(tmp, out_dir)
+    finally:
+        discard_output(tmp)
+    html = pathlib.Path(out_dir) / "replay.html"
     return {"frames": frames, "duration_s": times[-1] * 1e-6 - t0, "html": str(html)}
 
 
