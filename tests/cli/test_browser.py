@@ -2,6 +2,7 @@
 are visible (pixel colours), not only that the file exists."""
 
 import os
+import pathlib
 import shutil
 import subprocess
 
@@ -91,8 +92,10 @@ def test_a_recorded_lcm_session_shows_arms_object_and_force_arrows(tmp_path):
     scenario = with_duration(load_scenario("abdallah_position_only"), 0.2)
     log = tmp_path / "session.lcmlog"
     run_over_lcm(scenario, "memq://", record=log)
-    view_log(scenario, log, tmp_path, meshcat_port=0)
-    img = _screenshot(exe, tmp_path)
+    view = view_log(scenario, log, tmp_path / "view", meshcat_port=0)
+    html = pathlib.Path(view["html"])
+    assert html.stat().st_size > 100_000
+    img = _screenshot(exe, tmp_path, url=html.as_uri())
     counts = {k: int(np.count_nonzero(m)) for k, m in _classify(img).items()}
     for k, n in MIN_PIXELS.items():
         assert counts[k] >= n, f"{k}: {counts[k]} pixels (expected >= {n}); all counts {counts}"
