@@ -3,15 +3,15 @@ before its command is published, and by :func:`~drake_coop.runner.lcm_record.rep
 the same way:
 
 * a **torque-rate limit**: each joint's torque changes by at most
-  ``safety.command_torque_rate_max`` [N·m/s] × the control period per tick (Franka's
-  documented limit is 1000 N·m/s; its driver refuses a faster change). The first command is
+  ``safety.command_torque_rate_max`` [N·m/s] × the control period per tick (Franka's documented
+  torque-rate limit is 1000 N·m/s: libfranka clips a faster change or stops). The first command is
   not limited (the robot holds zero torque until it comes). A limited tick is counted in the
-  controller's metrics (``lcm.torque_rate_limited_ticks``), not a stop. Off by default:
-  measured over memq, abdallah_position_only changes a torque by up to 32.7 N·m in one 1 ms
-  tick at the start (23 of its first 50 ticks above 1000 N·m/s; 330 N·m/s at most after),
-  abdallah_full_pose 17.1 N·m, panda_position_only 26.8 N·m, while the distributed
-  szewczyk_humanoid_transport stays under 10 N·m/s; limited to 1000 N·m/s the first two and
-  panda_position_only end in a run-guard stop (internal force error > 40 N) within 35 ms.
+  controller's metrics (``lcm.torque_rate_limited_ticks``), not a stop. Off by default: measured
+  over memq, abdallah_position_only changes a torque by up to 32.7 N·m in one 1 ms tick at the
+  start (23 of its first 50 ticks above 1000 N·m/s; 330 N·m/s at most after), abdallah_full_pose
+  17.1 N·m, panda_position_only 26.8 N·m, while the distributed szewczyk_humanoid_transport stays
+  under 10 N·m/s; limited to 1000 N·m/s the first two and panda_position_only end in a run-guard
+  stop (internal force error > 40 N) within 35 ms.
 * a **joint-limit margin**: a measured joint position within
   ``safety.command_joint_limit_margin_deg`` of the joint's position limit (the world model's,
   finite limits only) stops the controller before its tick (:class:`JointLimitStop`, one

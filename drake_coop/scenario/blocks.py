@@ -282,7 +282,7 @@ class SafetyConfig:
         consistency_start_s: when it starts counting, after the grasp settles [s] (from the
             start, or from a live session's reset).
         command_torque_rate_max: over LCM, the controller side limits each joint's torque
-            change to this rate [N·m/s] per tick (Franka's driver refuses more than 1000
+            change to this rate [N·m/s] per tick (libfranka's torque-rate limit is 1000
             N·m/s); 0 = off, the default: the shipped object-impedance scenarios' first ~25
             ticks need up to 3·10⁴ N·m/s, and limited to 1000 their run guard stops them
             (:mod:`drake_coop.runner.command_limits`).
