@@ -20,33 +20,9 @@ import numpy as np
 from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.linalg import mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_frame_states
+from drake_coop.math.fast.rotations import rotation_to_quaternion
 
 __all__ = ["bushing_forces_from_state"]
-
-
-@kernel
-def _quat_wpos(R, out):
-    # unit quaternion (w, x, y, z) with w >= 0 of a rotation matrix (Shepperd)
-    m00, m01, m02 = R[0, 0], R[0, 1], R[0, 2]
-    m10, m11, m12 = R[1, 0], R[1, 1], R[1, 2]
-    m20, m21, m22 = R[2, 0], R[2, 1], R[2, 2]
-    tr = m00 + m11 + m22
-    if tr >= m00 and tr >= m11 and tr >= m22:
-        s = 2.0 * np.sqrt(1.0 + tr)
-        out[0], out[1], out[2], out[3] = 0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s
-    elif m00 >= m11 and m00 >= m22:
-        s = 2.0 * np.sqrt(1.0 + m00 - m11 - m22)
-        out[0], out[1], out[2], out[3] = (m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s
-    elif m11 >= m22:
-        s = 2.0 * np.sqrt(1.0 + m11 - m00 - m22)
-        out[0], out[1], out[2], out[3] = (m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s
-    else:
-        s = 2.0 * np.sqrt(1.0 + m22 - m00 - m11)
-        out[0], out[1], out[2], out[3] = (m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s
-    n = np.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3])
-    sign = 1.0 if out[0] >= 0.0 else -1.0
-    for i in range(4):
-        out[i] *= sign / n
 
 
 @kernel
@@ -64,8 +40,10 @@ def _bushing_on_C(
     wxd[1] = w_WA[2] * dp[0] - w_WA[0] * dp[2]
     wxd[2] = w_WA[0] * dp[1] - w_WA[1] * dp[0]
     v_ACo_A = mtv(R_WA, v_WC - v_WA - wxd)
+    # unit quaternion of R_AC, w >= 0 (renormalised: R_AC is a product of rounded rotations)
     qa = np.empty(4)
-    _quat_wpos(R_AC, qa)
+    rotation_to_quaternion(R_AC, qa)
+    qa *= 1.0 / np.sqrt(qa[0] * qa[0] + qa[1] * qa[1] + qa[2] * qa[2] + qa[3] * qa[3])
     # R_AB: the half angle-axis rotation
     e0 = np.sqrt(0.5 * (qa[0] + 1.0))
     h = 1.0 / (2.0 * e0)

@@ -90,6 +90,46 @@ def _add_w_cross_w_cross(out, w, r):
     out[2] += w[0] * t1 - w[1] * t0
 
 
+@kernel
+def _joint_frame(b, P, R_PF, p_PF, R_WB, p_WB, v_B, w_B, R_WF, p_WF, v_F, d):
+    """Frame F of body b's joint in the world (F is fixed on the parent P, or on the world).
+
+    Sets X_WF (R_WF, p_WF), v_F = v_P + ω_P × d and ω_B ← ω_P (the joint's own rate is added by
+    the caller); d = R_WP p_PF, zero at the root (P = −1).
+    """
+    if P >= 0:
+        _mm(R_WB[P], R_PF[b], R_WF)
+        _mv(R_WB[P], p_PF[b], d)
+        for i in range(3):
+            p_WF[i] = p_WB[P, i] + d[i]
+            v_F[i] = v_B[P, i]
+            w_B[b, i] = w_B[P, i]
+        _add_w_cross(v_F, w_B[P], d)
+    else:
+        for i in range(3):
+            for j in range(3):
+                R_WF[i, j] = R_PF[b, i, j]
+            p_WF[i] = p_PF[b, i]
+            v_F[i] = 0.0
+            w_B[b, i] = 0.0
+            d[i] = 0.0
+
+
+@kernel
+def _place_body(b, R_WM, R_MB, p_MB, p_WF, v_F, R_WB, p_WB, v_B, w_B, rb):
+    """Body b's origin from its joint's frame M: X_WB = X_WM X_MB, v_B = v_F + ω_B × rb.
+
+    rb = R_WM p_MB = p_B − p_F (M and F share their origin for the joints modelled here, the
+    joint's own translation being in p_WF already); ω_B must be final.
+    """
+    _mm(R_WM, R_MB[b], R_WB[b])
+    _mv(R_WM, p_MB[b], rb)
+    for i in range(3):
+        p_WB[b, i] = p_WF[i] + rb[i]
+        v_B[b, i] = v_F[i]
+    _add_w_cross(v_B[b], w_B[b], rb)
+
+
 #: The packed trees' integer header (:func:`pack_tree`, :func:`pack_frame_tree`): the number of
 #: bodies and of frames, then the per-body arrays from TREE_BODIES.
 TREE_NB, TREE_K, TREE_BODIES = 0, 1, 2
@@ -244,31 +284,20 @@ def _tree_dynamics(
     d = np.empty(3)
     for b in range(nb):
         P = parent[b]
+        _joint_frame(b, P, R_PF, p_PF, R_WB, p_WB, v_B, w_B, R_WF, p_WF, v_F, d)
         if P >= 0:
-            _mm(R_WB[P], R_PF[b], R_WF)
-            _mv(R_WB[P], p_PF[b], d)
+            # F is fixed on P: a_F = a_P + α_P × d + ω_P × (ω_P × d)
             for k in range(3):
-                p_WF[k] = p_WB[P, k] + d[k]
-                v_F[k] = v_B[P, k]
                 a_F[k] = a_B[P, k]
-            # F is fixed on P: v_F = v_P + ω_P × d, a_F = a_P + α_P × d + ω_P × (ω_P × d)
-            _add_w_cross(v_F, w_B[P], d)
+                al_B[b, k] = al_B[P, k]
             _add_w_cross(a_F, al_B[P], d)
             _add_w_cross_w_cross(a_F, w_B[P], d)
-            for k in range(3):
-                w_B[b, k] = w_B[P, k]
-                al_B[b, k] = al_B[P, k]
             nd = ndof[P]
             for jj in range(nd):
                 dofs[b, jj] = dofs[P, jj]
         else:
             for i in range(3):
-                for j in range(3):
-                    R_WF[i, j] = R_PF[b, i, j]
-                p_WF[i] = p_PF[b, i]
-                v_F[i] = 0.0
                 a_F[i] = 0.0
-                w_B[b, i] = 0.0
                 al_B[b, i] = 0.0
             nd = 0
         qd = 0.0
@@ -292,14 +321,9 @@ def _tree_dynamics(
                 for j in range(3):
                     R_WM[i, j] = R_WF[i, j]
         ndof[b] = nd
-        _mm(R_WM, R_MB[b], R_WB[b])
-        _mv(R_WM, p_MB[b], tmp)
+        _place_body(b, R_WM, R_MB, p_MB, p_WF, v_F, R_WB, p_WB, v_B, w_B, rb)
         for k in range(3):
-            p_WB[b, k] = p_WF[k] + tmp[k]
-            rb[k] = p_WB[b, k] - p_WF[k]
-            v_B[b, k] = v_F[k]
             a_B[b, k] = a_F[k]
-        _add_w_cross(v_B[b], w_B[b], rb)
         _add_w_cross(a_B[b], al_B[b], rb)
         _add_w_cross_w_cross(a_B[b], w_B[b], rb)
         # Jacobian: the parent's columns shifted to this origin, plus this joint's column
@@ -507,21 +531,7 @@ def tree_frame_states(q, v, ints, floats):
     rb = np.empty(3)
     for b in range(nb):
         P = parent[b]
-        if P >= 0:
-            _mm(R_WB[P], R_PF[b], R_WF)
-            _mv(R_WB[P], p_PF[b], d)
-            for i in range(3):
-                p_WF[i] = p_WB[P, i] + d[i]
-                v_F[i] = v_B[P, i]
-                w_B[b, i] = w_B[P, i]
-            _add_w_cross(v_F, w_B[P], d)
-        else:
-            for i in range(3):
-                for j in range(3):
-                    R_WF[i, j] = R_PF[b, i, j]
-                p_WF[i] = p_PF[b, i]
-                v_F[i] = 0.0
-                w_B[b, i] = 0.0
+        _joint_frame(b, P, R_PF, p_PF, R_WB, p_WB, v_B, w_B, R_WF, p_WF, v_F, d)
         _joint_motion(kind[b], axis[b], q, v, qstart[b], vstart[b], R_FM, p_FM, w_FM, v_FM)
         _mm(R_WF, R_FM, R_WM)
         # M's origin and velocity: p_WM = p_WF + R_WF p_FM; ω_M = ω_F + R_WF w_FM;
@@ -535,12 +545,7 @@ def tree_frame_states(q, v, ints, floats):
         for i in range(3):
             p_WF[i] += d[i]
             w_B[b, i] += tmp[i]
-        _mm(R_WM, R_MB[b], R_WB[b])
-        _mv(R_WM, p_MB[b], rb)
-        for i in range(3):
-            p_WB[b, i] = p_WF[i] + rb[i]
-            v_B[b, i] = v_F[i]
-        _add_w_cross(v_B[b], w_B[b], rb)
+        _place_body(b, R_WM, R_MB, p_MB, p_WF, v_F, R_WB, p_WB, v_B, w_B, rb)
     p = np.empty((k, 3))
     R = np.empty((k, 3, 3))
     vf = np.empty((k, 3))
