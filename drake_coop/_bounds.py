@@ -30,10 +30,9 @@ cannot be meant. Pure Python, no Drake.
 from __future__ import annotations
 
 import dataclasses as dc
-import math
 import re
 
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 
 __all__ = ["MAX_EVENTS", "MAX_GAIN", "MAX_LOG_SAMPLES", "check_bounds"]
 
@@ -106,8 +105,8 @@ def _numbers(obj, path, field=""):
 
 
 def _check(key: str, name: str, v, duration: float) -> None:
-    if isinstance(v, float) and not math.isfinite(v):
-        raise ConfigError(f"{key}: expected a finite number, got {v!r}")
+    if isinstance(v, float):
+        check_finite(key, v, None)
     if name == "seed":
         if not (isinstance(v, int) and 0 <= v < 2**32):
             raise ConfigError(f"{key}: expected an integer seed in 0..2**32-1, got {v!r}")

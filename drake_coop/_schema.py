@@ -3,10 +3,9 @@ reads a mapping into a dataclass, unknown keys, wrong types and non-finite numbe
 with the dotted key, and numbers are made floats where the schema says float."""
 
 import dataclasses as dc
-import math
 import typing
 
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 
 __all__ = ["normalize_schema"]
 
@@ -61,9 +60,7 @@ def normalize_schema(data, schema, key: str):
                 raise ConfigError(f"{key}: expected a number, got str ({data!r})") from None
         elif isinstance(data, bool) or not isinstance(data, (int, float)):
             raise ConfigError(f"{key}: expected a number, got {type(data).__name__} ({data!r})")
-        if not math.isfinite(value):
-            raise ConfigError(f"{key}: expected a finite number, got {value!r}")
-        return float(value)
+        return float(check_finite(key, value, None))
     if schema is int:
         if isinstance(data, bool) or not isinstance(data, int):
             raise ConfigError(f"{key}: expected an integer, got {type(data).__name__} ({data!r})")

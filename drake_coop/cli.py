@@ -364,10 +364,10 @@ def cmd_analyze(args) -> int:
     from drake_coop.analysis.analyze import analyze
     from drake_coop.scenario import load_scenario
 
-    if args.settle is not None and not (np.isfinite(args.settle) and args.settle >= 0.0):
-        from drake_coop.errors import ConfigError
+    if args.settle is not None:
+        from drake_coop.errors import check_finite
 
-        raise ConfigError(f"--settle: expected a finite time >= 0 [s], got {args.settle!r}")
+        check_finite("--settle", args.settle, unit="s")
     scenario = load_scenario(args.scenario)
     out = _out(args, f"{_safe(scenario.name)}_analysis")
     from drake_coop.analysis.analyze import is_discrete_world

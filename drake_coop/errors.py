@@ -234,18 +234,30 @@ def exit_code(err: BaseException) -> int:
     return EXIT_CODES["internal_error"]
 
 
-def check_finite(key: str, value, low: float = 0.0, *, strict: bool = False, unit: str = ""):
-    """``value`` if it is a finite number ≥ ``low`` (> ``low`` when ``strict``), else
-    ConfigError with the one message every range check gives: ``<key>: expected a finite value
-    >= <low> [<unit>], got <value>`` (``key`` names the file's key or the argument)."""
+def check_finite(
+    key: str,
+    value,
+    low: float | None = 0.0,
+    *,
+    strict: bool = False,
+    unit: str = "",
+    error: type[DrakeCoopError] = ConfigError,
+):
+    """``value`` if it is a finite number ≥ ``low`` (> ``low`` when ``strict``; any finite
+    number when ``low`` is None), else ``error`` (ConfigError by default) with the one message
+    every range check gives: ``<key>: expected a finite value >= <low> [<unit>], got <value>``,
+    or ``<key>: expected a finite number, got <value>`` without a bound (``key`` names the
+    file's key or the argument)."""
     import math
 
-    ok = isinstance(value, (int, float)) and math.isfinite(value)
-    if ok and not (value > low if strict else value >= low):
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok and low is not None and not (value > low if strict else value >= low):
         ok = False
     if not ok:
         where = f" [{unit}]" if unit else ""
-        raise ConfigError(
+        if low is None:
+            raise error(f"{key}: expected a finite number{where}, got {value!r}")
+        raise error(
             f"{key}: expected a finite value {'>' if strict else '>='} {low:g}{where}, "
             f"got {value!r}"
         )

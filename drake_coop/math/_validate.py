@@ -21,6 +21,7 @@ from drake_coop.errors import (
     NonFiniteError,
     NotPositiveDefiniteError,
     ShapeError,
+    check_finite,
 )
 
 #: Tolerance for symmetry checks of gain matrices, relative to their largest entry.
@@ -213,8 +214,7 @@ def as_scalar(
         v = float(x)
     except (TypeError, ValueError):
         raise ArgumentTypeError(f"{name}: expected a real number, got {type(x).__name__}") from None
-    if not np.isfinite(v):
-        raise NonFiniteError(f"{name}: expected a finite number, got {v}")
+    check_finite(name, v, None, error=NonFiniteError)
     if low is not None and (v <= low if low_open else v < low):
         raise ConfigError(f"{name}: expected {'>' if low_open else '>='} {low}, got {v}")
     if high is not None and v > high:

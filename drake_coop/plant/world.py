@@ -193,11 +193,14 @@ def check_object_inertia(*, mass: float, inertia, given_mass=None) -> None:
     """
     import math
 
-    from drake_coop.errors import ConfigError
+    from drake_coop.errors import ConfigError, check_finite
 
     if not (math.isfinite(mass) and mass > 0.0):
-        shown = mass if given_mass is None else given_mass
-        raise ConfigError(f"world.object_mass: expected a finite mass > 0 [kg], got {shown!r}")
+        # named with the value as the file gave it (given_mass), else the mass itself
+        check_finite(
+            "world.object_mass", mass if given_mass is None else given_mass, strict=True, unit="kg"
+        )
+        check_finite("world.object_mass", mass, strict=True, unit="kg")
     if not inertia:
         return
     diag = list(inertia)

@@ -33,7 +33,7 @@ from pydrake.common.yaml import yaml_dump, yaml_load, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 
 from drake_coop._schema import normalize_schema
-from drake_coop.errors import ConfigError, WorldError
+from drake_coop.errors import ConfigError, WorldError, check_finite
 
 __all__ = [
     "ARM_DRIVERS",
@@ -218,11 +218,9 @@ class WorldDescription:
                     f"types), got {a.driver!r}"
                 )
             for k, v in enumerate(a.effort_limits):
-                if not (math.isfinite(v) and v > 0):
-                    raise WorldError(
-                        f"{p}arms[{i}].effort_limits[{k}]: expected a finite limit > 0 "
-                        f"[N·m], got {v!r}"
-                    )
+                check_finite(
+                    f"{p}arms[{i}].effort_limits[{k}]", v, strict=True, unit="N·m", error=WorldError
+                )
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise WorldError(f"{p}arms: arm names must differ, got {dup} more than once")

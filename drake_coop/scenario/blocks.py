@@ -5,11 +5,10 @@
 # types.
 
 import dataclasses as dc
-import math
 import typing
 
 from drake_coop.controllers import registry
-from drake_coop.errors import ConfigError
+from drake_coop.errors import ConfigError, check_finite
 from drake_coop.scenario._checks import INTEGRATORS, _choice, _positive
 from drake_coop.systems.run_guard import GuardLimits
 
@@ -354,8 +353,8 @@ class CriterionConfig:
             raise ConfigError(f"{where}: expected at_least and/or at_most, got neither")
         for name in ("at_least", "at_most"):
             v = getattr(self, name)
-            if v is not None and not math.isfinite(v):
-                raise ConfigError(f"{where}.{name}: expected a finite number, got {v!r}")
+            if v is not None:
+                check_finite(f"{where}.{name}", v, None)
         if self.at_least is not None and self.at_most is not None and self.at_least > self.at_most:
             raise ConfigError(
                 f"{where}: expected at_least <= at_most, got {self.at_least!r} > {self.at_most!r}"

@@ -52,7 +52,7 @@ from typing import Any
 
 import numpy as np
 
-from drake_coop.errors import ConfigError, DrakeCoopError, ScenarioError
+from drake_coop.errors import ConfigError, DrakeCoopError, ScenarioError, check_finite
 
 __all__ = [
     "Point",
@@ -263,9 +263,7 @@ def _draw(rng, dist):
 
 
 def _number(where, v):
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ConfigError(f"{where}: expected a finite number, got {v!r}")
-    return float(v)
+    return float(check_finite(where, v, None))
 
 
 def _mapping(where, v, allowed=None):

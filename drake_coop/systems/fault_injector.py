@@ -71,17 +71,14 @@ class FaultConfig:
                 f"{where}.index: expected -1 (all) or 0..{size - 1} ({self.signal} has {size} "
                 f"components), got {self.index}"
             )
-        if not (math.isfinite(self.start_s) and self.start_s >= 0.0):
-            raise ConfigError(
-                f"{where}.start_s: expected a finite time >= 0 [s], got {self.start_s}"
-            )
+        check_finite(f"{where}.start_s", self.start_s, unit="s")
         if self.end_s is not None and not (math.isfinite(self.end_s) and self.end_s > self.start_s):
             raise ConfigError(
                 f"{where}.end_s: expected null or a finite time > start_s ({self.start_s}), got "
                 f"{self.end_s}"
             )
-        if self.kind in ("bias", "spike") and not math.isfinite(self.value):
-            raise ConfigError(f"{where}.value: expected a finite number, got {self.value}")
+        if self.kind in ("bias", "spike"):
+            check_finite(f"{where}.value", self.value, None)
         if self.kind == "noise":
             check_finite(f"{where}.sigma", self.sigma, strict=True)
         for name in ("noise_period_s", "spike_duration_s"):

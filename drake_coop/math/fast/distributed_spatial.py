@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
-from drake_coop.math.fast.linalg import chol_solve, cholesky, mm, mtm, mtv, mv
+from drake_coop.math.fast.linalg import chol_solve, cholesky, cross_into, mm, mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_dynamics
-from drake_coop.math.fast.rotations import rotation_log, rpy_rotation
+from drake_coop.math.fast.rotations import rotation_exp, rotation_log, rpy_rotation
 
 __all__ = [
     "HAND_DAMPING",
@@ -43,10 +43,6 @@ __all__ = [
     "plan_two_hands",
     "planner_params",
 ]
-
-#: Below this |φ|² the rotation exponential uses its series (as math.pose.rotation_exp).
-SMALL_ANGLE2 = 1e-12
-
 
 #: :func:`hand_law_params`' layout: where each 6-vector (per hand-frame component) starts, the
 #: null-space damping and stiffness, and the posture q_n (n entries) from HAND_POSTURE.
@@ -78,13 +74,6 @@ def hand_law_params(law) -> np.ndarray:
 
 
 @kernel
-def _cross(a, b, out):
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-
-
-@kernel
 def _rot6(R, x, out, transpose):
     """blockdiag(R, R) x, or its transpose's product when ``transpose``."""
     for b in range(2):
@@ -93,21 +82,6 @@ def _rot6(R, x, out, transpose):
             for j in range(3):
                 acc += (R[j, i] if transpose else R[i, j]) * x[3 * b + j]
             out[3 * b + i] = acc
-
-
-@kernel
-def _exp(phi, R):
-    """Rodrigues' rotation exp(S(φ)) into R (math.pose.rotation_exp)."""
-    x, y, z = phi[0], phi[1], phi[2]
-    t2 = x * x + y * y + z * z
-    if t2 < SMALL_ANGLE2:
-        s, c = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
-    else:
-        t = np.sqrt(t2)
-        s, c = np.sin(t) / t, (1.0 - np.cos(t)) / t2
-    R[0, 0], R[0, 1], R[0, 2] = 1.0 - c * (y * y + z * z), c * x * y - s * z, c * x * z + s * y
-    R[1, 0], R[1, 1], R[1, 2] = c * x * y + s * z, 1.0 - c * (x * x + z * z), c * y * z - s * x
-    R[2, 0], R[2, 1], R[2, 2] = c * x * z - s * y, c * y * z + s * x, 1.0 - c * (x * x + y * y)
 
 
 @kernel
@@ -265,7 +239,7 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     I_w = mm(mm(R_o, I_b), R_o.T.copy())
     Iw_w = mv(I_w, w)
     wxIw = np.empty(3)
-    _cross(w, Iw_w, wxIw)
+    cross_into(w, Iw_w, wxIw)
     Ia = mv(I_w, al)
     wrench = np.empty((6, 1))
     for a in range(3):
@@ -303,7 +277,7 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     F = np.empty((2, 6))
     ym_x_r = np.empty(3)
     for i in range(2):
-        _cross(y_m, r[i], ym_x_r)  # Wᵀ y: f = y_f + y_m × rⁱ, t = y_m
+        cross_into(y_m, r[i], ym_x_r)  # Wᵀ y: f = y_f + y_m × rⁱ, t = y_m
         sign = 1.0 if i == 0 else -1.0
         for a in range(3):
             F[i, a] = y_f[a] + ym_x_r[a] + sign * eta * d[a] / dn
@@ -324,13 +298,13 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
             o[k] = xk + F_c[k] * compliance[k]
             F_cs[i, k] = F_c[k]
         off = mv(R_a, o[:3].copy())
-        _exp(o[3:], R_x)
+        rotation_exp(o[3:], R_x)
         R_r = mm(R_a, R_x)
         ri = r[i].copy()
-        _cross(w, ri, wxr)
-        _cross(w, wxr, wxwr)
-        _cross(al, ri, axr)
-        _cross(w, off, wxoff)
+        cross_into(w, ri, wxr)
+        cross_into(w, wxr, wxwr)
+        cross_into(al, ri, axr)
+        cross_into(w, off, wxoff)
         for a in range(3):
             refs[i, a] = x_des[a] + ri[a] + off[a]
             rp = 0.0

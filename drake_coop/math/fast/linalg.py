@@ -1,5 +1,7 @@
 """Small dense linear algebra for the compiled kernels, by loops (numba): products, a
-Cholesky factorization and its solve. Shapes as numpy's; no allocation beyond the result."""
+Cholesky factorization and its solve. Shapes as numpy's; no allocation beyond the result.
+The ``*_into`` and ``add_*`` forms write into ``out`` (3-vectors, 3×3 matrices) for loops that
+must not allocate."""
 
 from __future__ import annotations
 
@@ -7,7 +9,19 @@ import numpy as np
 
 from drake_coop.math.fast._jit import kernel
 
-__all__ = ["chol_solve", "cholesky", "mm", "mtm", "mtv", "mv"]
+__all__ = [
+    "add_cross",
+    "add_cross_cross",
+    "chol_solve",
+    "cholesky",
+    "cross_into",
+    "mm",
+    "mm3_into",
+    "mtm",
+    "mtv",
+    "mv",
+    "mv3_into",
+]
 
 
 @kernel
@@ -106,3 +120,46 @@ def chol_solve(L, B):
             for k in range(i + 1, n):
                 t -= L[k, i] * B[k, c]
             B[i, c] = t / L[i, i]
+
+
+@kernel
+def mv3_into(R, x, out):
+    # out = R x for 3x3 R
+    out[0] = R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2]
+    out[1] = R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2]
+    out[2] = R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2]
+
+
+@kernel
+def mm3_into(A, B, out):
+    # out = A B for 3x3 A, B
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+
+
+@kernel
+def cross_into(a, b, out):
+    # out = a × b
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+
+
+@kernel
+def add_cross(out, w, r):
+    # out += w × r
+    out[0] += w[1] * r[2] - w[2] * r[1]
+    out[1] += w[2] * r[0] - w[0] * r[2]
+    out[2] += w[0] * r[1] - w[1] * r[0]
+
+
+@kernel
+def add_cross_cross(out, w, r):
+    # out += w × (w × r)
+    t0 = w[1] * r[2] - w[2] * r[1]
+    t1 = w[2] * r[0] - w[0] * r[2]
+    t2 = w[0] * r[1] - w[1] * r[0]
+    out[0] += w[1] * t2 - w[2] * t1
+    out[1] += w[2] * t0 - w[0] * t2
+    out[2] += w[0] * t1 - w[1] * t0

@@ -25,7 +25,8 @@ from __future__ import annotations
 import numpy as np
 
 from drake_coop.math.fast._jit import kernel
-from drake_coop.math.fast.rotations import quaternion_to_rotation
+from drake_coop.math.fast.linalg import add_cross, add_cross_cross, mm3_into, mv3_into
+from drake_coop.math.fast.rotations import axis_rotation, quaternion_to_rotation
 
 __all__ = [
     "TREE_BODIES",
@@ -39,58 +40,6 @@ __all__ = [
 
 
 @kernel
-def _axis_rotation(a, q, R):
-    # Rodrigues: R = I + sin q [a]x + (1 - cos q) [a]x²  for a unit axis a
-    s, c = np.sin(q), np.cos(q)
-    t = 1.0 - c
-    x, y, z = a[0], a[1], a[2]
-    R[0, 0] = c + t * x * x
-    R[0, 1] = t * x * y - s * z
-    R[0, 2] = t * x * z + s * y
-    R[1, 0] = t * x * y + s * z
-    R[1, 1] = c + t * y * y
-    R[1, 2] = t * y * z - s * x
-    R[2, 0] = t * x * z - s * y
-    R[2, 1] = t * y * z + s * x
-    R[2, 2] = c + t * z * z
-
-
-@kernel
-def _mv(R, x, out):
-    # out = R x for 3x3 R
-    out[0] = R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2]
-    out[1] = R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2]
-    out[2] = R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2]
-
-
-@kernel
-def _mm(A, B, out):
-    # out = A B for 3x3 A, B
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
-
-
-@kernel
-def _add_w_cross(out, w, r):
-    # out += w × r
-    out[0] += w[1] * r[2] - w[2] * r[1]
-    out[1] += w[2] * r[0] - w[0] * r[2]
-    out[2] += w[0] * r[1] - w[1] * r[0]
-
-
-@kernel
-def _add_w_cross_w_cross(out, w, r):
-    # out += w × (w × r)
-    t0 = w[1] * r[2] - w[2] * r[1]
-    t1 = w[2] * r[0] - w[0] * r[2]
-    t2 = w[0] * r[1] - w[1] * r[0]
-    out[0] += w[1] * t2 - w[2] * t1
-    out[1] += w[2] * t0 - w[0] * t2
-    out[2] += w[0] * t1 - w[1] * t0
-
-
-@kernel
 def _joint_frame(b, P, R_PF, p_PF, R_WB, p_WB, v_B, w_B, R_WF, p_WF, v_F, d):
     """Frame F of body b's joint in the world (F is fixed on the parent P, or on the world).
 
@@ -98,13 +47,13 @@ def _joint_frame(b, P, R_PF, p_PF, R_WB, p_WB, v_B, w_B, R_WF, p_WF, v_F, d):
     the caller); d = R_WP p_PF, zero at the root (P = −1).
     """
     if P >= 0:
-        _mm(R_WB[P], R_PF[b], R_WF)
-        _mv(R_WB[P], p_PF[b], d)
+        mm3_into(R_WB[P], R_PF[b], R_WF)
+        mv3_into(R_WB[P], p_PF[b], d)
         for i in range(3):
             p_WF[i] = p_WB[P, i] + d[i]
             v_F[i] = v_B[P, i]
             w_B[b, i] = w_B[P, i]
-        _add_w_cross(v_F, w_B[P], d)
+        add_cross(v_F, w_B[P], d)
     else:
         for i in range(3):
             for j in range(3):
@@ -122,12 +71,12 @@ def _place_body(b, R_WM, R_MB, p_MB, p_WF, v_F, R_WB, p_WB, v_B, w_B, rb):
     rb = R_WM p_MB = p_B − p_F (M and F share their origin for the joints modelled here, the
     joint's own translation being in p_WF already); ω_B must be final.
     """
-    _mm(R_WM, R_MB[b], R_WB[b])
-    _mv(R_WM, p_MB[b], rb)
+    mm3_into(R_WM, R_MB[b], R_WB[b])
+    mv3_into(R_WM, p_MB[b], rb)
     for i in range(3):
         p_WB[b, i] = p_WF[i] + rb[i]
         v_B[b, i] = v_F[i]
-    _add_w_cross(v_B[b], w_B[b], rb)
+    add_cross(v_B[b], w_B[b], rb)
 
 
 #: The packed trees' integer header (:func:`pack_tree`, :func:`pack_frame_tree`): the number of
@@ -290,8 +239,8 @@ def _tree_dynamics(
             for k in range(3):
                 a_F[k] = a_B[P, k]
                 al_B[b, k] = al_B[P, k]
-            _add_w_cross(a_F, al_B[P], d)
-            _add_w_cross_w_cross(a_F, w_B[P], d)
+            add_cross(a_F, al_B[P], d)
+            add_cross_cross(a_F, w_B[P], d)
             nd = ndof[P]
             for jj in range(nd):
                 dofs[b, jj] = dofs[P, jj]
@@ -303,15 +252,15 @@ def _tree_dynamics(
         qd = 0.0
         if revolute[b] == 1:
             i = index[b]
-            _axis_rotation(axis[b], q[i], R_FM)
-            _mm(R_WF, R_FM, R_WM)
-            _mv(R_WF, axis[b], s)
+            axis_rotation(axis[b], q[i], R_FM)
+            mm3_into(R_WF, R_FM, R_WM)
+            mv3_into(R_WF, axis[b], s)
             qd = v[i]
             # α_B = α_P + ω_P × ŝ q̇ (ω_B still holds ω_P here), then ω_B = ω_P + ŝ q̇
             tmp[0] = s[0] * qd
             tmp[1] = s[1] * qd
             tmp[2] = s[2] * qd
-            _add_w_cross(al_B[b], w_B[b], tmp)
+            add_cross(al_B[b], w_B[b], tmp)
             for k in range(3):
                 w_B[b, k] += tmp[k]
             dofs[b, nd] = i
@@ -324,8 +273,8 @@ def _tree_dynamics(
         _place_body(b, R_WM, R_MB, p_MB, p_WF, v_F, R_WB, p_WB, v_B, w_B, rb)
         for k in range(3):
             a_B[b, k] = a_F[k]
-        _add_w_cross(a_B[b], al_B[b], rb)
-        _add_w_cross_w_cross(a_B[b], w_B[b], rb)
+        add_cross(a_B[b], al_B[b], rb)
+        add_cross_cross(a_B[b], w_B[b], rb)
         # Jacobian: the parent's columns shifted to this origin, plus this joint's column
         if P >= 0:
             for k in range(3):
@@ -360,8 +309,8 @@ def _tree_dynamics(
             continue
         m = mass[b]
         R = R_WB[b]
-        _mv(R, com[b], rc)
-        _mm(R, I_cm[b], T)
+        mv3_into(R, com[b], rc)
+        mm3_into(R, I_cm[b], T)
         for i in range(3):
             for j in range(3):
                 Ic[i, j] = T[i, 0] * R[j, 0] + T[i, 1] * R[j, 1] + T[i, 2] * R[j, 2]
@@ -385,13 +334,13 @@ def _tree_dynamics(
         # COM acceleration with q̈ = 0 and the Newton–Euler wrench about the COM
         for k in range(3):
             f[k] = a_B[b, k]
-        _add_w_cross(f, al_B[b], rc)
-        _add_w_cross_w_cross(f, w_B[b], rc)
+        add_cross(f, al_B[b], rc)
+        add_cross_cross(f, w_B[b], rc)
         for k in range(3):
             f[k] = m * (f[k] - gravity[k])
-        _mv(Ic, w_B[b], Iw)
-        _mv(Ic, al_B[b], tau)
-        _add_w_cross(tau, w_B[b], Iw)
+        mv3_into(Ic, w_B[b], Iw)
+        mv3_into(Ic, al_B[b], tau)
+        add_cross(tau, w_B[b], Iw)
         for ii in range(nd):
             i = dofs[b, ii]
             c[i] += (
@@ -416,11 +365,11 @@ def _tree_dynamics(
     acc = np.empty(3)
     for fi in range(k_fr):
         b = frame_body[fi]
-        _mv(R_WB[b], p_BFr[fi], rf)
+        mv3_into(R_WB[b], p_BFr[fi], rf)
         for k in range(3):
             p_out[fi, k] = p_WB[b, k] + rf[k]
             acc[k] = a_B[b, k]
-        _mm(R_WB[b], R_BFr[fi], R_out[fi])
+        mm3_into(R_WB[b], R_BFr[fi], R_out[fi])
         for jj in range(ndof[b]):
             j = dofs[b, jj]
             w0, w1, w2 = Jw[b, 0, j], Jw[b, 1, j], Jw[b, 2, j]
@@ -429,8 +378,8 @@ def _tree_dynamics(
             J[row + 2, j] = Jv[b, 2, j] + w0 * rf[1] - w1 * rf[0]
             if frame_rows[fi] == 6:
                 J[row + 3, j], J[row + 4, j], J[row + 5, j] = w0, w1, w2
-        _add_w_cross(acc, al_B[b], rf)
-        _add_w_cross_w_cross(acc, w_B[b], rf)
+        add_cross(acc, al_B[b], rf)
+        add_cross_cross(acc, w_B[b], rf)
         for k in range(3):
             Jdv[row + k] = acc[k]
             if frame_rows[fi] == 6:
@@ -455,7 +404,7 @@ def _joint_motion(kind, axis, q, v, qi, vi, R_FM, p_FM, w_FM, v_FM):
         for j in range(3):
             R_FM[i, j] = 1.0 if i == j else 0.0
     if kind == REVOLUTE:
-        _axis_rotation(axis, q[qi], R_FM)
+        axis_rotation(axis, q[qi], R_FM)
         for i in range(3):
             w_FM[i] = axis[i] * v[vi]
     elif kind == PLANAR:
@@ -533,15 +482,15 @@ def tree_frame_states(q, v, ints, floats):
         P = parent[b]
         _joint_frame(b, P, R_PF, p_PF, R_WB, p_WB, v_B, w_B, R_WF, p_WF, v_F, d)
         _joint_motion(kind[b], axis[b], q, v, qstart[b], vstart[b], R_FM, p_FM, w_FM, v_FM)
-        _mm(R_WF, R_FM, R_WM)
+        mm3_into(R_WF, R_FM, R_WM)
         # M's origin and velocity: p_WM = p_WF + R_WF p_FM; ω_M = ω_F + R_WF w_FM;
         # v_M = v_F + ω_F × (R_WF p_FM) + R_WF v_FM
-        _mv(R_WF, p_FM, d)
-        _mv(R_WF, v_FM, tmp)
+        mv3_into(R_WF, p_FM, d)
+        mv3_into(R_WF, v_FM, tmp)
         for i in range(3):
             v_F[i] += tmp[i]
-        _add_w_cross(v_F, w_B[b], d)
-        _mv(R_WF, w_FM, tmp)
+        add_cross(v_F, w_B[b], d)
+        mv3_into(R_WF, w_FM, tmp)
         for i in range(3):
             p_WF[i] += d[i]
             w_B[b, i] += tmp[i]
@@ -552,13 +501,13 @@ def tree_frame_states(q, v, ints, floats):
     wf = np.empty((k, 3))
     for fi in range(k):
         b = frame_body[fi]
-        _mv(R_WB[b], p_BFr[fi], d)
-        _mm(R_WB[b], R_BFr[fi], R[fi])
+        mv3_into(R_WB[b], p_BFr[fi], d)
+        mm3_into(R_WB[b], R_BFr[fi], R[fi])
         for i in range(3):
             p[fi, i] = p_WB[b, i] + d[i]
             vf[fi, i] = v_B[b, i]
             wf[fi, i] = w_B[b, i]
-        _add_w_cross(vf[fi], w_B[b], d)
+        add_cross(vf[fi], w_B[b], d)
     return p, R, vf, wf
 
 

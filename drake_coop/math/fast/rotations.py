@@ -8,9 +8,12 @@ import numpy as np
 from drake_coop.math.fast._jit import kernel
 
 __all__ = [
+    "SMALL_ANGLE2",
     "SMALL_ANGLE_SIN2",
+    "axis_rotation",
     "quaternion_matrix",
     "quaternion_to_rotation",
+    "rotation_exp",
     "rotation_log",
     "rotation_to_quaternion",
     "rpy_rotation",
@@ -19,6 +22,8 @@ __all__ = [
 
 #: Below this sin² of the angle the rotation log takes its small-angle form.
 SMALL_ANGLE_SIN2 = 1e-12
+#: Below this |φ|² the rotation exponential uses its series (as math.pose.rotation_exp).
+SMALL_ANGLE2 = 1e-12
 
 
 @kernel
@@ -125,3 +130,35 @@ def skew_into(E, row, col, r, sign):
     E[row, col + 1], E[row, col + 2] = -sign * r[2], sign * r[1]
     E[row + 1, col], E[row + 1, col + 2] = sign * r[2], -sign * r[0]
     E[row + 2, col], E[row + 2, col + 1] = -sign * r[1], sign * r[0]
+
+
+@kernel
+def axis_rotation(a, q, R):
+    # Rodrigues: R = I + sin q [a]x + (1 - cos q) [a]x²  for a unit axis a
+    s, c = np.sin(q), np.cos(q)
+    t = 1.0 - c
+    x, y, z = a[0], a[1], a[2]
+    R[0, 0] = c + t * x * x
+    R[0, 1] = t * x * y - s * z
+    R[0, 2] = t * x * z + s * y
+    R[1, 0] = t * x * y + s * z
+    R[1, 1] = c + t * y * y
+    R[1, 2] = t * y * z - s * x
+    R[2, 0] = t * x * z - s * y
+    R[2, 1] = t * y * z + s * x
+    R[2, 2] = c + t * z * z
+
+
+@kernel
+def rotation_exp(phi, R):
+    """Rodrigues' rotation exp(S(φ)) into R (math.pose.rotation_exp)."""
+    x, y, z = phi[0], phi[1], phi[2]
+    t2 = x * x + y * y + z * z
+    if t2 < SMALL_ANGLE2:
+        s, c = 1.0 - t2 / 6.0, 0.5 - t2 / 24.0
+    else:
+        t = np.sqrt(t2)
+        s, c = np.sin(t) / t, (1.0 - np.cos(t)) / t2
+    R[0, 0], R[0, 1], R[0, 2] = 1.0 - c * (y * y + z * z), c * x * y - s * z, c * x * z + s * y
+    R[1, 0], R[1, 1], R[1, 2] = c * x * y + s * z, 1.0 - c * (x * x + z * z), c * y * z - s * x
+    R[2, 0], R[2, 1], R[2, 2] = c * x * z - s * y, c * y * z + s * x, 1.0 - c * (x * x + y * y)
