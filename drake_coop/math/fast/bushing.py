@@ -20,7 +20,7 @@ import numpy as np
 from drake_coop.math.fast._jit import kernel
 from drake_coop.math.fast.linalg import mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_frame_states
-from drake_coop.math.fast.rotations import rotation_to_quaternion
+from drake_coop.math.fast.rotations import quaternion_matrix, rotation_to_quaternion
 
 __all__ = ["bushing_forces_from_state"]
 
@@ -49,21 +49,7 @@ def _bushing_on_C(
     h = 1.0 / (2.0 * e0)
     e1, e2, e3 = qa[1] * h, qa[2] * h, qa[3] * h
     R_AB = np.empty((3, 3))
-    R_AB[0, 0], R_AB[0, 1], R_AB[0, 2] = (
-        1 - 2 * (e2 * e2 + e3 * e3),
-        2 * (e1 * e2 - e0 * e3),
-        2 * (e1 * e3 + e0 * e2),
-    )
-    R_AB[1, 0], R_AB[1, 1], R_AB[1, 2] = (
-        2 * (e1 * e2 + e0 * e3),
-        1 - 2 * (e1 * e1 + e3 * e3),
-        2 * (e2 * e3 - e0 * e1),
-    )
-    R_AB[2, 0], R_AB[2, 1], R_AB[2, 2] = (
-        2 * (e1 * e3 - e0 * e2),
-        2 * (e2 * e3 + e0 * e1),
-        1 - 2 * (e1 * e1 + e2 * e2),
-    )
+    quaternion_matrix(e0, e1, e2, e3, R_AB)  # (e0..e3) is unit: the scale 1/|e|² is 1
     # roll-pitch-yaw of R_AC (from its quaternion and matrix)
     R22, R21, R10, R00, R20 = R_AC[2, 2], R_AC[2, 1], R_AC[1, 0], R_AC[0, 0], R_AC[2, 0]
     rsum = np.sqrt((R22 * R22 + R21 * R21 + R10 * R10 + R00 * R00) / 2.0)
