@@ -101,6 +101,8 @@ def test_wheel_installs_and_runs_outside_the_source_tree(tmp_path):
     # (read-only site-packages): numba's in-tree locator is skipped, as it is when the package
     # folder is not writable, and the kernels are cached in the per-user folder instead. The
     # first run compiles, the second loads (metrics.json reports which, and the time).
+    # hold_posture's kernels (the compiled grasp sensor and the run guard, 21 with their
+    # helpers) compile in ~13 s; the object-impedance scenarios' would take ~38 s.
     import json
     import stat
 
@@ -118,7 +120,7 @@ def test_wheel_installs_and_runs_outside_the_source_tree(tmp_path):
             [
                 str(env_dir / "bin" / "drake-coop"),
                 "run",
-                "abdallah_position_only",
+                "hold_posture",
                 "--duration",
                 "0.02",
                 "--no-meshcat",
