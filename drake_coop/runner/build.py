@@ -5,6 +5,7 @@ disturbance, signal loggers and the optional Meshcat visualizer."""
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 from typing import Any
 
 import numpy as np
@@ -43,6 +44,27 @@ class Safety:
     monitor: Any = None
     injector: Any = None
     brake: Any = None
+    #: How often :func:`~drake_coop.runner.simulate.safety_status` runs the run guard and the
+    #: consistency monitor [s]: a sampled controller's period (at each tick time, on the state
+    #: that tick reads), or 0 for after every simulator step (a continuous controller, or
+    #: ``safety.check_every_step``).
+    check_period_s: float = 0.0
+    _next_check: float = dc.field(default=0.0, repr=False)
+    _last_t: float = dc.field(default=-math.inf, repr=False)
+
+    def due(self, t: float) -> bool:
+        """True when the checks run at simulated time ``t`` [s] (see :attr:`check_period_s`);
+        time going back (a new run or a live session's reset) starts over."""
+        p = self.check_period_s
+        if t < self._last_t:
+            self._next_check = 0.0
+        self._last_t = t
+        if p <= 0.0:
+            return True
+        if t < self._next_check - 1e-9 * p:
+            return False
+        self._next_check = (math.floor(t / p + 1e-6) + 1.0) * p
+        return True
 
     def stop(self):
         """The first recorded stop (SafetyStop / SensorFault) or None."""
@@ -102,6 +124,8 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
         sensor = add_grasp_force_sensor(builder, handles)
     selector = add_arm_state_selector(builder, handles)
     safety = Safety()
+    if ctrl.is_sampled and not scenario.safety.check_every_step:
+        safety.check_period_s = float(ctrl.control_period)
     limits = _arm_effort_limits(handles)
     grasp_port, actuation_port = None, None
     if loggers:
@@ -297,7 +321,8 @@ def add_consistency_monitor(
 
 def add_guard(builder, scenario, handles, sensor, setup, contact_state_size=None):
     """The RunGuard of the scenario's limits on the true plant state and grasp forces, with the
-    controller's references (``setup``); checked by the caller after every step."""
+    controller's references (``setup``); checked by the caller (``simulate()``'s monitor, at
+    the check times of :attr:`Safety.check_period_s`)."""
     from drake_coop.systems.run_guard import RunGuard
 
     guard = builder.AddSystem(
@@ -309,7 +334,7 @@ def add_guard(builder, scenario, handles, sensor, setup, contact_state_size=None
             internal_force_scale=setup.internal_force_scale,
             internal_force_reference=setup.internal_force_reference,
             desired_object_position=setup.desired_object_position,
-            per_step_event=False,  # run by simulate()'s monitor after every step
+            per_step_event=False,  # run by simulate()'s monitor (Safety.check_period_s)
             contact_state_size=contact_state_size,
         )
     )

@@ -72,9 +72,15 @@ def check_duration(duration) -> float:
 
 
 def safety_status(safety, root_context) -> EventStatus:
-    """The safety layer after a step (for a simulator monitor): the run guard, the consistency
-    monitor (every period), and the stops the sensor validator recorded during the step;
-    ReachedTermination at the first stop, else Succeeded."""
+    """The safety layer after a step (for a simulator monitor): the run guard and the
+    consistency monitor (at the check times of ``safety.check_period_s``: each control tick of
+    a sampled controller, else every step), and the stops the sensor validator recorded during
+    the step; ReachedTermination at the first stop, else Succeeded."""
+    if not safety.due(root_context.get_time()):
+        v = safety.validator
+        if v is not None and v.stop is not None:
+            return EventStatus.ReachedTermination(v, str(v.stop))
+        return EventStatus.Succeeded()
     if safety.guard is not None:
         status = safety.guard.check(root_context)
         if safety.guard.violation is not None:

@@ -254,7 +254,8 @@ class SafetyConfig:
     (docs/guide/failure_behaviour.md).
 
     Attributes:
-        guard: check the run after every step (:class:`~drake_coop.systems.run_guard.RunGuard`).
+        guard: check the run (:class:`~drake_coop.systems.run_guard.RunGuard`; when: see
+            ``check_every_step``).
         max_contact_force_N: the guard's bound on any contact force [N]
             (:class:`~drake_coop.systems.run_guard.GuardLimits`).
         max_contact_torque_Nm: its bound on any contact torque [N·m].
@@ -287,6 +288,10 @@ class SafetyConfig:
             (:mod:`drake_coop.runner.command_limits`).
         command_joint_limit_margin_deg: over LCM, the controller side stops when a measured
             joint comes within this margin of its position limit [deg]; 0 = off.
+        check_every_step: run the guard and the consistency monitor after every simulator
+            step. False (the default): at each control tick of a sampled controller, on the
+            state that tick reads (no Python between ticks; a stop comes at most one control
+            period minus one step later), and after every step of a continuous one.
     """
 
     guard: bool = True
@@ -307,6 +312,7 @@ class SafetyConfig:
     consistency_start_s: float = 0.2
     command_torque_rate_max: float = 0.0
     command_joint_limit_margin_deg: float = 2.0
+    check_every_step: bool = False
 
     def limits(self) -> GuardLimits:
         return GuardLimits(**{f.name: getattr(self, f.name) for f in dc.fields(GuardLimits)})

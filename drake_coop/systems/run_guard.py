@@ -1,4 +1,6 @@
-"""The run guard: named quantities checked against bounds after every simulator step.
+"""The run guard: named quantities checked against bounds after a simulator step (every step
+with its own per-step event; the runner checks at each control tick instead, see
+:attr:`drake_coop.runner.build.Safety.check_period_s`).
 
 A :class:`RunGuard` watches a closed loop from the outside (the true plant state and the true
 grasp forces, not what the controller is told) and stops the simulation at the first step
