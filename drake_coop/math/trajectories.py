@@ -41,6 +41,9 @@ class PiecewiseQuintic:
             raise ConfigError(
                 f"times: expected strictly increasing knot times, got {self.t.tolist()}"
             )
+        # per segment (what value() needs every call): its duration and its change of q
+        self._T = [float(b - a) for a, b in zip(self.t[:-1], self.t[1:])]
+        self._dq = [self.q[k + 1] - self.q[k] for k in range(self.t.shape[0] - 1)]
 
     @property
     def dim(self) -> int:
@@ -58,9 +61,8 @@ class PiecewiseQuintic:
         if t >= self.t[-1]:
             return self.q[-1].copy(), np.zeros(self.dim), np.zeros(self.dim)
         k = int(np.searchsorted(self.t, t, side="right")) - 1
-        T = self.t[k + 1] - self.t[k]
+        T, dq = self._T[k], self._dq[k]
         s, ds, dds = quintic((t - self.t[k]) / T)
-        dq = self.q[k + 1] - self.q[k]
         return self.q[k] + s * dq, ds / T * dq, dds / (T * T) * dq
 
 

@@ -60,6 +60,10 @@ class ArmControllerMixin:
         self._fdes = self.DeclareVectorInputPort(*desired_port)
         # δ is a state only along the force-controlled components (no structural zeros)
         self._fc = list(law.force_controlled)
+        # δ's entries in the full per-component vector (an index array: the list would be
+        # converted at every tick); None when δ has every component
+        every = self._fc == list(range(self._components))
+        self._fc_index = None if every else np.asarray(self._fc, dtype=np.int64)
         self._delta = None
         if self._fc:
             if self._period > 0.0:
@@ -132,8 +136,10 @@ class ArmControllerMixin:
             d = _discrete_value(context, self._delta, self._float)
         else:
             d = context.get_continuous_state_vector().CopyToVector()
+        if self._fc_index is None:
+            return np.array(d)  # every component: a copy (d may be the state's read-only view)
         full = np.zeros(self._components, dtype=d.dtype)
-        full[self._fc] = d
+        full[self._fc_index] = d
         return full
 
     def _step(self, context):

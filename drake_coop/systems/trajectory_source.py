@@ -23,9 +23,13 @@ def _declare_time_map(system, T) -> int:
 
 def _trajectory_time(system, context) -> tuple[float, float]:
     """(τ, r): the trajectory's time of ``context`` [s] and its rate dτ/dt."""
+    t = context.get_time()
+    if type(t) is float:  # a float context: its parameter is a float vector (no conversion)
+        m = context.get_numeric_parameter(system._time_map).get_value()
+        t0, tau0, r = float(m[0]), float(m[1]), float(m[2])
+        return tau0 + r * (t - t0), r
     m = context.get_numeric_parameter(system._time_map).CopyToVector()
     t0, tau0, r = (v.value() if hasattr(v, "value") else float(v) for v in m)
-    t = context.get_time()
     t = t.value() if hasattr(t, "value") else float(t)
     return tau0 + r * (t - t0), r
 
@@ -92,9 +96,9 @@ def QuinticTrajectorySource_(T):
         def _calc(self, context, output):
             tau, r = _trajectory_time(self, context)
             q, qd, qdd = self._traj.value(tau)
-            qd, qdd = r * qd, r * r * qdd
-            out = np.concatenate([q, qd, qdd]) if self._deriv else q
-            output.SetFromVector(self._sign * out)
+            out = np.concatenate([q, r * qd, r * r * qdd]) if self._deriv else q
+            # x · 1.0 is x exactly: skip the product for the usual sign
+            output.SetFromVector(out if self._sign == 1.0 else self._sign * out)
 
     return Impl
 
