@@ -288,7 +288,9 @@ class RunGuard(LeafSystem):
             self._desired is not None and t - self._t_des >= self._desired_period
         ):
             if self._desired is not None:
-                self._p_des = np.asarray(self._desired(t), dtype=float)
+                # a writable copy: the kernel was compiled for writable arrays (a read-only
+                # one, as a trajectory may return, would compile a second signature)
+                self._p_des = np.array(self._desired(t), dtype=float)
             else:
                 self._p_des = self._initial_position(x)
             self._t_des = t

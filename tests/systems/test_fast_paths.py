@@ -122,3 +122,37 @@ def test_one_system_tick_equals_the_composable_systems_in_closed_loop():
     np.testing.assert_allclose(a["q_arms"], b["q_arms"], rtol=0.0, atol=ATOL_LOOP_Q)
     np.testing.assert_allclose(a["grasp_forces"], b["grasp_forces"], rtol=0.0, atol=ATOL_LOOP_F)
     assert np.abs(a["q_arms"][-1] - a["q_arms"][0]).max() > 1e-2  # the loop did move
+
+
+#: A script that runs shipped scenarios briefly in a fresh process and prints every kernel that
+#: was compiled (or loaded) for more than one signature.
+_SIGNATURES = """
+import sys
+from drake_coop.math.fast import _jit
+from drake_coop.runner import build, simulate
+from drake_coop.runner.report import with_duration
+from drake_coop.scenario import load_scenario
+for name in sys.argv[1:]:
+    simulate(build(with_duration(load_scenario(name), 0.02)), progress=False)
+for d in _jit._DISPATCHERS:
+    if len(d.signatures) > 1:
+        print(d.py_func.__qualname__, d.signatures)
+"""
+
+
+@pytest.mark.slow
+def test_a_run_compiles_each_kernel_for_one_signature():
+    # a second signature is a second compile on the first run (~1.5 s for the guard's kernel,
+    # whose desired position arrived read-only) and a second cache load on every later run
+    import subprocess
+    import sys
+
+    scenarios = ["abdallah_position_only", "szewczyk_humanoid_transport", "fingers_full_pose"]
+    out = subprocess.run(
+        [sys.executable, "-c", _SIGNATURES, *scenarios],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+    ).stdout
+    assert out == "", out
