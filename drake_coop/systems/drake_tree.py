@@ -65,22 +65,8 @@ def tree_arrays(plant, frame_names, kinds) -> dict | None:
             del pending[b]
     pos = {b: i for i, b in enumerate(order)}
     nb = len(order)
-    out: dict[str, list] = {
-        k: []
-        for k in (
-            "parent",
-            "R_PF",
-            "p_PF",
-            "R_MB",
-            "p_MB",
-            "revolute",
-            "axis",
-            "index",
-            "mass",
-            "com",
-            "I_cm",
-        )
-    }
+    # the per-body arrays: TREE_ARGS up to the contact frames' ones
+    out: dict[str, list] = {k: [] for k in TREE_ARGS[: TREE_ARGS.index("frame_body")]}
     for b in order:
         jt = joints[b]
         par = jt.parent_body().index()
