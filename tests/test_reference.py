@@ -77,6 +77,9 @@ def test_every_controller_type_is_drawn_from_a_shipped_scenario():
     assert [kind for kind, _, _ in drawn] == registry.available()
     for _, name, dot in drawn:
         assert dot.startswith("digraph") and f"name={name}" in dot
-        assert "MultibodyPlant" in dot and "RunGuard" in dot  # the real run diagram
+        # the real run diagram: the separate safety systems, or the tick that runs them
+        # (safety.in_tick: its plant_state and external_force inputs)
+        assert "MultibodyPlant" in dot
+        assert "RunGuard" in dot or ("plant_state" in dot and "external_force" in dot)
     page = reference.diagrams_rst([(k, n) for k, n, _ in drawn])
     assert all(f".. graphviz:: diagrams/{k}.dot" in page for k, _, _ in drawn)

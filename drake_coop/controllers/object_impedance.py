@@ -40,6 +40,7 @@ class ObjectImpedanceSpec(ControllerSpec):
     name = "object_impedance"
     config_type = ObjectImpedanceConfig
     description = "Abdallah's object impedance with closed-chain task definition"
+    runs_tick_safety = True
 
     def check_scenario(self, config, scenario, where):
         super().check_scenario(config, scenario, where)
@@ -90,6 +91,7 @@ class ObjectImpedanceSpec(ControllerSpec):
             config=cfg,
             actuation_port=request.actuation(),
             effort_limits=request.effort_limits,
+            safety=request.tick_safety,
         )
         plant = world.plant
         ctx = plant.CreateDefaultContext()

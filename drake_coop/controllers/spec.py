@@ -108,6 +108,10 @@ class AddRequest:
             sources a user moves while the controller runs.
         driven_arms: the arms this controller drives (one arm's process of a distributed
             controller over LCM; only specs with ``per_arm`` take it); None = every arm.
+        tick_safety: the runner's safety layer for the controller's tick to run itself
+            (:class:`~drake_coop.systems.tick_safety.TickSafety`; only specs with
+            ``runs_tick_safety`` get one): the controller then reads the plant state and
+            ``grasp_forces_port`` is the true sensor's output. None: the separate systems.
     """
 
     builder: Any
@@ -121,6 +125,7 @@ class AddRequest:
     effort_limits: bool = True
     references: Any = None
     driven_arms: tuple | None = None
+    tick_safety: Any = None
 
     def reference(self, name: str, value, *, tau: float = 0.0, start=None, control=None):
         """Adds the source of one of the controller's references and returns its output port.
@@ -223,6 +228,11 @@ class ControllerSpec(abc.ABC):
         config_type: the dataclass of the ``controller.<name>`` block (``validate(where)``).
         description: one line for ``drake-coop`` and the docs.
         per_arm: one arm's controller runs alone (``drake-coop control --arm``), True or False.
+        runs_tick_safety: ``add`` takes ``AddRequest.tick_safety``, True or False.
+
+    A ``runs_tick_safety`` spec's sampled compiled tick runs the safety layer in its own event
+    (:mod:`drake_coop.systems.tick_safety`) and raises
+    :class:`~drake_coop.systems.tick_safety.NotFused` where it cannot.
 
     A ``per_arm`` spec's arm controllers read only their own arm's state, contact force and
     references; its ``add`` takes ``AddRequest.driven_arms``.
@@ -232,6 +242,7 @@ class ControllerSpec(abc.ABC):
     config_type: ClassVar[type]
     description: ClassVar[str] = ""
     per_arm: ClassVar[bool] = False
+    runs_tick_safety: ClassVar[bool] = False
 
     def default_config(self):
         """The configuration of an absent or empty block."""

@@ -20,6 +20,7 @@ from drake_coop.plant.shorthands import add_world
 from drake_coop.scenario import Scenario
 from drake_coop.systems._ports import connect
 from drake_coop.systems.grasp_sensor import add_grasp_force_sensor
+from drake_coop.systems.tick_safety import NotFused
 
 __all__ = [
     "Built",
@@ -49,6 +50,10 @@ class Safety:
     #: that tick reads), or 0 for after every simulator step (a continuous controller, or
     #: ``safety.check_every_step``).
     check_period_s: float = 0.0
+    #: The controller tick that runs the validator, the guard and the monitor in its own event
+    #: (``safety.in_tick``; its ``finish_safety`` checks a run's end), or None: the separate
+    #: systems, checked by :func:`~drake_coop.runner.simulate.safety_status`.
+    tick: Any = None
     _next_check: float = dc.field(default=0.0, repr=False)
     _last_t: float = dc.field(default=-math.inf, repr=False)
 
@@ -113,6 +118,15 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
     the scenario's step disturbance and a live bias on the grasp-force sensor; the run guard
     then compares the object with the live target.
     """
+    in_tick = loggers and live is None and _may_run_in_tick(scenario)
+    try:
+        return _build(scenario, meshcat, loggers, live, in_tick)
+    except NotFused:
+        # the controller is not its compiled tick for this configuration
+        return _build(scenario, meshcat, loggers, live, False)
+
+
+def _build(scenario, meshcat, loggers, live, in_tick) -> Built:
     builder = DiagramBuilder()
     ctrl = scenario.controller
     handles = _checked_world(builder, scenario, effort_limits=loggers)
@@ -128,7 +142,11 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
         safety.check_period_s = float(ctrl.control_period)
     limits = _arm_effort_limits(handles)
     grasp_port, actuation_port = None, None
-    if loggers:
+    tick_safety = None
+    if in_tick and getattr(sensor, "forces_from_state", None) is not None:
+        tick_safety = _tick_safety(scenario, handles, sensor)
+        safety.validator = tick_safety.validator
+    elif loggers:
         grasp_port, actuation_port = _add_sensor_safety(
             builder, scenario, handles, sensor, selector, safety, limits, live
         )
@@ -142,9 +160,15 @@ def build(scenario: Scenario, *, meshcat=None, loggers: bool = True, live=None) 
         actuation_port,
         effort_limits=loggers,
         references=live,
+        tick_safety=tick_safety,
     )
     push_force = live.add_push(builder, handles) if live is not None else None
-    if loggers:
+    if tick_safety is not None:
+        safety.tick = tick_safety.owner
+        if safety.tick is None:
+            raise AssertionError(f"controller.{ctrl.type}: its add() ignored the tick safety")
+        _add_tick_monitors(builder, scenario, handles, setup, safety, tick_safety)
+    elif loggers:
         _add_monitors(builder, scenario, handles, sensor, selector, setup, safety, live, push_force)
     if live is None:
         add_disturbance(builder, scenario, handles)
@@ -197,9 +221,11 @@ def add_controller(
     effort_limits=True,
     references=None,
     driven_arms=None,
+    tick_safety=None,
 ):
     """Adds the scenario's controller through its spec (:class:`AddRequest`) and returns its
-    ControllerSetup (``driven_arms``: one arm's process of a distributed controller)."""
+    ControllerSetup (``driven_arms``: one arm's process of a distributed controller;
+    ``tick_safety``: the safety layer its tick runs, see :class:`AddRequest`)."""
     ctrl = scenario.controller
     return ctrl.spec.add(
         AddRequest(
@@ -214,6 +240,7 @@ def add_controller(
             effort_limits=effort_limits,
             references=references,
             driven_arms=driven_arms,
+            tick_safety=tick_safety,
         )
     )
 
@@ -252,21 +279,24 @@ def run_loggers(builder, handles, sensor, period) -> dict:
 def add_validator(builder, scenario, port):
     """The grasp-force SensorValidator of the scenario's safety settings on ``port`` (ticking
     with a sampled controller, every step with a continuous one)."""
+    val = builder.AddSystem(_validator(scenario, port.size()))
+    connect(builder, port, val.get_input_port_raw())
+    return val
+
+
+def _validator(scenario, size):
     from drake_coop.systems.sensor_validator import SensorValidator
 
     cfg, ctrl = scenario.safety, scenario.controller
-    val = builder.AddSystem(
-        SensorValidator(
-            port.size(),
-            ctrl.control_period if ctrl.is_sampled else 0.0,  # continuous: every step
-            signal="grasp_forces",
-            policy=cfg.on_sensor_fault,
-            hold_ticks=cfg.hold_ticks,
-            stale_ticks=cfg.stale_ticks,
-        )
+    val = SensorValidator(
+        size,
+        ctrl.control_period if ctrl.is_sampled else 0.0,  # continuous: every step
+        signal="grasp_forces",
+        policy=cfg.on_sensor_fault,
+        hold_ticks=cfg.hold_ticks,
+        stale_ticks=cfg.stale_ticks,
     )
     val.set_name("grasp_force_validator")
-    connect(builder, port, val.get_input_port_raw())
     return val
 
 
@@ -292,56 +322,118 @@ def add_consistency_monitor(
     """The ForceConsistencyMonitor of the scenario's settings on the validated ``grasp_port``
     and ``arm_state_port``, with the known ``external`` force port (or None); sampled by the
     caller (``check``)."""
-    from drake_coop.systems.consistency_monitor import ForceConsistencyMonitor
-
-    cfg = scenario.safety
-    mon = builder.AddSystem(
-        ForceConsistencyMonitor(
-            handles,
-            period=cfg.consistency_period_s,
-            window_s=cfg.consistency_window_s,
-            threshold_N=cfg.consistency_threshold_N,
-            planar=handles.planar,
-            policy="stop" if cfg.on_sensor_fault == "stop" else "report",
-            start_s=cfg.consistency_start_s,
-            unknown_directions=setup.unknown_force_directions,
-            periodic_event=False,  # sampled by simulate()'s monitor
-        )
-    )
-    mon.set_name("force_consistency_monitor")
+    mon = builder.AddSystem(_consistency_monitor(scenario, handles, setup))
     connect(builder, grasp_port, mon.get_input_port_grasp_forces())
     connect(builder, arm_state_port, mon.get_input_port_arm_state())
-    if external is None and scenario.disturbance.enabled:
-        # the scenario's step push on the object is known to the simulation
-        external = _step_force_source(builder, scenario)
+    external = _known_external_force(builder, scenario, external)
     if external is not None:
         connect(builder, external, mon.get_input_port_external_force())
     return mon
+
+
+def _consistency_monitor(scenario, handles, setup):
+    from drake_coop.systems.consistency_monitor import ForceConsistencyMonitor
+
+    cfg = scenario.safety
+    mon = ForceConsistencyMonitor(
+        handles,
+        period=cfg.consistency_period_s,
+        window_s=cfg.consistency_window_s,
+        threshold_N=cfg.consistency_threshold_N,
+        planar=handles.planar,
+        policy="stop" if cfg.on_sensor_fault == "stop" else "report",
+        start_s=cfg.consistency_start_s,
+        unknown_directions=setup.unknown_force_directions,
+        periodic_event=False,  # sampled by simulate()'s monitor or the controller's tick
+    )
+    mon.set_name("force_consistency_monitor")
+    return mon
+
+
+def _known_external_force(builder, scenario, external):
+    """The known external force port on the object (the controller's, else the scenario's
+    step push as a C++ source), or None."""
+    if external is None and scenario.disturbance.enabled:
+        # the scenario's step push on the object is known to the simulation
+        external = _step_force_source(builder, scenario)
+    return external
 
 
 def add_guard(builder, scenario, handles, sensor, setup, contact_state_size=None):
     """The RunGuard of the scenario's limits on the true plant state and grasp forces, with the
     controller's references (``setup``); checked by the caller (``simulate()``'s monitor, at
     the check times of :attr:`Safety.check_period_s`)."""
-    from drake_coop.systems.run_guard import RunGuard
-
-    guard = builder.AddSystem(
-        RunGuard(
-            handles.plant,
-            handles.contacts,
-            handles.object_joint,
-            scenario.safety.limits(),
-            internal_force_scale=setup.internal_force_scale,
-            internal_force_reference=setup.internal_force_reference,
-            desired_object_position=setup.desired_object_position,
-            per_step_event=False,  # run by simulate()'s monitor (Safety.check_period_s)
-            contact_state_size=contact_state_size,
-        )
-    )
-    guard.set_name("run_guard")
+    guard = builder.AddSystem(_guard(scenario, handles, setup, contact_state_size))
     connect(builder, handles.plant.get_state_output_port(), guard.get_input_port_plant_state())
     connect(builder, sensor.get_output_port_grasp_forces(), guard.get_input_port_grasp_forces())
     return guard
+
+
+def _guard(scenario, handles, setup, contact_state_size=None):
+    from drake_coop.systems.run_guard import RunGuard
+
+    guard = RunGuard(
+        handles.plant,
+        handles.contacts,
+        handles.object_joint,
+        scenario.safety.limits(),
+        internal_force_scale=setup.internal_force_scale,
+        internal_force_reference=setup.internal_force_reference,
+        desired_object_position=setup.desired_object_position,
+        per_step_event=False,  # run by simulate()'s monitor (Safety.check_period_s)
+        contact_state_size=contact_state_size,
+    )
+    guard.set_name("run_guard")
+    return guard
+
+
+def _may_run_in_tick(scenario) -> bool:
+    """Whether the scenario's safety layer may run inside its controller's tick
+    (``safety.in_tick``): a sampled controller whose spec supports it, checked at ticks, no
+    injected faults (their systems sit between the sensor and the validator) and the "stop"
+    policy (the brake of "hold" reads the validator's mode port)."""
+    cfg, ctrl = scenario.safety, scenario.controller
+    return (
+        cfg.in_tick
+        and ctrl.spec.runs_tick_safety
+        and ctrl.is_sampled
+        and not cfg.check_every_step
+        and not scenario.faults
+        and cfg.on_sensor_fault == "stop"
+    )
+
+
+def _tick_safety(scenario, handles, sensor):
+    """The TickSafety (with its validator) of the scenario on the sensor's compiled model."""
+    from drake_coop.systems.tick_safety import TickSafety
+
+    plant = handles.plant
+    nq = plant.num_positions()
+    indices = np.concatenate(
+        [handles.arm_position_indices, nq + np.asarray(handles.arm_velocity_indices)]
+    )
+    size = sensor.get_output_port_grasp_forces().size()
+    return TickSafety(
+        sensor.forces_from_state,
+        indices,
+        plant.GetPositionsAndVelocities(plant.CreateDefaultContext()),
+        _validator(scenario, size),
+        float(scenario.controller.control_period),
+    )
+
+
+def _add_tick_monitors(builder, scenario, handles, setup, safety, tick_safety):
+    """The run guard and the consistency monitor of the scenario, run by the controller's tick
+    (instances outside the diagram), and the known external force into the tick."""
+    cfg = scenario.safety
+    if cfg.guard:
+        safety.guard = tick_safety.guard = _guard(scenario, handles, setup)
+    if cfg.consistency_monitor:
+        safety.monitor = tick_safety.monitor = _consistency_monitor(scenario, handles, setup)
+        external = _known_external_force(builder, scenario, setup.external_force)
+        if external is not None:
+            connect(builder, external, safety.tick.get_input_port_external_force())
+    tick_safety.prepare()
 
 
 def _checked_world(builder, scenario, *, effort_limits: bool) -> WorldHandles:

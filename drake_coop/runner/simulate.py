@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 from pydrake.math import RollPitchYaw
-from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator
+from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator, SimulatorStatus
 from pydrake.systems.framework import EventStatus
 
 from drake_coop._interrupt import deferred, pending
@@ -55,6 +55,8 @@ def make_simulator(built: Built) -> Simulator:
     return simulator
 
 
+_AT_BOUNDARY = SimulatorStatus.ReturnReason.kReachedBoundaryTime
+
 #: Fragments of Drake's (and our) messages that mean the state or a signal became non-finite.
 _NON_FINITE = ("isfinite", "allfinite", "nan", "not finite", "non-finite", "infinite", "inf ")
 
@@ -75,7 +77,10 @@ def safety_status(safety, root_context) -> EventStatus:
     """The safety layer after a step (for a simulator monitor): the run guard and the
     consistency monitor (at the check times of ``safety.check_period_s``: each control tick of
     a sampled controller, else every step), and the stops the sensor validator recorded during
-    the step; ReachedTermination at the first stop, else Succeeded."""
+    the step; ReachedTermination at the first stop, else Succeeded. Nothing to do when the
+    controller's tick runs them (``safety.tick``: it stops the run itself)."""
+    if safety.tick is not None:
+        return EventStatus.Succeeded()
     if not safety.due(root_context.get_time()):
         v = safety.validator
         if v is not None and v.stop is not None:
@@ -154,7 +159,10 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
     interrupted = None
     try:
         with deferred():
-            simulator.AdvanceTo(duration)
+            status = simulator.AdvanceTo(duration)
+            if safety.tick is not None and status.reason() == _AT_BOUNDARY and pending() is None:
+                # the checks at the end time (the separate systems check the last step)
+                safety.tick.finish_safety(simulator.get_context())
         interrupted = pending()
     except SafetyStop as err:
         failure = err

@@ -292,6 +292,11 @@ class SafetyConfig:
             step. False (the default): at each control tick of a sampled controller, on the
             state that tick reads (no Python between ticks; a stop comes at most one control
             period minus one step later), and after every step of a continuous one.
+        in_tick: run the sensor validator, the guard and the consistency monitor inside the
+            controller's tick, one Python event per tick (:mod:`drake_coop.systems.tick_safety`),
+            where the controller supports it (a sampled compiled object-impedance tick on
+            bushing grasps, with no injected faults, ``on_sensor_fault: stop``, per-tick
+            checks); same numbers and stops as the separate systems, which false keeps.
     """
 
     guard: bool = True
@@ -313,6 +318,7 @@ class SafetyConfig:
     command_torque_rate_max: float = 0.0
     command_joint_limit_margin_deg: float = 2.0
     check_every_step: bool = False
+    in_tick: bool = True
 
     def limits(self) -> GuardLimits:
         return GuardLimits(**{f.name: getattr(self, f.name) for f in dc.fields(GuardLimits)})

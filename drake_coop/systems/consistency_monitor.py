@@ -161,22 +161,35 @@ class ForceConsistencyMonitor(LeafSystem):
         ctx = self._root_contexts.get(key)
         if ctx is None:
             ctx = self._root_contexts[key] = self.GetMyContextFromRoot(root_context)
-        if ctx.get_time() + 1e-12 < self._next:
+        if not self.due(ctx.get_time()):
             return EventStatus.Succeeded()
-        self._next = ctx.get_time() + self._period
         return self._tick(ctx)
 
+    def sample(self, t: float, f: np.ndarray, x: np.ndarray, external=None) -> EventStatus:
+        """What :meth:`check` does with its ports' values: the validated grasp forces ``f``,
+        the arm state ``x`` = (q, q̇) and the known external force (3,) [N] (None: zero) at
+        time ``t`` [s], sampled when a period has passed since the last sample. For a
+        controller tick that runs the safety layer itself
+        (:mod:`drake_coop.systems.tick_safety`), on an instance outside any diagram."""
+        if not self.due(t):
+            return EventStatus.Succeeded()
+        return self._tick_values(t, f, x, self._no_ext if external is None else external)
+
     def _reset(self, context):
+        self.reset(0.0 if context is None else context.get_time())
+        return EventStatus.Succeeded()
+
+    def reset(self, t0: float = 0.0) -> None:
+        """Forgets the samples, faults and stop; ``start_s`` counts from ``t0`` [s] (a run's
+        initialization, or a live session's reset)."""
         self._next = 0.0
-        # start_s counts from the initialization (t = 0 in a run; a live session's reset)
-        self._start_at = (0.0 if context is None else context.get_time()) + self._start
+        self._start_at = t0 + self._start
         self.faults, self.stop, self.residual_max_N = [], None, 0.0
         self.history: list = []  # (t, |r|) per tick once the window is full
         m = self._m
         self._impulse = np.zeros((m + 1, 3))  # ring: (Σf + m g + F_ext) · period per tick
         self._vel = np.zeros((m + 1, 3))  # ring: v̂ per tick
         self._count = 0
-        return EventStatus.Succeeded()
 
     def _frame_velocities(self, x):
         self._q[self._iq] = x[: self._n]
@@ -194,11 +207,14 @@ class ForceConsistencyMonitor(LeafSystem):
         )
 
     def _tick(self, context):
-        from drake_coop.math.fast.guard import consistency_tick
-
         f = self._f_in.Eval(context)
         x = self._x_in.Eval(context)
         ext = self._ext_in.Eval(context) if self._ext_in.HasValue(context) else self._no_ext
+        return self._tick_values(context.get_time(), f, x, ext)
+
+    def _tick_values(self, t, f, x, ext):
+        from drake_coop.math.fast.guard import consistency_tick
+
         r = consistency_tick(
             f,
             self._first_rows,
@@ -213,15 +229,64 @@ class ForceConsistencyMonitor(LeafSystem):
             self._period,
             self._m,
         )
+        return self.record(t, r)
+
+    def due(self, t: float) -> bool:
+        """True (and the next sample scheduled a period later) when a period has passed since
+        the last sample at time ``t`` [s]."""
+        if t + 1e-12 < self._next:
+            return False
+        self._next = t + self._period
+        return True
+
+    @property
+    def kernel_arrays(self):
+        """What :func:`~drake_coop.math.fast.guard.consistency_tick` and the contact frames'
+        velocities take, or None without a compiled frame tree: a dict of the frame tree
+        (``frame_ints``, ``frame_floats``), the plant's q and v the arm state is written into
+        (``q``, ``v``) at ``q_index`` / ``v_index``, ``first_rows``, ``mass`` [kg], ``gravity``
+        [m/s²], ``projector``, the rings ``impulse`` / ``velocity``, ``period`` [s] and
+        ``window`` (samples)."""
+        if self._tree is None:
+            return None
+        return {
+            "frame_ints": self._tree[0],
+            "frame_floats": self._tree[1],
+            "q": self._q,
+            "v": self._v,
+            "q_index": np.asarray(self._iq, dtype=np.int64),
+            "v_index": np.asarray(self._iv, dtype=np.int64),
+            "first_rows": self._first_rows,
+            "mass": self._mass,
+            "gravity": self._g,
+            "projector": self._P,
+            "period": self._period,
+            "window": self._m,
+        }
+
+    @property
+    def samples(self) -> int:
+        """Samples taken since the reset."""
+        return self._count
+
+    @property
+    def rings(self):
+        """(impulse, velocity): the rings of the current window (replaced at a reset)."""
+        return self._impulse, self._vel
+
+    def record(self, t: float, r: np.ndarray) -> EventStatus:
+        """Counts the sample of residual ``r`` (3,) [N] that
+        :func:`~drake_coop.math.fast.guard.consistency_tick` returned at time ``t`` [s] and
+        records a fault (and the stop of policy "stop"); for a tick that runs the kernel
+        itself (:mod:`drake_coop.systems.tick_safety`)."""
         self._count += 1
-        if self._count <= self._m or context.get_time() < self._start_at:
+        if self._count <= self._m or t < self._start_at:
             return EventStatus.Succeeded()
         mag = float(np.max(np.abs(r)))
-        self.history.append((context.get_time(), mag))
+        self.history.append((t, mag))
         if mag > self.residual_max_N:
             self.residual_max_N = mag
         if mag > self._thr and not self.faults:
-            t = context.get_time()
             axis = "xyz"[int(np.argmax(np.abs(r)))]
             self.faults.append(
                 {

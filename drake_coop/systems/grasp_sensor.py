@@ -118,12 +118,14 @@ COMPILED_SENSOR_RTOL = 1e-9
 def compiled_bushing_sensor(plant, contacts, *, check_states: int = 8, seed: int = 1):
     """A callable x ↦ (ok, stacked forces) that computes the bushing grasp forces in one compiled
     call, or None (numba unavailable, unsupported joints, or a mismatch with Drake's
-    ``CalcBushingSpatialForceOnFrameC`` at random states near the default one)."""
+    ``CalcBushingSpatialForceOnFrameC`` at random states near the default one). Its
+    ``kernel_arrays`` dict holds the other arguments of
+    :func:`~drake_coop.math.fast.bushing.bushing_forces_from_state` (``nq``, ``tree_ints``,
+    ``tree_floats``, ``consts``, ``rows``)."""
     from drake_coop.math.fast import available
 
     if not available():
         return None
-    from drake_coop.math.fast.bushing import bushing_forces_from_state
     from drake_coop.systems.drake_tree import frame_tree
 
     frames = []
@@ -154,8 +156,9 @@ def compiled_bushing_sensor(plant, contacts, *, check_states: int = 8, seed: int
     rows = np.array([c.dim for c in contacts], dtype=np.int64)
     nq = plant.num_positions()
 
-    def forces(x):
-        return bushing_forces_from_state(x, nq, tree[0], tree[1], consts, rows)
+    forces = _CompiledBushingForces(
+        {"nq": nq, "tree_ints": tree[0], "tree_floats": tree[1], "consts": consts, "rows": rows}
+    )
 
     ctx = plant.CreateDefaultContext()
     x0 = plant.GetPositionsAndVelocities(ctx)
@@ -183,6 +186,22 @@ def compiled_bushing_sensor(plant, contacts, *, check_states: int = 8, seed: int
         ):
             return None
     return forces
+
+
+class _CompiledBushingForces:
+    """x ↦ (ok, stacked forces) by :func:`~drake_coop.math.fast.bushing.bushing_forces_from_state`;
+    ``kernel_arrays`` holds its other arguments (for a caller compiling it into its own call)."""
+
+    def __init__(self, kernel_arrays: dict):
+        from drake_coop.math.fast.bushing import bushing_forces_from_state
+
+        self.kernel_arrays = kernel_arrays
+        a = kernel_arrays
+        self._fn = bushing_forces_from_state
+        self._args = (a["nq"], a["tree_ints"], a["tree_floats"], a["consts"], a["rows"])
+
+    def __call__(self, x):
+        return self._fn(x, *self._args)
 
 
 class RigidGraspForceSensor(LeafSystem):

@@ -111,6 +111,7 @@ def add_object_impedance_controller(
     actuation_port=None,
     fast: bool | None = None,
     effort_limits: bool = True,
+    safety=None,
 ):
     """Adds Abdallah's controller (estimator, PI loop, joint impedance, object impedance + ID).
 
@@ -131,6 +132,10 @@ def add_object_impedance_controller(
         fast: None (default: the fast path when sampled and numba is available), True, False.
         effort_limits: saturate the torques at the arm model's effort limits (the default
             model's are the robot's; False: the default model without limits).
+        safety: a :class:`~drake_coop.systems.tick_safety.TickSafety` the compiled tick runs
+            itself (the runner's fused safety layer): the tick then reads the plant's state
+            output and takes ``grasp_forces_port`` as the true sensor's output. Needs the
+            fast path (else :class:`~drake_coop.systems.tick_safety.NotFused`).
 
     Returns:
         :class:`ObjectImpedanceController` with the input ports to drive.
@@ -161,7 +166,7 @@ def add_object_impedance_controller(
             from drake_coop.systems.object_impedance_tick import ObjectImpedanceTick
 
             try:
-                tick = ObjectImpedanceTick(law, model, period)
+                tick = ObjectImpedanceTick(law, model, period, safety=safety)
             except UnsupportedFastPath:
                 fast = False  # e.g. numeric annihilator with pinv_damping: the composable systems
     elif fast:
@@ -169,15 +174,25 @@ def add_object_impedance_controller(
         from drake_coop.systems.object_impedance_tick import ObjectImpedanceTick
 
         try:
-            tick = ObjectImpedanceTick(law, model, period)
+            tick = ObjectImpedanceTick(law, model, period, safety=safety)
         except UnsupportedFastPath as err:
             raise ConfigError(
                 f"fast: the compiled tick does not cover this configuration ({err})"
             ) from None
+    if safety is not None and not fast:
+        from drake_coop.systems.tick_safety import NotFused
+
+        raise NotFused(
+            "safety: the tick runs the safety layer only as the compiled tick (fast path), "
+            f"got fast={fast!r} for this configuration"
+        )
     if fast:
         tick = builder.AddSystem(tick)
         tick.set_name("object_impedance_tick")
-        connect(builder, arm_state_port, tick.get_input_port_arm_state())
+        if safety is None:
+            connect(builder, arm_state_port, tick.get_input_port_arm_state())
+        else:
+            connect(builder, world.plant.get_state_output_port(), tick.get_input_port_plant_state())
         connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
         connect(builder, tick.get_output_port_actuation(), target)
         return ObjectImpedanceController(

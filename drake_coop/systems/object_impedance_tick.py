@@ -17,12 +17,12 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_coop.errors import ConfigError, NonFiniteError
-from drake_coop.math.control.saturation import saturate
 from drake_coop.math.fast import _jit
 from drake_coop.math.fast.object_impedance import (
     CompiledObjectImpedanceLaw,
     object_impedance_tick_from_state,
 )
+from drake_coop.math.fast.saturation import saturate_into
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 
@@ -60,13 +60,42 @@ class ObjectImpedanceTick(LeafSystem):
     State: discrete groups τ (n), the saturation flags (n) and, when k_I > 0, the Eq. (15)
     integrals (held on a saturated tick: anti-windup); updated every ``period`` from t = 0.
 
+    With ``safety`` (a :class:`~drake_coop.systems.tick_safety.TickSafety`: the runner's
+    safety layer run in this tick, issue 21's one event per tick) the tick reads the whole
+    plant state instead of ``arm_state``, computes the grasp forces from it by the sensor's
+    compiled model, validates them and checks the run guard and the consistency monitor before
+    the law runs; a stop ends the simulation at that tick (ReachedTermination, the stop kept on
+    the check that made it). Its ports are then:
+
+    .. pydrake_system::
+
+        name: ObjectImpedanceTick (with safety)
+        input_ports:
+        - plant_state
+        - grasp_forces
+        - external_force
+        - desired_object_pose
+        - desired_wrench
+        - joint_reference
+        - desired_interaction_forces
+        output_ports:
+        - actuation
+        - torque_saturated
+
+    plant_state: the plant's state (q, v), size num_multibody_states. grasp_forces: the true
+    sensor's output, read only when its compiled model declines a state. external_force: the
+    known external force on the object for the consistency monitor [N], size 3 (zero when
+    unconnected).
+
     Args:
         law: the controller's :class:`~drake_coop.math.object_impedance_law.ObjectImpedanceLaw`.
         arm_model: the controller's :class:`~drake_coop.systems.arm_model.ArmModel` (float).
         period: the sample period [s], > 0.
+        safety: a :class:`~drake_coop.systems.tick_safety.TickSafety` to run in the tick, or
+            None (the inputs are the arm state and the validated grasp forces).
     """
 
-    def __init__(self, law, arm_model: ArmModel, period: float):
+    def __init__(self, law, arm_model: ArmModel, period: float, *, safety=None):
         super().__init__()
         if not period > 0.0:
             raise ConfigError(
@@ -88,8 +117,19 @@ class ObjectImpedanceTick(LeafSystem):
         n, npairs = law.n, len(law.pairs)
         self._n, self._npairs = n, npairs
         self._with_integral = law.k_i > 0.0
-        self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
+        self._safety = safety
+        self._state_port = self._plant_state = self._external = None
+        if safety is None:
+            self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
+        else:
+            if safety.owner is not None:
+                raise ConfigError("safety: a TickSafety serves one controller tick")
+            safety.owner = self
+            self._plant_state = self.DeclareVectorInputPort("plant_state", safety.num_states)
+            self.DeclareInitializationPublishEvent(self._reset_safety)
         self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
+        if safety is not None:
+            self._external = self.DeclareVectorInputPort("external_force", 3)
         self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
         self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
         self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
@@ -101,7 +141,8 @@ class ObjectImpedanceTick(LeafSystem):
         self._actuation = self.DeclareStateOutputPort("actuation", self._tau)
         self._sat = self.DeclareDiscreteState(n)
         self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
-        self._limits = np.asarray(arm_model.effort_limits, float)
+        self._limits = np.array(arm_model.effort_limits, dtype=float)
+        self._tau_out, self._flags = np.zeros(n), np.zeros(n)  # saturate_into's outputs
         self._no_xi = np.zeros(npairs)
         self.load_time_s = self._warm_up()
 
@@ -115,9 +156,23 @@ class ObjectImpedanceTick(LeafSystem):
         """True when the arms' model is the compiled one (else Drake's calls, same numbers)."""
         return self._tree is not None
 
+    @property
+    def safety(self):
+        """The :class:`~drake_coop.systems.tick_safety.TickSafety` this tick runs, or None."""
+        return self._safety
+
     def get_input_port_arm_state(self):
-        """The ``arm_state`` input port."""
+        """The ``arm_state`` input port (None with ``safety``: the tick reads the plant
+        state)."""
         return self._state_port
+
+    def get_input_port_plant_state(self):
+        """The ``plant_state`` input port (with ``safety``, else None)."""
+        return self._plant_state
+
+    def get_input_port_external_force(self):
+        """The ``external_force`` input port (with ``safety``, else None)."""
+        return self._external
 
     def get_input_port_grasp_forces(self):
         """The ``grasp_forces`` input port."""
@@ -163,8 +218,11 @@ class ObjectImpedanceTick(LeafSystem):
         x[:n] = plant.GetPositions(plant.CreateDefaultContext())
         f = np.zeros(law.rows * law.k)
         zeros_p = np.zeros(self._npairs)
+        sat = _jit.warm_up(
+            "saturate_into", saturate_into, np.zeros(n), self._limits, self._tau_out, self._flags
+        )
         if self._tree is not None:
-            return _jit.warm_up(
+            return sat + _jit.warm_up(
                 "object_impedance_tick_from_state",
                 object_impedance_tick_from_state,
                 x,
@@ -179,7 +237,7 @@ class ObjectImpedanceTick(LeafSystem):
                 self._compiled._floats,
             )
         s = self._model.evaluate(x[:n], x[n:])
-        return _jit.warm_up(
+        return sat + _jit.warm_up(
             "object_impedance_tick",
             self._compiled.tick,
             s,
@@ -215,23 +273,54 @@ class ObjectImpedanceTick(LeafSystem):
         tau, rates, _, _ = self._compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
         return tau, rates
 
+    def finish_safety(self, root_context):
+        """The safety layer's checks at a run's end (:meth:`TickSafety.finish
+        <drake_coop.systems.tick_safety.TickSafety.finish>`) in the diagram's ``root_context``:
+        a stop status or None."""
+        context = self.GetMyContextFromRoot(root_context)
+        return self._safety.finish(
+            context.get_time(),
+            self._plant_state.Eval(context),
+            lambda: self._forces.Eval(context),
+            lambda: self._external.Eval(context),
+        )
+
+    def _reset_safety(self, context):
+        status = self._safety.reset(
+            context.get_time(),
+            self._plant_state.Eval(context),
+            lambda: self._forces.Eval(context),
+        )
+        self._safety.known_external_force = self._external.HasValue(context)
+        return status
+
     @names_bad_inputs
     def _update(self, context, discrete_state):
         xi = (
             context.get_discrete_state(self._xi).get_value() if self._with_integral else self._no_xi
         )
+        if self._safety is not None:
+            status, f, x = self._safety.step(
+                context.get_time(),
+                self._plant_state.Eval(context),
+                lambda: self._forces.Eval(context),
+                lambda: self._external.Eval(context),
+            )
+            if status is not None:
+                return status
+        else:
+            x, f = self._state_port.Eval(context), self._forces.Eval(context)
         tau, rates = self.tick(
-            self._state_port.Eval(context),
-            self._forces.Eval(context),
+            x,
+            f,
             self._pose_des.Eval(context),
             self._wrench_des.Eval(context),
             self._q_ref.Eval(context),
             self._f_ref.Eval(context),
             xi,
         )
-        tau, flags = saturate(tau, self._limits)
-        discrete_state.set_value(self._tau, tau)
-        if flags.any() or context.get_discrete_state(self._sat).get_value().any():
-            discrete_state.set_value(self._sat, flags)
-        if self._with_integral and not flags.any():
+        clipped = saturate_into(tau, self._limits, self._tau_out, self._flags)
+        discrete_state.set_value(self._tau, self._tau_out)
+        discrete_state.set_value(self._sat, self._flags)
+        if self._with_integral and not clipped:
             discrete_state.set_value(self._xi, xi + self._period * rates)

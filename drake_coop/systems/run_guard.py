@@ -273,17 +273,31 @@ class RunGuard(LeafSystem):
             ctx = self._root_contexts[key] = self.GetMyContextFromRoot(root_context)
         return self._check(ctx)
 
-    def _reset(self, context):
+    def reset(self) -> None:
+        """Forgets the violation, the peaks and the sampled desired position (a run's
+        initialization)."""
         self.violation = None
         if self._contact_state is not None:
             self._absent[:] = 0
         self._peaks[:] = 0.0
         self._p_des, self._t_des = None, -np.inf
-        return self._check(context)
 
-    def _check(self, context):
-        x = self._state.Eval(context)
-        t = context.get_time()
+    def check_values(self, t: float, x: np.ndarray, f: np.ndarray) -> EventStatus:
+        """Checks the plant state ``x`` and the true grasp forces ``f`` at time ``t`` [s]
+        (what :meth:`check` does with its ports' values, without the finger contacts' loss
+        check); records a violation (:attr:`violation`) and returns ReachedTermination on
+        it. For a controller tick that runs the safety layer itself
+        (:mod:`drake_coop.systems.tick_safety`), on an instance outside any diagram."""
+        code, value, bound, index = self._check_fn(
+            x, f, self.desired_position(t, x), self._ints, self._floats, self._peaks
+        )
+        if code == 0:
+            return EventStatus.Succeeded()
+        return self.record(t, int(code), value, bound, int(index))
+
+    def desired_position(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The desired object position the check at time ``t`` [s] compares with (sampled
+        every ``desired_period_s``; the initial position from the state ``x`` without one)."""
         if self._p_des is None or (
             self._desired is not None and t - self._t_des >= self._desired_period
         ):
@@ -294,6 +308,21 @@ class RunGuard(LeafSystem):
             else:
                 self._p_des = self._initial_position(x)
             self._t_des = t
+        return self._p_des
+
+    @property
+    def kernel_arrays(self) -> tuple:
+        """(ints, floats, peaks) of :func:`~drake_coop.math.fast.guard.guard_check` (the peaks
+        updated in place)."""
+        return self._ints, self._floats, self._peaks
+
+    def _reset(self, context):
+        self.reset()
+        return self._check(context)
+
+    def _check(self, context):
+        x = self._state.Eval(context)
+        t = context.get_time()
         f = None
         if self._forces_from_state is not None:
             ok, f = self._forces_from_state(x)
@@ -301,14 +330,11 @@ class RunGuard(LeafSystem):
                 f = None
         if f is None:
             f = self._forces.Eval(context)
-        code, value, bound, index = self._check_fn(
-            x, f, self._p_des, self._ints, self._floats, self._peaks
-        )
-        if code == 0:
-            if self._contact_state is not None and t > 0.0:
-                return self._check_contacts(context, t)
-            return EventStatus.Succeeded()
-        return self._stop(context, int(code), value, bound, int(index))
+        status = self.check_values(t, x, f)
+        ok = status.severity() == EventStatus.Severity.kSucceeded
+        if ok and self._contact_state is not None and t > 0.0:
+            return self._check_contacts(context, t)
+        return status
 
     def _check_contacts(self, context, t):
         state = np.asarray(self._contact_state.Eval(context)).reshape(len(self._contacts), -1)
@@ -334,11 +360,14 @@ class RunGuard(LeafSystem):
         fg._object_pose(x, int(self._ints[fg.GI_KIND]), int(self._ints[fg.GI_START]), R, p)
         return p
 
-    def _stop(self, context, code, value, bound, index):
+    def record(self, t: float, code: int, value, bound, index: int) -> EventStatus:
+        """Records the violation :func:`~drake_coop.math.fast.guard.guard_check` returned at
+        time ``t`` [s] (:attr:`violation`) and returns ReachedTermination; for a tick that runs
+        the kernel itself (:mod:`drake_coop.systems.tick_safety`)."""
         from drake_coop.math.fast.guard import QUANTITIES
 
-        t = context.get_time()
         quantity = QUANTITIES[code]
+        cls: type[SafetyStop]
         if code in (1, 2):
             where = f"entry {index}"
             what = f"{quantity} is not finite"

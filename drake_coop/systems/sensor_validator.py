@@ -122,23 +122,60 @@ class SensorValidator(LeafSystem):
         """0 ok, 1 holding, 2 brake latched, 3 stopped."""
         return float(self._mem[self._mode_index])
 
-    def _initialize(self, context):
+    def reset(self) -> None:
+        """Forgets the faults, the stop and the memory (a run's initialization)."""
         self.faults, self.stop = [], None
         self._mem[:] = self._s0
         self._t_last = -np.inf
+
+    def validate(self, t: float, u: np.ndarray) -> np.ndarray:
+        """The validated sample for the raw sample ``u`` at time ``t`` [s] (a sampled
+        validator): the first call at (or after) each tick time runs that tick's check, calls
+        in between only pass the sample through. What ``validated`` outputs; for a controller
+        tick that runs the safety layer itself (:mod:`drake_coop.systems.tick_safety`), on an
+        instance outside any diagram. Returns ``u`` itself while valid."""
+        if self.due(t):
+            self._tick(t, u)
+        return self._valid_value(u)
+
+    def due(self, t: float) -> bool:
+        """True (and the tick counted as checked) at the first call at or after each tick
+        time ``t`` [s] of a sampled validator."""
+        if t >= self._t_last + self._period * (1.0 - 1e-6) or self._t_last == -np.inf:
+            self._t_last = t
+            return True
+        return False
+
+    @property
+    def policy(self) -> str:
+        """ "stop" or "hold"."""
+        return self._policy
+
+    @property
+    def memory(self) -> np.ndarray:
+        """The validator's memory, updated in place by
+        :func:`~drake_coop.math.fast.guard.validator_step`: (last valid (n), previous sample
+        (n), bad ticks, identical ticks, mode, open); the mode at :attr:`mode_index`."""
+        return self._mem
+
+    @property
+    def mode_index(self) -> int:
+        """Where the mode is in :attr:`memory`."""
+        return self._mode_index
+
+    @property
+    def tick_counts(self) -> tuple[float, float]:
+        """(stale_ticks, hold_ticks) as the kernel takes them."""
+        return float(self._stale_ticks), float(self._hold)
+
+    def _initialize(self, context):
+        self.reset()
         if self._period == 0.0:
             return self._check_step(context)
         return EventStatus.Succeeded()
 
     def _calc_sampled(self, context, output):
-        # the first read at (or after) the next tick time runs that tick's check; reads in
-        # between only pass the sample through
-        u = self._raw.Eval(context)
-        t = context.get_time()
-        if t >= self._t_last + self._period * (1.0 - 1e-6) or self._t_last == -np.inf:
-            self._t_last = t
-            self._tick(t, u)
-        self._out_value(u, output)
+        output.SetFromVector(self.validate(context.get_time(), self._raw.Eval(context)))
 
     def _publish_tick(self, context):
         self._out.Eval(context)
@@ -147,15 +184,14 @@ class SensorValidator(LeafSystem):
         return EventStatus.Succeeded()
 
     def _calc(self, context, output):
-        self._out_value(self._raw.Eval(context), output)
+        output.SetFromVector(self._valid_value(self._raw.Eval(context)))
 
-    def _out_value(self, u, output):
+    def _valid_value(self, u):
         # the sum of the entries is finite iff every entry is (an inf or a NaN makes it NaN/inf
         # without a RuntimeWarning, which ``total - total`` gave for inf)
         if self._mem[self._mode_index] == MODE_OK and math.isfinite(u.sum()):
-            output.SetFromVector(u)
-        else:
-            output.SetFromVector(self._mem[: self._n])
+            return u
+        return self._mem[: self._n].copy()
 
     def _check_step(self, context):
         self._tick(context.get_time(), self._raw.Eval(context))
@@ -164,11 +200,17 @@ class SensorValidator(LeafSystem):
         return EventStatus.Succeeded()
 
     def _tick(self, t, u):
-        from drake_coop.math.fast import guard as fg
-
         if self.stop is not None:
             return
         event, kind, index = self._step(u, self._mem, float(self._stale_ticks), float(self._hold))
+        self.record(t, event, kind, index)
+
+    def record(self, t: float, event: int, kind: int, index: int) -> None:
+        """Records what :func:`~drake_coop.math.fast.guard.validator_step` returned at time
+        ``t`` [s] (a fault, its end, the brake; the stop of policy "stop"); for a tick that
+        runs the kernel itself (:mod:`drake_coop.systems.tick_safety`)."""
+        from drake_coop.math.fast import guard as fg
+
         if event == fg.V_OK:
             return
         t = float(t)
