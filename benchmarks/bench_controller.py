@@ -8,7 +8,9 @@ arm model, timed in the same run (the ratio is what to quote: this machine class
   (a new input value each call, so nothing is read from the cache; the IDC gets a new state
   input too): the system alone, and in the closed-loop diagram from a new plant state, with the
   arm state selector and the grasp force sensor it reads (issue 21's tick).
-  The composable systems (the continuous/AutoDiffXd path) are timed for comparison.
+  The continuous controller (``control_period = 0``) in the same diagram, from a new plant
+  state, its actuation evaluated: the composable systems (the default, the AutoDiffXd path)
+  and the one compiled continuous-time system (``fast=True``).
 * Szewczyk: one arm's ArmImpedanceController tick (its own 2-joint arm model and law) against
   the IDC on that one-arm plant; and in 3-D, one humanoid arm's HandImpedanceController tick
   (its own 7-joint arm model, the 6-D law with a force loop and the null-space posture,
@@ -55,7 +57,7 @@ def _median_us(fn):
     return statistics.median(samples)
 
 
-def _abdallah_diagram(period):
+def _abdallah_diagram(period, fast=None):
     builder = DiagramBuilder()
     world = add_abdallah_world(builder)
     sensor = add_grasp_force_sensor(builder, world)
@@ -67,6 +69,7 @@ def _abdallah_diagram(period):
         arm_state_port=selector.get_output_port(),
         grasp_forces_port=sensor.get_output_port_grasp_forces(),
         config=config,
+        fast=fast,
     )
     ctx0 = world.plant.CreateDefaultContext()
     X = world.plant.EvalBodyPoseInWorld(ctx0, world.object_body)
@@ -125,14 +128,17 @@ def abdallah_fast_tick_in_loop():
     return step
 
 
-def abdallah_composable():
-    """The composable systems (continuous controller), actuation output evaluated."""
-    diagram, world, ctrl, _ = _abdallah_diagram(0.0)
+def abdallah_composable(fast=None):
+    """The continuous controller in the closed-loop diagram from a new plant state, its
+    actuation output evaluated (the arm state selector and the grasp force sensor with it): the
+    composable systems (the default, AutoDiffXd-capable), or with ``fast=True`` the one
+    compiled continuous-time system."""
+    diagram, world, ctrl, _ = _abdallah_diagram(0.0, fast)
     ctx = diagram.CreateDefaultContext()
     plant_ctx = world.plant.GetMyMutableContextFromRoot(ctx)
     x = world.plant.GetPositionsAndVelocities(plant_ctx) + 1e-3
-    out = ctrl.inverse_dynamics.get_output_port_actuation()
-    sub = ctrl.inverse_dynamics.GetMyContextFromRoot(ctx)
+    out = ctrl.actuation
+    sub = out.get_system().GetMyContextFromRoot(ctx)
 
     def tick():
         world.plant.SetPositionsAndVelocities(plant_ctx, x)
@@ -212,6 +218,7 @@ def main():
     t_alone = _median_us(abdallah_fast_tick_alone())
     t_loop = _median_us(abdallah_fast_tick_in_loop())
     t_comp = _median_us(abdallah_composable())
+    t_cont = _median_us(abdallah_composable(fast=True))
     t_idc = _median_us(drake_idc(humanoid, x_h))
     arm_tick, arm_plant = szewczyk_arm_tick()
     t_arm = _median_us(arm_tick)
@@ -224,6 +231,7 @@ def main():
     print(f"  Abdallah one-system tick, inputs fixed (compiled)     {t_alone:8.1f}")
     print(f"  Abdallah tick + grasp force sensor in the diagram     {t_loop:8.1f}")
     print(f"  Abdallah composable systems (AutoDiffXd path)         {t_comp:8.1f}")
+    print(f"  Abdallah continuous, compiled (fast=True), in diagram {t_cont:8.1f}")
     print(f"  Drake InverseDynamicsController, 14 joints (C++)      {t_idc:8.1f}")
     print(
         f"  ratio one-system tick / IDC                           {ratio:8.2f}"
@@ -232,6 +240,7 @@ def main():
     )
     print(f"  ratio tick + sensor in the diagram / IDC              {t_loop / t_idc:8.2f}")
     print(f"  ratio composable / one-system tick                    {t_comp / t_alone:8.2f}")
+    print(f"  ratio continuous compiled in the diagram / IDC        {t_cont / t_idc:8.2f}")
     print(f"  Szewczyk arm tick (2 joints, compiled)                {t_arm:8.1f}")
     print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_arm:8.1f}")
     print(f"  ratio arm tick / IDC                                  {t_arm / t_idc_arm:8.2f}")

@@ -69,8 +69,10 @@ class ObjectImpedanceController:
             the input ports to drive.
         actuation: the joint-torque output port (after the zero-order hold when sampled).
         torque_saturated: per-joint saturation flags (1: clipped to the effort limit).
-        tick: the fused :class:`~drake_coop.systems.object_impedance_tick.ObjectImpedanceTick`
-            (fast path) or None.
+        tick: the one compiled system (fast path): the sampled
+            :class:`~drake_coop.systems.object_impedance_tick.ObjectImpedanceTick` or the continuous
+            :class:`~drake_coop.systems.object_impedance_continuous.ObjectImpedanceContinuous`;
+            None on the composable path.
         arm_model: the controller's model of the arms.
     """
 
@@ -96,7 +98,7 @@ class ObjectImpedanceController:
 
     @property
     def fast(self) -> bool:
-        """True when the controller is the one-system compiled tick."""
+        """True when the controller is one compiled system (sampled or continuous)."""
         return self.tick is not None
 
 
@@ -119,7 +121,10 @@ def add_object_impedance_controller(
     :class:`~drake_coop.systems.object_impedance_tick.ObjectImpedanceTick` that evaluates the
     whole tick in one compiled call (same numbers as the composable systems). ``fast=False``
     keeps the composable systems (AutoDiffXd-capable, inspectable ports); a continuous
-    controller always uses them.
+    controller uses them by default too (the linear analysis converts them to AutoDiffXd), and
+    with ``fast=True`` it is one compiled continuous-time system instead,
+    :class:`~drake_coop.systems.object_impedance_continuous.ObjectImpedanceContinuous` (float
+    only, same numbers).
 
     Args:
         builder: the DiagramBuilder holding ``world``.
@@ -129,7 +134,8 @@ def add_object_impedance_controller(
         config: gains and options (default: Sec. VII-B with Table II gains, position-only).
         arm_model: the controller's model of the arms (default: built from the model set).
         actuation_port: where the torques go (default: the plant's actuation input).
-        fast: None (default: the fast path when sampled and numba is available), True, False.
+        fast: None (default: the fast path when sampled and numba is available), True (the
+            compiled system, sampled or continuous), False (the composable systems).
         effort_limits: saturate the torques at the arm model's effort limits (the default
             model's are the robot's; False: the default model without limits).
         safety: a :class:`~drake_coop.systems.tick_safety.TickSafety` the compiled tick runs
@@ -169,6 +175,17 @@ def add_object_impedance_controller(
                 tick = ObjectImpedanceTick(law, model, period, safety=safety)
             except UnsupportedFastPath:
                 fast = False  # e.g. numeric annihilator with pinv_damping: the composable systems
+    elif fast and period == 0.0:
+        if safety is not None:
+            raise ConfigError("safety: the tick runs the safety layer of a sampled controller")
+        from drake_coop.systems.object_impedance_continuous import ObjectImpedanceContinuous
+
+        tick = builder.AddSystem(ObjectImpedanceContinuous(law, model))
+        tick.set_name("object_impedance_continuous")
+        connect(builder, arm_state_port, tick.get_input_port_arm_state())
+        connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
+        connect(builder, tick.get_output_port_actuation(), target)
+        return _one_system_controller(tick, model)
     elif fast:
         from drake_coop.math.fast.object_impedance import UnsupportedFastPath
         from drake_coop.systems.object_impedance_tick import ObjectImpedanceTick
@@ -195,22 +212,7 @@ def add_object_impedance_controller(
             connect(builder, world.plant.get_state_output_port(), tick.get_input_port_plant_state())
         connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
         connect(builder, tick.get_output_port_actuation(), target)
-        return ObjectImpedanceController(
-            None,
-            None,
-            None,
-            None,
-            None,
-            None,
-            tick.get_input_port_desired_object_pose(),
-            tick.get_input_port_desired_wrench(),
-            tick.get_input_port_joint_reference(),
-            tick.get_input_port_desired_interaction_forces(),
-            tick.get_output_port_actuation(),
-            tick,
-            model,
-            tick.get_output_port_torque_saturated(),
-        )
+        return _one_system_controller(tick, model)
     kin = builder.AddSystem(ArmKinematics(model))
     kin.set_name("arm_kinematics")
     est = builder.AddSystem(_ObjectStateEstimator(law))
@@ -274,6 +276,26 @@ def add_object_impedance_controller(
         actuation,
         arm_model=model,
         torque_saturated=idc.get_output_port_torque_saturated(),
+    )
+
+
+def _one_system_controller(system, model):
+    """The handles of a one-system controller (the compiled tick or continuous system)."""
+    return ObjectImpedanceController(
+        None,
+        None,
+        None,
+        None,
+        None,
+        None,
+        system.get_input_port_desired_object_pose(),
+        system.get_input_port_desired_wrench(),
+        system.get_input_port_joint_reference(),
+        system.get_input_port_desired_interaction_forces(),
+        system.get_output_port_actuation(),
+        system,
+        model,
+        system.get_output_port_torque_saturated(),
     )
 
 

@@ -4,27 +4,22 @@
 One periodic event per tick evaluates everything — the arms' model (M, c, J, J̇q̇ of the hands),
 the estimator (Eqs. 18–19), the internal-force loop (Eq. 15), the joint impedance (Eq. 22) and
 the object impedance with closed-chain inverse dynamics (Eqs. 10–11, 20–22) — in one compiled
-call (:func:`drake_coop.math.fast.object_impedance.object_impedance_tick_from_state`), and holds
+call (:class:`~drake_coop.systems.object_impedance_compiled.CompiledObjectImpedance`), and holds
 the torque until the next tick (the zero-order hold of the composable systems). The composable
 systems of :mod:`drake_coop.systems.object_impedance` give the same numbers
-(``tests/systems/test_object_impedance_tick.py``) and stay the path for continuous controllers
-and linearization (this system is float only).
-"""
+(``tests/math/test_fast_object_impedance.py``) and stay the path for linearization (this system
+is float only); a continuous controller's compiled form is
+:class:`~drake_coop.systems.object_impedance_continuous.ObjectImpedanceContinuous`."""
 
 from __future__ import annotations
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from drake_coop.errors import ConfigError, NonFiniteError
-from drake_coop.math.fast import _jit
-from drake_coop.math.fast.object_impedance import (
-    CompiledObjectImpedanceLaw,
-    object_impedance_tick_from_state,
-)
-from drake_coop.math.fast.saturation import saturate_into
+from drake_coop.errors import ConfigError
 from drake_coop.systems._ports import names_bad_inputs
-from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
+from drake_coop.systems.arm_model import ArmModel
+from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance
 
 __all__ = ["ObjectImpedanceTick"]
 
@@ -101,19 +96,10 @@ class ObjectImpedanceTick(LeafSystem):
             raise ConfigError(
                 f"period: ObjectImpedanceTick is a sampled system, expected > 0 [s], got {period}"
             )
-        if not _jit.available():
-            raise ConfigError(
-                "ObjectImpedanceTick needs the compiled fast path (numba); use the composable "
-                "systems (add_object_impedance_controller(..., fast=False))"
-            )
+        self._impl = CompiledObjectImpedance(law, arm_model, "ObjectImpedanceTick")
         self._law = law
         self._period = float(period)
         self._model = arm_model
-        self._compiled = CompiledObjectImpedanceLaw(law)
-        compiled_model = CompiledArmModel.from_plant(
-            arm_model.plant, arm_model.frame_names, arm_model.kinds
-        )
-        self._tree = compiled_model._args if compiled_model is not None else None
         n, npairs = law.n, len(law.pairs)
         self._n, self._npairs = n, npairs
         self._with_integral = law.k_i > 0.0
@@ -141,10 +127,9 @@ class ObjectImpedanceTick(LeafSystem):
         self._actuation = self.DeclareStateOutputPort("actuation", self._tau)
         self._sat = self.DeclareDiscreteState(n)
         self._saturated = self.DeclareStateOutputPort("torque_saturated", self._sat)
-        self._limits = np.array(arm_model.effort_limits, dtype=float)
-        self._tau_out, self._flags = np.zeros(n), np.zeros(n)  # saturate_into's outputs
+        self._tau_out, self._flags = np.zeros(n), np.zeros(n)  # the saturation's outputs
         self._no_xi = np.zeros(npairs)
-        self.load_time_s = self._warm_up()
+        self.load_time_s = self._impl.load_time_s
 
     @property
     def law(self):
@@ -154,7 +139,7 @@ class ObjectImpedanceTick(LeafSystem):
     @property
     def uses_compiled_model(self) -> bool:
         """True when the arms' model is the compiled one (else Drake's calls, same numbers)."""
-        return self._tree is not None
+        return self._impl.uses_compiled_model
 
     @property
     def safety(self):
@@ -208,70 +193,11 @@ class ObjectImpedanceTick(LeafSystem):
             return self._no_xi.copy()
         return context.get_discrete_state(self._xi).get_value().copy()
 
-    def _warm_up(self) -> float:
-        """Compiles (first run) or loads the kernel; returns the seconds it took."""
-        n, law = self._n, self._law
-        # at the model's default joint positions (a start-like pose): q = 0 is a singular
-        # configuration of many arms (a Panda stands straight up), where the law refuses Ĵ
-        x = np.zeros(2 * n)
-        plant = self._model.plant
-        x[:n] = plant.GetPositions(plant.CreateDefaultContext())
-        f = np.zeros(law.rows * law.k)
-        zeros_p = np.zeros(self._npairs)
-        sat = _jit.warm_up(
-            "saturate_into", saturate_into, np.zeros(n), self._limits, self._tau_out, self._flags
-        )
-        if self._tree is not None:
-            return sat + _jit.warm_up(
-                "object_impedance_tick_from_state",
-                object_impedance_tick_from_state,
-                x,
-                f,
-                np.zeros(6),
-                np.zeros(6),
-                np.zeros(n),
-                zeros_p,
-                zeros_p,
-                *self._tree,
-                self._compiled._ints,
-                self._compiled._floats,
-            )
-        s = self._model.evaluate(x[:n], x[n:])
-        return sat + _jit.warm_up(
-            "object_impedance_tick",
-            self._compiled.tick,
-            s,
-            f,
-            np.zeros(6),
-            np.zeros(6),
-            np.zeros(n),
-            zeros_p,
-            zeros_p,
-        )
-
     def tick(self, x, f, x_des, F_des, q_ref, f_ref, xi):
-        """(τ, ξ̇) of one tick from the arm state x = (q, q̇) and the inputs."""
-        if self._tree is not None:
-            status, tau, rates = object_impedance_tick_from_state(
-                x,
-                f,
-                x_des,
-                F_des,
-                q_ref,
-                f_ref,
-                xi,
-                *self._tree,
-                self._compiled._ints,
-                self._compiled._floats,
-            )
-            if status == 0:
-                return tau, rates
-        if not all(np.all(np.isfinite(a)) for a in (x, f, x_des, F_des, q_ref, f_ref, xi)):
-            # named by names_bad_inputs (system, port, entry, time) before any law runs on it
-            raise NonFiniteError("an input of the tick is not finite")
-        s = self._model.evaluate(x[: self._n], x[self._n :])
-        tau, rates, _, _ = self._compiled.tick(s, f, x_des, F_des, q_ref, f_ref, xi)
-        return tau, rates
+        """(τ, ξ̇) of one tick from the arm state x = (q, q̇) and the inputs (before the
+        saturation; :meth:`CompiledObjectImpedance.tick
+        <drake_coop.systems.object_impedance_compiled.CompiledObjectImpedance.tick>`)."""
+        return self._impl.tick(x, f, x_des, F_des, q_ref, f_ref, xi)
 
     def finish_safety(self, root_context):
         """The safety layer's checks at a run's end (:meth:`TickSafety.finish
@@ -319,7 +245,7 @@ class ObjectImpedanceTick(LeafSystem):
             self._f_ref.Eval(context),
             xi,
         )
-        clipped = saturate_into(tau, self._limits, self._tau_out, self._flags)
+        clipped = self._impl.saturate(tau, self._tau_out, self._flags)
         discrete_state.set_value(self._tau, self._tau_out)
         discrete_state.set_value(self._sat, self._flags)
         if self._with_integral and not clipped:
