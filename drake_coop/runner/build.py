@@ -54,21 +54,24 @@ class Safety:
     #: (``safety.in_tick``; its ``finish_safety`` checks a run's end), or None: the separate
     #: systems, checked by :func:`~drake_coop.runner.simulate.safety_status`.
     tick: Any = None
-    _next_check: float = dc.field(default=0.0, repr=False)
+    _checked: float = dc.field(default=-math.inf, repr=False)
     _last_t: float = dc.field(default=-math.inf, repr=False)
 
     def due(self, t: float) -> bool:
-        """True when the checks run at simulated time ``t`` [s] (see :attr:`check_period_s`);
-        time going back (a new run or a live session's reset) starts over."""
+        """True when the checks run at simulated time ``t`` [s] (see :attr:`check_period_s`):
+        once at each tick time t = k·period > 0 (the state that tick reads), or after every
+        step for period 0; time going back (a new run or a live session's reset) starts
+        over."""
         p = self.check_period_s
         if t < self._last_t:
-            self._next_check = 0.0
+            self._checked = -math.inf
         self._last_t = t
         if p <= 0.0:
             return True
-        if t < self._next_check - 1e-9 * p:
+        k = t / p
+        if t <= 0.0 or abs(k - round(k)) > 1e-6 or t <= self._checked:
             return False
-        self._next_check = (math.floor(t / p + 1e-6) + 1.0) * p
+        self._checked = t
         return True
 
     def stop(self):
@@ -142,10 +145,14 @@ def _build(scenario, meshcat, loggers, live, in_tick) -> Built:
         safety.check_period_s = float(ctrl.control_period)
     limits = _arm_effort_limits(handles)
     grasp_port, actuation_port = None, None
-    tick_safety = None
+    tick_safety = checked = None
     if in_tick and getattr(sensor, "forces_from_state", None) is not None:
         tick_safety = _tick_safety(scenario, handles, sensor)
         safety.validator = tick_safety.validator
+        if not ctrl.spec.runs_tick_safety:
+            # the checks in one system in front of the controller
+            checked = _add_checked_forces(builder, handles, sensor, tick_safety)
+            grasp_port = checked.get_output_port_validated()
     elif loggers:
         grasp_port, actuation_port = _add_sensor_safety(
             builder, scenario, handles, sensor, selector, safety, limits, live
@@ -160,7 +167,7 @@ def _build(scenario, meshcat, loggers, live, in_tick) -> Built:
         actuation_port,
         effort_limits=loggers,
         references=live,
-        tick_safety=tick_safety,
+        tick_safety=tick_safety if checked is None else None,
     )
     push_force = live.add_push(builder, handles) if live is not None else None
     if tick_safety is not None:
@@ -388,14 +395,15 @@ def _guard(scenario, handles, setup, contact_state_size=None):
 
 
 def _may_run_in_tick(scenario) -> bool:
-    """Whether the scenario's safety layer may run inside its controller's tick
-    (``safety.in_tick``): a sampled controller whose spec supports it, checked at ticks, no
-    injected faults (their systems sit between the sensor and the validator) and the "stop"
-    policy (the brake of "hold" reads the validator's mode port)."""
+    """Whether the scenario's safety layer may run as one compiled call per tick
+    (``safety.in_tick``; inside the controller's tick when its spec supports it, else in a
+    :class:`~drake_coop.systems.checked_grasp_forces.CheckedGraspForces` in front of it): a
+    sampled controller, checked at ticks, no injected faults (their systems sit between the
+    sensor and the validator) and the "stop" policy (the brake of "hold" reads the validator's
+    mode port). The sensor must also have a compiled model (bushing grasps)."""
     cfg, ctrl = scenario.safety, scenario.controller
     return (
         cfg.in_tick
-        and ctrl.spec.runs_tick_safety
         and ctrl.is_sampled
         and not cfg.check_every_step
         and not scenario.faults
@@ -420,6 +428,19 @@ def _tick_safety(scenario, handles, sensor):
         _validator(scenario, size),
         float(scenario.controller.control_period),
     )
+
+
+def _add_checked_forces(builder, handles, sensor, tick_safety):
+    """A CheckedGraspForces on the plant state and the sensor, running ``tick_safety``."""
+    from drake_coop.systems.checked_grasp_forces import CheckedGraspForces
+
+    port = sensor.get_output_port_grasp_forces()
+    checked = builder.AddSystem(CheckedGraspForces(tick_safety, port.size()))
+    checked.set_name("checked_grasp_forces")
+    plant = handles.plant
+    connect(builder, plant.get_state_output_port(), checked.get_input_port_plant_state())
+    connect(builder, port, checked.get_input_port_grasp_forces())
+    return checked
 
 
 def _add_tick_monitors(builder, scenario, handles, setup, safety, tick_safety):

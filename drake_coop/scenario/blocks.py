@@ -292,11 +292,12 @@ class SafetyConfig:
             step. False (the default): at each control tick of a sampled controller, on the
             state that tick reads (no Python between ticks; a stop comes at most one control
             period minus one step later), and after every step of a continuous one.
-        in_tick: run the sensor validator, the guard and the consistency monitor inside the
-            controller's tick, one Python event per tick (:mod:`drake_coop.systems.tick_safety`),
-            where the controller supports it (a sampled compiled object-impedance tick on
-            bushing grasps, with no injected faults, ``on_sensor_fault: stop``, per-tick
-            checks); same numbers and stops as the separate systems, which false keeps.
+        in_tick: run the sensor validator, the guard and the consistency monitor as one
+            compiled call per tick (:mod:`drake_coop.systems.tick_safety`): inside the
+            object-impedance tick, or in one system in front of another sampled controller
+            (:class:`~drake_coop.systems.checked_grasp_forces.CheckedGraspForces`); bushing
+            grasps, no injected faults, ``on_sensor_fault: stop``, per-tick checks. Same
+            numbers and stops as the separate systems, which false keeps.
     """
 
     guard: bool = True

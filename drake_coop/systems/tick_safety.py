@@ -84,7 +84,8 @@ class TickSafety:
         self.monitor: Any = None
         #: whether the external force port is connected (else zero).
         self.known_external_force = False
-        #: set by the tick that runs this layer (a TickSafety serves one controller).
+        #: the system that runs this layer (the controller's tick or a CheckedGraspForces;
+        #: a TickSafety serves one).
         self.owner = None
         self._fixed: tuple = ()
         self._peaks = np.zeros(8)
@@ -187,17 +188,20 @@ class TickSafety:
         ok, f = self.forces_from_state(x0)
         return self.guard.check_values(t0, x0, f if ok else np.array(forces(), dtype=float))
 
-    def step(self, t: float, x: np.ndarray, forces: Callable, external: Callable):
+    def step(
+        self, t: float, x: np.ndarray, forces: Callable, external: Callable, tick: bool = True
+    ):
         """One tick at ``t`` [s] on the plant state ``x``: (status, validated forces, arm
-        state); the arrays are this object's buffers, overwritten at the next tick. ``forces``
+        state); the arrays are this object's buffers, overwritten at the next call. ``forces``
         evaluates the sensor's port, ``external`` the known external force (3,) [N]; both only
         when needed. A status other than None is a stop (the tick returns it; the stop is
-        recorded on the check that made it)."""
+        recorded on the check that made it). ``tick`` False: a read between ticks, the
+        forces passed through the validator's current mode, nothing checked."""
         from drake_coop.math.fast.tick_safety import SENSOR_DECLINED, tick_safety_step
 
         v, g, m = self.validator, self.guard, self.monitor
-        checks = t > 0.0
-        validate = v.stop is None and v.due(t)
+        checks = tick and t > 0.0
+        validate = tick and v.stop is None and v.due(t)
         check_guard = checks and g is not None
         sample = checks and m is not None and m.due(t)
         if sample:

@@ -1,7 +1,8 @@
-"""The safety layer run inside the controller's tick (``safety.in_tick``, issue 21: one Python
-event per control tick) against the separate systems (``in_tick: false``): the same logged
-numbers, guard peaks and monitor samples, and the same stops at the same times, including a
-stop at the run's last instant (checked after the last step, where no tick follows)."""
+"""The safety layer run as one compiled call per tick (``safety.in_tick``, issue 21): inside
+the object-impedance tick, or in a CheckedGraspForces in front of another sampled controller,
+against the separate systems (``in_tick: false``): the same logged numbers, guard peaks and
+monitor samples, and the same stops at the same times, including a stop at the run's last
+instant (checked after the last step, where no tick follows)."""
 
 import importlib
 
@@ -48,9 +49,10 @@ def _assert_same_signals(a, b):
     [
         (STEP, 0.7),  # the push: a known external force into the monitor
         ("panda_full_pose_transport", 0.6),  # the guard follows a moving desired position
+        ("szewczyk_transport", 1.0),  # CheckedGraspForces: 5 ms ticks, 1 ms steps
     ],
 )
-def test_the_tick_gives_the_separate_systems_numbers(name, duration):
+def test_one_call_gives_the_separate_systems_numbers(name, duration):
     (b0, s0, e0), (b1, s1, e1) = _both(lambda: with_duration(load_scenario(name), duration))
     assert e0 is None and e1 is None
     _assert_same_signals(s0, s1)
@@ -93,6 +95,12 @@ def test_a_stop_at_the_last_instant_is_seen_too():
     assert stop.time_s == pytest.approx(PUSH_END_S)
 
 
+def test_a_stop_between_the_arms_ticks_comes_at_the_same_tick():
+    # szewczyk_transport_unstable: the distributed controller, checked by CheckedGraspForces
+    stop = _stopped(lambda: load_scenario("szewczyk_transport_unstable"), SafetyStop)
+    assert stop.quantity == "contact_tension_N" and stop.time_s == pytest.approx(1.13)
+
+
 def test_a_consistency_stop_comes_at_the_same_sample():
     def scenario():
         s = with_duration(load_scenario("abdallah_position_only"), 0.5)
@@ -122,11 +130,25 @@ def test_what_the_tick_cannot_run_keeps_the_separate_systems(change):
     assert {"grasp_force_validator", "run_guard", "force_consistency_monitor"} <= names
 
 
-def test_the_tick_replaces_the_separate_systems():
-    built = build(load_scenario("abdallah_position_only"))
+@pytest.mark.parametrize(
+    "name, runner",
+    [
+        ("abdallah_position_only", "object_impedance_tick"),
+        ("szewczyk_transport", "checked_grasp_forces"),
+        ("panda_distributed_transport", "checked_grasp_forces"),
+    ],
+)
+def test_one_system_replaces_the_separate_systems(name, runner):
+    built = build(load_scenario(name))
     names = {s.get_name() for s in built.diagram.GetSystems()}
-    assert built.safety.tick is not None
+    assert built.safety.tick.get_name() == runner
     assert not names & {"grasp_force_validator", "run_guard", "force_consistency_monitor"}
+
+
+def test_finger_grasps_keep_the_separate_systems():
+    # the finger contact sensor has no compiled bushing model
+    built = build(load_scenario("fingers_position_only"))
+    assert built.safety.tick is None
 
 
 def test_a_controller_without_its_compiled_tick_keeps_the_separate_systems(monkeypatch):
