@@ -12,6 +12,10 @@ For every scenario (default: every shipped one that completes; ``--scenarios`` t
   starts as loaded), stepped by the same integrator settings (``configure_integrator``) for the
   same duration.
 
+* **separate checks**: the same scenario with ``safety.in_tick: false`` (the sensor validator,
+  run guard and consistency monitor as separate systems instead of one compiled call per tick;
+  the same numbers), interleaved with the runs as shipped.
+
 The ratio RTF / RTF_plant is the fraction of the physical limit the library reaches (issue 21:
 ≥ 0.5, goal 0.7). Each is the median of ``--repeats`` runs after one warm-up run (the first run
 compiles or loads the fast-path kernels). Public APIs only.
@@ -75,18 +79,25 @@ def main(argv=None) -> int:
     parser.add_argument("--duration", type=float, help="override every simulated duration [s]")
     args = parser.parse_args(argv)
     names = args.scenarios or [n for n, _ in list_scenarios() if n not in NOT_TIMED]
-    print(f"{'scenario':38s} {'RTF as shipped':>15s} {'RTF plant only':>15s} {'ratio':>7s}")
+    print(
+        f"{'scenario':38s} {'RTF as shipped':>15s} {'separate checks':>15s} "
+        f"{'RTF plant only':>15s} {'ratio':>7s}"
+    )
     for name in names:
         scenario = with_duration(load_scenario(name), args.duration)
+        separate = with_duration(load_scenario(name), args.duration)
+        separate.safety.in_tick = False
         shipped_rtf(with_duration(scenario, 0.05))  # warm-up: kernels compiled or loaded
-        shipped, plant = [], []
+        shipped_rtf(with_duration(separate, 0.05))
+        shipped, apart, plant = [], [], []
         for _ in range(args.repeats):
             rtf, torque, t_end = shipped_rtf(scenario)
             shipped.append(rtf)
+            apart.append(shipped_rtf(separate)[0])
             plant.append(plant_only_rtf(scenario, torque, t_end))
-        a, b = statistics.median(shipped), statistics.median(plant)
+        a, c, b = statistics.median(shipped), statistics.median(apart), statistics.median(plant)
         stopped = "" if t_end >= scenario.simulation.duration else f"  (stops at {t_end:.3f} s)"
-        print(f"{name:38s} {a:15.2f} {b:15.2f} {a / b:7.2f}{stopped}", flush=True)
+        print(f"{name:38s} {a:15.2f} {c:15.2f} {b:15.2f} {a / b:7.2f}{stopped}", flush=True)
     return 0
 
 
