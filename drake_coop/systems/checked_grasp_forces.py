@@ -18,8 +18,6 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
-from drake_coop.errors import ConfigError
-
 __all__ = ["CheckedGraspForces"]
 
 
@@ -56,14 +54,12 @@ class CheckedGraspForces(LeafSystem):
 
     def __init__(self, safety, size: int):
         super().__init__()
-        if safety.owner is not None:
-            raise ConfigError("safety: a TickSafety serves one system")
-        safety.owner = self
         self._safety = safety
         self._period = safety.period
         self._plant_state = self.DeclareVectorInputPort("plant_state", safety.num_states)
         self._forces = self.DeclareVectorInputPort("grasp_forces", size)
         self._external = self.DeclareVectorInputPort("external_force", 3)
+        safety.bind(self, self._plant_state, self._forces, self._external)
         self._out = self.DeclareVectorOutputPort("validated", size, self._calc)
         self.DeclareInitializationPublishEvent(self._reset)
         self.DeclarePeriodicPublishEvent(self._period, 0.0, self._publish_tick)
@@ -98,26 +94,14 @@ class CheckedGraspForces(LeafSystem):
 
     def _reset(self, context):
         self._t_last, self._status = -np.inf, None
-        status = self._safety.reset(
-            context.get_time(),
-            self._plant_state.Eval(context),
-            lambda: self._forces.Eval(context),
-        )
-        self._safety.known_external_force = self._external.HasValue(context)
-        return status
+        return self._safety.reset(context)
 
     def _calc(self, context, output):
         t = context.get_time()
         tick = t >= self._t_last + self._period * (1.0 - 1e-6) or self._t_last == -np.inf
         if tick:
             self._t_last = t
-        status, f, _ = self._safety.step(
-            t,
-            self._plant_state.Eval(context),
-            lambda: self._forces.Eval(context),
-            lambda: self._external.Eval(context),
-            tick=tick,
-        )
+        status, f, _ = self._safety.step(context, tick=tick)
         if status is not None and self._status is None:
             self._status = status
         output.SetFromVector(f)

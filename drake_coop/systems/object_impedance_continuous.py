@@ -21,7 +21,7 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems.arm_model import ArmModel
-from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance
+from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance, LawPorts
 
 __all__ = ["ObjectImpedanceContinuous"]
 
@@ -32,7 +32,7 @@ class _Evaluation(NamedTuple):
     rates: np.ndarray  #: ξ̇, the Eq. (15) integrals' rates, size pairs
 
 
-class ObjectImpedanceContinuous(LeafSystem):
+class ObjectImpedanceContinuous(LawPorts, LeafSystem):
     """Abdallah's whole controller in continuous time (float, compiled).
 
     .. pydrake_system::
@@ -71,10 +71,7 @@ class ObjectImpedanceContinuous(LeafSystem):
         self._law, self._n, self._npairs = law, n, npairs
         self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
         self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
-        self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
-        self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
-        self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
-        self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", npairs)
+        self._declare_references(n, npairs)
         self._with_integral = law.k_i > 0.0
         if self._with_integral:
             self.DeclareContinuousState(npairs)
@@ -100,42 +97,9 @@ class ObjectImpedanceContinuous(LeafSystem):
         )
         self.load_time_s = self._impl.load_time_s
 
-    @property
-    def law(self):
-        """The numpy reference law this system compiles."""
-        return self._law
-
     def get_input_port_arm_state(self):
         """The ``arm_state`` input port."""
         return self._state_port
-
-    def get_input_port_grasp_forces(self):
-        """The ``grasp_forces`` input port."""
-        return self._forces
-
-    def get_input_port_desired_object_pose(self):
-        """The ``desired_object_pose`` input port."""
-        return self._pose_des
-
-    def get_input_port_desired_wrench(self):
-        """The ``desired_wrench`` input port."""
-        return self._wrench_des
-
-    def get_input_port_joint_reference(self):
-        """The ``joint_reference`` input port."""
-        return self._q_ref
-
-    def get_input_port_desired_interaction_forces(self):
-        """The ``desired_interaction_forces`` input port."""
-        return self._f_ref
-
-    def get_output_port_actuation(self):
-        """The ``actuation`` output port."""
-        return self._actuation
-
-    def get_output_port_torque_saturated(self):
-        """The ``torque_saturated`` output port."""
-        return self._saturated
 
     def internal_force_integral(self, context) -> np.ndarray:
         """The Eq. (15) integrals ξ in ``context`` (zeros when k_I = 0)."""

@@ -19,12 +19,12 @@ from pydrake.systems.framework import LeafSystem
 from drake_coop.errors import ConfigError
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems.arm_model import ArmModel
-from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance
+from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance, LawPorts
 
 __all__ = ["ObjectImpedanceTick"]
 
 
-class ObjectImpedanceTick(LeafSystem):
+class ObjectImpedanceTick(LawPorts, LeafSystem):
     """Abdallah's whole controller, one evaluation per tick (float, sampled).
 
     .. pydrake_system::
@@ -108,18 +108,13 @@ class ObjectImpedanceTick(LeafSystem):
         if safety is None:
             self._state_port = self.DeclareVectorInputPort("arm_state", 2 * n)
         else:
-            if safety.owner is not None:
-                raise ConfigError("safety: a TickSafety serves one controller tick")
-            safety.owner = self
             self._plant_state = self.DeclareVectorInputPort("plant_state", safety.num_states)
-            self.DeclareInitializationPublishEvent(self._reset_safety)
+            self.DeclareInitializationPublishEvent(lambda context: safety.reset(context))
         self._forces = self.DeclareVectorInputPort("grasp_forces", law.rows * law.k)
         if safety is not None:
             self._external = self.DeclareVectorInputPort("external_force", 3)
-        self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
-        self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
-        self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
-        self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", npairs)
+            safety.bind(self, self._plant_state, self._forces, self._external)
+        self._declare_references(n, npairs)
         # τ is its own discrete group so that the output copies it in C++ (no Python call per step)
         self._tau = self.DeclareDiscreteState(n)
         self._xi = self.DeclareDiscreteState(npairs) if self._with_integral else None
@@ -130,11 +125,6 @@ class ObjectImpedanceTick(LeafSystem):
         self._tau_out, self._flags = np.zeros(n), np.zeros(n)  # the saturation's outputs
         self._no_xi = np.zeros(npairs)
         self.load_time_s = self._impl.load_time_s
-
-    @property
-    def law(self):
-        """The numpy reference law this system compiles."""
-        return self._law
 
     @property
     def uses_compiled_model(self) -> bool:
@@ -159,34 +149,6 @@ class ObjectImpedanceTick(LeafSystem):
         """The ``external_force`` input port (with ``safety``, else None)."""
         return self._external
 
-    def get_input_port_grasp_forces(self):
-        """The ``grasp_forces`` input port."""
-        return self._forces
-
-    def get_input_port_desired_object_pose(self):
-        """The ``desired_object_pose`` input port."""
-        return self._pose_des
-
-    def get_input_port_desired_wrench(self):
-        """The ``desired_wrench`` input port."""
-        return self._wrench_des
-
-    def get_input_port_joint_reference(self):
-        """The ``joint_reference`` input port."""
-        return self._q_ref
-
-    def get_input_port_desired_interaction_forces(self):
-        """The ``desired_interaction_forces`` input port."""
-        return self._f_ref
-
-    def get_output_port_actuation(self):
-        """The ``actuation`` output port."""
-        return self._actuation
-
-    def get_output_port_torque_saturated(self):
-        """The ``torque_saturated`` output port."""
-        return self._saturated
-
     def internal_force_integral(self, context) -> np.ndarray:
         """The Eq. (15) integrals ξ in ``context`` (zeros when k_I = 0)."""
         if self._xi is None:
@@ -203,22 +165,7 @@ class ObjectImpedanceTick(LeafSystem):
         """The safety layer's checks at a run's end (:meth:`TickSafety.finish
         <drake_coop.systems.tick_safety.TickSafety.finish>`) in the diagram's ``root_context``:
         a stop status or None."""
-        context = self.GetMyContextFromRoot(root_context)
-        return self._safety.finish(
-            context.get_time(),
-            self._plant_state.Eval(context),
-            lambda: self._forces.Eval(context),
-            lambda: self._external.Eval(context),
-        )
-
-    def _reset_safety(self, context):
-        status = self._safety.reset(
-            context.get_time(),
-            self._plant_state.Eval(context),
-            lambda: self._forces.Eval(context),
-        )
-        self._safety.known_external_force = self._external.HasValue(context)
-        return status
+        return self._safety.finish(self.GetMyContextFromRoot(root_context))
 
     @names_bad_inputs
     def _update(self, context, discrete_state):
@@ -226,12 +173,7 @@ class ObjectImpedanceTick(LeafSystem):
             context.get_discrete_state(self._xi).get_value() if self._with_integral else self._no_xi
         )
         if self._safety is not None:
-            status, f, x = self._safety.step(
-                context.get_time(),
-                self._plant_state.Eval(context),
-                lambda: self._forces.Eval(context),
-                lambda: self._external.Eval(context),
-            )
+            status, f, x = self._safety.step(context)
             if status is not None:
                 return status
         else:

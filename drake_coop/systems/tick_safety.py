@@ -84,9 +84,10 @@ class TickSafety:
         self.monitor: Any = None
         #: whether the external force port is connected (else zero).
         self.known_external_force = False
-        #: the system that runs this layer (the controller's tick or a CheckedGraspForces;
-        #: a TickSafety serves one).
+        #: the system that runs this layer (the controller's tick or a CheckedGraspForces),
+        #: set by :meth:`bind`.
         self.owner = None
+        self._ports: tuple = ()
         self._fixed: tuple = ()
         self._peaks = np.zeros(8)
 
@@ -175,10 +176,21 @@ class TickSafety:
             *g,
         )
 
-    def reset(self, t0: float, x0: np.ndarray, forces: Callable) -> EventStatus:
-        """A run's initialization at ``t0`` [s] on the plant state ``x0``: every check forgets
-        its memory, and the guard checks the initial state (as its initialization event does);
-        ``forces`` evaluates the sensor's port (the compiled model's fallback)."""
+    def bind(self, owner, plant_state, grasp_forces, external_force) -> None:
+        """The system that runs this layer and its input ports: the plant state, the sensor's
+        grasp forces (read only when the compiled model declines a state) and the known
+        external force (zero when unconnected). A TickSafety serves one system."""
+        if self.owner is not None:
+            raise ConfigError("safety: a TickSafety serves one system")
+        self.owner = owner
+        self._ports = (plant_state, grasp_forces, external_force)
+
+    def reset(self, context) -> EventStatus:
+        """A run's initialization in the owner's ``context``: every check forgets its memory,
+        and the guard checks the initial state (as its initialization event does)."""
+        plant_state, grasp_forces, external = self._ports
+        t0, x0 = context.get_time(), plant_state.Eval(context)
+        self.known_external_force = external.HasValue(context)
         self.validator.reset()
         if self.monitor is not None:
             self.monitor.reset(t0)
@@ -186,17 +198,36 @@ class TickSafety:
             return EventStatus.Succeeded()
         self.guard.reset()
         ok, f = self.forces_from_state(x0)
-        return self.guard.check_values(t0, x0, f if ok else np.array(forces(), dtype=float))
+        return self.guard.check_values(
+            t0, x0, f if ok else np.array(grasp_forces.Eval(context), dtype=float)
+        )
 
-    def step(
-        self, t: float, x: np.ndarray, forces: Callable, external: Callable, tick: bool = True
-    ):
-        """One tick at ``t`` [s] on the plant state ``x``: (status, validated forces, arm
-        state); the arrays are this object's buffers, overwritten at the next call. ``forces``
-        evaluates the sensor's port, ``external`` the known external force (3,) [N]; both only
-        when needed. A status other than None is a stop (the tick returns it; the stop is
-        recorded on the check that made it). ``tick`` False: a read between ticks, the
-        forces passed through the validator's current mode, nothing checked."""
+    def step(self, context, tick: bool = True):
+        """One tick in the owner's ``context``: (status, validated forces, arm state); the
+        arrays are this object's buffers, overwritten at the next call. A status other than
+        None is a stop (the owner returns it; the stop is recorded on the check that made
+        it). ``tick`` False: a read between ticks, the forces passed through the validator's
+        current mode, nothing checked."""
+        plant_state, grasp_forces, external = self._ports
+        return self._step(
+            context.get_time(),
+            plant_state.Eval(context),
+            lambda: grasp_forces.Eval(context),
+            lambda: external.Eval(context),
+            tick,
+        )
+
+    def finish(self, context):
+        """The checks at the run's end in the owner's ``context`` when it is a tick time (the
+        separate systems check the state the last step reached; no tick follows it): a stop
+        status or None."""
+        t = context.get_time()
+        k = t / self.period
+        if abs(k - round(k)) > 1e-6:
+            return None  # between ticks: nothing is checked there
+        return self.step(context)[0]
+
+    def _step(self, t, x, forces: Callable, external: Callable, tick: bool):
         from drake_coop.math.fast.tick_safety import SENSOR_DECLINED, tick_safety_step
 
         v, g, m = self.validator, self.guard, self.monitor
@@ -228,14 +259,6 @@ class TickSafety:
             if status.severity() != _OK:
                 return status, self._f_valid, self._x_arms
         return None, self._f_valid, self._x_arms
-
-    def finish(self, t: float, x: np.ndarray, forces: Callable, external: Callable):
-        """The checks at the run's end ``t`` [s] when it is a tick time (the separate systems
-        check the state the last step reached; no tick follows it): a stop status or None."""
-        k = t / self.period
-        if abs(k - round(k)) > 1e-6:
-            return None  # between ticks: nothing is checked there
-        return self.step(t, x, forces, external)[0]
 
 
 _NO_POSITION = np.zeros(3)
