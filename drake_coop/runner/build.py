@@ -50,9 +50,10 @@ class Safety:
     #: that tick reads), or 0 for after every simulator step (a continuous controller, or
     #: ``safety.check_every_step``).
     check_period_s: float = 0.0
-    #: The controller tick that runs the validator, the guard and the monitor in its own event
-    #: (``safety.in_tick``; its ``finish_safety`` checks a run's end), or None: the separate
-    #: systems, checked by :func:`~drake_coop.runner.simulate.safety_status`.
+    #: The system that runs the validator, the guard and the monitor as one compiled call per
+    #: tick (``safety.in_tick``: the object-impedance tick, or a CheckedGraspForces; its
+    #: ``finish_safety`` checks a run's end), or None: the separate systems, checked by
+    #: :func:`~drake_coop.runner.simulate.safety_status`.
     tick: Any = None
     _checked: float = dc.field(default=-math.inf, repr=False)
     _last_t: float = dc.field(default=-math.inf, repr=False)

@@ -77,8 +77,8 @@ def safety_status(safety, root_context) -> EventStatus:
     """The safety layer after a step (for a simulator monitor): the run guard and the
     consistency monitor (at the check times of ``safety.check_period_s``: each control tick of
     a sampled controller, else every step), and the stops the sensor validator recorded during
-    the step; ReachedTermination at the first stop, else Succeeded. Nothing to do when the
-    controller's tick runs them (``safety.tick``: it stops the run itself)."""
+    the step; ReachedTermination at the first stop, else Succeeded. Nothing to do when one
+    system runs them at each tick (``safety.tick``: it stops the run itself)."""
     if safety.tick is not None:
         return EventStatus.Succeeded()
     if not safety.due(root_context.get_time()):

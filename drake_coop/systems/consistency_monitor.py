@@ -165,16 +165,6 @@ class ForceConsistencyMonitor(LeafSystem):
             return EventStatus.Succeeded()
         return self._tick(ctx)
 
-    def sample(self, t: float, f: np.ndarray, x: np.ndarray, external=None) -> EventStatus:
-        """What :meth:`check` does with its ports' values: the validated grasp forces ``f``,
-        the arm state ``x`` = (q, q̇) and the known external force (3,) [N] (None: zero) at
-        time ``t`` [s], sampled when a period has passed since the last sample. For a
-        controller tick that runs the safety layer itself
-        (:mod:`drake_coop.systems.tick_safety`), on an instance outside any diagram."""
-        if not self.due(t):
-            return EventStatus.Succeeded()
-        return self._tick_values(t, f, x, self._no_ext if external is None else external)
-
     def _reset(self, context):
         self.reset(0.0 if context is None else context.get_time())
         return EventStatus.Succeeded()

@@ -286,8 +286,8 @@ class RunGuard(LeafSystem):
         """Checks the plant state ``x`` and the true grasp forces ``f`` at time ``t`` [s]
         (what :meth:`check` does with its ports' values, without the finger contacts' loss
         check); records a violation (:attr:`violation`) and returns ReachedTermination on
-        it. For a controller tick that runs the safety layer itself
-        (:mod:`drake_coop.systems.tick_safety`), on an instance outside any diagram."""
+        it (:mod:`drake_coop.systems.tick_safety` checks the initial state with it, on an
+        instance outside any diagram)."""
         code, value, bound, index = self._check_fn(
             x, f, self.desired_position(t, x), self._ints, self._floats, self._peaks
         )

@@ -131,9 +131,9 @@ class SensorValidator(LeafSystem):
     def validate(self, t: float, u: np.ndarray) -> np.ndarray:
         """The validated sample for the raw sample ``u`` at time ``t`` [s] (a sampled
         validator): the first call at (or after) each tick time runs that tick's check, calls
-        in between only pass the sample through. What ``validated`` outputs; for a controller
-        tick that runs the safety layer itself (:mod:`drake_coop.systems.tick_safety`), on an
-        instance outside any diagram. Returns ``u`` itself while valid."""
+        in between only pass the sample through: what ``validated`` outputs (``u`` itself while
+        valid). :mod:`drake_coop.systems.tick_safety` runs the same kernel on this instance's
+        :attr:`memory` and records through :meth:`record`."""
         if self.due(t):
             self._tick(t, u)
         return self._valid_value(u)
