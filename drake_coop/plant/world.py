@@ -91,6 +91,15 @@ class WorldHandles:
         return self.finger_grasp is not None
 
     @property
+    def arm_state_indices(self) -> np.ndarray:
+        """The arms' (q, q̇) entries in the plant's state (q, v), papers' joint order, size 2n
+        (what :func:`add_arm_state_selector` selects)."""
+        nq = self.plant.num_positions()
+        return np.concatenate(
+            [self.arm_position_indices, nq + np.asarray(self.arm_velocity_indices)]
+        ).astype(np.int64)
+
+    @property
     def joint_names(self) -> list[str]:
         """The arm joints' names as gains and references name them: the joint's own name, or
         ``<arm>/<joint>`` where two arms have a joint of that name (two copies of a robot)."""
@@ -318,10 +327,9 @@ def add_arm_state_selector(builder, handles: WorldHandles):
     from pydrake.systems.primitives import MatrixGain
 
     plant = handles.plant
-    n, nx, nq = handles.num_arm_dofs, plant.num_multibody_states(), plant.num_positions()
-    D = np.zeros((2 * n, nx))
-    D[np.arange(n), handles.arm_position_indices] = 1.0
-    D[n + np.arange(n), nq + handles.arm_velocity_indices] = 1.0
+    index = handles.arm_state_indices
+    D = np.zeros((index.size, plant.num_multibody_states()))
+    D[np.arange(index.size), index] = 1.0
     selector = builder.AddSystem(MatrixGain(D))
     selector.set_name("arm_state_selector")
     builder.Connect(plant.get_state_output_port(), selector.get_input_port())

@@ -417,14 +417,10 @@ def _tick_safety(scenario, handles, sensor):
     from drake_coop.systems.tick_safety import TickSafety
 
     plant = handles.plant
-    nq = plant.num_positions()
-    indices = np.concatenate(
-        [handles.arm_position_indices, nq + np.asarray(handles.arm_velocity_indices)]
-    )
     size = sensor.get_output_port_grasp_forces().size()
     return TickSafety(
         sensor.forces_from_state,
-        indices,
+        handles.arm_state_indices,
         plant.GetPositionsAndVelocities(plant.CreateDefaultContext()),
         _validator(scenario, size),
         float(scenario.controller.control_period),

@@ -255,7 +255,7 @@ class TickSafety:
         if gc != 0:
             return g.record(t, int(gc), gv, gb, int(gi)), self._f_valid, self._x_arms
         if sample:
-            status = m.record(t, self._residual.copy())
+            status = m.record(t, self._residual)
             if status.severity() != _OK:
                 return status, self._f_valid, self._x_arms
         return None, self._f_valid, self._x_arms
