@@ -24,7 +24,11 @@ finite = st.floats(-10, 10, allow_nan=False, allow_subnormal=False)
 def test_right_pinv_matches_numpy(A):
     if np.linalg.matrix_rank(A) < 6 or np.linalg.cond(A) > 1e6:
         return
-    np.testing.assert_allclose(la.right_pinv(A), np.linalg.pinv(A), atol=ATOL * np.linalg.cond(A))
+    ref = np.linalg.pinv(A)
+    # the error of a pseudo-inverse scales with cond(A) times its own size (|A⁺| reaches
+    # 5e4 at cond 1.6e5 among the drawn matrices)
+    tol = ATOL * np.linalg.cond(A) * max(1.0, np.abs(ref).max())
+    np.testing.assert_allclose(la.right_pinv(A), ref, rtol=0.0, atol=tol)
 
 
 @given(arrays(float, (5, 5), elements=finite), arrays(float, (5, 3), elements=finite))
