@@ -284,6 +284,19 @@ class CompiledArmModel:
                     return None
         return model
 
+    @property
+    def packed(self):
+        """(ints, floats): the packed tree of :func:`~drake_coop.math.fast.rigid_body.pack_tree`."""
+        return self._args
+
+    def point_frames(self):
+        """(R_BF (k, 3, 3), p_BF (k, 3) [m], start): the contact frames in their bodies and where
+        p_BF starts in the packed floats (what :meth:`evaluate_at_points` moves)."""
+        k = len(self.frame_names)
+        R_BF = np.ascontiguousarray(np.asarray(self._a["R_BFr"], float).reshape(k, 3, 3))
+        p_BF = np.ascontiguousarray(np.asarray(self._a["p_BFr"], float).reshape(k, 3))
+        return R_BF, p_BF, self._p_BF_start
+
     def evaluate(self, q, v) -> ArmState:
         """All quantities at (q, q̇), as :meth:`ArmModel.evaluate`."""
         from drake_coop.math.fast.rigid_body import tree_dynamics
@@ -308,15 +321,12 @@ class CompiledArmModel:
                 f"{[k.value for k in self.kinds]}"
             )
         ints, floats = self._args
-        k = len(self.frame_names)
-        R_BF = np.asarray(self._a["R_BFr"], float).reshape(k, 3, 3)
-        p_BF = np.asarray(self._a["p_BFr"], float).reshape(k, 3)
+        R_BF, p_BF, start = self.point_frames()
         _, _, p, R, _, _ = tree_dynamics(q, v, ints, floats)
         R_WB = R @ np.transpose(R_BF, (0, 2, 1))
         p_WB = p - np.einsum("kij,kj->ki", R_WB, p_BF)
         offsets = np.einsum("kji,kj->ki", R_WB, np.asarray(points, float) - p_WB)
         moved = floats.copy()
-        start = self._p_BF_start
-        moved[start : start + 3 * k] = offsets.reshape(-1)
+        moved[start : start + offsets.size] = offsets.reshape(-1)
         M, c, p2, R2, J, Jdv = tree_dynamics(q, v, ints, moved)
         return ArmState(q=q, v=v, M=M, c=c, p=p2, R=R_WB, J=J, Jdot_qdot=Jdv)

@@ -126,48 +126,42 @@ class FingerContactSensor(LeafSystem):
         value.set_value(self._read(context))
 
     def _read(self, context):
+        from drake_coop.math.fast.contact_reading import RAW_FIELDS, contact_reading
+
         results = self._results.Eval(context)
-        k = self._k
-        f = np.zeros((k, 3))
-        pw = np.zeros((k, 3))
-        wsum = np.zeros(k)
-        state = np.zeros((k, _STATE))
-        for n in range(results.num_point_pair_contacts()):
+        m = results.num_point_pair_contacts()
+        raw = np.empty((m, RAW_FIELDS))
+        fingers = np.empty(m, np.int64)
+        rows = 0
+        finger_of, on_object = self._finger_of, self._object_geoms
+        for n in range(m):
             info = results.point_pair_contact_info(n)
             pair = info.point_pair()
             a, b = pair.id_A, pair.id_B
             # contact_force() acts on B; nhat_BA_W points from B into A
-            if a in self._finger_of and b in self._object_geoms:
-                i, on_object, n_out = self._finger_of[a], info.contact_force(), pair.nhat_BA_W
-            elif b in self._finger_of and a in self._object_geoms:
-                i, on_object, n_out = self._finger_of[b], -info.contact_force(), -pair.nhat_BA_W
+            if a in finger_of and b in on_object:
+                i, sign = finger_of[a], 1.0
+            elif b in finger_of and a in on_object:
+                i, sign = finger_of[b], -1.0
             else:
                 continue
-            mag = float(np.linalg.norm(on_object))
-            f[i] += on_object
-            pw[i] += mag * np.asarray(info.contact_point())
-            wsum[i] += mag
-            state[i, 2] = max(state[i, 2], info.slip_speed())
-            state[i, 3] = 1.0
-            state[i, 4:7] = n_out
-        points = np.zeros((k, 3))
-        for i in range(k):
-            if state[i, 3]:
-                n_out = state[i, 4:7]
-                fn = -float(f[i] @ n_out)
-                state[i, 0] = fn
-                state[i, 1] = float(np.linalg.norm(f[i] + fn * n_out))
-                points[i] = pw[i] / wsum[i] if wsum[i] > 0 else np.nan
-        return f.reshape(-1), points.reshape(-1), state.reshape(-1)
+            row = raw[rows]
+            row[0:3] = info.contact_force()
+            row[3:6] = pair.nhat_BA_W
+            row[6:9] = info.contact_point()
+            row[9] = info.slip_speed()
+            row[10] = sign
+            fingers[rows] = i
+            rows += 1
+        return contact_reading(raw[:rows], fingers[:rows], self._k)
 
     def _calc_points(self, context, output):
+        from drake_coop.math.fast.contact_reading import held_points
+
         _, points, state = self._eval(context)
-        held = context.get_discrete_state(self._held).get_value()
-        out = held.copy()
-        for i in range(self._k):
-            if state[_STATE * i + 3] and np.all(np.isfinite(points[3 * i : 3 * i + 3])):
-                out[3 * i : 3 * i + 3] = points[3 * i : 3 * i + 3]
-        output.SetFromVector(out)
+        output.SetFromVector(
+            held_points(points, state, context.get_discrete_state(self._held).get_value())
+        )
 
     def _hold_points(self, context, discrete_state):
         discrete_state.get_mutable_vector(self._held).SetFromVector(self._points.Eval(context))

@@ -49,7 +49,7 @@ from drake_coop.math.finger_contact import rigid_fit
 from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems._ports import connect, names_bad_inputs
-from drake_coop.systems.arm_model import ArmModel
+from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
 
 __all__ = [
     "FINGER_PAIRS",
@@ -91,9 +91,12 @@ class FingerObjectImpedance(LeafSystem):
         config: ObjectImpedanceConfig (task, gains, k_P, k_I, control_period > 0).
         effort_limits: saturate at the model's actuator limits (with anti-windup of the PI
             integrals while saturated).
-        fast: None (default: the compiled law when numba is available), True, False (the
-            numpy law). Both give the same numbers (the compiled kernel is the hands'
-            controller's, tested against the numpy law).
+        fast: None (default: the compiled tick when numba is available), True, False (the
+            numpy law and the model's own evaluation). Both give the same numbers: the whole
+            tick (the model at the sensed points, the contacts' object-frame points, the law,
+            the saturation and the next pose) is one compiled call,
+            :func:`~drake_coop.math.fast.finger_tick.finger_tick`, tested against the numpy
+            path to 1e-10.
     """
 
     def __init__(self, world, config, *, effort_limits: bool = True, fast: bool | None = None):
@@ -128,7 +131,7 @@ class FingerObjectImpedance(LeafSystem):
             elif fast:
                 raise ConfigError("fast: the compiled law needs numba, which is not available")
         self._preload = np.asarray(world.finger_grasp.preload_forces, float).reshape(-1)
-        self._limits = self.model.effort_limits
+        self._limits = np.ascontiguousarray(self.model.effort_limits, float)
         n = self.model.n
         self._arm_state = self.DeclareVectorInputPort("arm_state", 2 * n)
         self._forces = self.DeclareVectorInputPort("grasp_forces", 9)
@@ -151,6 +154,24 @@ class FingerObjectImpedance(LeafSystem):
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
         sl = np.cumsum((0,) + self._size)
         self._slices = [slice(a, b) for a, b in zip(sl[:-1], sl[1:])]
+        # the whole tick in one compiled call (math/fast/finger_tick.py) when both the law and
+        # the fingers' model are compiled; the numpy path below stays the reference
+        self._tick_args = None
+        if self.compiled is not None and isinstance(self.model, CompiledArmModel):
+            R_BF, p_BF, p_BF_start = self.model.point_frames()
+            law_ints, law_floats = self.compiled.packed
+            self._tick_args = (
+                R_BF,
+                p_BF,
+                p_BF_start,
+                *self.model.packed,
+                law_ints,
+                law_floats,
+                self.compiled.offsets_at,
+                self.orientation_estimate == "integrated",
+                self._limits,
+                self.period,
+            )
         self._actuation = self.DeclareVectorOutputPort(
             "actuation", n, lambda c, o: o.SetFromVector(self._part(c, 0)), {self.xd_ticket()}
         )
@@ -234,6 +255,41 @@ class FingerObjectImpedance(LeafSystem):
 
     @names_bad_inputs
     def _update(self, context, discrete_state):
+        if self._tick_args is None:
+            return self._update_reference(context, discrete_state)
+        from drake_coop.math.fast.finger_tick import finger_tick
+
+        first = context.get_time() == 0.0
+        x = self._arm_state.Eval(context)
+        f = self._forces.Eval(context)
+        if first:  # the grasp is established with the world's preload forces (as below)
+            f = self._preload
+        P = self._points.Eval(context).reshape(3, 3)
+        old = context.get_discrete_state(self._x).get_value()
+        pose = old[self._slices[5]].copy()  # writable, as the fit's (one kernel signature)
+        if self.orientation_estimate == "fit" or not pose.any():
+            p_fit, R_fit = rigid_fit(self._points_object, P, check=False)
+            pose = np.concatenate([p_fit, R_fit.reshape(9)])
+        status, state = finger_tick(
+            x,
+            f,
+            P,
+            pose,
+            self._pose_des.Eval(context),
+            self._wrench_des.Eval(context),
+            self._q_ref.Eval(context),
+            self._f_ref.Eval(context),
+            old[self._slices[1]].copy(),
+            *self._tick_args,
+            first,
+        )
+        if status != 0:  # the numpy path on the same inputs raises the law's named error
+            return self._update_reference(context, discrete_state)
+        discrete_state.get_mutable_vector(self._x).SetFromVector(state)
+
+    def _update_reference(self, context, discrete_state):
+        """The tick by the numpy law and the model's own evaluation (the reference of the
+        compiled :func:`~drake_coop.math.fast.finger_tick.finger_tick`)."""
         law, n = self.law, self.model.n
         x = self._arm_state.Eval(context)
         q, v = x[:n], x[n:]

@@ -337,12 +337,15 @@ class RunGuard(LeafSystem):
         return status
 
     def _check_contacts(self, context, t):
-        state = np.asarray(self._contact_state.Eval(context)).reshape(len(self._contacts), -1)
-        touching = state[:, 3] > 0.5
-        self._absent = np.where(touching, 0, self._absent + 1)
-        if self._absent.max() < self._loss_checks:
+        state = self._contact_state.Eval(context)
+        absent, stride = self._absent, state.shape[0] // len(self._contacts)
+        worst = 0
+        for i in range(absent.shape[0]):  # entry 3 of each contact's state: in contact (1/0)
+            absent[i] = 0 if state[stride * i + 3] > 0.5 else absent[i] + 1
+            worst = max(worst, absent[i])
+        if worst < self._loss_checks:
             return EventStatus.Succeeded()
-        i = int(np.argmax(self._absent))
+        i = int(np.argmax(absent))
         where = f"contact {self._contacts[i].name}"
         self.violation = SafetyStop(
             f"run guard: contact lost at {where} (no contact for {self._loss_checks} "

@@ -138,32 +138,58 @@ def test_box_preload_balances_along_the_faces():
     assert fn.min() > 0.0
 
 
-def test_compiled_and_numpy_ticks_agree(world):
-    """FixValue the same inputs on both controllers: the torques, f_ij and estimate agree."""
+#: The compiled finger tick (math/fast/finger_tick.py) against the numpy path, per tick.
+RTOL_TICK, ATOL_TICK = 1e-10, 1e-12
+
+
+@pytest.mark.parametrize(
+    "task,estimate,scale",
+    [
+        ("position", "integrated", 1.0),
+        ("pose", "integrated", 1.0),
+        ("orientation", "fit", 1.0),
+        ("position", "integrated", 3000.0),  # large errors: saturated joints, ξ held
+    ],
+)
+def test_compiled_and_numpy_ticks_agree(world, task, estimate, scale):
+    """The same inputs on both controllers over four ticks from t = 0 (the preload tick, the
+    rigid fit, then the integrated pose fed back through the discrete state): the whole state
+    (τ, ξ, f_ij, the estimate, the saturation flags, the next pose) agrees."""
     from drake_coop.math.fast._jit import available
     from drake_coop.systems.finger_impedance import FingerObjectImpedance
 
     if not available():
         pytest.skip("numba not available: only the numpy law runs")
-    cfg = _config("position")
-    out = []
+    cfg = FingerImpedanceConfig(
+        **{**example.CONFIG, "task": task, "orientation_estimate": estimate}
+    )
+    runs = []
     for fast in (True, False):
         c = FingerObjectImpedance(world, cfg, fast=fast)
+        assert (c._tick_args is not None) == fast
         ctx = c.CreateDefaultContext()
         q0 = world.plant.GetPositions(world.plant.CreateDefaultContext())[:9]
         rng = np.random.default_rng(4)  # the same draws for both
-        c.get_input_port_arm_state().FixValue(ctx, np.r_[q0, 0.1 * rng.standard_normal(9)])
-        f = world.finger_grasp.preload_forces.reshape(-1) + 0.2 * rng.standard_normal(9)
-        c.get_input_port_grasp_forces().FixValue(ctx, f)
-        P = world.finger_grasp.points + 1e-3 * rng.standard_normal((3, 3))
-        c.get_input_port_contact_points().FixValue(ctx, P.reshape(-1))
-        c.get_input_port_desired_object_pose().FixValue(ctx, np.r_[1e-3, 0, 0, 0, 0, 0.05])
+        c.get_input_port_desired_object_pose().FixValue(ctx, scale * np.r_[1e-3, 0, 0, 0, 0, 0.05])
         c.get_input_port_desired_wrench().FixValue(ctx, np.zeros(6))
-        c.get_input_port_joint_reference().FixValue(ctx, q0 + 0.1)
+        c.get_input_port_joint_reference().FixValue(ctx, q0 + 0.1 * scale)
         c.get_input_port_desired_interaction_forces().FixValue(ctx, [10.0, 9.0, 11.0])
-        ctx.SetTime(0.01)
-        out.append(c.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().CopyToVector())
-    np.testing.assert_allclose(out[0], out[1], rtol=1e-10, atol=1e-12)
+        states = []
+        for tick in range(4):
+            c.get_input_port_arm_state().FixValue(ctx, np.r_[q0, 0.1 * rng.standard_normal(9)])
+            f = world.finger_grasp.preload_forces.reshape(-1) + 0.2 * rng.standard_normal(9)
+            c.get_input_port_grasp_forces().FixValue(ctx, f)
+            P = world.finger_grasp.points + 1e-3 * rng.standard_normal((3, 3))
+            c.get_input_port_contact_points().FixValue(ctx, P.reshape(-1))
+            ctx.SetTime(tick * cfg.control_period)
+            x = c.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector().CopyToVector()
+            ctx.SetDiscreteState(x)
+            states.append(x)
+        runs.append(np.array(states))
+    n = 9
+    if scale > 1.0:
+        assert runs[1][:, n + 18 : 2 * n + 18].any(), "the large errors saturate a joint"
+    np.testing.assert_allclose(runs[0], runs[1], rtol=RTOL_TICK, atol=ATOL_TICK)
 
 
 @given(

@@ -444,6 +444,17 @@ class CompiledObjectImpedanceLaw:
         self._ints, self._floats = pack_law(law, mode, E_const, law.selection.S_perp)
         self._offsets_at = grasp_offsets_start(law, E_const, law.selection.S_perp)
 
+    @property
+    def packed(self):
+        """(ints, floats): the packed law of :func:`pack_law` (the floats' grasp offsets are
+        the ones :meth:`set_grasp_offset_positions` last set)."""
+        return self._ints, self._floats
+
+    @property
+    def offsets_at(self) -> int:
+        """Where the grasp offsets' positions start in the packed floats."""
+        return self._offsets_at
+
     def set_grasp_offset_positions(self, p_HO) -> None:
         """Replaces the grasp offsets' positions p_HO (k × 3) [m] in the compiled law and in the
         numpy law it falls back to (orientations unchanged): a finger grasp whose contacts roll
