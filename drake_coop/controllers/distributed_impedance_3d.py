@@ -121,6 +121,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             actuation_port=request.actuation(),
             effort_limits=request.effort_limits,
             driven_arms=request.driven_arms,
+            one_system=cfg.one_system and request.float_run,
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
@@ -182,7 +183,9 @@ class DistributedImpedance3dSpec(ControllerSpec):
 
         return ControllerSetup(
             controller=ctrl,
-            actuation=ctrl.actuation,
+            actuation=ctrl.actuation
+            if ctrl.tick is None
+            else ctrl.tick.get_output_port_actuation(),
             interaction_force_reference=None,
             desired_object_position=lambda t: path.value(t)[0][:3],
             extra_metrics=extra,
@@ -193,7 +196,13 @@ class DistributedImpedance3dSpec(ControllerSpec):
             internal_force_scale=1.0,
             internal_force_reference=f12_ref,
             saturation=list(ctrl.torque_saturated.values()),
-            tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],
+            tick_systems=(
+                [ctrl.tick]
+                if ctrl.tick is not None
+                else [ctrl.planner, *ctrl.controllers.values()]
+                if cfg.control_period
+                else []
+            ),
         )
 
 

@@ -112,6 +112,9 @@ class AddRequest:
             (:class:`~drake_coop.systems.tick_safety.TickSafety`; only specs with
             ``runs_tick_safety`` get one): the controller then reads the plant state and
             ``grasp_forces_port`` is the true sensor's output. None: the separate systems.
+        float_run: the diagram is a float simulation (the runner's run, not the linear
+            analysis, whose diagram converts to AutoDiffXd): the controller may build
+            float-only systems (a distributed controller's one-system tick).
     """
 
     builder: Any
@@ -126,6 +129,7 @@ class AddRequest:
     references: Any = None
     driven_arms: tuple | None = None
     tick_safety: Any = None
+    float_run: bool = False
 
     def reference(self, name: str, value, *, tau: float = 0.0, start=None, control=None):
         """Adds the source of one of the controller's references and returns its output port.

@@ -169,6 +169,7 @@ def _build(scenario, meshcat, loggers, live, in_tick) -> Built:
         effort_limits=loggers,
         references=live,
         tick_safety=tick_safety if checked is None else None,
+        float_run=loggers,
     )
     push_force = live.add_push(builder, handles) if live is not None else None
     if tick_safety is not None:
@@ -230,10 +231,12 @@ def add_controller(
     references=None,
     driven_arms=None,
     tick_safety=None,
+    float_run=False,
 ):
     """Adds the scenario's controller through its spec (:class:`AddRequest`) and returns its
     ControllerSetup (``driven_arms``: one arm's process of a distributed controller;
-    ``tick_safety``: the safety layer its tick runs, see :class:`AddRequest`)."""
+    ``tick_safety``: the safety layer its tick runs, ``float_run``: a float simulation, see
+    :class:`AddRequest`)."""
     ctrl = scenario.controller
     return ctrl.spec.add(
         AddRequest(
@@ -249,6 +252,7 @@ def add_controller(
             references=references,
             driven_arms=driven_arms,
             tick_safety=tick_safety,
+            float_run=float_run,
         )
     )
 

@@ -19,7 +19,7 @@ updated every period and each arm's torque passes a zero-order hold.
 """
 
 import dataclasses as dc
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem_
@@ -307,6 +307,10 @@ class DistributedImpedance3dHandles:
         desired_object_state, desired_internal_force, desired_external_force: planner inputs.
         actuation: {arm: its joint-torque output (after its zero-order hold when sampled)}.
         torque_saturated: {arm: its per-joint saturation flags port}.
+        tick: the :class:`~drake_coop.systems.distributed_impedance_3d_tick.
+            DistributedImpedance3dTick` when both arms and the planner tick as one system
+            (``one_system``); then ``planner``, ``controllers``, ``selectors`` and ``actuation``
+            are empty (None, {}) and the planner inputs are the tick's.
     """
 
     planner: object
@@ -318,6 +322,7 @@ class DistributedImpedance3dHandles:
     desired_external_force: object
     actuation: dict = dc.field(default_factory=dict)
     torque_saturated: dict = dc.field(default_factory=dict)
+    tick: Any = None
 
 
 def make_spatial_planner(world, config: DistributedImpedance3dConfig) -> SpatialReferencePlanner:
@@ -374,6 +379,7 @@ def add_distributed_impedance_3d(
     actuation_port=None,
     effort_limits: bool = True,
     driven_arms=None,
+    one_system: bool = False,
 ) -> DistributedImpedance3dHandles:
     """Adds one HandImpedanceController per arm and the shared planner to a two-hand world.
 
@@ -392,6 +398,11 @@ def add_distributed_impedance_3d(
             controller over LCM, :mod:`drake_coop.runner.split`); the planner is whole (its
             inputs are the references, not measurements) and the other arms' torques are
             zero. Default: every arm.
+        one_system: tick both arms and the planner in one system
+            (:class:`~drake_coop.systems.distributed_impedance_3d_tick.DistributedImpedance3dTick`:
+            the same numbers, a fraction of the per-tick Python) where it applies: sampled,
+            every arm driven, numba available and both arms' models compiled; otherwise (and by
+            default) one system per arm and the planner. The handles' ``tick`` says which.
     """
     config = config if config is not None else DistributedImpedance3dConfig()
     config.validate()
@@ -407,6 +418,13 @@ def add_distributed_impedance_3d(
         x0 = planner_math.static_filter_state(initial_object_state, config.internal_force)
     arms = tuple(c.name for c in world.contacts)
     driven = check_driven_arms(arms, driven_arms)
+    if one_system and period > 0.0 and driven == arms:
+        handles = _add_one_system(
+            builder, world, planner_math, config, arms, period, x0, grasp_forces_port,
+            actuation_port, effort_limits,
+        )  # fmt: skip
+        if handles is not None:
+            return handles
     planner = builder.AddSystem(SpatialReferencePlannerSystem(planner_math, arms, period, x0))
     planner.set_name("reference_planner")
     demux = builder.AddSystem(Demultiplexer([6, 6]))
@@ -476,4 +494,63 @@ def add_distributed_impedance_3d(
         planner.get_input_port_desired_external_force(),
         actuation,
         saturated,
+    )
+
+
+def _add_one_system(
+    builder,
+    world,
+    planner_math,
+    config,
+    arms,
+    period,
+    x0,
+    grasp_forces_port,
+    actuation_port,
+    effort_limits,
+):
+    """The one-system tick of :func:`add_distributed_impedance_3d` (``one_system``), or None
+    when an arm's model does not compile (the caller then adds the per-arm systems)."""
+    from drake_coop.math.fast import available
+    from drake_coop.systems.distributed_impedance_3d_tick import DistributedImpedance3dTick
+
+    if not available():
+        return None
+    plant = world.plant
+    nq = plant.num_positions()
+    q_default = plant.GetPositions(plant.CreateDefaultContext())
+    specs = []
+    for arm in arms:
+        joints = world.arm_joints[world.arms[arm]]
+        source = ArmModel.from_arms_plant(
+            make_arms_model_plant(world, arm=arm, effort_limits=effort_limits)
+        )
+        model = source.fast()
+        if not isinstance(model, CompiledArmModel):
+            return None
+        posture = np.array([q_default[j.position_start()] for j in joints])
+        index = [j.position_start() for j in joints] + [nq + j.velocity_start() for j in joints]
+        specs.append((arm, model, config.gains(arm).law(posture), index, source.effort_limits))
+    tick = builder.AddSystem(
+        DistributedImpedance3dTick(planner_math, specs, plant.num_multibody_states(), period, x0)
+    )
+    tick.set_name("distributed_impedance_3d_tick")
+    connect(builder, plant.get_state_output_port(), tick.get_input_port_plant_state())
+    connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
+    connect(
+        builder,
+        tick.get_output_port_actuation(),
+        actuation_port if actuation_port is not None else plant.get_actuation_input_port(),
+    )
+    return DistributedImpedance3dHandles(
+        None,
+        planner_math,
+        {},
+        {},
+        tick.get_input_port_desired_object_state(),
+        tick.get_input_port_desired_internal_force(),
+        tick.get_input_port_desired_external_force(),
+        {},
+        {arm: tick.get_output_port_torque_saturated(arm) for arm in arms},
+        tick,
     )

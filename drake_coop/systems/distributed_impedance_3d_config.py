@@ -88,6 +88,11 @@ class DistributedImpedance3dConfig:
         control_period: 0 = continuous; > 0 = sampled with zero-order holds [s].
         object_mass: the planner's model of m° in Eq. (13) [kg]; null = the plant's (a
             robustness study sets ``world.object_mass`` apart from it).
+        one_system: a sampled run (``drake-coop run``, sweeps) ticks both arms and the planner
+            in one compiled system (the same numbers, a fraction of the per-tick Python:
+            :mod:`~drake_coop.systems.distributed_impedance_3d_tick`); false: one system per
+            arm and the planner, the paper's structure (the linear analysis and one arm's
+            process over LCM always use that).
     """
 
     hand: HandGainsConfig = dc.field(default_factory=HandGainsConfig)
@@ -96,6 +101,7 @@ class DistributedImpedance3dConfig:
     compensate_contact_deflection: bool = True
     control_period: float = 0.001
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+    one_system: bool = True
 
     def validate(self, where="controller.distributed_impedance_3d"):
         """Raises ConfigError naming ``where`` and the key for any gain out of range."""

@@ -22,7 +22,12 @@ ATOL = 1e-10
 
 @pytest.fixture(scope="module")
 def built():
-    return build(load_scenario("szewczyk_humanoid_transport"), loggers=True)
+    """The scenario with the paper's structure, one system per arm and the planner (a run's
+    default ticks them as one system, whose per-arm inputs
+    tests/systems/test_distributed_impedance_3d_tick.py checks)."""
+    scenario = load_scenario("szewczyk_humanoid_transport")
+    scenario.controller.config.one_system = False
+    return build(scenario, loggers=True)
 
 
 def _upstream(diagram, system, port_name):
