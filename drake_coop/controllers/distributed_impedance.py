@@ -100,6 +100,7 @@ class DistributedImpedanceSpec(ControllerSpec):
             actuation_port=request.actuation_port,
             effort_limits=request.effort_limits,
             driven_arms=request.driven_arms,
+            one_system=cfg.one_system and request.float_run,
         )
         src = b.AddSystem(QuinticTrajectorySource(path))
         src.set_name("desired_object_trajectory")
@@ -316,7 +317,13 @@ class DistributedImpedanceSpec(ControllerSpec):
             saturation=list(ctrl.torque_saturated.values()),
             # the wall's push is not measured: its (frictionless, normal) direction is unobserved
             unknown_force_directions=[(1.0, 0.0, 0.0)] if wall is not None else [],
-            tick_systems=[ctrl.planner, *ctrl.controllers.values()] if cfg.control_period else [],
+            tick_systems=(
+                [ctrl.tick]
+                if ctrl.tick is not None
+                else [ctrl.planner, *ctrl.controllers.values()]
+                if cfg.control_period
+                else []
+            ),
         )
 
 

@@ -183,9 +183,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
 
         return ControllerSetup(
             controller=ctrl,
-            actuation=ctrl.actuation
-            if ctrl.tick is None
-            else ctrl.tick.get_output_port_actuation(),
+            actuation=ctrl.actuation,
             interaction_force_reference=None,
             desired_object_position=lambda t: path.value(t)[0][:3],
             extra_metrics=extra,

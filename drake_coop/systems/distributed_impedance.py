@@ -14,7 +14,7 @@ integrates in C++ between samples.
 """
 
 import dataclasses as dc
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem_
@@ -303,6 +303,10 @@ class DistributedImpedanceHandles:
         desired_object_state, desired_internal_force, desired_external_force: planner inputs.
         actuation: {arm: its joint-torque output port (after its zero-order hold when sampled)}.
         torque_saturated: {arm: its per-joint saturation flags port}.
+        tick: the :class:`~drake_coop.systems.distributed_tick.DistributedImpedanceTick` when
+            both arms and the planner tick as one system (``one_system``); then ``planner`` is
+            None, ``controllers`` is empty, ``actuation`` holds the tick's per-arm outputs and
+            the planner inputs are the tick's.
     """
 
     planner: object
@@ -313,6 +317,7 @@ class DistributedImpedanceHandles:
     desired_external_force: object
     actuation: dict = dc.field(default_factory=dict)
     torque_saturated: dict = dc.field(default_factory=dict)
+    tick: Any = None
 
 
 def make_planner(world, config: DistributedImpedanceConfig) -> DistributedReferencePlanner:
@@ -355,6 +360,7 @@ def add_distributed_impedance(
     actuation_port=None,
     effort_limits: bool = True,
     driven_arms=None,
+    one_system: bool = False,
 ):
     """Adds one ArmImpedanceController per arm and the shared ReferencePlanner to a planar cell.
 
@@ -382,6 +388,11 @@ def add_distributed_impedance(
             controller over LCM, :mod:`drake_coop.runner.split`; needs ``actuation_port``):
             the planner is whole (its inputs are the references, not measurements) and the
             other arms' torques are zero. Default: every arm.
+        one_system: tick both arms and the planner in one system
+            (:class:`~drake_coop.systems.distributed_tick.DistributedImpedanceTick`: the same
+            numbers, a fraction of the per-tick Python) where it applies: sampled, every arm
+            driven, numba available and both arms' models compiled; otherwise (and by default)
+            one system per arm and the planner. The handles' ``tick`` says which.
 
     Raises:
         RankDeficiencyError: the force-controlled selection leaves πW rank deficient.
@@ -416,6 +427,14 @@ def add_distributed_impedance(
             x_des0, initial_internal_force, np.zeros(3), np.zeros(2 * planner_math.n)
         )
         x_plus0 = (F_c / np.array([z.stiffness for z in planner_math.impedances])).reshape(-1)
+    driven = check_driven_arms([c.name for c in world.contacts], driven_arms)
+    if one_system and period > 0.0 and len(driven) == len(world.contacts):
+        handles = _add_one_system(
+            builder, world, planner_math, config, period, x_plus0, grasp_forces_port,
+            actuation_port, effort_limits,
+        )  # fmt: skip
+        if handles is not None:
+            return handles
     planner = builder.AddSystem(
         ReferencePlanner(planner_math, tuple(c.name for c in world.contacts), period, x_plus0)
     )
@@ -431,7 +450,6 @@ def add_distributed_impedance(
         mux = builder.AddSystem(Multiplexer([2] * len(world.contacts)))
         mux.set_name("actuation_mux")
         connect(builder, mux.get_output_port(0), actuation_port)
-    driven = check_driven_arms([c.name for c in world.contacts], driven_arms)
     if driven_arms is not None and mux is None:
         raise ConfigError("driven_arms: one arm's controller needs the actuation_port")
     for k, c in enumerate(world.contacts):
@@ -475,4 +493,75 @@ def add_distributed_impedance(
         planner.get_input_port_desired_external_force(),
         actuation,
         saturated,
+    )
+
+
+def _add_one_system(
+    builder,
+    world,
+    planner_math,
+    config,
+    period,
+    x_plus0,
+    grasp_forces_port,
+    actuation_port,
+    effort_limits,
+):
+    """The one-system tick of :func:`add_distributed_impedance` (``one_system``), or None when
+    it does not apply (not two contacts, an arm that is not two joints or whose model does not
+    compile: the caller then adds the per-arm systems)."""
+    from drake_coop.math.fast import available
+    from drake_coop.systems.distributed_tick import DistributedImpedanceTick, TickArm
+
+    if not available() or len(world.contacts) != 2:
+        return None
+    plant = world.plant
+    nq = plant.num_positions()
+    tick_arms = []
+    for c in world.contacts:
+        source = ArmModel.from_arms_plant(
+            make_arms_model_plant(world, arm=c.name, effort_limits=effort_limits)
+        )
+        model = source.fast()
+        if not isinstance(model, CompiledArmModel) or model.n != 2:
+            return None
+        # the arm's own instance state (q, v), as its per-arm controller reads it
+        inst = world.robot_instances[c.name]
+        q = plant.GetPositionsFromArray(inst, np.arange(nq, dtype=float))
+        v = plant.GetVelocitiesFromArray(inst, np.arange(plant.num_velocities(), dtype=float))
+        index = np.r_[q, nq + v].astype(np.int64)
+        law = config.gains(c.name).law()
+        tick_arms.append(TickArm(c.name, model, law, index, source.effort_limits))
+    tick = builder.AddSystem(
+        DistributedImpedanceTick(
+            planner_math, tick_arms, plant.num_multibody_states(), period, x_plus0
+        )
+    )
+    tick.set_name("distributed_impedance_tick")
+    connect(builder, plant.get_state_output_port(), tick.get_input_port_plant_state())
+    connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
+    names = [c.name for c in world.contacts]
+    if actuation_port is not None:
+        mux = builder.AddSystem(Multiplexer([2] * len(names)))
+        mux.set_name("actuation_mux")
+        for k, arm in enumerate(names):
+            connect(builder, tick.get_output_port_actuation(arm), mux.get_input_port(k))
+        connect(builder, mux.get_output_port(0), actuation_port)
+    else:
+        for arm in names:
+            connect(
+                builder,
+                tick.get_output_port_actuation(arm),
+                plant.get_actuation_input_port(world.robot_instances[arm]),
+            )
+    return DistributedImpedanceHandles(
+        None,
+        {},
+        planner_math,
+        tick.get_input_port_desired_object_state(),
+        tick.get_input_port_desired_internal_force(),
+        tick.get_input_port_desired_external_force(),
+        {arm: tick.get_output_port_actuation(arm) for arm in names},
+        {arm: tick.get_output_port_torque_saturated(arm) for arm in names},
+        tick,
     )

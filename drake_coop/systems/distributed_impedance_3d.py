@@ -307,10 +307,10 @@ class DistributedImpedance3dHandles:
         desired_object_state, desired_internal_force, desired_external_force: planner inputs.
         actuation: {arm: its joint-torque output (after its zero-order hold when sampled)}.
         torque_saturated: {arm: its per-joint saturation flags port}.
-        tick: the :class:`~drake_coop.systems.distributed_impedance_3d_tick.
-            DistributedImpedance3dTick` when both arms and the planner tick as one system
-            (``one_system``); then ``planner``, ``controllers``, ``selectors`` and ``actuation``
-            are empty (None, {}) and the planner inputs are the tick's.
+        tick: the :class:`~drake_coop.systems.distributed_tick.DistributedImpedance3dTick`
+            when both arms and the planner tick as one system (``one_system``); then
+            ``planner``, ``controllers`` and ``selectors`` are empty (None, {}), ``actuation``
+            holds the tick's per-arm outputs and the planner inputs are the tick's.
     """
 
     planner: object
@@ -399,7 +399,7 @@ def add_distributed_impedance_3d(
             inputs are the references, not measurements) and the other arms' torques are
             zero. Default: every arm.
         one_system: tick both arms and the planner in one system
-            (:class:`~drake_coop.systems.distributed_impedance_3d_tick.DistributedImpedance3dTick`:
+            (:class:`~drake_coop.systems.distributed_tick.DistributedImpedance3dTick`:
             the same numbers, a fraction of the per-tick Python) where it applies: sampled,
             every arm driven, numba available and both arms' models compiled; otherwise (and by
             default) one system per arm and the planner. The handles' ``tick`` says which.
@@ -512,14 +512,14 @@ def _add_one_system(
     """The one-system tick of :func:`add_distributed_impedance_3d` (``one_system``), or None
     when an arm's model does not compile (the caller then adds the per-arm systems)."""
     from drake_coop.math.fast import available
-    from drake_coop.systems.distributed_impedance_3d_tick import DistributedImpedance3dTick
+    from drake_coop.systems.distributed_tick import DistributedImpedance3dTick, TickArm
 
     if not available():
         return None
     plant = world.plant
     nq = plant.num_positions()
     q_default = plant.GetPositions(plant.CreateDefaultContext())
-    specs = []
+    tick_arms = []
     for arm in arms:
         joints = world.arm_joints[world.arms[arm]]
         source = ArmModel.from_arms_plant(
@@ -530,16 +530,23 @@ def _add_one_system(
             return None
         posture = np.array([q_default[j.position_start()] for j in joints])
         index = [j.position_start() for j in joints] + [nq + j.velocity_start() for j in joints]
-        specs.append((arm, model, config.gains(arm).law(posture), index, source.effort_limits))
+        law = config.gains(arm).law(posture)
+        tick_arms.append(TickArm(arm, model, law, index, source.effort_limits))
     tick = builder.AddSystem(
-        DistributedImpedance3dTick(planner_math, specs, plant.num_multibody_states(), period, x0)
+        DistributedImpedance3dTick(
+            planner_math, tick_arms, plant.num_multibody_states(), period, x0
+        )
     )
     tick.set_name("distributed_impedance_3d_tick")
     connect(builder, plant.get_state_output_port(), tick.get_input_port_plant_state())
     connect(builder, grasp_forces_port, tick.get_input_port_grasp_forces())
+    mux = builder.AddSystem(Multiplexer([a.n for a in tick_arms]))
+    mux.set_name("actuation_mux")
+    for k, arm in enumerate(arms):
+        connect(builder, tick.get_output_port_actuation(arm), mux.get_input_port(k))
     connect(
         builder,
-        tick.get_output_port_actuation(),
+        mux.get_output_port(0),
         actuation_port if actuation_port is not None else plant.get_actuation_input_port(),
     )
     return DistributedImpedance3dHandles(
@@ -550,7 +557,7 @@ def _add_one_system(
         tick.get_input_port_desired_object_state(),
         tick.get_input_port_desired_internal_force(),
         tick.get_input_port_desired_external_force(),
-        {},
+        {arm: tick.get_output_port_actuation(arm) for arm in arms},
         {arm: tick.get_output_port_torque_saturated(arm) for arm in arms},
         tick,
     )

@@ -90,7 +90,7 @@ class DistributedImpedance3dConfig:
             robustness study sets ``world.object_mass`` apart from it).
         one_system: a sampled run (``drake-coop run``, sweeps) ticks both arms and the planner
             in one compiled system (the same numbers, a fraction of the per-tick Python:
-            :mod:`~drake_coop.systems.distributed_impedance_3d_tick`); false: one system per
+            :mod:`~drake_coop.systems.distributed_tick`); false: one system per
             arm and the planner, the paper's structure (the linear analysis and one arm's
             process over LCM always use that).
     """

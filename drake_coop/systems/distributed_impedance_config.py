@@ -86,6 +86,11 @@ class DistributedImpedanceConfig:
         control_period: 0 = continuous; > 0 = sampled with zero-order holds [s] (paper: 5 ms).
         object_mass: the planner's model of the object's mass m° of Eq. (13) [kg]; null = the
             plant's (a robustness study sets ``world.object_mass`` apart from it).
+        one_system: a sampled run (``drake-coop run``, sweeps) ticks both arms and the planner
+            in one compiled system (the same numbers, a fraction of the per-tick Python:
+            :mod:`~drake_coop.systems.distributed_tick`); false: one system per arm and the
+            planner, the paper's structure (the linear analysis and one arm's process over LCM
+            always use that).
     """
 
     arm1: ArmGainsConfig = dc.field(
@@ -105,6 +110,7 @@ class DistributedImpedanceConfig:
     free_object_directions: int = 0
     control_period: float = 0.005
     object_mass: typing.Optional[float] = None  # noqa: UP045 - read by yaml_load_typed
+    one_system: bool = True
 
     def validate(self, where="controller.distributed_impedance"):
         """Raises ConfigError naming ``where`` and the key for any gain out of range."""
