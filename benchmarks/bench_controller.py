@@ -40,21 +40,31 @@ from drake_coop.systems.object_impedance import (
     add_object_impedance_controller,
 )
 
-REPEATS, CALLS = 9, 400
+REPEATS, CALLS = 15, 200
 #: The goals of the fast-path issue: median tick at most this many IDC ticks.
 RATIO_REQUIRED, RATIO_GOAL = 3.5, 2.5
 
 
-def _median_us(fn):
-    for _ in range(100):
-        fn()
-    samples = []
-    for _ in range(REPEATS):
-        t0 = time.perf_counter_ns()
-        for _ in range(CALLS):
+def _interleaved_us(fns: dict) -> dict:
+    """{name: [µs per call of each block]}: every callable timed in turn, block by block
+    (``REPEATS`` blocks of ``CALLS`` calls each), so that each block of one is next to a block
+    of the others in time (this VM's speed drifts by 2x between seconds)."""
+    for fn in fns.values():
+        for _ in range(100):
             fn()
-        samples.append((time.perf_counter_ns() - t0) / CALLS / 1e3)
-    return statistics.median(samples)
+    samples: dict = {name: [] for name in fns}
+    for _ in range(REPEATS):
+        for name, fn in fns.items():
+            t0 = time.perf_counter_ns()
+            for _ in range(CALLS):
+                fn()
+            samples[name].append((time.perf_counter_ns() - t0) / CALLS / 1e3)
+    return samples
+
+
+def _ratio(samples, name, reference) -> float:
+    """The median over blocks of ``name``'s block time over the reference's adjacent block."""
+    return statistics.median(a / b for a, b in zip(samples[name], samples[reference]))
 
 
 def _abdallah_diagram(period, fast=None):
@@ -215,39 +225,59 @@ def szewczyk_hand_tick():
 def main():
     humanoid = make_arms_model_plant("abdallah").plant
     x_h = np.r_[np.deg2rad([0, 0, 0, 90, 0, 0, 0] * 2), np.zeros(14)] + 1e-3
-    t_alone = _median_us(abdallah_fast_tick_alone())
-    t_loop = _median_us(abdallah_fast_tick_in_loop())
-    t_comp = _median_us(abdallah_composable())
-    t_cont = _median_us(abdallah_composable(fast=True))
-    t_idc = _median_us(drake_idc(humanoid, x_h))
     arm_tick, arm_plant = szewczyk_arm_tick()
-    t_arm = _median_us(arm_tick)
-    t_idc_arm = _median_us(drake_idc(arm_plant, np.array([0.6, -1.2, 0.1, 0.2])))
     hand_tick, hand_plant, x_hand = szewczyk_hand_tick()
-    t_hand = _median_us(hand_tick)
-    t_idc_hand = _median_us(drake_idc(hand_plant, x_hand))
-    ratio = t_alone / t_idc
-    print(f"median over {REPEATS} x {CALLS} evaluations [µs]:")
-    print(f"  Abdallah one-system tick, inputs fixed (compiled)     {t_alone:8.1f}")
-    print(f"  Abdallah tick + grasp force sensor in the diagram     {t_loop:8.1f}")
-    print(f"  Abdallah composable systems (AutoDiffXd path)         {t_comp:8.1f}")
-    print(f"  Abdallah continuous, compiled (fast=True), in diagram {t_cont:8.1f}")
-    print(f"  Drake InverseDynamicsController, 14 joints (C++)      {t_idc:8.1f}")
+    samples = _interleaved_us(
+        {
+            "alone": abdallah_fast_tick_alone(),
+            "loop": abdallah_fast_tick_in_loop(),
+            "composable": abdallah_composable(),
+            "continuous": abdallah_composable(fast=True),
+            "idc": drake_idc(humanoid, x_h),
+            "arm": arm_tick,
+            "idc_arm": drake_idc(arm_plant, np.array([0.6, -1.2, 0.1, 0.2])),
+            "hand": hand_tick,
+            "idc_hand": drake_idc(hand_plant, x_hand),
+        }
+    )
+    t = {name: statistics.median(v) for name, v in samples.items()}
+    ratio = _ratio(samples, "alone", "idc")
+    print(f"median over {REPEATS} interleaved blocks of {CALLS} evaluations [µs]; ratios are")
+    print("medians of per-block ratios (each block next to its reference's):")
+    print(f"  Abdallah one-system tick, inputs fixed (compiled)     {t['alone']:8.1f}")
+    print(f"  Abdallah tick + grasp force sensor in the diagram     {t['loop']:8.1f}")
+    print(f"  Abdallah composable systems (AutoDiffXd path)         {t['composable']:8.1f}")
+    print(f"  Abdallah continuous, compiled (fast=True), in diagram {t['continuous']:8.1f}")
+    print(f"  Drake InverseDynamicsController, 14 joints (C++)      {t['idc']:8.1f}")
     print(
         f"  ratio one-system tick / IDC                           {ratio:8.2f}"
         f"   (required <= {RATIO_REQUIRED}, goal <= {RATIO_GOAL}: "
         f"{'goal met' if ratio <= RATIO_GOAL else 'met' if ratio <= RATIO_REQUIRED else 'MISSED'})"
     )
-    print(f"  ratio tick + sensor in the diagram / IDC              {t_loop / t_idc:8.2f}")
-    print(f"  ratio composable / one-system tick                    {t_comp / t_alone:8.2f}")
-    print(f"  ratio continuous compiled in the diagram / IDC        {t_cont / t_idc:8.2f}")
-    print(f"  Szewczyk arm tick (2 joints, compiled)                {t_arm:8.1f}")
-    print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_arm:8.1f}")
-    print(f"  ratio arm tick / IDC                                  {t_arm / t_idc_arm:8.2f}")
-    print(f"  Szewczyk 3-D hand tick (7 joints, compiled)           {t_hand:8.1f}")
-    print(f"  Drake InverseDynamicsController, that arm (C++)       {t_idc_hand:8.1f}")
-    print(f"  ratio hand tick / IDC                                 {t_hand / t_idc_hand:8.2f}")
-    return t_alone, t_idc
+    print(
+        f"  ratio tick + sensor in the diagram / IDC              "
+        f"{_ratio(samples, 'loop', 'idc'):8.2f}   (issue 21: <= 2.5, goal 1.5)"
+    )
+    print(
+        f"  ratio composable / one-system tick                    "
+        f"{_ratio(samples, 'composable', 'alone'):8.2f}"
+    )
+    print(
+        f"  ratio continuous compiled in the diagram / IDC        "
+        f"{_ratio(samples, 'continuous', 'idc'):8.2f}   (issue 21: <= 5, goal 3)"
+    )
+    print(f"  Szewczyk arm tick (2 joints, compiled)                {t['arm']:8.1f}")
+    print(f"  Drake InverseDynamicsController, that arm (C++)       {t['idc_arm']:8.1f}")
+    print(
+        f"  ratio arm tick / IDC                                  {_ratio(samples, 'arm', 'idc_arm'):8.2f}"
+    )
+    print(f"  Szewczyk 3-D hand tick (7 joints, compiled)           {t['hand']:8.1f}")
+    print(f"  Drake InverseDynamicsController, that arm (C++)       {t['idc_hand']:8.1f}")
+    print(
+        f"  ratio hand tick / IDC                                 "
+        f"{_ratio(samples, 'hand', 'idc_hand'):8.2f}"
+    )
+    return t["alone"], t["idc"]
 
 
 if __name__ == "__main__":
