@@ -269,7 +269,8 @@ def main():
     print(f"  Szewczyk arm tick (2 joints, compiled)                {t['arm']:8.1f}")
     print(f"  Drake InverseDynamicsController, that arm (C++)       {t['idc_arm']:8.1f}")
     print(
-        f"  ratio arm tick / IDC                                  {_ratio(samples, 'arm', 'idc_arm'):8.2f}"
+        f"  ratio arm tick / IDC                                  "
+        f"{_ratio(samples, 'arm', 'idc_arm'):8.2f}"
     )
     print(f"  Szewczyk 3-D hand tick (7 joints, compiled)           {t['hand']:8.1f}")
     print(f"  Drake InverseDynamicsController, that arm (C++)       {t['idc_hand']:8.1f}")

@@ -322,6 +322,10 @@ def diagrams_rst(names: list[tuple[str, str]]) -> str:
         "Drake's ``GetGraphvizString`` at every documentation build: the plant and scene graph,",
         "the grasp-force sensor, the safety layer (validator, run guard, consistency monitor),",
         "the controller's systems with their ports, its reference sources and the loggers.",
+        "A run's fast paths show: the sampled object-impedance controller runs the safety layer",
+        "in its own tick, the distributed controllers run theirs in ``CheckedGraspForces`` and",
+        "tick both arms and the planner as one system (``one_system``; set it to false for the",
+        "paper's one system per arm and the planner).",
         "",
     ]
     for kind, scenario in names:

@@ -29,15 +29,16 @@ AutoDiffXd), for one arm's process over LCM and for users who compose the paper'
 hand. The same test runs both in closed loop: the same numbers.
 
 Ports (both variants):
-    plant_state: the plant's state (q, v), size num_multibody_states; each arm's (q, q̇) is
-        picked from it by index.
-    grasp_forces: the contacts' forces on the object, the grasp-force sensor's order (planar:
-        the fingertip's world force (x, y, z), of which the arm reads (x, y); 3-D: (f, t) per
-        hand, 6) [N, N·m].
-    desired_object_state, desired_internal_force (1), desired_external_force: the planner's
-        (planar: 9 and 3; 3-D: 18 and 6).
-    <arm>.actuation: that arm's torques [N·m], held between ticks.
-    <arm>.torque_saturated: that arm's per-joint flags of the last tick (1 where clipped).
+
+* ``plant_state``: the plant's state (q, v), size num_multibody_states; each arm's (q, q̇) is
+  picked from it by index.
+* ``grasp_forces``: the contacts' forces on the object, the grasp-force sensor's order (planar:
+  the fingertip's world force (x, y, z), of which the arm reads (x, y); 3-D: (f, t) per hand,
+  6) [N, N·m].
+* ``desired_object_state``, ``desired_internal_force`` (1), ``desired_external_force``: the
+  planner's (planar: 9 and 3; 3-D: 18 and 6).
+* ``<arm>.actuation``: that arm's torques [N·m], held between ticks.
+* ``<arm>.torque_saturated``: that arm's per-joint flags of the last tick (1 where clipped).
 """
 
 from __future__ import annotations
@@ -222,9 +223,9 @@ class _OneSystemTick(LeafSystem):
 
 class DistributedImpedance3dTick(_OneSystemTick):
     """Both arms and the planner of 3-D distributed impedance in one sampled update (module
-    docstring): the kernels of :class:`~drake_coop.systems.distributed_impedance_3d.
-    HandImpedanceController` and :class:`~drake_coop.systems.distributed_impedance_3d.
-    SpatialReferencePlannerSystem`.
+    docstring), with the kernels of
+    :class:`~drake_coop.systems.distributed_impedance_3d.HandImpedanceController` and
+    :class:`~drake_coop.systems.distributed_impedance_3d.SpatialReferencePlannerSystem`.
 
     .. pydrake_system::
 
@@ -295,9 +296,10 @@ class DistributedImpedance3dTick(_OneSystemTick):
 
 class DistributedImpedanceTick(_OneSystemTick):
     """Both arms and the planner of planar distributed impedance in one sampled update (module
-    docstring): the kernels of :class:`~drake_coop.systems.distributed_impedance.
-    ArmImpedanceController` and :class:`~drake_coop.systems.distributed_impedance.
-    ReferencePlanner` (two 2-joint arms, two contacts).
+    docstring), with the kernels of
+    :class:`~drake_coop.systems.distributed_impedance.ArmImpedanceController` and
+    :class:`~drake_coop.systems.distributed_impedance.ReferencePlanner` (two 2-joint arms, two
+    contacts).
 
     .. pydrake_system::
 
