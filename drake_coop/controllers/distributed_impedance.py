@@ -22,6 +22,7 @@ from drake_coop.math import stability
 from drake_coop.math.distributed_planner import measured_internal_force
 from drake_coop.math.trajectories import PiecewiseQuintic, contact_task_profile, square_path
 from drake_coop.plant.planar_cell import OBJECT_CONTACT_RADIUS, wall_face_x
+from drake_coop.systems._distributed_common import tick_systems
 from drake_coop.systems.distributed_impedance import (
     DistributedImpedanceConfig,
     add_distributed_impedance,
@@ -317,13 +318,7 @@ class DistributedImpedanceSpec(ControllerSpec):
             saturation=list(ctrl.torque_saturated.values()),
             # the wall's push is not measured: its (frictionless, normal) direction is unobserved
             unknown_force_directions=[(1.0, 0.0, 0.0)] if wall is not None else [],
-            tick_systems=(
-                [ctrl.tick]
-                if ctrl.tick is not None
-                else [ctrl.planner, *ctrl.controllers.values()]
-                if cfg.control_period
-                else []
-            ),
+            tick_systems=tick_systems(ctrl, cfg.control_period),
         )
 
 

@@ -22,6 +22,7 @@ from drake_coop.controllers.spec import (
 )
 from drake_coop.errors import ConfigError
 from drake_coop.math import stability
+from drake_coop.systems._distributed_common import tick_systems
 from drake_coop.systems.distributed_impedance_3d import (
     COMPONENTS,
     DistributedImpedance3dConfig,
@@ -194,13 +195,7 @@ class DistributedImpedance3dSpec(ControllerSpec):
             internal_force_scale=1.0,
             internal_force_reference=f12_ref,
             saturation=list(ctrl.torque_saturated.values()),
-            tick_systems=(
-                [ctrl.tick]
-                if ctrl.tick is not None
-                else [ctrl.planner, *ctrl.controllers.values()]
-                if cfg.control_period
-                else []
-            ),
+            tick_systems=tick_systems(ctrl, cfg.control_period),
         )
 
 

@@ -18,7 +18,7 @@ from drake_coop.errors import ConfigError
 from drake_coop.math.control.saturation import saturate
 from drake_coop.systems._ports import names_bad_inputs
 
-__all__ = ["ArmControllerMixin", "ArmStep", "FilterPlannerMixin"]
+__all__ = ["ArmControllerMixin", "ArmStep", "FilterPlannerMixin", "tick_systems"]
 
 
 def _discrete_value(context, index, is_float: bool) -> np.ndarray:
@@ -304,3 +304,12 @@ def zero_torques(builder, arm: str, size: int):
     src = builder.AddSystem(ConstantVectorSource(np.zeros(size)))
     src.set_name(f"{arm}.driven_elsewhere")
     return src.get_output_port()
+
+
+def tick_systems(handles, period: float) -> list:
+    """The systems whose periodic updates make one control tick of a distributed controller's
+    handles (:attr:`~drake_coop.controllers.spec.ControllerSetup.tick_systems`): its one-system
+    tick, else the planner and the per-arm controllers when sampled (none when continuous)."""
+    if handles.tick is not None:
+        return [handles.tick]
+    return [handles.planner, *handles.controllers.values()] if period else []

@@ -246,23 +246,14 @@ def ReferencePlanner_(T):
             from drake_coop.math.fast import available
 
             if T is float and planner.n == 2 and available():
-                from drake_coop.math.fast import _jit
-                from drake_coop.math.fast.distributed import plan_two_contacts, planner_params
+                from drake_coop.math.fast.distributed import (
+                    plan_two_contacts,
+                    planner_params,
+                    warm_up_plan,
+                )
 
                 fast = (plan_two_contacts, planner_params(planner))
-                # the filter state as the tick passes it: read-only when discrete (numba
-                # compiles one specialization per array type)
-                x_plus = np.zeros(4)
-                x_plus.flags.writeable = float(period) == 0.0
-                _jit.warm_up(
-                    "plan_two_contacts",
-                    plan_two_contacts,
-                    np.zeros(9),
-                    0.0,
-                    np.zeros(3),
-                    x_plus,
-                    fast[1],
-                )
+                warm_up_plan(fast[1], discrete=float(period) > 0.0)
             m = planner.n
             self._declare_planner(
                 T,

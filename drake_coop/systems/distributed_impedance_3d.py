@@ -251,23 +251,14 @@ def SpatialReferencePlannerSystem_(T):
             from drake_coop.math.fast import available
 
             if T is float and available():
-                from drake_coop.math.fast import _jit
-                from drake_coop.math.fast.distributed_spatial import plan_two_hands, planner_params
+                from drake_coop.math.fast.distributed_spatial import (
+                    plan_two_hands,
+                    planner_params,
+                    warm_up_plan,
+                )
 
                 fast = (plan_two_hands, planner_params(planner))
-                # the filter state as the tick passes it: read-only when discrete (numba
-                # compiles one specialization per array type)
-                x_plus = np.zeros(12)
-                x_plus.flags.writeable = float(period) == 0.0
-                _jit.warm_up(
-                    "plan_two_hands",
-                    plan_two_hands,
-                    np.zeros(OBJECT_STATE_SIZE),
-                    0.0,
-                    np.zeros(6),
-                    x_plus,
-                    fast[1],
-                )
+                warm_up_plan(fast[1], discrete=float(period) > 0.0)
             self._declare_planner(
                 T,
                 planner,

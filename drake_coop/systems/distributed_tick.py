@@ -96,7 +96,7 @@ class _OneSystemTick(LeafSystem):
     #: (desired object state, external wrench, forces per contact, filter states) sizes.
     SIZES: tuple[int, int, int, int] = (0, 0, 0, 0)
 
-    def __init__(self, planner, arms, num_states: int, period: float, initial_filter_state):
+    def __init__(self, planner, arms, num_states: int, period: float, initial_filter_state=None):
         super().__init__()
         if not float(period) > 0.0:
             raise ConfigError(
@@ -135,6 +135,11 @@ class _OneSystemTick(LeafSystem):
                 f"{arm.name}.torque_saturated", arm.sat
             )
         self.DeclarePeriodicDiscreteUpdateEvent(self._period, 0.0, self._update)
+        law_params, planner_params, warm_up_plan = self._kernels()
+        for arm in self._arms:
+            arm.args = (*arm.model.packed, law_params(arm.law))
+        self._plan_params = planner_params(planner)
+        warm_up_plan(self._plan_params, discrete=True)
 
     # ports
     def get_input_port_plant_state(self):
@@ -169,6 +174,12 @@ class _OneSystemTick(LeafSystem):
     def arms(self) -> tuple[str, ...]:
         """The arms' names, contact order."""
         return tuple(a.name for a in self._arms)
+
+    @staticmethod
+    def _kernels():
+        """(the arm law's kernel parameters of a law, the planner's of a planner, the plan
+        kernel's warm-up) of the variant's kernel module."""
+        raise NotImplementedError
 
     def _plan(self, x_des, eta, F_ext, x_plus):
         """(references per arm, desired contact forces per arm)."""
@@ -249,29 +260,11 @@ class DistributedImpedance3dTick(_OneSystemTick):
 
     SIZES = (18, 6, 6, 12)
 
-    def __init__(self, planner, arms, num_states, period, initial_filter_state=None):
-        from drake_coop.math.fast import _jit
-        from drake_coop.math.fast.distributed_spatial import (
-            hand_law_params,
-            plan_two_hands,
-            planner_params,
-        )
+    @staticmethod
+    def _kernels():
+        from drake_coop.math.fast import distributed_spatial as kernels
 
-        super().__init__(planner, arms, num_states, period, initial_filter_state)
-        for arm in self._arms:
-            arm.args = (*arm.model.packed, hand_law_params(arm.law))
-        self._plan_params = planner_params(planner)
-        x_plus = np.zeros(12)
-        x_plus.flags.writeable = False  # as the tick passes it (a read-only state view)
-        _jit.warm_up(
-            "plan_two_hands",
-            plan_two_hands,
-            np.zeros(18),
-            0.0,
-            np.zeros(6),
-            x_plus,
-            self._plan_params,
-        )
+        return kernels.hand_law_params, kernels.planner_params, kernels.warm_up_plan
 
     def _plan(self, x_des, eta, F_ext, x_plus):
         from drake_coop.math.fast.distributed_spatial import plan_two_hands
@@ -325,33 +318,18 @@ class DistributedImpedanceTick(_OneSystemTick):
     SIZES = (9, 3, 3, 4)
 
     def __init__(self, planner, arms, num_states, period, initial_filter_state=None):
-        from drake_coop.math.fast import _jit
-        from drake_coop.math.fast.distributed import (
-            arm_law_params,
-            plan_two_contacts,
-            planner_params,
-        )
-
         bad = [a.name for a in arms if a.n != 2]
         if bad or planner.n != 2:
             raise ConfigError(
                 f"arms: the planar one-system tick takes two 2-joint arms, got {bad or arms}"
             )
         super().__init__(planner, arms, num_states, period, initial_filter_state)
-        for arm in self._arms:
-            arm.args = (*arm.model.packed, arm_law_params(arm.law))
-        self._plan_params = planner_params(planner)
-        x_plus = np.zeros(4)
-        x_plus.flags.writeable = False  # as the tick passes it (a read-only state view)
-        _jit.warm_up(
-            "plan_two_contacts",
-            plan_two_contacts,
-            np.zeros(9),
-            0.0,
-            np.zeros(3),
-            x_plus,
-            self._plan_params,
-        )
+
+    @staticmethod
+    def _kernels():
+        from drake_coop.math.fast import distributed as kernels
+
+        return kernels.arm_law_params, kernels.planner_params, kernels.warm_up_plan
 
     def _plan(self, x_des, eta, F_ext, x_plus):
         from drake_coop.math.fast.distributed import plan_two_contacts

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.math.fast._jit import kernel
+from drake_coop.math.fast._jit import kernel, warm_up
 from drake_coop.math.fast.rigid_body import tree_dynamics
 
 __all__ = [
@@ -34,6 +34,7 @@ __all__ = [
     "arm_tick_from_state",
     "plan_two_contacts",
     "planner_params",
+    "warm_up_plan",
 ]
 
 
@@ -199,3 +200,14 @@ def plan_two_contacts(x_des, eta, F_ext, x_plus, params):
     if not np.all(np.isfinite(refs)):
         return 3, refs, F_c, rates, phis
     return 0, refs, F_c, rates, phis
+
+
+def warm_up_plan(params, discrete: bool) -> float:
+    """Compiles (first run) or loads :func:`plan_two_contacts` for the filter state X̃₊ as a system
+    passes it: a read-only state view when ``discrete`` (numba compiles one specialization
+    per array type); returns the seconds it took."""
+    x_plus = np.zeros(4)
+    x_plus.flags.writeable = not discrete
+    return warm_up(
+        "plan_two_contacts", plan_two_contacts, np.zeros(9), 0.0, np.zeros(3), x_plus, params
+    )

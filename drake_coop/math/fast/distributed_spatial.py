@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from drake_coop.math.fast._jit import kernel
+from drake_coop.math.fast._jit import kernel, warm_up
 from drake_coop.math.fast.linalg import chol_solve, cholesky, cross_into, mm, mtm, mtv, mv
 from drake_coop.math.fast.rigid_body import tree_dynamics
 from drake_coop.math.fast.rotations import rotation_exp, rotation_log, rpy_rotation
@@ -42,6 +42,7 @@ __all__ = [
     "hand_tick_from_state",
     "plan_two_hands",
     "planner_params",
+    "warm_up_plan",
 ]
 
 #: :func:`hand_law_params`' layout: where each 6-vector (per hand-frame component) starts, the
@@ -321,3 +322,12 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     if not (np.all(np.isfinite(refs)) and np.all(np.isfinite(rates))):
         return 3, refs, F_cs, rates
     return 0, refs, F_cs, rates
+
+
+def warm_up_plan(params, discrete: bool) -> float:
+    """Compiles (first run) or loads :func:`plan_two_hands` for the filter state X̃₊ as a system
+    passes it: a read-only state view when ``discrete`` (numba compiles one specialization
+    per array type); returns the seconds it took."""
+    x_plus = np.zeros(12)
+    x_plus.flags.writeable = not discrete
+    return warm_up("plan_two_hands", plan_two_hands, np.zeros(18), 0.0, np.zeros(6), x_plus, params)
