@@ -125,7 +125,7 @@ def test_compiled_tick_equals_the_numpy_law(
         xi,
     )
     status, *compiled = fast.object_impedance_tick(
-        s.M, s.c, s.J, s.Jdot_qdot, s.q, s.v, s.p, s.R, *args[1:], dut._ints, dut._floats
+        s.M, s.c, s.J, s.Jdot_qdot, s.q, s.v, s.p, s.R, *args[1:], *dut.packed, dut.finger_E
     )
     assert status == 0  # the compiled path itself ran (no fallback to the reference)
     reference = dut.reference_tick(*args)

@@ -142,7 +142,23 @@ def finger_tick(
     for i in range(k):
         Rs[i] = R_O
     status, tau, rates, fij, est = object_impedance_tick(
-        M, c, J, Jdv, q, v, p2, Rs, f, x_des, F_des, q_ref, f_ref, xi, ints, floats
+        M,
+        c,
+        J,
+        Jdv,
+        q,
+        v,
+        p2,
+        Rs,
+        f,
+        x_des,
+        F_des,
+        q_ref,
+        f_ref,
+        xi,
+        ints,
+        floats,
+        np.zeros((6, 9)),
     )
     if status != 0:
         return status, state

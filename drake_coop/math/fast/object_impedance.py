@@ -124,7 +124,7 @@ def grasp_offsets_start(law, E_const=None, S_perp=None) -> int:
 
 @kernel
 def object_impedance_tick(
-    M, c, J, Jdv, q, v, p, R, f, x_des, F_des, q_ref, f_ref, xi, ints, floats
+    M, c, J, Jdv, q, v, p, R, f, x_des, F_des, q_ref, f_ref, xi, ints, floats, finger_E
 ):
     """One tick of Abdallah's controller (ObjectImpedanceLaw.estimate → interaction →
     null_space_acceleration → torque) on float inputs.
@@ -135,6 +135,10 @@ def object_impedance_tick(
         x_des: (p* [m], roll-pitch-yaw* [rad]) (6,). F_des: F* (6,). q_ref: q* (n,) [rad].
         f_ref: f*_ij per pair [N]. xi: the Eq. (15) integral states per pair [N·s].
         ints, floats: :func:`pack_law` of the law.
+        finger_E: None, or a (6, 9) buffer for the finger annihilator of ``E_FINGER_POSITION``
+            (Sec. IV case D). With None numba prunes that branch at compile time, so a hand
+            grasp's kernels do not compile the finger geometry (measured 6–9 s cold); a
+            finger law then returns status 6.
 
     Returns:
         (status, τ (n,) [N·m], ξ̇ (pairs,) [N], f_ij (pairs,) [N], estimate (24,): p_O,
@@ -363,7 +367,9 @@ def object_impedance_tick(
         skew_into(E, 0, 3, r[0], 1.0)
         skew_into(E, 3, 9, r[1], 1.0)
     elif E_mode == E_FINGER_POSITION:
-        E = np.zeros((6, 9))
+        if finger_E is None:  # resolved at compile time (the argument's type)
+            return 6, tau, rates, fij, est
+        E = finger_E
         if not finger_position_E(r, E):
             return 6, tau, rates, fij, est
     elif kperp == 0:
@@ -441,6 +447,8 @@ class CompiledObjectImpedanceLaw:
         else:
             mode, E_const = E_NUMERIC, None
         self.E_mode = mode
+        #: the finger annihilator's buffer (None for any other E: see object_impedance_tick)
+        self.finger_E = np.zeros((6, 9)) if mode == E_FINGER_POSITION else None
         self._ints, self._floats = pack_law(law, mode, E_const, law.selection.S_perp)
         self._offsets_at = grasp_offsets_start(law, E_const, law.selection.S_perp)
 
@@ -482,6 +490,7 @@ class CompiledObjectImpedanceLaw:
             xi,
             self._ints,
             self._floats,
+            self.finger_E,
         )
         if status != 0:
             return self.reference_tick(s, f, x_des, F_des, q_ref, f_ref, xi)
@@ -497,7 +506,8 @@ def object_impedance_tick_from_state(
     x, f, x_des, F_des, q_ref, f_ref, xi, tree_ints, tree_floats, ints, floats
 ):
     """:func:`object_impedance_tick` with the arms' model evaluated in the same call
-    (:func:`~drake_coop.math.fast.rigid_body.tree_dynamics` at x = (q, q̇)).
+    (:func:`~drake_coop.math.fast.rigid_body.tree_dynamics` at x = (q, q̇)), for hand grasps
+    (no finger annihilator: a finger law returns status 6).
 
     Returns:
         (status, τ, ξ̇): what a sampled tick needs (fewer arrays to return to Python).
@@ -507,6 +517,6 @@ def object_impedance_tick_from_state(
     v = x[n:].copy()
     M, c, p, R, J, Jdv = tree_dynamics(q, v, tree_ints, tree_floats)
     status, tau, rates, _, _ = object_impedance_tick(
-        M, c, J, Jdv, q, v, p, R, f, x_des, F_des, q_ref, f_ref, xi, ints, floats
+        M, c, J, Jdv, q, v, p, R, f, x_des, F_des, q_ref, f_ref, xi, ints, floats, None
     )
     return status, tau, rates
