@@ -124,7 +124,7 @@ def test_one_system_tick_equals_the_composable_systems_in_closed_loop():
     assert np.abs(a["q_arms"][-1] - a["q_arms"][0]).max() > 1e-2  # the loop did move
 
 
-#: A script that runs shipped scenarios briefly in a fresh process and prints every kernel that
+#: A script that runs a shipped scenario briefly in a fresh process and prints every kernel that
 #: was compiled (or loaded) for more than one signature.
 _SIGNATURES = """
 import sys
@@ -147,12 +147,17 @@ def test_a_run_compiles_each_kernel_for_one_signature():
     import subprocess
     import sys
 
-    scenarios = ["abdallah_position_only", "szewczyk_humanoid_transport", "fingers_full_pose"]
-    out = subprocess.run(
-        [sys.executable, "-c", _SIGNATURES, *scenarios],
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=600,
-    ).stdout
-    assert out == "", out
+    # one process per scenario (a run): a hand grasp and a finger grasp compile
+    # object_impedance_tick for one finger_E type each (None prunes the finger branch). The
+    # kernels' callees show their signatures only when this process compiles them (a cold
+    # cache, as on a fresh clone when this test runs first); loaded from the cache, only the
+    # kernels called from Python do
+    for scenario in ["abdallah_position_only", "szewczyk_humanoid_transport", "fingers_full_pose"]:
+        out = subprocess.run(
+            [sys.executable, "-c", _SIGNATURES, scenario],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=600,
+        ).stdout
+        assert out == "", f"{scenario}: {out}"

@@ -128,7 +128,9 @@ def bushing_forces_from_state(x, nq, tree_ints, tree_floats, consts, rows):
     for i in range(k):
         total += rows[i]
     out = np.empty(total)
-    row = 0
+    # the first row as a computed int: a literal 0 made numba compile _bushing_on_C twice (for
+    # Literal[int](0) and for int64: 3.6 s + 1.4 s cold, measured)
+    row = total - total
     ok = True
     for i in range(k):
         a, c = 2 * i, 2 * i + 1

@@ -76,7 +76,8 @@ def hand_law_params(law) -> np.ndarray:
 
 @kernel
 def _rot6(R, x, out, transpose):
-    """blockdiag(R, R) x, or its transpose's product when ``transpose``."""
+    """blockdiag(R, R) x, or its transpose's product when ``transpose`` (callers pass
+    ``np.bool_(...)``: a literal True/False would compile this once per value)."""
     for b in range(2):
         for i in range(3):
             acc = 0.0
@@ -112,7 +113,7 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
             R_r[i, j] = ref[3 + 3 * i + j]
     V = mv(J, v)
     F_c = np.empty(6)
-    _rot6(R_r, F, F_c, True)
+    _rot6(R_r, F, F_c, np.bool_(True))
     for i in range(6):
         dd[i] = kf[i] * (F_des[i] - F_c[i])
     e = np.empty(6)
@@ -129,12 +130,12 @@ def hand_tick_from_state(x, F, ref, F_des, delta, tree_ints, tree_floats, params
     for i in range(6):
         dV[i] = V[i] - ref[12 + i]
     ed = np.empty(6)
-    _rot6(R_r, dV, ed, True)
+    _rot6(R_r, dV, ed, np.bool_(True))
     u = np.empty(6)
     for i in range(6):
         u[i] = (b_[i] * (ed[i] - dd[i]) + k_[i] * (e[i] - delta[i]) + F_c[i]) / m_[i]
     Ru = np.empty(6)
-    _rot6(R_r, u, Ru, False)
+    _rot6(R_r, u, Ru, np.bool_(False))
     L = np.zeros((n, n))
     if not cholesky(M, L):
         return 1, tau, dd
@@ -292,7 +293,7 @@ def plan_two_hands(x_des, eta, F_ext, x_plus, params):
     wxoff = np.empty(3)
     for i in range(2):
         R_a = mm(R_o, R_OG[i].copy())
-        _rot6(R_a, F[i], F_c, True)
+        _rot6(R_a, F[i], F_c, np.bool_(True))
         for k in range(6):
             xk = x_plus[6 * i + k]
             rates[6 * i + k] = (F_c[k] - K[6 * i + k] * xk) / B[6 * i + k]

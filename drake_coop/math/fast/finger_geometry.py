@@ -67,8 +67,9 @@ def finger_position_E(r, E):
         Ep[3 + i, i] = alpha
         Ep[3 + i, 3 + i] = beta
         Ep[3 + i, 6 + i] = -1.0
-    skew_into(Ep, 3, 0, r2, -gamma)
-    skew_into(Ep, 3, 3, r1, gamma)
+    # typed ints: literal ones would compile skew_into once per (row, col) value
+    skew_into(Ep, np.int64(3), np.int64(0), r2, -gamma)
+    skew_into(Ep, np.int64(3), np.int64(3), r1, gamma)
     for pos in range(3):
         contact = order[pos]
         E[:, 3 * contact : 3 * contact + 3] = Ep[:, 3 * pos : 3 * pos + 3]

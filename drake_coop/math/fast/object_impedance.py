@@ -364,8 +364,9 @@ def object_impedance_tick(
             E[3 + t, 6 + t] = 1.0
             E[6 + t, 3 + t] = 1.0
             E[6 + t, 9 + t] = -1.0
-        skew_into(E, 0, 3, r[0], 1.0)
-        skew_into(E, 3, 9, r[1], 1.0)
+        # typed ints: literal ones would compile skew_into once per (row, col) value
+        skew_into(E, np.int64(0), np.int64(3), r[0], 1.0)
+        skew_into(E, np.int64(3), np.int64(9), r[1], 1.0)
     elif E_mode == E_FINGER_POSITION:
         if finger_E is None:  # resolved at compile time (the argument's type)
             return 6, tau, rates, fij, est
