@@ -285,6 +285,8 @@ class FingerObjectImpedance(LeafSystem):
         )
         if status != 0:  # the numpy path on the same inputs raises the law's named error
             return self._update_reference(context, discrete_state)
+        # (the kernel moved the compiled law's grasp offsets; the numpy law's follow when the
+        # reference path runs, which sets both)
         discrete_state.get_mutable_vector(self._x).SetFromVector(state)
 
     def _update_reference(self, context, discrete_state):
