@@ -27,7 +27,6 @@ from drake_coop.systems.distributed_impedance import (
     DistributedImpedanceConfig,
     add_distributed_impedance,
 )
-from drake_coop.systems.trajectory_source import QuinticTrajectorySource
 
 __all__ = ["SPEC"]
 
@@ -103,11 +102,9 @@ class DistributedImpedanceSpec(ControllerSpec):
             driven_arms=request.driven_arms,
             one_system=cfg.one_system and request.float_run,
         )
-        src = b.AddSystem(QuinticTrajectorySource(path))
-        src.set_name("desired_object_trajectory")
         b.Connect(
             request.nudged(
-                src.get_output_port_value(),
+                request.trajectory("desired_object_trajectory", path),
                 "object_reference_nudge",
                 LiveControl("offset", ("nudge x", "nudge y", "nudge theta"), role="object_nudge"),
             ),
@@ -127,9 +124,10 @@ class DistributedImpedanceSpec(ControllerSpec):
                 force_traj.t,
                 np.column_stack([-force_traj.q[:, 0], np.zeros((len(force_traj.t), 2))]),
             )
-            fsrc = b.AddSystem(QuinticTrajectorySource(wrench, with_derivatives=False))
-            fsrc.set_name("desired_external_force")
-            b.Connect(fsrc.get_output_port_value(), ctrl.desired_external_force)
+            b.Connect(
+                request.trajectory("desired_external_force", wrench, with_derivatives=False),
+                ctrl.desired_external_force,
+            )
         else:
             b.Connect(
                 constant_source(b, np.zeros(3), "desired_external_force"),

@@ -28,7 +28,6 @@ from drake_coop.systems.distributed_impedance_3d import (
     DistributedImpedance3dConfig,
     add_distributed_impedance_3d,
 )
-from drake_coop.systems.trajectory_source import QuinticTrajectorySource
 
 __all__ = ["SPEC", "stability_conditions"]
 
@@ -124,11 +123,9 @@ class DistributedImpedance3dSpec(ControllerSpec):
             driven_arms=request.driven_arms,
             one_system=cfg.one_system and request.float_run,
         )
-        src = b.AddSystem(QuinticTrajectorySource(path))
-        src.set_name("desired_object_trajectory")
         b.Connect(
             request.nudged(
-                src.get_output_port_value(),
+                request.trajectory("desired_object_trajectory", path),
                 "object_reference_nudge",
                 LiveControl(
                     "offset",

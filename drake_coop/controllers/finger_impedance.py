@@ -192,8 +192,6 @@ class FingerImpedanceSpec(ControllerSpec):
         if cfg.desired_rpy_deg:
             x0[3:] = np.deg2rad(cfg.desired_rpy_deg)
         if cfg.pose_trajectory:
-            from drake_coop.systems.trajectory_source import QuinticTrajectorySource
-
             dx = np.r_[cfg.pose_trajectory[:3], np.deg2rad(cfg.pose_trajectory[3:])]
             t0, t1 = (
                 cfg.pose_trajectory_start_s,
@@ -202,9 +200,10 @@ class FingerImpedanceSpec(ControllerSpec):
             times = [0.0, t0, t1] if t0 > 0.0 else [0.0, t1]
             points = [x0, x0, x0 + dx] if t0 > 0.0 else [x0, x0 + dx]
             traj = PiecewiseQuintic(times, np.array(points))
-            src = b.AddSystem(QuinticTrajectorySource(traj, with_derivatives=False))
-            src.set_name("desired_object_pose")
-            b.Connect(src.get_output_port_value(), ctrl.get_input_port_desired_object_pose())
+            b.Connect(
+                request.trajectory("desired_object_pose", traj, with_derivatives=False),
+                ctrl.get_input_port_desired_object_pose(),
+            )
 
             def x_des(t):
                 return traj.value(t)[0]

@@ -153,6 +153,22 @@ class AddRequest:
             )
         return constant_source(self.builder, value, name)
 
+    def trajectory(self, name: str, trajectory, *, with_derivatives: bool = True):
+        """Adds the source of a moving reference (a
+        :class:`~drake_coop.math.trajectories.PiecewiseQuintic`: (q, q̇, q̈), or q) and returns
+        its output port: Drake's C++ source of the same polynomials in a float run, the
+        time-mapped Python source in a live session (reset, path speed) and in the linear
+        analysis (AutoDiffXd)."""
+        from drake_coop.systems.trajectory_source import add_quintic_source
+
+        return add_quintic_source(
+            self.builder,
+            trajectory,
+            name,
+            with_derivatives=with_derivatives,
+            compiled=self.float_run and self.references is None,
+        )
+
     def nudged(self, port, name: str, control: LiveControl):
         """``port`` (a desired object state: the pose first) with an offset a live session's
         user moves (``control``, its ``size`` leading entries); ``port`` itself in a run."""

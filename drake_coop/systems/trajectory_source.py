@@ -221,3 +221,52 @@ def ObjectTrajectoryReference_(T):
 
 
 ObjectTrajectoryReference = ObjectTrajectoryReference_[None]
+
+
+def drake_piecewise_polynomial(trajectory):
+    """A :class:`~drake_coop.math.trajectories.PiecewiseQuintic` as Drake's
+    ``PiecewisePolynomial``: per segment q_k + Δq (10u³ − 15u⁴ + 6u⁵), u = (t − t_k)/T, in
+    powers of t − t_k (the same values and derivatives to ~1e-15). Drake clamps t to the first
+    and last knot, where a rest-to-rest quintic holds still, as PiecewiseQuintic does.
+
+    Raises:
+        ConfigError: a trajectory of a single knot (no segment).
+    """
+    from pydrake.polynomial import Polynomial
+    from pydrake.trajectories import PiecewisePolynomial
+
+    t, q = trajectory.t, trajectory.q
+    if t.shape[0] < 2:
+        raise ConfigError("trajectory: a Drake PiecewisePolynomial needs two or more knots")
+    segments = []
+    for k in range(t.shape[0] - 1):
+        T, dq = float(t[k + 1] - t[k]), q[k + 1] - q[k]
+        M = np.empty((q.shape[1], 1), dtype=object)
+        for d in range(q.shape[1]):
+            M[d, 0] = Polynomial(
+                [q[k, d], 0.0, 0.0, 10.0 * dq[d] / T**3, -15.0 * dq[d] / T**4, 6.0 * dq[d] / T**5]
+            )
+        segments.append(M)
+    return PiecewisePolynomial(segments, [float(x) for x in t])
+
+
+def add_quintic_source(builder, trajectory, name: str, *, with_derivatives=True, compiled=False):
+    """Adds a named source of ``trajectory`` ((q, q̇, q̈), or q) and returns its output port:
+    a :class:`QuinticTrajectorySource` (its time map serves a live session; it converts to
+    AutoDiffXd), or with ``compiled`` Drake's C++ ``TrajectorySource`` of the same polynomials
+    (:func:`drake_piecewise_polynomial`; no Python call per evaluation: a float run)."""
+    if compiled and trajectory.t.shape[0] >= 2:
+        from pydrake.systems.primitives import TrajectorySource
+
+        src = builder.AddSystem(
+            TrajectorySource(
+                drake_piecewise_polynomial(trajectory),
+                output_derivative_order=2 if with_derivatives else 0,
+                zero_derivatives_beyond_limits=True,
+            )
+        )
+        src.set_name(name)
+        return src.get_output_port()
+    src = builder.AddSystem(QuinticTrajectorySource(trajectory, with_derivatives=with_derivatives))
+    src.set_name(name)
+    return src.get_output_port_value()
