@@ -18,7 +18,13 @@ from drake_coop.errors import ConfigError
 from drake_coop.math.control.saturation import saturate
 from drake_coop.systems._ports import names_bad_inputs
 
-__all__ = ["ArmControllerMixin", "ArmStep", "FilterPlannerMixin", "tick_systems"]
+__all__ = [
+    "ArmControllerMixin",
+    "ArmStep",
+    "FilterPlannerMixin",
+    "PlannerInputPorts",
+    "tick_systems",
+]
 
 
 def _discrete_value(context, index, is_float: bool) -> np.ndarray:
@@ -163,7 +169,24 @@ class ArmControllerMixin:
             discrete_state.get_mutable_vector(self._sat).SetFromVector(step.saturated)
 
 
-class FilterPlannerMixin:
+class PlannerInputPorts:
+    """The accessors of a planner's task inputs (``self._xdes``, ``self._eta``, ``self._fext``):
+    the planner systems and the one-system ticks (:mod:`~drake_coop.systems.distributed_tick`)."""
+
+    def get_input_port_desired_object_state(self):
+        """The ``desired_object_state`` input port."""
+        return self._xdes
+
+    def get_input_port_desired_internal_force(self):
+        """The ``desired_internal_force`` input port."""
+        return self._eta
+
+    def get_input_port_desired_external_force(self):
+        """The ``desired_external_force`` input port."""
+        return self._fext
+
+
+class FilterPlannerMixin(PlannerInputPorts):
     """The shared planner: task inputs, the Eq. (14) filter states (continuous, or exact
     zero-order-hold steps every period), the plan (the numpy planner, or its compiled float
     kernel when given), its cache and per-arm outputs. The subclass calls
@@ -228,18 +251,6 @@ class FilterPlannerMixin:
                 lambda c, o, i=i: o.SetFromVector(getattr(self._plan(c), field)[i]),
                 prerequisites_of_calc={self._cache.ticket()},
             )
-
-    def get_input_port_desired_object_state(self):
-        """The ``desired_object_state`` input port."""
-        return self._xdes
-
-    def get_input_port_desired_internal_force(self):
-        """The ``desired_internal_force`` input port."""
-        return self._eta
-
-    def get_input_port_desired_external_force(self):
-        """The ``desired_external_force`` input port."""
-        return self._fext
 
     def get_output_port_reference(self, arm: str):
         """``<arm>.reference``, that arm's reference from the planner."""

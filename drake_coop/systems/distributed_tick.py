@@ -47,6 +47,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from drake_coop.errors import ConfigError
+from drake_coop.systems._distributed_common import PlannerInputPorts
 from drake_coop.systems._ports import names_bad_inputs, raise_for_bad_inputs
 from drake_coop.systems.arm_model import CompiledArmModel
 
@@ -88,7 +89,7 @@ class TickArm:
         self.sat = None  # the group of the saturation flags
 
 
-class _OneSystemTick(LeafSystem):
+class _OneSystemTick(PlannerInputPorts, LeafSystem):
     """What both variants share: ports, state groups and the update (see the module
     docstring). A variant sets the sizes and implements :meth:`_plan`, :meth:`_arm_tick` and
     :meth:`_arm_reference`."""
@@ -149,18 +150,6 @@ class _OneSystemTick(LeafSystem):
     def get_input_port_grasp_forces(self):
         """The ``grasp_forces`` input port."""
         return self._forces
-
-    def get_input_port_desired_object_state(self):
-        """The ``desired_object_state`` input port."""
-        return self._xdes
-
-    def get_input_port_desired_internal_force(self):
-        """The ``desired_internal_force`` input port."""
-        return self._eta
-
-    def get_input_port_desired_external_force(self):
-        """The ``desired_external_force`` input port."""
-        return self._fext
 
     def get_output_port_actuation(self, arm: str):
         """``<arm>.actuation``: that arm's held torques [N·m]."""

@@ -50,6 +50,7 @@ from drake_coop.math.object_impedance_law import ObjectImpedanceLaw
 from drake_coop.plant import make_arms_model_plant
 from drake_coop.systems._ports import connect, names_bad_inputs
 from drake_coop.systems.arm_model import ArmModel, CompiledArmModel
+from drake_coop.systems.law_ports import LawPorts
 
 __all__ = [
     "FINGER_PAIRS",
@@ -83,7 +84,7 @@ def finger_law(config, world) -> ObjectImpedanceLaw:
     return config.law(world, grasp_offsets=[(-ci, np.eye(3)) for ci in c], pairs=FINGER_PAIRS)
 
 
-class FingerObjectImpedance(LeafSystem):
+class FingerObjectImpedance(LawPorts, LeafSystem):
     """The sampled finger-grasp controller (see the module docstring for the law and ports).
 
     Args:
@@ -107,7 +108,7 @@ class FingerObjectImpedance(LeafSystem):
                 "controller.object_impedance.control_period: the finger controller is sampled, "
                 f"expected > 0 [s], got {period!r}"
             )
-        self.law = finger_law(config, world)
+        self._law = finger_law(config, world)
         model = ArmModel.from_arms_plant(make_arms_model_plant(world, effort_limits=effort_limits))
         # the compiled tree model when it reproduces Drake's (checked at construction)
         self.model = model.fast() if fast is None or fast else model
@@ -136,10 +137,7 @@ class FingerObjectImpedance(LeafSystem):
         self._arm_state = self.DeclareVectorInputPort("arm_state", 2 * n)
         self._forces = self.DeclareVectorInputPort("grasp_forces", 9)
         self._points = self.DeclareVectorInputPort("contact_points", 9)
-        self._pose_des = self.DeclareVectorInputPort("desired_object_pose", 6)
-        self._wrench_des = self.DeclareVectorInputPort("desired_wrench", 6)
-        self._q_ref = self.DeclareVectorInputPort("joint_reference", n)
-        self._f_ref = self.DeclareVectorInputPort("desired_interaction_forces", 3)
+        self._declare_references(n, len(FINGER_PAIRS))
         # discrete state: τ (n), ξ (3), f_ij (3), estimate p_O + R (12), saturated flags (n),
         # the pose estimate for the next tick (p 3 + R 9, integrated mode)
         self._size = (n, 3, 3, 12, n, 12)
@@ -199,33 +197,9 @@ class FingerObjectImpedance(LeafSystem):
         """The ``arm_state`` input port."""
         return self._arm_state
 
-    def get_input_port_grasp_forces(self):
-        """The ``grasp_forces`` input port."""
-        return self._forces
-
     def get_input_port_contact_points(self):
         """The ``contact_points`` input port."""
         return self._points
-
-    def get_input_port_desired_object_pose(self):
-        """The ``desired_object_pose`` input port."""
-        return self._pose_des
-
-    def get_input_port_desired_wrench(self):
-        """The ``desired_wrench`` input port."""
-        return self._wrench_des
-
-    def get_input_port_joint_reference(self):
-        """The ``joint_reference`` input port."""
-        return self._q_ref
-
-    def get_input_port_desired_interaction_forces(self):
-        """The ``desired_interaction_forces`` input port."""
-        return self._f_ref
-
-    def get_output_port_actuation(self):
-        """The ``actuation`` output port."""
-        return self._actuation
 
     def get_output_port_interaction_forces(self):
         """The ``interaction_forces`` output port."""
@@ -234,10 +208,6 @@ class FingerObjectImpedance(LeafSystem):
     def get_output_port_estimated_object_pose(self):
         """The ``estimated_object_pose`` output port."""
         return self._estimate
-
-    def get_output_port_torque_saturated(self):
-        """The ``torque_saturated`` output port."""
-        return self._saturated
 
     def _part(self, context, i):
         return context.get_discrete_state(self._x).get_value()[self._slices[i]]

@@ -21,7 +21,8 @@ from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from drake_coop.systems._ports import names_bad_inputs
 from drake_coop.systems.arm_model import ArmModel
-from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance, LawPorts
+from drake_coop.systems.law_ports import LawPorts
+from drake_coop.systems.object_impedance_compiled import CompiledObjectImpedance
 
 __all__ = ["ObjectImpedanceContinuous"]
 
