@@ -275,13 +275,71 @@ def add_disturbance(builder, scenario, handles):
     return dist
 
 
+class _ValuesLog:
+    """A VectorLog's reading API (``sample_times()``, ``data()``) over computed samples."""
+
+    def __init__(self, times, data):
+        self._t, self._data = times, data
+
+    def sample_times(self):
+        return self._t
+
+    def data(self):
+        return self._data
+
+
+class StateFunctionLog:
+    """The log of a sensor whose output is a function of the plant state alone (the bushing
+    :class:`~drake_coop.systems.grasp_sensor.GraspForceSensor`), computed after the run from
+    the state log instead of logged during it: the sensor's own output calculation on each
+    logged state (its input port fixed to that state), so the same numbers bit for bit as a
+    ``VectorLogSink`` on its output at the same times, without a Python call per log sample
+    in the run. ``FindLog(root_context)`` reads like a VectorLogSink's; a non-finite state
+    gives a row of NaN (a diverged run: :func:`~drake_coop.runner.simulate.signals` keeps the
+    samples before it)."""
+
+    def __init__(self, sensor, state_logger):
+        self._sensor, self._state = sensor, state_logger
+        self._context = sensor.CreateDefaultContext()
+
+    def FindLog(self, root_context) -> _ValuesLog:
+        state = self._state.FindLog(root_context)
+        t, x = state.sample_times(), state.data()
+        sensor, context = self._sensor, self._context
+        state_in, out = sensor.get_input_port_plant_state(), sensor.get_output_port_grasp_forces()
+        data = np.full((out.size(), x.shape[1]), np.nan)
+        for k in range(x.shape[1]):
+            xk = x[:, k]
+            if not np.all(np.isfinite(xk)):
+                break
+            state_in.FixValue(context, xk)
+            data[:, k] = out.Eval(context)
+        return _ValuesLog(t, data)
+
+
+def _state_function_sensor(sensor) -> bool:
+    """True when ``sensor``'s output is a function of its ``plant_state`` input alone (its
+    only input port, wired to the plant's state output by
+    :func:`~drake_coop.systems.grasp_sensor.add_grasp_force_sensor`)."""
+    from drake_coop.systems.grasp_sensor import GraspForceSensor
+
+    return isinstance(sensor, GraspForceSensor) and sensor.num_input_ports() == 1
+
+
 def run_loggers(builder, handles, sensor, period) -> dict:
     """The loggers every run has (what :func:`~drake_coop.runner.simulate.signals` reads):
     the plant state, the true grasp forces and the torques the plant applies (after its effort
-    limits, actuator order), at ``period`` [s]."""
+    limits, actuator order), at ``period`` [s]. The bushing sensor's forces are computed from
+    the state log after the run (:class:`StateFunctionLog`, the same numbers); the other
+    sensors' are logged."""
+    state = LogVectorOutput(handles.plant.get_state_output_port(), builder, period)
+    if _state_function_sensor(sensor):
+        forces = StateFunctionLog(sensor, state)
+    else:
+        forces = LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period)
     return {
-        "state": LogVectorOutput(handles.plant.get_state_output_port(), builder, period),
-        "grasp_forces": LogVectorOutput(sensor.get_output_port_grasp_forces(), builder, period),
+        "state": state,
+        "grasp_forces": forces,
         "actuation": LogVectorOutput(
             handles.plant.get_net_actuation_output_port(), builder, period
         ),

@@ -98,6 +98,48 @@ def safety_status(safety, root_context) -> EventStatus:
     return EventStatus.Succeeded()
 
 
+#: Simulated time between the checks of a run whose safety layer runs inside its tick [s]: the
+#: interrupt, the wall-time bound and the progress line (:func:`_advance_in_chunks`).
+CHUNK_S = 0.05
+
+
+def _chunk_grid(built: Built, context) -> float | None:
+    """The tick period [s] on whose grid a run advances in chunks, or None for a per-step
+    simulator monitor.
+
+    A run whose safety layer runs inside its tick (``safety.tick``: the tick stops the run
+    itself) needs no Python call on each step: it advances :data:`CHUNK_S` at a time and checks
+    the interrupt and the wall-time bound between chunks. The chunk ends are tick times
+    (k·period, the times Drake's periodic events fall on, bit for bit) and the stepping is
+    fixed-step, so the steps are the ones a single ``AdvanceTo`` takes. An error-controlled
+    integrator (whose steps a chunk end would cut, unless the diagram has no continuous state)
+    and the separate safety systems (checked after every step) keep the monitor."""
+    safety, sim = built.safety, built.scenario.simulation
+    period = safety.check_period_s
+    if safety.tick is None or period <= 0.0:
+        return None
+    if sim.integrator not in FIXED_STEP_INTEGRATORS and context.num_continuous_states() > 0:
+        return None
+    return period
+
+
+def _advance_in_chunks(simulator, duration: float, grid: float, check) -> bool:
+    """Advances to ``duration`` in chunks ending on the tick grid, calling ``check(context)``
+    (the run's monitor: interrupt, wall-time bound, progress) between chunks; True when the
+    run reached ``duration``, False when the tick or a check stopped it."""
+    n = max(1, int(round(CHUNK_S / grid)))
+    k = 0
+    while True:
+        k += n
+        target = min(float(k) * grid, duration)  # Drake's periodic event time k·period
+        if simulator.AdvanceTo(target).reason() != _AT_BOUNDARY:
+            return False
+        if target >= duration:
+            return True
+        if check(simulator.get_context()).severity() != EventStatus.Severity.kSucceeded:
+            return False
+
+
 def simulate(built: Built, *, duration: float | None = None, progress: bool = True) -> dict:
     """Simulates and returns the logged signals (see :func:`signals`), with wall time and RTF.
 
@@ -153,14 +195,19 @@ def simulate(built: Built, *, duration: float | None = None, progress: bool = Tr
             last[0] = now
         return EventStatus.Succeeded()
 
-    simulator.set_monitor(monitor)
+    grid = _chunk_grid(built, simulator.get_context())
+    if grid is None:
+        simulator.set_monitor(monitor)
     name = built.scenario.name or "scenario"
     failure: SafetyStop | SimulationError | Interrupted | None = None
     interrupted = None
     try:
         with deferred():
-            status = simulator.AdvanceTo(duration)
-            if safety.tick is not None and status.reason() == _AT_BOUNDARY and pending() is None:
+            if grid is None:
+                at_end = simulator.AdvanceTo(duration).reason() == _AT_BOUNDARY
+            else:
+                at_end = _advance_in_chunks(simulator, duration, grid, monitor)
+            if safety.tick is not None and at_end and pending() is None:
                 # the checks at the end time (the separate systems check the last step)
                 safety.tick.finish_safety(simulator.get_context())
         interrupted = pending()
