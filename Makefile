@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 PYTEST_ARGS ?=
+# pytest-xdist workers for `make test` (the suite is CPU-bound; CI machines have 2 cores); 0 = serial
+PYTEST_JOBS ?= 2
 EXTRAS ?= test
 DEMO_SCENARIO ?= abdallah_position_only
 
@@ -34,7 +36,7 @@ demo: $(VENV)/.installed
 	$(BIN)/drake-coop run $(DEMO_SCENARIO) --out out/demo
 
 test: $(VENV)/.installed-test
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(BIN)/python -m pytest -n $(PYTEST_JOBS) $(PYTEST_ARGS)
 
 # The documentation site (Sphinx + autodoc) into out/docs; any warning is an error.
 docs: $(VENV)/.installed-docs
