@@ -136,7 +136,9 @@ class SimulationConfig:
         log_period: period of the logged signals [s].
         max_wall_time_ratio, wall_time_grace_s: the run stops with status ``timed_out`` when
             its wall time exceeds ``wall_time_grace_s + max_wall_time_ratio * t`` at simulated
-            time t (a crawling simulation is a result, not a hang) [s/s, s].
+            time t (a crawling simulation is a result, not a hang; checked after each step,
+            or every ``runner.simulate.CHUNK_S`` of simulated time in a run whose safety
+            layer runs in its tick) [s/s, s].
     """
 
     duration: float = 2.0
