@@ -130,3 +130,24 @@ def test_timed_out_is_a_stop_of_the_python_api(tmp_path):
     with pytest.raises(TimedOut) as err:
         run(load_scenario_text(text), tmp_path / "out", meshcat=False, progress=False)
     assert err.value.result["status"] == "timed_out"
+
+
+def test_a_run_checked_between_chunks_times_out_at_the_first_chunk_end(tmp_path):
+    """A run whose safety layer runs in its tick has no per-step monitor: the wall-time bound
+    is checked at each chunk end (runner.simulate.CHUNK_S), so an unmeetable bound stops it at
+    the first one, on the tick grid, with status timed_out."""
+    from drake_coop.runner import build
+    from drake_coop.runner.simulate import CHUNK_S
+
+    text = _edit(
+        TRANSPORT,
+        "simulation:\n",
+        "simulation:\n  max_wall_time_ratio: 1.0e-6\n  wall_time_grace_s: 0.0\n",
+    )
+    scenario = load_scenario_text(text)
+    assert build(scenario).safety.tick is not None  # the chunked path
+    with pytest.raises(TimedOut) as err:
+        run(scenario, tmp_path / "out", meshcat=False, progress=False)
+    record = err.value.result
+    assert record["status"] == "timed_out" and record["stop"]["quantity"] == "wall_time_s"
+    assert record["sim_time_s"] == pytest.approx(CHUNK_S, abs=1e-12)
