@@ -10,24 +10,30 @@ DEMO_SCENARIO ?= abdallah_position_only
 
 .PHONY: demo test lint docs venv bench clean
 
+# Installs go through uv (PyPI's pip-compatible installer, into the venv): on this 2-core VM a
+# fresh clone's `pip install -e .` took 44 s, `uv pip install -e .` 4 s with an empty uv cache.
+PIP = $(BIN)/uv pip install --quiet --python $(BIN)/python
+
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(VENV)/.installed: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e .
+$(BIN)/uv: | $(BIN)/python
+	$(BIN)/python -m pip install --quiet uv
+
+$(VENV)/.installed: pyproject.toml | $(BIN)/uv
+	$(PIP) -e .
 	touch $@
 
-$(VENV)/.installed-test: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
+$(VENV)/.installed-test: pyproject.toml | $(BIN)/uv
+	$(PIP) -e '.[$(EXTRAS)]'
 	touch $@ $(VENV)/.installed
 
-$(VENV)/.installed-docs: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[docs]'
+$(VENV)/.installed-docs: pyproject.toml | $(BIN)/uv
+	$(PIP) -e '.[docs]'
 	touch $@ $(VENV)/.installed
 
-$(VENV)/.installed-lint: pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[lint]'
+$(VENV)/.installed-lint: pyproject.toml | $(BIN)/uv
+	$(PIP) -e '.[lint]'
 	touch $@ $(VENV)/.installed
 
 venv: $(VENV)/.installed
