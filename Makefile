@@ -12,7 +12,9 @@ DEMO_SCENARIO ?= abdallah_position_only
 
 # Installs go through uv (PyPI's pip-compatible installer, into the venv): on this 2-core VM a
 # fresh clone's `pip install -e .` took 44 s, `uv pip install -e .` 4 s with an empty uv cache.
-PIP = $(BIN)/uv pip install --quiet --python $(BIN)/python
+# uv reads UV_INDEX_URL, not pip.conf: behind a private index, `make PIP="$(VENV)/bin/python -m
+# pip install --quiet" demo` installs with pip instead.
+PIP ?= $(BIN)/uv pip install --quiet --python $(BIN)/python
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
