@@ -12,6 +12,12 @@ For every scenario (default: every shipped one that completes; ``--scenarios`` t
   starts as loaded), stepped by the same integrator settings (``configure_integrator``) for the
   same duration.
 
+* **bare Python tick**: the plant-only world with the constant source replaced by the least a
+  Python controller can be: one ``LeafSystem`` with a periodic discrete update at the
+  scenario's control period (``Safety.check_period_s``) that reads the plant state and writes
+  the same constant torque into its state, which a state output port feeds to the plant. Its
+  RTF bounds what any controller written as a pydrake Python system reaches here (the issue's
+  floors against it); "—" for a continuous controller.
 * **separate checks**: the same scenario with ``safety.in_tick: false`` (the sensor validator,
   run guard and consistency monitor as separate systems instead of one compiled call per tick;
   the same numbers), interleaved with the runs as shipped.
@@ -29,8 +35,9 @@ import argparse
 import statistics
 import time
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource
 
 from drake_coop.errors import SafetyStop
@@ -43,17 +50,19 @@ from drake_coop.scenario import list_scenarios, load_scenario
 NOT_TIMED = ("szewczyk_transport_unstable",)
 
 
-def shipped_rtf(scenario) -> tuple[float, object, float]:
-    """(real-time factor, the first commanded torque, simulated time) of the scenario as
-    shipped; a scenario whose safety layer stops it (by design: ``fingers_low_squeeze``
-    slips) is timed up to the stop."""
+def shipped_rtf(scenario) -> tuple[float, object, float, float]:
+    """(real-time factor, the first commanded torque, simulated time, the control period [s],
+    0 for a continuous controller) of the scenario as shipped; a scenario whose safety layer
+    stops it (by design: ``fingers_low_squeeze`` slips) is timed up to the stop."""
+    built = build(scenario)
     try:
-        sig = simulate(build(scenario), progress=False)
+        sig = simulate(built, progress=False)
     except SafetyStop as err:
         if err.signals is None:
             raise
         sig = err.signals
-    return float(sig["real_time_factor"]), sig["actuation"][0], float(sig["sim_time_s"])
+    period = float(built.safety.check_period_s)
+    return float(sig["real_time_factor"]), sig["actuation"][0], float(sig["sim_time_s"]), period
 
 
 def plant_only_rtf(scenario, torque, duration) -> float:
@@ -72,6 +81,41 @@ def plant_only_rtf(scenario, torque, duration) -> float:
     return duration / (time.perf_counter() - start)
 
 
+class BarePythonTick(LeafSystem):
+    """A periodic Python update that reads the plant state and holds a constant torque (the
+    cost floor of a Python tick; see the module docstring)."""
+
+    def __init__(self, num_states: int, torque, period: float):
+        super().__init__()
+        self._state_in = self.DeclareVectorInputPort("plant_state", num_states)
+        self._torque = np.array(torque, dtype=float)
+        self._tau = self.DeclareDiscreteState(self._torque.copy())
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareStateOutputPort("actuation", self._tau)
+
+    def _update(self, context, discrete_state):
+        self._state_in.Eval(context)
+        discrete_state.set_value(self._tau, self._torque)
+
+
+def bare_tick_rtf(scenario, torque, duration, period) -> float:
+    """The real-time factor of the scenario's world under :class:`BarePythonTick` at
+    ``period`` [s], same stepping, over ``duration`` [s]."""
+    builder = DiagramBuilder()
+    world = add_world(builder, scenario)
+    plant = world.plant
+    tick = builder.AddSystem(BarePythonTick(plant.num_multibody_states(), torque, period))
+    builder.Connect(plant.get_state_output_port(), tick.get_input_port(0))
+    builder.Connect(tick.get_output_port(0), plant.get_actuation_input_port())
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    configure_integrator(simulator, scenario.simulation)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(duration)
+    return duration / (time.perf_counter() - start)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenarios", nargs="+", help="scenario names (default: all shipped)")
@@ -81,7 +125,7 @@ def main(argv=None) -> int:
     names = args.scenarios or [n for n, _ in list_scenarios() if n not in NOT_TIMED]
     print(
         f"{'scenario':38s} {'RTF as shipped':>15s} {'separate checks':>15s} "
-        f"{'RTF plant only':>15s} {'ratio':>7s}"
+        f"{'RTF plant only':>15s} {'ratio':>7s} {'bare Python tick':>17s}"
     )
     for name in names:
         scenario = with_duration(load_scenario(name), args.duration)
@@ -89,15 +133,18 @@ def main(argv=None) -> int:
         separate.safety.in_tick = False
         shipped_rtf(with_duration(scenario, 0.05))  # warm-up: kernels compiled or loaded
         shipped_rtf(with_duration(separate, 0.05))
-        shipped, apart, plant = [], [], []
+        shipped, apart, plant, bare = [], [], [], []
         for _ in range(args.repeats):
-            rtf, torque, t_end = shipped_rtf(scenario)
+            rtf, torque, t_end, period = shipped_rtf(scenario)
             shipped.append(rtf)
             apart.append(shipped_rtf(separate)[0])
             plant.append(plant_only_rtf(scenario, torque, t_end))
+            if period > 0.0:
+                bare.append(bare_tick_rtf(scenario, torque, t_end, period))
         a, c, b = statistics.median(shipped), statistics.median(apart), statistics.median(plant)
+        d = f"{statistics.median(bare):17.2f}" if bare else f"{'—':>17s}"
         stopped = "" if t_end >= scenario.simulation.duration else f"  (stops at {t_end:.3f} s)"
-        print(f"{name:38s} {a:15.2f} {c:15.2f} {b:15.2f} {a / b:7.2f}{stopped}", flush=True)
+        print(f"{name:38s} {a:15.2f} {c:15.2f} {b:15.2f} {a / b:7.2f} {d}{stopped}", flush=True)
     return 0
 
 
