@@ -65,20 +65,29 @@ def shipped_rtf(scenario) -> tuple[float, object, float, float]:
     return float(sig["real_time_factor"]), sig["actuation"][0], float(sig["sim_time_s"]), period
 
 
-def plant_only_rtf(scenario, torque, duration) -> float:
-    """The real-time factor of the scenario's world under a constant torque, same stepping,
-    over ``duration`` [s]."""
+def _world_rtf(scenario, duration, controller) -> float:
+    """The real-time factor of the scenario's world, same stepping, over ``duration`` [s],
+    with ``controller(builder, plant)`` wiring what drives the plant's actuation."""
     builder = DiagramBuilder()
     world = add_world(builder, scenario)
-    source = builder.AddSystem(ConstantVectorSource(torque))
-    builder.Connect(source.get_output_port(), world.plant.get_actuation_input_port())
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
+    controller(builder, world.plant)
+    simulator = Simulator(builder.Build())
     configure_integrator(simulator, scenario.simulation)
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(duration)
     return duration / (time.perf_counter() - start)
+
+
+def plant_only_rtf(scenario, torque, duration) -> float:
+    """The real-time factor of the scenario's world under a constant torque, same stepping,
+    over ``duration`` [s]."""
+
+    def constant(builder, plant):
+        source = builder.AddSystem(ConstantVectorSource(torque))
+        builder.Connect(source.get_output_port(), plant.get_actuation_input_port())
+
+    return _world_rtf(scenario, duration, constant)
 
 
 class BarePythonTick(LeafSystem):
@@ -101,19 +110,13 @@ class BarePythonTick(LeafSystem):
 def bare_tick_rtf(scenario, torque, duration, period) -> float:
     """The real-time factor of the scenario's world under :class:`BarePythonTick` at
     ``period`` [s], same stepping, over ``duration`` [s]."""
-    builder = DiagramBuilder()
-    world = add_world(builder, scenario)
-    plant = world.plant
-    tick = builder.AddSystem(BarePythonTick(plant.num_multibody_states(), torque, period))
-    builder.Connect(plant.get_state_output_port(), tick.get_input_port(0))
-    builder.Connect(tick.get_output_port(0), plant.get_actuation_input_port())
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    configure_integrator(simulator, scenario.simulation)
-    simulator.Initialize()
-    start = time.perf_counter()
-    simulator.AdvanceTo(duration)
-    return duration / (time.perf_counter() - start)
+
+    def bare(builder, plant):
+        tick = builder.AddSystem(BarePythonTick(plant.num_multibody_states(), torque, period))
+        builder.Connect(plant.get_state_output_port(), tick.get_input_port(0))
+        builder.Connect(tick.get_output_port(0), plant.get_actuation_input_port())
+
+    return _world_rtf(scenario, duration, bare)
 
 
 def main(argv=None) -> int:
